@@ -1,0 +1,73 @@
+"""saltation: windblown-sand ripples after Kurtze, Both & Hong.
+
+The models of the paper (Nishimori–Ouchi and symmetric saltation relations) as
+one abstraction, :class:`SaltationModel`, that linear theory, the weakly
+nonlinear theory, the simulator and the travelling-ripple solver all consume.
+
+References
+----------
+[KBH] D. A. Kurtze, J. A. Both and D. C. Hong, *Surface instability in windblown
+sand*. Equation numbers in docstrings refer to this paper.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from ._errors import SaltationError
+from ._fourier import PeriodicProfile
+from .linear import (
+    CriticalPoint,
+    LinearStability,
+    UnstableBand,
+    critical_point,
+    frequency,
+    group_velocity,
+    growth_rate,
+    linear_stability,
+    neutral_flux,
+    phase_velocity,
+    unstable_bands,
+)
+from .models import (
+    MODELS,
+    FlatBedRescaling,
+    LandingPointError,
+    NishimoriOuchi,
+    PhysicalParameters,
+    SaltationModel,
+    Symmetric,
+    flat_bed_rescaling,
+    get_model,
+)
+
+try:
+    __version__ = version("saltation")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = [
+    "MODELS",
+    "CriticalPoint",
+    "FlatBedRescaling",
+    "LandingPointError",
+    "LinearStability",
+    "NishimoriOuchi",
+    "PeriodicProfile",
+    "PhysicalParameters",
+    "SaltationError",
+    "SaltationModel",
+    "Symmetric",
+    "UnstableBand",
+    "__version__",
+    "critical_point",
+    "flat_bed_rescaling",
+    "frequency",
+    "get_model",
+    "group_velocity",
+    "growth_rate",
+    "linear_stability",
+    "neutral_flux",
+    "phase_velocity",
+    "unstable_bands",
+]

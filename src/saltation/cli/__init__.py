@@ -1,0 +1,59 @@
+"""Command-line interface: parses arguments and calls the public API, nothing more.
+
+Every subcommand lives in its own module ``_<name>.py`` and is listed in
+:data:`COMMANDS`. Bad input prints one line on stderr and exits with status 2;
+a numerical failure prints one line and exits with status 1; Ctrl-C exits 130.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .._errors import SaltationError
+from ._linear import linear
+
+COMMANDS: list[click.Command] = [linear]
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="saltation")
+def app() -> None:
+    """saltation: windblown-sand ripples after Kurtze, Both & Hong."""
+
+
+for _command in COMMANDS:
+    app.add_command(_command)
+
+
+def _one_line(message: str) -> str:
+    return " ".join(str(message).split())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``saltation`` console script; returns the exit status."""
+    try:
+        result = app.main(args=argv, prog_name="saltation", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return int(exc.exit_code)
+    except click.Abort:
+        click.echo("saltation: interrupted", err=True)
+        return 130
+    except click.ClickException as exc:
+        click.echo(f"saltation: error: {_one_line(exc.format_message())}", err=True)
+        return 2
+    except (ValueError, TypeError) as exc:
+        click.echo(f"saltation: error: {_one_line(str(exc))}", err=True)
+        return 2
+    except SaltationError as exc:
+        click.echo(f"saltation: numerical failure: {_one_line(str(exc))}", err=True)
+        return 1
+    except KeyboardInterrupt:
+        click.echo("saltation: interrupted", err=True)
+        return 130
+    return result if isinstance(result, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,37 @@
+"""Figure creation and saving."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+#: Formats save_figure accepts, by file suffix.
+FORMATS = ("png", "pdf", "svg")
+
+
+def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 6.0, height: float = 4.0):
+    """A pyplot-free figure and its axes."""
+    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    return fig, axes
+
+
+def axes_or_new(ax: Axes | None) -> Axes:
+    """``ax``, or the axes of a new figure."""
+    if ax is not None:
+        return ax
+    _, axes = new_figure()
+    return axes[0, 0]
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
+    """Write ``fig`` to ``path``; the format follows the suffix (png, pdf or svg)."""
+    path = Path(path)
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        raise ValueError(f"plot file must end in one of {', '.join('.' + f for f in FORMATS)}; got {str(path)!r}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path

@@ -1,0 +1,298 @@
+"""Linear stability of the flat bed [KBH Sec. III].
+
+Everything here is computed from the model's linear symbol
+:meth:`SaltationModel.linear_symbol`; no result of the paper is typed in.
+A mode :math:`e^{i(kx + k_y y)}` grows as :math:`e^{(\\sigma - i\\omega)t}`, so it
+travels with the phase velocity :math:`\\omega/k` (positive downwind).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy import optimize
+from scipy.differentiate import derivative
+
+from ._validation import check_integer, check_positive, check_positive_array
+from .models import SaltationModel, get_model
+
+__all__ = [
+    "CriticalPoint",
+    "UnstableBand",
+    "LinearStability",
+    "growth_rate",
+    "frequency",
+    "phase_velocity",
+    "group_velocity",
+    "neutral_flux",
+    "critical_point",
+    "unstable_bands",
+    "linear_stability",
+]
+
+#: Grid points used to scan for unstable bands before refining with root finders.
+SCAN_POINTS = 2048
+#: Absolute tolerance on wave numbers found by root finding and maximisation.
+WAVENUMBER_XTOL = 1e-13
+#: Lower end of wave-number scans (k = 0 is the neutral mean mode).
+K_SCAN_MIN = 1e-6
+
+
+def _model(model: str | type[SaltationModel] | SaltationModel) -> SaltationModel:
+    # Critical values do not depend on J; any positive J gives the symbol's shape.
+    return model if isinstance(model, SaltationModel) else get_model(model, J=1.0)
+
+
+def growth_rate(model: SaltationModel, k: np.ndarray | float, ky: np.ndarray | float = 0.0) -> np.ndarray:
+    """Linear growth rate :math:`\\sigma(k, k_y)` [KBH eqs. 13, 20].
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The model (its flux J is used).
+    k : float or array
+        Wave number along the wind, in units of 1/L0, > 0.
+    ky : float or array
+        Transverse wave number (2D bed), in units of 1/L0.
+    """
+    k = check_positive_array("k", k)
+    return np.real(model.linear_symbol(k, ky))
+
+
+def frequency(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+    """Linear frequency :math:`\\omega_k` [KBH eq. 14 and the symmetric form after it]."""
+    k = check_positive_array("k", k)
+    return -np.imag(model.linear_symbol(k))
+
+
+def phase_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+    """Phase velocity :math:`\\omega_k/k` in units of D/L0; negative means upwind [KBH Sec. III]."""
+    k = check_positive_array("k", k)
+    return frequency(model, k) / k
+
+
+def group_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+    """Group velocity :math:`d\\omega_k/dk` in units of D/L0 [KBH Sec. III].
+
+    The derivative is taken numerically (adaptive finite differences), so it
+    holds for any model's symbol.
+    """
+    k = check_positive_array("k", k)
+    res = derivative(lambda kk: -np.imag(model.linear_symbol(kk)), k)
+    return np.asarray(res.df)
+
+
+def neutral_flux(model: str | type[SaltationModel] | SaltationModel, k: np.ndarray | float) -> np.ndarray:
+    """Flux :math:`J_n(k)` on the neutral curve :math:`\\sigma(k; J_n) = 0`.
+
+    The symbol is creep plus J times saltation, so :math:`J_n = -\\mathrm{Re}\\,C(k) /
+    \\mathrm{Re}\\,S(k)`; it is ``inf`` where saltation does not destabilise.
+    """
+    m = _model(model)
+    k = check_positive_array("k", k)
+    creep = np.real(m.creep_symbol(k))
+    salt = np.real(m.saltation_symbol(k))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(salt > 0, -creep / np.where(salt > 0, salt, 1.0), np.inf)
+
+
+@dataclass(frozen=True)
+class CriticalPoint:
+    """Onset of the ripple instability [KBH eqs. 15–17].
+
+    Attributes
+    ----------
+    model : str
+        Name of the saltation relation.
+    k_c, J_c : float
+        Critical wave number (1/L0) and flux.
+    wavelength_c : float
+        :math:`2\\pi/k_c`, in units of L0.
+    frequency_c, phase_velocity_c, group_velocity_c : float
+        :math:`\\omega`, :math:`\\omega/k` and :math:`d\\omega/dk` at the critical point.
+    """
+
+    model: str
+    k_c: float
+    J_c: float
+    wavelength_c: float
+    frequency_c: float
+    phase_velocity_c: float
+    group_velocity_c: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def critical_point(
+    model: str | type[SaltationModel] | SaltationModel,
+    *,
+    k_scan_max: float = 4.0 * np.pi,
+    scan_points: int = SCAN_POINTS,
+) -> CriticalPoint:
+    """Critical point: minimum of the neutral curve, where σ = 0 and ∂σ/∂k = 0 [KBH eq. 15].
+
+    Parameters
+    ----------
+    model : name, class or instance
+        The saltation relation (an instance's J is ignored).
+    k_scan_max : float
+        Wave numbers up to this are scanned for the minimum of :func:`neutral_flux`.
+    scan_points : int
+        Points of the coarse scan before root polishing.
+    """
+    m = _model(model)
+    k_scan_max = check_positive("k_scan_max", k_scan_max)
+    scan_points = check_integer("scan_points", scan_points, minimum=16)
+    k = np.linspace(K_SCAN_MIN, k_scan_max, scan_points)
+    jn = neutral_flux(m, k)
+    if not np.any(np.isfinite(jn)):
+        raise ValueError(f"model {m.name!r} has no unstable wave number below k_scan_max = {k_scan_max}")
+    i = int(np.argmin(jn))
+    lo, hi = k[max(i - 1, 0)], k[min(i + 1, k.size - 1)]
+
+    def slope(kk):
+        return derivative(lambda x: neutral_flux(m, x), np.atleast_1d(kk)).df[0]
+
+    k_c = optimize.brentq(slope, lo, hi, xtol=WAVENUMBER_XTOL, rtol=4 * np.finfo(float).eps)
+    J_c = float(neutral_flux(m, np.atleast_1d(k_c))[0])
+    mc = m.with_flux(J_c)
+    return CriticalPoint(
+        model=m.name,
+        k_c=float(k_c),
+        J_c=J_c,
+        wavelength_c=float(2 * np.pi / k_c),
+        frequency_c=float(np.ravel(frequency(mc, k_c))[0]),
+        phase_velocity_c=float(np.ravel(phase_velocity(mc, k_c))[0]),
+        group_velocity_c=float(np.ravel(group_velocity(mc, k_c))[0]),
+    )
+
+
+@dataclass(frozen=True)
+class UnstableBand:
+    """An interval of growing wave numbers and its fastest mode."""
+
+    k_low: float
+    k_high: float
+    k_max: float
+    sigma_max: float
+
+
+def unstable_bands(
+    model: SaltationModel, *, k_max: float | None = None, scan_points: int = SCAN_POINTS
+) -> list[UnstableBand]:
+    """All bands of k with σ(k; J) > 0, lowest first.
+
+    Every local maximum of σ on a scan grid is refined by bounded maximisation,
+    so a band narrower than the grid spacing (J just above J_c) is not missed;
+    band edges are roots of σ found by Brent's method.
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The model at the flux of interest.
+    k_max : float, optional
+        Upper end of the scan; by default the model's bound above which no mode
+        grows (:meth:`SaltationModel.unstable_wavenumber_bound`).
+    scan_points : int
+        Points of the coarse scan.
+    """
+    k_max = model.unstable_wavenumber_bound() if k_max is None else check_positive("k_max", k_max)
+    scan_points = check_integer("scan_points", scan_points, minimum=16)
+    k = np.linspace(K_SCAN_MIN, k_max, scan_points)
+
+    def sigma(kk):
+        return float(np.real(model.linear_symbol(kk)))
+
+    s = np.real(model.linear_symbol(k))
+    peaks = [i for i in range(1, k.size - 1) if s[i] >= s[i - 1] and s[i] >= s[i + 1]]
+    bands: list[UnstableBand] = []
+    for i in peaks:
+        res = optimize.minimize_scalar(
+            lambda kk: -sigma(kk), bounds=(k[i - 1], k[i + 1]), method="bounded", options={"xatol": 1e-12}
+        )
+        k_top, s_top = float(res.x), -float(res.fun)
+        if s_top <= 0 or (bands and bands[-1].k_high >= k_top):
+            continue
+        j = i
+        while j > 0 and s[j] > 0:
+            j -= 1
+        lo_bracket = k[j] if s[j] <= 0 else K_SCAN_MIN
+        j = i
+        while j < k.size - 1 and s[j] > 0:
+            j += 1
+        hi_bracket = k[j]
+        k_low = optimize.brentq(sigma, min(lo_bracket, k_top), k_top, xtol=WAVENUMBER_XTOL)
+        k_high = optimize.brentq(sigma, k_top, max(hi_bracket, k_top), xtol=WAVENUMBER_XTOL)
+        bands.append(UnstableBand(k_low=k_low, k_high=k_high, k_max=k_top, sigma_max=s_top))
+    return bands
+
+
+@dataclass(frozen=True)
+class LinearStability:
+    """Linear stability of the flat bed at one flux.
+
+    Attributes
+    ----------
+    model : str
+        Name of the saltation relation.
+    J : float
+        Flux.
+    critical : CriticalPoint
+        The critical point of the relation.
+    bands : list of UnstableBand
+        Unstable bands (empty below J_c).
+    k_max, sigma_max : float
+        Fastest-growing mode and its rate (over all bands); NaN if stable.
+    phase_velocity, group_velocity : float
+        At the fastest-growing mode; NaN if stable.
+    """
+
+    model: str
+    J: float
+    critical: CriticalPoint
+    bands: list[UnstableBand]
+    k_max: float
+    sigma_max: float
+    phase_velocity: float
+    group_velocity: float
+
+    @property
+    def stable(self) -> bool:
+        return not self.bands
+
+    def to_dict(self) -> dict:
+        d = self.critical.to_dict()
+        d.update(
+            J=self.J,
+            band=[[b.k_low, b.k_high] for b in self.bands],
+            k_max=self.k_max,
+            sigma_max=self.sigma_max,
+            phase_velocity=self.phase_velocity,
+            group_velocity=self.group_velocity,
+        )
+        return d
+
+
+def linear_stability(model: SaltationModel) -> LinearStability:
+    """Bands, fastest mode and velocities of the flat bed at the model's flux."""
+    bands = unstable_bands(model)
+    crit = critical_point(model)
+    if bands:
+        best = max(bands, key=lambda b: b.sigma_max)
+        k_top, s_top = best.k_max, best.sigma_max
+        vp = float(np.ravel(phase_velocity(model, k_top))[0])
+        vg = float(np.ravel(group_velocity(model, k_top))[0])
+    else:
+        k_top = s_top = vp = vg = float("nan")
+    return LinearStability(
+        model=model.name,
+        J=model.J,
+        critical=crit,
+        bands=bands,
+        k_max=k_top,
+        sigma_max=s_top,
+        phase_velocity=vp,
+        group_velocity=vg,
+    )

@@ -1,0 +1,203 @@
+"""The saltation-model abstraction that every solver in saltation consumes.
+
+A model is a small frozen dataclass. It supplies
+
+* its **linear symbol** :math:`\\sigma_k - i\\omega_k` (creep plus ``J`` times the
+  saltation part), used by linear theory, by the exponential integrator and as
+  the linear part of the Newton and weakly nonlinear solvers, and
+* its **saltation relation** as a map from takeoff points :math:`\\xi` to landing
+  points :math:`T(\\xi)`, together with the derivative of that map with respect
+  to the profile.
+
+From these two pieces this base class builds, once, the right-hand side of the
+evolution equation [Kurtze, Both & Hong (KBH), eq. 8]
+
+.. math:: h_t = h_{xx} + J\\left(\\frac{d\\xi}{dx} - 1\\right)
+
+in Fourier space. The gain term is the density of landing points: its Fourier
+coefficient is :math:`(J/\\ell)\\int_0^\\ell e^{-i\\kappa T(\\xi)}\\,d\\xi`, which sums
+over every takeoff point that lands at a given :math:`x` as KBH Section II asks,
+and conserves the mean height exactly (the :math:`\\kappa = 0` coefficient is
+``J`` for any profile). The trapezoid rule in :math:`\\xi` is spectrally accurate
+for a smooth periodic profile.
+
+A new saltation law is one new subclass: implement :meth:`saltation_symbol`,
+:meth:`landing_points` and :meth:`landing_sensitivity`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar, Protocol
+
+import numpy as np
+
+from .._errors import SaltationError
+from .._fourier import PeriodicProfile, to_grid, wavenumbers
+from .._validation import check_integer, check_positive
+
+__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError"]
+
+#: Quadrature points per retained Fourier mode. The integrand e^{-i kappa T}
+#: has a wider spectrum than h, so the trapezoid rule needs more points than
+#: the state has modes; 4 keeps aliasing below round-off for the smooth ripples
+#: of the paper (tests/test_models.py checks the convergence).
+QUADRATURE_POINTS_PER_MODE = 4
+
+
+class LandingPointError(SaltationError):
+    """The saltation relation could not be solved for a landing point."""
+
+
+class Profile(Protocol):
+    """What a saltation relation needs of the profile: values off the grid."""
+
+    length: float
+
+    def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray: ...
+
+
+def quadrature_size(n_modes: int, points_per_mode: int = QUADRATURE_POINTS_PER_MODE) -> int:
+    """Default number of quadrature points in xi for ``n_modes`` coefficients."""
+    return max(2 * n_modes, points_per_mode * n_modes)
+
+
+@dataclass(frozen=True)
+class SaltationModel(ABC):
+    """Base class of the ripple models.
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless saltation flux :math:`J = A b L_0 N / D` [KBH eq. 7], > 0.
+    """
+
+    J: float
+
+    #: Short name used by the CLI and in result files.
+    name: ClassVar[str] = ""
+    #: Human-readable name.
+    label: ClassVar[str] = ""
+    #: True if adding a constant to h leaves the dynamics unchanged.
+    height_shift_invariant: ClassVar[bool] = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "J", check_positive("J", self.J))
+
+    def with_flux(self, J: float) -> SaltationModel:
+        """The same saltation law at another flux ``J``."""
+        return dataclasses.replace(self, J=J)
+
+    # ------------------------------------------------------------------ linear
+    def creep_symbol(self, k: np.ndarray, ky: np.ndarray | float = 0.0) -> np.ndarray:
+        """Fourier symbol of the creep term, :math:`-(k^2 + k_y^2)` [KBH eqs. 8, 20]."""
+        k = np.asarray(k, dtype=float)
+        return -(k**2) - np.asarray(ky, dtype=float) ** 2 + 0j
+
+    @abstractmethod
+    def saltation_symbol(self, k: np.ndarray) -> np.ndarray:
+        """Fourier symbol of the linearised gain term per unit flux ``J``."""
+
+    def linear_symbol(self, k: np.ndarray, ky: np.ndarray | float = 0.0) -> np.ndarray:
+        """Complex growth rate :math:`\\sigma_k - i\\omega_k` of the mode e^{ikx} [KBH eq. 12].
+
+        A perturbation evolves as :math:`h_k(t) \\propto e^{(\\sigma_k - i\\omega_k)t}`.
+        """
+        k = np.asarray(k, dtype=float)
+        return self.creep_symbol(k, ky) + self.J * self.saltation_symbol(k)
+
+    def unstable_wavenumber_bound(self) -> float:
+        """A wave number above which no mode grows.
+
+        For a saltation symbol with :math:`|\\mathrm{Re}\\,S(k)| \\le k` (flight length
+        one, as in both relations of the paper), :math:`\\sigma_k < 0` for ``k > J``.
+        Subclasses with other saltation laws override this.
+        """
+        return max(self.J, 2.0 * np.pi) + 2.0 * np.pi
+
+    # --------------------------------------------------------------- nonlinear
+    @abstractmethod
+    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+        """Landing point :math:`T(\\xi)` of a grain taking off at each ``xi``.
+
+        Parameters
+        ----------
+        xi : array
+            Takeoff points (equispaced over one period).
+        h_xi : array
+            Profile height at ``xi``.
+        profile : Profile
+            The profile, for values at points off the grid.
+        """
+
+    @abstractmethod
+    def landing_sensitivity(
+        self,
+        xi: np.ndarray,
+        landing: np.ndarray,
+        profile: Profile,
+        dh_xi: np.ndarray,
+        dh_landing: np.ndarray,
+    ) -> np.ndarray:
+        """Change of the landing points under a profile change ``dh``.
+
+        ``dh_xi`` and ``dh_landing`` are ``dh`` at the takeoff and landing points;
+        they may carry a trailing axis of several directions at once.
+        """
+
+    def landing_map(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, PeriodicProfile]:
+        """Takeoff grid, landing points and profile for the state ``coefficients``."""
+        coefficients = np.asarray(coefficients, dtype=complex)
+        n_modes = coefficients.shape[-1]
+        n_quad = quadrature_size(n_modes) if n_quad is None else check_integer("n_quad", n_quad, minimum=2 * n_modes)
+        length = check_positive("length", length)
+        profile = PeriodicProfile(coefficients, length)
+        xi = np.arange(n_quad) * (length / n_quad)
+        h_xi = to_grid(coefficients, n_quad)
+        return xi, self.landing_points(xi, h_xi, profile), profile
+
+    def gain_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """Fourier coefficients of the gain term :math:`J\\,d\\xi/dx` [KBH eq. 8].
+
+        Computed as the density of landing points,
+        :math:`G_m = (J/N_q) \\sum_j e^{-i\\kappa_m T(\\xi_j)}`, by a direct sum.
+        """
+        xi, landing, _ = self.landing_map(coefficients, length, n_quad)
+        n_modes = np.shape(coefficients)[-1]
+        kappa = wavenumbers(n_modes, length)
+        phases = np.exp(-1j * np.multiply.outer(landing, kappa))
+        return self.J * phases.mean(axis=0)
+
+    def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """Time derivative of the coefficients, :math:`\\partial_t \\hat h_m` [KBH eq. 8]."""
+        c = np.asarray(coefficients, dtype=complex)
+        kappa = wavenumbers(c.shape[-1], length)
+        out = self.creep_symbol(kappa) * c + self.gain_coefficients(c, length, n_quad)
+        out[0] -= self.J
+        return out
+
+    def nonlinear_remainder(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None
+    ) -> np.ndarray:
+        """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
+        c = np.asarray(coefficients, dtype=complex)
+        kappa = wavenumbers(c.shape[-1], length)
+        return self.rhs(c, length, n_quad) - self.linear_symbol(kappa) * c
+
+    def min_landing_slope(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> float:
+        """Minimum of :math:`dT/d\\xi` over the takeoff points.
+
+        Negative where the landing map folds (several takeoff points land at one
+        point). The gain term stays correct there, but the integrand has kinks in
+        the profile's smoothness class and spectral accuracy degrades.
+        """
+        xi, landing, _ = self.landing_map(coefficients, length, n_quad)
+        n = xi.size
+        excess = np.fft.rfft(landing - xi)
+        kappa = 2.0 * np.pi * np.arange(excess.size) / length
+        slope = 1.0 + np.fft.irfft(1j * kappa * excess, n)
+        return float(slope.min())

@@ -1,0 +1,46 @@
+"""The Nishimori–Ouchi saltation relation [KBH eq. 7]."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ._base import Profile, SaltationModel
+
+__all__ = ["NishimoriOuchi"]
+
+
+@dataclass(frozen=True)
+class NishimoriOuchi(SaltationModel):
+    r"""Nishimori–Ouchi model: flight length grows with the takeoff height.
+
+    .. math::
+        h_t = h_{xx} + J\left(\frac{d\xi}{dx} - 1\right), \qquad x = \xi + 1 + h(\xi)
+
+    [KBH eqs. 7–8]. Linearising gives :math:`\sigma_k = -k^2 - Jk\sin k` and
+    :math:`\omega_k = Jk\cos k` [KBH eqs. 13–14]. The model is not invariant under
+    :math:`h \to h + c`; a flat bed at :math:`h_0 > -1` maps onto
+    :math:`h_0 = 0` by rescaling lengths (see :func:`saltation.flat_bed_rescaling`).
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless saltation flux, > 0.
+    """
+
+    name: ClassVar[str] = "no"
+    label: ClassVar[str] = "Nishimori–Ouchi"
+    height_shift_invariant: ClassVar[bool] = False
+
+    def saltation_symbol(self, k: np.ndarray) -> np.ndarray:
+        # Linearised gain of x = xi + 1 + h(xi): -ik e^{-ik} h_k.
+        k = np.asarray(k, dtype=float)
+        return -1j * k * np.exp(-1j * k)
+
+    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+        return xi + 1.0 + h_xi
+
+    def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
+        return dh_xi

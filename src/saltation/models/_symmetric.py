@@ -1,0 +1,89 @@
+"""The symmetric saltation relation of Kurtze, Both & Hong [KBH eq. 9]."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .._validation import check_integer, check_positive
+from ._base import LandingPointError, Profile, SaltationModel
+
+__all__ = ["Symmetric"]
+
+
+@dataclass(frozen=True)
+class Symmetric(SaltationModel):
+    r"""Symmetric model: flight length set by the height difference.
+
+    .. math::
+        h_t = h_{xx} + J\left(\frac{d\xi}{dx} - 1\right), \qquad
+        x = \xi + 1 + h(\xi) - h(x)
+
+    [KBH eqs. 4, 9]. It is invariant under :math:`h \to h + c`. Linearising gives
+    the same :math:`\sigma_k` as Nishimori–Ouchi and
+    :math:`\omega_k = -Jk(1 - \cos k)` [KBH Sec. III].
+
+    The landing point of a grain from :math:`\xi` solves
+    :math:`x + h(x) = \xi + 1 + h(\xi)`. It is found by Newton's method started
+    at the flat-bed root :math:`x = \xi + 1`, with :math:`h` and :math:`h'`
+    summed spectrally at the iterates. Where :math:`x + h(x)` is not monotone the
+    equation has several roots; the one taken is the root that Newton reaches
+    from :math:`\xi + 1`, which is the continuation of the flat-bed landing point
+    and the only root while :math:`1 + h' > 0` everywhere.
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless saltation flux, > 0.
+    landing_tol : float
+        Newton stops when the landing-point update is below this (units of L0).
+    landing_max_iterations : int
+        Newton iterations before :class:`LandingPointError` is raised.
+    """
+
+    landing_tol: float = 1e-14
+    landing_max_iterations: int = 50
+
+    name: ClassVar[str] = "symmetric"
+    label: ClassVar[str] = "symmetric"
+    height_shift_invariant: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "landing_tol", check_positive("landing_tol", self.landing_tol))
+        object.__setattr__(
+            self,
+            "landing_max_iterations",
+            check_integer("landing_max_iterations", self.landing_max_iterations),
+        )
+
+    def saltation_symbol(self, k: np.ndarray) -> np.ndarray:
+        # Linearised landing point: T = xi + 1 + h(xi) - h(xi + 1).
+        k = np.asarray(k, dtype=float)
+        return -1j * k * (np.exp(-1j * k) - 1.0)
+
+    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+        target = xi + 1.0 + h_xi
+        landing = xi + 1.0
+        for _ in range(self.landing_max_iterations):
+            slope = 1.0 + profile(landing, 1)
+            step = (landing + profile(landing) - target) / slope
+            landing = landing - step
+            if np.max(np.abs(step)) < self.landing_tol:
+                return landing
+        worst = int(np.argmax(np.abs(step)))
+        raise LandingPointError(
+            f"symmetric saltation relation: Newton for the landing point did not converge "
+            f"from takeoff point xi = {xi[worst]:.6g} (last step {abs(step[worst]):.3g}, "
+            f"1 + h' = {slope[worst]:.3g} there); the profile is too steep "
+            f"(1 + h' near 0). Lower the amplitude or J, or raise landing_max_iterations."
+        )
+
+    def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
+        # Differentiate T + h(T) = xi + 1 + h(xi): (1 + h'(T)) dT = dh(xi) - dh(T).
+        slope = 1.0 + profile(landing, 1)
+        if np.ndim(dh_xi) > np.ndim(slope):
+            slope = slope[..., None]
+        return (dh_xi - dh_landing) / slope
