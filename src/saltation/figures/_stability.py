@@ -35,7 +35,7 @@ def plot_neutral_curve(
     ax.set_xlim(lo, hi)
     ax.set_xlabel("wave number k  [1/L0]")
     ax.set_ylabel("flux J")
-    ax.set_title("stable above / unstable inside the curve")
+    ax.set_title("flat bed unstable above the neutral curve")
     ax.legend(loc="upper center", fontsize="small")
     return ax
 

@@ -1,0 +1,42 @@
+"""Test configuration: strict floating point, headless matplotlib, seeded randomness."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg", force=True)
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("saltation", deadline=None, max_examples=40, derandomize=True)
+settings.load_profile("saltation")
+
+
+@pytest.fixture(autouse=True)
+def _strict_floating_point():
+    """Every test runs with numpy raising on overflow, division by zero and invalid values."""
+    old = np.seterr(all="raise")
+    try:
+        yield
+    finally:
+        np.seterr(**old)
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A seeded random generator."""
+    return np.random.default_rng(20261214)
