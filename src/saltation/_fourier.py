@@ -35,7 +35,7 @@ def to_grid(coefficients: np.ndarray, n_points: int) -> np.ndarray:
     n_modes = c.shape[-1]
     if n_points < 2 * n_modes - 1:
         raise ValueError(f"n_points must be >= {2 * n_modes - 1} for {n_modes} modes, got {n_points}")
-    padded = np.zeros(c.shape[:-1] + (n_points // 2 + 1,), dtype=complex)
+    padded = np.zeros((*c.shape[:-1], n_points // 2 + 1), dtype=complex)
     padded[..., :n_modes] = c
     return np.fft.irfft(padded * n_points, n_points)
 

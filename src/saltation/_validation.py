@@ -21,21 +21,21 @@ __all__ = [
 ]
 
 
-def check_finite(name: str, value: object) -> float:
+def check_finite(name: str, value: object, requirement: str = "finite") -> float:
     """Return ``value`` as a float, or raise if it is not a finite real number."""
     if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
         raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
     value = float(value)
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise ValueError(f"{name} must be {requirement}, got {value!r}")
     return value
 
 
 def check_positive(name: str, value: object, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a float, or raise unless it is finite and > 0 (>= 0)."""
-    value = check_finite(name, value)
+    bound = ">= 0" if allow_zero else "> 0"
+    value = check_finite(name, value, f"finite and {bound}")
     if value < 0 or (value == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {bound}, got {value!r}")
     return value
 

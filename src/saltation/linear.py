@@ -39,6 +39,12 @@ WAVENUMBER_XTOL = 1e-13
 K_SCAN_MIN = 1e-6
 
 
+def _shaped(values) -> np.ndarray:
+    # A scalar wave number gives a numpy scalar, an array gives an array.
+    values = np.asarray(values)
+    return values[()] if values.ndim == 0 else values
+
+
 def _model(model: str | type[SaltationModel] | SaltationModel) -> SaltationModel:
     # Critical values do not depend on J; any positive J gives the symbol's shape.
     return model if isinstance(model, SaltationModel) else get_model(model, J=1.0)
@@ -57,19 +63,19 @@ def growth_rate(model: SaltationModel, k: np.ndarray | float, ky: np.ndarray | f
         Transverse wave number (2D bed), in units of 1/L0.
     """
     k = check_positive_array("k", k)
-    return np.real(model.linear_symbol(k, ky))
+    return _shaped(np.real(model.linear_symbol(k, ky)))
 
 
 def frequency(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
     """Linear frequency :math:`\\omega_k` [KBH eq. 14 and the symmetric form after it]."""
     k = check_positive_array("k", k)
-    return -np.imag(model.linear_symbol(k))
+    return _shaped(-np.imag(model.linear_symbol(k)))
 
 
 def phase_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
     """Phase velocity :math:`\\omega_k/k` in units of D/L0; negative means upwind [KBH Sec. III]."""
     k = check_positive_array("k", k)
-    return frequency(model, k) / k
+    return _shaped(frequency(model, k) / k)
 
 
 def group_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
@@ -80,7 +86,7 @@ def group_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
     """
     k = check_positive_array("k", k)
     res = derivative(lambda kk: -np.imag(model.linear_symbol(kk)), k)
-    return np.asarray(res.df)
+    return _shaped(np.asarray(res.df))
 
 
 def neutral_flux(model: str | type[SaltationModel] | SaltationModel, k: np.ndarray | float) -> np.ndarray:

@@ -7,8 +7,6 @@ a numerical failure prints one line and exits with status 1; Ctrl-C exits 130.
 
 from __future__ import annotations
 
-import sys
-
 import click
 
 from .._errors import SaltationError
@@ -53,7 +51,3 @@ def main(argv: list[str] | None = None) -> int:
         click.echo("saltation: interrupted", err=True)
         return 130
     return result if isinstance(result, int) else 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -34,9 +34,7 @@ def linear(model: str, J: float | None, as_json: bool, plot: str | None) -> None
         return
     click.echo(f"model: {crit.model}")
     click.echo(f"critical point: k_c = {crit.k_c:.6f}, J_c = {crit.J_c:.6f}, wavelength_c = {crit.wavelength_c:.6f}")
-    click.echo(
-        f"at onset: phase velocity = {crit.phase_velocity_c:.6f}, group velocity = {crit.group_velocity_c:.6f}"
-    )
+    click.echo(f"at onset: phase velocity = {crit.phase_velocity_c:.6f}, group velocity = {crit.group_velocity_c:.6f}")
     if J is not None:
         if stability.stable:
             click.echo(f"J = {J}: flat bed stable (J < J_c)")

@@ -54,7 +54,8 @@ class LandingPointError(SaltationError):
 class Profile(Protocol):
     """What a saltation relation needs of the profile: values off the grid."""
 
-    length: float
+    @property
+    def length(self) -> float: ...
 
     def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray: ...
 
@@ -166,7 +167,7 @@ class SaltationModel(ABC):
         Computed as the density of landing points,
         :math:`G_m = (J/N_q) \\sum_j e^{-i\\kappa_m T(\\xi_j)}`, by a direct sum.
         """
-        xi, landing, _ = self.landing_map(coefficients, length, n_quad)
+        _xi, landing, _ = self.landing_map(coefficients, length, n_quad)
         n_modes = np.shape(coefficients)[-1]
         kappa = wavenumbers(n_modes, length)
         phases = np.exp(-1j * np.multiply.outer(landing, kappa))
@@ -180,9 +181,7 @@ class SaltationModel(ABC):
         out[0] -= self.J
         return out
 
-    def nonlinear_remainder(
-        self, coefficients: np.ndarray, length: float, n_quad: int | None = None
-    ) -> np.ndarray:
+    def nonlinear_remainder(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
         """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
         c = np.asarray(coefficients, dtype=complex)
         kappa = wavenumbers(c.shape[-1], length)
