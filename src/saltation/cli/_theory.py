@@ -1,0 +1,101 @@
+"""``saltation theory`` and ``saltation eckhaus``: weakly nonlinear theory [KBH Sec. IV, Appendix]."""
+
+from __future__ import annotations
+
+import click
+
+from .. import weakly_nonlinear as wn
+from ..linear import critical_point
+from ..models import get_model
+from ._common import emit_json, json_option, model_option
+
+_PREDICTION_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "group_velocity", "landau")
+
+
+@click.command()
+@model_option
+@click.option("--J", "J", type=float, default=None, help="Flux J (> 0): predict the ripple at (J, k).")
+@click.option("--k", "k", type=float, default=None, help="Wave number k (> 0); default k_c. Needs --J.")
+@json_option
+def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
+    """Weakly nonlinear coefficients (eqs. 37-42 / 48-53), or the predicted ripple at (J, k)."""
+    if k is not None and J is None:
+        raise click.BadParameter("--k needs --J", param_hint="--k")
+    coeffs = wn.series(model)
+    result: dict = {key: None for key in _PREDICTION_KEYS}
+    result.update(model=coeffs.model, k_c=coeffs.k_c, J_c=coeffs.J_c, q0=coeffs.q0, series=coeffs.to_dict())
+    prediction = None
+    if J is not None:
+        kk = coeffs.k_c if k is None else k
+        prediction = wn.ripple_prediction(get_model(model, J), kk)
+        result.update(prediction.to_dict())
+    if as_json:
+        emit_json(result)
+        return
+    click.echo(f"model: {coeffs.model}   k_c = {coeffs.k_c:.6f}, J_c = {coeffs.J_c:.6f}, q0 = {coeffs.q0:.6f}")
+    click.echo("expansions, J = J_c + eps^2, k = k_c + eps q   (coefficients of eps^n q^m):")
+    for name in coeffs.names:
+        s = getattr(coeffs, name)
+        parts = [
+            f"{c:+.6g} eps^{n} q^{m}"
+            for n, poly in sorted(s.terms.items())
+            for m, c in enumerate(poly)
+            if abs(c) > 1e-9 * max(1.0, abs(poly).max())
+        ]
+        click.echo(f"  {name:18s} = " + " ".join(parts))
+    if prediction is not None:
+        p = prediction
+        click.echo(f"prediction at J = {p.J}, k = {p.k:.6f}: ripple exists: {p.exists}")
+        click.echo(
+            f"  a1 = {p.a1:.6g}, r2 = {p.r2:.6g}, theta2 = {p.theta2:.6g}, r3 = {p.r3:.6g}, theta3 = {p.theta3:.6g}"
+        )
+        click.echo(
+            f"  phase velocity = {p.phase_velocity:.6g}, group velocity = {p.group_velocity:.6g}, "
+            f"landau = {p.landau:.6g}"
+        )
+
+
+@click.command()
+@model_option
+@click.option("--J", "J", type=float, default=None, help="Flux J (> J_c): also report the bands.")
+@json_option
+def eckhaus(model: str, J: float | None, as_json: bool) -> None:
+    """Eckhaus boundary: the Appendix as printed, and the program's own sideband analysis."""
+    printed = wn.eckhaus_printed(model)
+    rederived = wn.eckhaus_rederived(model)
+    result: dict = {"model": printed.constants.model, "printed": printed.to_dict(), "rederived": rederived.to_dict()}
+    if J is not None:
+        if J <= critical_point(model).J_c:
+            raise click.BadParameter(f"J must exceed J_c = {printed.constants.J_c:.6f}, got {J}", param_hint="--J")
+        result["J"] = J
+        result["bands"] = {
+            "existence": list(rederived.existence_band(J)),
+            "eckhaus_printed": list(printed.eckhaus_band(J)) if printed.status == 0 else None,
+            "eckhaus_rederived": list(rederived.eckhaus_band(J)),
+        }
+    if as_json:
+        emit_json(result)
+        return
+    c = printed.constants
+    click.echo(f"model: {c.model}   k_c = {c.k_c:.6f}, J_c = {c.J_c:.6f}, q0 = {c.q0:.6f}")
+    click.echo(
+        f"as printed (A-4)/(A-13): alpha0 = {c.alpha0:.6f} ({c.alpha0_without_second_harmonic:.6f} without "
+        f"2nd harmonic), beta = {c.beta:.6f}"
+    )
+    if printed.status == 0:
+        click.echo(
+            f"  max of (A-13) = {printed.a13_max:.6f}, stable |q| < {printed.stable_fraction:.6f} q0, "
+            f"edge amplitude ratio {printed.edge_amplitude_ratio:.6f}, band coefficient {printed.band_coefficient:.6f}"
+        )
+    else:
+        click.echo(f"  {printed.message}")
+    gl = rederived.ginzburg_landau
+    click.echo(
+        f"rederived (CGLE sidebands, b = {gl.b:.6f}, c = {gl.c:.6f}): stable |q| < "
+        f"{rederived.stable_fraction:.6f} q0, edge amplitude ratio {rederived.edge_amplitude_ratio:.6f}, "
+        f"band coefficient {rederived.band_coefficient:.6f}; mean-mode feedback ~ kappa^{rederived.mean_mode_order:.2f}"
+    )
+    if J is not None:
+        for name, band in result["bands"].items():
+            if band is not None:
+                click.echo(f"  J = {J}: {name:18s} {band[0]:.6f} < k < {band[1]:.6f}")

@@ -1,0 +1,75 @@
+"""Weakly nonlinear theory of the ripples near onset [KBH Sec. IV and Appendix].
+
+Everything is derived from the model: the quadratic and cubic Fourier
+interaction coefficients are extracted from the model's own gain functional by
+Cauchy integrals over complex profiles (:mod:`._interactions`), so a new
+saltation relation (a subclass of :class:`~saltation.SaltationModel`) gets its
+Landau constant, harmonics, velocities, expansions and Eckhaus boundary without
+new algebra. No number printed in the paper is typed in; docs/errata.md compares.
+"""
+
+from __future__ import annotations
+
+from ._amplitude import (
+    HarmonicCoefficients,
+    WeaklyNonlinearPrediction,
+    harmonic_coefficients,
+    landau_coefficient,
+    landau_constant,
+    ripple_prediction,
+)
+from ._appendix import (
+    AppendixConstants,
+    EckhausPrinted,
+    appendix_a4,
+    appendix_a11_sides,
+    appendix_a12_stable,
+    appendix_a13,
+    appendix_constants,
+    eckhaus_printed,
+)
+from ._eckhaus import (
+    EckhausRederived,
+    GinzburgLandau,
+    eckhaus_rederived,
+    ginzburg_landau,
+    mean_mode_coupling,
+    sideband_growth,
+)
+from ._interactions import (
+    ComplexFourierProfile,
+    RippleInteractions,
+    interaction_coefficient,
+    ripple_interactions,
+)
+from ._series import Series, WeaklyNonlinearSeries, series
+
+__all__ = [
+    "AppendixConstants",
+    "ComplexFourierProfile",
+    "EckhausPrinted",
+    "EckhausRederived",
+    "GinzburgLandau",
+    "HarmonicCoefficients",
+    "RippleInteractions",
+    "Series",
+    "WeaklyNonlinearPrediction",
+    "WeaklyNonlinearSeries",
+    "appendix_a4",
+    "appendix_a11_sides",
+    "appendix_a12_stable",
+    "appendix_a13",
+    "appendix_constants",
+    "eckhaus_printed",
+    "eckhaus_rederived",
+    "ginzburg_landau",
+    "harmonic_coefficients",
+    "interaction_coefficient",
+    "landau_coefficient",
+    "landau_constant",
+    "mean_mode_coupling",
+    "ripple_interactions",
+    "ripple_prediction",
+    "series",
+    "sideband_growth",
+]

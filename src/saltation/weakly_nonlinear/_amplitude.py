@@ -1,0 +1,267 @@
+"""Amplitude equation of the fundamental and the slaved harmonics [KBH Sec. IV].
+
+With two-sided amplitudes :math:`h = A e^{ikx} + B e^{2ikx} + C e^{3ikx} + \\mathrm{c.c.}`
+(mean height zero: the mean is exactly conserved, so :math:`M_0 = 0`), the
+evolution equation gives, to cubic order,
+
+.. math::
+   \\dot A = L_k A + Q_{2,-1} B\\bar A + C_{1,1,-1} A^2\\bar A,\\qquad
+   \\dot B = L_{2k} B + Q_{1,1} A^2,\\qquad
+   \\dot C = L_{3k} C + Q_{1,2} AB + C_{1,1,1} A^3,
+
+with :math:`L_{nk}` the linear symbol and the coefficients of
+:func:`~saltation.weakly_nonlinear.ripple_interactions`. The harmonics relax on
+times O(1) while :math:`A` varies on times :math:`O(\\epsilon^{-2})`, so they are
+slaved to it, rotating with the linear frequency [KBH eqs. 34–35]:
+:math:`B = Q_{1,1}A^2/(-2i\\omega_k - L_{2k})`, and likewise for C. (Using
+:math:`2L_k` instead of :math:`-2i\\omega_k` changes the results at
+:math:`O(\\epsilon^2)`, beyond the order of the theory.) Substituting gives the
+Stuart–Landau equation :math:`\\dot A = L_k A + \\Gamma |A|^2 A`. In the paper's
+real form, :math:`a_1 = 2|A| = \\epsilon M`,
+
+.. math:: \\dot a_1 = \\sigma_k a_1 - \\lambda a_1^3,\\qquad
+   \\dot\\varphi = \\omega_k + \\mu a_1^2,\\qquad \\lambda + i\\mu = -\\Gamma/4
+
+[KBH eqs. 32–33, 36], so the steady amplitude is :math:`a_1^2 = \\sigma_k/\\lambda`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_positive
+from ..diagnostics import wrap_phase
+from ..linear import group_velocity as linear_group_velocity
+from ..models import SaltationModel
+from ._interactions import RippleInteractions, ripple_interactions
+
+__all__ = [
+    "HarmonicCoefficients",
+    "WeaklyNonlinearPrediction",
+    "harmonic_coefficients",
+    "landau_coefficient",
+    "landau_constant",
+    "ripple_prediction",
+    "GROUP_VELOCITY_STEP",
+]
+
+#: Relative step in k of the five-point difference for the k-derivative of the
+#: nonlinear frequency shift (the coefficients are accurate to ~1e-12, so the
+#: derivative is accurate to ~1e-8).
+GROUP_VELOCITY_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class HarmonicCoefficients:
+    """Cubic-order coefficients of a ripple of wave number k at flux J.
+
+    Attributes
+    ----------
+    k, J : float
+        Wave number (1/L0) and flux.
+    linear : complex
+        :math:`L_k = \\sigma_k - i\\omega_k`.
+    gamma : complex
+        Cubic coefficient :math:`\\Gamma` of :math:`\\dot A = L_k A + \\Gamma|A|^2A`.
+    gamma_direct : complex
+        Its part from the cubic interaction alone (no second harmonic).
+    second : complex
+        :math:`B/A^2` of the slaved second harmonic.
+    third : complex
+        :math:`C/A^3` of the slaved third harmonic.
+    """
+
+    k: float
+    J: float
+    linear: complex
+    gamma: complex
+    gamma_direct: complex
+    second: complex
+    third: complex
+
+    @property
+    def landau(self) -> complex:
+        """:math:`\\lambda + i\\mu = -\\Gamma/4`: real part damps a1, imaginary part shifts the frequency."""
+        return -self.gamma / 4.0
+
+    @property
+    def r2(self) -> float:
+        """:math:`a_2/a_1^2 = |B/A^2|/2` [KBH eq. 41]."""
+        return float(abs(self.second) / 2.0)
+
+    @property
+    def theta2(self) -> float:
+        """:math:`\\theta_2 = \\arg(B/A^2)` in the convention of :mod:`saltation.diagnostics`."""
+        return float(wrap_phase(np.angle(self.second)))
+
+    @property
+    def r3(self) -> float:
+        """:math:`a_3/a_1^3 = |C/A^3|/4` [KBH eq. 42]."""
+        return float(abs(self.third) / 4.0)
+
+    @property
+    def theta3(self) -> float:
+        """:math:`\\theta_3 = \\arg(C/A^3)`."""
+        return float(wrap_phase(np.angle(self.third)))
+
+
+def _coefficients_from(inter: RippleInteractions, J: float) -> HarmonicCoefficients:
+    L1, L2, L3 = inter.linear
+    omega = -L1.imag
+    second = inter.q11 / (-2j * omega - L2)
+    gamma = inter.q2m1 * second + inter.c11m1
+    third = (inter.q12 * second + inter.c111) / (-3j * omega - L3)
+    return HarmonicCoefficients(
+        k=inter.k,
+        J=J,
+        linear=complex(L1),
+        gamma=complex(gamma),
+        gamma_direct=complex(inter.c11m1),
+        second=complex(second),
+        third=complex(third),
+    )
+
+
+def harmonic_coefficients(model: SaltationModel, k: float) -> HarmonicCoefficients:
+    """Cubic coefficient and slaved harmonics of the ripple of wave number ``k`` [KBH eqs. 32–36].
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The model at the flux of interest.
+    k : float
+        Fundamental wave number (1/L0), > 0.
+    """
+    return _coefficients_from(ripple_interactions(model, k), model.J)
+
+
+def landau_coefficient(model: SaltationModel, k: float) -> complex:
+    """:math:`\\lambda + i\\mu`: Landau constant plus i times the frequency-shift coefficient.
+
+    In :math:`\\dot a_1 = \\sigma_k a_1 - \\lambda a_1^3`, :math:`\\dot\\varphi = \\omega_k + \\mu a_1^2`
+    [KBH eqs. 33, 36] with :math:`a_1 = \\epsilon M`.
+    """
+    return harmonic_coefficients(model, k).landau
+
+
+def landau_constant(model: SaltationModel, k: float) -> float:
+    """The real Landau constant :math:`\\lambda` of [KBH eq. 36].
+
+    :math:`\\dot M = \\sigma M - \\epsilon^2\\lambda M^3`, i.e. :math:`\\dot a_1 = \\sigma a_1 - \\lambda a_1^3`.
+    """
+    return float(landau_coefficient(model, k).real)
+
+
+def _frequency_shift_slope(model: SaltationModel, k: float, step: float = GROUP_VELOCITY_STEP) -> float:
+    # Five-point central difference of mu(k); mu is smooth and accurate to ~1e-12.
+    h = step * k
+    mu = [landau_coefficient(model, k + j * h).imag for j in (-2, -1, 1, 2)]
+    return float((mu[0] - 8.0 * mu[1] + 8.0 * mu[2] - mu[3]) / (12.0 * h))
+
+
+@dataclass(frozen=True)
+class WeaklyNonlinearPrediction:
+    """Weakly nonlinear ripple of wave number k at flux J [KBH eqs. 36–42].
+
+    Attributes
+    ----------
+    model : str
+        Name of the saltation relation.
+    J, k : float
+        Flux and wave number (1/L0).
+    sigma, omega : float
+        Linear growth rate and frequency of the fundamental.
+    landau : float
+        :math:`\\lambda` (units of D/L0^2 per (L0/b)^2).
+    frequency_shift : float
+        :math:`\\mu`: :math:`\\dot\\varphi = \\omega_k + \\mu a_1^2`.
+    exists : bool
+        True if :math:`\\sigma_k/\\lambda > 0` (a supercritical ripple exists).
+    a1 : float
+        :math:`\\epsilon M = \\sqrt{\\sigma_k/\\lambda}` (NaN unless ``exists``), units L0/b.
+    r2, theta2, r3, theta3 : float
+        Harmonic ratios and phases, convention of :mod:`saltation.diagnostics`.
+    phase_velocity : float
+        :math:`(\\omega_k + \\mu a_1^2)/k`, D/L0 (the linear value if no ripple exists).
+    group_velocity : float
+        :math:`\\partial_k(\\omega_k + \\mu(k) a_1^2)` at fixed amplitude, D/L0
+        (the convention of KBH eq. 40; see docs/errata.md).
+    """
+
+    model: str
+    J: float
+    k: float
+    sigma: float
+    omega: float
+    landau: float
+    frequency_shift: float
+    exists: bool
+    a1: float
+    r2: float
+    theta2: float
+    r3: float
+    theta3: float
+    phase_velocity: float
+    group_velocity: float
+
+    def to_dict(self) -> dict:
+        """Keys shared with the simulator (``a1, r2, theta2, r3, theta3, phase_velocity``) and more."""
+        return {
+            "model": self.model,
+            "J": self.J,
+            "k": self.k,
+            "a1": self.a1,
+            "r2": self.r2,
+            "theta2": self.theta2,
+            "r3": self.r3,
+            "theta3": self.theta3,
+            "phase_velocity": self.phase_velocity,
+            "group_velocity": self.group_velocity,
+            "landau": self.landau,
+            "frequency_shift": self.frequency_shift,
+            "sigma": self.sigma,
+            "omega": self.omega,
+            "mean_height": 0.0,
+            "exists": self.exists,
+        }
+
+
+def ripple_prediction(model: SaltationModel, k: float) -> WeaklyNonlinearPrediction:
+    """Weakly nonlinear prediction for the ripple of wave number ``k`` at the model's J.
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The model at the flux of interest.
+    k : float
+        Wave number (1/L0), > 0; the theory is asymptotic for k near k_c and J near J_c.
+    """
+    k = check_positive("k", k)
+    coef = harmonic_coefficients(model, k)
+    sigma, omega = coef.linear.real, -coef.linear.imag
+    lam, mu = coef.landau.real, coef.landau.imag
+    a1_sq = sigma / lam
+    exists = bool(a1_sq > 0)
+    a1 = float(np.sqrt(a1_sq)) if exists else float("nan")
+    shift = mu * a1_sq if exists else 0.0
+    slope = float(np.ravel(linear_group_velocity(model, k))[0])
+    vg = slope + (_frequency_shift_slope(model, k) * a1_sq if exists else 0.0)
+    return WeaklyNonlinearPrediction(
+        model=model.name,
+        J=model.J,
+        k=k,
+        sigma=float(sigma),
+        omega=float(omega),
+        landau=float(lam),
+        frequency_shift=float(mu),
+        exists=exists,
+        a1=a1,
+        r2=coef.r2,
+        theta2=coef.theta2,
+        r3=coef.r3,
+        theta3=coef.theta3,
+        phase_velocity=float((omega + shift) / k),
+        group_velocity=float(vg),
+    )

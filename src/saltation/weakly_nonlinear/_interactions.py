@@ -1,0 +1,182 @@
+"""Fourier interaction coefficients of the gain term, extracted from the model itself.
+
+The gain term of every saltation model [KBH eq. 8],
+
+.. math:: G_m[h] = \\frac{J}{\\ell}\\int_0^\\ell e^{-i\\kappa_m T(\\xi)}\\,d\\xi
+   \\approx \\frac{J}{N_q}\\sum_j e^{-i\\kappa_m T(\\xi_j)},
+
+is an analytic functional of the profile. Evaluated on a *complex* profile
+:math:`h = \\sum_j z_j e^{i\\kappa n_j x}` with independent complex amplitudes
+:math:`z_j`, it is a convergent power series in the :math:`z_j`; its Taylor
+coefficients are the quadratic, cubic, ... Fourier interaction coefficients of
+the evolution equation (the all-orders form of KBH eq. 29 for Nishimori–Ouchi,
+the first terms of KBH eq. 43 for the symmetric relation). They are extracted
+here by discrete Cauchy integrals: :math:`z_j = r e^{i\\phi_j}` on an equispaced
+grid of phases, and an FFT over the phases picks out one monomial. The error is
+aliasing from monomials whose degrees differ by a multiple of the phase-grid
+size, of relative size :math:`(\\kappa r)^{P}`: spectrally small.
+
+No expansion is typed in, so any subclass of :class:`SaltationModel` gets its
+weakly nonlinear theory from its :meth:`~SaltationModel.landing_points` alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_integer, check_positive
+from ..models import SaltationModel
+
+__all__ = [
+    "ComplexFourierProfile",
+    "interaction_coefficient",
+    "RippleInteractions",
+    "ripple_interactions",
+    "CAUCHY_RADIUS",
+    "CAUCHY_PHASES",
+    "INTERACTION_QUADRATURE",
+]
+
+#: Size of the complex amplitudes on the Cauchy circle, as a fraction of one
+#: flight length per radian of the largest wave number involved (kappa * r).
+#: Small enough that aliasing from monomials P degrees higher is below round-off,
+#: large enough that round-off divided by r**degree stays ~1e-12.
+CAUCHY_RADIUS = 0.15
+#: Phases per amplitude on the Cauchy grid (P): monomials whose degrees agree
+#: modulo P alias onto each other.
+CAUCHY_PHASES = 12
+#: Quadrature points in xi per period of the base wave number.
+INTERACTION_QUADRATURE = 16
+
+
+@dataclass(frozen=True)
+class ComplexFourierProfile:
+    """A batch of complex profiles :math:`h_b(x) = \\sum_j z_{bj} e^{i\\kappa n_j x}`.
+
+    Implements the :class:`saltation.models.Profile` protocol for complex
+    amplitudes, so that a model's own :meth:`landing_points` can be evaluated
+    off the real axis of profile space. ``x`` passed to :meth:`__call__` has the
+    batch as its trailing axis.
+
+    Parameters
+    ----------
+    amplitudes : complex array, shape (B, d)
+        :math:`z_{bj}` for batch member ``b`` and mode ``j``.
+    modes : int array, shape (d,)
+        Mode indices :math:`n_j` (may be negative).
+    length : float
+        Period :math:`\\ell`; :math:`\\kappa = 2\\pi/\\ell`.
+    """
+
+    amplitudes: np.ndarray
+    modes: np.ndarray
+    length: float
+
+    def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        kappa = 2.0 * np.pi * np.asarray(self.modes, dtype=float) / self.length
+        weights = self.amplitudes * (1j * kappa) ** derivative  # (B, d)
+        phase = np.exp(1j * np.asarray(x, dtype=complex)[..., None] * kappa)  # (..., B, d)
+        return np.sum(phase * weights, axis=-1)
+
+
+def interaction_coefficient(
+    model: SaltationModel,
+    length: float,
+    modes: tuple[int, ...] | list[int],
+    powers: tuple[int, ...] | list[int],
+    out_mode: int,
+    *,
+    radius: float = CAUCHY_RADIUS,
+    n_phase: int = CAUCHY_PHASES,
+    n_quad: int | None = None,
+) -> complex:
+    """Taylor coefficient of :math:`\\prod_j z_j^{p_j}` in the gain :math:`G_{\\rm out}[h]`.
+
+    With :math:`h = \\sum_j z_j e^{i\\kappa n_j x}` (two-sided Fourier amplitudes,
+    :math:`\\kappa = 2\\pi/\\ell`), the gain's Fourier coefficient at
+    :math:`\\kappa n_{\\rm out}` is :math:`\\sum_p c_p z^p`; this returns
+    :math:`c_p` for ``p = powers``. It vanishes unless
+    :math:`\\sum_j p_j n_j = n_{\\rm out}`.
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The model (its J multiplies the gain).
+    length : float
+        Period of the profile (units of L0).
+    modes : sequence of int
+        Mode indices :math:`n_j` of the independent amplitudes.
+    powers : sequence of int
+        Exponents :math:`p_j \\ge 0`, each below ``n_phase``.
+    out_mode : int
+        Mode index of the gain coefficient.
+    radius : float
+        :math:`\\kappa_{\\max} |z_j|` on the Cauchy circle (dimensionless).
+    n_phase : int
+        Phases per amplitude (P).
+    n_quad : int, optional
+        Quadrature points in one period; by default
+        :data:`INTERACTION_QUADRATURE` times the largest |mode|.
+    """
+    length = check_positive("length", length)
+    modes_a = np.asarray(modes, dtype=int)
+    powers_a = np.asarray(powers, dtype=int)
+    if modes_a.ndim != 1 or modes_a.shape != powers_a.shape or modes_a.size == 0:
+        raise ValueError(f"modes and powers must be equal-length 1-D sequences, got {modes!r} and {powers!r}")
+    n_phase = check_integer("n_phase", n_phase, minimum=2)
+    if np.any(powers_a < 0) or np.any(powers_a >= n_phase):
+        raise ValueError(f"powers must lie in [0, n_phase = {n_phase}), got {powers!r}")
+    radius = check_positive("radius", radius)
+    n_max = int(max(np.max(np.abs(modes_a)), abs(int(out_mode)), 1))
+    n_quad = INTERACTION_QUADRATURE * n_max if n_quad is None else check_integer("n_quad", n_quad, minimum=4)
+    kappa = 2.0 * np.pi / length
+    r = radius / (kappa * n_max)
+    d = modes_a.size
+    phi = 2.0 * np.pi * np.arange(n_phase) / n_phase
+    grids = np.meshgrid(*([phi] * d), indexing="ij")
+    z = r * np.exp(1j * np.stack([g.reshape(-1) for g in grids], axis=-1))  # (B, d)
+    profile = ComplexFourierProfile(amplitudes=z, modes=modes_a, length=length)
+    xi = np.arange(n_quad)[:, None] * (length / n_quad) + np.zeros(z.shape[0])  # (Nq, B)
+    h_xi = profile(xi)
+    landing = model.landing_points(xi, h_xi, profile)
+    gain = model.J * np.mean(np.exp(-1j * kappa * out_mode * landing), axis=0)  # (B,)
+    spectrum = np.fft.fftn(gain.reshape((n_phase,) * d)) / n_phase**d
+    return complex(spectrum[tuple(powers_a)] / r ** int(powers_a.sum()))
+
+
+@dataclass(frozen=True)
+class RippleInteractions:
+    """The interaction coefficients a ripple of wave number k needs [KBH eqs. 32–35].
+
+    Two-sided amplitudes: :math:`h = A e^{ikx} + B e^{2ikx} + C e^{3ikx} + \\mathrm{c.c.}`.
+    Each coefficient multiplies the named monomial in :math:`\\dot{\\hat h}` of the
+    named mode (``q11``: :math:`A^2 \\to 2k`; ``q2m1``: :math:`B\\bar A \\to k`;
+    ``c11m1``: :math:`A^2\\bar A \\to k`; ``q12``: :math:`AB \\to 3k`;
+    ``c111``: :math:`A^3 \\to 3k`), and ``linear`` holds :math:`L_{nk}`, n = 1, 2, 3.
+    """
+
+    k: float
+    linear: np.ndarray
+    q11: complex
+    q2m1: complex
+    c11m1: complex
+    q12: complex
+    c111: complex
+
+
+def ripple_interactions(model: SaltationModel, k: float) -> RippleInteractions:
+    """Interaction coefficients of a ripple with fundamental wave number ``k``."""
+    k = check_positive("k", k)
+    length = 2.0 * np.pi / k
+    linear = np.asarray(model.linear_symbol(k * np.arange(1, 4)), dtype=complex)
+    return RippleInteractions(
+        k=k,
+        linear=linear,
+        q11=interaction_coefficient(model, length, (1,), (2,), 2),
+        q2m1=interaction_coefficient(model, length, (2, -1), (1, 1), 1),
+        c11m1=interaction_coefficient(model, length, (1, -1), (2, 1), 1),
+        q12=interaction_coefficient(model, length, (1, 2), (1, 1), 3),
+        c111=interaction_coefficient(model, length, (1,), (3,), 3),
+    )

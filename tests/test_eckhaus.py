@@ -1,0 +1,215 @@
+"""Eckhaus boundary [KBH Appendix]: the Appendix as printed, the program's sideband analysis, and the
+full model's Bloch stability deciding between them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from saltation.cli import app
+from saltation.linear import critical_point
+from saltation.models import get_model
+from saltation.weakly_nonlinear import (
+    GinzburgLandau,
+    appendix_a4,
+    appendix_a11_sides,
+    appendix_constants,
+    eckhaus_printed,
+    eckhaus_rederived,
+    mean_mode_coupling,
+    ripple_prediction,
+    sideband_growth,
+)
+from saltation.weakly_nonlinear._eckhaus import SIDEBAND_POINTS
+
+CRIT = critical_point("no")
+Q0 = np.sqrt(2 / CRIT.J_c)
+
+
+def agrees(value: float, printed: str) -> bool:
+    decimals = len(printed.split(".")[1])
+    return abs(value - float(printed)) <= 0.5 * 10.0**-decimals * (1 + 1e-9)
+
+
+@pytest.fixture(scope="module")
+def printed_no():
+    return eckhaus_printed("no")
+
+
+@pytest.fixture(scope="module")
+def rederived():
+    return {name: eckhaus_rederived(name) for name in ("no", "symmetric")}
+
+
+# ------------------------------------------------------------------ as printed
+def test_appendix_constants_agree_with_print(printed_no):
+    c = printed_no.constants
+    assert agrees(c.alpha0, "1.98183")
+    assert agrees(c.alpha0_without_second_harmonic, "2.58559")
+    assert agrees(c.beta, "0.834132")  # 1 - 4 lambda / k_c^4 ...
+    assert abs(c.beta_as_printed - 0.834132) > 3  # ... not the printed 1 - 4 lambda / k_c^2
+
+
+def test_appendix_a13_results_agree_with_print(printed_no):
+    assert printed_no.status == 0
+    assert agrees(printed_no.a13_max, "0.04484")
+    assert agrees(printed_no.stable_fraction, "0.9095")
+    assert agrees(printed_no.edge_amplitude_ratio, "0.4157")
+    assert agrees(printed_no.band_coefficient, "1.654")  # (A-15)
+    lo, hi = printed_no.existence_band(4.62)
+    assert (hi - lo) / 2 == pytest.approx(np.sqrt(2 * (4.62 / CRIT.J_c - 1)), rel=1e-6)  # (A-14)
+
+
+def test_symmetric_printed_appendix_is_not_reproducible_from_its_formulas():
+    """(A-4) is Nishimori–Ouchi-specific: with the symmetric alpha0 and beta, (A-13) changes sign."""
+    p = eckhaus_printed("symmetric")
+    assert p.status == 1 and np.isnan(p.stable_fraction)
+    # The printed symmetric numbers are consistent with each other: 0.6533 = sqrt(1 - 0.7571^2),
+    # 1.1465 ~ 2 * 0.7571^2 (last digit from the unrounded fraction).
+    assert agrees(np.sqrt(1 - 0.7571**2), "0.6533")
+    assert 2 * 0.7571**2 == pytest.approx(1.1465, abs=2e-4)
+
+
+def test_a11_sides_are_symmetric_about_the_midpoint(printed_no):
+    c = printed_no.constants
+    sp, sm, alpha, omega = appendix_a4(c, 0.2, 0.3, 0.2)
+    mid = (sp - sm) / (2 * alpha)
+    d = np.array([0.1, 0.5, 1.3])
+    left = appendix_a11_sides(mid - d, sp, sm, alpha, omega)
+    right = appendix_a11_sides(mid + d, sp, sm, alpha, omega)
+    np.testing.assert_allclose(left[0], right[0], rtol=1e-12)
+    np.testing.assert_allclose(left[1], right[1], rtol=1e-12)
+
+
+# ------------------------------------------------------------------- rederived
+def test_sideband_scan_matches_the_closed_form_criterion(rederived):
+    """The numerical scan against Newell/Stuart-DiPrima: q_E^2 = (1 + bc)/(3 + bc + 2c^2)."""
+    for e in rederived.values():
+        b, c = e.ginzburg_landau.b, e.ginzburg_landau.c
+        assert e.stable_fraction == pytest.approx(np.sqrt((1 + b * c) / (3 + b * c + 2 * c * c)), abs=2e-5)
+
+
+def test_real_ginzburg_landau_gives_one_over_root_three():
+    gl = GinzburgLandau(k_c=1.0, J_c=1.0, growth=1.0 + 0j, diffusion=1.0 + 0j, cubic=-1.0 + 0j)
+    p = np.geomspace(1e-4, 2, SIDEBAND_POINTS)
+    assert np.nanmax(sideband_growth(gl, 0.57, p)) < 1e-12
+    assert np.nanmax(sideband_growth(gl, 0.58, p)) > 1e-6
+    # The phase mode is neutral at p -> 0.
+    assert sideband_growth(gl, 0.3, np.array([0.0]))[0] == pytest.approx(0.0, abs=1e-14)
+
+
+def test_rederived_fractions_disagree_with_print(rederived):
+    assert rederived["no"].stable_fraction == pytest.approx(0.4223, abs=1e-4)
+    assert rederived["symmetric"].stable_fraction == pytest.approx(0.5191, abs=1e-4)
+    assert not agrees(rederived["no"].stable_fraction, "0.9095")
+    assert not agrees(rederived["symmetric"].stable_fraction, "0.7571")
+
+
+@pytest.mark.parametrize("name", ["no", "symmetric"])
+def test_mean_height_does_not_enter_at_this_order(name):
+    """|F B| ~ kappa^2: the conserved mean mode changes the sideband matrix only at O(eps)."""
+    order, _kappa, prod = mean_mode_coupling(get_model(name, CRIT.J_c), CRIT.k_c)
+    assert order == pytest.approx(2.0, abs=0.15)
+    assert prod[-1] < prod[0]
+
+
+def test_corrected_a4_in_the_papers_own_a12_gives_the_rederived_fraction(rederived):
+    """Cause of the disagreement: (A-4)'s M^2 terms. With Sigma = -lambda M^2 + ..., Omega = 2 mu M^2 + ...
+    the paper's own decay condition (A-12) yields the program's fraction."""
+    from saltation.weakly_nonlinear import appendix_a12_stable, harmonic_coefficients
+
+    c = appendix_constants("no")
+    mu = harmonic_coefficients(get_model("no", c.J_c), c.k_c).landau.imag
+    k2 = c.k_c**2
+    qp = c.q0 * np.geomspace(1e-5, 3, 2000)
+
+    def stable(frac):
+        q, M2 = frac * c.q0, c.amplitude_squared_q0 * (1 - frac**2)
+        base = -2 * c.landau / k2 * M2 - qp**2
+        sp, sm = k2 / 2 * (base - 2 * q * qp), k2 / 2 * (base + 2 * q * qp)
+        return bool(np.all(appendix_a12_stable(sp, sm, c.alpha0 * k2 * M2, 2 * mu * M2 + 3 * c.k_c * qp**2)))
+
+    f = rederived["no"].stable_fraction
+    assert stable(f - 0.01) and not stable(f + 0.01)
+
+
+# ------------------------------------------------- the full model decides (Bloch)
+@pytest.mark.parametrize("name", ["no", "symmetric"])
+def test_full_model_bloch_boundary_confirms_rederived(name, rederived):
+    from saltation.travelling import eckhaus_boundary
+
+    J = 4.62
+    eps = np.sqrt(J - CRIT.J_c)
+    edges = eckhaus_boundary(get_model(name, J), J)
+    half = (edges.k_high - edges.k_low) / 2 / (eps * Q0)
+    assert half == pytest.approx(rederived[name].stable_fraction, abs=0.02)
+    printed = {"no": 0.9095, "symmetric": 0.7571}[name]
+    assert abs(half - printed) > 0.2
+
+
+def _steady(model, k, n=10):
+    from scipy import optimize
+
+    p = ripple_prediction(model, k)
+    kap = k * np.arange(n + 1)
+
+    def unpack(x):
+        c = np.zeros(n + 1, complex)
+        c[1], c[2:] = x[0], x[1:n] + 1j * x[n : 2 * n - 1]
+        return c, x[-1]
+
+    def F(x):
+        c, v = unpack(x)
+        r = model.rhs(c, 2 * np.pi / k) + 1j * kap * v * c
+        return np.concatenate([[r[1].real, r[1].imag], r[2:].real, r[2:].imag])
+
+    x0 = np.zeros(2 * n)
+    x0[0], x0[-1] = p.a1 / 2, p.phase_velocity
+    return unpack(optimize.root(F, x0, method="hybr", tol=1e-13).x)
+
+
+def _bloch_top(model, k, c, v, mu):
+    # Own Bloch operator (independent of saltation.travelling): modes e^{i(nk + mu)x}, |n| <= M.
+    M = c.size - 1
+    xi, T, prof = model.landing_map(c, 2 * np.pi / k, 8 * c.size)
+    K = np.arange(-M, M + 1) * k + mu
+    dT = model.landing_sensitivity(xi, T, prof, np.exp(1j * np.outer(xi, K)), np.exp(1j * np.outer(T, K)))
+    A = model.J * np.einsum("jm,jn->mn", -1j * K * np.exp(-1j * np.outer(T, K)), dT) / xi.size
+    return np.linalg.eigvals(A + np.diag(-(K**2) + 1j * K * v)).real.max()
+
+
+@pytest.mark.parametrize(("name", "stable_frac", "unstable_frac"), [("no", 0.3, 0.6), ("symmetric", 0.4, 0.65)])
+def test_own_bloch_check_between_printed_and_rederived(name, stable_frac, unstable_frac):
+    """Ripples with rederived < q/q0 < printed are unstable in the full model."""
+    J = 4.62
+    eps = np.sqrt(J - CRIT.J_c)
+    m = get_model(name, J)
+    mus = eps * Q0 * np.array([0.05, 0.1, 0.2, 0.3])
+    for frac, unstable in ((stable_frac, False), (unstable_frac, True)):
+        k = CRIT.k_c + eps * frac * Q0
+        c, v = _steady(m, k)
+        top = max(_bloch_top(m, k, c, v, mu) for mu in mus)
+        assert (top > 1e-5) if unstable else (top < -1e-6), (frac, top)
+
+
+# ------------------------------------------------------------------------ CLI
+def test_cli_eckhaus_json():
+    res = CliRunner().invoke(app, ["eckhaus", "--model", "no", "--J", "4.62", "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.output)
+    assert agrees(d["printed"]["stable_fraction"], "0.9095")
+    assert d["rederived"]["stable_fraction"] == pytest.approx(0.4223, abs=1e-4)
+    lo, hi = d["bands"]["eckhaus_rederived"]
+    assert lo < CRIT.k_c < hi
+    assert d["bands"]["existence"][0] < d["bands"]["eckhaus_printed"][0] < lo
+
+
+def test_cli_eckhaus_text_and_bad_flux():
+    from saltation.cli import main
+
+    res = CliRunner().invoke(app, ["eckhaus", "--model", "symmetric"])
+    assert res.exit_code == 0 and "rederived" in res.output
+    assert main(["eckhaus", "--J", "4.0"]) == 2
