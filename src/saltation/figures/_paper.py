@@ -1,0 +1,349 @@
+"""Figures 2–6 of the paper, redrawn from a sweep dataset [KBH Sec. V, Appendix].
+
+Data points are the steady states of a sweep (``simulate_*`` variables: time
+integration; ``travelling_*``: the travelling-ripple solver, open markers). The
+curves are the program's own weakly nonlinear expansions, eqs. (38)–(42) for the
+Nishimori–Ouchi relation and (49)–(53) for the symmetric one, as computed by
+:func:`saltation.weakly_nonlinear.series` — no coefficient is typed in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..models import MODELS
+from ._common import axes_or_new, new_figure, save_figure
+
+__all__ = [
+    "PAPER_FIGURES",
+    "a11_sides",
+    "figure6",
+    "jk_diagram",
+    "paper_figures",
+    "plot_a11_sides",
+    "plot_jk_diagram",
+    "plot_sweep_quantity",
+    "save_paper_figures",
+    "theory_series",
+]
+
+#: Points on each weakly nonlinear curve.
+CURVE_POINTS = 200
+#: Sources of data points: variable prefix, marker style, legend word.
+SOURCES: tuple[tuple[str, dict[str, Any], str], ...] = (
+    ("simulate", {"marker": "o", "linestyle": "none", "markersize": 4}, "simulation"),
+    ("travelling", {"marker": "s", "linestyle": "none", "markersize": 6, "markerfacecolor": "none"}, "travelling"),
+)
+
+
+def _wrap_near(values: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    # Phases (in units of pi) are defined modulo 2: show each one nearest its curve.
+    return values - 2.0 * np.round((values - reference) / 2.0)
+
+
+def _amplitude(s: Any, eps: float, q: np.ndarray) -> np.ndarray:
+    m2 = np.array([s.amplitude_squared(eps, qq) for qq in q])
+    return np.where(m2 > 0, eps * np.sqrt(np.clip(m2, 0.0, None)), np.nan)
+
+
+def _series_of(name: str) -> Callable[[Any, float, np.ndarray], np.ndarray]:
+    def f(s: Any, eps: float, q: np.ndarray) -> np.ndarray:
+        return np.array([getattr(s, name)(eps, qq) for qq in q])
+
+    return f
+
+
+#: quantity -> (dataset key, curve from the series, scale of data, y label, title, equations NO / symmetric)
+QUANTITIES: dict[str, tuple[str, Callable, float, str, str, tuple[str, str]]] = {
+    "amplitude": ("a1", _amplitude, 1.0, "εM = a₁  [L0/b]", "steady amplitude", ("38", "49")),
+    "phase_velocity": (
+        "phase_velocity",
+        _series_of("phase_velocity"),
+        1.0,
+        "phase velocity v_ph  [D/L0]",
+        "propagation speed",
+        ("39", "50"),
+    ),
+    "r2": ("r2", _series_of("r2"), 1.0, "R₂ = M₂/M²", "second harmonic", ("41", "52")),
+    "r3": ("r3", _series_of("r3"), 1.0, "R₃ = M₃/M³", "third harmonic", ("42", "53")),
+    "theta2": (
+        "theta2",
+        _series_of("theta2_over_pi"),
+        1.0 / np.pi,
+        "θ₂/π",
+        "phase of the second harmonic",
+        ("41", "52"),
+    ),
+    "theta3": (
+        "theta3",
+        _series_of("theta3_over_pi"),
+        1.0 / np.pi,
+        "θ₃/π",
+        "phase of the third harmonic",
+        ("42", "53"),
+    ),
+}
+
+#: File stem -> quantity, in the paper's numbering.
+PAPER_FIGURES = {
+    "fig2_amplitude": "amplitude",
+    "fig3_phase_velocity": "phase_velocity",
+    "fig4a_r2": "r2",
+    "fig4b_r3": "r3",
+    "fig5a_theta2": "theta2",
+    "fig5b_theta3": "theta3",
+}
+
+
+def theory_series(models: tuple[str, ...]) -> dict[str, Any]:
+    """The weakly nonlinear expansions of each model (:func:`saltation.weakly_nonlinear.series`)."""
+    from ..weakly_nonlinear import series
+
+    return {m: series(m) for m in models}
+
+
+def plot_sweep_quantity(
+    ds: xr.Dataset,
+    model: str,
+    quantity: str,
+    *,
+    series: Any = None,
+    ax: Axes | None = None,
+) -> Axes:
+    """One panel of Figures 2–5: a quantity vs k, one colour per J.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep dataset with ``simulate_*`` and/or ``travelling_*`` variables.
+    model : str
+        Which relation (a value of ``ds.model``).
+    quantity : str
+        One of :data:`QUANTITIES` (``amplitude``, ``phase_velocity``, ``r2``, ``r3``, ``theta2``, ``theta3``).
+    series : WeaklyNonlinearSeries, optional
+        The model's expansions; without it no curves are drawn.
+    ax : Axes, optional
+    """
+    if quantity not in QUANTITIES:
+        raise ValueError(f"quantity must be one of {', '.join(map(repr, QUANTITIES))}; got {quantity!r}")
+    key, curve, scale, ylabel, title, eqs = QUANTITIES[quantity]
+    ax = axes_or_new(ax)
+    sub = ds.sel(model=model)
+    phase = quantity.startswith("theta")
+    for j, J in enumerate(np.asarray(sub.J)):
+        colour = f"C{j % 10}"
+        k_pts = np.asarray(sub.wavenumber.sel(J=J))
+        ref_line = None
+        if series is not None:
+            eps = float(np.sqrt(J - series.J_c)) if J > series.J_c else float("nan")
+            k_lo, k_hi = float(np.nanmin(k_pts)), float(np.nanmax(k_pts))
+            pad = 0.1 * (k_hi - k_lo) if k_hi > k_lo else 0.01
+            kk = np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS)
+            yy = np.asarray(curve(series, eps, (kk - series.k_c) / eps), dtype=float)
+            ref_line = (kk, yy)
+            ax.plot(kk, yy, "-", color=colour, lw=1.2, label=f"J = {J:g}  theory")
+        for prefix, style, word in SOURCES:
+            var = f"{prefix}_{key}"
+            if var not in sub:
+                continue
+            y = np.asarray(sub[var].sel(J=J), dtype=float) * scale
+            if phase and ref_line is not None:
+                y = _wrap_near(y, np.interp(k_pts, *ref_line))
+            ax.plot(k_pts, y, color=colour, label=f"J = {J:g}  {word}", **style)
+    label = MODELS[model].label if model in MODELS else model
+    ax.set_xlabel("wave number k  [1/L0]")
+    ax.set_ylabel(ylabel)
+    eq = eqs[0] if model == "no" else eqs[1]
+    ax.set_title(f"{label}: {title} (curves: eq. {eq})", fontsize="medium")
+    _legend(ax, np.asarray(sub.J), series is not None)
+    return ax
+
+
+def _legend(ax: Axes, fluxes: np.ndarray, curves: bool) -> None:
+    # One entry per J (its colour) and one per kind of point, not one per line.
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=f"C{j % 10}", lw=1.2 if curves else 0, marker="" if curves else "o")
+               for j in range(fluxes.size)]  # fmt: skip
+    labels = [f"J = {J:g}" for J in fluxes]
+    for _prefix, style, word in SOURCES:
+        handles.append(Line2D([], [], color="0.3", **style))
+        labels.append(word)
+    if curves:
+        handles.append(Line2D([], [], color="0.3", lw=1.2))
+        labels.append("weakly nonlinear")
+    ax.legend(handles, labels, fontsize="x-small", ncol=2)
+
+
+def paper_figures(ds: xr.Dataset, *, series: Mapping[str, Any] | None = None) -> dict[str, Figure]:
+    """Figures 2, 3, 4a, 4b, 5a, 5b: one panel per model of ``ds``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Sweep dataset (see :func:`saltation.reproduce.reproduce`).
+    series : mapping model -> WeaklyNonlinearSeries, optional
+        Expansions for the curves; computed if not given.
+    """
+    models = tuple(str(m) for m in np.asarray(ds.model))
+    series = theory_series(models) if series is None else series
+    out = {}
+    for stem, quantity in PAPER_FIGURES.items():
+        fig, axes = new_figure(ncols=len(models))
+        for ax, m in zip(axes[0], models, strict=True):
+            plot_sweep_quantity(ds, m, quantity, series=series.get(m), ax=ax)
+        fig.suptitle(f"Figure {stem[3:].split('_')[0]}: {QUANTITIES[quantity][4]} vs k")
+        out[stem] = fig
+    return out
+
+
+def plot_a11_sides(sides: Mapping[str, np.ndarray], *, title: str = "", ax: Axes | None = None) -> Axes:
+    """Figure 6: the left and right sides of eq. (A-11) against X.
+
+    Parameters
+    ----------
+    sides : mapping
+        ``X``, ``left``, ``right`` arrays (from
+        :func:`saltation.weakly_nonlinear.appendix_a11_sides`); optional
+        ``symmetry_axis`` (the X about which both sides are symmetric) and
+        ``stability_point`` (:math:`X = -\\Sigma_-/\\alpha`) are marked.
+    """
+    ax = axes_or_new(ax)
+    x = np.asarray(sides["X"], dtype=float)
+    ax.plot(x, np.asarray(sides["left"], dtype=float), "-", color="C0", label="left side of (A-11)")
+    ax.plot(x, np.asarray(sides["right"], dtype=float), "-", color="C3", label="right side of (A-11)")
+    for key, style, word in (("symmetry_axis", ":", "symmetry axis"), ("stability_point", "--", "X = −Σ₋/α")):
+        if key in sides and np.isfinite(sides[key]):
+            ax.axvline(float(sides[key]), ls=style, color="0.4", lw=0.9, label=word)
+    finite = np.concatenate([np.asarray(sides[s], dtype=float) for s in ("left", "right")])
+    finite = finite[np.isfinite(finite)]
+    if finite.size:
+        lo, hi = np.percentile(finite, [2, 98])
+        ax.set_ylim(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
+    ax.set_xlabel("X = Re Z")
+    ax.set_ylabel("sides of eq. (A-11)")
+    if title:
+        ax.set_title(title, fontsize="medium")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def save_paper_figures(figures: Mapping[str, Figure], directory: str | Path) -> list[Path]:
+    """Write every figure as ``<stem>.png`` and ``<stem>.pdf`` into ``directory``."""
+    directory = Path(directory)
+    paths = []
+    for stem, fig in figures.items():
+        for suffix in ("png", "pdf"):
+            paths.append(save_figure(fig, directory / f"{stem}.{suffix}"))
+    return paths
+
+
+#: Figure 6 is drawn for the ripple q = A11_Q q0 and the sideband q' = A11_QPRIME q0.
+A11_Q, A11_QPRIME = 0.5, 0.5
+
+
+def a11_sides(model: str, *, q_fraction: float = A11_Q, qprime_fraction: float = A11_QPRIME) -> dict[str, Any]:
+    """Both sides of eq. (A-11) over X for one ripple and sideband, as printed [KBH eqs. A-4, A-11].
+
+    The ripple has :math:`q = ` ``q_fraction`` :math:`q_0` and the leading-order
+    amplitude :math:`M^2 = M^2(0)(1 - q^2/q_0^2)`; the sideband has
+    :math:`q' = ` ``qprime_fraction`` :math:`q_0`.
+    """
+    from ..weakly_nonlinear import appendix_a4, appendix_a11_sides, appendix_constants
+
+    c = appendix_constants(model)
+    q, qp = q_fraction * c.q0, qprime_fraction * c.q0
+    m2 = c.amplitude_squared_q0 * (1.0 - q_fraction**2)
+    sp_, sm_, alpha_, omega_ = appendix_a4(c, q, qp, m2)
+    sp, sm, alpha = float(np.ravel(sp_)[0]), float(np.ravel(sm_)[0]), float(alpha_)
+    omega = float(np.ravel(omega_)[0])
+    axis = (sp - sm) / (2.0 * alpha)
+    stab = -sm / alpha
+    # Wide enough for the stability point and both roots of the left side.
+    roots = np.sqrt((sp - sm) ** 2 + 4.0 * alpha**2) / (2.0 * alpha)
+    half = 1.5 * max(abs(stab - axis), float(roots))
+    x = np.linspace(axis - half, axis + half, 801)
+    left, right = appendix_a11_sides(x, sp, sm, alpha, omega)
+    return {
+        "X": x, "left": left, "right": right, "symmetry_axis": axis, "stability_point": stab,
+        "sigma_plus": sp, "sigma_minus": sm, "alpha": alpha, "omega": omega, "M2": m2, "q": q, "qprime": qp,
+    }  # fmt: skip
+
+
+def figure6(models: tuple[str, ...]) -> Figure:
+    """Figure 6: the two sides of eq. (A-11), one panel per relation."""
+    fig, axes = new_figure(ncols=len(models))
+    for ax, m in zip(axes[0], models, strict=True):
+        sides = a11_sides(m)
+        label = MODELS[m].label if m in MODELS else m
+        title = f"{label}: q = {A11_Q:g} q0, q' = {A11_QPRIME:g} q0"
+        plot_a11_sides(sides, title=title, ax=ax)
+    fig.suptitle("Figure 6: the two sides of eq. (A-11)")
+    return fig
+
+
+def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = None, *, ax: Axes | None = None) -> Axes:
+    """J–k plane of one relation: neutral curve, Eckhaus boundaries and the sweep's points.
+
+    The weakly nonlinear boundaries are the Appendix's as printed
+    (:func:`saltation.weakly_nonlinear.eckhaus_printed`) and the program's own
+    sideband analysis (:func:`~saltation.weakly_nonlinear.eckhaus_rederived`); the
+    exact one is the band of Bloch-stable travelling ripples (``eckhaus`` dataset).
+    """
+    from .. import linear as lin
+
+    ax = axes_or_new(ax)
+    crit = lin.critical_point(model)
+    fluxes = np.asarray(ds.J, dtype=float)
+    j_top = float(fluxes.max()) + 0.25 * (float(fluxes.max()) - crit.J_c)
+    kw = np.asarray(ds.wavenumber.sel(model=model))
+    span = float(np.nanmax(kw) - np.nanmin(kw))
+    k = np.linspace(float(np.nanmin(kw)) - 0.3 * span, float(np.nanmax(kw)) + 0.3 * span, 400)
+    jn = lin.neutral_flux(model, k)
+    ax.plot(k, np.where(jn < 1.5 * j_top, jn, np.nan), "-", color="k", lw=1.3, label="neutral curve σ = 0")
+    jj = np.linspace(crit.J_c, j_top, 120)
+    try:
+        from ..weakly_nonlinear import eckhaus_printed, eckhaus_rederived
+
+        for eck, style, word in (
+            (eckhaus_printed(model), "--", "Eckhaus, Appendix as printed"),
+            (eckhaus_rederived(model), "-.", "Eckhaus, weakly nonlinear (rederived)"),
+        ):
+            band = np.array([eck.eckhaus_band(float(J)) for J in jj])
+            if np.isfinite(band).any():
+                ax.plot(band[:, 0], jj, style, color="C0" if style == "--" else "C2", label=word)
+                ax.plot(band[:, 1], jj, style, color="C0" if style == "--" else "C2")
+    except ImportError:  # pragma: no cover - theory module absent
+        pass
+    if eckhaus is not None and model in np.asarray(eckhaus.model):
+        e = eckhaus.sel(model=model)
+        ax.plot(np.asarray(e.eckhaus_k_low), fluxes, "o-", color="C3", ms=4, label="Eckhaus, exact (Bloch)")
+        ax.plot(np.asarray(e.eckhaus_k_high), fluxes, "o-", color="C3", ms=4)
+    for J, row in zip(fluxes, kw, strict=True):
+        ax.plot(row, np.full(row.shape, J), "|", color="0.45", ms=6)
+    ax.plot([], [], "|", color="0.45", label="sweep points")
+    ax.set_ylim(crit.J_c - 0.05 * (j_top - crit.J_c), j_top)
+    ax.set_xlim(k[0], k[-1])
+    ax.set_xlabel("wave number k  [1/L0]")
+    ax.set_ylabel("flux J")
+    label = MODELS[model].label if model in MODELS else model
+    ax.set_title(f"{label}: stability diagram", fontsize="medium")
+    ax.legend(fontsize="x-small", loc="upper center")
+    return ax
+
+
+def jk_diagram(ds: xr.Dataset, eckhaus: xr.Dataset | None = None) -> Figure:
+    """The J–k stability diagram with the Eckhaus boundaries, one panel per relation."""
+    models = tuple(str(m) for m in np.asarray(ds.model))
+    fig, axes = new_figure(ncols=len(models))
+    for ax, m in zip(axes[0], models, strict=True):
+        plot_jk_diagram(ds, m, eckhaus, ax=ax)
+    fig.suptitle("Ripples: flat bed unstable above the neutral curve, ripples stable inside the Eckhaus band")
+    return fig

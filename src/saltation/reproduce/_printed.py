@@ -1,0 +1,164 @@
+"""The weakly nonlinear expansions as printed, read from the paper's TeX source.
+
+No coefficient of the paper is typed into the package: the printed expansions
+[KBH eqs. 38–42, 49–53] are parsed from the source file at run time, so the
+report can set the program's numbers beside the printed ones. A printed formula
+that does not parse (a typo in the paper) is reported as such.
+"""
+
+from __future__ import annotations
+
+import ast
+import operator
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["PrintedExpansion", "find_paper", "printed_expansions"]
+
+#: Equation numbers of the expansions, per relation [KBH Sec. IV].
+EQUATIONS = {"no": (38, 39, 40, 41, 42), "symmetric": (49, 50, 51, 52, 53)}
+#: Left-hand sides (whitespace removed) -> quantity.
+LEFT_SIDES = {
+    "M^2": "amplitude_squared",
+    "v_{ph}": "phase_velocity",
+    "v_{gr}": "group_velocity",
+    "M_2/M^2": "r2",
+    "\\theta_2/\\pi": "theta2_over_pi",
+    "M_3/M^3": "r3",
+    "\\theta_3/\\pi": "theta3_over_pi",
+}
+PAPER_NAME = "surface-instability-in-windblown-sand.tex"
+
+_OPS: dict[type, Callable] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Pow: operator.pow,
+    ast.USub: operator.neg,
+    ast.UAdd: operator.pos,
+}
+
+
+@dataclass(frozen=True)
+class PrintedExpansion:
+    """One printed expansion in epsilon and q.
+
+    Attributes
+    ----------
+    model, quantity : str
+    equation : int
+        Its number in the paper.
+    tex : str
+        The printed right-hand side.
+    expression : str or None
+        As parsed (Python syntax, ``e`` = epsilon); None if it does not parse.
+    error : str
+        Why it did not parse (empty if it did).
+    """
+
+    model: str
+    quantity: str
+    equation: int
+    tex: str
+    expression: str | None
+    error: str = ""
+
+    def __call__(self, eps: float, q: float) -> float:
+        if self.expression is None:
+            return float("nan")
+        return float(_evaluate(ast.parse(self.expression, mode="eval").body, {"e": eps, "q": q}))
+
+
+def _evaluate(node: ast.AST, names: dict[str, float]) -> float:
+    if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
+        return float(node.value)
+    if isinstance(node, ast.Name) and node.id in names:
+        return names[node.id]
+    if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+        return _OPS[type(node.op)](_evaluate(node.left, names), _evaluate(node.right, names))
+    if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
+        return _OPS[type(node.op)](_evaluate(node.operand, names))
+    raise ValueError(f"unexpected {ast.dump(node)}")
+
+
+_TOKEN = re.compile(r"\s*(\d+\.\d*|\d*\.\d+|\d+|[A-Za-z_]\w*|\*\*|[-+*()])")
+
+
+def _to_python(tex: str) -> str:
+    text = re.sub(r"[+-]\s*O\([^)]*\)", "", tex)
+    for junk in ("\\nonumber", "\\\\", "\\,", "\\;", "$"):
+        text = text.replace(junk, " ")
+    text = text.replace("\\epsilon", " e ").strip().rstrip(",.").strip()
+    text = re.sub(r"\^\s*\{?(\d+)\}?", r"**\1", text)
+    tokens, pos = [], 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            if text[pos:].strip() == "":
+                break
+            raise ValueError(f"cannot read {text[pos:]!r}")
+        tokens.append(m.group(1))
+        pos = m.end()
+    out: list[str] = []
+    for tok in tokens:
+        operand_start = tok == "(" or tok[0].isalnum() or tok[0] in "._"
+        if out and operand_start and (out[-1] == ")" or out[-1][-1].isalnum() or out[-1][-1] == "."):
+            out.append("*")  # implicit multiplication, as in "4.49 \epsilon q"
+        out.append(tok)
+    expression = " ".join(out)
+    bad = sorted({t for t in tokens if t[0].isalpha() and t not in ("e", "q")})
+    if bad:
+        raise ValueError(f"unknown symbol(s) {', '.join(bad)}")
+    ast.parse(expression, mode="eval")
+    return expression
+
+
+def find_paper(start: str | Path | None = None) -> Path | None:
+    """The paper's TeX source: ``shared/paper/<name>`` in ``start`` or a parent of it.
+
+    Without ``start`` the working directory and then the package's source tree
+    (a checkout with ``shared/`` beside or above it) are searched.
+    """
+    starts = [Path(start)] if start is not None else [Path.cwd(), Path(__file__).parent]
+    for here in starts:
+        for d in (here, *here.resolve().parents):
+            for candidate in (d / "shared" / "paper" / PAPER_NAME, d / "paper" / PAPER_NAME):
+                if candidate.is_file():
+                    return candidate
+    return None
+
+
+def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion]]:
+    """Printed expansions per relation and quantity, parsed from the TeX file at ``path``."""
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    blocks = text.split("$$")[1::2]
+    numbered: list[tuple[int | None, str]] = []
+    for block in blocks:
+        m = re.search(r"\\eqno\s*\(?\s*(\d+)\s*\)?", block)
+        numbered.append((int(m.group(1)) if m else None, block[: m.start()] if m else block))
+    out: dict[str, dict[str, PrintedExpansion]] = {}
+    for model, eqs in EQUATIONS.items():
+        out[model] = {}
+        for i, (number, body) in enumerate(numbered):
+            if number not in eqs:
+                continue
+            parts = [body]
+            # An unnumbered block just before belongs to the same equation (eqs. 41, 42 ...).
+            if i > 0 and numbered[i - 1][0] is None:
+                parts.insert(0, numbered[i - 1][1])
+            for part in parts:
+                if "=" not in part:
+                    continue
+                lhs = re.sub(r"\s+", "", part.split("=")[0])
+                quantity = LEFT_SIDES.get(lhs)
+                if quantity is None:
+                    continue
+                rhs = part.rsplit("=", 1)[1]
+                try:
+                    expr, err = _to_python(rhs), ""
+                except (ValueError, SyntaxError) as exc:
+                    expr, err = None, str(exc)
+                out[model][quantity] = PrintedExpansion(model, quantity, number, " ".join(rhs.split()), expr, err)
+    return out

@@ -1,0 +1,226 @@
+"""Where the points run: in process, on a local process pool, or on a Dask cluster.
+
+Every executor runs the same module-level function :func:`evaluate_point` on the
+same plain-data point specifications, so the results do not depend on which one
+ran them. Errors of a point are caught inside the worker and returned as data;
+only interrupts and dead workers reach the engine as exceptions.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+import traceback
+from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, ClassVar
+
+from .._validation import check_integer
+from ._tasks import Task
+
+__all__ = ["EXECUTORS", "DaskExecutor", "ProcessExecutor", "SerialExecutor", "evaluate_point", "make_executor"]
+
+#: Longest error message kept per point (the store keeps fixed-width strings).
+ERROR_LENGTH = 400
+
+
+def evaluate_point(tasks: tuple[Task, ...], point: dict[str, Any]) -> dict[str, Any]:
+    """Run every task at ``point``; return ``{"index", "values", "error", "elapsed"}``.
+
+    A task that raises (any :class:`Exception`) leaves its values NaN and adds
+    ``"<task>: <ExceptionType>: <message>"`` to ``error``; the other tasks still run.
+    """
+    start = time.perf_counter()
+    values: dict[str, float] = {}
+    errors = []
+    for task in tasks:
+        try:
+            out = task.run(point)
+        except Exception as exc:
+            message = " ".join(str(exc).split()) or traceback.format_exception_only(exc)[-1].strip()
+            errors.append(f"{task.name}: {type(exc).__name__}: {message}")
+            out = {}
+        values.update({f"{task.name}_{key}": out.get(key, float("nan")) for key in task.keys})
+    error = "; ".join(errors)
+    if len(error) > ERROR_LENGTH:
+        error = error[: ERROR_LENGTH - 3] + "..."
+    return {"index": point["index"], "values": values, "error": error, "elapsed": time.perf_counter() - start}
+
+
+def default_workers() -> int:
+    """CPU cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+class SerialExecutor:
+    """Run the points one after the other in this process."""
+
+    name: ClassVar[str] = "serial"
+    workers = 1
+
+    def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
+        for point in points:
+            yield evaluate_point(tasks, point)
+
+    def describe(self) -> str:
+        return "serial (this process)"
+
+    def close(self) -> None:
+        pass
+
+
+class ProcessExecutor:
+    """A local pool of worker processes (``concurrent.futures``).
+
+    Workers start from a fork server, not by forking this process, so threads
+    of this process (the Zarr store's I/O loop, Dask) are never copied mid-lock.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Pool size; by default the cores this process may use.
+    """
+
+    name: ClassVar[str] = "process"
+
+    def __init__(self, workers: int | None = None) -> None:
+        self.workers = default_workers() if workers is None else check_integer("workers", workers)
+        self._pool: ProcessPoolExecutor | None = None
+
+    def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
+        points = list(points)
+        if not points:
+            return
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["saltation.sweeps._executors"])
+        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(points)), mp_context=ctx)
+        # Submit a bounded window so that Ctrl-C leaves little queued work to cancel.
+        window = 2 * self.workers
+        todo = iter(points)
+        running: set[Future] = set()
+        try:
+            for point in todo:
+                running.add(self._pool.submit(evaluate_point, tasks, point))
+                if len(running) >= window:
+                    break
+            while running:
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                # Finished points first: a dead worker must not hide results already back.
+                for fut in sorted(done, key=lambda f: f.exception() is not None):
+                    yield fut.result()
+                    nxt = next(todo, None)
+                    if nxt is not None:
+                        running.add(self._pool.submit(evaluate_point, tasks, nxt))
+        finally:
+            self.close()
+
+    def describe(self) -> str:
+        return f"local process pool ({self.workers} workers)"
+
+    def close(self) -> None:
+        """Shut the pool down after the running points finish."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def abort(self) -> None:
+        """Stop now: cancel queued points and end the workers (their points stay pending)."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        # The pool has no public way to stop running work; its processes are
+        # ended directly so that Ctrl-C returns at once.
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in processes:
+            proc.join(timeout=5)
+
+
+class DaskExecutor:
+    """Submit the points to a Dask distributed cluster.
+
+    Parameters
+    ----------
+    scheduler : str or distributed.Client
+        Scheduler address (``tcp://host:8786``; e.g. a cluster started with
+        dask-jobqueue on SLURM/PBS) or a connected client.
+    """
+
+    name: ClassVar[str] = "dask"
+
+    def __init__(self, scheduler: Any) -> None:
+        from distributed import Client
+
+        if isinstance(scheduler, Client):
+            self._client, self._owned = scheduler, False
+        elif isinstance(scheduler, str) and scheduler:
+            self._client, self._owned = Client(scheduler), True
+        else:
+            raise TypeError(f"scheduler must be an address string or a distributed.Client, got {scheduler!r}")
+        self.address = self._client.scheduler.address
+        self._futures: list = []
+        self.workers = max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
+
+    def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
+        from distributed import as_completed
+
+        points = list(points)
+        from distributed.scheduler import KilledWorker
+
+        futures = [self._client.submit(evaluate_point, tasks, point, pure=False) for point in points]
+        self._futures = futures
+        by_key = {fut.key: point for fut, point in zip(futures, points, strict=True)}
+        try:
+            for fut in as_completed(futures):
+                try:
+                    yield fut.result()
+                except KilledWorker as exc:
+                    # The point killed its workers repeatedly: record it and go on.
+                    yield {
+                        "index": by_key[fut.key]["index"],
+                        "values": {},
+                        "error": f"KilledWorker: {' '.join(str(exc).split())}"[:ERROR_LENGTH],
+                        "elapsed": float("nan"),
+                    }
+        finally:
+            for fut in futures:
+                fut.cancel()
+
+    def abort(self) -> None:
+        """Cancel the points not yet finished, then close an owned client."""
+        for fut in self._futures:
+            fut.cancel()
+        self._futures = []
+        self.close()
+
+    def describe(self) -> str:
+        return f"Dask cluster at {self.address} ({self.workers} threads)"
+
+    def close(self) -> None:
+        if self._owned:
+            self._client.close()
+
+
+#: Registry of executors by name.
+EXECUTORS: dict[str, type] = {
+    SerialExecutor.name: SerialExecutor,
+    ProcessExecutor.name: ProcessExecutor,
+    DaskExecutor.name: DaskExecutor,
+}
+
+
+def make_executor(workers: int | None = None, scheduler: Any = None):
+    """The executor for ``workers`` / ``scheduler``: Dask if a scheduler is given,
+    serial for one worker, else a process pool."""
+    if scheduler is not None:
+        return DaskExecutor(scheduler)
+    if workers is not None and check_integer("workers", workers) == 1:
+        return SerialExecutor()
+    return ProcessExecutor(workers)

@@ -1,0 +1,143 @@
+"""The sweep engine: pending points of a grid -> an executor -> the store."""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import xarray as xr
+
+from .._errors import SaltationError
+from ._executors import make_executor
+from ._grid import SweepGrid
+from ._progress import SweepCounts, SweepProgress
+from ._store import FAILED, SweepStore, write_netcdf
+
+__all__ = ["SweepResult", "run_sweep"]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcome of :func:`run_sweep`.
+
+    Attributes
+    ----------
+    dataset : xarray.Dataset
+        Every point of the grid (see :meth:`SweepStore.to_dataset`).
+    counts : SweepCounts
+        Points done, failed and skipped in this run, and its wall time.
+    store : Path
+        The Zarr store (resumable).
+    netcdf : Path
+        The NetCDF file of ``dataset``.
+    executor : str
+        Where the points ran.
+    """
+
+    dataset: xr.Dataset
+    counts: SweepCounts
+    store: Path
+    netcdf: Path
+    executor: str
+
+    @property
+    def status(self) -> str:
+        return "complete" if self.counts.failed == 0 and int((self.dataset.status == FAILED).sum()) == 0 else "failed"
+
+    @property
+    def message(self) -> str:
+        return self.counts.summary()
+
+
+def run_sweep(
+    grid: SweepGrid,
+    directory: str | Path,
+    *,
+    name: str = "sweep",
+    workers: int | None = None,
+    scheduler: Any = None,
+    executor: Any = None,
+    progress: bool = True,
+    retry_failed: bool = False,
+    overwrite: bool = False,
+) -> SweepResult:
+    """Compute every pending point of ``grid``, storing each as it finishes.
+
+    Re-running with the same grid and directory skips the finished points; a
+    run interrupted by Ctrl-C or a dead worker keeps every finished point, and
+    the next run resumes with the rest. A point whose task raises records the
+    error and the sweep goes on.
+
+    Parameters
+    ----------
+    grid : SweepGrid
+        The points (validated at construction, before any work).
+    directory : str or Path
+        Output directory: ``<name>.zarr`` (the store) and ``<name>.nc``.
+    name : str
+        Stem of the two files.
+    workers : int, optional
+        Local worker processes (default: the machine's cores; 1 runs in process).
+    scheduler : str or distributed.Client, optional
+        A Dask distributed scheduler address or client; overrides ``workers``.
+    executor : object, optional
+        An executor instance (see :data:`saltation.sweeps.EXECUTORS`); overrides both.
+    progress : bool
+        Show a progress bar and print the one-line summary on stderr.
+    retry_failed : bool
+        Recompute points that failed in an earlier run.
+    overwrite : bool
+        Discard an existing store of this name.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        After storing every finished point and writing the NetCDF file.
+    SaltationError
+        If a worker process died; finished points are kept, re-run to resume.
+    """
+    if not isinstance(grid, SweepGrid):
+        raise TypeError(f"grid must be a SweepGrid, got {type(grid).__name__}")
+    directory = Path(directory)
+    store = SweepStore(directory / f"{name}.zarr", grid, overwrite=overwrite)
+    netcdf = directory / f"{name}.nc"
+    todo = store.pending(retry_failed=retry_failed)
+    bar = SweepProgress(grid.size, grid.size - len(todo), enabled=progress)
+    ex = executor if executor is not None else make_executor(workers, scheduler)
+    try:
+        for result in ex.run(grid.task_objects, (grid.point(i) for i in todo)):
+            bar.update(store.write(result) == FAILED)
+    except BrokenProcessPool as exc:
+        _close(ex, executor is None, abort=True)
+        counts = _finish(store, netcdf, bar, progress, interrupted=True)
+        raise SaltationError(
+            f"a worker process of the sweep died ({exc}); {counts.done + counts.skipped} finished points are "
+            f"stored in {store.path}; re-run the same sweep to resume, or use fewer workers if memory ran out"
+        ) from exc
+    except BaseException:
+        _close(ex, executor is None, abort=True)
+        _finish(store, netcdf, bar, progress, interrupted=True)
+        raise
+    _close(ex, executor is None, abort=False)
+    counts = _finish(store, netcdf, bar, progress, interrupted=False)
+    return SweepResult(
+        dataset=store.to_dataset(), counts=counts, store=store.path, netcdf=netcdf, executor=ex.describe()
+    )
+
+
+def _close(ex: Any, owned: bool, *, abort: bool) -> None:
+    if abort and hasattr(ex, "abort"):
+        ex.abort()
+    elif owned:
+        ex.close()
+
+
+def _finish(store: SweepStore, netcdf: Path, bar: SweepProgress, progress: bool, *, interrupted: bool) -> SweepCounts:
+    counts = bar.close(interrupted=interrupted)
+    write_netcdf(store.to_dataset(), netcdf)
+    if progress:
+        print(counts.summary(), file=sys.stderr)
+    return counts

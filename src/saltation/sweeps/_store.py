@@ -1,0 +1,218 @@
+"""Results of a sweep: a Zarr store written point by point, and one xarray Dataset.
+
+Layout of the Zarr group (one chunk per point, so one point is one write):
+
+* ``values``  float64 (*grid dims, variable): every diagnostic of every task, and
+  the wall time of the point as the last variable;
+* ``error``   uint8 (*grid dims, byte): the point's error message, UTF-8, NUL padded;
+* ``status``  int8 (*grid dims): 0 pending, 1 done, 2 failed.
+
+``status`` is written last and every chunk write is atomic (write to a temporary
+file, then rename), so a point is either wholly in the store or pending: a sweep
+killed at any moment loses no finished point, and a re-run computes exactly the
+pending ones.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ._executors import ERROR_LENGTH
+from ._grid import SweepGrid
+
+__all__ = ["PENDING", "DONE", "FAILED", "SweepStore", "write_netcdf"]
+
+PENDING, DONE, FAILED = 0, 1, 2
+#: Name of the per-point wall-time variable (the only run-dependent variable).
+ELAPSED = "elapsed"
+
+
+def _package_version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def _attr(value: Any) -> Any:
+    # NetCDF attributes: strings and numbers only.
+    if value is None:
+        return "default"
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, int | float | str):
+        return value
+    return json.dumps(value, default=repr)
+
+
+class SweepStore:
+    """The Zarr store of one grid's results.
+
+    Parameters
+    ----------
+    path : str or Path
+        Directory of the Zarr group (created if missing).
+    grid : SweepGrid
+        The grid. An existing store must hold the same grid (same
+        :attr:`SweepGrid.grid_id`), unless ``overwrite`` is set.
+    overwrite : bool
+        Delete an existing store first.
+    """
+
+    def __init__(self, path: str | Path, grid: SweepGrid, *, overwrite: bool = False) -> None:
+        import zarr
+
+        self.path = Path(path)
+        self.grid = grid
+        self.variables = (*grid.variables, ELAPSED)
+        # zarr arrays (typed loosely: zarr's stubs type group members as Array | Group)
+        self._values: Any
+        self._error: Any
+        self._status: Any
+        if self.path.exists() and not overwrite:
+            try:
+                held = zarr.open_group(str(self.path), mode="r").attrs.get("grid_id")
+            except (FileNotFoundError, KeyError, ValueError):
+                held = None
+            # No grid id: the creation of the store itself was interrupted; nothing was computed.
+            overwrite = held is None
+        if overwrite and self.path.exists():
+            shutil.rmtree(self.path)
+        if self.path.exists():
+            self._group = zarr.open_group(str(self.path), mode="r+")
+            held = self._group.attrs.get("grid_id")
+            if held != grid.grid_id:
+                raise ValueError(
+                    f"store {str(self.path)!r} holds results of another grid (id {held}, this grid {grid.grid_id}): "
+                    "choose another output directory, or overwrite"
+                )
+            self._values = self._group["values"]
+            self._error = self._group["error"]
+            self._status = self._group["status"]
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        group = zarr.open_group(str(self.path), mode="w")
+        dims = grid.dims
+        ones = (1,) * len(dims)
+        self._values = group.create_array(
+            "values",
+            shape=(*grid.shape, len(self.variables)),
+            chunks=(*ones, len(self.variables)),
+            dtype="f8",
+            fill_value=np.nan,
+            dimension_names=(*dims, "variable"),
+        )
+        self._error = group.create_array(
+            "error",
+            shape=(*grid.shape, ERROR_LENGTH),
+            chunks=(*ones, ERROR_LENGTH),
+            dtype="u1",
+            fill_value=0,
+            dimension_names=(*dims, "byte"),
+        )
+        self._status = group.create_array(
+            "status", shape=grid.shape, chunks=ones, dtype="i1", fill_value=PENDING, dimension_names=dims
+        )
+        # Attributes last: a store without grid_id is an incomplete creation.
+        group.attrs.update(
+            {
+                "grid": grid.spec(),
+                "variables": list(self.variables),
+                "wavenumbers": grid.wavenumbers.tolist(),
+                "saltation_version": _package_version(),
+                "grid_id": grid.grid_id,
+            }
+        )
+        self._group = group
+
+    # -------------------------------------------------------------- progress
+    def status(self) -> np.ndarray:
+        """Status of every point: :data:`PENDING`, :data:`DONE` or :data:`FAILED`."""
+        return np.asarray(self._status[...])
+
+    def pending(self, *, retry_failed: bool = False) -> list[tuple[int, ...]]:
+        """Indices of the points still to compute, in C order."""
+        st = self.status()
+        todo = st == PENDING
+        if retry_failed:
+            todo |= st == FAILED
+        return [tuple(int(i) for i in idx) for idx in np.argwhere(todo)]
+
+    def write(self, result: dict[str, Any]) -> int:
+        """Store one point's result (from :func:`evaluate_point`); return its status."""
+        index = tuple(result["index"])
+        row = np.array(
+            [result["values"].get(v, math.nan) for v in self.variables[:-1]] + [result["elapsed"]], dtype=float
+        )
+        error = result["error"].encode("utf-8")[:ERROR_LENGTH]
+        status = FAILED if result["error"] else DONE
+        self._values[index] = row
+        buf = np.zeros(ERROR_LENGTH, dtype=np.uint8)
+        buf[: len(error)] = np.frombuffer(error, dtype=np.uint8)
+        self._error[index] = buf
+        self._status[index] = status
+        return status
+
+    # --------------------------------------------------------------- dataset
+    def to_dataset(self) -> xr.Dataset:
+        """All points as one Dataset, dims ``(model, J, k, *swept options)``.
+
+        Every diagnostic is a variable (``<task>_<key>``, NaN where not computed),
+        with ``status`` (0 pending, 1 done, 2 failed), ``error`` (message, empty if
+        none) and ``elapsed`` (wall seconds; the only run-dependent variable).
+        """
+        grid = self.grid
+        dims = grid.dims
+        values = np.asarray(self._values[...])
+        raw = np.asarray(self._error[...])
+        errors = np.array(
+            [bytes(r).rstrip(b"\0").decode("utf-8", "replace") for r in raw.reshape(-1, raw.shape[-1])],
+            dtype=object,
+        ).reshape(grid.shape)
+        data: dict[str, Any] = {name: (dims, values[..., i]) for i, name in enumerate(self.variables)}
+        data["status"] = (
+            dims,
+            self.status(),
+            {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pending done failed"},
+        )
+        data["error"] = (dims, errors.astype(str))
+        coords: dict[str, Any] = {
+            "model": ("model", np.array(grid.models, dtype=str)),
+            "J": ("J", np.array(grid.J, dtype=float)),
+            "k": ("k", np.array(grid.k_coordinate, dtype=float), {"meaning": grid.k_mode}),
+            "wavenumber": (("model", "J", "k"), np.array(grid.wavenumbers), {"units": "1/L0"}),
+        }
+        for name, vals in grid.swept_options.items():
+            coords[name] = (name, np.array(vals))
+        ds = xr.Dataset(data, coords=coords)
+        ds[ELAPSED].attrs["units"] = "s"
+        attrs = {
+            "title": "saltation sweep",
+            "saltation_version": _package_version(),
+            "tasks": ",".join(t.name for t in grid.task_objects),
+            "k_mode": grid.k_mode,
+            "grid": json.dumps(grid.spec(), sort_keys=True),
+            "grid_id": grid.grid_id,
+        }
+        attrs.update({f"option_{n}": _attr(v) for n, v in grid.fixed_options.items()})
+        ds.attrs.update(attrs)
+        return ds
+
+
+def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write ``ds`` as NetCDF-4 (engine h5netcdf), atomically (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".partial")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=FutureWarning)
+        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
+    tmp.replace(path)
+    return path

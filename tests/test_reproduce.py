@@ -1,0 +1,206 @@
+"""``saltation reproduce --quick``: dataset, figures and report, looked at, not only written."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+import xarray as xr
+
+from saltation.cli import main
+from saltation.figures import figure6, jk_diagram, paper_figures
+from saltation.figures._paper import PAPER_FIGURES, theory_series
+from saltation.reproduce import deviation_orders, find_paper, printed_expansions, reproduce
+from saltation.reproduce._report import fmt
+
+STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduction")
+    status = main(["reproduce", "--quick", "--out", str(out), "--workers", "2", "--no-progress"])
+    assert status == 0
+    with xr.open_dataset(out / "reproduction.nc", engine="h5netcdf") as ds:
+        data = ds.load()
+    with xr.open_dataset(out / "eckhaus.nc", engine="h5netcdf") as ds:
+        eck = ds.load()
+    return out, data, eck
+
+
+@pytest.fixture(scope="module")
+def series():
+    return theory_series(("no", "symmetric"))
+
+
+def test_cli_writes_dataset_figures_and_report(run, capsys):
+    out, ds, _ = run
+    for stem in STEMS:
+        for suffix in ("png", "pdf"):
+            assert (out / "figures" / f"{stem}.{suffix}").stat().st_size > 1000
+    assert (out / "report.md").is_file() and (out / "report.html").is_file()
+    assert dict(ds.sizes) == {"model": 2, "J": 2, "k": 3}
+    assert (ds.status == 1).all(), ds.error.values
+    assert ds.attrs["saltation_version"] and ds.attrs["quick"] == 1
+    for prefix in ("linear", "theory", "travelling", "simulate", "series"):
+        assert f"{prefix}_phase_velocity" in ds
+
+
+def test_simulation_reaches_the_travelling_ripple(run):
+    """Two independent methods: time integration from a sinusoid and Newton for the travelling wave."""
+    _, ds, _ = run
+    assert (ds.simulate_converged == 1).all()
+    np.testing.assert_allclose(ds.simulate_a1, ds.travelling_a1, rtol=2e-5)
+    np.testing.assert_allclose(ds.simulate_phase_velocity, ds.travelling_phase_velocity, rtol=0, atol=2e-5)
+    for key in ("r2", "r3"):
+        np.testing.assert_allclose(ds[f"simulate_{key}"], ds[f"travelling_{key}"], rtol=2e-5)
+    for key in ("theta2", "theta3"):
+        d = np.angle(np.exp(1j * (ds[f"simulate_{key}"] - ds[f"travelling_{key}"])))
+        assert np.abs(d).max() < 2e-5
+    # the mean height is conserved exactly by the scheme [KBH Sec. V]
+    assert np.abs(ds.simulate_mean_height).max() < 1e-12
+
+
+def test_theory_is_close_near_onset_and_deviates_more_at_larger_J(run):
+    _, ds, _ = run
+    orders = deviation_orders(ds)
+    for m in ("no", "symmetric"):
+        for key in ("a1", "r2", "theta2"):
+            dev = orders[m][key]["deviation"]
+            assert dev[1] > dev[0] > 0, (m, key, dev)
+            assert orders[m][key]["slope"] > 0.4
+        rel = np.abs(ds.simulate_a1 - ds.series_a1).sel(model=m, J=4.65) / ds.simulate_a1.sel(model=m, J=4.65)
+        assert float(rel.max()) < 0.1
+
+
+def test_figure_files_open(run):
+    out, _, _ = run
+    for stem in STEMS:
+        img = mpimg.imread(out / "figures" / f"{stem}.png")
+        assert img.ndim == 3 and img.shape[0] > 300 and img.shape[1] > 600
+        assert img.std() > 0.01  # not a blank canvas
+        assert (out / "figures" / f"{stem}.pdf").read_bytes()[:5] == b"%PDF-"
+
+
+def test_paper_figures_have_the_expected_axes_and_series(run, series):
+    _, ds, eck = run
+    figs = paper_figures(ds, series=series)
+    assert set(figs) == set(PAPER_FIGURES)
+    ylabels = {
+        "fig2_amplitude": "εM",
+        "fig3_phase_velocity": "phase velocity",
+        "fig4a_r2": "M₂/M²",
+        "fig4b_r3": "M₃/M³",
+        "fig5a_theta2": "θ₂/π",
+        "fig5b_theta3": "θ₃/π",
+    }
+    for stem, fig in figs.items():
+        axes = fig.axes
+        assert len(axes) == 2
+        for ax, title in zip(axes, ("Nishimori–Ouchi", "symmetric"), strict=True):
+            assert ax.get_xlabel().startswith("wave number k")
+            assert ylabels[stem] in ax.get_ylabel()
+            assert ax.get_title().startswith(title)
+            lines = ax.get_lines()
+            # per J: one theory curve, simulation points, travelling points
+            assert len(lines) == 3 * ds.sizes["J"]
+            theory = [ln for ln in lines if ln.get_label().endswith("theory")]
+            assert len(theory) == ds.sizes["J"] and all(ln.get_xdata().size == 200 for ln in theory)
+            pts = [ln for ln in lines if ln.get_label().endswith("simulation")]
+            assert all(ln.get_xdata().size == ds.sizes["k"] for ln in pts)
+    # the points drawn are the dataset's
+    ax = figs["fig2_amplitude"].axes[0]
+    sim = next(ln for ln in ax.get_lines() if ln.get_label() == "J = 4.65  simulation")
+    np.testing.assert_array_equal(sim.get_ydata(), ds.simulate_a1.sel(model="no", J=4.65))
+    np.testing.assert_array_equal(sim.get_xdata(), ds.wavenumber.sel(model="no", J=4.65))
+    f6 = figure6(("no", "symmetric"))
+    for ax in f6.axes:
+        labels = [ln.get_label() for ln in ax.get_lines()]
+        assert labels[:2] == ["left side of (A-11)", "right side of (A-11)"]
+        assert ax.get_xlabel() == "X = Re Z"
+    jk = jk_diagram(ds, eck)
+    for ax in jk.axes:
+        labels = [ln.get_label() for ln in ax.get_lines()]
+        assert "neutral curve σ = 0" in labels and "Eckhaus, exact (Bloch)" in labels
+        assert "Eckhaus, weakly nonlinear (rederived)" in labels
+        assert ax.get_ylabel() == "flux J"
+
+
+def _md_table(text: str, heading: str) -> list[list[str]]:
+    block = text.split(heading + "\n", 1)[1].strip().split("\n\n", 1)[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()]
+    return [rows[0], *rows[2:]]
+
+
+def test_report_numbers_are_the_datasets(run):
+    out, ds, eck = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    for model, label in (("no", "Nishimori–Ouchi"), ("symmetric", "symmetric")):
+        table = _md_table(md, f"### {label}: εM = a₁, v_ph")
+        header, rows = table[0], table[1:]
+        assert header[:5] == ["J", "k", "q", "εM = a₁ sim", "εM = a₁ tw"]
+        assert len(rows) == ds.sizes["J"] * ds.sizes["k"]
+        for row in rows:
+            J = float(row[0])
+            n = int(np.argmin(np.abs(ds.wavenumber.sel(model=model, J=J).values - float(row[1]))))
+            p = ds.sel(model=model, J=J).isel(k=n)
+            cells = dict(zip(header, row, strict=True))
+            assert cells["k"] == fmt(p.wavenumber)
+            assert cells["εM = a₁ sim"] == fmt(p.simulate_a1)
+            assert cells["εM = a₁ tw"] == fmt(p.travelling_a1)
+            assert cells["εM = a₁ wnl"] == fmt(p.series_a1)
+            assert cells["v_ph sim"] == fmt(p.simulate_phase_velocity)
+            assert float(cells["v_ph sim"]) == pytest.approx(float(p.simulate_phase_velocity), rel=1e-5)
+    orders = deviation_orders(ds)
+    dev = _md_table(md, "### Nishimori–Ouchi")
+    row = next(r for r in dev[1:] if r[0] == "θ₂")
+    assert row[-2] == fmt(orders["no"]["theta2"]["slope"])
+    eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
+    for m in ("no", "symmetric"):
+        for J in (4.65, 4.8):
+            p = eck.sel(model=m, J=J)
+            assert f"| {fmt(J)} |" in eckhaus and fmt(p.eckhaus_k_low) in eckhaus and fmt(p.eckhaus_k_high) in eckhaus
+
+
+def test_html_report_is_standalone(run):
+    out, _, _ = run
+    page = (out / "report.html").read_text(encoding="utf-8")
+    images = re.findall(r'<img alt="([^"]+)" src="([^"]{0,30})', page)
+    assert sorted(name for name, _ in images) == sorted(STEMS)
+    assert all(src.startswith("data:image/png;base64,") for _, src in images)
+    assert "<table>" in page and "Errata" in page
+
+
+def test_rerun_skips_every_finished_point(run):
+    out, ds, _ = run
+    again = reproduce(out, quick=True, workers=1, progress=False, figures=False)
+    for s in again.sweeps:
+        assert s.counts.done == 0 and s.counts.skipped == s.counts.total
+    xr.testing.assert_identical(again.dataset.drop_vars("elapsed"), ds.drop_vars("elapsed"))
+
+
+def test_printed_expansions_are_read_from_the_paper(series):
+    path = find_paper(Path(__file__).parent)
+    assert path is not None
+    printed = printed_expansions(path)
+    no = printed["no"]
+    assert no["amplitude_squared"](0.0, 0.0) == pytest.approx(0.25946)
+    assert no["phase_velocity"](0.1, 1.0) == pytest.approx(
+        -1 + 0.44934 + (1.877 - 4.320) * 0.01 - (3.439 - 10.128) * 1e-3
+    )
+    # the program's expansions reproduce the printed ones (eq. 38 to its printed digits)
+    s = series["no"]
+    for eps, q in ((0.1, 0.3), (0.2, -0.5)):
+        assert s.amplitude_squared(eps, q) == pytest.approx(no["amplitude_squared"](eps, q), abs=2e-5)
+        assert s.r2(eps, q) == pytest.approx(no["r2"](eps, q), abs=2e-5)
+    # eq. (52) is printed with a stray "x" before 0.4443: reported, not guessed
+    bad = printed["symmetric"]["theta2_over_pi"]
+    assert bad.expression is None and "x0" in bad.error and np.isnan(bad(0.1, 0.1))
+
+
+def test_cli_rejects_bad_options(capsys):
+    assert main(["reproduce", "--workers", "0"]) == 2
+    assert "workers" in capsys.readouterr().err
