@@ -5,6 +5,10 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# The solvers do many small dense products; threaded BLAS on a shared 2-core machine makes
+# each one ~40x slower (measured: 3 ms instead of 70 us per Jacobian), so tests use one thread.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import matplotlib
 

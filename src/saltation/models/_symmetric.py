@@ -38,7 +38,8 @@ class Symmetric(SaltationModel):
     J : float
         Dimensionless saltation flux, > 0.
     landing_tol : float
-        Newton stops when the landing-point update is below this (units of L0).
+        Newton stops when the landing-point update is below this times
+        ``1 + max|x|`` (relative, so that long domains converge to round-off too).
     landing_max_iterations : int
         Newton iterations before :class:`LandingPointError` is raised.
     """
@@ -67,17 +68,19 @@ class Symmetric(SaltationModel):
     def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
         target = xi + 1.0 + h_xi
         landing = xi + 1.0
+        tol = self.landing_tol * (1.0 + float(np.max(np.abs(target.real))))
         for _ in range(self.landing_max_iterations):
             slope = 1.0 + profile(landing, 1)
             step = (landing + profile(landing) - target) / slope
             landing = landing - step
-            if np.max(np.abs(step)) < self.landing_tol:
+            if np.max(np.abs(step)) < tol:
                 return landing
         worst = int(np.argmax(np.abs(step)))
+        where = np.broadcast_to(xi, np.shape(step)).flat[worst]
         raise LandingPointError(
             f"symmetric saltation relation: Newton for the landing point did not converge "
-            f"from takeoff point xi = {xi[worst]:.6g} (last step {abs(step[worst]):.3g}, "
-            f"1 + h' = {slope[worst]:.3g} there); the profile is too steep "
+            f"from takeoff point xi = {complex(where).real:.6g} (last step {abs(step.flat[worst]):.3g}, "
+            f"1 + h' = {complex(slope.flat[worst]).real:.3g} there); the profile is too steep "
             f"(1 + h' near 0). Lower the amplitude or J, or raise landing_max_iterations."
         )
 

@@ -1,0 +1,145 @@
+"""``saltation travelling``, ``branch`` and ``stability``: travelling ripples of the full model."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from ..models import get_model
+from ._common import emit_json, json_option, model_option
+
+_J_OPTION = click.option("--J", "J", type=float, required=True, help="Flux J (> J_c).")
+_MODES_OPTION = click.option(
+    "--n-modes", "n_modes", type=int, default=32, show_default=True, help="Fourier coefficients c_0..c_{n-1}."
+)
+
+
+def _solve(model: str, J: float, k: float, n_modes: int, mean_height: float):
+    from ..travelling import travelling_ripple
+
+    return travelling_ripple(get_model(model, J), k, n_modes=n_modes, mean_height=mean_height)
+
+
+@click.command()
+@model_option
+@_J_OPTION
+@click.option("--k", "k", type=float, required=True, help="Ripple wave number k (> 0, inside the unstable band).")
+@_MODES_OPTION
+@click.option("--mean-height", "mean_height", type=float, default=0.0, show_default=True, help="Mean height h0.")
+@json_option
+def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float, as_json: bool) -> None:
+    """Solve for the travelling ripple H(x - vt) at (J, k) by Newton's method."""
+    from ..travelling import bloch_stability
+
+    r = _solve(model, J, k, n_modes, mean_height)
+    s = bloch_stability(r)
+    result = dict(r.diagnostics)
+    result.update(model=model, J=J, k=k, n_modes=n_modes, stable=s.stable, max_growth=s.max_growth)
+    result["min_landing_slope"] = r.min_landing_slope
+    if as_json:
+        emit_json(result)
+        return
+    click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: {r.message}")
+    click.echo(
+        f"a1 = {r.a1:.10g}, phase velocity = {r.phase_velocity:.10g}, r2 = {result.get('r2', float('nan')):.6g}, "
+        f"theta2 = {result.get('theta2', float('nan')):.6g}, r3 = {result.get('r3', float('nan')):.6g}, "
+        f"theta3 = {result.get('theta3', float('nan')):.6g}"
+    )
+    click.echo(f"Bloch: {s.message}")
+
+
+@click.command()
+@model_option
+@_J_OPTION
+@click.option("--k", "k", type=float, required=True, help="Ripple wave number k (> 0).")
+@_MODES_OPTION
+@click.option("--n-mu", "n_mu", type=int, default=24, show_default=True, help="Bloch wave numbers on [0, k/2].")
+@json_option
+def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, as_json: bool) -> None:
+    """Floquet–Bloch stability of the travelling ripple at (J, k)."""
+    from ..travelling import bloch_stability
+
+    r = _solve(model, J, k, n_modes, 0.0)
+    s = bloch_stability(r, n_mu=n_mu)
+    result = {
+        "model": model,
+        "J": J,
+        "k": k,
+        "stable": s.stable,
+        "max_growth": s.max_growth,
+        "mu_max": s.mu_max,
+        "growth_tol": s.growth_tol,
+        "neutral_defect": s.neutral_defect,
+        "mu": s.mu,
+        "growth": s.growth,
+        "a1": r.a1,
+        "phase_velocity": r.phase_velocity,
+    }
+    if as_json:
+        emit_json(result)
+        return
+    click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {r.a1:.6g}, v = {r.phase_velocity:.6g}")
+    click.echo(f"Bloch: {s.message}")
+    for mu, g in zip(s.mu, s.growth, strict=True):
+        click.echo(f"  mu = {mu:10.5g}   growth = {g: .6e}")
+
+
+@click.command()
+@model_option
+@_J_OPTION
+@click.option(
+    "--k-range", "k_range", type=float, nargs=2, default=None, help="Continue in k from a to b (default: the band)."
+)
+@_MODES_OPTION
+@click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
+@click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help="Write the branch (.nc).")
+@click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help="Write a branch figure.")
+@json_option
+def branch(
+    model: str,
+    J: float,
+    k_range: tuple[float, float] | None,
+    n_modes: int,
+    n_points: int,
+    no_stability: bool,
+    out: str | None,
+    plot: str | None,
+    as_json: bool,
+) -> None:
+    """Follow the ripple family at fixed J in k by pseudo-arclength continuation."""
+    from ..travelling import continue_branch
+
+    start, stop = k_range if k_range is not None else (None, None)
+    b = continue_branch(
+        get_model(model, J),
+        parameter="k",
+        start=start,
+        stop=stop,
+        n_points=n_points,
+        n_modes=n_modes,
+        stability=not no_stability,
+        progress=not as_json,
+    )
+    if out is not None:
+        b.to_dataset().to_netcdf(out, engine="h5netcdf")
+    if plot is not None:
+        from ..figures import branch_figure, save_figure
+
+        save_figure(branch_figure(b), plot)
+    d = b.diagnostics()
+    if as_json:
+        result: dict[str, Any] = dict(d)
+        result.update(model=model, J=J, status=b.status.name, message=b.message, points=len(b), out=out, plot=plot)
+        emit_json(result)
+        return
+    click.echo(f"{len(b)} points; {b.message}")
+    stable = d.get("stable")
+    for i in range(len(b)):
+        flag = "" if stable is None else ("  stable" if stable[i] else "  unstable")
+        click.echo(f"  k = {d['k'][i]:.6f}  a1 = {d['a1'][i]:.6g}  v = {d['phase_velocity'][i]: .6g}{flag}")
+    if out is not None:
+        click.echo(f"wrote {out}")
+    if plot is not None:
+        click.echo(f"wrote {plot}")

@@ -1,0 +1,27 @@
+"""Travelling ripples of the full model: Newton, continuation and Floquet–Bloch stability."""
+
+from __future__ import annotations
+
+from ._bloch import bloch_matrices, bloch_stability
+from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
+from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
+from ._newton import ComovingProblem, TravellingRippleError, travelling_ripple
+from ._result import BlochStability, NewtonStatus, TravellingRipple
+
+__all__ = [
+    "PARAMETERS",
+    "BlochStability",
+    "Branch",
+    "BranchStatus",
+    "EckhausEdges",
+    "bloch_matrices",
+    "eckhaus_boundary",
+    "eckhaus_curve",
+    "bloch_stability",
+    "continue_branch",
+    "ComovingProblem",
+    "NewtonStatus",
+    "TravellingRipple",
+    "TravellingRippleError",
+    "travelling_ripple",
+]

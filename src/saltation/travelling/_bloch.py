@@ -1,0 +1,224 @@
+"""Floquet–Bloch stability of travelling ripples in the comoving frame.
+
+A perturbation of a ripple H of period l is :math:`\\delta h = e^{\\lambda t}
+e^{i\\mu x} p(x)` with p l-periodic, :math:`\\mu` in the Brillouin zone
+:math:`(-k/2, k/2]`. In Fourier modes :math:`K_n = \\kappa_n + \\mu`,
+:math:`n = -N..N`, the linearised comoving operator is
+
+.. math:: B_{mn}(\\mu) = \\delta_{mn}\\,[C(K_m) + i K_m v]
+   + \\frac{J}{N_q}\\sum_j (-iK_m)\\, e^{-iK_m T_j}\\, \\delta T_j^{(n)},
+
+with C the creep symbol and :math:`\\delta T^{(n)}` the landing-point change
+(:meth:`SaltationModel.landing_sensitivity`) for the complex direction
+:math:`\\delta h = e^{iK_n x}`, evaluated at the takeoff points and at the landing
+points. The gain is the density of landing points, so this is the exact
+linearisation of [KBH eq. 8] on the whole line; the integrand is l-periodic and
+the trapezoid rule in :math:`\\xi` stays spectral. At :math:`\\mu = 0` two
+eigenvalues vanish: translation (eigenvector H') and the mean height (mass
+conservation); they are excluded from the growth rate.
+
+The spectrum at :math:`-\\mu` is the conjugate of that at :math:`\\mu`, so
+:math:`\\mu \\in [0, k/2]` suffices. This replaces the leading-order sideband
+analysis of the paper's Appendix [KBH eqs. A-2 to A-13] by the full problem.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import optimize
+
+from .._validation import check_integer, check_positive
+from ._newton import ComovingProblem
+from ._result import BlochStability, TravellingRipple
+
+__all__ = ["bloch_matrices", "bloch_stability", "mu_grid"]
+
+#: Safety factor on the neutral-mode defect: growth rates below it times the
+#: defect (how far the translation and mean eigenvalues at mu = 0 are from 0,
+#: the discretisation error of the operator) count as zero.
+DEFECT_FACTOR = 10.0
+#: Default number of Bloch wave numbers on [0, k/2]: 0 and a geometric grid.
+N_MU = 24
+#: The geometric mu grid starts at this times a1 k: near onset the sideband
+#: instability lives at mu = O(a1 k) [KBH eq. A-13, Q = 2 q'^2 / (k_c M)^2].
+MU_MIN_FACTOR = 1e-2
+#: Growth rates below this count as zero (eigenvalue round-off).
+GROWTH_TOL = 1e-9
+#: Relative tolerance in mu of the refinement of the most unstable mu.
+MU_XTOL = 1e-5
+
+
+class _BlochOperator:
+    """Precomputed pieces of B(mu) for one ripple."""
+
+    def __init__(self, ripple: TravellingRipple, n_bloch_modes: int) -> None:
+        problem = ComovingProblem(ripple.model, ripple.k, ripple.n_modes, ripple.n_quad or None)
+        s = problem.state(ripple.coefficients)
+        nb = min(n_bloch_modes, problem.M)
+        n = np.arange(-nb, nb + 1)
+        self.nb = nb
+        self.model = ripple.model
+        self.J = ripple.model.J
+        self.v = ripple.phase_velocity
+        self.k = ripple.k
+        self.problem = problem
+        self.state = s
+        self.kappa = n * ripple.k
+        idx = np.abs(n)
+        # e^{i kappa_n x} at the takeoff and landing points for n = -N..N.
+        self.p_xi = np.where(n >= 0, problem.xi_phases[:, idx], problem.xi_phases[:, idx].conj())
+        e_t = s.phases[:, idx]  # e^{-i kappa_|n| T}
+        self.p_t = np.where(n >= 0, e_t.conj(), e_t)
+
+    def matrices(self, mu: np.ndarray) -> np.ndarray:
+        mu = np.atleast_1d(np.asarray(mu, dtype=float))
+        xi, landing = self.problem.xi, self.state.landing
+        a_xi = np.exp(1j * np.multiply.outer(xi, mu))  # (nq, n_mu)
+        a_t = np.exp(1j * np.multiply.outer(landing, mu))
+        dh_xi = (self.p_xi[:, None, :] * a_xi[:, :, None]).reshape(xi.size, -1)
+        dh_t = (self.p_t[:, None, :] * a_t[:, :, None]).reshape(xi.size, -1)
+        d_landing = self.model.landing_sensitivity(xi, landing, self.state.profile, dh_xi, dh_t)
+        d_landing = d_landing.reshape(xi.size, mu.size, -1).transpose(1, 0, 2)  # (n_mu, nq, N)
+        w = (self.p_t[:, None, :] * a_t[:, :, None]).conj().transpose(1, 2, 0)  # (n_mu, N, nq)
+        wave = self.kappa[None, :] + mu[:, None]  # (n_mu, N)
+        gain = (self.J / xi.size) * (-1j * wave)[:, :, None] * (w @ d_landing)
+        diag = self.model.creep_symbol(wave) + 1j * self.v * wave
+        idx = np.arange(self.kappa.size)
+        gain[:, idx, idx] += diag
+        return gain
+
+    def spectrum(self, mu: np.ndarray) -> np.ndarray:
+        """Eigenvalues at each mu, sorted by decreasing real part."""
+        lam = np.linalg.eigvals(self.matrices(mu))
+        order = np.argsort(-lam.real, axis=-1)
+        return np.take_along_axis(lam, order, axis=-1)
+
+    @staticmethod
+    def growth(mu: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, float]:
+        """Largest Re(lambda) without the two neutral modes at mu = 0, and their defect."""
+        out = lam.real.max(axis=-1)
+        defect = 0.0
+        for i in np.flatnonzero(np.asarray(mu) == 0.0):
+            order = np.argsort(np.abs(lam[i]))
+            out[i] = lam[i, order[2:]].real.max()
+            defect = max(defect, float(np.abs(lam[i, order[:2]]).max()))
+        return out, defect
+
+
+def mu_grid(ripple: TravellingRipple, n_mu: int = N_MU) -> np.ndarray:
+    """Bloch wave numbers of :func:`bloch_stability`: 0 and a geometric grid up to k/2."""
+    n_mu = check_integer("n_mu", n_mu, minimum=3)
+    top = 0.5 * ripple.k
+    low = min(MU_MIN_FACTOR * max(ripple.a1, 1e-6) * ripple.k, 1e-2 * top)
+    return np.concatenate([[0.0], np.geomspace(low, top, n_mu - 1)])
+
+
+def _top(op: _BlochOperator, mu: float) -> float:
+    """Largest Re(lambda) at one mu > 0."""
+    return float(op.spectrum(np.array([mu]))[0, 0].real)
+
+
+def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: int | None = None) -> np.ndarray:
+    """The Bloch operators B(mu), shape (len(mu), 2N+1, 2N+1), modes n = -N..N."""
+    nb = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
+    return _BlochOperator(ripple, nb).matrices(mu)
+
+
+def bloch_stability(
+    ripple: TravellingRipple,
+    *,
+    n_mu: int = N_MU,
+    n_bloch_modes: int | None = None,
+    refine: bool = True,
+    growth_tol: float = GROWTH_TOL,
+) -> BlochStability:
+    """Floquet–Bloch spectrum and stability of a travelling ripple.
+
+    Parameters
+    ----------
+    ripple : TravellingRipple
+        A converged ripple (:func:`travelling_ripple`).
+    n_mu : int
+        Bloch wave numbers on [0, k/2]: 0 and a geometric grid from
+        ``MU_MIN_FACTOR * a1 * k``, which resolves the sideband instabilities of
+        near-onset ripples (mu = O(a1 k)) and the whole zone alike.
+    n_bloch_modes : int, optional
+        Fourier modes per sign, N; default (and cap) the ripple's n_modes - 1.
+        Fewer is cheaper but the NO ripples' broad gain kernel makes truncation
+        errors visible as a spurious translation eigenvalue.
+    refine : bool
+        Refine the most unstable mu by bounded maximisation between its grid neighbours.
+    growth_tol : float
+        ``stable`` means max growth <= max(growth_tol, DEFECT_FACTOR * defect), with
+        defect the distance of the two neutral eigenvalues at mu = 0 from 0
+        (units of D/L0^2).
+
+    Returns
+    -------
+    BlochStability
+    """
+    if not isinstance(ripple, TravellingRipple):
+        raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
+    n_bloch_modes = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
+    growth_tol = check_positive("growth_tol", growth_tol)
+    op = _BlochOperator(ripple, n_bloch_modes)
+    mu = mu_grid(ripple, n_mu)
+    lam = op.spectrum(mu)
+    growth, defect = op.growth(mu, lam)
+    i = int(np.argmax(growth))
+    mu_best, g_best = float(mu[i]), float(growth[i])
+    extra_mu: list[float] = []
+    if refine and i > 0:
+        res = optimize.minimize_scalar(
+            lambda m: -_top(op, m),
+            bounds=(mu[i - 1], mu[min(i + 1, mu.size - 1)]),
+            method="bounded",
+            options={"xatol": MU_XTOL * ripple.k},
+        )
+        if -res.fun > g_best:
+            mu_best, g_best = float(res.x), float(-res.fun)
+            extra_mu.append(mu_best)
+    # growth / mu^2 stays finite as mu -> 0 on the phase and mean branches, so its
+    # sign decides long-wave (Eckhaus) and finite-mu sideband instability alike.
+    scaled = growth[1:] / mu[1:] ** 2
+    j = int(np.argmax(scaled)) + 1
+    mu_s, s_best = float(mu[j]), float(scaled[j - 1])
+    if refine:
+        res = optimize.minimize_scalar(
+            lambda m: -_top(op, m) / m**2,
+            bounds=(mu[j - 1] if j > 1 else 0.5 * mu[1], mu[min(j + 1, mu.size - 1)]),
+            method="bounded",
+            options={"xatol": MU_XTOL * ripple.k},
+        )
+        if -res.fun > s_best:
+            mu_s, s_best = float(res.x), float(-res.fun)
+            extra_mu.append(mu_s)
+    if extra_mu:
+        add = np.array(sorted(set(extra_mu)))
+        lam_add = op.spectrum(add)
+        mu = np.concatenate([mu, add])
+        lam = np.concatenate([lam, lam_add])
+        growth = np.concatenate([growth, lam_add[:, 0].real])
+        order = np.argsort(mu, kind="stable")
+        mu, lam, growth = mu[order], lam[order], growth[order]
+    tol_eff = max(growth_tol, DEFECT_FACTOR * defect)
+    stable = g_best <= tol_eff
+    msg = (
+        f"stable: largest growth rate {g_best:.3e} <= {tol_eff:.1e}"
+        if stable
+        else f"unstable: growth rate {g_best:.3e} at Bloch wave number mu = {mu_best:.5g}"
+    )
+    return BlochStability(
+        mu=mu,
+        growth=growth,
+        spectrum=lam,
+        max_growth=g_best,
+        mu_max=mu_best,
+        stable=bool(stable),
+        growth_tol=tol_eff,
+        n_bloch_modes=op.nb,
+        neutral_defect=defect,
+        max_scaled_growth=s_best,
+        mu_scaled=mu_s,
+        message=msg,
+    )

@@ -1,0 +1,171 @@
+"""The exact Eckhaus boundary: edges of the band of Bloch-stable ripples at one flux.
+
+The paper finds the band of stable ripples only to leading order near onset
+[KBH Appendix, eqs. A-12 to A-16]. Here each edge is a root in k of the scaled
+growth rate :attr:`BlochStability.max_scaled_growth` of the full model's ripple,
+bracketed by a scan across the unstable band and polished by Brent's method.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy import optimize
+
+from .. import linear as lin
+from .._validation import check_integer, check_positive
+from ..models import SaltationModel, get_model
+from ._bloch import N_MU, bloch_stability
+from ._newton import TravellingRippleError, travelling_ripple
+from ._result import TravellingRipple
+
+__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "eckhaus_boundary", "eckhaus_curve"]
+
+#: Scan points across the unstable band used to bracket the edges.
+N_SCAN = 24
+#: The scan stays this fraction of the band away from the neutral curve (a1 -> 0 there).
+EDGE_MARGIN = 0.01
+#: Default absolute tolerance on the edges (1/L0).
+K_XTOL = 1e-9
+
+
+class EckhausEdges(NamedTuple):
+    """Edges of the stable band ``k_low < k < k_high`` (NaN where there is none)."""
+
+    k_low: float
+    k_high: float
+
+
+def _interpolated_guess(ripples: list[TravellingRipple], k: float) -> tuple[np.ndarray, float]:
+    ks = np.array([r.k for r in ripples])
+    i = int(np.clip(np.searchsorted(ks, k), 1, ks.size - 1))
+    a, b = ripples[i - 1], ripples[i]
+    w = (k - a.k) / (b.k - a.k)
+    return (1 - w) * a.coefficients + w * b.coefficients, (1 - w) * a.phase_velocity + w * b.phase_velocity
+
+
+def eckhaus_boundary(
+    model: str | SaltationModel,
+    J: float | None = None,
+    *,
+    n_modes: int = 16,
+    n_mu: int = N_MU,
+    n_scan: int = N_SCAN,
+    xtol: float = K_XTOL,
+) -> EckhausEdges:
+    """The band of Bloch-stable ripples at flux ``J`` for the full model.
+
+    Parameters
+    ----------
+    model : SaltationModel or name
+        Saltation relation (its J is used unless ``J`` is given).
+    J : float, optional
+        Flux, > J_c.
+    n_modes : int
+        Fourier coefficients per ripple (raise it far from onset).
+    n_mu : int
+        Bloch wave numbers on [0, k/2].
+    n_scan : int
+        Ripples across the unstable band used to bracket the edges.
+    xtol : float
+        Absolute tolerance on each edge (1/L0).
+
+    Returns
+    -------
+    EckhausEdges
+        ``(k_low, k_high)``; both NaN if no scanned ripple is stable.
+
+    Raises
+    ------
+    ValueError
+        If J <= J_c (no ripples).
+    TravellingRippleError
+        If a ripple of the scan cannot be solved (e.g. too few modes).
+    """
+    if not isinstance(model, SaltationModel):
+        if J is None:
+            raise TypeError("J is required when model is given by name")
+        model = get_model(model, J)
+    elif J is not None:
+        model = model.with_flux(check_positive("J", J))
+    n_modes = check_integer("n_modes", n_modes, minimum=3)
+    n_scan = check_integer("n_scan", n_scan, minimum=4)
+    xtol = check_positive("xtol", xtol)
+    bands = lin.unstable_bands(model)
+    if not bands:
+        raise ValueError(f"J = {model.J} must exceed J_c = {lin.critical_point(model).J_c:.6g}: no ripples exist")
+    band = bands[0]
+    width = band.k_high - band.k_low
+    ks = band.k_low + width * np.linspace(EDGE_MARGIN, 1.0 - EDGE_MARGIN, n_scan)
+    # Solve from the most unstable wave number outwards, each from its neighbour.
+    i0 = int(np.argmin(np.abs(ks - band.k_max)))
+    ripples: dict[int, TravellingRipple] = {i0: travelling_ripple(model, ks[i0], n_modes=n_modes)}
+    for order in (range(i0 + 1, n_scan), range(i0 - 1, -1, -1)):
+        prev = ripples[i0]
+        for i in order:
+            try:
+                prev = ripples[i] = travelling_ripple(model, ks[i], n_modes=n_modes, guess=prev)
+            except TravellingRippleError:
+                prev = ripples[i] = travelling_ripple(model, ks[i], n_modes=n_modes)
+    solved = [ripples[i] for i in range(n_scan)]
+
+    def scaled(r: TravellingRipple) -> float:
+        return bloch_stability(r, n_mu=n_mu).max_scaled_growth
+
+    f = np.array([scaled(r) for r in solved])
+    stable = np.flatnonzero(f < 0)
+    if stable.size == 0:
+        return EckhausEdges(float("nan"), float("nan"))
+
+    def f_at(k: float) -> float:
+        guess = _interpolated_guess(solved, k)
+        return scaled(travelling_ripple(model, k, n_modes=n_modes, guess=guess))
+
+    edges = []
+    for lo_i, hi_i in ((stable[0] - 1, stable[0]), (stable[-1], stable[-1] + 1)):
+        if lo_i < 0 or hi_i >= n_scan:
+            # Stable right up to the scan's end: the edge is at the existence band.
+            edges.append(band.k_low if lo_i < 0 else band.k_high)
+            continue
+        edges.append(
+            float(optimize.brentq(f_at, ks[lo_i], ks[hi_i], xtol=xtol, rtol=4 * np.finfo(float).eps, full_output=False))
+        )
+    return EckhausEdges(edges[0], edges[1])
+
+
+def eckhaus_curve(
+    model: str | SaltationModel,
+    J_values: np.ndarray,
+    *,
+    n_modes: int = 16,
+    n_mu: int = N_MU,
+    n_scan: int = N_SCAN,
+    progress: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`eckhaus_boundary` at each flux: arrays ``(J, k_low, k_high)``.
+
+    A flux where a ripple cannot be solved gives NaN edges; Ctrl-C stops and
+    returns the fluxes done so far.
+    """
+    J_values = np.atleast_1d(np.asarray(J_values, dtype=float))
+    base = model if isinstance(model, SaltationModel) else get_model(model, float(J_values[0]))
+    lows: list[float] = []
+    highs: list[float] = []
+    iterator = J_values
+    if progress:
+        from tqdm.auto import tqdm
+
+        iterator = tqdm(J_values, desc="Eckhaus boundary")
+    try:
+        for J in iterator:
+            try:
+                lo, hi = eckhaus_boundary(base, float(J), n_modes=n_modes, n_mu=n_mu, n_scan=n_scan)
+            except TravellingRippleError:
+                lo = hi = float("nan")
+            lows.append(lo)
+            highs.append(hi)
+    except KeyboardInterrupt:
+        pass
+    n = len(lows)
+    return J_values[:n], np.array(lows), np.array(highs)

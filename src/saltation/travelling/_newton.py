@@ -1,0 +1,530 @@
+"""Newton solver for travelling ripples :math:`h = H(x - vt)` of the full model.
+
+In the comoving frame a ripple is a fixed point: with :math:`h = H(x - vt)` every
+coefficient rotates as :math:`\\dot c_m = -i\\kappa_m v c_m`, so (C, v) solves
+
+.. math:: R_m(C, v) = \\mathrm{rhs}_m(C) + i\\kappa_m v C_m = 0, \\qquad m = 1..M,
+
+where rhs is the model's right-hand side of [KBH eq. 8] (creep symbol plus the
+gain :math:`(J/N_q)\\sum_j e^{-i\\kappa_m T_j}` minus J). The mean :math:`C_0` is
+fixed (it is conserved) and the phase by :math:`\\mathrm{Im}\\,C_1 = 0`; the
+unknowns are Re C_1..C_M, Im C_2..C_M and v — as many as the real equations.
+
+The Jacobian is exact: a change :math:`\\delta c` moves the landing points by
+:meth:`SaltationModel.landing_sensitivity` (NO: :math:`\\delta T = \\delta h(\\xi)`;
+symmetric: :math:`(\\delta h(\\xi) - \\delta h(T))/(1 + h'(T))`), and
+:math:`\\delta G_m = (J/N_q)\\sum_j (-i\\kappa_m) e^{-i\\kappa_m T_j}\\,\\delta T_j`; all
+2M Fourier directions are handled at once as matrices.
+
+The landing points come from the model's own :meth:`SaltationModel.landing_points`;
+only the evaluation of the profile off the grid is replaced by a faster one
+(phases by recurrence, cached between the value and slope calls that the
+symmetric relation's Newton makes at the same points). ``tests/test_travelling.py``
+checks that :meth:`ComovingProblem.residual` equals ``model.rhs + i kappa v C``.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import SaltationError
+from .._fourier import wavenumbers
+from .._validation import check_finite, check_integer, check_positive
+from ..models import LandingPointError, SaltationModel, get_model, quadrature_size
+from ._result import NewtonStatus, TravellingRipple
+
+__all__ = [
+    "ComovingProblem",
+    "TravellingRippleError",
+    "travelling_ripple",
+]
+
+#: Default Newton tolerance on the max-norm of the comoving residual.
+NEWTON_TOL = 1e-12
+#: Default cap on Newton iterations of one solve.
+NEWTON_MAX_ITERATIONS = 20
+#: Step halvings tried when a Newton step raises the residual or fails in the landing map.
+NEWTON_BACKTRACKS = 6
+#: Fundamental amplitude of the first solve of the amplitude continuation (units of L0/b).
+GUESS_SMALL_AMPLITUDE = 1e-2
+#: Secant steps in a1^2 of the amplitude continuation towards the target flux.
+GUESS_MAX_STEPS = 30
+#: The amplitude continuation stops when |J(a1) - J| is below this times |J - J_n|.
+GUESS_FLUX_RTOL = 1e-3
+
+
+class TravellingRippleError(SaltationError):
+    """Newton's method for a travelling ripple did not converge."""
+
+
+class _Profile:
+    """A periodic profile for the saltation relations, fast at repeated points.
+
+    Satisfies :class:`saltation.models.Profile`. Phases :math:`e^{i\\kappa_m x}` are
+    built by recurrence (``cumprod``) instead of M complex exponentials, and the
+    last phase matrix is cached: the symmetric relation asks for h and h' at the
+    same iterates.
+    """
+
+    def __init__(self, coefficients: np.ndarray, length: float, kappa: np.ndarray) -> None:
+        self.coefficients = coefficients
+        self.length = length
+        self._kappa = kappa
+        w = coefficients.astype(complex, copy=True)
+        w[1:] *= 2.0
+        self._weights = w
+        self._x: np.ndarray | None = None
+        self._phase: np.ndarray | None = None
+
+    def phases(self, x: np.ndarray) -> np.ndarray:
+        """:math:`e^{i\\kappa_m x}` for every point (rows) and mode (columns)."""
+        if self._x is not None and self._phase is not None and x.shape == self._x.shape and np.array_equal(x, self._x):
+            return self._phase
+        n = self._kappa.size
+        p = np.empty((*x.shape, n), dtype=complex)
+        p[..., 0] = 1.0
+        if n > 1:
+            p[..., 1:] = np.exp(1j * self._kappa[1] * x)[..., None]
+            np.cumprod(p, axis=-1, out=p)
+        self._x = np.array(x, copy=True)
+        self._phase = p
+        return p
+
+    def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        w = self._weights if derivative == 0 else (1j * self._kappa) ** derivative * self._weights
+        return (self.phases(x) @ w).real
+
+
+@functools.lru_cache(maxsize=32)
+def _grid_phases(n_modes: int, n_quad: int) -> tuple[np.ndarray, np.ndarray]:
+    """Phases e^{i kappa_m xi_j} = e^{2 pi i m j / N_q} on the takeoff grid, and the real directions.
+
+    They do not depend on k, so a continuation in k reuses them. Directions:
+    Re c_m -> dh = 2 cos(kappa_m x), Im c_m -> dh = -2 sin(kappa_m x).
+    """
+    phases = np.exp(2j * np.pi * np.multiply.outer(np.arange(n_quad), np.arange(n_modes)) / n_quad)
+    directions = np.concatenate([2.0 * phases[:, 1:].real, -2.0 * phases[:, 1:].imag], axis=1)
+    phases.setflags(write=False)
+    directions.setflags(write=False)
+    return phases, directions
+
+
+@dataclass
+class _State:
+    """Landing map of one profile, shared by the residual and the Jacobian."""
+
+    c: np.ndarray
+    landing: np.ndarray
+    profile: _Profile
+    phases: np.ndarray  # e^{-i kappa_m T_j}, shape (n_quad, n_modes)
+
+
+class ComovingProblem:
+    """The comoving residual of one (model, k, n_modes) and its exact Jacobian.
+
+    Everything that does not change during Newton (wave numbers, takeoff grid,
+    phases and Fourier directions on it) is computed once here.
+
+    Parameters
+    ----------
+    model : SaltationModel
+        The saltation relation; its J is the default flux.
+    k : float
+        Ripple wave number (1/L0); the period is 2 pi / k.
+    n_modes : int
+        Coefficients c_0..c_{n_modes-1}.
+    n_quad : int, optional
+        Quadrature points in xi (default :func:`saltation.models.quadrature_size`).
+    """
+
+    def __init__(self, model: SaltationModel, k: float, n_modes: int, n_quad: int | None = None) -> None:
+        self.model = model
+        self.k = check_positive("k", k)
+        self.n_modes = check_integer("n_modes", n_modes, minimum=3)
+        self.n_quad = (
+            quadrature_size(self.n_modes)
+            if n_quad is None
+            else check_integer("n_quad", n_quad, minimum=2 * self.n_modes)
+        )
+        self.length = 2.0 * np.pi / self.k
+        self.kappa = wavenumbers(self.n_modes, self.length)
+        self.creep = model.creep_symbol(self.kappa)
+        self.xi = np.arange(self.n_quad) * (self.length / self.n_quad)
+        self.xi_phases, self.xi_directions = _grid_phases(self.n_modes, self.n_quad)
+        self._rows = np.arange(1, self.n_modes)
+
+    @property
+    def M(self) -> int:
+        return self.n_modes - 1
+
+    def state(self, c: np.ndarray) -> _State:
+        """Landing points of the profile ``c`` by the model's saltation relation."""
+        c = np.asarray(c, dtype=complex)
+        profile = _Profile(c, self.length, self.kappa)
+        h_xi = (self.xi_phases @ profile._weights).real
+        landing = self.model.landing_points(self.xi, h_xi, profile)
+        return _State(c=c, landing=landing, profile=profile, phases=profile.phases(landing).conj())
+
+    def residual(self, s: _State, v: float, J: float) -> np.ndarray:
+        """:math:`\\mathrm{rhs}(C) + i\\kappa v C` (complex, m = 0..M) [KBH eq. 8]."""
+        out = self.creep * s.c + J * s.phases.mean(axis=0) + 1j * v * self.kappa * s.c
+        out[0] -= J
+        return out
+
+    def jacobian(self, s: _State, v: float, J: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact derivatives of :meth:`residual`.
+
+        Returns
+        -------
+        d_c : complex array (n_modes, 2M)
+            Derivative by Re c_1..Re c_M, then Im c_1..Im c_M.
+        d_v, d_J : complex arrays (n_modes,)
+            Derivatives by v and by J.
+        """
+        e = s.phases
+        # dh at the landing points: Re c_m -> 2 cos(kappa_m T), Im c_m -> -2 sin(kappa_m T).
+        t_directions = np.concatenate([2.0 * e[:, 1:].real, 2.0 * e[:, 1:].imag], axis=1)
+        d_landing = self.model.landing_sensitivity(self.xi, s.landing, s.profile, self.xi_directions, t_directions)
+        d_c = (J / self.n_quad) * (-1j * self.kappa)[:, None] * (e.T @ d_landing)
+        diagonal = self.creep[1:] + 1j * v * self.kappa[1:]
+        m = self.M
+        d_c[self._rows, self._rows - 1] += diagonal
+        d_c[self._rows, m + self._rows - 1] += 1j * diagonal
+        d_v = 1j * self.kappa * s.c
+        d_J = s.phases.mean(axis=0)
+        d_J[0] -= 1.0
+        return d_c, d_v, d_J
+
+    def min_landing_slope(self, s: _State) -> float:
+        """Minimum of dT/dxi (spectral derivative of T - xi), as :meth:`SaltationModel.min_landing_slope`."""
+        excess = np.fft.rfft(s.landing - self.xi)
+        slope = 1.0 + np.fft.irfft(1j * self.kappa[1] * np.arange(excess.size) * excess, self.n_quad)
+        return float(slope.min())
+
+    def linear_symbol(self, mean_height: float, J: float) -> complex:
+        """Exact linear growth rate of mode 1 about the flat bed at ``mean_height``.
+
+        The derivative of the residual (at v = 0) by c_1; for h_0 = 0 it equals
+        :meth:`SaltationModel.linear_symbol` at kappa_1 = k.
+        """
+        c = np.zeros(self.n_modes, complex)
+        c[0] = mean_height
+        d_c, _, _ = self.jacobian(self.state(c), 0.0, J)
+        return complex(d_c[1, 0])
+
+
+# ---------------------------------------------------------------- unknowns
+# The full real vector z = [Re c_1..c_M, Im c_1..c_M, v, J]; a solve frees a subset.
+
+
+def _pack(c: np.ndarray, v: float, J: float) -> np.ndarray:
+    return np.concatenate([c[1:].real, c[1:].imag, [v, J]])
+
+
+def _unpack(z: np.ndarray, mean_height: float) -> tuple[np.ndarray, float, float]:
+    m = (z.size - 2) // 2
+    c = np.empty(m + 1, complex)
+    c[0] = mean_height
+    c[1:] = z[:m] + 1j * z[m : 2 * m]
+    return c, float(z[2 * m]), float(z[2 * m + 1])
+
+
+def _real_rows(r: np.ndarray) -> np.ndarray:
+    """Re and Im of the equations m = 1..M (m = 0 holds identically: mass is conserved)."""
+    return np.concatenate([r[1:].real, r[1:].imag], axis=0)
+
+
+def _standard_free(m: int) -> np.ndarray:
+    """Re c_1..c_M, Im c_2..c_M, v (phase condition Im c_1 = 0; J fixed)."""
+    return np.concatenate([np.arange(m), np.arange(m + 1, 2 * m), [2 * m]])
+
+
+def _amplitude_free(m: int) -> np.ndarray:
+    """Re c_2..c_M, Im c_2..c_M, v, J (Re c_1 = a1/2 prescribed)."""
+    return np.concatenate([np.arange(1, m), np.arange(m + 1, 2 * m), [2 * m, 2 * m + 1]])
+
+
+@dataclass
+class _NewtonOutcome:
+    z: np.ndarray
+    history: list[float]
+    status: NewtonStatus
+    state: _State | None
+    iterations: int
+
+
+def _newton(
+    problem: ComovingProblem,
+    z0: np.ndarray,
+    free: np.ndarray,
+    mean_height: float,
+    *,
+    tol: float,
+    max_iterations: int,
+) -> _NewtonOutcome:
+    """Damped Newton on the comoving residual over the unknowns ``free`` of z."""
+    z = z0.astype(float, copy=True)
+    history: list[float] = []
+
+    def evaluate(zz):
+        c, v, J = _unpack(zz, mean_height)
+        s = problem.state(c)
+        return s, _real_rows(problem.residual(s, v, J))
+
+    try:
+        s, r = evaluate(z)
+    except (LandingPointError, FloatingPointError):
+        return _NewtonOutcome(z, [float("inf")], NewtonStatus.DIVERGED, None, 0)
+    res = float(np.max(np.abs(r)))
+    for it in range(max_iterations + 1):
+        history.append(res)
+        if not np.isfinite(res):
+            return _NewtonOutcome(z, history, NewtonStatus.DIVERGED, None, it)
+        if res <= tol:
+            return _NewtonOutcome(z, history, NewtonStatus.CONVERGED, s, it)
+        if it == max_iterations:
+            break
+        _c, v, J = _unpack(z, mean_height)
+        d_c, d_v, d_J = problem.jacobian(s, v, J)
+        jac = _real_rows(np.concatenate([d_c, d_v[:, None], d_J[:, None]], axis=1))[:, free]
+        try:
+            step = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            return _NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+        if not np.all(np.isfinite(step)):
+            return _NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+        # Backtrack only when the full step fails; near the root it is always taken.
+        scale = 1.0
+        for _ in range(NEWTON_BACKTRACKS + 1):
+            trial = z.copy()
+            trial[free] += scale * step
+            try:
+                s_new, r_new = evaluate(trial)
+                res_new = float(np.max(np.abs(r_new)))
+            except (LandingPointError, FloatingPointError):
+                res_new = float("inf")
+            if np.isfinite(res_new) and (res_new < res or res_new <= tol or (scale == 1.0 and res_new < 4 * res)):
+                break
+            scale *= 0.5
+        else:
+            return _NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+        z, s, r, res = trial, s_new, r_new, res_new
+    return _NewtonOutcome(z, history, NewtonStatus.MAX_ITERATIONS, s, max_iterations)
+
+
+# ------------------------------------------------------------------ guesses
+
+
+def _normalise_phase(c: np.ndarray) -> np.ndarray:
+    """Shift the profile so that c_1 is real and positive (the phase condition)."""
+    c = np.asarray(c, dtype=complex).copy()
+    if abs(c[1]) > 0:
+        rot = np.exp(-1j * np.angle(c[1]) * np.arange(c.size))
+        c *= rot
+    c[1] = abs(c[1])
+    return c
+
+
+def _resize(c: np.ndarray, n_modes: int) -> np.ndarray:
+    out = np.zeros(n_modes, complex)
+    n = min(n_modes, c.size)
+    out[:n] = c[:n]
+    return out
+
+
+def _onset_guess(
+    problem: ComovingProblem, J: float, mean_height: float, *, tol: float, max_iterations: int
+) -> np.ndarray:
+    """A start for Newton at flux ``J`` by a short continuation in amplitude.
+
+    The flat bed's exact linear symbol gives the neutral flux :math:`J_n(k)` and
+    phase velocity; a solve at a small prescribed amplitude with J free gives the
+    Landau-type coefficient :math:`b = (J(a_1) - J_n)/a_1^2`; secant steps in
+    :math:`a_1^2` then reach the target J [KBH eqs. 36, 38].
+    """
+    m = problem.M
+    lin = problem.linear_symbol(mean_height, 1.0)
+    creep = float(problem.creep[1].real)
+    salt = lin - problem.creep[1]
+    if salt.real <= 0:
+        raise TravellingRippleError(
+            f"travelling_ripple: at k = {problem.k:.6g} saltation does not destabilise the flat bed "
+            f"(Re S(k) = {salt.real:.3g} <= 0), so no ripple bifurcates; choose k inside the unstable band."
+        )
+    J_n = -creep / salt.real
+    v_n = -float((creep + J_n * salt).imag) / problem.kappa[1]
+    free = _amplitude_free(m)
+
+    def solve_at(a1, start):
+        z = start.copy()
+        z[0] = a1 / 2.0
+        return _newton(problem, z, free, mean_height, tol=tol, max_iterations=max_iterations)
+
+    c = np.zeros(m + 1, complex)
+    c[0] = mean_height
+    c[1] = GUESS_SMALL_AMPLITUDE / 2.0
+    out = solve_at(GUESS_SMALL_AMPLITUDE, _pack(c, v_n, J_n))
+    if out.status != NewtonStatus.CONVERGED:
+        raise TravellingRippleError(
+            f"travelling_ripple: no small-amplitude ripple at k = {problem.k:.6g} (Newton with a1 = "
+            f"{GUESS_SMALL_AMPLITUDE:g} and free J stalled at residual {out.history[-1]:.3g}); "
+            "give a guess or more modes."
+        )
+    # Secant iteration on f(a1^2) = J(a1) - J, starting from (0, J_n - J).
+    pts = [(0.0, J_n - J, None), (GUESS_SMALL_AMPLITUDE**2, out.z[2 * m + 1] - J, out.z)]
+    for _ in range(GUESS_MAX_STEPS):
+        (x0, f0, _), (x1, f1, z1) = pts[-2], pts[-1]
+        if abs(f1) <= GUESS_FLUX_RTOL * abs(J - J_n) or f1 == 0.0:
+            return z1
+        if f1 == f0:
+            break
+        x2 = x1 - f1 * (x1 - x0) / (f1 - f0)
+        if x2 <= 0:
+            raise TravellingRippleError(
+                f"travelling_ripple: no ripple of wave number k = {problem.k:.6g} at J = {J:.6g}: the "
+                f"small-amplitude branch from the neutral flux J_n(k) = {J_n:.6g} turns away from J "
+                "(k outside the existence band); choose k inside the band or give a guess."
+            )
+        # Limit growth of a1 per step so that Newton's start stays close.
+        x2 = min(x2, 4.0 * x1)
+        z2 = None
+        for _halving in range(8):
+            ratio = np.sqrt(x2 / x1)
+            start = z1.copy()
+            # Harmonic n scales as a1^n near onset [KBH eq. 31].
+            powers = ratio ** np.arange(1, m + 1)
+            start[:m] *= powers
+            start[m : 2 * m] *= powers
+            trial = solve_at(np.sqrt(x2), start)
+            if trial.status == NewtonStatus.CONVERGED:
+                z2 = trial.z
+                break
+            x2 = 0.5 * (x1 + x2)
+        if z2 is None:
+            break
+        pts.append((x2, z2[2 * m + 1] - J, z2))
+    raise TravellingRippleError(
+        f"travelling_ripple: the amplitude continuation from the flat bed at k = {problem.k:.6g} did not "
+        f"reach J = {J:.6g} (last J = {pts[-1][1] + J:.6g} at a1 = {np.sqrt(pts[-1][0]):.4g}); the ripple "
+        "is far from onset: give a guess (e.g. a nearby travelling_ripple), more modes, or use continue_branch."
+    )
+
+
+def _guess_vector(guess, n_modes: int, mean_height: float, J: float) -> np.ndarray:
+    if isinstance(guess, TravellingRipple):
+        c, v = guess.coefficients, guess.phase_velocity
+    elif isinstance(guess, tuple) and len(guess) == 2:
+        c, v = guess
+    else:
+        raise TypeError(
+            f"guess must be a TravellingRipple or a tuple (coefficients, phase_velocity), got {type(guess).__name__}"
+        )
+    c = _normalise_phase(_resize(np.asarray(c, dtype=complex), n_modes))
+    c[0] = mean_height
+    return _pack(c, check_finite("guess phase velocity", v), J)
+
+
+def _result(
+    problem: ComovingProblem, model: SaltationModel, out: _NewtonOutcome, mean_height: float, tol: float
+) -> TravellingRipple:
+    c, v, _ = _unpack(out.z, mean_height)
+    slope = problem.min_landing_slope(out.state) if out.state is not None else float("nan")
+    res = out.history[-1] if out.history else float("inf")
+    if out.status == NewtonStatus.CONVERGED:
+        msg = f"converged in {out.iterations} Newton iterations to residual {res:.2e}"
+    else:
+        msg = f"Newton {out.status.name.lower().replace('_', ' ')}: residual {res:.2e} > tol {tol:.1e}"
+    return TravellingRipple(
+        model=model,
+        k=problem.k,
+        coefficients=c,
+        phase_velocity=v,
+        residual=res,
+        iterations=out.iterations,
+        status=out.status,
+        message=msg,
+        residual_history=tuple(out.history),
+        min_landing_slope=slope,
+        n_quad=problem.n_quad,
+    )
+
+
+def _failure_message(model: SaltationModel, k: float, n_modes: int, out: _NewtonOutcome, tol: float) -> str:
+    hist = ", ".join(f"{h:.2e}" for h in out.history[:12])
+    return (
+        f"travelling_ripple: Newton for the {model.label} ripple at J = {model.J:.6g}, k = {k:.6g} "
+        f"with n_modes = {n_modes} did not reach residual {tol:.1e} ({out.status.name.lower()}; "
+        f"residual history {hist}). Move closer to onset, raise n_modes, give a guess "
+        "(a nearby travelling_ripple), or follow the family with continue_branch."
+    )
+
+
+def travelling_ripple(
+    model: str | SaltationModel,
+    k: float,
+    *,
+    J: float | None = None,
+    n_modes: int = 32,
+    mean_height: float = 0.0,
+    guess: TravellingRipple | tuple[np.ndarray, float] | None = None,
+    tol: float = NEWTON_TOL,
+    max_iterations: int = NEWTON_MAX_ITERATIONS,
+    n_quad: int | None = None,
+) -> TravellingRipple:
+    """The travelling ripple of wave number ``k`` of the full model [KBH eq. 8].
+
+    Solves :math:`\\mathrm{rhs}(C) + i\\kappa_m v C_m = 0` for the coefficients C and
+    the phase velocity v by Newton's method with the exact Jacobian, the mean
+    height fixed and the phase fixed by Im C_1 = 0.
+
+    Parameters
+    ----------
+    model : SaltationModel or name
+        Saltation relation with its flux J (a name needs ``J``).
+    k : float
+        Ripple wave number (1/L0), > 0; the period is 2 pi / k.
+    J : float, optional
+        Flux; replaces the model's.
+    n_modes : int
+        Coefficients c_0..c_{n_modes-1} (>= 3).
+    mean_height : float
+        Mean height C_0 (units of L0/b); irrelevant for the symmetric relation.
+    guess : TravellingRipple or (coefficients, phase_velocity), optional
+        Newton's start (any number of modes; phase normalised). By default a
+        short continuation in amplitude from the flat bed's linear mode.
+    tol : float
+        Max-norm of the residual at which Newton stops.
+    max_iterations : int
+        Newton iterations before giving up.
+    n_quad : int, optional
+        Quadrature points in xi.
+
+    Returns
+    -------
+    TravellingRipple
+
+    Raises
+    ------
+    TravellingRippleError
+        If Newton does not converge; the message gives the residual history.
+    """
+    model = get_model(model, J) if (J is not None or not isinstance(model, SaltationModel)) else model
+    k = check_positive("k", k)
+    n_modes = check_integer("n_modes", n_modes, minimum=3)
+    mean_height = check_finite("mean_height", mean_height)
+    tol = check_positive("tol", tol)
+    max_iterations = check_integer("max_iterations", max_iterations)
+    problem = ComovingProblem(model, k, n_modes, n_quad)
+    if guess is None:
+        z0 = _onset_guess(problem, model.J, mean_height, tol=tol, max_iterations=max_iterations)
+        z0[2 * problem.M + 1] = model.J
+    else:
+        z0 = _guess_vector(guess, n_modes, mean_height, model.J)
+    out = _newton(problem, z0, _standard_free(problem.M), mean_height, tol=tol, max_iterations=max_iterations)
+    if out.status != NewtonStatus.CONVERGED:
+        raise TravellingRippleError(_failure_message(model, k, n_modes, out, tol))
+    return _result(problem, model, out, mean_height, tol)
