@@ -12,11 +12,11 @@ truncation is exact and the grid <-> coefficient maps are inverse to round-off.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PeriodicProfile", "to_grid", "from_grid", "wavenumbers", "min_grid_size"]
+__all__ = ["PeriodicProfile", "to_grid", "from_grid", "wavenumbers", "min_grid_size", "fourier_powers"]
 
 
 def min_grid_size(n_modes: int) -> int:
@@ -47,6 +47,25 @@ def from_grid(values: np.ndarray, n_modes: int) -> np.ndarray:
     return np.fft.rfft(v)[..., :n_modes] / n_points
 
 
+def fourier_powers(x: np.ndarray, n_modes: int, length: float, sign: int = 1) -> np.ndarray:
+    """The matrix ``exp(sign * i * kappa_m * x_j)``, shape ``x.shape + (n_modes,)``.
+
+    Built as powers of ``exp(sign * i * kappa_1 * x)`` by a cumulative product:
+    one complex exponential per point instead of one per point and mode. At
+    the sizes the solvers use (32-256 modes) this is about 3x faster than the
+    direct ``exp`` of the outer product (measured, see benchmarks/bench_simulation.py);
+    the recurrence loses about ``m`` ulps at mode ``m``, i.e. it agrees with the
+    direct exponential to round-off (tests/test_simulation_kernels.py).
+    """
+    x = np.asarray(x, dtype=float)
+    powers = np.empty((*x.shape, n_modes), dtype=complex)
+    powers[..., 0] = 1.0
+    if n_modes > 1:
+        powers[..., 1:] = np.exp((sign * 2j * np.pi / length) * x)[..., None]
+        np.cumprod(powers, axis=-1, out=powers)
+    return powers
+
+
 @dataclass(frozen=True)
 class PeriodicProfile:
     """A real periodic profile given by its Fourier coefficients.
@@ -61,6 +80,9 @@ class PeriodicProfile:
 
     coefficients: np.ndarray
     length: float
+    # Newton iterations ask for h and h' at the same points in turn; the powers
+    # matrix of the last points is kept so the second call costs one matmul.
+    _cache: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     @property
     def n_modes(self) -> int:
@@ -73,13 +95,29 @@ class PeriodicProfile:
         symmetric relation's landing points are.
         """
         x = np.asarray(x, dtype=float)
+        if self._cache and self._cache[0].shape == x.shape and np.array_equal(self._cache[0], x):
+            phase = self._cache[1]
+        else:
+            phase = fourier_powers(x, self.n_modes, self.length)
+            self._cache[:] = [x.copy(), phase]
+        # einsum, not a BLAS matvec: at these sizes (~100 x 32) multithreaded
+        # BLAS costs 5-20x more than the arithmetic on a shared 2-core machine.
+        return np.einsum("...m,m->...", phase, self._weights(derivative)).real
+
+    def direct(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Reference for :meth:`__call__`: the direct sum with one ``exp`` per point and mode."""
+        x = np.asarray(x, dtype=float)
+        kappa = wavenumbers(self.n_modes, self.length)
+        phase = np.exp(1j * np.multiply.outer(x, kappa))
+        return (phase @ self._weights(derivative)).real
+
+    def _weights(self, derivative: int) -> np.ndarray:
         kappa = wavenumbers(self.n_modes, self.length)
         weights = (1j * kappa) ** derivative * self.coefficients
         weights[1:] *= 2.0
         if derivative == 0:
             weights[0] = self.coefficients[0]
-        phase = np.exp(1j * np.multiply.outer(x, kappa))
-        return (phase @ weights).real
+        return weights
 
     def on_grid(self, n_points: int, derivative: int = 0) -> np.ndarray:
         """Values (or derivatives) on ``n_points`` equispaced points, by FFT."""

@@ -11,8 +11,13 @@ import click
 
 from .._errors import SaltationError
 from ._linear import linear
+from ._reproduce import reproduce
+from ._simulate import simulate_command
+from ._theory import eckhaus, theory
+from ._travelling import branch, stability, travelling
 
-COMMANDS: list[click.Command] = [linear]
+COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_command]
+COMMANDS += [travelling, branch, stability]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

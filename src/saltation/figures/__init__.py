@@ -7,6 +7,29 @@ pyplot, so no global figure registry fills up in long sweeps or tests.
 from __future__ import annotations
 
 from ._common import new_figure, save_figure
+from ._paper import (
+    figure6,
+    jk_diagram,
+    paper_figures,
+    plot_a11_sides,
+    plot_jk_diagram,
+    plot_sweep_quantity,
+    save_paper_figures,
+)
+from ._simulation import plot_final_profile, plot_kymograph, simulation_figure
 from ._stability import plot_growth_rate, plot_neutral_curve, stability_diagram
+from ._travelling import branch_figure, plot_branch_profiles, plot_eckhaus_diagram, travelling_diagram
 
-__all__ = ["new_figure", "plot_growth_rate", "plot_neutral_curve", "save_figure", "stability_diagram"]
+__all__ = [
+    "new_figure",
+    "plot_final_profile",
+    "plot_growth_rate",
+    "plot_kymograph",
+    "plot_neutral_curve",
+    "save_figure",
+    "simulation_figure",
+    "stability_diagram",
+]
+__all__ += ["figure6", "jk_diagram", "paper_figures", "plot_a11_sides", "plot_jk_diagram", "plot_sweep_quantity"]
+__all__ += ["save_paper_figures"]
+__all__ += ["branch_figure", "plot_branch_profiles", "plot_eckhaus_diagram", "travelling_diagram"]

@@ -35,16 +35,25 @@ from typing import ClassVar, Protocol
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, fourier_powers, to_grid, wavenumbers
 from .._validation import check_integer, check_positive
 
-__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError"]
+__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density"]
 
 #: Quadrature points per retained Fourier mode. The integrand e^{-i kappa T}
 #: has a wider spectrum than h, so the trapezoid rule needs more points than
 #: the state has modes; 4 keeps aliasing below round-off for the smooth ripples
 #: of the paper (tests/test_models.py checks the convergence).
 QUADRATURE_POINTS_PER_MODE = 4
+
+#: From this many modes on, the landing-point sums go through finufft (type 1)
+#: instead of powers by recurrence. Measured on the 2-core development machine
+#: (n_quad = 4 modes): 32 modes, direct exp 90 us, recurrence 33 us, finufft
+#: 47 us; 128 modes, 2400 / 360 / 93 us; 512 modes, 30000 / 7100 / 160 us.
+NUFFT_MIN_MODES = 64
+#: Requested relative accuracy of finufft; round-off level, so the fast path
+#: agrees with the direct sum to round-off.
+NUFFT_EPS = 1e-14
 
 
 class LandingPointError(SaltationError):
@@ -63,6 +72,29 @@ class Profile(Protocol):
 def quadrature_size(n_modes: int, points_per_mode: int = QUADRATURE_POINTS_PER_MODE) -> int:
     """Default number of quadrature points in xi for ``n_modes`` coefficients."""
     return max(2 * n_modes, points_per_mode * n_modes)
+
+
+def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndarray:
+    """Fourier coefficients of the landing-point density, :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}`.
+
+    Below :data:`NUFFT_MIN_MODES` modes by powers of :math:`e^{-i\\kappa_1 T_j}`
+    (recurrence), above by a type-1 non-uniform FFT; both agree with the direct
+    sum to round-off (tests/test_simulation_kernels.py). The ``m = 0`` entry is
+    set to exactly 1, its value for any profile, so the mean height is conserved
+    to round-off by any integrator that keeps the ``m = 0`` remainder at zero.
+    """
+    landing = np.asarray(landing, dtype=float)
+    n = landing.size
+    if n_modes < NUFFT_MIN_MODES:
+        out = fourier_powers(landing, n_modes, length, sign=-1).sum(axis=0) / n
+    else:
+        import finufft
+
+        angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
+        full = finufft.nufft1d1(angles, np.ones(n, dtype=complex), 2 * n_modes - 1, isign=-1, eps=NUFFT_EPS, nthreads=1)
+        out = full[n_modes - 1 :] / n
+    out[0] = 1.0
+    return out
 
 
 @dataclass(frozen=True)
@@ -165,11 +197,19 @@ class SaltationModel(ABC):
         """Fourier coefficients of the gain term :math:`J\\,d\\xi/dx` [KBH eq. 8].
 
         Computed as the density of landing points,
-        :math:`G_m = (J/N_q) \\sum_j e^{-i\\kappa_m T(\\xi_j)}`, by a direct sum.
+        :math:`G_m = (J/N_q) \\sum_j e^{-i\\kappa_m T(\\xi_j)}`, by :func:`landing_density`
+        (powers by recurrence or finufft, whichever is faster at this size);
+        :meth:`gain_coefficients_direct` is the direct-sum reference.
         """
         _xi, landing, _ = self.landing_map(coefficients, length, n_quad)
-        n_modes = np.shape(coefficients)[-1]
-        kappa = wavenumbers(n_modes, length)
+        return self.J * landing_density(landing, np.shape(coefficients)[-1], length)
+
+    def gain_coefficients_direct(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None
+    ) -> np.ndarray:
+        """Reference for :meth:`gain_coefficients`: the direct sum, one ``exp`` per point and mode."""
+        _xi, landing, _ = self.landing_map(coefficients, length, n_quad)
+        kappa = wavenumbers(np.shape(coefficients)[-1], length)
         phases = np.exp(-1j * np.multiply.outer(landing, kappa))
         return self.J * phases.mean(axis=0)
 

@@ -1,0 +1,113 @@
+"""``saltation simulate``: integrate the ripple equation to a steady state [KBH Sec. V]."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ..models import get_model
+from ..simulation import INITS, METHODS, SteadyStateCriterion, simulate
+from ._common import emit_json, json_option, model_option
+
+
+@click.command()
+@model_option
+@click.option("--J", "J", type=float, required=True, help="Flux J (> 0).")
+@click.option("--k", "k", type=float, default=None, help="Wave number (1/L0, > 0); default: the critical k_c.")
+@click.option("--wavelengths", type=int, default=1, show_default=True, help="Ripples in the periodic domain.")
+@click.option("--modes", "n_modes", type=int, default=None, help="Fourier coefficients (default 32 per wavelength).")
+@click.option("--method", type=click.Choice(sorted(METHODS)), default="spectral", show_default=True)
+@click.option("--init", type=click.Choice(INITS), default="sine", show_default=True, help="Initial profile.")
+@click.option("--amplitude", type=float, default=None, help="Initial amplitude (L0/b).")
+@click.option("--seed", type=int, default=None, help="Seed of the random initial profile.")
+@click.option("--t-end", "t_end", type=float, default=None, help="Latest time (L0^2/D).")
+@click.option(
+    "--steady-tol",
+    type=float,
+    default=SteadyStateCriterion.steady_tol,
+    show_default=True,
+    help="Steady-state tolerance.",
+)
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
+@json_option
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="Write the run as NetCDF (.nc).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Write kymograph + profile (PNG/PDF).")
+def simulate_command(
+    model: str,
+    J: float,
+    k: float | None,
+    wavelengths: int,
+    n_modes: int | None,
+    method: str,
+    init: str,
+    amplitude: float | None,
+    seed: int | None,
+    t_end: float | None,
+    steady_tol: float,
+    progress: bool | None,
+    as_json: bool,
+    out: str | None,
+    plot: str | None,
+) -> None:
+    """Simulate h_t = h_xx + J(dxi/dx - 1) until the ripple is steady."""
+    m = get_model(model, J)
+    if k is None:
+        from ..linear import critical_point
+
+        k = critical_point(m).k_c
+    if progress is None:
+        progress = sys.stderr.isatty()
+    result = simulate(
+        m,
+        k,
+        wavelengths=wavelengths,
+        n_modes=n_modes,
+        method=method,
+        init=init,
+        amplitude=amplitude,
+        seed=seed,
+        t_end=t_end,
+        steady_tol=steady_tol,
+        progress=progress,
+    )
+    # Written even after Ctrl-C: simulate returns the partial result then.
+    if out is not None:
+        result.to_netcdf(out)
+    if plot is not None:
+        from ..figures import save_figure, simulation_figure
+
+        save_figure(simulation_figure(result), plot)
+    d = result.diagnostics
+    if as_json:
+        d.update(
+            status=result.status.name.lower(),
+            message=result.message,
+            model=m.name,
+            J=m.J,
+            k=k,
+            method=method,
+            wall_time=result.wall_time,
+        )
+        if out is not None:
+            d["out"] = out
+        if plot is not None:
+            d["plot"] = plot
+        emit_json(d)
+        return
+    click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {result.message}")
+    click.echo(f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s)")
+    click.echo(
+        f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
+    )
+    click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
+    if d["folded"]:
+        click.echo("the landing map folded during the run (spectral accuracy reduced)")
+    for path in (out, plot):
+        if path is not None:
+            click.echo(f"wrote {path}")
+    if result.status.name == "INTERRUPTED":
+        raise click.exceptions.Exit(130)
+
+
+simulate_command.name = "simulate"

@@ -1,0 +1,41 @@
+"""Simulator of the full nonlocal ripple equation [KBH eq. 8, Sec. V].
+
+``simulate(model, k, ...)`` integrates :math:`h_t = h_{xx} + J(d\\xi/dx - 1)` on a
+periodic domain with one of the schemes in :data:`METHODS`:
+
+* ``"spectral"``: exact gain term (density of landing points), ETDRK4 with the
+  full linear symbol treated exactly, step-doubling error control;
+* ``"paper"``: the paper's forward-Euler / central-difference scheme with the
+  nearest-upwind-sign-change rule for ``dxi/dx``.
+"""
+
+from __future__ import annotations
+
+from ._io import open_simulation, result_to_dataset, write_netcdf
+from ._options import PaperOptions, SpectralOptions, SteadyStateCriterion
+from ._result import SimulationResult, SimulationStatus
+from ._run import DEFAULT_MODES_PER_WAVELENGTH, INITS, initial_coefficients, simulate
+from ._schemes import METHODS, PaperFTCS, Scheme, SpectralETDRK4, etdrk4_coefficients, get_method
+from ._steady import SteadyStateDetector
+
+__all__ = [
+    "DEFAULT_MODES_PER_WAVELENGTH",
+    "INITS",
+    "METHODS",
+    "PaperFTCS",
+    "PaperOptions",
+    "Scheme",
+    "SimulationResult",
+    "SimulationStatus",
+    "SpectralETDRK4",
+    "SpectralOptions",
+    "SteadyStateCriterion",
+    "SteadyStateDetector",
+    "etdrk4_coefficients",
+    "get_method",
+    "initial_coefficients",
+    "open_simulation",
+    "result_to_dataset",
+    "simulate",
+    "write_netcdf",
+]

@@ -1,0 +1,131 @@
+"""The result object of :func:`saltation.simulation.simulate`."""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._fourier import to_grid
+from ..diagnostics import ripple_shape
+
+__all__ = ["SimulationStatus", "SimulationResult"]
+
+
+class SimulationStatus(enum.IntEnum):
+    """How a run ended."""
+
+    #: The fundamental's amplitude and phase velocity became stationary.
+    STEADY = 0
+    #: The profile decayed to the flat bed (amplitude below ``flat_tol``).
+    FLAT = 1
+    #: ``t_end`` (or ``max_time``) was reached before a steady state.
+    T_END = 2
+    #: ``max_steps`` was reached before a steady state.
+    MAX_STEPS = 3
+    #: Ctrl-C: the run stopped early; the data up to then are kept.
+    INTERRUPTED = 4
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated ripple: time series, snapshots and final diagnostics.
+
+    Attributes
+    ----------
+    status : SimulationStatus
+        How the run ended; ``message`` says it in words.
+    message : str
+    parameters : dict
+        Every parameter of the run (model, J, k, domain, method, options...).
+    length : float
+        Period of the domain, ``wavelengths * 2 pi / k`` (units of L0).
+    wavelengths : int
+        Ripples per period (the fundamental is coefficient ``wavelengths``).
+    times, a1, phase, phase_velocity, mean_height : arrays
+        Samples of the fundamental amplitude, its unwrapped phase phi, the drift
+        velocity of the window ending at each sample and the mean height.
+    snapshot_times, snapshots : arrays
+        Profiles as coefficients, shape (n_snapshots, n_modes).
+    final_coefficients : complex array
+        State at the end (normalised rfft coefficients).
+    t_end : float
+        Time reached.
+    steps, evaluations : int
+        Time steps and right-hand-side evaluations.
+    min_landing_slope : float
+        Smallest ``dT/dxi`` seen (NaN if never checked); < 0 means a fold.
+    wall_time : float
+        Seconds of wall-clock time.
+    """
+
+    status: SimulationStatus
+    message: str
+    parameters: dict[str, Any]
+    length: float
+    wavelengths: int
+    times: np.ndarray
+    a1: np.ndarray
+    phase: np.ndarray
+    phase_velocity: np.ndarray
+    mean_height: np.ndarray
+    snapshot_times: np.ndarray
+    snapshots: np.ndarray
+    final_coefficients: np.ndarray
+    t_end: float
+    steps: int
+    evaluations: int
+    min_landing_slope: float
+    wall_time: float = field(default=math.nan, compare=False)
+
+    @property
+    def converged(self) -> bool:
+        """True if the run reached a steady ripple or the flat bed."""
+        return self.status in (SimulationStatus.STEADY, SimulationStatus.FLAT)
+
+    @property
+    def folded(self) -> bool:
+        """Whether the landing map folded (several takeoff points per landing point) at a check."""
+        return bool(self.min_landing_slope < 0)
+
+    @property
+    def k(self) -> float:
+        return float(self.parameters["k"])
+
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        """Final ripple shape [KBH eq. 54] with the shared keys plus run facts."""
+        shape = ripple_shape(self.final_coefficients, wavelengths=self.wavelengths)
+        d: dict[str, Any] = {key: math.nan for key in ("r2", "theta2", "r3", "theta3")}
+        d.update(shape.to_dict())
+        v = self.phase_velocity[-1] if self.phase_velocity.size else math.nan
+        d["phase_velocity"] = float(v)
+        d.update(
+            t_end=float(self.t_end),
+            steps=int(self.steps),
+            folded=self.folded,
+            converged=self.converged,
+        )
+        return d
+
+    def profile(self, n_points: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Final profile ``(x, h)`` on ``n_points`` sites (default ``4 n_modes``)."""
+        n = 4 * self.final_coefficients.size if n_points is None else int(n_points)
+        x = np.arange(n) * (self.length / n)
+        return x, to_grid(self.final_coefficients, n)
+
+    def to_dataset(self, n_points: int | None = None):
+        """The run as an :class:`xarray.Dataset` (profiles, time series, parameters as attributes)."""
+        from ._io import result_to_dataset
+
+        return result_to_dataset(self, n_points)
+
+    def to_netcdf(self, path: str | Path, n_points: int | None = None) -> Path:
+        """Write :meth:`to_dataset` as NetCDF-4 (h5netcdf engine)."""
+        from ._io import write_netcdf
+
+        return write_netcdf(self, path, n_points)
