@@ -14,8 +14,7 @@ $(BIN)/.installed: pyproject.toml
 	touch $@
 
 demo: $(BIN)/.installed
-	mkdir -p $(OUT)
-	$(BIN)/saltation linear --model no --J 4.7 --plot $(OUT)/stability.png
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/saltation reproduce --out $(OUT)
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks
