@@ -8,7 +8,10 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given
+from hypothesis import strategies as st
 
+from _printed import agrees
 from saltation.cli import app
 from saltation.linear import critical_point
 from saltation.models import get_model
@@ -27,11 +30,6 @@ from saltation.weakly_nonlinear._eckhaus import SIDEBAND_POINTS
 
 CRIT = critical_point("no")
 Q0 = np.sqrt(2 / CRIT.J_c)
-
-
-def agrees(value: float, printed: str) -> bool:
-    decimals = len(printed.split(".")[1])
-    return abs(value - float(printed)) <= 0.5 * 10.0**-decimals * (1 + 1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -213,3 +211,41 @@ def test_cli_eckhaus_text_and_bad_flux():
     res = CliRunner().invoke(app, ["eckhaus", "--model", "symmetric"])
     assert res.exit_code == 0 and "rederived" in res.output
     assert main(["eckhaus", "--J", "4.0"]) == 2
+
+
+# ------------------------------------------------------------------ input validation
+bad_positive = st.one_of(st.floats(max_value=0.0), st.just(float("nan")), st.just(float("inf")))
+
+
+@given(n=st.integers(max_value=9))
+def test_sideband_scan_size_is_validated(n):
+    with pytest.raises(ValueError, match=rf"n_points must be an integer >= 10, got {n}"):
+        eckhaus_rederived("no", n_points=n)
+
+
+@given(x=bad_positive)
+def test_scan_limits_and_tolerances_are_validated(x):
+    with pytest.raises(ValueError, match="p_max must be finite and > 0"):
+        eckhaus_rederived("no", p_max=x)
+    with pytest.raises(ValueError, match="xtol must be finite and > 0"):
+        eckhaus_rederived("no", xtol=x)
+    with pytest.raises(ValueError, match="q_max must be finite and > 0"):
+        eckhaus_printed("no", q_max=x)
+
+
+@given(J=bad_positive)
+def test_band_fluxes_are_validated(J, printed_no, rederived):
+    for result in (printed_no, rederived["no"]):
+        for band in (result.existence_band, result.eckhaus_band):
+            with pytest.raises(ValueError, match="J must be finite and > 0"):
+                band(J)
+
+
+def test_bands_are_centred_on_k_c_and_nested(printed_no, rederived):
+    for result in (printed_no, rederived["no"]):
+        lo, hi = result.existence_band(CRIT.J_c + 0.04)
+        e_lo, e_hi = result.eckhaus_band(CRIT.J_c + 0.04)
+        assert (lo + hi) / 2 == pytest.approx(CRIT.k_c, abs=1e-12)
+        assert hi - lo == pytest.approx(2 * 0.2 * Q0, rel=1e-6)  # 2 eps q0, eps = 0.2
+        assert e_hi - e_lo == pytest.approx((hi - lo) * result.stable_fraction, rel=1e-12)
+        assert result.existence_band(CRIT.J_c / 2) == (CRIT.k_c, CRIT.k_c)  # no ripples below onset

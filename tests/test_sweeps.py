@@ -343,3 +343,8 @@ def test_store_whose_creation_was_interrupted_is_recreated(tmp_path):
     zarr.open_group(str(tmp_path / "sweep.zarr"), mode="w").create_array("values", shape=(1,), dtype="f8")
     res = run_sweep(GRID, tmp_path, workers=1, progress=False)
     assert res.counts.done == GRID.size and res.counts.skipped == 0
+
+
+def test_malformed_scheduler_address_names_the_argument(tmp_path):
+    with pytest.raises(ValueError, match=r"scheduler must be a Dask scheduler address .* got 'nonsense'"):
+        run_sweep(GRID, tmp_path, scheduler="nonsense", progress=False)

@@ -11,6 +11,7 @@ from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
 
+from _printed import agrees
 from saltation.cli import app
 from saltation.linear import critical_point
 from saltation.models import NishimoriOuchi, SaltationModel, Symmetric, get_model
@@ -24,12 +25,6 @@ from saltation.weakly_nonlinear import (
 )
 
 CRIT = critical_point("no")
-
-
-def agrees(value: float, printed: str) -> bool:
-    """True if ``value`` rounds to the printed decimal string (to its printed digits)."""
-    decimals = len(printed.split(".")[1]) if "." in printed else 0
-    return abs(value - float(printed)) <= 0.5 * 10.0**-decimals * (1 + 1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -333,9 +328,10 @@ def test_cli_theory_json():
     assert agrees(d["series"]["landau"]["eps^0"][0], "16.905")
 
 
-def test_cli_theory_text_and_errors():
+def test_cli_theory_text_and_errors(sym_series):
     from saltation.cli import main
 
+    # sym_series: the command reuses the expansion computed for the fixture (series() caches per relation)
     res = CliRunner().invoke(app, ["theory", "--model", "symmetric"])
     assert res.exit_code == 0 and "landau" in res.output
     assert main(["theory", "--k", "4.5"]) == 2
@@ -378,3 +374,27 @@ def test_simulation_difference_shrinks_like_J_minus_Jc(simulated):
         scaled.append([abs(d["a1"] / p.a1 - 1) / e2, abs(d["r2"] / p.r2 - 1) / e2, abs(d["theta2"] - p.theta2) / e2])
     s = np.array(scaled)
     assert np.all(s[-1] / s[0] < 1.5) and np.all(s[-1] / s[0] > 0.67), s
+
+
+@given(n=st.integers(max_value=3), which=st.sampled_from((0, 1)))
+def test_series_node_counts_are_validated(n, which):
+    nodes = [7, 17]
+    nodes[which] = n
+    with pytest.raises(ValueError, match=rf"nodes must be an integer >= 4, got {n}"):
+        series("no", nodes=tuple(nodes))
+
+
+@given(w=st.one_of(st.floats(max_value=0.0), st.just(float("nan")), st.just(float("inf"))))
+def test_series_half_widths_are_validated(w):
+    with pytest.raises(ValueError, match="half_width must be finite and > 0"):
+        series("symmetric", half_width=(0.1, w))
+
+
+def test_series_of_a_relation_is_computed_once_and_read_only(no_series):
+    assert series("no") is no_series
+    with pytest.raises(ValueError, match="read-only"):
+        no_series.landau.terms[0][0] = 0.0
+    # an instance is not cached (its fields may differ from the registry's defaults)
+    fresh = series(NishimoriOuchi(J=4.62))
+    assert fresh is not no_series
+    assert fresh.landau.coefficient(0, 0) == pytest.approx(no_series.landau.coefficient(0, 0), rel=1e-12)

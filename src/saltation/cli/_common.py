@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import click
 import numpy as np
 
 from ..models import MODELS
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 model_option = click.option(
     "--model",
@@ -21,6 +24,26 @@ model_option = click.option(
 )
 
 json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
+
+
+def flux_option(help: str, *, required: bool = False) -> Callable[[F], F]:
+    """``--J``: the flux J; commands differ in whether it is required and what it adds."""
+    return click.option("--J", "J", type=float, required=required, default=None, help=help)
+
+
+def wavenumber_option(help: str, *, required: bool = False) -> Callable[[F], F]:
+    """``--k``: the ripple's wave number (1/L0)."""
+    return click.option("--k", "k", type=float, required=required, default=None, help=help)
+
+
+def out_option(help: str) -> Callable[[F], F]:
+    """``--out``: a data file to write (NetCDF)."""
+    return click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help=help)
+
+
+def plot_option(help: str) -> Callable[[F], F]:
+    """``--plot``: a figure file to write (format from the suffix)."""
+    return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help=help)
 
 
 def _plain(value: Any) -> Any:

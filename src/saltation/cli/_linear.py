@@ -6,14 +6,14 @@ import click
 
 from .. import linear as lin
 from ..models import get_model
-from ._common import emit_json, json_option, model_option
+from ._common import emit_json, flux_option, json_option, model_option, plot_option
 
 
 @click.command()
 @model_option
-@click.option("--J", "J", type=float, default=None, help="Flux J (> 0): also report the unstable band(s).")
+@flux_option("Flux J (> 0): also report the unstable band(s).")
 @json_option
-@click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help="Write the J–k diagram (PNG/PDF).")
+@plot_option("Write the J–k diagram (PNG/PDF).")
 def linear(model: str, J: float | None, as_json: bool, plot: str | None) -> None:
     """Linear stability of the flat bed: critical point, bands, velocities."""
     if J is not None:

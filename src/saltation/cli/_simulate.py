@@ -8,13 +8,13 @@ import click
 
 from ..models import get_model
 from ..simulation import INITS, METHODS, SteadyStateCriterion, simulate
-from ._common import emit_json, json_option, model_option
+from ._common import emit_json, flux_option, json_option, model_option, out_option, plot_option, wavenumber_option
 
 
 @click.command()
 @model_option
-@click.option("--J", "J", type=float, required=True, help="Flux J (> 0).")
-@click.option("--k", "k", type=float, default=None, help="Wave number (1/L0, > 0); default: the critical k_c.")
+@flux_option("Flux J (> 0).", required=True)
+@wavenumber_option("Wave number (1/L0, > 0); default: the critical k_c.")
 @click.option("--wavelengths", type=int, default=1, show_default=True, help="Ripples in the periodic domain.")
 @click.option("--modes", "n_modes", type=int, default=None, help="Fourier coefficients (default 32 per wavelength).")
 @click.option("--method", type=click.Choice(sorted(METHODS)), default="spectral", show_default=True)
@@ -31,8 +31,8 @@ from ._common import emit_json, json_option, model_option
 )
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
 @json_option
-@click.option("--out", type=click.Path(dir_okay=False), default=None, help="Write the run as NetCDF (.nc).")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Write kymograph + profile (PNG/PDF).")
+@out_option("Write the run as NetCDF (.nc).")
+@plot_option("Write kymograph + profile (PNG/PDF).")
 def simulate_command(
     model: str,
     J: float,

@@ -7,15 +7,15 @@ import click
 from .. import weakly_nonlinear as wn
 from ..linear import critical_point
 from ..models import get_model
-from ._common import emit_json, json_option, model_option
+from ._common import emit_json, flux_option, json_option, model_option, wavenumber_option
 
 _PREDICTION_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "group_velocity", "landau")
 
 
 @click.command()
 @model_option
-@click.option("--J", "J", type=float, default=None, help="Flux J (> 0): predict the ripple at (J, k).")
-@click.option("--k", "k", type=float, default=None, help="Wave number k (> 0); default k_c. Needs --J.")
+@flux_option("Flux J (> 0): predict the ripple at (J, k).")
+@wavenumber_option("Wave number k (> 0); default k_c. Needs --J.")
 @json_option
 def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
     """Weakly nonlinear coefficients (eqs. 37-42 / 48-53), or the predicted ripple at (J, k)."""
@@ -57,7 +57,7 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
 
 @click.command()
 @model_option
-@click.option("--J", "J", type=float, default=None, help="Flux J (> J_c): also report the bands.")
+@flux_option("Flux J (> J_c): also report the bands.")
 @json_option
 def eckhaus(model: str, J: float | None, as_json: bool) -> None:
     """Eckhaus boundary: the Appendix as printed, and the program's own sideband analysis."""

@@ -7,9 +7,9 @@ from typing import Any
 import click
 
 from ..models import get_model
-from ._common import emit_json, json_option, model_option
+from ._common import emit_json, flux_option, json_option, model_option, out_option, plot_option, wavenumber_option
 
-_J_OPTION = click.option("--J", "J", type=float, required=True, help="Flux J (> J_c).")
+_J_OPTION = flux_option("Flux J (> J_c).", required=True)
 _MODES_OPTION = click.option(
     "--n-modes", "n_modes", type=int, default=32, show_default=True, help="Fourier coefficients c_0..c_{n-1}."
 )
@@ -24,7 +24,7 @@ def _solve(model: str, J: float, k: float, n_modes: int, mean_height: float):
 @click.command()
 @model_option
 @_J_OPTION
-@click.option("--k", "k", type=float, required=True, help="Ripple wave number k (> 0, inside the unstable band).")
+@wavenumber_option("Ripple wave number k (> 0, inside the unstable band).", required=True)
 @_MODES_OPTION
 @click.option("--mean-height", "mean_height", type=float, default=0.0, show_default=True, help="Mean height h0.")
 @json_option
@@ -52,7 +52,7 @@ def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float,
 @click.command()
 @model_option
 @_J_OPTION
-@click.option("--k", "k", type=float, required=True, help="Ripple wave number k (> 0).")
+@wavenumber_option("Ripple wave number k (> 0).", required=True)
 @_MODES_OPTION
 @click.option("--n-mu", "n_mu", type=int, default=24, show_default=True, help="Bloch wave numbers on [0, k/2].")
 @json_option
@@ -94,8 +94,8 @@ def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, as_json: 
 @_MODES_OPTION
 @click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
-@click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help="Write the branch (.nc).")
-@click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help="Write a branch figure.")
+@out_option("Write the branch (.nc).")
+@plot_option("Write a branch figure.")
 @json_option
 def branch(
     model: str,

@@ -36,6 +36,10 @@ PHI_SERIES_RADIUS = 1.0
 #: Radius of that contour (centred at 0, so it stays away from the removable
 #: singularity); with |z| < 1 the trapezoid rule converges like (1/2)^points.
 PHI_CONTOUR_RADIUS = 2.0
+#: The same two radii for the phi-functions of the Hochbruck–Ostermann variant
+#: (:func:`phi_functions`), whose closed forms cancel more (up to ``1/z^3``).
+PHI_HO_SERIES_RADIUS = 2.0
+PHI_HO_CONTOUR_RADIUS = 4.0
 #: The paper scheme unwraps the fundamental's phase every this many steps; with
 #: dt ~ dx^2 the phase moves far less than pi in between.
 PHASE_TRACK_STEPS = 16
@@ -79,11 +83,7 @@ def etdrk4_coefficients(
         if np.any(big):
             q[big], f1[big], f2[big], f3[big] = _closed_forms(z[big])
         if np.any(small):
-            theta = 2.0 * np.pi * (np.arange(contour_points) + 0.5) / contour_points
-            t = PHI_CONTOUR_RADIUS * np.exp(1j * theta)
-            kernel = t[None, :] / (t[None, :] - z[small][:, None])
-            for out, value in zip((q, f1, f2, f3), _closed_forms(t), strict=True):
-                out[small] = (value[None, :] * kernel).mean(axis=1)
+            _contour_means((q, f1, f2, f3), _closed_forms, z, small, PHI_CONTOUR_RADIUS, contour_points)
     return E, E2, dt * q, dt * f1, dt * f2, dt * f3
 
 
@@ -91,8 +91,9 @@ def phi_functions(z: np.ndarray, contour_points: int = 64) -> tuple[np.ndarray, 
     """:math:`\\varphi_1, \\varphi_2, \\varphi_3` of ``z``, stable for small ``|z|``.
 
     :math:`\\varphi_1 = (e^z - 1)/z`, :math:`\\varphi_2 = (e^z - 1 - z)/z^2`,
-    :math:`\\varphi_3 = (e^z - 1 - z - z^2/2)/z^3`; closed forms for ``|z| >= 2``,
-    a Cauchy integral over the circle of radius 4 otherwise (trapezoid error
+    :math:`\\varphi_3 = (e^z - 1 - z - z^2/2)/z^3`; closed forms for
+    ``|z| >= PHI_HO_SERIES_RADIUS``, a Cauchy integral over the circle of radius
+    ``PHI_HO_CONTOUR_RADIUS`` otherwise (trapezoid error
     about ``2^-contour_points``).
     """
     z = np.asarray(z, dtype=complex)
@@ -101,20 +102,32 @@ def phi_functions(z: np.ndarray, contour_points: int = 64) -> tuple[np.ndarray, 
         e = np.exp(t)
         return (e - 1.0) / t, (e - 1.0 - t) / t**2, (e - 1.0 - t - t**2 / 2) / t**3
 
-    out = [np.empty_like(z) for _ in range(3)]
+    out = tuple(np.empty_like(z) for _ in range(3))
     with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
-        small = np.abs(z) < 2.0
+        small = np.abs(z) < PHI_HO_SERIES_RADIUS
         big = ~small
         if np.any(big):
             for o, value in zip(out, closed(z[big]), strict=True):
                 o[big] = value
         if np.any(small):
-            theta = 2.0 * np.pi * (np.arange(contour_points) + 0.5) / contour_points
-            t = 4.0 * np.exp(1j * theta)
-            kernel = t[None, :] / (t[None, :] - z[small][:, None])
-            for o, value in zip(out, closed(t), strict=True):
-                o[small] = (value[None, :] * kernel).mean(axis=1)
+            _contour_means(out, closed, z, small, PHI_HO_CONTOUR_RADIUS, contour_points)
     return out[0], out[1], out[2]
+
+
+def _contour_means(
+    outs: tuple[np.ndarray, ...], closed, z: np.ndarray, where: np.ndarray, radius: float, points: int
+) -> None:
+    """Fill ``outs[i][where]`` with the Cauchy integral of ``closed(t)[i]`` at ``z[where]``.
+
+    Each function is the mean of its closed form over the circle ``|t| = radius``
+    weighted by the Cauchy kernel ``t / (t - z)`` (trapezoid rule with ``points``
+    nodes), which avoids the cancellation of the closed forms near ``z = 0``.
+    """
+    theta = 2.0 * np.pi * (np.arange(points) + 0.5) / points
+    t = radius * np.exp(1j * theta)
+    kernel = t[None, :] / (t[None, :] - z[where][:, None])
+    for out, value in zip(outs, closed(t), strict=True):
+        out[where] = (value[None, :] * kernel).mean(axis=1)
 
 
 class Scheme(ABC):
@@ -153,13 +166,18 @@ class Scheme(ABC):
         self.evaluations = 0
         self._phase: float = 0.0
 
-    @property
-    @abstractmethod
-    def t(self) -> float: ...
+    # Subclasses keep their whole state in one tuple ``_state = (t, steps, ...)``,
+    # replaced in one assignment per step, and the step size in ``_dt``.
+    _state: tuple
+    _dt: float
 
     @property
-    @abstractmethod
-    def steps(self) -> int: ...
+    def t(self) -> float:
+        return self._state[0]
+
+    @property
+    def steps(self) -> int:
+        return self._state[1]
 
     @abstractmethod
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
@@ -176,7 +194,7 @@ class Scheme(ABC):
     @property
     def dt(self) -> float:
         """Current (or next) step size."""
-        return float("nan")
+        return self._dt
 
     @property
     def phase(self) -> float:
@@ -214,18 +232,6 @@ class SpectralETDRK4(Scheme):
         self.L = np.asarray(model.linear_symbol(self.kappa), dtype=complex)
         self.L[0] = 0.0
         self._dt = self.options.dt_initial
-
-    @property
-    def t(self) -> float:
-        return self._state[0]
-
-    @property
-    def steps(self) -> int:
-        return self._state[1]
-
-    @property
-    def dt(self) -> float:
-        return self._dt
 
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         c = np.array(coefficients, dtype=complex)
@@ -362,18 +368,6 @@ class PaperFTCS(Scheme):
         self._sites = np.arange(n)
         self._window_key: tuple[int, int] | None = None
         self._symmetric = bool(model.height_shift_invariant)
-
-    @property
-    def t(self) -> float:
-        return self._state[0]
-
-    @property
-    def steps(self) -> int:
-        return self._state[1]
-
-    @property
-    def dt(self) -> float:
-        return self._dt
 
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         c = np.asarray(coefficients, dtype=complex)

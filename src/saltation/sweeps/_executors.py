@@ -16,6 +16,7 @@ from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, ClassVar
 
+from .._errors import SaltationError
 from .._validation import check_integer
 from ._tasks import Task
 
@@ -161,7 +162,17 @@ class DaskExecutor:
         if isinstance(scheduler, Client):
             self._client, self._owned = scheduler, False
         elif isinstance(scheduler, str) and scheduler:
-            self._client, self._owned = Client(scheduler), True
+            try:
+                self._client, self._owned = Client(scheduler), True
+            except ValueError as exc:
+                raise ValueError(
+                    f"scheduler must be a Dask scheduler address such as 'tcp://host:8786', got {scheduler!r} ({exc})"
+                ) from exc
+            except OSError as exc:
+                raise SaltationError(
+                    f"DaskExecutor: no Dask scheduler answers at scheduler = {scheduler!r} ({exc}); start one "
+                    "there or leave scheduler unset to run on local worker processes"
+                ) from exc
         else:
             raise TypeError(f"scheduler must be an address string or a distributed.Client, got {scheduler!r}")
         self.address = self._client.scheduler.address

@@ -51,6 +51,9 @@ __all__ = [
 #: nonlinear frequency shift (the coefficients are accurate to ~1e-12, so the
 #: derivative is accurate to ~1e-8).
 GROUP_VELOCITY_STEP = 1e-3
+#: Step (relative to k) of the five-point stencil for the k-curvature of the
+#: linear symbol, the diffusion coefficient of the amplitude equation.
+CURVATURE_STEP = 1e-2
 
 
 @dataclass(frozen=True)
@@ -152,6 +155,26 @@ def landau_constant(model: SaltationModel, k: float) -> float:
     :math:`\\dot M = \\sigma M - \\epsilon^2\\lambda M^3`, i.e. :math:`\\dot a_1 = \\sigma a_1 - \\lambda a_1^3`.
     """
     return float(landau_coefficient(model, k).real)
+
+
+def symbol_curvature(model: SaltationModel, k: float, step: float = CURVATURE_STEP) -> complex:
+    """:math:`\\partial_k^2 L(k)` of the linear symbol [KBH eq. 12] by a five-point stencil.
+
+    ``-Re`` of it over 2 is the diffusion coefficient D of the amplitude equation
+    (:math:`\\sigma_k \\approx \\epsilon^2 \\partial_J\\sigma - D q^2` [KBH eq. 37]).
+    """
+    h = step * k
+    v = [complex(model.linear_symbol(np.asarray(k + j * h))) for j in (-2, -1, 0, 1, 2)]
+    return (-v[0] + 16.0 * v[1] - 30.0 * v[2] + 16.0 * v[3] - v[4]) / (12.0 * h**2)
+
+
+def existence_band(k_c: float, J_c: float, q0: float, J: float, fraction: float = 1.0) -> tuple[float, float]:
+    """:math:`k_c \\pm` ``fraction`` :math:`\\epsilon q_0`, :math:`\\epsilon^2 = J - J_c` [KBH eqs. A-14–A-16].
+
+    ``fraction = 1`` is the band of existing ripples; the stable fraction gives the Eckhaus band.
+    """
+    half = np.sqrt(max(check_positive("J", J) - J_c, 0.0)) * q0 * fraction
+    return float(k_c - half), float(k_c + half)
 
 
 def _frequency_shift_slope(model: SaltationModel, k: float, step: float = GROUP_VELOCITY_STEP) -> float:

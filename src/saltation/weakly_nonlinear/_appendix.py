@@ -27,7 +27,7 @@ from .._errors import SaltationError
 from .._validation import check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
-from ._amplitude import harmonic_coefficients
+from ._amplitude import existence_band, harmonic_coefficients, symbol_curvature
 
 __all__ = [
     "AppendixConstants",
@@ -43,6 +43,11 @@ __all__ = [
 
 #: Upper end of the search for the maximum of (A-13) over Q = 2 q'^2/(k_c^2 M^2).
 A13_Q_MAX = 50.0
+#: Points of the uniform scan of (A-13) on [A13_Q_MIN_FRACTION * q_max, q_max]
+#: that brackets its maximum, and the tolerance (in Q) of the bounded refinement.
+A13_SCAN_POINTS = 20001
+A13_Q_MIN_FRACTION = 1e-6
+A13_XATOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -87,9 +92,7 @@ def appendix_constants(model: str | type[SaltationModel] | SaltationModel) -> Ap
     k2 = cp.k_c**2
     # Leading-order growth rate sigma = eps^2 (dsigma/dJ - D q^2): q0^2 = (dsigma/dJ)/D.
     dsig_dJ = float(np.real(m.saltation_symbol(np.asarray(cp.k_c))))
-    h = 1e-2 * cp.k_c
-    sig = [float(np.real(m.linear_symbol(np.asarray(cp.k_c + j * h)))) for j in (-2, -1, 0, 1, 2)]
-    curvature = (-sig[0] + 16.0 * sig[1] - 30.0 * sig[2] + 16.0 * sig[3] - sig[4]) / (12.0 * h**2)
+    curvature = symbol_curvature(m, cp.k_c).real
     q0 = float(np.sqrt(dsig_dJ / (-curvature / 2.0)))
     return AppendixConstants(
         model=m.name,
@@ -178,14 +181,13 @@ class EckhausPrinted:
 
     def existence_band(self, J: float) -> tuple[float, float]:
         """:math:`k_c \\pm \\epsilon q_0` [KBH eq. A-14]."""
-        half = np.sqrt(max(check_positive("J", J) - self.constants.J_c, 0.0)) * self.constants.q0
-        return float(self.constants.k_c - half), float(self.constants.k_c + half)
+        c = self.constants
+        return existence_band(c.k_c, c.J_c, c.q0, J)
 
     def eckhaus_band(self, J: float) -> tuple[float, float]:
         """:math:`k_c \\pm` ``stable_fraction`` :math:`\\epsilon q_0` [KBH eqs. A-15, A-16]."""
-        lo, hi = self.existence_band(J)
-        half = (hi - lo) / 2.0 * self.stable_fraction
-        return float(self.constants.k_c - half), float(self.constants.k_c + half)
+        c = self.constants
+        return existence_band(c.k_c, c.J_c, c.q0, J, self.stable_fraction)
 
     def to_dict(self) -> dict:
         c = self.constants
@@ -212,9 +214,9 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
     threshold on :math:`M^2`; with :math:`M^2(q) = M^2(0)(1 - q^2/q_0^2)` the
     stable fraction is :math:`\\sqrt{1 - M^2_{\\min}/M^2(0)}`.
     """
-    c = appendix_constants(model)
     q_max = check_positive("q_max", q_max)
-    Q = np.linspace(q_max * 1e-6, q_max, 20001)
+    c = appendix_constants(model)
+    Q = np.linspace(q_max * A13_Q_MIN_FRACTION, q_max, A13_SCAN_POINTS)
     with np.errstate(divide="ignore", invalid="ignore"):
         v = appendix_a13(Q, c.alpha0, c.beta, c.k_c, c.J_c)
     den_sign = np.sign(v)
@@ -226,12 +228,14 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
         )  # fmt: skip
     i = int(np.argmax(v))
     if i in (0, v.size - 1):
-        raise SaltationError(f"maximum of (A-13) at the end of the scan Q in (0, {q_max}]; raise q_max")
+        raise SaltationError(
+            f"eckhaus_printed: the maximum of (A-13) lies at the end of the scan Q in (0, {q_max}]; raise q_max"
+        )
     res = optimize.minimize_scalar(
         lambda x: -float(appendix_a13(x, c.alpha0, c.beta, c.k_c, c.J_c)),
         bounds=(Q[i - 1], Q[i + 1]),
         method="bounded",
-        options={"xatol": 1e-12},
+        options={"xatol": A13_XATOL},
     )
     top = -float(res.fun)
     ratio_sq = top / c.amplitude_squared_q0

@@ -45,7 +45,7 @@ from scipy import optimize
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
-from ._amplitude import harmonic_coefficients
+from ._amplitude import existence_band, harmonic_coefficients, symbol_curvature
 from ._interactions import interaction_coefficient
 
 __all__ = [
@@ -68,6 +68,12 @@ SIDEBAND_POINTS = 400
 STABILITY_TOL = 1e-10
 #: Sideband mode indices used to measure the scaling of the mean-mode coupling.
 MEAN_MODE_WAVELENGTHS = (16, 32, 64)
+#: Step in J of the central difference for the growth coefficient dL/dJ.
+FLUX_DERIVATIVE_STEP = 1e-3
+#: The sideband scan starts at p = SIDEBAND_P_MIN * q0 (to resolve the long-wave Eckhaus limit).
+SIDEBAND_P_MIN = 1e-4
+#: The bisection for q_E/q0 stops this short of the existence edge q = q0, where the ripple vanishes.
+EDGE_MARGIN = 1e-9
 
 
 @dataclass(frozen=True)
@@ -114,13 +120,11 @@ def ginzburg_landau(model: str | type[SaltationModel] | SaltationModel) -> Ginzb
     """The model's amplitude equation at onset, all coefficients derived numerically."""
     cp = critical_point(model)
     m = model.with_flux(cp.J_c) if isinstance(model, SaltationModel) else get_model(model, J=cp.J_c)
-    dJ = 1e-3
+    dJ = FLUX_DERIVATIVE_STEP
     kc = np.asarray(cp.k_c)
     growth = (complex(m.with_flux(cp.J_c + dJ).linear_symbol(kc)) -
               complex(m.with_flux(cp.J_c - dJ).linear_symbol(kc))) / (2 * dJ)  # fmt: skip
-    h = 1e-2 * cp.k_c
-    v = [complex(m.linear_symbol(np.asarray(cp.k_c + j * h))) for j in (-2, -1, 0, 1, 2)]
-    second = (-v[0] + 16 * v[1] - 30 * v[2] + 16 * v[3] - v[4]) / (12 * h**2)
+    second = symbol_curvature(m, cp.k_c)
     cubic = harmonic_coefficients(m, cp.k_c).gamma
     return GinzburgLandau(k_c=cp.k_c, J_c=cp.J_c, growth=growth, diffusion=-0.5 * second, cubic=cubic)
 
@@ -223,15 +227,12 @@ class EckhausRederived:
     def existence_band(self, J: float) -> tuple[float, float]:
         """:math:`k_c \\pm \\epsilon q_0` at leading order."""
         gl = self.ginzburg_landau
-        half = np.sqrt(max(check_positive("J", J) - gl.J_c, 0.0)) * self.q0
-        return float(gl.k_c - half), float(gl.k_c + half)
+        return existence_band(gl.k_c, gl.J_c, self.q0, J)
 
     def eckhaus_band(self, J: float) -> tuple[float, float]:
         """:math:`k_c \\pm` ``stable_fraction`` :math:`\\epsilon q_0` at leading order."""
         gl = self.ginzburg_landau
-        lo, hi = self.existence_band(J)
-        half = (hi - lo) / 2 * self.stable_fraction
-        return float(gl.k_c - half), float(gl.k_c + half)
+        return existence_band(gl.k_c, gl.J_c, self.q0, J, self.stable_fraction)
 
     def to_dict(self) -> dict:
         gl = self.ginzburg_landau
@@ -268,11 +269,13 @@ def eckhaus_rederived(
     xtol : float
         Tolerance of the bisection for q_E/q0.
     """
+    n_points = check_integer("n_points", n_points, minimum=10)
+    p_max = check_positive("p_max", p_max)
+    xtol = check_positive("xtol", xtol)
     gl = ginzburg_landau(model)
     cp_model = model.with_flux(gl.J_c) if isinstance(model, SaltationModel) else get_model(model, J=gl.J_c)
-    n_points = check_integer("n_points", n_points, minimum=10)
     q0 = gl.q0
-    p = q0 * np.geomspace(1e-4, check_positive("p_max", p_max), n_points)
+    p = q0 * np.geomspace(SIDEBAND_P_MIN, p_max, n_points)
     order, _, _ = mean_mode_coupling(cp_model, gl.k_c)
     status, message = 0, "ok"
     if order < 1.5:
@@ -290,7 +293,7 @@ def eckhaus_rederived(
         message = "the q = 0 ripple is sideband-unstable (Benjamin–Feir–Newell)"
         return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message)
     # Bisection on the sign of the largest sideband growth (stable below q_E, unstable above).
-    edge = 1.0 - 1e-9
+    edge = 1.0 - EDGE_MARGIN
     frac = 1.0
     if _unstable(gl, edge * q0, p):
         frac = optimize.brentq(lambda x: 1.0 if _unstable(gl, x * q0, p) else -1.0, 0.0, edge, xtol=xtol)

@@ -16,6 +16,7 @@ shifted by two powers of epsilon.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from math import factorial
 from typing import ClassVar
@@ -26,7 +27,7 @@ from numpy.polynomial import chebyshev as cheb
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
-from ._amplitude import harmonic_coefficients
+from ._amplitude import GROUP_VELOCITY_STEP, harmonic_coefficients
 
 __all__ = ["Series", "WeaklyNonlinearSeries", "series", "SERIES_HALF_WIDTH", "SERIES_NODES"]
 
@@ -148,11 +149,35 @@ def series(
         Half-widths in J and k of the interpolation rectangle.
     nodes : (int, int)
         Chebyshev nodes in J and k (at least 4 each, for third derivatives).
+
+    Notes
+    -----
+    The result depends only on the relation and the two options, so for a name or
+    a class it is computed once per process (its coefficient arrays are read-only).
     """
-    cp = critical_point(model)
-    base = model if isinstance(model, SaltationModel) else get_model(model, J=cp.J_c)
+    if isinstance(model, str | type):
+        return _series_by_relation(model, tuple(half_width), tuple(nodes))
+    return _series(model, half_width, nodes)
+
+
+@functools.lru_cache(maxsize=32)
+def _series_by_relation(
+    model: str | type[SaltationModel], half_width: tuple[float, float], nodes: tuple[int, int]
+) -> WeaklyNonlinearSeries:
+    result = _series(model, half_width, nodes)
+    for name in result.names:
+        for coefficients in getattr(result, name).terms.values():
+            coefficients.flags.writeable = False
+    return result
+
+
+def _series(
+    model: str | type[SaltationModel] | SaltationModel, half_width: tuple[float, float], nodes: tuple[int, int]
+) -> WeaklyNonlinearSeries:
     dJ, dk = (check_positive("half_width", w) for w in half_width)
     nj, nk = (check_integer("nodes", n, minimum=4) for n in nodes)
+    cp = critical_point(model)
+    base = model if isinstance(model, SaltationModel) else get_model(model, J=cp.J_c)
     Js = cp.J_c + dJ * _nodes(nj)
     ks = cp.k_c + dk * _nodes(nk)
     shape = (nj, nk)
@@ -197,6 +222,6 @@ def _shift(s: Series, n: int) -> Series:
 
 def _dsymbol(model: SaltationModel, k: float) -> np.ndarray:
     # The linear symbol is cheap and exact; its k-derivative by a five-point stencil.
-    h = 1e-3 * k
+    h = GROUP_VELOCITY_STEP * k
     v = [model.linear_symbol(np.asarray(k + j * h)) for j in (-2, -1, 1, 2)]
     return (v[0] - 8.0 * v[1] + 8.0 * v[2] - v[3]) / (12.0 * h)
