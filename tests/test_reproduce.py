@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -14,6 +13,7 @@ from saltation.cli import main
 from saltation.figures import figure6, jk_diagram, paper_figures
 from saltation.figures._paper import PAPER_FIGURES, theory_series
 from saltation.reproduce import deviation_orders, find_paper, printed_expansions, reproduce
+from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
 from saltation.reproduce._report import fmt
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")
@@ -182,10 +182,83 @@ def test_rerun_skips_every_finished_point(run):
     xr.testing.assert_identical(again.dataset.drop_vars("elapsed"), ds.drop_vars("elapsed"))
 
 
-def test_printed_expansions_are_read_from_the_paper(series):
-    path = find_paper(Path(__file__).parent)
-    assert path is not None
-    printed = printed_expansions(path)
+#: Section IV of the paper as printed (eqs. 38-42 and 49-53, typos included): test data for the
+#: parser, so the test does not depend on where the paper's source lies on this machine.
+PAPER_EXCERPT = r"""
+$$  M^2 = (0.25946 - 0.59719 q^2) - (0.87725 - 2.10774 q^2) \, \epsilon q
+      + O(\epsilon^2) \eqno (38)$$
+We then find the phase velocity,
+$$  v_{ph} = \omega / k = -1 + 4.4934 \epsilon q + (1.877 - 4.320 q^2) \epsilon^2
+           - (3.439 - 10.128 q^2) \epsilon^3 q + O(\epsilon^4),
+\eqno (39)$$
+and the group velocity,
+$$  v_{gr} = d\omega / dk = 19.1907 + 13.4802 \epsilon q +
+    (18.241 - 40.984 q^2) \epsilon^2 - (43.198 - 107.23 q^2) \epsilon^3 q
+    + O(\epsilon^4),\eqno (40)$$
+from (33).
+  The equation (34)
+for $M_2$ and $\theta_2$
+gives
+$$  M_2 / M^2
+=0.908115 + 0.50118 \epsilon q, \nonumber \\$$
+$$  \theta_2 / \pi =
+0.22916 - 0.36189 \epsilon q,\eqno (41)$$
+and from (35)
+we find
+$$  M_3 / M^3
+=1.52273 + 1.89385 \epsilon q, \nonumber \\$$
+$$  \theta_3 / \pi =
+0.4309 - 0.6024 \epsilon q \eqno (42)$$
+
+
+$$  M^2 = (0.0289975 - 0.066743 q^2) - (0.003966 - 0.0190315 q^2) \, \epsilon q
+      + O(\epsilon^2).\eqno (49)$$
+The phase velocity is more negative than before, as we found from the
+linear stability analysis,
+$$  v_{ph} = -5.6033 + 4.4934 \epsilon q - (1.506 - 1.16475 q^2) \epsilon^2
+           - (0.197 - 1.853 q^2) \epsilon^3 q + O(\epsilon^4), \eqno (50)$$
+and likewise the group velocity,
+$$  v_{gr} = 14.5874 + 13.4802 \epsilon q - (2.569 - 4.612 q^2) \epsilon^2
+           - (8.152 - 19.799 q^2) \epsilon^3 q + O(\epsilon^4). \eqno (51)$$
+For a given amplitude, however, the harmonics are stronger than before:
+we find
+$$  M_2 / M^2
+=1.41691 + 0.213856 \epsilon q, \nonumber \\$$
+$$  \theta_2 / \pi =
+x0.4443 - 0.2027 \epsilon q,\eqno (52)$$
+and
+$$  M_3 / M^3 =
+2.89266 + 1.57014 \epsilon q, \nonumber \\$$
+$$  \theta_3 / \pi =
+-0.1426 - 0.3952 \epsilon q. \eqno (53)$$
+"""
+
+
+@pytest.fixture
+def paper_tree(tmp_path):
+    """A directory tree holding shared/paper/<name> with the excerpt, as a checkout would."""
+    path = tmp_path / "shared" / "paper" / PAPER_NAME
+    path.parent.mkdir(parents=True)
+    path.write_text(PAPER_EXCERPT, encoding="utf-8")
+    (tmp_path / "work").mkdir()
+    return tmp_path
+
+
+def test_paper_is_found_beside_a_checkout_and_by_environment(paper_tree, tmp_path_factory, monkeypatch):
+    monkeypatch.delenv(PAPER_ENV, raising=False)
+    found = find_paper(paper_tree / "work")
+    assert found is not None and found.samefile(paper_tree / "shared" / "paper" / PAPER_NAME)
+    elsewhere = tmp_path_factory.mktemp("elsewhere")
+    assert find_paper(elsewhere) is None
+    monkeypatch.setenv(PAPER_ENV, str(found))
+    assert find_paper(elsewhere) == found
+    monkeypatch.setenv(PAPER_ENV, str(elsewhere / "missing.tex"))
+    with pytest.raises(ValueError, match=PAPER_ENV):
+        find_paper(elsewhere)
+
+
+def test_printed_expansions_are_read_from_the_paper(series, paper_tree):
+    printed = printed_expansions(find_paper(paper_tree / "work"))
     no = printed["no"]
     assert no["amplitude_squared"](0.0, 0.0) == pytest.approx(0.25946)
     assert no["phase_velocity"](0.1, 1.0) == pytest.approx(
@@ -201,6 +274,9 @@ def test_printed_expansions_are_read_from_the_paper(series):
     assert bad.expression is None and "x0" in bad.error and np.isnan(bad(0.1, 0.1))
 
 
-def test_cli_rejects_bad_options(capsys):
+def test_cli_rejects_bad_options(capsys, tmp_path):
     assert main(["reproduce", "--workers", "0"]) == 2
     assert "workers" in capsys.readouterr().err
+    assert main(["reproduce", "--out", str(tmp_path / "o"), "--paper", str(tmp_path / "none.tex")]) == 2
+    err = capsys.readouterr().err
+    assert "--paper must name the paper's TeX file" in err and len(err.strip().splitlines()) == 1

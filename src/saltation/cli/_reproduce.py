@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import click
 
@@ -21,8 +22,15 @@ import click
     "--scheduler", "scheduler", default=None, metavar="ADDRESS",
     help="Run the sweeps on this Dask distributed scheduler (e.g. tcp://host:8786) instead of a local pool.",
 )  # fmt: skip
+@click.option(
+    "--paper", "paper", type=click.Path(dir_okay=False), default=None,
+    help="The paper's TeX source, for the printed values in the report [default: $SALTATION_PAPER, "
+    "else shared/paper/ beside the working directory or the checkout].",
+)  # fmt: skip
 @click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars.")
-def reproduce(out: str, quick: bool, workers: int | None, scheduler: str | None, no_progress: bool) -> None:
+def reproduce(
+    out: str, quick: bool, workers: int | None, scheduler: str | None, paper: str | None, no_progress: bool
+) -> None:
     """Rerun the paper's numerical study: sweeps, theory, Figures 2–6, report.
 
     Both saltation relations at J = 4.62 ... 4.80 with wave numbers spanning each
@@ -33,7 +41,9 @@ def reproduce(out: str, quick: bool, workers: int | None, scheduler: str | None,
     from ..reproduce import reproduce as run
 
     start = time.perf_counter()
-    result = run(out, quick=quick, workers=workers, scheduler=scheduler, progress=not no_progress)
+    if paper is not None and not Path(paper).is_file():
+        raise ValueError(f"--paper must name the paper's TeX file; got {paper!r}, which does not exist")
+    result = run(out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not no_progress)
     wall = time.perf_counter() - start
     for name in ("dataset", "report.md", "report.html"):
         click.echo(f"wrote {result.files[name]}")

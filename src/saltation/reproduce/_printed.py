@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ast
 import operator
+import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,6 +31,8 @@ LEFT_SIDES = {
     "\\theta_3/\\pi": "theta3_over_pi",
 }
 PAPER_NAME = "surface-instability-in-windblown-sand.tex"
+#: Environment variable that points at the paper's TeX source, wherever it lies.
+PAPER_ENV = "SALTATION_PAPER"
 
 _OPS: dict[type, Callable] = {
     ast.Add: operator.add,
@@ -116,11 +119,19 @@ def _to_python(tex: str) -> str:
 
 
 def find_paper(start: str | Path | None = None) -> Path | None:
-    """The paper's TeX source: ``shared/paper/<name>`` in ``start`` or a parent of it.
+    """The paper's TeX source, or None if it is nowhere to be found.
 
-    Without ``start`` the working directory and then the package's source tree
-    (a checkout with ``shared/`` beside or above it) are searched.
+    The file named by the environment variable ``SALTATION_PAPER`` comes first (a
+    ValueError if it does not exist); then ``shared/paper/<name>`` or ``paper/<name>``
+    in ``start`` or a parent of it. Without ``start`` the working directory and then
+    the package's source tree (a checkout with ``shared/`` beside or above it) are searched.
     """
+    env = os.environ.get(PAPER_ENV)
+    if env:
+        path = Path(env)
+        if not path.is_file():
+            raise ValueError(f"{PAPER_ENV} must name the paper's TeX file; got {env!r}, which does not exist")
+        return path
     starts = [Path(start)] if start is not None else [Path.cwd(), Path(__file__).parent]
     for here in starts:
         for d in (here, *here.resolve().parents):

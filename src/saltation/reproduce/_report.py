@@ -408,6 +408,11 @@ def _failures(doc: _Doc, ds: xr.Dataset) -> None:
 
 def _printed_section(doc: _Doc, printed: Mapping, series: Mapping[str, Any]) -> None:
     if not printed:
+        doc.h(2, "Printed expansions")
+        doc.p(
+            "The paper's TeX source was not found, so the printed values are left out of the tables: "
+            "pass `--paper FILE` or set `SALTATION_PAPER`. The errata table below still lists them."
+        )
         return
     doc.h(2, "Printed expansions as read from the paper")
     rows = []
