@@ -27,40 +27,41 @@ from saltation.travelling import (  # noqa: E402
 )
 
 
-def best_of(fn, repeat: int) -> float:
+def median_of(fn, repeat: int) -> float:
+    """Median wall time of ``repeat`` calls (the machine is shared: the median is robust to bursts)."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return min(times)
+    return float(np.median(times))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--J", type=float, default=4.8)
     parser.add_argument("--n-modes", type=int, default=32)
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    print(f"J = {args.J}, n_modes = {args.n_modes}, best of {args.repeat}; BLAS threads = 1")
+    print(f"J = {args.J}, n_modes = {args.n_modes}, median of {args.repeat}; BLAS threads = 1")
     for name in ("no", "symmetric"):
         model = get_model(name, args.J)
-        cold = best_of(lambda m=model: travelling_ripple(m, 4.5, n_modes=args.n_modes), args.repeat)
+        cold = median_of(lambda m=model: travelling_ripple(m, 4.5, n_modes=args.n_modes), args.repeat)
         r = travelling_ripple(model, 4.5, n_modes=args.n_modes)
-        warm = best_of(lambda m=model, g=r: travelling_ripple(m, 4.52, n_modes=args.n_modes, guess=g), args.repeat)
-        full = best_of(lambda rr=r: bloch_stability(rr), args.repeat)
+        warm = median_of(lambda m=model, g=r: travelling_ripple(m, 4.52, n_modes=args.n_modes, guess=g), args.repeat)
+        full = median_of(lambda rr=r: bloch_stability(rr), args.repeat)
         # A 200-point branch across the band (small steps so that it has 200 points).
-        t_branch = best_of(
+        t_branch = median_of(
             lambda m=model: continue_branch(m, n_modes=args.n_modes, n_points=200, max_step=0.004, stability=False),
             args.repeat,
         )
-        t_stab = best_of(
+        t_stab = median_of(
             lambda m=model: continue_branch(m, n_modes=args.n_modes, n_points=200, max_step=0.004, stability=True),
             args.repeat,
         )
         b = continue_branch(model, n_modes=args.n_modes, n_points=200, max_step=0.004, stability=False)
         n = len(b)
-        t_eck = best_of(lambda m=model: eckhaus_boundary(m, n_modes=16), 1)
+        t_eck = median_of(lambda m=model: eckhaus_boundary(m, n_modes=16), 1)
         print(f"\n{model.label} (k = 4.5, a1 = {r.a1:.4f}, Newton iterations {r.iterations}):")
         print(f"  travelling_ripple from the flat bed (amplitude continuation + Newton): {cold * 1e3:8.2f} ms")
         print(f"  travelling_ripple from a neighbour's guess:                          {warm * 1e3:8.2f} ms")

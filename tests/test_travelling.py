@@ -71,6 +71,51 @@ def test_exact_jacobian_matches_central_differences(name, rng):
 
 
 @pytest.mark.parametrize("name", MODELS)
+def test_exact_k_derivative_matches_central_differences(name, rng):
+    # The continuation in k uses k_derivative as its parameter column: check it
+    # against central differences, whose error falls as h^2 towards it.
+    model = get_model(name, 4.8)
+    c = _random_state(rng, 12, 0.015)
+    k, v, J = 4.5, -1.3, model.J
+    problem = ComovingProblem(model, k, 12)
+    exact = problem.k_derivative(problem.state(c), v, J)
+
+    def fd(h):
+        up, down = ComovingProblem(model, k + h, 12), ComovingProblem(model, k - h, 12)
+        return (up.residual(up.state(c), v, J) - down.residual(down.state(c), v, J)) / (2 * h)
+
+    errors = [np.max(np.abs(fd(h) - exact)[1:]) for h in (1e-3, 5e-4)]
+    assert errors[1] < 1e-6 * np.max(np.abs(exact))
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_warm_started_state_equals_cold(name, rng):
+    # A state warm-started from a nearby one (same k: reused phases; other k:
+    # first-order prediction) has the same landing points and residual as a cold one.
+    model = get_model(name, 4.8)
+    c = _random_state(rng, 16, 0.03)
+    near = c * (1 + 1e-3)
+    base = ComovingProblem(model, 4.5, 16).state(c)
+    for k in (4.5, 4.5 + 1e-3):
+        problem = ComovingProblem(model, k, 16)
+        warm, cold = problem.state(near, base), problem.state(near)
+        assert np.max(np.abs(warm.landing - cold.landing)) < 1e-14
+        assert np.max(np.abs(problem.residual(warm, -1.3, 4.8) - problem.residual(cold, -1.3, 4.8))) < 1e-12
+
+
+def test_symmetric_landing_guess():
+    model = get_model("symmetric", 4.8)
+    c = np.array([0.0, 0.05, 0.01 - 0.004j, 0.002j])
+    xi, cold, profile = model.landing_map(c, 1.4, 32)
+    h_xi = profile(xi)
+    warm = model.landing_points(xi, h_xi, profile, guess=cold + 1e-4 * np.sin(xi))
+    assert np.max(np.abs(warm - cold)) < 1e-14
+    with pytest.raises(ValueError, match="guess"):
+        model.landing_points(xi, h_xi, profile, guess=cold[:-1])
+
+
+@pytest.mark.parametrize("name", MODELS)
 @pytest.mark.parametrize("dk", [-0.15, 0.0, 0.15])
 def test_newton_converges_quadratically_from_onset_guess(name, dk):
     k = critical_point(name).k_c + dk

@@ -154,3 +154,23 @@ def test_eckhaus_band_lies_inside_existence_band_far_from_onset():
 def test_eckhaus_below_onset_raises():
     with pytest.raises(ValueError, match="J_c"):
         eckhaus_boundary("no", 4.5)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_bloch_matrices_equal_their_definition(name):
+    """B(mu) equals the definition: the model's landing sensitivity for each direction e^{i K_n x}."""
+    model = get_model(name, 4.8)
+    r = travelling_ripple(model, 4.5, n_modes=12)
+    mu = np.array([0.0, 0.013, 0.7, 2.25])
+    nb = 11
+    xi, landing, profile = model.landing_map(r.coefficients, r.length, r.n_quad)
+    wave = np.arange(-nb, nb + 1)[None, :] * r.k + mu[:, None]  # (n_mu, N)
+    expected = np.empty((mu.size, wave.shape[1], wave.shape[1]), complex)
+    for i in range(mu.size):
+        dh_xi = np.exp(1j * np.multiply.outer(xi, wave[i]))
+        dh_t = np.exp(1j * np.multiply.outer(landing, wave[i]))
+        d_landing = model.landing_sensitivity(xi, landing, profile, dh_xi, dh_t)
+        gain = (model.J / xi.size) * (-1j * wave[i])[:, None] * (dh_t.conj().T @ d_landing)
+        expected[i] = gain + np.diag(model.creep_symbol(wave[i]) + 1j * r.phase_velocity * wave[i])
+    got = bloch_matrices(r, mu, n_bloch_modes=nb)
+    assert np.max(np.abs(got - expected)) < 1e-12 * np.max(np.abs(expected))

@@ -115,6 +115,8 @@ class SaltationModel(ABC):
     label: ClassVar[str] = ""
     #: True if adding a constant to h leaves the dynamics unchanged.
     height_shift_invariant: ClassVar[bool] = False
+    #: True if the landing points solve an equation (then a ``guess`` warm-starts it).
+    implicit_landing: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "J", check_positive("J", self.J))
@@ -152,7 +154,9 @@ class SaltationModel(ABC):
 
     # --------------------------------------------------------------- nonlinear
     @abstractmethod
-    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+    def landing_points(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, guess: np.ndarray | None = None
+    ) -> np.ndarray:
         """Landing point :math:`T(\\xi)` of a grain taking off at each ``xi``.
 
         Parameters
@@ -163,6 +167,9 @@ class SaltationModel(ABC):
             Profile height at ``xi``.
         profile : Profile
             The profile, for values at points off the grid.
+        guess : array, optional
+            Landing points of a nearby profile, to start an implicit relation's
+            solver from (explicit relations ignore it).
         """
 
     @abstractmethod

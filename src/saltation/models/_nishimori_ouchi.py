@@ -39,7 +39,9 @@ class NishimoriOuchi(SaltationModel):
         k = np.asarray(k, dtype=float)
         return -1j * k * np.exp(-1j * k)
 
-    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+    def landing_points(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, guess: np.ndarray | None = None
+    ) -> np.ndarray:
         return xi + 1.0 + h_xi
 
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):

@@ -27,11 +27,12 @@ class Symmetric(SaltationModel):
 
     The landing point of a grain from :math:`\xi` solves
     :math:`x + h(x) = \xi + 1 + h(\xi)`. It is found by Newton's method started
-    at the flat-bed root :math:`x = \xi + 1`, with :math:`h` and :math:`h'`
-    summed spectrally at the iterates. Where :math:`x + h(x)` is not monotone the
-    equation has several roots; the one taken is the root that Newton reaches
-    from :math:`\xi + 1`, which is the continuation of the flat-bed landing point
-    and the only root while :math:`1 + h' > 0` everywhere.
+    at the flat-bed root :math:`x = \xi + 1` (or at a given ``guess``), with
+    :math:`h` and :math:`h'` summed spectrally at the iterates. Where
+    :math:`x + h(x)` is not monotone the equation has several roots; the one
+    taken is the root that Newton reaches from :math:`\xi + 1`, which is the
+    continuation of the flat-bed landing point and the only root while
+    :math:`1 + h' > 0` everywhere.
 
     Parameters
     ----------
@@ -50,6 +51,7 @@ class Symmetric(SaltationModel):
     name: ClassVar[str] = "symmetric"
     label: ClassVar[str] = "symmetric"
     height_shift_invariant: ClassVar[bool] = True
+    implicit_landing: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -65,9 +67,25 @@ class Symmetric(SaltationModel):
         k = np.asarray(k, dtype=float)
         return -1j * k * (np.exp(-1j * k) - 1.0)
 
-    def landing_points(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+    def landing_points(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, guess: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Landing points by Newton's method; see the class docstring.
+
+        ``guess`` (optional, the shape of ``xi``) is Newton's start instead of
+        :math:`\\xi + 1`: the landing points of a nearby profile, as a Newton or
+        continuation solver has them from its previous iterate. From there Newton
+        needs two or three iterations instead of five or six. Where
+        :math:`1 + h' > 0` the root is unique, so the result is the same to the
+        tolerance ``landing_tol``.
+        """
         target = xi + 1.0 + h_xi
-        landing = xi + 1.0
+        if guess is None:
+            landing = xi + 1.0
+        else:
+            landing = np.asarray(guess, dtype=float)
+            if landing.shape != target.shape:
+                raise ValueError(f"guess must have the shape of xi, {target.shape}, got {landing.shape}")
         tol = self.landing_tol * (1.0 + float(np.max(np.abs(target.real))))
         for _ in range(self.landing_max_iterations):
             slope = 1.0 + profile(landing, 1)

@@ -28,7 +28,7 @@ import numpy as np
 from scipy import optimize
 
 from .._validation import check_integer, check_positive
-from ._newton import ComovingProblem
+from ._newton import ComovingProblem, _State
 from ._result import BlochStability, TravellingRipple
 
 __all__ = ["bloch_matrices", "bloch_stability", "mu_grid"]
@@ -49,11 +49,23 @@ MU_XTOL = 1e-5
 
 
 class _BlochOperator:
-    """Precomputed pieces of B(mu) for one ripple."""
+    """Precomputed pieces of B(mu) for one ripple.
 
-    def __init__(self, ripple: TravellingRipple, n_bloch_modes: int) -> None:
+    With :math:`\\delta T_j = a_j\\,\\delta h(\\xi_j) + b_j\\,\\delta h(T_j)`
+    (:func:`~saltation.travelling._newton.landing_sensitivity_coefficients`) and :math:`K_n = \\kappa_n + \\mu`,
+    the gain part of :math:`B_{mn}` is :math:`(J/N_q)(-iK_m)` times
+
+    .. math:: \\sum_j e^{-i\\kappa_m T_j}\\,a_j e^{i\\mu(\\xi_j - T_j)}\\,e^{i\\kappa_n \\xi_j}
+       + \\sum_j e^{-i\\kappa_m T_j}\\,b_j\\,e^{i\\kappa_n T_j}:
+
+    the second sum does not depend on mu and is computed once; the first is one
+    matrix product per mu with the phases on the takeoff grid.
+    """
+
+    def __init__(self, ripple: TravellingRipple, n_bloch_modes: int, state: _State | None = None) -> None:
         problem = ComovingProblem(ripple.model, ripple.k, ripple.n_modes, ripple.n_quad or None)
-        s = problem.state(ripple.coefficients)
+        # A solver that has the ripple's landing map (a continuation) passes it in.
+        s = problem.state(ripple.coefficients) if state is None else state
         nb = min(n_bloch_modes, problem.M)
         n = np.arange(-nb, nb + 1)
         self.nb = nb
@@ -65,26 +77,28 @@ class _BlochOperator:
         self.state = s
         self.kappa = n * ripple.k
         idx = np.abs(n)
-        # e^{i kappa_n x} at the takeoff and landing points for n = -N..N.
-        self.p_xi = np.where(n >= 0, problem.xi_phases[:, idx], problem.xi_phases[:, idx].conj())
-        e_t = s.phases[:, idx]  # e^{-i kappa_|n| T}
-        self.p_t = np.where(n >= 0, e_t.conj(), e_t)
+        # e^{i kappa_n x} at the takeoff and landing points for n = -N..N, points by modes.
+        xi_powers = problem.xi_powers[idx].T
+        self.p_xi = np.where(n >= 0, xi_powers, xi_powers.conj())
+        t_powers = s.powers[idx].T
+        self.p_t = np.where(n >= 0, t_powers, t_powers.conj())
+        self._p_t_adjoint = np.ascontiguousarray(self.p_t.conj().T)  # (modes, points)
+        a, b = problem.sensitivity(s)
+        self._a = a
+        self._drift = problem.xi - s.landing
+        self._fixed = self._p_t_adjoint @ (b[:, None] * self.p_t) if np.any(b) else None
+        self._diag = np.arange(self.kappa.size)
 
     def matrices(self, mu: np.ndarray) -> np.ndarray:
         mu = np.atleast_1d(np.asarray(mu, dtype=float))
-        xi, landing = self.problem.xi, self.state.landing
-        a_xi = np.exp(1j * np.multiply.outer(xi, mu))  # (nq, n_mu)
-        a_t = np.exp(1j * np.multiply.outer(landing, mu))
-        dh_xi = (self.p_xi[:, None, :] * a_xi[:, :, None]).reshape(xi.size, -1)
-        dh_t = (self.p_t[:, None, :] * a_t[:, :, None]).reshape(xi.size, -1)
-        d_landing = self.model.landing_sensitivity(xi, landing, self.state.profile, dh_xi, dh_t)
-        d_landing = d_landing.reshape(xi.size, mu.size, -1).transpose(1, 0, 2)  # (n_mu, nq, N)
-        w = (self.p_t[:, None, :] * a_t[:, :, None]).conj().transpose(1, 2, 0)  # (n_mu, N, nq)
+        nq = self.problem.n_quad
+        weight = self._a * np.exp(1j * np.multiply.outer(mu, self._drift))  # (n_mu, nq)
+        sums = self._p_t_adjoint @ (weight[:, :, None] * self.p_xi)  # (n_mu, N, N)
+        if self._fixed is not None:
+            sums += self._fixed
         wave = self.kappa[None, :] + mu[:, None]  # (n_mu, N)
-        gain = (self.J / xi.size) * (-1j * wave)[:, :, None] * (w @ d_landing)
-        diag = self.model.creep_symbol(wave) + 1j * self.v * wave
-        idx = np.arange(self.kappa.size)
-        gain[:, idx, idx] += diag
+        gain = ((-1j * self.J / nq) * wave)[:, :, None] * sums
+        gain[:, self._diag, self._diag] += self.model.creep_symbol(wave) + 1j * self.v * wave
         return gain
 
     def spectrum(self, mu: np.ndarray) -> np.ndarray:
@@ -131,6 +145,7 @@ def bloch_stability(
     n_bloch_modes: int | None = None,
     refine: bool = True,
     growth_tol: float = GROWTH_TOL,
+    _state: _State | None = None,
 ) -> BlochStability:
     """Floquet–Bloch spectrum and stability of a travelling ripple.
 
@@ -152,6 +167,8 @@ def bloch_stability(
         ``stable`` means max growth <= max(growth_tol, DEFECT_FACTOR * defect), with
         defect the distance of the two neutral eigenvalues at mu = 0 from 0
         (units of D/L0^2).
+    _state : private
+        The ripple's landing map, when the caller has it (continuation).
 
     Returns
     -------
@@ -161,7 +178,7 @@ def bloch_stability(
         raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
     n_bloch_modes = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
     growth_tol = check_positive("growth_tol", growth_tol)
-    op = _BlochOperator(ripple, n_bloch_modes)
+    op = _BlochOperator(ripple, n_bloch_modes, _state)
     mu = mu_grid(ripple, n_mu)
     lam = op.spectrum(mu)
     growth, defect = op.growth(mu, lam)

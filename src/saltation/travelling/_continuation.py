@@ -29,6 +29,7 @@ from ._newton import (
     _real_rows,
     _result,
     _standard_free,
+    _State,
     _unpack,
     travelling_ripple,
 )
@@ -46,8 +47,6 @@ CORRECTOR_MAX_ITERATIONS = 8
 STEP_GROW, STEP_SHRINK = 1.5, 0.5
 #: Corrector iterations at or below which the step grows.
 EASY_CORRECTOR = 3
-#: Relative finite-difference step of the k-derivative of the residual.
-FD_K_STEP = 1e-7
 #: The family has returned to the flat bed when a1 falls below this fraction of its maximum.
 FLAT_FRACTION = 0.02
 #: Bloch modes per sign for the stability along a branch: cheaper than the full
@@ -172,7 +171,11 @@ class _Continuation:
         self.m = n_modes - 1
         self.free = _standard_free(self.m)
         self._problems: dict[float, ComovingProblem] = {}
-        self.last_d_p: np.ndarray | None = None
+        self._columns = np.concatenate([self.free, [2 * self.m + 1]])
+        # The last landing map: the warm start of the next one (see ComovingProblem.state).
+        # Each corrector starts from the last accepted point's, not from a failed attempt's.
+        self.last_state: _State | None = None
+        self.accepted_state: _State | None = None
 
     def problem(self, k: float) -> ComovingProblem:
         p = self._problems.get(k)
@@ -192,35 +195,26 @@ class _Continuation:
         z[2 * self.m + 1] = J
         return z
 
-    def evaluate(self, y: np.ndarray, jacobian: bool, d_p_cached: np.ndarray | None = None):
+    def evaluate(self, y: np.ndarray, jacobian: bool):
         k, J = self.kJ(y[-1])
         problem = self.problem(k)
         c, v, _ = _unpack(self.full(y), self.mean_height)
-        s = problem.state(c)
+        s = problem.state(c, self.last_state)
+        self.last_state = s
         r = _real_rows(problem.residual(s, v, J))
         if not jacobian:
             return r, None, s
-        return r, self.jacobian_at(y, s, d_p_cached), s
+        return r, self.jacobian_at(y, s), s
 
-    def jacobian_at(self, y: np.ndarray, s, d_p_cached: np.ndarray | None = None) -> np.ndarray:
-        """Jacobian of the residual by (z_free, p) at y, whose landing map is s."""
+    def jacobian_at(self, y: np.ndarray, s) -> np.ndarray:
+        """Exact Jacobian of the residual by (z_free, p) at y, whose landing map is s."""
         k, J = self.kJ(y[-1])
         problem = self.problem(k)
-        c, v, _ = _unpack(self.full(y), self.mean_height)
+        _c, v, _ = _unpack(self.full(y), self.mean_height)
         d_c, d_v, d_J = problem.jacobian(s, v, J)
-        if self.parameter == "J":
-            d_p = d_J
-        elif d_p_cached is not None:
-            # Within one corrector the k-column barely changes; Newton converges regardless.
-            d_p = d_p_cached
-        else:
-            dk = FD_K_STEP * k
-            other = ComovingProblem(self.model, k + dk, self.n_modes)
-            d_p = (other.residual(other.state(c), v, J) - problem.residual(s, v, J)) / dk
-        self.last_d_p = d_p
+        d_p = d_J if self.parameter == "J" else problem.k_derivative(s, v, J)
         jac = _real_rows(np.concatenate([d_c, d_v[:, None], d_p[:, None]], axis=1))
-        cols = np.concatenate([self.free, [2 * self.m + 1]])
-        return jac[:, cols]
+        return jac[:, self._columns]
 
     def tangent(
         self, y: np.ndarray, previous: np.ndarray | None, direction: float, jac: np.ndarray | None = None
@@ -236,10 +230,15 @@ class _Continuation:
             t = np.linalg.solve(np.vstack([jac, previous]), np.append(np.zeros(jac.shape[0]), 1.0))
         return t / np.linalg.norm(t)
 
-    def correct(self, y_pred: np.ndarray, t: np.ndarray, tol: float):
-        y = y_pred.copy()
-        d_p = None
+    def correct(self, y_pred: np.ndarray, t: np.ndarray, tol: float, start: np.ndarray | None = None):
+        """Newton on F(y) = 0, t.(y - y_pred) = 0 from ``start`` (default ``y_pred``).
+
+        Returns (y, state, iterations, residual, last Jacobian) or None.
+        """
+        y = (y_pred if start is None else start).copy()
         jac_prev = None
+        if self.accepted_state is not None:
+            self.last_state = self.accepted_state
         for it in range(CORRECTOR_MAX_ITERATIONS + 1):
             # Residual first: the Jacobian at the converged point is not needed.
             r, _, s = self.evaluate(y, False)
@@ -251,8 +250,7 @@ class _Continuation:
                 return y, s, it, res, jac_prev
             if it == CORRECTOR_MAX_ITERATIONS:
                 return None
-            jac = self.jacobian_at(y, s, d_p)
-            d_p = self.last_d_p
+            jac = self.jacobian_at(y, s)
             jac_prev = jac
             step = np.linalg.solve(np.vstack([jac, t]), -np.append(r, arc))
             if not np.all(np.isfinite(step)):
@@ -364,8 +362,8 @@ def continue_branch(
             raise TypeError("k is required for parameter='J'")
         fixed = check_positive("k", k)
 
-    def _stab(r: TravellingRipple) -> BlochStability:
-        return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False)
+    def _stab(r: TravellingRipple, state: _State | None = None) -> BlochStability:
+        return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, _state=state)
 
     first, p_stop = _start(model, parameter, fixed, start, stop, n_modes, mean_height)
     p0 = first.k if parameter == "k" else first.J
@@ -391,16 +389,24 @@ def continue_branch(
 
         bar = tqdm(total=n_points, desc=f"branch in {parameter}", initial=1)
     a1_max = first.a1
+    y_prev: np.ndarray | None = None
     try:
         while len(ripples) < n_points:
             t = cont.tangent(y, t, direction, jac_last)
             done = None
             while ds >= ds_min:
                 y_pred = y + ds * t
-                try:
-                    done = cont.correct(y_pred, t, tol)
-                except (LandingPointError, np.linalg.LinAlgError, FloatingPointError):
-                    done = None
+                # Newton starts on the parabola through the last two points (on the
+                # corrector's hyperplane, so the point found is the same), which
+                # usually saves one corrector iteration; plain y_pred if that fails.
+                starts = [_second_order_start(y, y_prev, t, y_pred, ds), None] if y_prev is not None else [None]
+                for start_at in starts:
+                    try:
+                        done = cont.correct(y_pred, t, tol, start_at)
+                    except (LandingPointError, np.linalg.LinAlgError, FloatingPointError):
+                        done = None
+                    if done is not None:
+                        break
                 if done is not None:
                     break
                 ds *= STEP_SHRINK
@@ -432,12 +438,13 @@ def continue_branch(
                 break
             ripples.append(ripple)
             iterations.append(it)
+            cont.accepted_state = s
             if stab is not None:
-                stab.append(_stab(ripple))
+                stab.append(_stab(ripple, s))
             if bar is not None:
                 bar.update(1)
             a1_max = max(a1_max, ripple.a1)
-            y = y_new
+            y_prev, y = y, y_new
             if ripple.a1 < FLAT_FRACTION * a1_max:
                 status = BranchStatus.FLAT_BED
                 message = f"returned to the flat bed (a1 = {ripple.a1:.3g}) at {parameter} = {y[-1]:.6g}"
@@ -456,6 +463,21 @@ def continue_branch(
         message=message,
         corrector_iterations=iterations,
     )
+
+
+def _second_order_start(y: np.ndarray, y_prev: np.ndarray, t: np.ndarray, y_pred: np.ndarray, ds: float) -> np.ndarray:
+    """Start of the corrector: the parabola through y_prev and y with tangent t at y, at ds.
+
+    Projected onto the corrector's hyperplane t.(y - y_pred) = 0. Its error is
+    O(ds^3) against O(ds^2) for the tangent predictor.
+    """
+    chord = y - y_prev
+    h = float(np.linalg.norm(chord))
+    if h == 0.0:
+        return y_pred
+    curvature = (h * t - chord) / h**2
+    start = y_pred + ds**2 * curvature
+    return start - t * float(t @ (start - y_pred))
 
 
 def _finish(cont: _Continuation, y0: np.ndarray, y1: np.ndarray, p: float, tol: float) -> TravellingRipple | None:

@@ -18,9 +18,12 @@ symmetric: :math:`(\\delta h(\\xi) - \\delta h(T))/(1 + h'(T))`), and
 
 The landing points come from the model's own :meth:`SaltationModel.landing_points`;
 only the evaluation of the profile off the grid is replaced by a faster one
-(phases by recurrence, cached between the value and slope calls that the
-symmetric relation's Newton makes at the same points). ``tests/test_travelling.py``
-checks that :meth:`ComovingProblem.residual` equals ``model.rhs + i kappa v C``.
+(phases by repeated doubling, cached between the value and slope calls that the
+symmetric relation's Newton makes at the same points), and an implicit relation
+(``model.implicit_landing``) is warm-started from the previous iterate's
+landing points (:meth:`ComovingProblem.state`). ``tests/test_travelling.py``
+checks that :meth:`ComovingProblem.residual` equals ``model.rhs + i kappa v C``
+and that warm and cold landing maps agree.
 """
 
 from __future__ import annotations
@@ -60,13 +63,36 @@ class TravellingRippleError(SaltationError):
     """Newton's method for a travelling ripple did not converge."""
 
 
+def _powers(x: np.ndarray, n_modes: int, k1: float) -> np.ndarray:
+    """:math:`e^{i m k_1 x_j}` for m = 0..n_modes-1, modes-major: shape (n_modes, x.size).
+
+    One complex exponential per point; the higher powers by repeated doubling
+    (rows n..2n-1 are rows 0..n-1 times :math:`e^{i n k_1 x}`), so mode m carries
+    about log2(m) roundings instead of m (a cumulative product) and each step is
+    one vectorised multiply over a contiguous block.
+    """
+    x = np.ravel(x)
+    p = np.empty((n_modes, x.size), dtype=complex)
+    p[0] = 1.0
+    if n_modes > 1:
+        p[1] = np.exp(1j * k1 * x)
+    n = 2
+    while n < n_modes:
+        width = min(n, n_modes - n)
+        np.multiply(p[:width], p[n // 2] * p[n // 2], out=p[n : n + width])
+        n += width
+    return p
+
+
 class _Profile:
     """A periodic profile for the saltation relations, fast at repeated points.
 
     Satisfies :class:`saltation.models.Profile`. Phases :math:`e^{i\\kappa_m x}` are
-    built by recurrence (``cumprod``) instead of M complex exponentials, and the
-    last phase matrix is cached: the symmetric relation asks for h and h' at the
-    same iterates.
+    built by :func:`_powers`, and the last phase matrix is kept: the symmetric
+    relation asks for h and h' at the same iterates, and its landing sensitivity
+    at the landing points whose phases the state already holds. A solver that
+    knows the phases at some points (the previous landing points) can
+    :meth:`seed` them.
     """
 
     def __init__(self, coefficients: np.ndarray, length: float, kappa: np.ndarray) -> None:
@@ -76,41 +102,49 @@ class _Profile:
         w = coefficients.astype(complex, copy=True)
         w[1:] *= 2.0
         self._weights = w
+        self._derivative_weights: dict[int, np.ndarray] = {0: w}
         self._x: np.ndarray | None = None
-        self._phase: np.ndarray | None = None
+        self._powers: np.ndarray | None = None
 
-    def phases(self, x: np.ndarray) -> np.ndarray:
-        """:math:`e^{i\\kappa_m x}` for every point (rows) and mode (columns)."""
-        if self._x is not None and self._phase is not None and x.shape == self._x.shape and np.array_equal(x, self._x):
-            return self._phase
-        n = self._kappa.size
-        p = np.empty((*x.shape, n), dtype=complex)
-        p[..., 0] = 1.0
-        if n > 1:
-            p[..., 1:] = np.exp(1j * self._kappa[1] * x)[..., None]
-            np.cumprod(p, axis=-1, out=p)
-        self._x = np.array(x, copy=True)
-        self._phase = p
+    def seed(self, x: np.ndarray, powers: np.ndarray) -> None:
+        """Take ``powers`` (from :func:`_powers`) as the phases at ``x`` (neither is modified later)."""
+        self._x, self._powers = x, powers
+
+    def powers(self, x: np.ndarray) -> np.ndarray:
+        """:math:`e^{i\\kappa_m x_j}`, modes (rows) by points (columns, ``x`` flattened)."""
+        cx = self._x
+        if cx is not None and self._powers is not None and x.shape == cx.shape and (x is cx or (x == cx).all()):
+            return self._powers
+        p = _powers(x, self._kappa.size, float(self._kappa[1]) if self._kappa.size > 1 else 0.0)
+        self._x, self._powers = np.array(x, copy=True), p
         return p
+
+    def weights(self, derivative: int) -> np.ndarray:
+        """Coefficients of the ``derivative``-th derivative in the sum over :math:`e^{i\\kappa_m x}`."""
+        w = self._derivative_weights.get(derivative)
+        if w is None:
+            w = self._derivative_weights[derivative] = (1j * self._kappa) ** derivative * self._weights
+        return w
 
     def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        w = self._weights if derivative == 0 else (1j * self._kappa) ** derivative * self._weights
-        return (self.phases(x) @ w).real
+        return (self.weights(derivative) @ self.powers(x)).real.reshape(x.shape)
 
 
 @functools.lru_cache(maxsize=32)
-def _grid_phases(n_modes: int, n_quad: int) -> tuple[np.ndarray, np.ndarray]:
+def _grid_phases(n_modes: int, n_quad: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Phases e^{i kappa_m xi_j} = e^{2 pi i m j / N_q} on the takeoff grid, and the real directions.
 
-    They do not depend on k, so a continuation in k reuses them. Directions:
-    Re c_m -> dh = 2 cos(kappa_m x), Im c_m -> dh = -2 sin(kappa_m x).
+    They do not depend on k, so a continuation in k reuses them. Returned: the
+    phases points-major (n_quad, n_modes) and modes-major (n_modes, n_quad), and
+    the directions Re c_m -> dh = 2 cos(kappa_m x), Im c_m -> dh = -2 sin(kappa_m x).
     """
     phases = np.exp(2j * np.pi * np.multiply.outer(np.arange(n_quad), np.arange(n_modes)) / n_quad)
+    modes_major = np.ascontiguousarray(phases.T)
     directions = np.concatenate([2.0 * phases[:, 1:].real, -2.0 * phases[:, 1:].imag], axis=1)
-    phases.setflags(write=False)
-    directions.setflags(write=False)
-    return phases, directions
+    for a in (phases, modes_major, directions):
+        a.setflags(write=False)
+    return phases, modes_major, directions
 
 
 @dataclass
@@ -120,7 +154,44 @@ class _State:
     c: np.ndarray
     landing: np.ndarray
     profile: _Profile
-    phases: np.ndarray  # e^{-i kappa_m T_j}, shape (n_quad, n_modes)
+    powers: np.ndarray  # e^{+i kappa_m T_j}, modes-major, shape (n_modes, n_quad)
+    xi: np.ndarray
+    k: float
+    h_xi: np.ndarray
+    _density: np.ndarray | None = None
+    _sensitivity: tuple[np.ndarray, np.ndarray] | None = None
+
+    @property
+    def phases(self) -> np.ndarray:
+        """:math:`e^{-i\\kappa_m T_j}`, points-major, shape (n_quad, n_modes)."""
+        return self.powers.T.conj()
+
+    @property
+    def density(self) -> np.ndarray:
+        """Landing-point density :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}` (m = 0..M)."""
+        if self._density is None:
+            self._density = self.powers.sum(axis=1).conj() / self.landing.size
+        return self._density
+
+
+def landing_sensitivity_coefficients(
+    model: SaltationModel, xi: np.ndarray, landing: np.ndarray, profile
+) -> tuple[np.ndarray, np.ndarray]:
+    """(a, b) with :math:`\\delta T_j = a_j\\,\\delta h(\\xi_j) + b_j\\,\\delta h(T_j)`.
+
+    :meth:`SaltationModel.landing_sensitivity` is linear in the profile change
+    and sees it only at the takeoff and landing points, so two probes give it for
+    every direction at once: NO :math:`(1, 0)`, symmetric
+    :math:`(1, -1)/(1 + h'(T))`. The Jacobian and the Bloch operator are then
+    matrix products with the phases instead of one sensitivity per direction.
+    """
+    n = xi.size
+    probe_xi = np.zeros((n, 2))
+    probe_xi[:, 0] = 1.0
+    probe_t = np.zeros((n, 2))
+    probe_t[:, 1] = 1.0
+    d = np.broadcast_to(model.landing_sensitivity(xi, landing, profile, probe_xi, probe_t), (n, 2))
+    return np.ascontiguousarray(d[:, 0]), np.ascontiguousarray(d[:, 1])
 
 
 class ComovingProblem:
@@ -154,26 +225,71 @@ class ComovingProblem:
         self.kappa = wavenumbers(self.n_modes, self.length)
         self.creep = model.creep_symbol(self.kappa)
         self.xi = np.arange(self.n_quad) * (self.length / self.n_quad)
-        self.xi_phases, self.xi_directions = _grid_phases(self.n_modes, self.n_quad)
+        self.xi_phases, self.xi_powers, self.xi_directions = _grid_phases(self.n_modes, self.n_quad)
         self._rows = np.arange(1, self.n_modes)
+        self._warm = model.implicit_landing
 
     @property
     def M(self) -> int:
         return self.n_modes - 1
 
-    def state(self, c: np.ndarray) -> _State:
-        """Landing points of the profile ``c`` by the model's saltation relation."""
+    def state(self, c: np.ndarray, guess: _State | None = None) -> _State:
+        """Landing points of the profile ``c`` by the model's saltation relation.
+
+        ``guess``, the state of a nearby profile (the previous Newton or
+        continuation iterate), warm-starts a relation whose ``landing_points``
+        takes a ``guess`` (the symmetric one); at the same k its phases are reused
+        for the first landing-point iteration. A failed warm start is retried cold.
+        """
         c = np.asarray(c, dtype=complex)
         profile = _Profile(c, self.length, self.kappa)
-        h_xi = (self.xi_phases @ profile._weights).real
-        landing = self.model.landing_points(self.xi, h_xi, profile)
-        return _State(c=c, landing=landing, profile=profile, phases=profile.phases(landing).conj())
+        h_xi = (profile.weights(0) @ self.xi_powers).real
+        landing = None
+        if guess is not None and self._warm and guess.landing.shape == self.xi.shape and guess.c.shape == c.shape:
+            if guess.k == self.k:
+                start = guess.landing
+                profile.seed(guess.landing, guess.powers)
+            else:
+                start = self._predict_landing(guess, profile, h_xi)
+            try:
+                landing = self.model.landing_points(self.xi, h_xi, profile, guess=start)
+            except (LandingPointError, FloatingPointError):
+                profile = _Profile(c, self.length, self.kappa)
+        if landing is None:
+            landing = self.model.landing_points(self.xi, h_xi, profile)
+        return _State(
+            c=c, landing=landing, profile=profile, powers=profile.powers(landing), xi=self.xi, k=self.k, h_xi=h_xi
+        )
+
+    def _predict_landing(self, guess: _State, profile: _Profile, h_xi: np.ndarray) -> np.ndarray:
+        """First-order prediction of the landing points from a state at another k.
+
+        Both states are indexed by the same scaled takeoff points :math:`k\\xi_j`.
+        The coefficient change moves T by :math:`a\\,\\delta h(\\xi) + b\\,\\delta h(T)`
+        and the change of k by :math:`dT/dk\\,\\delta k` (see :meth:`k_derivative`),
+        so the landing-point Newton starts an order closer than from the old T.
+        """
+        if guess._sensitivity is None:
+            guess._sensitivity = landing_sensitivity_coefficients(self.model, guess.xi, guess.landing, guess.profile)
+        a, b = guess._sensitivity
+        excess = guess.landing - guess.xi
+        dw = profile.weights(0) - guess.profile.weights(0)
+        dh_t = (dw @ guess.powers).real
+        dk_rel = (self.k - guess.k) / guess.k
+        slope_t = guess.profile(guess.landing, 1)
+        return guess.landing + a * (h_xi - guess.h_xi) + b * dh_t + dk_rel * (-guess.xi + b * slope_t * excess)
 
     def residual(self, s: _State, v: float, J: float) -> np.ndarray:
         """:math:`\\mathrm{rhs}(C) + i\\kappa v C` (complex, m = 0..M) [KBH eq. 8]."""
-        out = self.creep * s.c + J * s.phases.mean(axis=0) + 1j * v * self.kappa * s.c
+        out = self.creep * s.c + J * s.density + 1j * v * self.kappa * s.c
         out[0] -= J
         return out
+
+    def sensitivity(self, s: _State) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`landing_sensitivity_coefficients` of the state (computed once)."""
+        if s._sensitivity is None:
+            s._sensitivity = landing_sensitivity_coefficients(self.model, self.xi, s.landing, s.profile)
+        return s._sensitivity
 
     def jacobian(self, s: _State, v: float, J: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact derivatives of :meth:`residual`.
@@ -185,19 +301,55 @@ class ComovingProblem:
         d_v, d_J : complex arrays (n_modes,)
             Derivatives by v and by J.
         """
-        e = s.phases
-        # dh at the landing points: Re c_m -> 2 cos(kappa_m T), Im c_m -> -2 sin(kappa_m T).
-        t_directions = np.concatenate([2.0 * e[:, 1:].real, 2.0 * e[:, 1:].imag], axis=1)
-        d_landing = self.model.landing_sensitivity(self.xi, s.landing, s.profile, self.xi_directions, t_directions)
-        d_c = (J / self.n_quad) * (-1j * self.kappa)[:, None] * (e.T @ d_landing)
+        a, b = self.sensitivity(s)
+        p = s.powers
+        # dT for every real direction: dh(xi) on the grid, and at the landing points
+        # Re c_m -> 2 cos(kappa_m T), Im c_m -> -2 sin(kappa_m T).
+        d_landing = a[:, None] * self.xi_directions
+        if np.any(b):
+            t_directions = np.concatenate([2.0 * p[1:].real, -2.0 * p[1:].imag], axis=0).T
+            d_landing += b[:, None] * t_directions
+        # sum_j (-i kappa_m) e^{-i kappa_m T_j} dT_j, in real arithmetic (dT is real).
+        re = p.real @ d_landing
+        im = p.imag @ d_landing
+        scale = (J / self.n_quad) * self.kappa[:, None]
+        d_c = scale * (-im - 1j * re)
         diagonal = self.creep[1:] + 1j * v * self.kappa[1:]
         m = self.M
         d_c[self._rows, self._rows - 1] += diagonal
         d_c[self._rows, m + self._rows - 1] += 1j * diagonal
         d_v = 1j * self.kappa * s.c
-        d_J = s.phases.mean(axis=0)
+        d_J = s.density.copy()
         d_J[0] -= 1.0
         return d_c, d_v, d_J
+
+    def k_derivative(self, s: _State, v: float, J: float) -> np.ndarray:
+        """Exact derivative of :meth:`residual` by the wave number k at fixed C, v, J.
+
+        A change of k scales the takeoff grid, :math:`\\delta\\xi = -\\xi\\,\\delta k/k`,
+        and the profile, :math:`\\delta h = x h_x\\,\\delta k/k`. The relation is
+        invariant under translation, so moving a takeoff point equals shifting
+        the profile: :math:`\\partial T/\\partial\\xi = 1 + a h_x(\\xi) + b h_x(T)` with
+        (a, b) of :meth:`sensitivity`. Together,
+        :math:`k\\,dT/dk = -\\xi + b\\,h_x(T)(T - \\xi)`, and
+
+        .. math:: \\partial_k R_m = C'(\\kappa_m) m C_m + i m v C_m
+           - i m \\frac{J}{N_q}\\sum_j e^{-i\\kappa_m T_j}(T_j - \\xi_j)(1 + b_j h_x(T_j)).
+        """
+        _a, b = self.sensitivity(s)
+        excess = s.landing - self.xi
+        weight = excess if not np.any(b) else excess * (1.0 + b * s.profile(s.landing, 1))
+        m = np.arange(self.n_modes)
+        gain = (-1j * J / self.n_quad) * m * (s.powers @ weight).conj()
+        return self._creep_slope * m * s.c + 1j * v * m * s.c + gain
+
+    @functools.cached_property
+    def _creep_slope(self) -> np.ndarray:
+        """d/dkappa of the creep symbol at the kappa_m: exact for the base class, else central differences."""
+        if type(self.model).creep_symbol is SaltationModel.creep_symbol:
+            return -2.0 * self.kappa + 0j
+        h = 1e-6 * self.k
+        return (self.model.creep_symbol(self.kappa + h) - self.model.creep_symbol(self.kappa - h)) / (2 * h)
 
     def min_landing_slope(self, s: _State) -> float:
         """Minimum of dT/dxi (spectral derivative of T - xi), as :meth:`SaltationModel.min_landing_slope`."""
@@ -270,9 +422,9 @@ def _newton(
     z = z0.astype(float, copy=True)
     history: list[float] = []
 
-    def evaluate(zz):
+    def evaluate(zz, guess=None):
         c, v, J = _unpack(zz, mean_height)
-        s = problem.state(c)
+        s = problem.state(c, guess)
         return s, _real_rows(problem.residual(s, v, J))
 
     try:
@@ -303,7 +455,7 @@ def _newton(
             trial = z.copy()
             trial[free] += scale * step
             try:
-                s_new, r_new = evaluate(trial)
+                s_new, r_new = evaluate(trial, s)
                 res_new = float(np.max(np.abs(r_new)))
             except (LandingPointError, FloatingPointError):
                 res_new = float("inf")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,9 +82,12 @@ class TravellingRipple:
     def mean_height(self) -> float:
         return float(self.coefficients[0].real)
 
-    @property
+    @functools.cached_property
     def shape(self) -> RippleShape:
-        """Harmonic amplitudes and phases [KBH eq. 31] via :func:`saltation.diagnostics.ripple_shape`."""
+        """Harmonic amplitudes and phases [KBH eq. 31] via :func:`saltation.diagnostics.ripple_shape`.
+
+        Computed once (a continuation asks for a1 at every point); the ripple is frozen.
+        """
         return ripple_shape(self.coefficients)
 
     @property
