@@ -18,7 +18,7 @@ _PREDICTION_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "gro
 @wavenumber_option("Wave number k (> 0); default k_c. Needs --J.")
 @json_option
 def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
-    """Weakly nonlinear coefficients (eqs. 37-42 / 48-53), or the predicted ripple at (J, k)."""
+    """Weakly nonlinear coefficients [KBH eqs 37-42, 48-53], or the predicted ripple at (J, k)."""
     if k is not None and J is None:
         raise click.BadParameter("--k needs --J", param_hint="--k")
     coeffs = wn.series(model)
