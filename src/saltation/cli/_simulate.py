@@ -58,6 +58,13 @@ def simulate_command(
         k = critical_point(m).k_c
     if progress is None:
         progress = sys.stderr.isatty()
+    if method == "paper" and t_end is None:
+        # The explicit scheme needs ~1e6 steps per steady state [KBH Sec. V]: say so before it starts.
+        click.echo(
+            "note: the paper's explicit scheme takes ~1e6 steps to a steady state (minutes to hours); "
+            "give --t-end to bound it, Ctrl-C keeps what was computed",
+            err=True,
+        )
     result = simulate(
         m,
         k,
