@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 from pathlib import Path
 
 import pytest
@@ -30,4 +31,9 @@ def test_there_are_examples():
 def test_example_runs(name, code, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": f"example_{name}"}
-    exec(compile(code, name, "exec"), namespace)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        exec(compile(code, name, "exec"), namespace)
+    # An example runs without raising and without warnings, and defines what it shows.
+    assert [str(w.message) for w in caught] == []
+    assert set(namespace) - {"__name__", "__builtins__"}
