@@ -134,7 +134,7 @@ def test_process_pool_and_dask_cluster_give_the_serial_dataset(tmp_path):
     serial = run_sweep(GRID, tmp_path / "serial", workers=1, progress=False)
     pool = run_sweep(GRID, tmp_path / "pool", workers=2, progress=False)
     with (
-        LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as cluster,
+        LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=":0") as cluster,
         Client(cluster) as client,
     ):
         dask = run_sweep(GRID, tmp_path / "dask", scheduler=client, progress=False)
