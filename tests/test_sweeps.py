@@ -348,3 +348,36 @@ def test_store_whose_creation_was_interrupted_is_recreated(tmp_path):
 def test_malformed_scheduler_address_names_the_argument(tmp_path):
     with pytest.raises(ValueError, match=r"scheduler must be a Dask scheduler address .* got 'nonsense'"):
         run_sweep(GRID, tmp_path, scheduler="nonsense", progress=False)
+
+
+def test_pool_workers_run_one_thread_blas_unless_told_otherwise(tmp_path):
+    """Workers start with one BLAS thread (one process per core already), but a user's setting wins."""
+    (tmp_path / "blas_probe.py").write_text(
+        textwrap.dedent(
+            """
+            import os
+            import sys
+
+            from saltation.sweeps import SweepGrid, Task, run_sweep
+
+
+            def threads(point):
+                return {"threads": float(os.environ.get("OPENBLAS_NUM_THREADS", "-1"))}
+
+
+            if __name__ == "__main__":
+                grid = SweepGrid(models=("no",), J=(4.7,), k=(4.4, 4.5), tasks=(Task("env", threads, ("threads",)),))
+                ds = run_sweep(grid, sys.argv[1], workers=2, progress=False).dataset
+                print(sorted(set(ds.env_threads.values.ravel().tolist())))
+            """
+        )
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+    env["PYTHONPATH"] = str(tmp_path) + os.pathsep + env.get("PYTHONPATH", "")
+    run = [sys.executable, str(tmp_path / "blas_probe.py")]
+    out = subprocess.run([*run, str(tmp_path / "a")], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[1.0]"
+    assert "OPENBLAS_NUM_THREADS" not in env
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    out = subprocess.run([*run, str(tmp_path / "b")], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[2.0]"

@@ -8,6 +8,7 @@ only interrupts and dead workers reach the engine as exceptions.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import time
@@ -74,6 +75,24 @@ class SerialExecutor:
         pass
 
 
+#: Environment the local pool's workers start with, unless the user set these already.
+#: The solvers do many small dense products; with threaded BLAS on top of one process per
+#: core, each is many times slower (measured: `saltation reproduce` 46 s -> 22 s on 2 cores).
+WORKER_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextlib.contextmanager
+def _environment_defaults(values: dict[str, str]) -> Iterator[None]:
+    """Set the variables of ``values`` that are unset, for the duration of the block."""
+    added = [name for name in values if name not in os.environ]
+    os.environ.update({name: values[name] for name in added})
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
+
+
 class ProcessExecutor:
     """A local pool of worker processes (``concurrent.futures``).
 
@@ -104,10 +123,13 @@ class ProcessExecutor:
         todo = iter(points)
         running: set[Future] = set()
         try:
-            for point in todo:
-                running.add(self._pool.submit(evaluate_point, tasks, point))
-                if len(running) >= window:
-                    break
+            # The fork server (and so every worker) starts at the first submit: it inherits
+            # one-thread BLAS from this window.
+            with _environment_defaults(WORKER_ENVIRONMENT):
+                for point in todo:
+                    running.add(self._pool.submit(evaluate_point, tasks, point))
+                    if len(running) >= window:
+                        break
             while running:
                 done, running = wait(running, return_when=FIRST_COMPLETED)
                 # Finished points first: a dead worker must not hide results already back.
