@@ -6,6 +6,7 @@ velocities) and is checked against direct calls of saltation.linear.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import signal
@@ -216,6 +217,23 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
     np.testing.assert_array_equal(res.dataset.probe_sigma, reference.linear_sigma)
 
 
+def _done_read_only(path: Path) -> int:
+    """Finished points of a store that another process is writing, read without touching it.
+
+    (Opening a SweepStore here would race the writer: a store caught mid-creation is
+    recreated by the constructor.)
+    """
+    import zarr
+
+    try:
+        group = zarr.open_group(str(path), mode="r")
+        if "grid_id" not in group.attrs:
+            return 0  # still being created
+        return int((np.asarray(group["status"][...]) == DONE).sum())
+    except Exception:  # a half-written store: any read error means "nothing finished yet"
+        return 0
+
+
 def test_killed_sweep_process_loses_no_finished_point(tmp_path):
     """SIGKILL the whole process group of a pool sweep part-way, then re-run."""
     script = textwrap.dedent(
@@ -237,15 +255,13 @@ def test_killed_sweep_process_loses_no_finished_point(tmp_path):
     try:
         while time.monotonic() < deadline and proc.poll() is None:
             if store_path.exists():
-                try:
-                    done = int((SweepStore(store_path, grid).status() == DONE).sum())
-                except (ValueError, KeyError, FileNotFoundError):
-                    done = 0  # store still being created
+                done = _done_read_only(store_path)
                 if done >= 3:
                     break
             time.sleep(0.05)
     finally:
-        os.killpg(proc.pid, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):  # already gone: the assertion below says why
+            os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     assert 3 <= done < 12, f"sweep finished {done} points before the kill"
     kept = SweepStore(store_path, grid).status()
