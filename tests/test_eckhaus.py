@@ -11,6 +11,7 @@ from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
 
+from _independent import steady_ripple_by_scipy
 from _printed import agrees
 from saltation.cli import app
 from saltation.linear import critical_point
@@ -23,7 +24,6 @@ from saltation.weakly_nonlinear import (
     eckhaus_printed,
     eckhaus_rederived,
     mean_mode_coupling,
-    ripple_prediction,
     sideband_growth,
 )
 from saltation.weakly_nonlinear._eckhaus import SIDEBAND_POINTS
@@ -149,24 +149,8 @@ def test_full_model_bloch_boundary_confirms_rederived(name, rederived):
 
 
 def _steady(model, k, n=10):
-    from scipy import optimize
-
-    p = ripple_prediction(model, k)
-    kap = k * np.arange(n + 1)
-
-    def unpack(x):
-        c = np.zeros(n + 1, complex)
-        c[1], c[2:] = x[0], x[1:n] + 1j * x[n : 2 * n - 1]
-        return c, x[-1]
-
-    def F(x):
-        c, v = unpack(x)
-        r = model.rhs(c, 2 * np.pi / k) + 1j * kap * v * c
-        return np.concatenate([[r[1].real, r[1].imag], r[2:].real, r[2:].imag])
-
-    x0 = np.zeros(2 * n)
-    x0[0], x0[-1] = p.a1 / 2, p.phase_velocity
-    return unpack(optimize.root(F, x0, method="hybr", tol=1e-13).x)
+    c, v, _ = steady_ripple_by_scipy(model, k, n)
+    return c, v
 
 
 def _bloch_top(model, k, c, v, mu):

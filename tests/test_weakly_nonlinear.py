@@ -11,6 +11,7 @@ from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
 
+from _independent import steady_ripple_by_scipy
 from _printed import agrees
 from saltation.cli import app
 from saltation.linear import critical_point
@@ -286,29 +287,11 @@ def test_theory_error_shrinks_like_J_minus_Jc(name):
 
 def test_independent_newton_of_rhs_agrees_with_theory():
     """Own check, no saltation.travelling: solve rhs(c) + i kappa v c = 0 by scipy."""
-    from scipy import optimize
-
     m = NishimoriOuchi(J=4.615)
-    k, n = CRIT.k_c + 0.01, 10
+    k = CRIT.k_c + 0.01
     p = ripple_prediction(m, k)
-    kap = k * np.arange(n + 1)
-
-    def unpack(x):
-        c = np.zeros(n + 1, complex)
-        c[1] = x[0]
-        c[2:] = x[1:n] + 1j * x[n : 2 * n - 1]
-        return c, x[-1]
-
-    def F(x):
-        c, v = unpack(x)
-        r = m.rhs(c, 2 * np.pi / k) + 1j * kap * v * c
-        return np.concatenate([[r[1].real, r[1].imag], r[2:].real, r[2:].imag])
-
-    x0 = np.zeros(2 * n)
-    x0[0], x0[-1] = p.a1 / 2, p.phase_velocity
-    sol = optimize.root(F, x0, method="hybr", tol=1e-13)
-    c, v = unpack(sol.x)
-    assert np.max(np.abs(F(sol.x))) < 1e-12
+    c, v, residual = steady_ripple_by_scipy(m, k, n=10)
+    assert residual < 1e-12
     e2 = m.J - CRIT.J_c
     assert 2 * abs(c[1]) == pytest.approx(p.a1, rel=3 * e2)
     assert v == pytest.approx(p.phase_velocity, abs=5 * e2**2)
