@@ -15,7 +15,7 @@ from ._io import open_simulation, result_to_dataset, write_netcdf
 from ._options import PaperOptions, SpectralOptions, SteadyStateCriterion
 from ._result import SimulationResult, SimulationStatus
 from ._run import DEFAULT_MODES_PER_WAVELENGTH, INITS, initial_coefficients, simulate
-from ._schemes import METHODS, PaperFTCS, Scheme, SpectralETDRK4, etdrk4_coefficients, get_method
+from ._schemes import METHODS, PaperFTCS, Scheme, SpectralETDRK4, etdrk4_coefficients, get_method, phi_functions
 from ._steady import SteadyStateDetector
 
 __all__ = [
@@ -35,6 +35,7 @@ __all__ = [
     "get_method",
     "initial_coefficients",
     "open_simulation",
+    "phi_functions",
     "result_to_dataset",
     "simulate",
     "write_netcdf",
