@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .._validation import check_choice
-from ._base import LandingPointError, Profile, SaltationModel, quadrature_size
+from ._base import LandingPointError, Profile, SaltationModel, landing_density, quadrature_size
 from ._nishimori_ouchi import NishimoriOuchi
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
@@ -47,5 +47,6 @@ __all__ = [
     "Symmetric",
     "flat_bed_rescaling",
     "get_model",
+    "landing_density",
     "quadrature_size",
 ]
