@@ -19,7 +19,12 @@ import numpy as np
 
 from ._validation import check_integer
 
-__all__ = ["RippleShape", "ripple_shape", "wrap_phase", "DIAGNOSTIC_KEYS"]
+__all__ = ["RippleShape", "ripple_shape", "wrap_phase", "DIAGNOSTIC_KEYS", "SHAPE_RATIO_FLOOR"]
+
+#: Harmonic ratio r_n = a_n / a_1^n is reported only while a_1^(n-1) is above
+#: this: below it a_n is at the round-off level of a_1 (relative 1e-16) and the
+#: ratio would be noise divided by a vanishing power (NaN instead).
+SHAPE_RATIO_FLOOR = 1e-10
 
 #: Keys shared by the JSON output of simulate, travelling and theory.
 DIAGNOSTIC_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "mean_height")
@@ -57,16 +62,20 @@ class RippleShape:
         return float(self.amplitudes[0])
 
     def ratio(self, n: int) -> float:
-        """:math:`r_n = a_n / a_1^n`."""
-        return float(self.amplitudes[n - 1] / self.amplitudes[0] ** n)
+        """:math:`r_n = a_n / a_1^n`; NaN where :math:`a_1^{n-1}` < :data:`SHAPE_RATIO_FLOOR` (unmeasurable)."""
+        a1 = float(self.amplitudes[0])
+        if not a1 ** (n - 1) >= SHAPE_RATIO_FLOOR or a1 == 0.0:
+            return float("nan")
+        return float(self.amplitudes[n - 1] / a1**n)
 
     def to_dict(self) -> dict[str, float]:
         """The shared diagnostic keys (all but the phase velocity)."""
         d = {"a1": self.a1, "mean_height": self.mean_height}
         for n in (2, 3):
             if self.amplitudes.size >= n:
-                d[f"r{n}"] = self.ratio(n)
-                d[f"theta{n}"] = float(self.phases[n - 1])
+                r = self.ratio(n)
+                d[f"r{n}"] = r
+                d[f"theta{n}"] = float(self.phases[n - 1]) if np.isfinite(r) else float("nan")
         return d
 
 

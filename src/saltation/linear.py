@@ -35,6 +35,8 @@ __all__ = [
 SCAN_POINTS = 2048
 #: Absolute tolerance on wave numbers found by root finding and maximisation.
 WAVENUMBER_XTOL = 1e-13
+#: Least density of the scan for unstable bands, in points per pi of k.
+SCAN_POINTS_PER_PI = 16
 #: Lower end of wave-number scans (k = 0 is the neutral mean mode).
 K_SCAN_MIN = 1e-6
 
@@ -206,6 +208,9 @@ def unstable_bands(
     """
     k_max = model.unstable_wavenumber_bound() if k_max is None else check_positive("k_max", k_max)
     scan_points = check_integer("scan_points", scan_points, minimum=16)
+    # The bands of both relations recur with period 2 pi in k up to k ~ J: keep
+    # SCAN_POINTS_PER_PI points per pi so that no band falls between scan points.
+    scan_points = max(scan_points, int(np.ceil(SCAN_POINTS_PER_PI * k_max / np.pi)))
     k = np.linspace(K_SCAN_MIN, k_max, scan_points)
 
     def sigma(kk):
@@ -221,16 +226,22 @@ def unstable_bands(
         k_top, s_top = float(res.x), -float(res.fun)
         if s_top <= 0 or (bands and bands[-1].k_high >= k_top):
             continue
-        j = i
-        while j > 0 and s[j] > 0:
-            j -= 1
-        lo_bracket = k[j] if s[j] <= 0 else K_SCAN_MIN
-        j = i
-        while j < k.size - 1 and s[j] > 0:
-            j += 1
-        hi_bracket = k[j]
-        k_low = optimize.brentq(sigma, min(lo_bracket, k_top), k_top, xtol=WAVENUMBER_XTOL)
-        k_high = optimize.brentq(sigma, k_top, max(hi_bracket, k_top), xtol=WAVENUMBER_XTOL)
+        # Bracket the edges by the nearest scan points on either side of the refined
+        # peak where sigma <= 0 (the peak may lie between scan points, in a band
+        # that no scan point sees); below the first scan point, sigma(0) = 0.
+        j = int(np.searchsorted(k, k_top))  # k[j-1] < k_top <= k[j]
+        lo = j - 1
+        while lo >= 0 and s[lo] > 0:
+            lo -= 1
+        hi = j
+        while hi < k.size and s[hi] > 0:
+            hi += 1
+        lo_bracket = k[lo] if lo >= 0 else 0.0
+        hi_bracket = k[hi] if hi < k.size else k_max
+        if sigma(hi_bracket) > 0:
+            raise ValueError(f"k_max = {k_max!r} lies inside an unstable band; give a larger k_max")
+        k_low = optimize.brentq(sigma, lo_bracket, k_top, xtol=WAVENUMBER_XTOL) if lo_bracket > 0 else 0.0
+        k_high = optimize.brentq(sigma, k_top, hi_bracket, xtol=WAVENUMBER_XTOL)
         bands.append(UnstableBand(k_low=k_low, k_high=k_high, k_max=k_top, sigma_max=s_top))
     return bands
 

@@ -7,10 +7,34 @@ from typing import ClassVar
 
 import numpy as np
 
+from .._fourier import to_grid, wavenumbers
 from .._validation import check_integer, check_positive
 from ._base import LandingPointError, Profile, SaltationModel
 
 __all__ = ["Symmetric"]
+
+#: Points of the fine grid, per takeoff point, on which a folded profile is
+#: scanned for the first crossing downwind (finer than the profile's shortest
+#: wavelength by this factor times the quadrature's oversampling).
+FOLD_SCAN_POINTS_PER_POINT = 4
+#: Farthest (in periods) that the scan looks downwind before the profile is
+#: declared too rough to have a landing point within reach.
+FOLD_SCAN_MAX_PERIODS = 4
+#: Fewest points of that grid.
+FOLD_SCAN_MIN_POINTS = 256
+#: Relative margin below the sampled minimum height, so that ``target - min h``
+#: brackets the landing point although the sampled minimum is above the true one.
+FOLD_BRACKET_MARGIN = 1e-3
+
+
+def _fine_values(profile: Profile, x_fine: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``h`` and ``1 + h'`` on the equispaced grid ``x_fine``: by FFT when the profile has coefficients."""
+    coefficients = getattr(profile, "coefficients", None)
+    if coefficients is None or np.ndim(coefficients) != 1 or x_fine.size < 2 * np.size(coefficients):
+        return profile(x_fine), 1.0 + profile(x_fine, 1)
+    c = np.asarray(coefficients, dtype=complex)
+    kappa = wavenumbers(c.size, float(profile.length))
+    return to_grid(c, x_fine.size), 1.0 + to_grid(1j * kappa * c, x_fine.size)
 
 
 @dataclass(frozen=True)
@@ -26,13 +50,13 @@ class Symmetric(SaltationModel):
     :math:`\omega_k = -Jk(1 - \cos k)` [KBH Sec. III].
 
     The landing point of a grain from :math:`\xi` solves
-    :math:`x + h(x) = \xi + 1 + h(\xi)`. It is found by Newton's method started
-    at the flat-bed root :math:`x = \xi + 1` (or at a given ``guess``), with
-    :math:`h` and :math:`h'` summed spectrally at the iterates. Where
-    :math:`x + h(x)` is not monotone the equation has several roots; the one
-    taken is the root that Newton reaches from :math:`\xi + 1`, which is the
-    continuation of the flat-bed landing point and the only root while
-    :math:`1 + h' > 0` everywhere.
+    :math:`x + h(x) = \xi + 1 + h(\xi)`. Where :math:`x + h(x)` is not monotone
+    the equation has several roots; the one taken is the first downwind of
+    :math:`\xi`, where the descending line :math:`y = \xi + 1 + h(\xi) - x` first
+    meets the bed (see :meth:`landing_points`); while :math:`1 + h' > 0`
+    everywhere it is the only root, the continuation of the flat-bed landing
+    point :math:`\xi + 1`. It is found by Newton's method safeguarded by
+    bisection, with :math:`h` and :math:`h'` summed spectrally at the iterates.
 
     Parameters
     ----------
@@ -42,11 +66,12 @@ class Symmetric(SaltationModel):
         Newton stops when the landing-point update is below this times
         ``1 + max|x|`` (relative, so that long domains converge to round-off too).
     landing_max_iterations : int
-        Newton iterations before :class:`LandingPointError` is raised.
+        Safeguarded Newton iterations before :class:`LandingPointError` is raised
+        (bisection alone halves the bracket each time, so 60 reach round-off from any bracket).
     """
 
     landing_tol: float = 1e-14
-    landing_max_iterations: int = 50
+    landing_max_iterations: int = 80
 
     name: ClassVar[str] = "symmetric"
     label: ClassVar[str] = "symmetric"
@@ -70,36 +95,118 @@ class Symmetric(SaltationModel):
     def landing_points(
         self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, guess: np.ndarray | None = None
     ) -> np.ndarray:
-        """Landing points by Newton's method; see the class docstring.
+        """Landing points: the first root downwind of ``xi`` of :math:`x + h(x) = \\xi + 1 + h(\\xi)`.
 
-        ``guess`` (optional, the shape of ``xi``) is Newton's start instead of
-        :math:`\\xi + 1`: the landing points of a nearby profile, as a Newton or
-        continuation solver has them from its previous iterate. From there Newton
-        needs two or three iterations instead of five or six. Where
-        :math:`1 + h' > 0` the root is unique, so the result is the same to the
-        tolerance ``landing_tol``.
+        The grain's "trajectory" :math:`y = \\xi + 1 + h(\\xi) - x` starts above the
+        bed at :math:`x = \\xi` and descends; it lands where it first meets the
+        bed, the smallest root :math:`x > \\xi` of
+        :math:`g(x) = x + h(x) - \\xi - 1 - h(\\xi)` (``g(xi) = -1 < 0``). Where
+        :math:`1 + h' > 0` everywhere the root is unique and this is the
+        continuation of the flat-bed landing point :math:`\\xi + 1`. Where the map
+        folds (:math:`x + h(x)` not monotone) the first sign change of ``g`` is
+        located on a fine grid downwind of each takeoff point.
+
+        Either way the root is polished by Newton's method safeguarded by
+        bisection inside a bracket where ``g`` changes sign, so it converges for
+        every profile. ``guess`` (optional, the shape of ``xi``; the landing
+        points of a nearby profile, as a Newton or continuation solver has them)
+        is Newton's start instead of :math:`\\xi + 1`: two or three iterations
+        instead of five or six.
         """
-        target = xi + 1.0 + h_xi
-        if guess is None:
-            landing = xi + 1.0
+        if np.iscomplexobj(h_xi):
+            # A complex profile (the weakly nonlinear engine's Cauchy integrals): the
+            # analytic continuation of the landing point, by plain Newton from xi + 1.
+            return self._complex_newton(xi, np.asarray(h_xi), profile, guess)
+        xi = np.asarray(xi, dtype=float)
+        target = xi + 1.0 + np.asarray(h_xi, dtype=float)
+        length = float(profile.length)
+        n_fine = max(FOLD_SCAN_POINTS_PER_POINT * xi.size, FOLD_SCAN_MIN_POINTS)
+        x_fine = np.arange(n_fine) * (length / n_fine)
+        h_fine, slope_fine = _fine_values(profile, x_fine)
+        h_min = float(h_fine.min()) - FOLD_BRACKET_MARGIN * (1.0 + float(np.ptp(h_fine)))
+        # g(xi) = -1 < 0 and g(target - min h) >= 0: a root lies between.
+        lo = xi.copy()
+        hi = target - h_min
+        if float(slope_fine.min()) <= 0.0:
+            lo, hi = self._first_crossing(xi, target, x_fine, h_fine, length, hi)
+            start = 0.5 * (lo + hi)
+        elif guess is None:
+            start = xi + 1.0
         else:
-            landing = np.asarray(guess, dtype=float)
-            if landing.shape != target.shape:
-                raise ValueError(f"guess must have the shape of xi, {target.shape}, got {landing.shape}")
+            start = np.asarray(guess, dtype=float)
+            if start.shape != target.shape:
+                raise ValueError(f"guess must have the shape of xi, {target.shape}, got {start.shape}")
+        return self._bracketed_newton(xi, target, profile, np.clip(start, lo, hi), lo, hi)
+
+    def _complex_newton(self, xi, h_xi, profile: Profile, guess) -> np.ndarray:
+        target = xi + 1.0 + h_xi
+        landing = xi + 1.0 + 0j if guess is None else np.asarray(guess) + 0j
         tol = self.landing_tol * (1.0 + float(np.max(np.abs(target.real))))
+        step = np.full_like(landing, np.inf)
         for _ in range(self.landing_max_iterations):
-            slope = 1.0 + profile(landing, 1)
-            step = (landing + profile(landing) - target) / slope
+            step = (landing + profile(landing) - target) / (1.0 + profile(landing, 1))
             landing = landing - step
             if np.max(np.abs(step)) < tol:
                 return landing
-        worst = int(np.argmax(np.abs(step)))
-        where = np.broadcast_to(xi, np.shape(step)).flat[worst]
         raise LandingPointError(
-            f"symmetric saltation relation: Newton for the landing point did not converge "
-            f"from takeoff point xi = {complex(where).real:.6g} (last step {abs(step.flat[worst]):.3g}, "
-            f"1 + h' = {complex(slope.flat[worst]).real:.3g} there); the profile is too steep "
-            f"(1 + h' near 0). Lower the amplitude or J, or raise landing_max_iterations."
+            f"symmetric saltation relation: the complex landing point did not converge in "
+            f"landing_max_iterations = {self.landing_max_iterations} (last step {float(np.max(np.abs(step))):.3g})"
+        )
+
+    def _first_crossing(
+        self, xi: np.ndarray, target: np.ndarray, x_fine: np.ndarray, h_fine: np.ndarray, length: float, hi: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Bracket ``[lo, hi]`` of the first sign change of ``g`` downwind of each ``xi`` on the fine grid."""
+        n_fine = x_fine.size
+        dx = length / n_fine
+        first = np.floor(xi / dx).astype(int) + 1
+        reach = float(np.max(hi - xi))
+        if not reach < FOLD_SCAN_MAX_PERIODS * length:
+            # A stage of a time step far from the state: let the integrator retry it smaller.
+            raise LandingPointError(
+                f"symmetric saltation relation: the height range {reach - 1.0:.3g} spans more than "
+                f"{FOLD_SCAN_MAX_PERIODS} periods of the domain; the profile is not a ripple"
+            )
+        width = int(np.ceil(reach / dx)) + 2
+        offsets = np.arange(width)
+        index = first[:, None] + offsets[None, :]
+        x = index * dx
+        g = x + h_fine[index % n_fine] - target[:, None]
+        up = g >= 0.0
+        j = np.argmax(up, axis=1)
+        found = up[np.arange(xi.size), j]
+        if not np.all(found):  # pragma: no cover - hi bounds the root, so the scan always finds it
+            raise LandingPointError("symmetric saltation relation: no landing point found downwind")
+        hi_new = x[np.arange(xi.size), j]
+        lo_new = np.where(j > 0, hi_new - dx, xi)
+        return np.maximum(lo_new, xi), hi_new
+
+    def _bracketed_newton(
+        self, xi: np.ndarray, target: np.ndarray, profile: Profile, x: np.ndarray, lo: np.ndarray, hi: np.ndarray
+    ) -> np.ndarray:
+        tol = self.landing_tol * (1.0 + float(np.max(np.abs(target))))
+        lo, hi = lo.copy(), hi.copy()
+        step = np.full_like(x, np.inf)
+        for _ in range(self.landing_max_iterations):
+            g = x + profile(x) - target
+            slope = 1.0 + profile(x, 1)
+            below = g < 0.0
+            lo = np.where(below, x, lo)
+            hi = np.where(below, hi, x)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                newton = x - g / slope
+            # Newton where it stays inside the bracket; bisection where it would leave it.
+            inside = (slope > 0.0) & (newton >= lo) & (newton <= hi)
+            new = np.where(inside, newton, 0.5 * (lo + hi))
+            step = new - x
+            x = new
+            if np.max(np.abs(step)) < tol:
+                return x
+        worst = int(np.argmax(np.abs(step)))
+        raise LandingPointError(
+            f"symmetric saltation relation: the landing point from takeoff point xi = {float(xi.flat[worst]):.6g} "
+            f"did not converge in landing_max_iterations = {self.landing_max_iterations} "
+            f"(bracket width {float(hi.flat[worst] - lo.flat[worst]):.3g}, last step {abs(float(step.flat[worst])):.3g})"
         )
 
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):

@@ -15,7 +15,16 @@ from ._io import open_simulation, result_to_dataset, write_netcdf
 from ._options import PaperOptions, SpectralOptions, SteadyStateCriterion
 from ._result import SimulationResult, SimulationStatus
 from ._run import DEFAULT_MODES_PER_WAVELENGTH, INITS, initial_coefficients, simulate
-from ._schemes import METHODS, PaperFTCS, Scheme, SpectralETDRK4, etdrk4_coefficients, get_method, phi_functions
+from ._schemes import (
+    METHODS,
+    PaperFTCS,
+    Scheme,
+    SpectralETDRK4,
+    StepSizeError,
+    etdrk4_coefficients,
+    get_method,
+    phi_functions,
+)
 from ._steady import SteadyStateDetector
 
 __all__ = [
@@ -31,6 +40,7 @@ __all__ = [
     "SpectralOptions",
     "SteadyStateCriterion",
     "SteadyStateDetector",
+    "StepSizeError",
     "etdrk4_coefficients",
     "get_method",
     "initial_coefficients",

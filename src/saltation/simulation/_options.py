@@ -31,7 +31,9 @@ class SpectralOptions:
         Largest step. ETDRK4 is exact for a frozen remainder, so near a steady
         state the step may become large; this bounds it for the diagnostics.
     safety, min_factor, max_factor : float
-        Step-size controller: ``dt *= clip(safety * err**(-1/5), min_factor, max_factor)``.
+        Step-size controller: ``dt *= clip(safety * err**(-1/(p+1)), min_factor, max_factor)``
+        with ``p`` the scheme's declared order (:attr:`Scheme.order`); a failed
+        stage shrinks ``dt`` by ``min_factor``.
     contour_points : int
         Points of the contour integral that evaluates the phi-functions for
         ``|L dt| < 1`` [Kassam & Trefethen 2005].
@@ -42,8 +44,12 @@ class SpectralOptions:
         equation is translation invariant, so this is the same ETDRK4 with the
         symbol ``L_m + i kappa_m s``; the ripple is then nearly frozen and the
         controller takes long steps.
-    max_rejections : int
-        Consecutive rejected steps before the run is declared failed.
+    dt_min : float
+        Floor of the step size. A step whose error is too large, or in which a
+        stage fails (a landing point that does not converge, a non-finite
+        value), is rejected and retried with a smaller ``dt``; the run fails
+        (:class:`~saltation.simulation.StepSizeError`) only when ``dt`` would fall
+        below this floor.
     variant : {"hochbruck-ostermann", "cox-matthews"}
         ETDRK4 of Cox & Matthews (2002) or the five-stage ETDRK4 of Hochbruck &
         Ostermann (2005). Both treat the linear symbol exactly and share the
@@ -64,11 +70,21 @@ class SpectralOptions:
     contour_points: int = 64
     n_quad: int | None = None
     co_moving: bool = True
-    max_rejections: int = 60
+    dt_min: float = 1e-12
     variant: str = "hochbruck-ostermann"
 
     def __post_init__(self) -> None:
-        for name in ("rtol", "change_tol", "atol", "dt_initial", "dt_max", "safety", "min_factor", "max_factor"):
+        for name in (
+            "rtol",
+            "change_tol",
+            "atol",
+            "dt_initial",
+            "dt_max",
+            "dt_min",
+            "safety",
+            "min_factor",
+            "max_factor",
+        ):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         if not self.safety <= 1.0:
             raise ValueError(f"safety must be in (0, 1], got {self.safety!r}")
@@ -80,7 +96,8 @@ class SpectralOptions:
         object.__setattr__(self, "contour_points", check_integer("contour_points", self.contour_points, minimum=8))
         if self.n_quad is not None:
             object.__setattr__(self, "n_quad", check_integer("n_quad", self.n_quad, minimum=2))
-        object.__setattr__(self, "max_rejections", check_integer("max_rejections", self.max_rejections))
+        if not self.dt_min < self.dt_max:
+            raise ValueError(f"dt_min must be < dt_max, got dt_min={self.dt_min!r}, dt_max={self.dt_max!r}")
         check_choice("variant", self.variant, VARIANTS)
         if not isinstance(self.co_moving, bool):
             raise TypeError(f"co_moving must be a bool, got {self.co_moving!r}")

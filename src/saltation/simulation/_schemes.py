@@ -25,10 +25,19 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import from_grid, to_grid, wavenumbers
 from .._validation import check_choice
-from ..models import SaltationModel
+from ..models import LandingPointError, SaltationModel
 from ._options import PaperOptions, SpectralOptions
 
-__all__ = ["METHODS", "Scheme", "SpectralETDRK4", "PaperFTCS", "get_method", "etdrk4_coefficients"]
+__all__ = [
+    "METHODS",
+    "Scheme",
+    "SpectralETDRK4",
+    "PaperFTCS",
+    "StepSizeError",
+    "get_method",
+    "etdrk4_coefficients",
+    "phi_functions",
+]
 
 #: |L dt| below which the phi-functions come from a contour integral instead of
 #: their closed forms, whose cancellation would lose digits there.
@@ -46,6 +55,10 @@ PHASE_TRACK_STEPS = 16
 #: Height range (in periods) beyond which the paper scheme declares a blow-up
 #: rather than search that far upwind for takeoff points.
 MAX_HEIGHT_RANGE = 4.0
+
+
+class StepSizeError(SaltationError):
+    """The step-size controller could not meet the tolerance above the step floor ``dt_min``."""
 
 
 def _closed_forms(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -238,6 +251,8 @@ class SpectralETDRK4(Scheme):
         # state: (t, steps, frame coefficients d, frame offset X, frame velocity s)
         self._state = (float(t0), 0, c, 0.0, 0.0)
         self.rejections = 0
+        self.total_rejections = 0
+        self.last_failure = ""
         self._phase = -float(np.angle(c[self.fundamental]))
 
     def coefficients(self) -> np.ndarray:
@@ -290,38 +305,70 @@ class SpectralETDRK4(Scheme):
         out[0] = u[0]
         return out
 
+    def _trial(self, d, Nd, Lf, dt):
+        """One step of ``dt`` and its two half steps, or ``None`` if a stage failed.
+
+        A landing point that does not converge or a non-finite stage means the
+        stages went too far from the state for this ``dt``: the step is rejected
+        and retried smaller, as an implicit integrator does with a failed Newton
+        solve. The failure is kept for the message should ``dt`` reach its floor.
+        """
+        try:
+            with np.errstate(under="ignore"):
+                full = self._step(d, Nd, Lf, dt)
+                half = self._step(d, Nd, Lf, dt / 2)
+                two = self._step(half, self._N(half), Lf, dt / 2)
+        except (LandingPointError, FloatingPointError) as exc:
+            self.last_failure = f"{type(exc).__name__}: {exc}"
+            return None
+        if not (np.all(np.isfinite(two)) and np.all(np.isfinite(full))):
+            self.last_failure = "a stage of the step became non-finite"
+            return None
+        return full, two
+
     def advance(self, t_limit: float) -> None:
         opts = self.options
         t, steps, d, X, s = self._state
         Nd = self._N(d)
+        if not np.all(np.isfinite(Nd)):
+            raise _blow_up(t, "spectral")
         v = self._velocity(d, Nd, getattr(self, "_v", 0.0))
         self._v = v
         s = v if opts.co_moving else 0.0
         Lf = self.L + 1j * self.kappa * s
         speed = float(np.max(np.abs(Lf[1:] * d[1:] + Nd[1:]), initial=0.0))
+        p = self.order
         while True:
             dt = min(self._dt, opts.dt_max, t_limit - t)
             if dt <= 0:
                 return
-            with np.errstate(under="ignore"):
-                full = self._step(d, Nd, Lf, dt)
-                half = self._step(d, Nd, Lf, dt / 2)
-                two = self._step(half, self._N(half), Lf, dt / 2)
-            if not np.all(np.isfinite(two)):
-                raise _blow_up(t + dt, "spectral")
-            # Errors are measured against the state (rtol) or against the change of
-            # the state over the step (change_tol): the transient need not be
-            # resolved to rtol, because a travelling ripple is a fixed point of
-            # ETDRK4 in its co-moving frame for every dt, so the steady state is
-            # exact however it is approached; the second tolerance shrinks with
-            # the distance from it, which keeps the approach free of step noise.
-            scale = opts.atol + max(
-                opts.rtol * float(np.max(np.abs(two[1:]), initial=0.0)), opts.change_tol * dt * speed
-            )
-            err = float(np.max(np.abs(two[1:] - full[1:]), initial=0.0)) / 15.0 / scale
-            factor = opts.max_factor if err == 0 else opts.safety * err ** (-1.0 / 5.0)
+            trial = self._trial(d, Nd, Lf, dt)
+            if trial is None:
+                err = math.inf
+            else:
+                full, two = trial
+                # Errors are measured against the state (rtol) or against the change of
+                # the state over the step (change_tol): the transient need not be
+                # resolved to rtol, because a travelling ripple is a fixed point of
+                # ETDRK4 in its co-moving frame for every dt, so the steady state is
+                # exact however it is approached; the second tolerance shrinks with
+                # the distance from it, which keeps the approach free of step noise.
+                scale = opts.atol + max(
+                    opts.rtol * float(np.max(np.abs(two[1:]), initial=0.0)), opts.change_tol * dt * speed
+                )
+                # Step doubling: two half steps of an order-p scheme err by about
+                # |two - full| / (2^p - 1); the error scales as dt^(p+1).
+                err = float(np.max(np.abs(two[1:] - full[1:]), initial=0.0)) / (2.0**p - 1.0) / scale
+            if err == 0:
+                factor = opts.max_factor
+            elif math.isfinite(err):
+                factor = opts.safety * err ** (-1.0 / (p + 1.0))
+            else:
+                factor = opts.min_factor
             factor = min(opts.max_factor, max(opts.min_factor, factor))
             if err <= 1.0:
+                assert trial is not None
+                two = trial[1]
                 self._dt = max(dt * factor, self._dt) if dt < self._dt else dt * factor
                 X_new = X + s * dt
                 n = self.fundamental
@@ -332,11 +379,17 @@ class SpectralETDRK4(Scheme):
                 return
             self._dt = dt * factor
             self.rejections += 1
-            if self.rejections > opts.max_rejections:
-                raise SaltationError(
-                    f"spectral scheme: step size control failed at t = {t:.6g} "
-                    f"({self.rejections} rejected steps, dt = {self._dt:.3g}); the state is too "
-                    "rough for the modes: use more modes (n_modes), a lower amplitude or a looser rtol"
+            self.total_rejections += 1
+            if self._dt < opts.dt_min:
+                cause = (
+                    self.last_failure
+                    if trial is None
+                    else f"the local error stayed {err:.3g} times the tolerance (rtol = {opts.rtol:g})"
+                )
+                raise StepSizeError(
+                    f"spectral scheme: the step size fell below dt_min = {opts.dt_min:g} at t = {t:.6g} after "
+                    f"{self.rejections} rejected steps ({cause}); the state is too rough for the modes: "
+                    "use more modes (--modes), a looser --rtol, or a lower --amplitude"
                 )
 
 

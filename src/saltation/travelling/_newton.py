@@ -28,6 +28,7 @@ and that warm and cold landing maps agree.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -42,9 +43,27 @@ from ._result import NewtonStatus, TravellingRipple
 __all__ = [
     "ComovingProblem",
     "TravellingRippleError",
+    "refine",
+    "resolution_error",
     "travelling_ripple",
 ]
 
+#: Default requested relative accuracy of a1 and v (adaptive resolution).
+DEFAULT_ACCURACY = 1e-8
+#: Modes of the first solve of the adaptive resolution.
+ADAPTIVE_START_MODES = 16
+#: Default cap on the modes of the adaptive resolution.
+ADAPTIVE_MAX_MODES = 512
+#: Factor on the coarse-fine difference in :func:`resolution_error`.
+ERROR_SAFETY = 4.0
+#: Floor of an error estimate (relative): round-off of a1 and v.
+ERROR_FLOOR = 1e-13
+#: Initial amplitude and duration (units of L0^2/D) of the short simulation that
+#: gives Newton a start when the onset continuation does not reach J.
+SIMULATION_GUESS_AMPLITUDE = 0.1
+SIMULATION_GUESS_T_END = 200.0
+#: A simulated start that decayed below this fraction of GUESS_SMALL_AMPLITUDE is the flat bed, not a ripple.
+SIMULATION_GUESS_MIN_AMPLITUDE = 1e-3
 #: Default Newton tolerance on the max-norm of the comoving residual.
 NEWTON_TOL = 1e-12
 #: Default cap on Newton iterations of one solve.
@@ -615,15 +634,103 @@ def _failure_message(model: SaltationModel, k: float, n_modes: int, out: _Newton
     )
 
 
+def _solve_fixed(
+    model: SaltationModel,
+    k: float,
+    n_modes: int,
+    mean_height: float,
+    guess,
+    residual_tol: float,
+    max_iterations: int,
+    n_quad: int | None,
+) -> TravellingRipple:
+    """Newton at one resolution, from ``guess`` or from the onset continuation (then a short simulation)."""
+    problem = ComovingProblem(model, k, n_modes, n_quad)
+    free = _standard_free(problem.M)
+    if guess is not None:
+        z0 = _guess_vector(guess, n_modes, mean_height, model.J)
+        out = _newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
+        if out.status != NewtonStatus.CONVERGED:
+            raise TravellingRippleError(_failure_message(model, k, n_modes, out, residual_tol))
+        return _result(problem, model, out, mean_height, residual_tol)
+    onset_error: TravellingRippleError | None = None
+    try:
+        z0 = _onset_guess(problem, model.J, mean_height, tol=residual_tol, max_iterations=max_iterations)
+        z0[2 * problem.M + 1] = model.J
+        out = _newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
+        if out.status == NewtonStatus.CONVERGED:
+            return _result(problem, model, out, mean_height, residual_tol)
+        onset_error = TravellingRippleError(_failure_message(model, k, n_modes, out, residual_tol))
+    except TravellingRippleError as exc:
+        onset_error = exc
+    # The branch from the neutral curve need not reach J (it may fold back in J, or the
+    # ripple may be far from onset): a short simulation of the full model finds the ripple
+    # the dynamics selects at this k, and Newton polishes it.
+    sim_guess = _simulation_guess(model, k, n_modes, mean_height)
+    if sim_guess is not None:
+        z0 = _guess_vector(sim_guess, n_modes, mean_height, model.J)
+        out = _newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
+        if out.status == NewtonStatus.CONVERGED:
+            ripple = _result(problem, model, out, mean_height, residual_tol)
+            if ripple.a1 > GUESS_SMALL_AMPLITUDE * SIMULATION_GUESS_MIN_AMPLITUDE:
+                return dataclasses.replace(ripple, message=ripple.message + " (started from a short simulation)")
+    raise TravellingRippleError(
+        f"{onset_error} A short simulation at this k (t <= {SIMULATION_GUESS_T_END:g}) did not give a start either."
+    )
+
+
+def _simulation_guess(model: SaltationModel, k: float, n_modes: int, mean_height: float):
+    """(coefficients, phase velocity) of a short simulation from a sine, or None if it decays or fails."""
+    from ..simulation import simulate  # the simulator does not import this module: no cycle
+
+    init = np.zeros(n_modes, complex)
+    init[0] = mean_height
+    init[1] = SIMULATION_GUESS_AMPLITUDE / 2.0
+    try:
+        run = simulate(model, k, n_modes=n_modes, init=init, t_end=SIMULATION_GUESS_T_END)
+    except (SaltationError, FloatingPointError):
+        return None
+    v = run.diagnostics["phase_velocity"]
+    if not (run.final_coefficients.size > 1 and abs(run.final_coefficients[1]) > 0 and np.isfinite(v)):
+        return None
+    return run.final_coefficients, float(v)
+
+
+def resolution_error(coarse: TravellingRipple, fine: TravellingRipple) -> float:
+    """Error estimate of ``coarse`` from the same ripple at a finer resolution ``fine``.
+
+    ``ERROR_SAFETY * max(|da1| / a1, |dv| / max(|v|, 1))``, never below
+    ``ERROR_FLOOR`` (round-off). With ``fine`` at twice the modes, the error of
+    ``coarse`` is ``|da1|`` to within a factor ``1 - 2^-p`` for convergence of any
+    order ``p >= 1`` (spectral for smooth ripples, algebraic beyond a fold), so
+    the estimate bounds it with room to spare (tests/test_adaptive.py checks it
+    against a run at four times the modes).
+    """
+    da = abs(coarse.a1 - fine.a1) / max(abs(fine.a1), np.finfo(float).tiny)
+    dv = abs(coarse.phase_velocity - fine.phase_velocity) / max(abs(fine.phase_velocity), 1.0)
+    return float(max(ERROR_SAFETY * max(da, dv), ERROR_FLOOR))
+
+
+def refine(ripple: TravellingRipple, n_modes: int | None = None) -> TravellingRipple:
+    """The same ripple solved at ``n_modes`` (default twice its modes), started from it."""
+    n = 2 * ripple.n_modes if n_modes is None else check_integer("n_modes", n_modes, minimum=3)
+    n_quad = None if ripple.n_quad in (0, quadrature_size(ripple.n_modes)) else 2 * ripple.n_quad
+    return _solve_fixed(
+        ripple.model, ripple.k, n, ripple.mean_height, ripple, NEWTON_TOL, NEWTON_MAX_ITERATIONS, n_quad
+    )
+
+
 def travelling_ripple(
     model: str | SaltationModel,
     k: float,
     *,
     J: float | None = None,
-    n_modes: int = 32,
+    n_modes: int | None = None,
+    tol: float = DEFAULT_ACCURACY,
+    max_modes: int = ADAPTIVE_MAX_MODES,
     mean_height: float = 0.0,
     guess: TravellingRipple | tuple[np.ndarray, float] | None = None,
-    tol: float = NEWTON_TOL,
+    residual_tol: float = NEWTON_TOL,
     max_iterations: int = NEWTON_MAX_ITERATIONS,
     n_quad: int | None = None,
 ) -> TravellingRipple:
@@ -633,6 +740,14 @@ def travelling_ripple(
     the phase velocity v by Newton's method with the exact Jacobian, the mean
     height fixed and the phase fixed by Im C_1 = 0.
 
+    The resolution is adaptive: from ``ADAPTIVE_START_MODES`` modes, the ripple is
+    solved again at twice the modes (started from the coarser one), and the
+    modes are doubled until :func:`resolution_error` of the coarser solution is
+    at most ``tol``; the coarser solution is returned with that
+    ``error_estimate`` (so the estimate is sharp, not a bound on a better
+    answer). ``n_modes`` forces the size (the estimate is then computed when
+    first asked for).
+
     Parameters
     ----------
     model : SaltationModel or name
@@ -641,23 +756,29 @@ def travelling_ripple(
         Ripple wave number (1/L0), > 0; the period is 2 pi / k.
     J : float, optional
         Flux; replaces the model's.
-    n_modes : int
-        Coefficients c_0..c_{n_modes-1} (>= 3).
+    n_modes : int, optional
+        Force this many coefficients c_0..c_{n_modes-1} (>= 3); default adaptive.
+    tol : float
+        Requested relative accuracy of a1 and v (see :func:`resolution_error`).
+    max_modes : int
+        Most modes the adaptive resolution may use.
     mean_height : float
         Mean height C_0 (units of L0/b); irrelevant for the symmetric relation.
     guess : TravellingRipple or (coefficients, phase_velocity), optional
         Newton's start (any number of modes; phase normalised). By default a
-        short continuation in amplitude from the flat bed's linear mode.
-    tol : float
+        short continuation in amplitude from the flat bed's linear mode, and if
+        that does not reach J, a short simulation at this k.
+    residual_tol : float
         Max-norm of the residual at which Newton stops.
     max_iterations : int
         Newton iterations before giving up.
     n_quad : int, optional
-        Quadrature points in xi.
+        Quadrature points in xi (only with ``n_modes``).
 
     Returns
     -------
     TravellingRipple
+        With ``n_modes`` and ``error_estimate``; its message says whether ``tol`` was met.
 
     Raises
     ------
@@ -666,17 +787,30 @@ def travelling_ripple(
     """
     model = get_model(model, J) if (J is not None or not isinstance(model, SaltationModel)) else model
     k = check_positive("k", k)
-    n_modes = check_integer("n_modes", n_modes, minimum=3)
     mean_height = check_finite("mean_height", mean_height)
     tol = check_positive("tol", tol)
+    residual_tol = check_positive("residual_tol", residual_tol)
     max_iterations = check_integer("max_iterations", max_iterations)
-    problem = ComovingProblem(model, k, n_modes, n_quad)
-    if guess is None:
-        z0 = _onset_guess(problem, model.J, mean_height, tol=tol, max_iterations=max_iterations)
-        z0[2 * problem.M + 1] = model.J
+    max_modes = check_integer("max_modes", max_modes, minimum=2 * ADAPTIVE_START_MODES)
+    if n_modes is not None:
+        n_modes = check_integer("n_modes", n_modes, minimum=3)
+        return _solve_fixed(model, k, n_modes, mean_height, guess, residual_tol, max_iterations, n_quad)
+    if n_quad is not None:
+        raise ValueError("n_quad needs n_modes: the adaptive resolution sets the quadrature with the modes")
+    n = ADAPTIVE_START_MODES
+    coarse = _solve_fixed(model, k, n, mean_height, guess, residual_tol, max_iterations, None)
+    while True:
+        fine = _solve_fixed(model, k, 2 * n, mean_height, coarse, residual_tol, max_iterations, None)
+        err = resolution_error(coarse, fine)
+        if err <= tol or 4 * n > max_modes:
+            break
+        coarse, n = fine, 2 * n
+    if err <= tol:
+        note = f"; resolved with {n} modes to an estimated relative error {err:.1e} <= tol {tol:.1e}"
     else:
-        z0 = _guess_vector(guess, n_modes, mean_height, model.J)
-    out = _newton(problem, z0, _standard_free(problem.M), mean_height, tol=tol, max_iterations=max_iterations)
-    if out.status != NewtonStatus.CONVERGED:
-        raise TravellingRippleError(_failure_message(model, k, n_modes, out, tol))
-    return _result(problem, model, out, mean_height, tol)
+        note = (
+            f"; NOT resolved to tol {tol:.1e}: estimated relative error {err:.1e} with {n} modes "
+            f"(the most that max_modes = {max_modes} allows with its check at {2 * n}); raise --max-modes "
+            "or loosen --tol"
+        )
+    return dataclasses.replace(coarse, message=coarse.message + note, estimate=err, tol=tol)

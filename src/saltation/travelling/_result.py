@@ -11,15 +11,31 @@ import numpy as np
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
-__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple"]
+__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "branch_to_dataset"]
+
+#: ``saltation_file_kind`` of the files of travelling ripples and branches.
+FILE_KIND = "branch"
 
 
 class NewtonStatus(enum.IntEnum):
-    """Outcome of a Newton solve."""
+    """Outcome of a Newton solve (``str()`` gives the name)."""
 
     CONVERGED = 0
     MAX_ITERATIONS = 1
     DIVERGED = 2
+
+    def __str__(self) -> str:
+        return self.name
+
+
+def _finish(ds, command: str, parameters: dict):
+    """CF attributes on every variable and the provenance on the dataset."""
+    from .._metadata import annotate
+    from .._output import provenance_attributes
+
+    annotate(ds)
+    ds.attrs.update(provenance_attributes(command, parameters, kind=FILE_KIND))
+    return ds
 
 
 @dataclass(frozen=True)
@@ -48,6 +64,10 @@ class TravellingRipple:
         Minimum of dT/dxi at the solution; < 0 means the landing map folds.
     n_quad : int
         Quadrature points in xi.
+    estimate : float or None
+        Error estimate set by the adaptive resolution (see :attr:`error_estimate`).
+    tol : float
+        Requested relative accuracy (NaN for a forced resolution).
     """
 
     model: SaltationModel
@@ -61,10 +81,30 @@ class TravellingRipple:
     residual_history: tuple[float, ...] = ()
     min_landing_slope: float = float("nan")
     n_quad: int = 0
+    estimate: float | None = field(default=None, repr=False)
+    tol: float = float("nan")
 
     @property
     def J(self) -> float:
         return float(self.model.J)
+
+    @functools.cached_property
+    def error_estimate(self) -> float:
+        """Estimated relative error of a1 and v (:func:`saltation.travelling.resolution_error`).
+
+        Set by the adaptive resolution; for a ripple solved at a forced size it is
+        computed on first access, from the same ripple at twice the modes.
+        """
+        if self.estimate is not None:
+            return float(self.estimate)
+        from ._newton import refine, resolution_error
+
+        return resolution_error(self, refine(self))
+
+    @property
+    def resolved(self) -> bool:
+        """Whether the error estimate meets the requested ``tol`` (True when no tol was set)."""
+        return not (self.tol < self.error_estimate)
 
     @property
     def length(self) -> float:
@@ -96,12 +136,14 @@ class TravellingRipple:
 
     @property
     def diagnostics(self) -> dict[str, float]:
-        """The shared diagnostic keys plus ``residual`` and ``iterations``."""
+        """The shared diagnostic keys plus ``residual``, ``iterations``, ``n_modes`` and ``error_estimate``."""
         d: dict[str, float] = dict(self.shape.to_dict())
         d.update(
             phase_velocity=float(self.phase_velocity),
             residual=float(self.residual),
             iterations=int(self.iterations),
+            n_modes=self.n_modes,
+            error_estimate=self.error_estimate,
         )
         return d
 
@@ -110,6 +152,35 @@ class TravellingRipple:
         from .._fourier import PeriodicProfile
 
         return PeriodicProfile(np.asarray(self.coefficients, dtype=complex), self.length)(np.asarray(x))
+
+    def to_dict(self) -> dict[str, object]:
+        """Model, J, k, status, message and the diagnostics, as plain values."""
+        d: dict[str, object] = {"model": self.model.name, "J": self.J, "k": float(self.k)}
+        d.update(self.diagnostics)
+        d.update(status=self.status.name, message=self.message, min_landing_slope=float(self.min_landing_slope))
+        return d
+
+    def to_dataset(self):
+        """The ripple as a CF-style :class:`xarray.Dataset`: coefficients over ``mode``, the rest as attributes."""
+        import xarray as xr
+
+        ds = xr.Dataset(
+            {
+                "coefficients_real": ("mode", self.coefficients.real),
+                "coefficients_imag": ("mode", self.coefficients.imag),
+            },
+            coords={"mode": np.arange(self.n_modes)},
+        )
+        return _finish(ds, "saltation.travelling.travelling_ripple", self.to_dict())
+
+    def __repr__(self) -> str:
+        return (
+            f"TravellingRipple({self.model.name!r}, J={self.J:g}, k={self.k:.6g}: a1={self.a1:.6g}, "
+            f"v={self.phase_velocity:.6g}, {self.status.name}, {self.n_modes} modes)"
+        )
+
+    def _repr_html_(self) -> str:
+        return _html_table(f"Travelling ripple ({self.status.name})", self.to_dict())
 
 
 @dataclass(frozen=True)
@@ -165,3 +236,108 @@ class BlochStability:
     @property
     def status(self) -> str:
         return "stable" if self.stable else "unstable"
+
+    def to_dict(self) -> dict[str, object]:
+        """Scalars and the growth curve, as plain values."""
+        return {
+            "stable": bool(self.stable),
+            "status": self.status,
+            "max_growth": float(self.max_growth),
+            "mu_max": float(self.mu_max),
+            "growth_tol": float(self.growth_tol),
+            "n_bloch_modes": int(self.n_bloch_modes),
+            "neutral_defect": float(self.neutral_defect),
+            "max_scaled_growth": float(self.max_scaled_growth),
+            "mu_scaled": float(self.mu_scaled),
+            "message": self.message,
+            "mu": np.asarray(self.mu, dtype=float).tolist(),
+            "growth": np.asarray(self.growth, dtype=float).tolist(),
+        }
+
+    def to_dataset(self):
+        """The spectrum as a CF-style :class:`xarray.Dataset` (dims ``mu``, ``eigenvalue``)."""
+        import xarray as xr
+
+        spectrum = np.asarray(self.spectrum)
+        ds = xr.Dataset(
+            {
+                "growth": ("mu", np.asarray(self.growth, dtype=float)),
+                "spectrum_real": (("mu", "eigenvalue"), spectrum.real),
+                "spectrum_imag": (("mu", "eigenvalue"), spectrum.imag),
+            },
+            coords={"mu": np.asarray(self.mu, dtype=float), "eigenvalue": np.arange(spectrum.shape[-1])},
+        )
+        scalars = {k: v for k, v in self.to_dict().items() if k not in ("mu", "growth")}
+        return _finish(ds, "saltation.travelling.bloch_stability", scalars)
+
+    def __repr__(self) -> str:
+        return (
+            f"BlochStability({self.status}: max growth {self.max_growth:.3g} at mu = {self.mu_max:.4g}, "
+            f"{len(self.mu)} Bloch wave numbers, {self.n_bloch_modes} modes)"
+        )
+
+    def _repr_html_(self) -> str:
+        return _html_table(f"Floquet–Bloch stability: {self.status}", {
+            k: v for k, v in self.to_dict().items() if k not in ("mu", "growth")
+        })  # fmt: skip
+
+
+def _html_table(title: str, values: dict) -> str:
+    """A small HTML table of scalars for Jupyter's rich display."""
+    import html
+
+    rows = "".join(
+        f"<tr><th style='text-align:left'>{html.escape(str(k))}</th><td>{html.escape(_short(v))}</td></tr>"
+        for k, v in values.items()
+    )
+    return f"<table><caption>{html.escape(title)}</caption>{rows}</table>"
+
+
+def _short(value: object) -> str:
+    if isinstance(value, float | np.floating):
+        return f"{float(value):.6g}"
+    return str(value)
+
+
+def branch_to_dataset(branch) -> object:
+    """A :class:`~saltation.travelling.Branch` as a CF-style :class:`xarray.Dataset`.
+
+    Dimension ``point`` (continuation order) with coordinates ``k`` and ``J`` along
+    it, the diagnostics per point, flags as integers (``stable``: -1 not computed,
+    0 unstable, 1 stable) and the Fourier coefficients over ``point`` x ``mode``.
+    """
+    import xarray as xr
+
+    d = branch.diagnostics()
+    coords: dict[str, object] = {"point": np.arange(len(branch)), "k": ("point", d.pop("k")), "J": ("point", d.pop("J"))}
+    data: dict[str, object] = {key: ("point", val) for key, val in d.items()}
+    n = max((r.n_modes for r in branch.ripples), default=0)
+    coeffs = np.zeros((len(branch), n), complex)
+    for i, r in enumerate(branch.ripples):
+        coeffs[i, : r.n_modes] = r.coefficients
+    data["coefficients_real"] = (("point", "mode"), coeffs.real)
+    data["coefficients_imag"] = (("point", "mode"), coeffs.imag)
+    coords["mode"] = np.arange(n)
+    ds = xr.Dataset(data, coords=coords)
+    model = branch.ripples[0].model if branch.ripples else None
+    statuses = list(type(branch.status))
+    ds["status"] = (
+        (),
+        np.int8(int(branch.status)),
+        {
+            "long_name": "why the continuation stopped",
+            "units": "1",
+            "flag_values": np.array([int(s) for s in statuses], dtype=np.int8),
+            "flag_meanings": " ".join(s.name.lower() for s in statuses),
+        },
+    )
+    parameters = {
+        "parameter": branch.parameter,
+        "status_name": branch.status.name,
+        "message": branch.message,
+        "model": getattr(model, "name", ""),
+        "convention": "h = c0 + 2 Re sum c_m exp(i 2 pi m x / l), l = 2 pi / k",
+    }
+    ds = _finish(ds, "saltation.travelling.continue_branch", parameters)
+    ds.attrs["title"] = f"saltation: branch of travelling ripples, continuation in {branch.parameter}"
+    return ds
