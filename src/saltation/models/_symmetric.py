@@ -206,7 +206,8 @@ class Symmetric(SaltationModel):
         raise LandingPointError(
             f"symmetric saltation relation: the landing point from takeoff point xi = {float(xi.flat[worst]):.6g} "
             f"did not converge in landing_max_iterations = {self.landing_max_iterations} "
-            f"(bracket width {float(hi.flat[worst] - lo.flat[worst]):.3g}, last step {abs(float(step.flat[worst])):.3g})"
+            f"(bracket width {float(hi.flat[worst] - lo.flat[worst]):.3g}, "
+            f"last step {abs(float(step.flat[worst])):.3g})"
         )
 
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
