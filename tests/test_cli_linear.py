@@ -59,7 +59,7 @@ def test_plot_is_written(capsys, tmp_path, suffix):
         (["linear", "--J", "-1"], "J must be finite and > 0, got -1.0"),
         (["linear", "--J", "inf"], "J must be finite and > 0, got inf"),
         (["linear", "--model", "dune"], "'dune' is not one of"),
-        (["linear", "--plot", "x.gif"], "plot file must end in one of"),
+        (["linear", "--plot", "x.gif"], "--plot must end in one of .png, .pdf, .svg"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(capsys, args, fragment):

@@ -42,7 +42,7 @@ def test_cli_writes_dataset_figures_and_report(run, capsys):
         for suffix in ("png", "pdf"):
             assert (out / "figures" / f"{stem}.{suffix}").stat().st_size > 1000
     assert (out / "report.md").is_file() and (out / "report.html").is_file()
-    assert dict(ds.sizes) == {"model": 2, "J": 2, "k": 3}
+    assert dict(ds.sizes) == {"model": 2, "J": 2, "band_fraction": 3}
     assert (ds.status == 1).all(), ds.error.values
     assert ds.attrs["saltation_version"] and ds.attrs["quick"] == 1
     for prefix in ("linear", "theory", "travelling", "simulate", "series"):
@@ -110,7 +110,7 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
             theory = [ln for ln in lines if ln.get_label().endswith("theory")]
             assert len(theory) == ds.sizes["J"] and all(ln.get_xdata().size == 200 for ln in theory)
             pts = [ln for ln in lines if ln.get_label().endswith("simulation")]
-            assert all(ln.get_xdata().size == ds.sizes["k"] for ln in pts)
+            assert all(ln.get_xdata().size == ds.sizes["band_fraction"] for ln in pts)
     # the points drawn are the dataset's
     ax = figs["fig2_amplitude"].axes[0]
     sim = next(ln for ln in ax.get_lines() if ln.get_label() == "J = 4.65  simulation")
@@ -142,11 +142,11 @@ def test_report_numbers_are_the_datasets(run):
         table = _md_table(md, f"### {label}: εM = a₁, v_ph")
         header, rows = table[0], table[1:]
         assert header[:5] == ["J", "k", "q", "εM = a₁ sim", "εM = a₁ tw"]
-        assert len(rows) == ds.sizes["J"] * ds.sizes["k"]
+        assert len(rows) == ds.sizes["J"] * ds.sizes["band_fraction"]
         for row in rows:
             J = float(row[0])
             n = int(np.argmin(np.abs(ds.wavenumber.sel(model=model, J=J).values - float(row[1]))))
-            p = ds.sel(model=model, J=J).isel(k=n)
+            p = ds.sel(model=model, J=J).isel(band_fraction=n)
             cells = dict(zip(header, row, strict=True))
             assert cells["k"] == fmt(p.wavenumber)
             assert cells["εM = a₁ sim"] == fmt(p.simulate_a1)
@@ -179,7 +179,10 @@ def test_rerun_skips_every_finished_point(run):
     again = reproduce(out, quick=True, workers=1, progress=False, figures=False)
     for s in again.sweeps:
         assert s.counts.done == 0 and s.counts.skipped == s.counts.total
-    xr.testing.assert_identical(again.dataset.drop_vars("elapsed"), ds.drop_vars("elapsed"))
+    # identical but for the wall times and the time stamp of the history
+    a, b = again.dataset.drop_vars("elapsed"), ds.drop_vars("elapsed")
+    assert a.attrs.pop("history") != "" and b.attrs.pop("history") != ""
+    xr.testing.assert_identical(a, b)
 
 
 #: Section IV of the paper as printed (eqs. 38-42 and 49-53, typos included): test data for the

@@ -43,8 +43,10 @@ GRID = SweepGrid(models=("no", "symmetric"), J=(4.62, 4.75), band_fractions=FRAC
 
 
 def identical(a: xr.Dataset, b: xr.Dataset) -> None:
-    """Datasets equal in every value and attribute but the wall times."""
-    xr.testing.assert_identical(a.drop_vars("elapsed"), b.drop_vars("elapsed"))
+    """Datasets equal in every value and attribute but the wall times and the time stamp."""
+    a, b = a.drop_vars("elapsed"), b.drop_vars("elapsed")
+    a.attrs.pop("history"), b.attrs.pop("history")
+    xr.testing.assert_identical(a, b)
 
 
 # ------------------------------------------------------------ helper tasks
@@ -90,7 +92,7 @@ def probe(function) -> Task:
 def test_linear_sweep_matches_linear_theory(tmp_path):
     res = run_sweep(GRID, tmp_path, workers=1, progress=False)
     ds = res.dataset
-    assert ds.sizes == {"model": 2, "J": 2, "k": 3}
+    assert ds.sizes == {"model": 2, "J": 2, "band_fraction": 3}
     assert (ds.status == DONE).all() and (ds.error == "").all()
     assert res.counts.done == 12 and res.counts.skipped == 0 and res.status == "complete"
     for name in GRID.models:
@@ -113,7 +115,7 @@ def test_swept_option_becomes_a_dimension(tmp_path):
     # sigma(k, ky) = sigma(k, 0) - ky^2: transverse creep only [KBH eq. 20]
     grid = SweepGrid(models=("no",), J=(4.7,), band_fractions=(0.3, 0.6), options={"ky": (0.0, 0.25, 0.5)})
     ds = run_sweep(grid, tmp_path, workers=1, progress=False).dataset
-    assert ds.linear_sigma.dims == ("model", "J", "k", "ky")
+    assert ds.linear_sigma.dims == ("model", "J", "band_fraction", "ky")
     base = ds.linear_sigma.sel(ky=0.0)
     for ky in (0.25, 0.5):
         np.testing.assert_allclose(ds.linear_sigma.sel(ky=ky), base - ky**2, rtol=0, atol=1e-14)
@@ -155,7 +157,7 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
     )
     res = run_sweep(grid, tmp_path, workers=2, progress=False)
     ds = res.dataset
-    bad = ds.sel(model="symmetric").isel(k=1)
+    bad = ds.sel(model="symmetric").isel(band_fraction=1)
     assert (bad.status == FAILED).all()
     for J in grid.J:
         msg = str(bad.error.sel(J=J).item())

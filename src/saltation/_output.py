@@ -11,7 +11,18 @@ Every file saltation writes goes through this module:
   (``os.replace`` is atomic on POSIX), so a kill during the write leaves either
   the old file or the new one, never a truncated one.
 * :func:`provenance_attributes` gives the CF global attributes (Conventions,
-  history, source with the package version) and every run parameter.
+  history, source with the package version) and every run parameter, plus
+  ``saltation_file_kind``, which lets :func:`check_output_path` refuse to write
+  one command's file over another's.
+* :func:`check_output_dir` does for an output folder (``reproduce --out``) what
+  :func:`check_output_path` does for a file; :func:`write_text_atomic` writes
+  reports; :func:`progress_enabled` is the one rule for progress bars (stderr is
+  a terminal and not ``--quiet``).
+
+A new command that writes files (``saltation lattice``, the 2D commands) needs
+only: ``check_output_path(out, option="--out", kind="<command>", overwrite=...)``
+for each file before any work, ``provenance_attributes(..., kind="<command>")``
+on its dataset, and :func:`write_dataset` / :func:`save_figure_atomic` to write.
 """
 
 from __future__ import annotations
@@ -42,12 +53,32 @@ __all__ = [
     "provenance_attributes",
     "attribute_value",
     "atomic_path",
+    "check_output_dir",
+    "write_text_atomic",
+    "save_animation_atomic",
+    "progress_enabled",
+    "file_kind",
+    "KIND_ATTRIBUTE",
+    "FIGURE_SUFFIXES",
+    "ANIMATION_SUFFIXES",
 ]
 
 #: The CF version whose conventions the files follow.
 CF_CONVENTIONS = "CF-1.10"
+#: The paper every file's numbers refer to [KBH].
+PAPER_REFERENCE = (
+    "D. A. Kurtze, J. A. Both and D. C. Hong, Surface instability in windblown sand, Phys. Rev. E 61, 6750 (2000)"
+)
 #: NetCDF engine; h5netcdf needs no netCDF C library.
 NETCDF_ENGINE: Literal["h5netcdf"] = "h5netcdf"
+#: Global attribute naming the kind of a NetCDF file (the command that wrote it).
+KIND_ATTRIBUTE = "saltation_file_kind"
+#: Figure formats (matplotlib backends that need nothing beyond matplotlib).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+#: Animation formats: GIF via pillow, MP4 via ffmpeg (imageio-ffmpeg ships one).
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+#: Longest file name most file systems take (bytes).
+NAME_MAX = 255
 #: What a file of each suffix starts with, to recognise "a file of another kind".
 _SIGNATURES: dict[str, tuple[bytes, ...]] = {
     ".nc": (b"\x89HDF\r\n\x1a\n", b"CDF\x01", b"CDF\x02"),
@@ -55,6 +86,8 @@ _SIGNATURES: dict[str, tuple[bytes, ...]] = {
     ".pdf": (b"%PDF",),
     ".svg": (b"<?xml", b"<svg"),
     ".gif": (b"GIF8",),
+    ".mp4": (b"\x00\x00\x00",),
+    ".html": (b"<!DOCTYPE html", b"<html"),
 }
 
 
@@ -64,6 +97,7 @@ def check_output_path(
     option: str = "--out",
     suffixes: tuple[str, ...] = (".nc",),
     overwrite: bool = False,
+    kind: str | None = None,
 ) -> Path:
     """Check an output path before any work is done; return it as a :class:`~pathlib.Path`.
 
@@ -77,6 +111,11 @@ def check_output_path(
         Allowed suffixes (lower case, with the dot).
     overwrite : bool
         Allow replacing an existing file that is not of the expected kind.
+    kind : str, optional
+        For NetCDF files: the kind this command writes (``"simulate"``,
+        ``"branch"``, ...). An existing NetCDF file whose
+        ``saltation_file_kind`` differs (or is missing) is refused unless
+        ``overwrite``.
 
     Raises
     ------
@@ -88,23 +127,45 @@ def check_output_path(
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"{option} must be a path, got {path!r}")
     text = os.fspath(path)
+    if isinstance(text, bytes):
+        raise TypeError(f"{option} must be a str path, got bytes {text!r}")
     if not text.strip():
         raise ValueError(f"{option} must name a file, got an empty path")
+    if "\0" in text:
+        raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
     p = Path(text).expanduser()
+    if text.endswith(("/", os.sep)) or p.name in ("", ".", ".."):
+        raise ValueError(f"{option} must name a file, not a folder; got {text!r}")
+    if len(p.name.encode("utf-8", "surrogateescape")) > NAME_MAX:
+        raise ValueError(f"{option} file name is longer than {NAME_MAX} bytes; got {text[:40]!r}...")
     suffix = p.suffix.lower()
     if suffix not in suffixes:
         raise ValueError(f"{option} must end in one of {', '.join(suffixes)}; got {text!r}")
-    if p.exists() or p.is_symlink():
-        mode = p.stat().st_mode if p.exists() else 0
+    try:
+        exists, link = p.exists(), p.is_symlink()
+    except OSError as exc:  # e.g. a path component that is a file, or too long a path
+        raise ValueError(f"{option} {text!r} cannot be used: {exc.strerror or exc}") from exc
+    if exists or link:
+        mode = p.stat().st_mode if exists else 0
         if stat.S_ISDIR(mode):
             raise ValueError(f"{option} {text!r} is a directory, not a file")
-        if p.exists() and not stat.S_ISREG(mode):
+        if exists and not stat.S_ISREG(mode):
             raise ValueError(f"{option} {text!r} is not a regular file (a device or pipe); give a file path")
+        if link and not exists:
+            raise ValueError(f"{option} {text!r} is a broken symbolic link; remove it or choose another path")
         if not overwrite and not _is_kind(p, suffix):
             raise ValueError(
                 f"{option} {text!r} exists and is not a {suffix} file written by saltation; "
                 "remove it, choose another path, or pass --overwrite"
             )
+        if not overwrite and kind is not None and suffix == ".nc":
+            held = file_kind(p)
+            if held != kind:
+                what = f"a {held!r} file" if held else "a NetCDF file not written by this version of saltation"
+                raise ValueError(
+                    f"{option} {text!r} exists and is {what}, not a {kind!r} file; "
+                    "remove it, choose another path, or pass --overwrite"
+                )
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         raise ValueError(f"{option} {text!r}: folder {str(folder)!r} does not exist; create it first")
@@ -123,6 +184,79 @@ def _is_kind(path: Path, suffix: str) -> bool:
     except OSError:
         return False
     return len(head) == 0 or head.startswith(signatures)
+
+
+def file_kind(path: str | os.PathLike[str]) -> str | None:
+    """The ``saltation_file_kind`` of a NetCDF file, or None (not NetCDF-4, unreadable, no such attribute)."""
+    try:
+        import h5netcdf
+
+        with h5netcdf.File(os.fspath(path), "r") as f:
+            value = f.attrs.get(KIND_ATTRIBUTE)
+    except Exception:  # any unreadable file is "not of this kind"
+        return None
+    if isinstance(value, bytes):
+        value = value.decode("utf-8", "replace")
+    return None if value is None else str(value)
+
+
+def check_output_dir(
+    path: str | os.PathLike[str],
+    *,
+    option: str = "--out",
+    contents: tuple[str, ...] = (),
+    overwrite: bool = False,
+) -> Path:
+    """Check an output folder before any work; return it (not created here).
+
+    The folder may exist (then it must be a writable directory) or not (then
+    its parent must be a writable directory). Files named in ``contents`` that
+    the folder already holds are checked with :func:`check_output_path` (their
+    suffix gives the kind: ``name.nc`` must be a NetCDF file).
+
+    Raises
+    ------
+    ValueError
+        One line naming ``option``.
+    """
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"{option} must be a path, got {path!r}")
+    text = os.fspath(path)
+    if not str(text).strip():
+        raise ValueError(f"{option} must name a folder, got an empty path")
+    if "\0" in str(text):
+        raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
+    p = Path(text).expanduser()
+    try:
+        exists = p.exists()
+    except OSError as exc:
+        raise ValueError(f"{option} {text!r} cannot be used: {exc.strerror or exc}") from exc
+    if exists:
+        if not p.is_dir():
+            raise ValueError(f"{option} {text!r} exists and is not a folder")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise ValueError(f"{option} folder {text!r} is not writable")
+        for name in contents:
+            target = p / name
+            if target.exists() or target.is_symlink():
+                suffix = Path(name).suffix.lower()
+                check_output_path(target, option=f"{option} ({name})", suffixes=(suffix,), overwrite=overwrite)
+        return p
+    parent = p.parent
+    if not parent.is_dir():
+        raise ValueError(f"{option} {text!r}: folder {str(parent)!r} does not exist; create it first")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{option} {text!r}: folder {str(parent)!r} is not writable")
+    return p
+
+
+def progress_enabled(quiet: bool = False, stream: Any = None) -> bool:
+    """Whether to draw a progress bar: not ``quiet`` and ``stream`` (stderr) is a terminal."""
+    stream = sys.stderr if stream is None else stream
+    try:
+        return not quiet and bool(stream.isatty())
+    except (AttributeError, ValueError):  # a closed or odd stream
+        return False
 
 
 @contextlib.contextmanager
@@ -161,11 +295,69 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
 
 
 def save_figure_atomic(fig: Figure, path: str | os.PathLike[str], **savefig_kwargs: Any) -> Path:
-    """Save ``fig`` to ``path`` atomically (format from the suffix); return the path."""
+    """Save ``fig`` to ``path`` atomically (format from the suffix); return the path.
+
+    PDF and PostScript embed TrueType (Type 42) fonts, which journals accept and
+    viewers render sharply, not matplotlib's default Type 3.
+    """
+    import matplotlib
+
     target = Path(path)
     fmt = target.suffix.lower().lstrip(".")
-    with atomic_path(target) as tmp:
+    with atomic_path(target) as tmp, matplotlib.rc_context({"pdf.fonttype": 42, "ps.fonttype": 42}):
         fig.savefig(tmp, format=fmt, **savefig_kwargs)
+    return target
+
+
+def write_text_atomic(text: str, path: str | os.PathLike[str]) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return target
+
+
+def ffmpeg_path() -> str | None:
+    """An ffmpeg executable for MP4 animations (on PATH, or the one imageio-ffmpeg ships), or None."""
+    import shutil
+
+    found = shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg
+
+        return str(imageio_ffmpeg.get_ffmpeg_exe())
+    except Exception:  # not installed, or its binary missing
+        return None
+
+
+def save_animation_atomic(animation: Any, path: str | os.PathLike[str], *, fps: int = 15, dpi: int = 100) -> Path:
+    """Save a :class:`matplotlib.animation.Animation` as GIF (pillow) or MP4 (ffmpeg), atomically."""
+    import matplotlib
+    from matplotlib import animation as manim
+
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix == ".gif":
+        writer: Any = manim.PillowWriter(fps=fps)
+    elif suffix == ".mp4":
+        exe = ffmpeg_path()
+        if exe is None:
+            raise ValueError("an .mp4 animation needs ffmpeg (pip install imageio-ffmpeg); write a .gif instead")
+        matplotlib.rcParams["animation.ffmpeg_path"] = exe
+        writer = manim.FFMpegWriter(fps=fps)
+    else:
+        raise ValueError(f"animation must end in one of {', '.join(ANIMATION_SUFFIXES)}; got {str(path)!r}")
+    with atomic_path(target) as tmp:
+        # The writer picks the format from the file name: give the temporary file the suffix.
+        named = tmp.with_name(tmp.name + suffix)
+        try:
+            animation.save(str(named), writer=writer, dpi=dpi)
+            os.replace(named, tmp)
+        finally:
+            with contextlib.suppress(OSError):
+                named.unlink()
     return target
 
 
@@ -180,7 +372,9 @@ def attribute_value(value: Any) -> Any:
     return json.dumps(value, default=str)
 
 
-def provenance_attributes(command: str, parameters: dict[str, Any] | None = None) -> dict[str, Any]:
+def provenance_attributes(
+    command: str, parameters: dict[str, Any] | None = None, *, kind: str | None = None
+) -> dict[str, Any]:
     """CF global attributes for a file written by ``command``, with every run parameter.
 
     Parameters
@@ -189,6 +383,9 @@ def provenance_attributes(command: str, parameters: dict[str, Any] | None = None
         What produced the file (the CLI command line or the API function).
     parameters : dict, optional
         Run parameters, stored as attributes (non-scalars as JSON).
+    kind : str, optional
+        The file kind (``saltation_file_kind``), checked by :func:`check_output_path`
+        before the file is overwritten.
     """
     from . import __version__
 
@@ -199,8 +396,11 @@ def provenance_attributes(command: str, parameters: dict[str, Any] | None = None
         "history": f"{now} {command} (saltation {__version__}, Python {sys.version.split()[0]})",
         "source": f"saltation {__version__}",
         "saltation_version": __version__,
-        "references": "D. A. Kurtze, J. A. Both and D. C. Hong, Surface instability in windblown sand",
+        "institution": "saltation (open-source toolkit)",
+        "references": PAPER_REFERENCE,
     }
+    if kind is not None:
+        attrs[KIND_ATTRIBUTE] = kind
     for key, value in (parameters or {}).items():
         attrs.setdefault(str(key), attribute_value(value))
     return attrs

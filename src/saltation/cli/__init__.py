@@ -1,8 +1,10 @@
 """Command-line interface: parses arguments and calls the public API, nothing more.
 
 Every subcommand lives in its own module ``_<name>.py`` and is listed in
-:data:`COMMANDS`. Bad input prints one line on stderr and exits with status 2;
-a numerical failure prints one line and exits with status 1; Ctrl-C exits 130.
+:data:`COMMANDS`. Exit status: 0 success; 2 bad input (one line on stderr,
+nothing written); 1 a numerical failure, an unreachable Dask scheduler or a
+failed write (one line); 130 after Ctrl-C (what was computed is kept), in text
+and ``--json`` mode alike. Shared options and output rules: :mod:`._common`.
 """
 
 from __future__ import annotations
@@ -51,6 +53,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except SaltationError as exc:
         click.echo(f"saltation: numerical failure: {_one_line(str(exc))}", err=True)
+        return 1
+    except ConnectionError as exc:
+        click.echo(f"saltation: connection error: {_one_line(str(exc))}", err=True)
+        return 1
+    except OSError as exc:
+        # A write that failed mid-way (disk full, folder removed): the old file is intact.
+        click.echo(f"saltation: error writing output: {_one_line(str(exc))}", err=True)
         return 1
     except KeyboardInterrupt:
         click.echo("saltation: interrupted", err=True)

@@ -1,15 +1,29 @@
-"""Options and output helpers shared by the subcommands."""
+"""Options and output helpers shared by the subcommands.
+
+Conventions every command that writes files follows (``simulate``, ``branch``,
+``reproduce``, and new ones such as ``lattice`` or the 2D commands):
+
+* decorate with :data:`overwrite_option` and :data:`quiet_option`;
+* before any work, call :func:`check_outputs` (or
+  :func:`saltation._output.check_output_path` per file) with the command's kind;
+* draw progress bars only if :func:`show_progress` says so (stderr is a
+  terminal and not ``--quiet``), print "wrote ..." lines with :func:`note`;
+* after Ctrl-C, write what was computed, then ``raise click.exceptions.Exit(130)``
+  (also in ``--json`` mode, after printing the JSON).
+"""
 
 from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 import click
 import numpy as np
 
+from .._output import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, check_output_path, progress_enabled
 from ..models import MODELS
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -44,6 +58,71 @@ def out_option(help: str) -> Callable[[F], F]:
 def plot_option(help: str) -> Callable[[F], F]:
     """``--plot``: a figure file to write (format from the suffix)."""
     return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help=help)
+
+
+overwrite_option = click.option(
+    "--overwrite",
+    "overwrite",
+    is_flag=True,
+    help="Replace existing output files even if another command or program wrote them.",
+)
+
+quiet_option = click.option(
+    "--quiet", "-q", "quiet", is_flag=True, help="No progress bar and no notes; only results and errors."
+)
+
+
+def animate_option(help: str) -> Callable[[F], F]:
+    """``--animate``: an animation file to write (GIF, or MP4 with ffmpeg)."""
+    return click.option("--animate", "animate", type=click.Path(dir_okay=False), default=None, help=help)
+
+
+def check_outputs(
+    *,
+    kind: str,
+    overwrite: bool,
+    out: str | None = None,
+    plot: str | None = None,
+    animate: str | None = None,
+) -> None:
+    """Check ``--out`` (NetCDF of ``kind``), ``--plot`` and ``--animate`` before any work.
+
+    Raises a one-line ValueError (exit status 2) for a bad path, an existing file
+    of another kind (unless ``overwrite``) or two options naming one file.
+    """
+    given = {"--out": out, "--plot": plot, "--animate": animate}
+    if out is not None:
+        check_output_path(out, option="--out", suffixes=(".nc",), overwrite=overwrite, kind=kind)
+    if plot is not None:
+        check_output_path(plot, option="--plot", suffixes=FIGURE_SUFFIXES, overwrite=overwrite)
+    if animate is not None:
+        check_output_path(animate, option="--animate", suffixes=ANIMATION_SUFFIXES, overwrite=overwrite)
+        if animate.lower().endswith(".mp4"):
+            from .._output import ffmpeg_path
+
+            if ffmpeg_path() is None:
+                raise ValueError("--animate .mp4 needs ffmpeg (pip install imageio-ffmpeg); give a .gif instead")
+    seen: dict[str, str] = {}
+    for option, path in given.items():
+        if path is None:
+            continue
+        key = os.path.realpath(os.path.expanduser(path))
+        if key in seen:
+            raise ValueError(f"{option} and {seen[key]} name the same file {path!r}; give two paths")
+        seen[key] = option
+
+
+def show_progress(quiet: bool, requested: bool | None = None) -> bool:
+    """Progress bar: as ``requested`` (``--progress/--no-progress``), else when stderr is a terminal; never if quiet."""
+    if quiet:
+        return False
+    return progress_enabled() if requested is None else bool(requested)
+
+
+def note(message: str, quiet: bool, *, err: bool = False) -> None:
+    """Print an informational line unless ``--quiet``."""
+    if not quiet:
+        click.echo(message, err=err)
 
 
 def _plain(value: Any) -> Any:

@@ -6,16 +6,18 @@ import click
 
 from .. import linear as lin
 from ..models import get_model
-from ._common import emit_json, flux_option, json_option, model_option, plot_option
+from ._common import check_outputs, emit_json, flux_option, json_option, model_option, overwrite_option, plot_option
 
 
 @click.command()
 @model_option
 @flux_option("Flux J (> 0): also report the unstable band(s).")
 @json_option
-@plot_option("Write the J–k diagram (PNG/PDF).")
-def linear(model: str, J: float | None, as_json: bool, plot: str | None) -> None:
+@plot_option("Write the J–k diagram, and with --J sigma(k), omega(k) and the 2D growth-rate map (PNG/PDF/SVG).")
+@overwrite_option
+def linear(model: str, J: float | None, as_json: bool, plot: str | None, overwrite: bool) -> None:
     """Linear stability of the flat bed: critical point, bands, velocities."""
+    check_outputs(kind="linear", overwrite=overwrite, plot=plot)
     if J is not None:
         stability = lin.linear_stability(get_model(model, J))
         result = stability.to_dict()

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import click
 
+from ._common import note, overwrite_option, quiet_option
+
 
 @click.command()
 @click.option(
@@ -27,31 +29,52 @@ import click
     help="The paper's TeX source, for the printed values in the report [default: $SALTATION_PAPER, "
     "else shared/paper/ beside the working directory or the checkout].",
 )  # fmt: skip
-@click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars.")
+@click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars (they show only on a terminal).")
+@overwrite_option
+@quiet_option
 def reproduce(
-    out: str, quick: bool, workers: int | None, scheduler: str | None, paper: str | None, no_progress: bool
+    out: str,
+    quick: bool,
+    workers: int | None,
+    scheduler: str | None,
+    paper: str | None,
+    no_progress: bool,
+    overwrite: bool,
+    quiet: bool,
 ) -> None:
     """Rerun the paper's numerical study: sweeps, theory, Figures 2–6, report.
 
     Both saltation relations at J = 4.62 ... 4.80 with wave numbers spanning each
     unstable band, integrated to steady state from a sinusoid and cross-checked
     against the travelling-ripple solver; writes OUT/reproduction.nc,
-    OUT/figures/*.png|pdf and OUT/report.md|html.
+    OUT/figures/*.png|pdf and OUT/report.md|html. A --scheduler that does not
+    answer within 5 s is a connection error (exit status 1) before anything is
+    written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
     """
+    from ..reproduce import check_outputs
     from ..reproduce import reproduce as run
 
     start = time.perf_counter()
     if paper is not None and not Path(paper).is_file():
         raise ValueError(f"--paper must name the paper's TeX file; got {paper!r}, which does not exist")
-    result = run(out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not no_progress)
+    if scheduler is not None and not scheduler.strip():
+        raise ValueError("--scheduler must be a Dask scheduler address such as tcp://host:8786, got ''")
+    try:
+        check_outputs(out, quick=quick, overwrite=overwrite)
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("out ", "--out ", 1)) from exc
+    # Bars appear only on a terminal (SweepProgress decides); the one-line summaries unless quiet.
+    progress = not (quiet or no_progress)
+    result = run(
+        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=progress, overwrite=overwrite
+    )
     wall = time.perf_counter() - start
     for name in ("dataset", "report.md", "report.html"):
-        click.echo(f"wrote {result.files[name]}")
+        note(f"wrote {result.files[name]}", quiet)
     n_fig = sum(1 for k in result.files if k.endswith((".png", ".pdf")))
     if n_fig:
-        click.echo(
-            f"wrote {n_fig} figure files in {result.files[next(k for k in result.files if k.endswith('.png'))].parent}"
-        )
-    click.echo(f"reproduction {result.status} in {wall:.1f} s")
+        folder = result.files[next(k for k in result.files if k.endswith(".png"))].parent
+        note(f"wrote {n_fig} figure files in {folder}", quiet)
+    note(f"reproduction {result.status} in {wall:.1f} s", quiet)
     if result.status != "complete":
         click.echo("some points failed; see the report's 'Points that failed'", err=True)

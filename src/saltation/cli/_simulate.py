@@ -2,13 +2,30 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
 from ..models import get_model
 from ..simulation import INITS, METHODS, SteadyStateCriterion, simulate
-from ._common import emit_json, flux_option, json_option, model_option, out_option, plot_option, wavenumber_option
+from ._common import (
+    animate_option,
+    check_outputs,
+    emit_json,
+    flux_option,
+    json_option,
+    model_option,
+    note,
+    out_option,
+    overwrite_option,
+    plot_option,
+    quiet_option,
+    show_progress,
+    wavenumber_option,
+)
+
+#: Profiles stored for the kymograph and the animation unless --snapshots says otherwise.
+DEFAULT_PICTURE_SNAPSHOTS = 200
+#: First interval between stored profiles of a run without --t-end (L0^2/D); doubled as needed.
+FIRST_SNAPSHOT_INTERVAL = 0.05
 
 
 @click.command()
@@ -23,6 +40,13 @@ from ._common import emit_json, flux_option, json_option, model_option, out_opti
 @click.option("--seed", type=int, default=None, help="Seed of the random initial profile.")
 @click.option("--t-end", "t_end", type=float, default=None, help="Latest time (L0^2/D).")
 @click.option(
+    "--snapshots",
+    "n_snapshots",
+    type=click.IntRange(min=2, max=100_000),
+    default=None,
+    help="Store N evenly spaced profiles (default 200 with --plot/--animate, else one per steady-state check).",
+)
+@click.option(
     "--steady-tol",
     type=float,
     default=SteadyStateCriterion.steady_tol,
@@ -32,7 +56,10 @@ from ._common import emit_json, flux_option, json_option, model_option, out_opti
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
 @json_option
 @out_option("Write the run as NetCDF (.nc).")
-@plot_option("Write kymograph + profile (PNG/PDF).")
+@plot_option("Write kymograph + profile (PNG/PDF/SVG).")
+@animate_option("Write the bed's evolution as an animation (.gif, or .mp4 with ffmpeg).")
+@overwrite_option
+@quiet_option
 def simulate_command(
     model: str,
     J: float,
@@ -44,25 +71,41 @@ def simulate_command(
     amplitude: float | None,
     seed: int | None,
     t_end: float | None,
+    n_snapshots: int | None,
     steady_tol: float,
     progress: bool | None,
     as_json: bool,
     out: str | None,
     plot: str | None,
+    animate: str | None,
+    overwrite: bool,
+    quiet: bool,
 ) -> None:
-    """Simulate h_t = h_xx + J(dxi/dx - 1) until the ripple is steady."""
+    """Simulate h_t = h_xx + J(dxi/dx - 1) until the ripple is steady.
+
+    Every output path is checked before the run; files are written atomically,
+    also after Ctrl-C (then the exit status is 130, in --json mode too).
+    """
+    check_outputs(kind="simulate", overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
     if k is None:
         from ..linear import critical_point
 
         k = critical_point(m).k_c
-    if progress is None:
-        progress = sys.stderr.isatty()
+    progress = show_progress(quiet, progress)
+    if n_snapshots is None and (plot is not None or animate is not None):
+        n_snapshots = DEFAULT_PICTURE_SNAPSHOTS
+    snapshots: dict = {}
+    if n_snapshots is not None:
+        # With --t-end the interval is exact; else it starts short and doubles as the run goes on.
+        interval = t_end / (n_snapshots - 1) if t_end is not None and t_end > 0 else FIRST_SNAPSHOT_INTERVAL
+        snapshots = {"snapshot_interval": interval, "max_snapshots": n_snapshots}
     if method == "paper" and t_end is None:
         # The explicit scheme needs ~1e6 steps per steady state [KBH Sec. V]: say so before it starts.
-        click.echo(
+        note(
             "note: the paper's explicit scheme takes ~1e6 steps to a steady state (minutes to hours); "
             "give --t-end to bound it, Ctrl-C keeps what was computed",
+            quiet,
             err=True,
         )
     result = simulate(
@@ -77,6 +120,7 @@ def simulate_command(
         t_end=t_end,
         steady_tol=steady_tol,
         progress=progress,
+        **snapshots,
     )
     # Written even after Ctrl-C: simulate returns the partial result then.
     if out is not None:
@@ -85,6 +129,10 @@ def simulate_command(
         from ..figures import save_figure, simulation_figure
 
         save_figure(simulation_figure(result), plot)
+    if animate is not None:
+        from ..figures import save_simulation_animation
+
+        save_simulation_animation(result, animate)
     d = result.diagnostics
     if as_json:
         d.update(
@@ -100,7 +148,11 @@ def simulate_command(
             d["out"] = out
         if plot is not None:
             d["plot"] = plot
+        if animate is not None:
+            d["animate"] = animate
         emit_json(d)
+        if result.status.name == "INTERRUPTED":
+            raise click.exceptions.Exit(130)
         return
     click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {result.message}")
     click.echo(f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s)")
@@ -110,9 +162,9 @@ def simulate_command(
     click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
     if d["folded"]:
         click.echo("the landing map folded during the run (spectral accuracy reduced)")
-    for path in (out, plot):
+    for path in (out, plot, animate):
         if path is not None:
-            click.echo(f"wrote {path}")
+            note(f"wrote {path}", quiet)
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
 

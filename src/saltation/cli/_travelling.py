@@ -7,7 +7,20 @@ from typing import Any
 import click
 
 from ..models import get_model
-from ._common import emit_json, flux_option, json_option, model_option, out_option, plot_option, wavenumber_option
+from ._common import (
+    check_outputs,
+    emit_json,
+    flux_option,
+    json_option,
+    model_option,
+    note,
+    out_option,
+    overwrite_option,
+    plot_option,
+    quiet_option,
+    show_progress,
+    wavenumber_option,
+)
 
 _J_OPTION = flux_option("Flux J (> J_c).", required=True)
 _MODES_OPTION = click.option(
@@ -95,8 +108,10 @@ def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, as_json: 
 @click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
 @out_option("Write the branch (.nc).")
-@plot_option("Write a branch figure.")
+@plot_option("Write a branch figure (PNG/PDF/SVG).")
 @json_option
+@overwrite_option
+@quiet_option
 def branch(
     model: str,
     J: float,
@@ -107,9 +122,17 @@ def branch(
     out: str | None,
     plot: str | None,
     as_json: bool,
+    overwrite: bool,
+    quiet: bool,
 ) -> None:
-    """Follow the ripple family at fixed J in k by pseudo-arclength continuation."""
+    """Follow the ripple family at fixed J in k by pseudo-arclength continuation.
+
+    Output paths are checked before any work; Ctrl-C writes the points found so
+    far and exits with status 130.
+    """
     from ..travelling import continue_branch
+
+    check_outputs(kind="branch", overwrite=overwrite, out=out, plot=plot)
 
     start, stop = k_range if k_range is not None else (None, None)
     b = continue_branch(
@@ -120,10 +143,12 @@ def branch(
         n_points=n_points,
         n_modes=n_modes,
         stability=not no_stability,
-        progress=not as_json,
+        progress=show_progress(quiet or as_json),
     )
     if out is not None:
-        b.to_dataset().to_netcdf(out, engine="h5netcdf")
+        from .._output import write_dataset
+
+        write_dataset(b.to_dataset(), out)
     if plot is not None:
         from ..figures import branch_figure, save_figure
 
@@ -133,13 +158,16 @@ def branch(
         result: dict[str, Any] = dict(d)
         result.update(model=model, J=J, status=b.status.name, message=b.message, points=len(b), out=out, plot=plot)
         emit_json(result)
+        if b.status.name == "INTERRUPTED":
+            raise click.exceptions.Exit(130)
         return
     click.echo(f"{len(b)} points; {b.message}")
     stable = d.get("stable")
     for i in range(len(b)):
         flag = "" if stable is None else ("  stable" if stable[i] else "  unstable")
         click.echo(f"  k = {d['k'][i]:.6f}  a1 = {d['a1'][i]:.6g}  v = {d['phase_velocity'][i]: .6g}{flag}")
-    if out is not None:
-        click.echo(f"wrote {out}")
-    if plot is not None:
-        click.echo(f"wrote {plot}")
+    for path in (out, plot):
+        if path is not None:
+            note(f"wrote {path}", quiet)
+    if b.status.name == "INTERRUPTED":
+        raise click.exceptions.Exit(130)

@@ -16,8 +16,14 @@ from ._paper import (
     plot_sweep_quantity,
     save_paper_figures,
 )
-from ._simulation import plot_final_profile, plot_kymograph, simulation_figure
-from ._stability import plot_growth_rate, plot_neutral_curve, stability_diagram
+from ._simulation import (
+    animate_simulation,
+    plot_final_profile,
+    plot_kymograph,
+    save_simulation_animation,
+    simulation_figure,
+)
+from ._stability import plot_frequency, plot_growth_map, plot_growth_rate, plot_neutral_curve, stability_diagram
 from ._travelling import branch_figure, plot_branch_profiles, plot_eckhaus_diagram, travelling_diagram
 
 __all__ = [
@@ -31,5 +37,11 @@ __all__ = [
     "stability_diagram",
 ]
 __all__ += ["figure6", "jk_diagram", "paper_figures", "plot_a11_sides", "plot_jk_diagram", "plot_sweep_quantity"]
-__all__ += ["save_paper_figures"]
+__all__ += [
+    "save_paper_figures",
+    "animate_simulation",
+    "save_simulation_animation",
+    "plot_frequency",
+    "plot_growth_map",
+]
 __all__ += ["branch_figure", "plot_branch_profiles", "plot_eckhaus_diagram", "travelling_diagram"]

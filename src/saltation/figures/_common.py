@@ -27,11 +27,15 @@ def axes_or_new(ax: Axes | None) -> Axes:
 
 
 def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
-    """Write ``fig`` to ``path``; the format follows the suffix (png, pdf or svg)."""
+    """Write ``fig`` to ``path`` atomically; the format follows the suffix (png, pdf or svg).
+
+    PDFs embed Type 42 (TrueType) fonts (see :func:`saltation._output.save_figure_atomic`).
+    """
+    from .._output import save_figure_atomic
+
     path = Path(path)
     suffix = path.suffix.lower().lstrip(".")
     if suffix not in FORMATS:
         raise ValueError(f"plot file must end in one of {', '.join('.' + f for f in FORMATS)}; got {str(path)!r}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
+    return save_figure_atomic(fig, path, dpi=dpi)

@@ -45,6 +45,11 @@ def fmt(value: Any) -> str:
     return "—" if not math.isfinite(v) else f"{v:.{DIGITS}g}"
 
 
+def _kdim(ds: xr.Dataset) -> str:
+    """The third dimension of a study: ``band_fraction`` (or ``k`` for a grid of wave numbers)."""
+    return str(ds.wavenumber.dims[2])
+
+
 def _wrap(d: np.ndarray) -> np.ndarray:
     return (d + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -86,7 +91,7 @@ def deviation_orders(ds: xr.Dataset, theory: str = "series") -> dict[str, dict[s
             if tvar not in ds:
                 continue
             d = _difference(numerics(ds, key), ds[tvar], key).sel(model=m)
-            rms = np.sqrt((d**2).mean("k", skipna=True))
+            rms = np.sqrt((d**2).mean(_kdim(ds), skipna=True))
             dev = np.asarray(rms, dtype=float)
             ok = np.isfinite(dev) & (dev > 0) & np.isfinite(x)
             slope = float(np.polyfit(x[ok], np.log(dev[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
@@ -223,7 +228,7 @@ def write_report(
     doc.p(
         f"saltation {ds.attrs.get('saltation_version', '?')}, written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC"
         f"{' (quick grid)' if ds.attrs.get('quick') else ''}. Relations: {', '.join(_label(m) for m in models)}; "
-        f"J = {', '.join(fmt(j) for j in np.asarray(ds.J))}; {ds.sizes['k']} wave numbers across each unstable "
+        f"J = {', '.join(fmt(j) for j in np.asarray(ds.J))}; {ds.sizes[_kdim(ds)]} wave numbers across each unstable "
         f"band; tasks: {ds.attrs.get('tasks', '')}."
     )
     for s in sweeps:
@@ -301,8 +306,8 @@ def _comparison_tables(doc: _Doc, ds: xr.Dataset, models: list[str], printed: Ma
             rows = []
             for J in np.asarray(sub.J):
                 pt = sub.sel(J=J)
-                for n in range(sub.sizes["k"]):
-                    p = pt.isel(k=n)
+                for n in range(sub.sizes[_kdim(ds)]):
+                    p = pt.isel({_kdim(ds): n})
                     eps = float(p.eps) if "eps" in p.coords else float("nan")
                     q = float(p.q) if "q" in p.coords else float("nan")
                     row = [fmt(J), fmt(float(p.wavenumber)), fmt(q)]
@@ -401,7 +406,7 @@ def _failures(doc: _Doc, ds: xr.Dataset) -> None:
     doc.h(2, "Points that failed")
     rows = []
     for idx in np.argwhere(np.asarray(failed)):
-        p = ds.isel(model=idx[0], J=idx[1], k=idx[2])
+        p = ds.isel({"model": idx[0], "J": idx[1], _kdim(ds): idx[2]})
         rows.append([str(p.model.item()), fmt(p.J), fmt(float(p.wavenumber)), str(p.error.item())])
     doc.table(["relation", "J", "k", "error"], rows)
 

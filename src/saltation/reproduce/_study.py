@@ -142,7 +142,7 @@ def theory_at_points(ds: xr.Dataset, series: dict[str, Any]) -> xr.Dataset:
                 out["r3"][i, j, n] = s.r3(e, qq)
                 out["theta2"][i, j, n] = np.pi * s.theta2_over_pi(e, qq)
                 out["theta3"][i, j, n] = np.pi * s.theta3_over_pi(e, qq)
-    dims = ("model", "J", "k")
+    dims = tuple(str(d) for d in ds.wavenumber.dims)
     ds = ds.assign_coords(eps=(dims, eps), q=(dims, q))
     for name, values in out.items():
         ds[f"series_{name}"] = (
@@ -150,6 +150,9 @@ def theory_at_points(ds: xr.Dataset, series: dict[str, Any]) -> xr.Dataset:
             values,
             {"source": "weakly nonlinear expansion, saltation.weakly_nonlinear.series"},
         )
+    from .._metadata import annotate
+
+    annotate(ds)
     return ds
 
 
@@ -182,6 +185,57 @@ class Reproduction:
     message: str = ""
 
 
+#: Files ``reproduce`` writes into its output folder (checked before any work).
+OUTPUT_FILES = ("reproduction.nc", "eckhaus.nc", "report.md", "report.html")
+#: Kind of the NetCDF files (``saltation_file_kind``).
+FILE_KIND = "reproduction"
+
+
+def _held_grid(path: Path) -> str | None:
+    """The grid id of the Zarr store at ``path``, or None if there is no complete store."""
+    import zarr
+
+    try:
+        held = zarr.open_group(str(path), mode="r").attrs.get("grid_id")
+    except Exception:  # a missing or half-created store holds no grid
+        return None
+    return None if held is None else str(held)
+
+
+def check_outputs(out: str | Path, *, quick: bool = False, overwrite: bool = False) -> dict[str, bool]:
+    """Check the output folder of :func:`reproduce` before any work; return which stores to start afresh.
+
+    Raises ValueError (one line, naming ``out``) for a folder that cannot be
+    written, a file in it of another kind, or a sweep store of another grid (an
+    earlier ``--quick`` run, say), unless ``overwrite``.
+    """
+    from .._output import check_output_dir
+
+    out = check_output_dir(out, option="out", contents=OUTPUT_FILES, overwrite=overwrite)
+    for name in OUTPUT_FILES:
+        target = out / name
+        if target.is_file() and name.endswith(".nc") and not overwrite:
+            from .._output import file_kind
+
+            held = file_kind(target)
+            if held not in (FILE_KIND, "sweep"):
+                raise ValueError(
+                    f"out {str(target)!r} exists and is {'a ' + repr(held) if held else 'not a reproduction'} file; "
+                    "choose another folder or pass --overwrite"
+                )
+    fresh = {}
+    for name, grid in (("points", points_grid(quick=quick)), ("eckhaus", eckhaus_grid(quick=quick))):
+        store = out / "sweeps" / f"{name}.zarr"
+        held = _held_grid(store) if store.exists() else None
+        fresh[name] = held is not None and held != grid.grid_id
+        if fresh[name] and not overwrite:
+            raise ValueError(
+                f"out {str(out)!r} holds a {name} sweep of another grid (a {'full' if quick else '--quick'} run?); "
+                "choose another folder, or pass --overwrite to recompute it"
+            )
+    return fresh
+
+
 def reproduce(
     out: str | Path = "reproduction",
     *,
@@ -192,8 +246,12 @@ def reproduce(
     figures: bool = True,
     paper: str | Path | None = None,
     errata: str | Path | None = None,
+    overwrite: bool = False,
 ) -> Reproduction:
     """Rerun the paper's numerical study and write dataset, figures and report into ``out``.
+
+    Everything is checked first (the folder, its files, the sweeps it holds, the
+    scheduler), so a bad argument costs nothing and creates nothing.
 
     Parameters
     ----------
@@ -204,35 +262,69 @@ def reproduce(
     workers : int, optional
         Local worker processes (default: the machine's cores).
     scheduler : str or distributed.Client, optional
-        Run the sweeps on this Dask cluster instead.
+        Run the sweeps on this Dask cluster instead (``pip install saltation[cluster]``).
+        An address that does not answer within
+        :data:`saltation.sweeps.SCHEDULER_TIMEOUT` seconds raises ConnectionError.
     progress : bool
-        Progress bars and summaries on stderr.
+        Progress bars (only when stderr is a terminal) and summaries on stderr.
     figures : bool
         Draw Figures 2–6 and the J–k diagram (PNG and PDF).
     paper : path, optional
-        The paper's TeX source, for the table of printed values (default: looked up
-        in ``shared/paper`` next to the working directory; omitted if absent).
+        The paper's TeX source, for the table of printed values (default: the
+        printed values shipped with the package, see :mod:`saltation.reproduce`).
     errata : path, optional
-        ``docs/errata.md`` (default: looked up; omitted if absent).
+        An errata file in the format of ``docs/errata.md`` (default: the one shipped with the package).
+    overwrite : bool
+        Replace files of another kind in ``out`` and recompute sweeps of another grid.
     """
+    from ..sweeps import DaskExecutor
+
+    if workers is not None:
+        from .._validation import check_integer
+
+        workers = check_integer("workers", workers)
+    fresh = check_outputs(out, quick=quick, overwrite=overwrite)
+    out = Path(out)
+    # One connection for both sweeps, made before any file exists.
+    executor = DaskExecutor(scheduler) if isinstance(scheduler, str) else None
+    try:
+        return _reproduce(out, quick, workers, scheduler, executor, progress, figures, paper, errata, fresh)
+    finally:
+        if executor is not None:
+            executor.close()
+
+
+def _reproduce(
+    out: Path,
+    quick: bool,
+    workers: int | None,
+    scheduler: Any,
+    executor: Any,
+    progress: bool,
+    figures: bool,
+    paper: str | Path | None,
+    errata: str | Path | None,
+    fresh: dict[str, bool],
+) -> Reproduction:
+    from .._output import provenance_attributes
     from ._report import write_report
 
-    out = Path(out)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     grid = points_grid(quick=quick)
-    res = run_sweep(grid, out / "sweeps", name="points", workers=workers, scheduler=scheduler, progress=progress)
+    where = {"workers": workers, "scheduler": scheduler if executor is None else None, "executor": executor}
+    res = run_sweep(grid, out / "sweeps", name="points", progress=progress, overwrite=fresh["points"], **where)
     timings["points sweep"] = time.perf_counter() - t0
     sweeps = [res]
     eck = None
     if _available("travelling"):
         t = time.perf_counter()
         eres = run_sweep(
-            eckhaus_grid(quick=quick), out / "sweeps", name="eckhaus", workers=workers, scheduler=scheduler,
-            progress=progress,
+            eckhaus_grid(quick=quick), out / "sweeps", name="eckhaus", progress=progress,
+            overwrite=fresh["eckhaus"], **where,
         )  # fmt: skip
         timings["eckhaus sweep"] = time.perf_counter() - t
-        eck = eres.dataset.isel(k=0, drop=True)
+        eck = eres.dataset.isel(band_fraction=0, drop=True)
         sweeps.append(eres)
     t = time.perf_counter()
     series: dict[str, Any] = {}
@@ -242,13 +334,18 @@ def reproduce(
 
         series = theory_series(MODELS)
         ds = theory_at_points(ds, series)
+    parameters: dict[str, Any] = {"quick": int(quick), "fluxes": list(grid.J), "n_wavenumbers": len(grid.k_coordinate)}
     for m in MODELS:
         crit = lin.critical_point(m)
-        ds.attrs[f"k_c_{m}"], ds.attrs[f"J_c_{m}"] = crit.k_c, crit.J_c
-    ds.attrs["quick"] = int(quick)
+        parameters[f"k_c_{m}"], parameters[f"J_c_{m}"] = crit.k_c, crit.J_c
+    command = f"saltation reproduce --out {out}{' --quick' if quick else ''}"
+    ds.attrs.update(provenance_attributes(command, parameters, kind=FILE_KIND))
+    ds.attrs["title"] = "Surface instability in windblown sand: reproduction of the numerical study"
     timings["theory"] = time.perf_counter() - t
     files: dict[str, Path] = {"dataset": write_netcdf(ds, out / "reproduction.nc")}
     if eck is not None:
+        eck.attrs.update(provenance_attributes(command, parameters, kind=FILE_KIND))
+        eck.attrs["title"] = "Exact Eckhaus bands (Bloch stability of travelling ripples)"
         files["eckhaus dataset"] = write_netcdf(eck, out / "eckhaus.nc")
     t = time.perf_counter()
     figure_files: dict[str, Path] = {}

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -19,56 +18,71 @@ __all__ = ["result_to_dataset", "write_netcdf", "open_simulation"]
 
 #: NetCDF engine; h5netcdf needs no netCDF C library.
 ENGINE: Literal["h5netcdf"] = "h5netcdf"
-
-
-def _attribute(value: Any) -> Any:
-    # NetCDF attributes hold numbers and strings only.
-    if value is None:
-        return "none"
-    if isinstance(value, bool | np.bool_):
-        return int(value)
-    if isinstance(value, int | float | str | np.integer | np.floating):
-        return value
-    return json.dumps(value, default=str)
+#: ``saltation_file_kind`` of a simulation's file.
+FILE_KIND = "simulate"
 
 
 def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> xr.Dataset:
-    """Profiles ``h(time, x)``, diagnostics over time and all parameters as attributes."""
+    """Profiles ``h(snapshot_time, x)``, diagnostics over ``time`` and all parameters, CF-style.
+
+    Every variable has ``long_name`` and ``units`` (``"1"`` with a ``scale``
+    attribute for the model's units, see :mod:`saltation._metadata`); the
+    status is an integer with ``flag_values``/``flag_meanings``; the global
+    attributes carry the provenance and every run parameter.
+    """
     import xarray as xr
+
+    from .._metadata import annotate
+    from .._output import attribute_value, provenance_attributes
+    from ._result import SimulationStatus
 
     n_modes = result.final_coefficients.size
     n = 2 * n_modes if n_points is None else int(n_points)
     x = np.arange(n) * (result.length / n)
     h = to_grid(result.snapshots, n) if result.snapshots.size else np.zeros((0, n))
+    statuses = list(SimulationStatus)
     ds = xr.Dataset(
         {
-            "h": (("snapshot_time", "x"), h, {"long_name": "height", "units": "L0/b"}),
-            "a1": (("time",), result.a1, {"long_name": "fundamental amplitude", "units": "L0/b"}),
-            "phase": (("time",), result.phase, {"long_name": "unwrapped phase phi of the fundamental"}),
+            "h": (("snapshot_time", "x"), h),
+            "a1": (("time",), result.a1),
+            "phase": (("time",), result.phase),
             "phase_velocity": (
                 ("time",),
                 result.phase_velocity,
-                {"long_name": "phase drift velocity over the window ending here", "units": "D/L0"},
+                {"long_name": "phase velocity v of the ripple over the window ending here (positive downwind)"},
             ),
-            "mean_height": (("time",), result.mean_height, {"units": "L0/b"}),
+            "mean_height": (("time",), result.mean_height),
             "final_real": (("mode",), result.final_coefficients.real),
             "final_imag": (("mode",), result.final_coefficients.imag),
+            "status": (
+                (),
+                np.int8(int(result.status)),
+                {
+                    "long_name": "how the run ended",
+                    "units": "1",
+                    "flag_values": np.array([int(s) for s in statuses], dtype=np.int8),
+                    "flag_meanings": " ".join(s.name.lower() for s in statuses),
+                },
+            ),
         },
         coords={
-            "time": ("time", result.times, {"units": "L0^2/D"}),
-            "snapshot_time": ("snapshot_time", result.snapshot_times, {"units": "L0^2/D"}),
-            "x": ("x", x, {"units": "L0"}),
+            "time": ("time", result.times),
+            "snapshot_time": ("snapshot_time", result.snapshot_times),
+            "x": ("x", x),
             "mode": ("mode", np.arange(n_modes)),
         },
     )
-    attrs = {key: _attribute(value) for key, value in result.parameters.items()}
-    attrs.update({f"diag_{key}": _attribute(value) for key, value in result.diagnostics.items()})
+    annotate(ds)
+    parameters = dict(result.parameters)
+    parameters.update({f"diag_{key}": value for key, value in result.diagnostics.items()})
+    attrs = provenance_attributes("saltation.simulation.simulate", parameters, kind=FILE_KIND)
     attrs.update(
+        title=f"saltation: simulation of the {result.parameters.get('model')} model",
         status=result.status.name.lower(),
         message=result.message,
         length=result.length,
         evaluations=result.evaluations,
-        min_landing_slope=result.min_landing_slope,
+        min_landing_slope=attribute_value(result.min_landing_slope),
         wall_time=result.wall_time,
     )
     ds.attrs.update(attrs)
@@ -76,11 +90,13 @@ def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> 
 
 
 def write_netcdf(result: SimulationResult, path: str | Path, n_points: int | None = None) -> Path:
-    """Write the result's dataset to ``path`` (NetCDF-4 via h5netcdf)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    result_to_dataset(result, n_points).to_netcdf(path, engine=ENGINE)
-    return path
+    """Write the result's dataset to ``path`` (NetCDF-4 via h5netcdf), atomically.
+
+    The folder must exist (see :func:`saltation._output.check_output_path`).
+    """
+    from .._output import write_dataset
+
+    return write_dataset(result_to_dataset(result, n_points), Path(path))
 
 
 def open_simulation(path: str | Path) -> xr.Dataset:

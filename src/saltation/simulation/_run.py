@@ -108,6 +108,7 @@ def simulate(
     max_steps: int = SteadyStateCriterion.max_steps,
     options: Any = None,
     max_snapshots: int = DEFAULT_MAX_SNAPSHOTS,
+    snapshot_interval: float | None = None,
     progress: bool = False,
 ) -> SimulationResult:
     """Integrate :math:`h_t = h_{xx} + J(d\\xi/dx - 1)` [KBH eq. 8] on a periodic domain.
@@ -142,6 +143,12 @@ def simulate(
         Options of the scheme.
     max_snapshots : int
         Most profile snapshots kept (thinned evenly when exceeded).
+    snapshot_interval : float, optional
+        Store profiles at exactly t = 0, dt, 2 dt, ... (units of L0^2/D): the
+        steps are shortened to land on those times, so a kymograph is evenly
+        sampled. When more than ``max_snapshots`` accrue, every other one is
+        dropped and the interval doubled (still evenly spaced). Default: a
+        profile at every steady-state check.
     progress : bool
         Show a tqdm progress bar (on stderr) over simulated time.
 
@@ -165,6 +172,8 @@ def simulate(
     )
     t_stop = criterion.max_time if t_end is None else check_positive("t_end", t_end)
     max_snapshots = check_integer("max_snapshots", max_snapshots, minimum=2)
+    if snapshot_interval is not None:
+        snapshot_interval = check_positive("snapshot_interval", snapshot_interval)
     if seed is not None:
         seed = check_integer("seed", seed, minimum=0)
     if not isinstance(progress, bool):
@@ -217,7 +226,7 @@ def simulate(
         shape = ripple_shape(c, wavelengths=wavelengths, n_harmonics=1)
         detector.add(scheme.t, shape.a1, scheme.phase)
         means.append(shape.mean_height)
-        if n_checks % stride == 0:
+        if snapshot_interval is None and n_checks % stride == 0:
             snap_t.append(scheme.t)
             snaps.append(c)
             if len(snaps) > max_snapshots:
@@ -226,6 +235,22 @@ def simulate(
         n_checks += 1
         slope = model.min_landing_slope(c, length, n_quad)
         min_slope = min(min_slope, slope)
+
+    snap_dt = snapshot_interval
+
+    def next_snapshot() -> float:
+        return math.inf if snap_dt is None else len(snap_t) * snap_dt
+
+    def snapshot_if_due() -> None:
+        # Evenly spaced profiles (snapshot_interval): the step was capped to land on the time.
+        nonlocal snap_dt
+        if snap_dt is None or scheme.t < next_snapshot() * (1.0 - 1e-12):
+            return
+        snap_t.append(scheme.t)
+        snaps.append(scheme.coefficients())
+        if len(snaps) > max_snapshots:
+            del snap_t[1::2], snaps[1::2]
+            snap_dt *= 2.0
 
     start = time.perf_counter()
     status, message = SimulationStatus.T_END, ""
@@ -236,6 +261,7 @@ def simulate(
         bar = tqdm(total=t_stop, unit="t", desc=f"simulate {model.name} J={model.J:g} k={k:g}", leave=False)
     try:
         sample()
+        snapshot_if_due()
         while True:
             if detector.flat:
                 status, message = SimulationStatus.FLAT, f"decayed to the flat bed (a1 < {criterion.flat_tol:g})"
@@ -254,12 +280,13 @@ def simulate(
                 break
             t_before = scheme.t
             try:
-                scheme.advance(t_stop)
+                scheme.advance(min(t_stop, next_snapshot()))
             except FloatingPointError as exc:
                 raise SaltationError(
                     f"{scheme.name} scheme: floating-point failure ({exc}) near t = {scheme.t:.6g}; use a "
                     "smaller step (rtol or dt_factor), more modes, or a lower initial amplitude"
                 ) from exc
+            snapshot_if_due()
             if bar is not None:
                 bar.update(scheme.t - t_before)
             if detector.due(scheme.t) or scheme.t >= t_stop:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from ._executors import (
     EXECUTORS,
+    SCHEDULER_TIMEOUT,
     DaskExecutor,
     ProcessExecutor,
     SerialExecutor,
@@ -35,6 +36,7 @@ __all__ = [
     "EXECUTORS",
     "FAILED",
     "PENDING",
+    "SCHEDULER_TIMEOUT",
     "TASKS",
     "DaskExecutor",
     "PointSpec",

@@ -11,20 +11,72 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
+import threading
 import time
 import traceback
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, ClassVar
 
-from .._errors import SaltationError
 from .._validation import check_integer
 from ._tasks import Task
 
-__all__ = ["EXECUTORS", "DaskExecutor", "ProcessExecutor", "SerialExecutor", "evaluate_point", "make_executor"]
+__all__ = [
+    "EXECUTORS",
+    "SCHEDULER_TIMEOUT",
+    "DaskExecutor",
+    "ProcessExecutor",
+    "SerialExecutor",
+    "evaluate_point",
+    "make_executor",
+]
 
 #: Longest error message kept per point (the store keeps fixed-width strings).
 ERROR_LENGTH = 400
+#: Seconds to wait for a Dask scheduler to answer before giving up with a ConnectionError.
+SCHEDULER_TIMEOUT = 5.0
+#: Seconds between a pool worker's checks that the process that started it is alive.
+PARENT_CHECK_INTERVAL = 0.5
+#: prctl option of Linux: signal to receive when the parent process dies.
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(main_pid: int) -> None:
+    """Pool worker initializer: end this worker as soon as the sweep's process is gone.
+
+    A worker blocked on the pool's queue never sees its parent die (it holds both
+    ends of the queue's pipe itself), so a ``kill -9`` of ``saltation reproduce``
+    would leave it running. The worker's parent is the fork server, which exits
+    when the main process dies: on Linux the kernel then kills the worker
+    (``PR_SET_PDEATHSIG``); everywhere a daemon thread checks twice a second that
+    the parent and the main process still exist.
+    """
+    parent = os.getppid()
+    with contextlib.suppress(Exception):  # not Linux, or no libc to call: the thread below still watches
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_CHECK_INTERVAL)
+            if os.getppid() != parent or not _alive(main_pid):
+                os._exit(1)
+
+    threading.Thread(target=watch, name="saltation-parent-watch", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else
+        return True
+    return True
 
 
 def evaluate_point(tasks: tuple[Task, ...], point: dict[str, Any]) -> dict[str, Any]:
@@ -117,7 +169,12 @@ class ProcessExecutor:
             return
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["saltation.sweeps._executors"])
-        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(points)), mp_context=ctx)
+        self._pool = ProcessPoolExecutor(
+            max_workers=min(self.workers, len(points)),
+            mp_context=ctx,
+            initializer=_die_with_parent,
+            initargs=(os.getpid(),),
+        )
         # Submit a bounded window so that Ctrl-C leaves little queued work to cancel.
         window = 2 * self.workers
         todo = iter(points)
@@ -174,26 +231,40 @@ class DaskExecutor:
     scheduler : str or distributed.Client
         Scheduler address (``tcp://host:8786``; e.g. a cluster started with
         dask-jobqueue on SLURM/PBS) or a connected client.
+    timeout : float
+        Seconds to wait for the scheduler (default :data:`SCHEDULER_TIMEOUT`).
+
+    Raises
+    ------
+    ConnectionError
+        If no scheduler answers at the address within ``timeout``.
+    ImportError
+        If Dask distributed is not installed (``pip install saltation[cluster]``).
     """
 
     name: ClassVar[str] = "dask"
 
-    def __init__(self, scheduler: Any) -> None:
-        from distributed import Client
+    def __init__(self, scheduler: Any, *, timeout: float = SCHEDULER_TIMEOUT) -> None:
+        try:
+            from distributed import Client
+        except ImportError as exc:  # the optional extra
+            raise ImportError(
+                "running on a Dask cluster needs dask distributed: pip install 'saltation[cluster]'"
+            ) from exc
 
         if isinstance(scheduler, Client):
             self._client, self._owned = scheduler, False
         elif isinstance(scheduler, str) and scheduler:
             try:
-                self._client, self._owned = Client(scheduler), True
+                self._client, self._owned = Client(scheduler, timeout=timeout), True
             except ValueError as exc:
                 raise ValueError(
                     f"scheduler must be a Dask scheduler address such as 'tcp://host:8786', got {scheduler!r} ({exc})"
                 ) from exc
-            except OSError as exc:
-                raise SaltationError(
-                    f"DaskExecutor: no Dask scheduler answers at scheduler = {scheduler!r} ({exc}); start one "
-                    "there or leave scheduler unset to run on local worker processes"
+            except OSError as exc:  # TimeoutError and refused connections
+                raise ConnectionError(
+                    f"no Dask scheduler answers at {scheduler!r} within {timeout:g} s; start one there "
+                    "(dask scheduler) or leave --scheduler out to run on local worker processes"
                 ) from exc
         else:
             raise TypeError(f"scheduler must be an address string or a distributed.Client, got {scheduler!r}")

@@ -9,6 +9,8 @@ from typing import TextIO
 
 from tqdm.auto import tqdm
 
+from .._output import progress_enabled
+
 __all__ = ["SweepCounts", "SweepProgress"]
 
 
@@ -62,7 +64,7 @@ class SweepProgress:
     skipped : int
         Points already finished (the bar starts there).
     enabled : bool
-        Draw the bar (on ``file``); the counts are kept either way.
+        Draw the bar (on stderr only if it is a terminal); the counts are kept either way.
     file : text stream
         Where the bar goes; stderr by default.
     """
@@ -76,7 +78,9 @@ class SweepProgress:
             initial=skipped,
             unit="pt",
             desc="sweep",
-            disable=not enabled,
+            # On stderr a bar is drawn only if it is a terminal (in a log file it is noise);
+            # a stream handed in explicitly gets it as asked.
+            disable=not (enabled and (file is not None or progress_enabled())),
             file=file if file is not None else sys.stderr,
             dynamic_ncols=True,
             smoothing=0.1,

@@ -86,7 +86,7 @@ def run_sweep(
     executor : object, optional
         An executor instance (see :data:`saltation.sweeps.EXECUTORS`); overrides both.
     progress : bool
-        Show a progress bar and print the one-line summary on stderr.
+        Show a progress bar (only if stderr is a terminal) and print the one-line summary on stderr.
     retry_failed : bool
         Recompute points that failed in an earlier run.
     overwrite : bool
@@ -98,15 +98,23 @@ def run_sweep(
         After storing every finished point and writing the NetCDF file.
     SaltationError
         If a worker process died; finished points are kept, re-run to resume.
+    ConnectionError
+        If ``scheduler`` does not answer within :data:`SCHEDULER_TIMEOUT` seconds
+        (before any file is created).
     """
     if not isinstance(grid, SweepGrid):
         raise TypeError(f"grid must be a SweepGrid, got {type(grid).__name__}")
     directory = Path(directory)
-    store = SweepStore(directory / f"{name}.zarr", grid, overwrite=overwrite)
+    # The executor first: an unreachable scheduler is reported before any store is created.
+    ex = executor if executor is not None else make_executor(workers, scheduler)
+    try:
+        store = SweepStore(directory / f"{name}.zarr", grid, overwrite=overwrite)
+    except BaseException:
+        _close(ex, executor is None, abort=False)
+        raise
     netcdf = directory / f"{name}.nc"
     todo = store.pending(retry_failed=retry_failed)
     bar = SweepProgress(grid.size, grid.size - len(todo), enabled=progress)
-    ex = executor if executor is not None else make_executor(workers, scheduler)
     try:
         for result in ex.run(grid.task_objects, (grid.point(i) for i in todo)):
             bar.update(store.write(result) == FAILED)
@@ -123,9 +131,12 @@ def run_sweep(
         raise
     _close(ex, executor is None, abort=False)
     counts = _finish(store, netcdf, bar, progress, interrupted=False)
-    return SweepResult(
-        dataset=store.to_dataset(), counts=counts, store=store.path, netcdf=netcdf, executor=ex.describe()
-    )
+    # The dataset as written (one call, so that its history attribute is the file's).
+    from .._output import NETCDF_ENGINE
+
+    with xr.open_dataset(netcdf, engine=NETCDF_ENGINE) as written:
+        dataset = written.load()
+    return SweepResult(dataset=dataset, counts=counts, store=store.path, netcdf=netcdf, executor=ex.describe())
 
 
 def _close(ex: Any, owned: bool, *, abort: bool) -> None:

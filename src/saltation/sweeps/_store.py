@@ -162,14 +162,24 @@ class SweepStore:
 
     # --------------------------------------------------------------- dataset
     def to_dataset(self) -> xr.Dataset:
-        """All points as one Dataset, dims ``(model, J, k, *swept options)``.
+        """All points as one CF-style Dataset, dims ``(model, J, k or band_fraction, *swept options)``.
 
-        Every diagnostic is a variable (``<task>_<key>``, NaN where not computed),
-        with ``status`` (0 pending, 1 done, 2 failed), ``error`` (message, empty if
-        none) and ``elapsed`` (wall seconds; the only run-dependent variable).
+        A grid of wave numbers has the dimension ``k`` (the wave number itself); a
+        grid of band fractions has ``band_fraction`` (the position across each
+        band), since every (model, J) has a band of its own, with the wave numbers
+        as the 2-D coordinate ``wavenumber``. Every diagnostic is a variable
+        (``<task>_<key>``, NaN where not computed; yes/no values as int8 flags,
+        -1 where not computed), with ``status`` (0 pending, 1 done, 2 failed),
+        ``error`` (message, empty if none) and ``elapsed`` (wall seconds; the only
+        run-dependent variable). Every variable has ``long_name`` and ``units``
+        (see :mod:`saltation._metadata`).
         """
+        from .._metadata import annotate
+        from .._output import provenance_attributes
+
         grid = self.grid
-        dims = grid.dims
+        k_dim = "k" if grid.k_mode == "wavenumber" else "band_fraction"
+        dims = ("model", "J", k_dim, *grid.dims[3:])
         values = np.asarray(self._values[...])
         raw = np.asarray(self._error[...])
         errors = np.array(
@@ -180,39 +190,46 @@ class SweepStore:
         data["status"] = (
             dims,
             self.status(),
-            {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pending done failed"},
+            {
+                "long_name": "state of the point",
+                "units": "1",
+                "flag_values": np.array([PENDING, DONE, FAILED], dtype=np.int8),
+                "flag_meanings": "pending done failed",
+            },
         )
-        data["error"] = (dims, errors.astype(str))
+        data["error"] = (dims, errors.astype(str), {"long_name": "error message of the point (empty if none)"})
         coords: dict[str, Any] = {
-            "model": ("model", np.array(grid.models, dtype=str)),
+            "model": ("model", np.array(grid.models, dtype=str), {"long_name": "saltation relation"}),
             "J": ("J", np.array(grid.J, dtype=float)),
-            "k": ("k", np.array(grid.k_coordinate, dtype=float), {"meaning": grid.k_mode}),
-            "wavenumber": (("model", "J", "k"), np.array(grid.wavenumbers), {"units": "1/L0"}),
+            k_dim: (k_dim, np.array(grid.k_coordinate, dtype=float)),
+            "wavenumber": (("model", "J", k_dim), np.array(grid.wavenumbers)),
         }
         for name, vals in grid.swept_options.items():
-            coords[name] = (name, np.array(vals))
-        ds = xr.Dataset(data, coords=coords)
-        ds[ELAPSED].attrs["units"] = "s"
-        attrs = {
-            "title": "saltation sweep",
-            "saltation_version": _package_version(),
-            "tasks": ",".join(t.name for t in grid.task_objects),
-            "k_mode": grid.k_mode,
-            "grid": json.dumps(grid.spec(), sort_keys=True),
-            "grid_id": grid.grid_id,
-        }
-        attrs.update({f"option_{n}": _attr(v) for n, v in grid.fixed_options.items()})
+            coords[name] = (name, np.array(vals), {"long_name": f"swept option {name}", "units": "1"})
+        ds = annotate(xr.Dataset(data, coords=coords))
+        attrs = provenance_attributes(
+            "saltation.sweeps.run_sweep", {f"option_{n}": _attr(v) for n, v in grid.fixed_options.items()},
+            kind="sweep",
+        )  # fmt: skip
+        attrs.update(
+            {
+                "title": "saltation sweep",
+                "tasks": ",".join(t.name for t in grid.task_objects),
+                "k_mode": grid.k_mode,
+                "grid": json.dumps(grid.spec(), sort_keys=True),
+                "grid_id": grid.grid_id,
+            }
+        )
         ds.attrs.update(attrs)
         return ds
 
 
 def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write ``ds`` as NetCDF-4 (engine h5netcdf), atomically (temporary file, then rename)."""
+    """Write ``ds`` as NetCDF-4 (engine h5netcdf), atomically (:func:`saltation._output.write_dataset`)."""
+    from .._output import write_dataset
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".partial")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=FutureWarning)
-        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
-    tmp.replace(path)
-    return path
+        return write_dataset(ds, path)

@@ -6,7 +6,7 @@ from ._bloch import bloch_matrices, bloch_stability
 from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
 from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
 from ._newton import ComovingProblem, TravellingRippleError, travelling_ripple
-from ._result import BlochStability, NewtonStatus, TravellingRipple
+from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_dataset
 
 __all__ = [
     "PARAMETERS",
@@ -18,6 +18,7 @@ __all__ = [
     "eckhaus_boundary",
     "eckhaus_curve",
     "bloch_stability",
+    "branch_to_dataset",
     "continue_branch",
     "ComovingProblem",
     "NewtonStatus",

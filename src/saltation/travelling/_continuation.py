@@ -137,26 +137,13 @@ class Branch:
         return out
 
     def to_dataset(self):
-        """The branch as an :class:`xarray.Dataset` (dims ``point`` and ``mode``)."""
-        import xarray as xr
+        """The branch as a CF-style :class:`xarray.Dataset` (dims ``point`` and ``mode``).
 
-        d = self.diagnostics()
-        data = {key: ("point", val) for key, val in d.items()}
-        n = max((r.n_modes for r in self.ripples), default=0)
-        coeffs = np.zeros((len(self.ripples), n), complex)
-        for i, r in enumerate(self.ripples):
-            coeffs[i, : r.n_modes] = r.coefficients
-        data["coefficients_real"] = (("point", "mode"), coeffs.real)
-        data["coefficients_imag"] = (("point", "mode"), coeffs.imag)
-        model = self.ripples[0].model if self.ripples else None
-        attrs = {
-            "parameter": self.parameter,
-            "status": self.status.name,
-            "message": self.message,
-            "model": getattr(model, "name", ""),
-            "convention": "h = c0 + 2 Re sum c_m exp(i 2 pi m x / l), l = 2 pi / k",
-        }
-        return xr.Dataset(data, coords={"point": np.arange(len(self.ripples)), "mode": np.arange(n)}, attrs=attrs)
+        See :func:`saltation.travelling.branch_to_dataset`.
+        """
+        from ._result import branch_to_dataset
+
+        return branch_to_dataset(self)
 
 
 class _Continuation:

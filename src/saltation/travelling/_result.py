@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 import functools
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -309,7 +310,11 @@ def branch_to_dataset(branch) -> object:
     import xarray as xr
 
     d = branch.diagnostics()
-    coords: dict[str, object] = {"point": np.arange(len(branch)), "k": ("point", d.pop("k")), "J": ("point", d.pop("J"))}
+    coords: dict[str, object] = {
+        "point": np.arange(len(branch)),
+        "k": ("point", d.pop("k")),
+        "J": ("point", d.pop("J")),
+    }
     data: dict[str, object] = {key: ("point", val) for key, val in d.items()}
     n = max((r.n_modes for r in branch.ripples), default=0)
     coeffs = np.zeros((len(branch), n), complex)
@@ -320,7 +325,7 @@ def branch_to_dataset(branch) -> object:
     coords["mode"] = np.arange(n)
     ds = xr.Dataset(data, coords=coords)
     model = branch.ripples[0].model if branch.ripples else None
-    statuses = list(type(branch.status))
+    statuses: list[Any] = list(type(branch.status).__members__.values())
     ds["status"] = (
         (),
         np.int8(int(branch.status)),
