@@ -1,0 +1,136 @@
+"""The 2D gain term: landing-point densities of all rows at once [KBH eq. 8, 2D form].
+
+Grains hop along the wind (x) within each row ``y = const``, so the gain of row
+``y_j`` is the 1D gain of that row's profile, :math:`J\\,(1/N_q)\\sum_i
+e^{-i\\kappa_m T_j(\\xi_i)}`, and the 2D gain coefficients are its Fourier
+transform over the rows. The landing points come from the model's own
+:meth:`~saltation.models.SaltationModel.landing_points`, called row by row with
+that row's 1D profile (:class:`saltation._fourier.PeriodicProfile`, the 1D
+simulator's): a relation may scan or bracket its profile as a whole (the
+symmetric relation does where the map folds), so rows are not stacked into one
+call; for an implicit relation each row's solve is warm-started from that row's
+previous landing points.
+
+Two ways to form the densities, chosen by measurement
+(``benchmarks/bench_planform.py``):
+
+* ``"rows"``: :func:`saltation.models.landing_density` row by row, the 1D code
+  itself (powers by recurrence below 64 modes, a 1D type-1 NUFFT above);
+* ``"nufft2d"``: one 2D type-1 NUFFT (finufft) over all ``N_y N_q`` landing
+  points ``(T, y_j)``, which gives the 2D coefficients directly: at 256 x 256
+  modes it took 40-60 ms against 100 ms for the row loop (2-core machine,
+  one thread), the per-row call overhead of the 1D transform dominating there.
+
+``"auto"`` takes the rows below :data:`NUFFT2D_MIN_POINTS` landing points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._fourier import PeriodicProfile, to_grid
+from .._validation import check_choice
+from ..models import SaltationModel, landing_density
+from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
+
+__all__ = ["GAIN_METHODS", "NUFFT2D_MIN_POINTS", "PlanformGain"]
+
+GAIN_METHODS = ("auto", "rows", "nufft2d")
+#: From this many landing points (rows times quadrature points) on, ``"auto"``
+#: uses the 2D NUFFT. Measured (benchmarks/bench_planform.py, one thread):
+#: 16 x 32 modes rows 1.4 ms / nufft2d 2.2 ms; 64 x 64: 9 / 5 ms; 256 x 256: 100 / 45 ms.
+NUFFT2D_MIN_POINTS = 8192
+#: Requested accuracy of every NUFFT: round-off, as in the 1D fast path.
+NUFFT_EPS = 1e-14
+
+
+class PlanformGain:
+    """Gain coefficients and nonlinear remainder of the 2D equation for one domain.
+
+    Parameters
+    ----------
+    model : SaltationModel
+    length_x, length_y : float
+        Domain (units of L0).
+    n_modes_x, n_rows : int
+        x coefficients ``M`` and rows ``N_y`` (= y Fourier modes).
+    n_quad : int, optional
+        Takeoff points per row (default: the model's rule for ``M`` modes).
+    method : {"auto", "rows", "nufft2d"}
+    nthreads : int
+        finufft threads.
+    """
+
+    def __init__(
+        self,
+        model: SaltationModel,
+        length_x: float,
+        length_y: float,
+        n_modes_x: int,
+        n_rows: int,
+        n_quad: int,
+        method: str = "auto",
+        nthreads: int = 1,
+    ) -> None:
+        self.model = model
+        self.length_x = float(length_x)
+        self.length_y = float(length_y)
+        self.M = int(n_modes_x)
+        self.ny = int(n_rows)
+        self.n_quad = int(n_quad)
+        check_choice("gain_method", method, GAIN_METHODS)
+        if method == "auto":
+            method = "nufft2d" if self.ny * self.n_quad >= NUFFT2D_MIN_POINTS else "rows"
+        self.method = method
+        self.nthreads = int(nthreads)
+        self.xi = np.broadcast_to(np.arange(self.n_quad) * (self.length_x / self.n_quad), (self.ny, self.n_quad))
+        self.evaluations = 0
+        self._guess: np.ndarray | None = None
+
+    def landing(self, c: np.ndarray) -> np.ndarray:
+        """Landing points ``T[j, i]`` of the takeoff grid of every row."""
+        rows = rows_from_coefficients(c)
+        h_xi = to_grid(rows, self.n_quad)
+        xi = self.xi[0]
+        implicit = self.model.implicit_landing
+        guess = self._guess if implicit else None
+        landing = np.empty((self.ny, self.n_quad))
+        for j in range(self.ny):
+            profile = PeriodicProfile(rows[j], self.length_x)
+            landing[j] = self.model.landing_points(xi, h_xi[j], profile, guess=None if guess is None else guess[j])
+        if implicit and np.all(np.isfinite(landing)):
+            # The stages of a step are close to each other: warm-start the next solve.
+            self._guess = landing
+        return landing
+
+    def density(self, landing: np.ndarray) -> np.ndarray:
+        """2D coefficients of the landing-point density (the ``(0, 0)`` entry exactly 1)."""
+        if self.method == "rows":
+            rows = np.array([landing_density(landing[j], self.M, self.length_x) for j in range(self.ny)])
+            out = coefficients_from_rows(rows)
+        else:
+            import finufft
+
+            xs = np.mod(landing.ravel() * (2.0 * np.pi / self.length_x), 2.0 * np.pi)
+            ys = np.broadcast_to((2.0 * np.pi * np.arange(self.ny) / self.ny)[:, None], landing.shape).ravel()
+            full = finufft.nufft2d1(
+                xs,
+                ys,
+                np.ones(xs.size, dtype=complex),
+                (2 * self.M - 1, self.ny),
+                isign=-1,
+                eps=NUFFT_EPS,
+                nthreads=self.nthreads,
+            )
+            # full[m + M - 1, q + N/2] (centred orders); keep m >= 0, y in FFT order.
+            out = np.fft.ifftshift(full[self.M - 1 :, :].T, axes=0) / landing.size
+            ny = nyquist_row(self.ny)
+            if ny is not None:
+                out[ny] = 0.0
+        out[0, 0] = 1.0
+        return out
+
+    def gain(self, c: np.ndarray) -> np.ndarray:
+        """Coefficients of the gain :math:`J\\,d\\xi/dx` of every row [KBH eq. 8]."""
+        self.evaluations += 1
+        return self.model.J * self.density(self.landing(c))

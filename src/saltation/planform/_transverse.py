@@ -1,0 +1,278 @@
+"""Transverse Floquet–Bloch stability of straight travelling ripples.
+
+A straight ripple :math:`h = H(x - vt)` of the 2D model is perturbed by
+:math:`\\delta h = e^{\\lambda t} e^{i\\mu x + i\\ell y} p(x)` with p of the ripple's
+period. Grains hop along x within each row, so within a row the perturbation is
+the 1D one times the constant :math:`e^{i\\ell y}`, and the linearised gain acts on
+it as in 1D. The Bloch operator is the 1D one
+(:func:`saltation.travelling.bloch_matrices`) plus the y-part of the model's
+linear operator on the diagonal:
+
+.. math:: B(\\mu, \\ell) = B(\\mu) + \\mathrm{diag}\\,[C(K_n, \\ell) - C(K_n, 0)],
+   \\qquad K_n = nk + \\mu,
+
+with C the model's creep symbol (``model.creep_symbol(k, ky)``); for both
+relations of the paper the y-part is :math:`-\\ell^2`. The spectrum is scanned over
+``mu`` in [0, k/2] and ``ell`` in {0} and a geometric grid; at (0, 0) the two neutral
+modes (translation, mean height) are excluded as in 1D.
+
+Long-wave perturbations of the crest position obey phase diffusion,
+:math:`\\lambda \\approx -D_\\parallel \\mu^2 - D_\\perp \\ell^2`: ``D_perp < 0`` is the
+zigzag (bending) instability, ``D_parallel < 0`` the Eckhaus instability. The
+scaled growth :math:`\\max \\mathrm{Re}\\,\\lambda / (\\mu^2 + \\ell^2)` over
+:math:`\\ell > 0` stays finite as both go to 0, so its sign locates the transverse
+boundary in (k, J) whether the instability is long-wave or not, as
+``max_scaled_growth`` does for the Eckhaus boundary.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize
+
+from .._validation import check_integer, check_positive
+from ..models import SaltationModel, get_model
+from ..travelling import TravellingRipple, bloch_matrices, bloch_stability, travelling_ripple
+
+__all__ = ["TransverseStability", "transverse_stability", "transverse_boundary", "ell_grid"]
+
+#: Transverse wave numbers of the default grid (0 plus a geometric grid).
+N_ELL = 16
+#: The ell grid runs from this times k ...
+ELL_MIN_FACTOR = 1e-3
+#: ... to this times k (beyond, -ell^2 dominates every growth rate).
+ELL_MAX_FACTOR = 1.0
+#: Transverse wave number of the finite difference for D_perp, times k.
+ELL_FD_FACTOR = 1e-2
+
+
+def ell_grid(k: float, n_ell: int = N_ELL) -> np.ndarray:
+    """Transverse wave numbers: 0 and a geometric grid from ``1e-3 k`` to ``k`` (1/L0)."""
+    n_ell = check_integer("n_ell", n_ell, minimum=2)
+    return np.concatenate([[0.0], np.geomspace(ELL_MIN_FACTOR * k, ELL_MAX_FACTOR * k, n_ell - 1)])
+
+
+@dataclass(frozen=True)
+class TransverseStability:
+    """Floquet–Bloch spectrum of a straight ripple over (mu, ell).
+
+    Attributes
+    ----------
+    mu, ell : arrays
+        Bloch (along the wind) and transverse wave numbers (1/L0).
+    growth : array (len(mu), len(ell))
+        Largest Re(lambda), the two neutral modes excluded at (0, 0) (D/L0^2).
+    max_growth : float
+        Largest growth over all (mu, ell): the full 2D stability (ell = 0 included).
+    max_transverse_growth : float
+        Largest growth over ell > 0.
+    max_scaled_transverse_growth : float
+        Largest Re(lambda) / (mu^2 + ell^2) over ell > 0 (D, dimensionless): its sign
+        is the transverse boundary.
+    d_perp : float
+        Transverse phase diffusion of the neutral modes, ``-Re lambda / ell^2`` at
+        ``ell = 1e-2 k``, ``mu = 0`` (the smaller of the two): < 0 means zigzag.
+    stable : bool
+        ``max_growth <= growth_tol``.
+    transverse_stable : bool
+        ``max_transverse_growth <= growth_tol`` and ``d_perp > 0``.
+    growth_tol : float
+        Tolerance of the 1D Bloch analysis (round-off and the neutral-mode defect).
+    bloch_1d : BlochStability
+        The 1D analysis (the ell = 0 column).
+    message : str
+    """
+
+    mu: np.ndarray
+    ell: np.ndarray
+    growth: np.ndarray
+    max_growth: float
+    mu_max: float
+    ell_max: float
+    max_transverse_growth: float
+    max_scaled_transverse_growth: float
+    d_perp: float
+    stable: bool
+    transverse_stable: bool
+    growth_tol: float
+    bloch_1d: object = field(repr=False)
+    message: str = ""
+
+    def to_dict(self) -> dict[str, object]:
+        """Scalars for ``--json``."""
+        return {
+            "stable": bool(self.stable),
+            "transverse_stable": bool(self.transverse_stable),
+            "max_growth": float(self.max_growth),
+            "max_transverse_growth": float(self.max_transverse_growth),
+            "max_scaled_transverse_growth": float(self.max_scaled_transverse_growth),
+            "d_perp": float(self.d_perp),
+            "mu_max": float(self.mu_max),
+            "ell_max": float(self.ell_max),
+            "growth_tol": float(self.growth_tol),
+            "message": self.message,
+        }
+
+
+def _transverse_part(model: SaltationModel, wave: np.ndarray, ell: float) -> np.ndarray:
+    # The y-dependent part of the model's linear operator (creep: -ell^2 for both relations).
+    return np.asarray(model.creep_symbol(wave, ell) - model.creep_symbol(wave, 0.0), dtype=complex)
+
+
+def transverse_spectrum(ripple: TravellingRipple, mu: np.ndarray, ell: float, n_bloch_modes: int) -> np.ndarray:
+    """Eigenvalues of :math:`B(\\mu, \\ell)` at each ``mu``, by decreasing real part."""
+    mu = np.atleast_1d(np.asarray(mu, dtype=float))
+    B = bloch_matrices(ripple, mu, n_bloch_modes=n_bloch_modes)
+    nb = (B.shape[-1] - 1) // 2
+    wave = np.arange(-nb, nb + 1)[None, :] * ripple.k + mu[:, None]
+    d = np.arange(B.shape[-1])
+    B = B.copy()
+    B[:, d, d] += _transverse_part(ripple.model, wave, float(ell))
+    lam = np.linalg.eigvals(B)
+    order = np.argsort(-lam.real, axis=-1)
+    return np.take_along_axis(lam, order, axis=-1)
+
+
+def _neutral_pair(lam: np.ndarray) -> np.ndarray:
+    return np.argsort(np.abs(lam))[:2]
+
+
+def transverse_stability(
+    ripple: TravellingRipple,
+    *,
+    ell: np.ndarray | None = None,
+    n_ell: int = N_ELL,
+    n_mu: int = 24,
+    n_bloch_modes: int | None = None,
+) -> TransverseStability:
+    """Stability of the straight ripple against :math:`e^{i\\mu x + i\\ell y}p(x)` perturbations.
+
+    Parameters
+    ----------
+    ripple : TravellingRipple
+        A converged 1D ripple (:func:`saltation.travelling.travelling_ripple`).
+    ell : array, optional
+        Transverse wave numbers (1/L0, >= 0); default :func:`ell_grid`.
+    n_ell : int
+        Size of the default ell grid.
+    n_mu : int
+        Bloch wave numbers of the 1D analysis (its refined grid is used).
+    n_bloch_modes : int, optional
+        Fourier modes per sign (default the ripple's n_modes - 1).
+    """
+    if not isinstance(ripple, TravellingRipple):
+        raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
+    s1 = bloch_stability(ripple, n_mu=n_mu, n_bloch_modes=n_bloch_modes)
+    nb = s1.n_bloch_modes
+    ells = ell_grid(ripple.k, n_ell) if ell is None else np.unique(np.asarray(ell, dtype=float))
+    if ells.size == 0 or np.any(~np.isfinite(ells)) or np.any(ells < 0):
+        raise ValueError(f"ell must be finite and >= 0, got {ell!r}")
+    if ells[0] != 0.0:
+        ells = np.concatenate([[0.0], ells])
+    mu = s1.mu
+    growth = np.empty((mu.size, ells.size))
+    growth[:, 0] = s1.growth
+    scaled = -np.inf
+    for jj, l in enumerate(ells[1:], start=1):
+        lam = transverse_spectrum(ripple, mu, l, nb)
+        growth[:, jj] = lam[:, 0].real
+        scaled = max(scaled, float(np.max(growth[:, jj] / (mu**2 + l**2))))
+    # Transverse phase diffusion of the neutral modes by a finite difference in ell.
+    ell_fd = ELL_FD_FACTOR * ripple.k
+    lam0 = transverse_spectrum(ripple, np.array([0.0]), 0.0, nb)[0]
+    lam1 = transverse_spectrum(ripple, np.array([0.0]), ell_fd, nb)[0]
+    pair0 = lam0[_neutral_pair(lam0)]
+    # Continue each neutral eigenvalue to the nearest one at ell_fd.
+    d_perp = math.inf
+    for z in pair0:
+        near = lam1[int(np.argmin(np.abs(lam1 - (z - ell_fd**2))))]
+        d_perp = min(d_perp, -float((near - z).real) / ell_fd**2)
+    i, j = (int(v) for v in np.unravel_index(int(np.argmax(growth)), growth.shape))
+    max_growth = float(growth[i, j])
+    gt = growth[:, 1:]
+    max_t = float(gt.max()) if gt.size else -math.inf
+    tol = float(s1.growth_tol)
+    stable = max_growth <= tol
+    t_stable = bool(max_t <= tol and d_perp > 0)
+    msg = (
+        f"{'stable' if stable else 'unstable'} (largest growth {max_growth:.3e} at mu = {mu[i]:.4g}, "
+        f"ell = {ells[j]:.4g}); transversely {'stable' if t_stable else 'unstable'}: largest growth at ell > 0 "
+        f"{max_t:.3e}, transverse phase diffusion D_perp = {d_perp:.6g}"
+    )
+    return TransverseStability(
+        mu=mu,
+        ell=ells,
+        growth=growth,
+        max_growth=max_growth,
+        mu_max=float(mu[i]),
+        ell_max=float(ells[j]),
+        max_transverse_growth=max_t,
+        max_scaled_transverse_growth=scaled,
+        d_perp=d_perp,
+        stable=bool(stable),
+        transverse_stable=t_stable,
+        growth_tol=tol,
+        bloch_1d=s1,
+        message=msg,
+    )
+
+
+def transverse_boundary(
+    model: SaltationModel | str,
+    J: float | None = None,
+    *,
+    n_modes: int = 16,
+    n_scan: int = 16,
+    n_ell: int = 8,
+    xtol: float = 1e-6,
+) -> tuple[float, float]:
+    """Edges ``(k_low, k_high)`` of the band where ``max_scaled_transverse_growth < 0`` at flux J.
+
+    A scan across the unstable band brackets the sign changes, Brent's method
+    polishes them (NaN where the scan finds no stable ripple).
+    """
+    from .. import linear as lin
+
+    if not isinstance(model, SaltationModel):
+        if J is None:
+            raise TypeError("J is required when model is given by name")
+        model = get_model(model, J)
+    elif J is not None:
+        model = model.with_flux(check_positive("J", J))
+    n_scan = check_integer("n_scan", n_scan, minimum=4)
+    bands = lin.unstable_bands(model)
+    if not bands:
+        raise ValueError(f"J = {model.J} must exceed J_c: no ripples exist")
+    band = bands[0]
+    ks = band.k_low + (band.k_high - band.k_low) * np.linspace(0.01, 0.99, n_scan)
+    cache: dict[float, TravellingRipple] = {}
+
+    def ripple_at(k: float) -> TravellingRipple:
+        near = min(cache.values(), key=lambda r: abs(r.k - k)) if cache else None
+        r = travelling_ripple(model, k, n_modes=n_modes, guess=near)
+        cache[k] = r
+        return r
+
+    def f(k: float) -> float:
+        return transverse_stability(ripple_at(k), n_ell=n_ell).max_scaled_transverse_growth
+
+    i0 = int(np.argmin(np.abs(ks - band.k_max)))
+    order = [*range(i0, n_scan), *range(i0 - 1, -1, -1)]
+    values = np.empty(n_scan)
+    for i in order:
+        if i == i0 - 1:
+            cache = {ks[i0]: cache[ks[i0]]}
+        values[i] = f(float(ks[i]))
+    stable = np.flatnonzero(values < 0)
+    if stable.size == 0:
+        return math.nan, math.nan
+    edges = []
+    for lo, hi in ((stable[0] - 1, stable[0]), (stable[-1], stable[-1] + 1)):
+        if lo < 0 or hi >= n_scan:
+            edges.append(float(band.k_low if lo < 0 else band.k_high))
+            continue
+        edges.append(float(optimize.brentq(f, ks[lo], ks[hi], xtol=xtol)))
+    return edges[0], edges[1]
