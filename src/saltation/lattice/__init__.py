@@ -1,0 +1,85 @@
+"""The Nishimori–Ouchi lattice model, in 1D and 2D, beside the continuum model.
+
+* :func:`advance` — the pure stepping function (saltation then creep; jump rules
+  ``floor``, ``round``, ``split``; ``parallel`` or random-``sequential`` updates),
+  compiled with numba (see :mod:`saltation.lattice._kernels` for why);
+  :func:`reference_advance` is the same rules as a plain per-site Python loop.
+* :func:`lattice_symbol` and friends — the exact linear theory of the parallel
+  split rule; :func:`continuum_map` — the J, units and diffusivity of the
+  continuum model that a lattice corresponds to [KBH eqs. 1–8, 13–14].
+* :func:`run_lattice` — a run with its measurements (structure factor,
+  wavelength, drift by cross-correlation, rms, crests, 2D orientation and
+  defects) as time series, :class:`LatticeResult` with ``to_dataset()``.
+* :func:`compare_with_continuum` — lattice onset, wavelength and drift beside
+  linear theory and the travelling ripple at the mapped J.
+
+Conventions: ``h`` is indexed ``[y, x]`` in 2D, the wind blows along +x (the
+last axis), velocities are positive downwind.
+"""
+
+from __future__ import annotations
+
+from ._io import result_to_dataset, write_result
+from ._linear import (
+    ContinuumMap,
+    LatticeCriticalPoint,
+    continuum_map,
+    creep_diffusivity,
+    lattice_critical_point,
+    lattice_dispersion_continuum_units,
+    lattice_frequency,
+    lattice_growth_rate,
+    lattice_neutral_q,
+    lattice_phase_velocity,
+    lattice_symbol,
+)
+from ._measure import (
+    Topology,
+    coarsening_time,
+    crest_count,
+    crest_orientation,
+    crest_topology,
+    dominant_wavelength,
+    drift_shift,
+    rms_height,
+    structure_factor,
+)
+from ._model import JUMPS, UPDATES, LatticeParameters, advance
+from ._reference import reference_advance
+from ._result import DIRECTIONS, LatticeResult, LatticeStatus
+from ._run import initial_bed, run_lattice
+
+__all__ = [
+    "DIRECTIONS",
+    "JUMPS",
+    "UPDATES",
+    "ContinuumMap",
+    "LatticeCriticalPoint",
+    "LatticeParameters",
+    "LatticeResult",
+    "LatticeStatus",
+    "Topology",
+    "advance",
+    "coarsening_time",
+    "continuum_map",
+    "creep_diffusivity",
+    "crest_count",
+    "crest_orientation",
+    "crest_topology",
+    "dominant_wavelength",
+    "drift_shift",
+    "initial_bed",
+    "lattice_critical_point",
+    "lattice_dispersion_continuum_units",
+    "lattice_frequency",
+    "lattice_growth_rate",
+    "lattice_neutral_q",
+    "lattice_phase_velocity",
+    "lattice_symbol",
+    "reference_advance",
+    "result_to_dataset",
+    "rms_height",
+    "run_lattice",
+    "structure_factor",
+    "write_result",
+]
