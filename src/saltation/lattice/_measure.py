@@ -137,11 +137,12 @@ def _smoothed_from_spectrum(F: np.ndarray, ny: int, nx: int, wavelength: float) 
     # Smoothed bed (mean removed) by a Gaussian in Fourier space; also the 2D spectrum (None in 1D).
     sigma = _smoothing_width(wavelength)
     kx = 2.0 * np.pi * np.arange(F.shape[1]) / nx
+    # The exponent is capped where the Gaussian is zero to working precision anyway (no underflow).
     if ny == 1:
-        return np.fft.irfft(F * np.exp(-0.5 * (sigma * kx) ** 2), nx, axis=1), None
+        return np.fft.irfft(F * np.exp(-np.minimum(0.5 * (sigma * kx) ** 2, 600.0)), nx, axis=1), None
     G = np.fft.fft(F, axis=0)
     ky = 2.0 * np.pi * np.fft.fftfreq(ny)
-    gauss = np.exp(-0.5 * sigma**2 * (ky[:, None] ** 2 + kx[None, :] ** 2))
+    gauss = np.exp(-np.minimum(0.5 * sigma**2 * (ky[:, None] ** 2 + kx[None, :] ** 2), 600.0))
     return np.fft.irfft(np.fft.ifft(G * gauss, axis=0), nx, axis=1), G
 
 
