@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from _cf import check_cf_file
 from saltation.cli import main
 from saltation.figures import figure6, jk_diagram, paper_figures
 from saltation.figures._paper import PAPER_FIGURES, theory_series
@@ -29,6 +30,21 @@ def run(tmp_path_factory):
     with xr.open_dataset(out / "eckhaus.nc", engine="h5netcdf") as ds:
         eck = ds.load()
     return out, data, eck
+
+
+def test_files_are_cf_with_real_coordinates(run):
+    out, _, _ = run
+    ds = check_cf_file(out / "reproduction.nc", "reproduction")
+    eck = check_cf_file(out / "eckhaus.nc", "reproduction")
+    # J and the position in the band are the dimensions; the wave number is the coordinate along them
+    assert ds.simulate_a1.dims == ("model", "J", "band_fraction")
+    assert ds.wavenumber.dims == ("model", "J", "band_fraction") and ds.wavenumber.attrs["scale"] == "1/L0"
+    line = ds.simulate_a1.sel(model="no", J=4.8)
+    np.testing.assert_array_equal(line.wavenumber, ds.wavenumber.sel(model="no", J=4.8))
+    assert ds.simulate_converged.dtype == np.int8
+    assert ((ds.simulate_converged.cf == "converged") == (ds.simulate_converged == 1)).all()
+    assert ds.attrs["J_c_no"] > 4.6 and ds.attrs["quick"] == 1 and "--quick" in ds.attrs["history"]
+    assert eck.eckhaus_k_low.dims == ("model", "J")
 
 
 @pytest.fixture(scope="module")

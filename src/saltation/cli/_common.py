@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -52,12 +51,13 @@ def wavenumber_option(help: str, *, required: bool = False) -> Callable[[F], F]:
 
 def out_option(help: str) -> Callable[[F], F]:
     """``--out``: a data file to write (NetCDF)."""
-    return click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help=help)
+    # Paths are checked by check_outputs (one message style for every trap), not by click.
+    return click.option("--out", "out", type=str, default=None, metavar="FILE", help=help)
 
 
 def plot_option(help: str) -> Callable[[F], F]:
     """``--plot``: a figure file to write (format from the suffix)."""
-    return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, help=help)
+    return click.option("--plot", "plot", type=str, default=None, metavar="FILE", help=help)
 
 
 overwrite_option = click.option(
@@ -74,7 +74,7 @@ quiet_option = click.option(
 
 def animate_option(help: str) -> Callable[[F], F]:
     """``--animate``: an animation file to write (GIF, or MP4 with ffmpeg)."""
-    return click.option("--animate", "animate", type=click.Path(dir_okay=False), default=None, help=help)
+    return click.option("--animate", "animate", type=str, default=None, metavar="FILE", help=help)
 
 
 def check_outputs(
@@ -87,10 +87,9 @@ def check_outputs(
 ) -> None:
     """Check ``--out`` (NetCDF of ``kind``), ``--plot`` and ``--animate`` before any work.
 
-    Raises a one-line ValueError (exit status 2) for a bad path, an existing file
-    of another kind (unless ``overwrite``) or two options naming one file.
+    Raises a one-line ValueError (exit status 2) for a bad path or an existing
+    file of another kind (unless ``overwrite``).
     """
-    given = {"--out": out, "--plot": plot, "--animate": animate}
     if out is not None:
         check_output_path(out, option="--out", suffixes=(".nc",), overwrite=overwrite, kind=kind)
     if plot is not None:
@@ -102,14 +101,6 @@ def check_outputs(
 
             if ffmpeg_path() is None:
                 raise ValueError("--animate .mp4 needs ffmpeg (pip install imageio-ffmpeg); give a .gif instead")
-    seen: dict[str, str] = {}
-    for option, path in given.items():
-        if path is None:
-            continue
-        key = os.path.realpath(os.path.expanduser(path))
-        if key in seen:
-            raise ValueError(f"{option} and {seen[key]} name the same file {path!r}; give two paths")
-        seen[key] = option
 
 
 def show_progress(quiet: bool, requested: bool | None = None) -> bool:

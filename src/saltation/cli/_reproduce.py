@@ -12,7 +12,7 @@ from ._common import note, overwrite_option, quiet_option
 
 @click.command()
 @click.option(
-    "--out", "out", type=click.Path(file_okay=False), default="reproduction", show_default=True,
+    "--out", "out", type=str, default="reproduction", metavar="DIR", show_default=True,
     help="Output directory (dataset, figures, report); re-running resumes its sweeps.",
 )  # fmt: skip
 @click.option("--quick", is_flag=True, help="Small grid (2 fluxes x 3 wave numbers) for smoke tests.")
@@ -25,7 +25,7 @@ from ._common import note, overwrite_option, quiet_option
     help="Run the sweeps on this Dask distributed scheduler (e.g. tcp://host:8786) instead of a local pool.",
 )  # fmt: skip
 @click.option(
-    "--paper", "paper", type=click.Path(dir_okay=False), default=None,
+    "--paper", "paper", type=str, default=None, metavar="FILE",
     help="The paper's TeX source, for the printed values in the report [default: $SALTATION_PAPER, "
     "else shared/paper/ beside the working directory or the checkout].",
 )  # fmt: skip
