@@ -12,6 +12,7 @@ from __future__ import annotations
 import click
 
 from .._errors import SaltationError
+from ._lattice import lattice
 from ._linear import linear
 from ._reproduce import reproduce
 from ._simulate import simulate_command
@@ -20,6 +21,7 @@ from ._travelling import branch, stability, travelling
 
 COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_command]
 COMMANDS += [travelling, branch, stability]
+COMMANDS += [lattice]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

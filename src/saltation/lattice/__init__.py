@@ -19,7 +19,16 @@ last axis), velocities are positive downwind.
 
 from __future__ import annotations
 
-from ._io import result_to_dataset, write_result
+from ._figures import (
+    animate_lattice,
+    lattice_figure,
+    plot_lattice_kymograph,
+    plot_lattice_series,
+    plot_lattice_top_view,
+    save_lattice_animation,
+)
+from ._io import FILE_KIND, result_to_dataset, write_result
+from ._kernels import set_threads
 from ._linear import (
     ContinuumMap,
     LatticeCriticalPoint,
@@ -51,6 +60,7 @@ from ._run import initial_bed, run_lattice
 
 __all__ = [
     "DIRECTIONS",
+    "FILE_KIND",
     "JUMPS",
     "UPDATES",
     "ContinuumMap",
@@ -60,6 +70,13 @@ __all__ = [
     "LatticeStatus",
     "Topology",
     "advance",
+    "animate_lattice",
+    "lattice_figure",
+    "plot_lattice_kymograph",
+    "plot_lattice_series",
+    "plot_lattice_top_view",
+    "save_lattice_animation",
+    "set_threads",
     "coarsening_time",
     "continuum_map",
     "creep_diffusivity",

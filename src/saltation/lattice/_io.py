@@ -15,8 +15,10 @@ if TYPE_CHECKING:
 
     from ._result import LatticeResult
 
-__all__ = ["result_to_dataset", "write_result"]
+__all__ = ["FILE_KIND", "result_to_dataset", "write_result"]
 
+#: The file kind (saltation_file_kind) of lattice runs, checked before a file is replaced.
+FILE_KIND = "lattice"
 _CELLS = {"units": "1", "scale": "lattice cells"}
 _STEPS = {"units": "1", "scale": "lattice steps"}
 _HEIGHT = {"units": "1", "scale": "lattice height unit (the unit of q; flight length L0 + b h in cells)"}
@@ -111,7 +113,7 @@ def result_to_dataset(result: LatticeResult, *, command: str = "saltation.lattic
         "amplitude": r.amplitude,
         "drift_lag": r.drift_lag,
     }
-    attrs = provenance_attributes(command, params)
+    attrs = provenance_attributes(command, params, kind=FILE_KIND)
     for key, value in summary.items():
         if key not in params:
             attrs[f"result_{key}"] = attribute_value(None if isinstance(value, float) and math.isnan(value) else value)
