@@ -25,6 +25,7 @@ from ._measure import StructurePeak, coarsening_rate, count_defects, crest_skele
 from ._result import SERIES, PlanformResult, PlanformStatus
 from ._run import DEFAULT_T_END, PLANFORM_INITS, planform_initial, simulate_planform
 from ._scheme import PlanformETDRK4, PlanformStepError
+from ._transverse import TransverseStability, ell_grid, transverse_boundary, transverse_spectrum, transverse_stability
 
 __all__ = [
     "DEFAULT_T_END",
@@ -37,11 +38,13 @@ __all__ = [
     "PlanformStatus",
     "PlanformStepError",
     "StructurePeak",
+    "TransverseStability",
     "coarsening_rate",
     "coefficients_from_grid",
     "coefficients_from_rows",
     "count_defects",
     "crest_skeleton",
+    "ell_grid",
     "grid_from_coefficients",
     "mean_square",
     "planform_initial",
@@ -49,6 +52,9 @@ __all__ = [
     "simulate_planform",
     "straightness",
     "structure_peak",
+    "transverse_boundary",
+    "transverse_spectrum",
+    "transverse_stability",
     "x_wavenumbers",
     "y_wavenumbers",
 ]

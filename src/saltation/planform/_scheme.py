@@ -31,6 +31,13 @@ __all__ = ["PlanformETDRK4", "PlanformStepError"]
 
 #: Step floor when the options carry none (older SpectralOptions).
 DEFAULT_DT_MIN = 1e-12
+#: Integrator options when none are given: the 1D defaults, co-moving frame included.
+#: The frame matters: ``change_tol`` bounds the error against the change of the state
+#: per step, and in the lab frame that change is the ripple's drift, so a lab-frame
+#: run at the same tolerance is far less accurate (64 x 64 from noise, t = 100: the
+#: amplitude differed by 40 % between the frames; the co-moving one agrees with a
+#: run at 100 times tighter tolerance, benchmarks/bench_planform.py).
+DEFAULT_OPTIONS = SpectralOptions()
 #: Order of the scheme (step doubling divides the difference by 2^4 - 1).
 ORDER = 4
 
@@ -50,6 +57,7 @@ class PlanformETDRK4:
     n_modes_x, n_rows : int
         ``M`` x coefficients and ``N_y`` rows.
     options : SpectralOptions, optional
+        Default :data:`DEFAULT_OPTIONS` (the 1D defaults).
     gain_method : str
         See :class:`~saltation.planform.PlanformGain`.
     fundamental : (int, int), optional
@@ -75,7 +83,7 @@ class PlanformETDRK4:
         from ..models import quadrature_size
 
         self.model = model
-        self.options = SpectralOptions() if options is None else options
+        self.options = DEFAULT_OPTIONS if options is None else options
         if not isinstance(self.options, SpectralOptions):
             raise TypeError(f"options must be SpectralOptions, got {type(self.options).__name__}")
         self.shape = (int(n_rows), int(n_modes_x))

@@ -37,7 +37,7 @@ from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
 from ..travelling import TravellingRipple, bloch_matrices, bloch_stability, travelling_ripple
 
-__all__ = ["TransverseStability", "transverse_stability", "transverse_boundary", "ell_grid"]
+__all__ = ["TransverseStability", "transverse_stability", "transverse_spectrum", "transverse_boundary", "ell_grid"]
 
 #: Transverse wave numbers of the default grid (0 plus a geometric grid).
 N_ELL = 16

@@ -1,0 +1,173 @@
+"""Benchmark: the 2D continuum model (saltation.planform) [KBH eq. 8 in 2D].
+
+1. Cost of one right-hand side at M x N_y modes against the 1D code times the
+   number of rows (``model.nonlinear_remainder`` of every row, one by one): the
+   batching gain. Both gain methods ("rows", "nufft2d") are timed, which is how
+   ``gain_method="auto"`` was chosen.
+2. Accuracy of the quadrature: the same 64 x 64 run from noise with 2 and 4
+   takeoff points per mode.
+3. The headline run: 256 x 256 modes (32 k_c-wavelengths square), Nishimori–Ouchi
+   J = 4.70, from noise (amplitude 1e-3) to t = 100: wall time, steps, RHS.
+4. Peak memory of a 512 x 512 run (a few steps, in a child process).
+
+Medians of repeated timings; the machine is shared, so ratios measured in the
+same run matter more than absolute times. Run:
+``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_planform.py [--quick] [--threads N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from saltation import get_model
+from saltation.linear import critical_point
+from saltation.planform import PlanformGain, planform_initial, simulate_planform
+from saltation.planform._layout import rows_from_coefficients
+
+J = 4.70
+
+
+def median_time(f, repeat: int = 5) -> float:
+    f()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def domain(m: int, k_c: float) -> float:
+    # 8 x-modes per k_c wavelength: the ripple's harmonics up to 8 k_c.
+    return (m / 8) * 2 * np.pi / k_c
+
+
+def rhs_costs(model, k_c: float, sizes, threads: int) -> None:
+    print("\n1. one right-hand side (median of 5), NO J = 4.70, noise of amplitude 0.1")
+    print("   M x N_y    | 1D code x rows | 2D rows  | 2D nufft2d | batching gain (1D x rows / best 2D)")
+    for m, ny in sizes:
+        L = domain(m, k_c)
+        c = planform_initial("noise", (ny, m), L, seed=1, amplitude=0.1)
+        rows = rows_from_coefficients(c)
+        n_quad = 2 * m
+        gain_rows = PlanformGain(model, L, L, m, ny, n_quad, "rows")
+        gain_2d = PlanformGain(model, L, L, m, ny, n_quad, "nufft2d", threads)
+        one_d = median_time(lambda r=rows, L=L, n=n_quad: [model.nonlinear_remainder(row, L, n) for row in r], 3)
+        t_rows = median_time(lambda g=gain_rows, c=c: g.gain(c), 3)
+        t_nufft = median_time(lambda g=gain_2d, c=c: g.gain(c), 3)
+        best = min(t_rows, t_nufft)
+        print(
+            f"   {m:4d} x {ny:<4d} | {one_d * 1e3:10.2f} ms  | {t_rows * 1e3:6.2f} ms | {t_nufft * 1e3:8.2f} ms | "
+            f"{one_d / best:5.2f}x"
+        )
+
+
+def quadrature_accuracy(model, k_c: float) -> None:
+    m = ny = 64
+    L = domain(m, k_c)
+    out = {}
+    from saltation.simulation import SpectralOptions
+
+    for per_mode in (2, 4):
+        r = simulate_planform(
+            model,
+            (L, L),
+            (m, ny),
+            init="noise",
+            seed=1,
+            t_end=100.0,
+            snapshot_times=(),
+            measure_defects=False,
+            options=SpectralOptions(n_quad=per_mode * m, co_moving=False),
+        )
+        out[per_mode] = r
+    a, b = out[2], out[4]
+    dc = np.abs(a.final_coefficients - b.final_coefficients).max() / np.abs(b.final_coefficients).max()
+    print("\n2. quadrature points per mode, 64 x 64 to t = 100 (NO J = 4.70, noise)")
+    for p, r in out.items():
+        print(
+            f"   {p} per mode: {r.wall_time:6.2f} s, {r.steps} steps, amplitude {r.final('amplitude'):.10f}, "
+            f"wavelength {r.final('wavelength'):.6f}, v {r.final('phase_velocity'):.8f}"
+        )
+    print(f"   max |c(2) - c(4)| / max |c| = {dc:.2e}")
+
+
+def headline(model, k_c: float, m: int, ny: int, threads: int, t_end: float) -> None:
+    from saltation.simulation import SpectralOptions
+
+    L = domain(m, k_c)
+    print(f"\n3. {m} x {ny} modes, {L:.2f} x {L:.2f} L0, noise 1e-3, t = 0..{t_end:g}, 2 quadrature points per mode")
+    r = simulate_planform(
+        model,
+        (L, L),
+        (m, ny),
+        init="noise",
+        seed=1,
+        t_end=t_end,
+        options=SpectralOptions(n_quad=2 * m, co_moving=False),
+        nthreads=threads,
+        sample_interval=5.0,
+    )
+    per_step = r.wall_time / max(r.steps, 1)
+    print(
+        f"   wall {r.wall_time:.1f} s ({r.parameters['gain_method']}, {threads} finufft threads), {r.steps} steps, "
+        f"{r.evaluations} RHS, {r.rejections} rejected; {per_step * 1e3:.0f} ms per step, "
+        f"{r.wall_time / r.evaluations * 1e3:.1f} ms per RHS"
+    )
+    d = r.to_dict()
+    print(
+        f"   final: wavelength {d['wavelength']:.4f}, mean wavelength {d['mean_wavelength']:.4f}, "
+        f"orientation {d['orientation']:.2f} deg, v {d['phase_velocity']:.4f}, defects {d['defects']}, "
+        f"straightness {d['straightness']:.4f}, coarsening {d['coarsening']}"
+    )
+
+
+CHILD = """
+import resource, sys, numpy as np
+from saltation import get_model
+from saltation.planform import simulate_planform
+from saltation.simulation import SpectralOptions
+m = int(sys.argv[1]); L = (m / 8) * 2 * np.pi / 4.4934
+r = simulate_planform(get_model("no", 4.7), (L, L), (m, m), init="noise", seed=1, t_end=1e9, max_steps=2,
+                      options=SpectralOptions(n_quad=2 * m, co_moving=False), snapshot_times=(0.0,))
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, r.steps, r.wall_time)
+"""
+
+
+def memory(m: int) -> None:
+    out = subprocess.run([sys.executable, "-c", CHILD, str(m)], capture_output=True, text=True, check=True)
+    mb, steps, wall = out.stdout.split()
+    print(f"\n4. {m} x {m} modes: peak resident memory {float(mb):.0f} MB over {steps} steps ({float(wall):.1f} s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="small sizes only, a short headline run")
+    parser.add_argument("--threads", type=int, default=1, help="finufft threads of the headline run")
+    args = parser.parse_args()
+    model = get_model("no", J)
+    k_c = critical_point("no").k_c
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
+        f"{platform.python_version()}, numpy {np.__version__}; load average {load}"
+    )
+    sizes = [(32, 16), (64, 64), (128, 128)] if args.quick else [(32, 16), (64, 64), (128, 128), (256, 256)]
+    rhs_costs(model, k_c, sizes, 1)
+    if not args.quick:
+        quadrature_accuracy(model, k_c)
+    headline(model, k_c, *((64, 64) if args.quick else (256, 256)), args.threads, 20.0 if args.quick else 100.0)
+    memory(128 if args.quick else 512)
+    print(f"\n(this process: peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB)")
+
+
+if __name__ == "__main__":
+    main()
