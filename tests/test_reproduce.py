@@ -15,7 +15,7 @@ from saltation.figures import figure6, jk_diagram, paper_figures
 from saltation.figures._paper import PAPER_FIGURES, theory_series
 from saltation.reproduce import deviation_orders, find_paper, printed_expansions, reproduce
 from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
-from saltation.reproduce._report import fmt
+from saltation.reproduce._report import FIGURE_CAPTIONS, fmt, fmt_dev
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")
 
@@ -173,7 +173,8 @@ def test_report_numbers_are_the_datasets(run):
     orders = deviation_orders(ds)
     dev = _md_table(md, "### Nishimori–Ouchi")
     row = next(r for r in dev[1:] if r[0] == "θ₂")
-    assert row[-2] == fmt(orders["no"]["theta2"]["slope"])
+    # deviations and their slopes to three digits: their own error is larger than the values'
+    assert row[-2] == fmt_dev(orders["no"]["theta2"]["slope"])
     eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
     for m in ("no", "symmetric"):
         for J in (4.65, 4.8):
@@ -185,9 +186,26 @@ def test_html_report_is_standalone(run):
     out, _, _ = run
     page = (out / "report.html").read_text(encoding="utf-8")
     images = re.findall(r'<img alt="([^"]+)" src="([^"]{0,30})', page)
-    assert sorted(name for name, _ in images) == sorted(STEMS)
+    assert sorted(name for name, _ in images) == sorted(FIGURE_CAPTIONS[stem][0] for stem in STEMS)
     assert all(src.startswith("data:image/png;base64,") for _, src in images)
     assert "<table>" in page and "Errata" in page
+
+
+def test_html_report_has_contents_captions_and_errata_tables(run):
+    out, _, _ = run
+    page = (out / "report.html").read_text(encoding="utf-8")
+    toc = page.split('<nav class="toc"', 1)[1].split("</nav>", 1)[0]
+    anchors = re.findall(r'href="#([^"]+)"', toc)
+    assert len(anchors) >= 10 and all(f'id="{a}"' in page for a in anchors)
+    assert "Errata" in toc and "Figures" in toc
+    # the paper's captions under its figures (from the paper, or the copy shipped with the package)
+    captions = re.findall(r"<figcaption>(.*?)</figcaption>", page, re.DOTALL)
+    assert len(captions) == len(STEMS)
+    assert any("The steady state amplitude ε M vs. k for five different values of J" in c for c in captions)
+    # the errata as HTML tables, not Markdown in a <pre>
+    errata = page.split('id="errata"', 1)[1]
+    assert "<pre" not in page and errata.count("<table>") >= 4 and "| eq. |" not in errata
+    assert "<td>k_c</td>" in errata and '<td class="num">4.493409</td>' in errata
 
 
 def test_rerun_skips_every_finished_point(run):

@@ -9,8 +9,18 @@ a Markdown and an HTML report. ``saltation reproduce`` is its command line.
 
 from __future__ import annotations
 
-from ._printed import PrintedExpansion, find_paper, printed_expansions
-from ._report import deviation_orders, write_report
+from ._data import errata_text, packaged_captions, packaged_printed
+from ._printed import PrintedExpansion, find_paper, paper_captions, printed_expansions
+from ._report import (
+    SECTIONS,
+    ReportContext,
+    ReportDocument,
+    ReportSection,
+    deviation_orders,
+    fmt,
+    register_section,
+    write_report,
+)
 from ._study import (
     PAPER_FLUXES,
     QUICK_FLUXES,
@@ -23,6 +33,16 @@ from ._study import (
 )
 
 __all__ = [
+    "SECTIONS",
+    "ReportContext",
+    "ReportDocument",
+    "ReportSection",
+    "errata_text",
+    "fmt",
+    "packaged_captions",
+    "packaged_printed",
+    "paper_captions",
+    "register_section",
     "PAPER_FLUXES",
     "QUICK_FLUXES",
     "PrintedExpansion",

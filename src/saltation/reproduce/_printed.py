@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["PrintedExpansion", "find_paper", "printed_expansions"]
+__all__ = ["PrintedExpansion", "find_paper", "paper_captions", "printed_expansions"]
 
 #: Equation numbers of the expansions, per relation [KBH Sec. IV].
 EQUATIONS = {"no": (38, 39, 40, 41, 42), "symmetric": (49, 50, 51, 52, 53)}
@@ -173,3 +173,30 @@ def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion
                     expr, err = None, str(exc)
                 out[model][quantity] = PrintedExpansion(model, quantity, number, " ".join(rhs.split()), expr, err)
     return out
+
+
+_CAPTION = re.compile(r"\\noindent\s+Fig\.\s*(\d+):\s*(.*?)(?=\\noindent|\\newpage|\\end\{document\}|$)", re.DOTALL)
+_TEX_SYMBOLS = {
+    "\\epsilon": "ε",
+    "\\theta": "θ",
+    "\\xi": "ξ",
+    "\\sigma": "σ",
+    "\\lambda": "λ",
+    "\\pi": "π",
+}
+
+
+def _plain_tex(text: str) -> str:
+    for tex, symbol in _TEX_SYMBOLS.items():
+        text = text.replace(tex, symbol)
+    text = re.sub(r"_\{([^}]*)\}", r"_\1", text)  # v_{ph} -> v_ph
+    text = text.replace("$", "").replace("{", "").replace("}", "")
+    return " ".join(text.split())
+
+
+def paper_captions(path: str | Path) -> dict[int, str]:
+    """The figure captions of the paper (figure number -> caption as plain text with Unicode symbols)."""
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    start = text.find("Figure Captions")
+    block = text[start:] if start >= 0 else text
+    return {int(m.group(1)): _plain_tex(m.group(2)) for m in _CAPTION.finditer(block)}

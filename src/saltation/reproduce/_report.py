@@ -1,7 +1,30 @@
 """The reproduction report: Markdown and a standalone HTML page (figures embedded).
 
 Every number in the report is read from the dataset handed in (formatted with
-:data:`DIGITS` significant digits), so the report and ``reproduction.nc`` agree.
+:data:`DIGITS` significant digits, deviations with :data:`DEVIATION_DIGITS`), so
+the report and ``reproduction.nc`` agree. The HTML page is rendered from the
+Jinja2 template ``templates/report.html.j2``: a table of contents, the paper's
+captions under its figures, the errata as HTML tables.
+
+Adding a section
+----------------
+The report is the list :data:`SECTIONS` of :class:`ReportSection`, each a name
+and a function ``build(context, doc)`` that writes headings, paragraphs, tables
+and figures into the :class:`ReportDocument` ``doc`` from the
+:class:`ReportContext` (the dataset, figures, printed values ...). Another part
+of the program (the lattice model, the 2D model) adds its own with one call::
+
+    from saltation.reproduce import ReportSection, register_section
+
+    def lattice_section(ctx, doc):
+        doc.h(2, "Lattice model")
+        doc.p("...")
+        doc.table(["J", "wavelength"], [[fmt(J), fmt(w)] for J, w in rows])
+
+    register_section(ReportSection("lattice", lattice_section), before="errata")
+
+``ctx.extra`` carries whatever :func:`write_report` received as ``extra=``.
+Headings of level 2 and 3 appear in the table of contents.
 """
 
 from __future__ import annotations
@@ -9,7 +32,9 @@ from __future__ import annotations
 import base64
 import html
 import math
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -20,10 +45,22 @@ import xarray as xr
 from ..models import MODELS
 from ._printed import find_paper, printed_expansions
 
-__all__ = ["DIGITS", "deviation_orders", "fmt", "write_report"]
+__all__ = [
+    "DIGITS",
+    "SECTIONS",
+    "ReportContext",
+    "ReportDocument",
+    "ReportSection",
+    "deviation_orders",
+    "fmt",
+    "register_section",
+    "write_report",
+]
 
 #: Significant digits of the numbers in the tables.
 DIGITS = 6
+#: Significant digits of deviations, slopes and timings (their own error is larger).
+DEVIATION_DIGITS = 3
 #: (dataset key, label, name of the printed expansion)
 ROWS = (
     ("a1", "εM = a₁", "amplitude_squared"),
@@ -36,13 +73,18 @@ ROWS = (
 PHASES = ("theta2", "theta3")
 
 
-def fmt(value: Any) -> str:
-    """A number as in the report's tables (``—`` for missing)."""
+def fmt(value: Any, digits: int = DIGITS) -> str:
+    """A number as in the report's tables, to ``digits`` significant digits (``—`` for missing)."""
     try:
         v = float(value)
     except (TypeError, ValueError):
         return str(value)
-    return "—" if not math.isfinite(v) else f"{v:.{DIGITS}g}"
+    return "—" if not math.isfinite(v) else f"{v:.{digits}g}"
+
+
+def fmt_dev(value: Any) -> str:
+    """A deviation, slope or time: :data:`DEVIATION_DIGITS` significant digits."""
+    return fmt(value, DEVIATION_DIGITS)
 
 
 def _kdim(ds: xr.Dataset) -> str:
@@ -100,8 +142,28 @@ def deviation_orders(ds: xr.Dataset, theory: str = "series") -> dict[str, dict[s
 
 
 # --------------------------------------------------------------- documents
-class _Doc:
-    """A report as blocks, rendered both as Markdown and as HTML."""
+_NUMBER = re.compile(r"^[−+-]?(\d+\.?\d*|\.\d+)([eE][−+-]?\d+)?$|^—$")
+
+
+def _slug(text: str, used: set[str]) -> str:
+    base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
+    slug, n = base, 1
+    while slug in used:
+        n += 1
+        slug = f"{base}-{n}"
+    used.add(slug)
+    return slug
+
+
+def _inline_html(text: str) -> str:
+    """Escape ``text`` and render the Markdown inline marks the report uses: `code` and **bold**."""
+    out = html.escape(text)
+    out = re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
+    return re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
+
+
+class ReportDocument:
+    """A report as blocks (headings, paragraphs, tables, figures), rendered as Markdown and as HTML."""
 
     def __init__(self) -> None:
         self.blocks: list[tuple] = []
@@ -115,11 +177,43 @@ class _Doc:
     def table(self, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
         self.blocks.append(("table", list(header), [list(r) for r in rows]))
 
-    def image(self, title: str, path: Path, relative: str) -> None:
-        self.blocks.append(("img", title, path, relative))
+    def image(self, title: str, path: Path, relative: str, caption: str = "") -> None:
+        self.blocks.append(("img", title, path, relative, caption))
 
-    def verbatim_markdown(self, text: str) -> None:
-        self.blocks.append(("md", text))
+    def markdown_text(self, text: str, *, shift: int = 0) -> None:
+        """Add Markdown (headings, paragraphs, pipe tables) as blocks; headings ``shift`` levels deeper."""
+        lines = text.splitlines()
+        i = 0
+        paragraph: list[str] = []
+
+        def flush() -> None:
+            if paragraph:
+                self.p(" ".join(x.strip() for x in paragraph))
+                paragraph.clear()
+
+        while i < len(lines):
+            line = lines[i]
+            heading = re.match(r"^(#{1,6})\s+(.*)$", line)
+            if heading:
+                flush()
+                self.h(min(6, len(heading.group(1)) + shift), heading.group(2).strip())
+            elif line.startswith("|"):
+                flush()
+                rows = []
+                while i < len(lines) and lines[i].startswith("|"):
+                    cells = [c.strip() for c in lines[i].strip().strip("|").split("|")]
+                    if not all(re.fullmatch(r":?-{3,}:?", c) for c in cells):
+                        rows.append(cells)
+                    i += 1
+                if rows:
+                    self.table(rows[0], rows[1:])
+                continue
+            elif not line.strip():
+                flush()
+            else:
+                paragraph.append(line)
+            i += 1
+        flush()
 
     def markdown(self) -> str:
         out: list[str] = []
@@ -134,53 +228,261 @@ class _Doc:
                 out.extend("| " + " | ".join(r) + " |" for r in b[2])
             elif b[0] == "img":
                 out.append(f"![{b[1]}]({b[3]})")
-            elif b[0] == "md":
-                out.append(b[1].strip())
+                if b[4]:
+                    out.append("")
+                    out.append(f"*{b[4]}*")
             out.append("")
         return "\n".join(out)
 
     def html(self, title: str) -> str:
+        """The standalone page (figures embedded as data URIs), from the Jinja2 template."""
+        import jinja2
+
+        used: set[str] = set()
+        ids = [_slug(b[2], used) if b[0] == "h" else "" for b in self.blocks]
+        toc: list[dict[str, Any]] = []
+        for b, ident in zip(self.blocks, ids, strict=True):
+            if b[0] == "h" and b[1] == 2:
+                toc.append({"id": ident, "text": b[2], "children": []})
+            elif b[0] == "h" and b[1] == 3 and toc:
+                toc[-1]["children"].append({"id": ident, "text": b[2]})
+        first = next((i for i, b in enumerate(self.blocks) if b[0] == "h" and b[1] == 2), len(self.blocks))
+        rendered = [self._html_block(b, ident) for b, ident in zip(self.blocks, ids, strict=True)]
+        env = jinja2.Environment(
+            loader=jinja2.PackageLoader("saltation.reproduce", "templates"),
+            autoescape=jinja2.select_autoescape(["html", "j2"]),
+            undefined=jinja2.StrictUndefined,
+        )
+        template = env.get_template("report.html.j2")
+        return template.render(
+            title=title,
+            toc=toc,
+            intro=rendered[:first],
+            body=rendered[first:],
+            render=lambda block: block,
+        )
+
+    @staticmethod
+    def _html_block(b: tuple, ident: str) -> Any:
+        from markupsafe import Markup
+
         e = html.escape
-        body: list[str] = []
-        for b in self.blocks:
-            if b[0] == "h":
-                body.append(f"<h{b[1]}>{e(b[2])}</h{b[1]}>")
-            elif b[0] == "p":
-                body.append(f"<p>{e(b[1])}</p>")
-            elif b[0] == "table":
-                head = "".join(f"<th>{e(c)}</th>" for c in b[1])
-                rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in b[2])
-                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-            elif b[0] == "img":
-                data = base64.b64encode(Path(b[2]).read_bytes()).decode("ascii")
-                body.append(
-                    f'<figure><img alt="{e(b[1])}" src="data:image/png;base64,{data}"/>'
-                    f"<figcaption>{e(b[1])}</figcaption></figure>"
-                )
-            elif b[0] == "md":
-                body.append(f'<pre class="md">{e(b[1].strip())}</pre>')
-        style = (
-            "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}"
-            "table{border-collapse:collapse;font-size:0.85em;margin:1em 0}"
-            "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
-            "img{max-width:100%}pre.md{white-space:pre-wrap;background:#f6f6f6;padding:1em}"
-        )
-        return (
-            f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{e(title)}</title>'
-            f"<style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
-        )
+        if b[0] == "h":
+            return Markup(f'<h{b[1]} id="{ident}">{e(b[2])}</h{b[1]}>')
+        if b[0] == "p":
+            return Markup(f"<p>{_inline_html(b[1])}</p>")
+        if b[0] == "table":
+            head = "".join(f"<th>{_inline_html(c)}</th>" for c in b[1])
+
+            def cell(c: str) -> str:
+                kind = ' class="num"' if _NUMBER.match(c.replace(" ", "")) else ""
+                return f"<td{kind}>{_inline_html(c)}</td>"
+
+            rows = "".join("<tr>" + "".join(cell(c) for c in r) + "</tr>" for r in b[2])
+            return Markup(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        if b[0] == "img":
+            data = base64.b64encode(Path(b[2]).read_bytes()).decode("ascii")
+            caption = f"<strong>{e(b[1])}.</strong> {e(b[4])}" if b[4] else f"<strong>{e(b[1])}</strong>"
+            return Markup(
+                f'<figure><img alt="{e(b[1])}" src="data:image/png;base64,{data}"/>'
+                f"<figcaption>{caption}</figcaption></figure>"
+            )
+        return Markup("")
+
+
+#: The old name of :class:`ReportDocument`.
+_Doc = ReportDocument
 
 
 def _label(model: str) -> str:
     return MODELS[model].label if model in MODELS else model
 
 
-def _find_errata(errata: str | Path | None) -> Path | None:
-    if errata is not None:
-        p = Path(errata)
-        return p if p.is_file() else None
-    candidates = [Path.cwd() / "docs" / "errata.md", Path(__file__).resolve().parents[3] / "docs" / "errata.md"]
-    return next((p for p in candidates if p.is_file()), None)
+#: Figure file stem -> (label, number of the paper's figure whose caption it carries, or None).
+FIGURE_CAPTIONS: dict[str, tuple[str, int | None]] = {
+    "fig2_amplitude": ("Figure 2", 2),
+    "fig3_phase_velocity": ("Figure 3", 3),
+    "fig4a_r2": ("Figure 4a", 4),
+    "fig4b_r3": ("Figure 4b", 4),
+    "fig5a_theta2": ("Figure 5a", 5),
+    "fig5b_theta3": ("Figure 5b", 5),
+    "fig6_a11": ("Figure 6", 6),
+    "stability_jk": ("Stability diagram", None),
+}
+#: Caption of the program's own J–k diagram (not in the paper).
+JK_CAPTION = (
+    "The J–k plane (not a figure of the paper): the flat bed is unstable above the neutral curve; "
+    "ripples are Bloch-stable between the exact Eckhaus edges (red), beside the Appendix's boundary as "
+    "printed and the program's rederived weakly nonlinear one; ticks mark the study's points."
+)
+
+
+@dataclass
+class ReportContext:
+    """What the sections of the report are built from (see :data:`SECTIONS`).
+
+    Attributes
+    ----------
+    ds : xarray.Dataset
+        The study (``reproduction.nc``).
+    out : Path
+        The output folder (figures are referred to relative to it).
+    models : list of str
+    eckhaus, series, figures, timings, sweeps
+        As handed to :func:`write_report`.
+    printed : mapping
+        Printed expansions per model and quantity (from the paper or the package data).
+    printed_source : str
+        Where they came from, in words.
+    captions : dict
+        The paper's figure captions by figure number.
+    errata : str
+        The errata (Markdown).
+    extra : dict
+        Anything else handed to :func:`write_report` as ``extra=``, for added sections.
+    """
+
+    ds: xr.Dataset
+    out: Path
+    models: list[str]
+    eckhaus: xr.Dataset | None = None
+    series: Mapping[str, Any] = field(default_factory=dict)
+    figures: Mapping[str, Path] = field(default_factory=dict)
+    timings: Mapping[str, float] = field(default_factory=dict)
+    sweeps: Sequence[Any] = ()
+    printed: Mapping[str, Any] = field(default_factory=dict)
+    printed_source: str = ""
+    captions: Mapping[int, str] = field(default_factory=dict)
+    errata: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ReportSection:
+    """One section of the report: a name and ``build(context, doc)``."""
+
+    name: str
+    build: Callable[[ReportContext, ReportDocument], None]
+
+
+def _summary(ctx: ReportContext, doc: ReportDocument) -> None:
+    ds = ctx.ds
+    doc.p(
+        f"saltation {ds.attrs.get('saltation_version', '?')}, written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC"
+        f"{' (quick grid)' if ds.attrs.get('quick') else ''}. Relations: {', '.join(_label(m) for m in ctx.models)}; "
+        f"J = {', '.join(fmt(j) for j in np.asarray(ds.J))}; {ds.sizes[_kdim(ds)]} wave numbers across each "
+        f"unstable band; tasks: {ds.attrs.get('tasks', '')}. Paper: {ds.attrs.get('references', '')}."
+    )
+    for s in ctx.sweeps:
+        doc.p(f"{s.counts.summary()} — {s.executor}.")
+
+
+def _run_section(ctx: ReportContext, doc: ReportDocument) -> None:
+    if not ctx.timings:
+        return
+    doc.h(2, "Run")
+    doc.table(["stage", "wall time [s]"], [[k, fmt_dev(v)] for k, v in ctx.timings.items()])
+    if "elapsed" in ctx.ds:
+        el = ctx.ds["elapsed"]
+        doc.p(
+            f"Per point: mean {fmt_dev(float(el.mean()))} s, max {fmt_dev(float(el.max()))} s "
+            "(all tasks of a point together)."
+        )
+
+
+def _critical_section(ctx: ReportContext, doc: ReportDocument) -> None:
+    doc.h(2, "Critical points")
+    doc.table(
+        ["relation", "k_c", "J_c"],
+        [[_label(m), fmt(ctx.ds.attrs.get(f"k_c_{m}")), fmt(ctx.ds.attrs.get(f"J_c_{m}"))] for m in ctx.models],
+    )
+
+
+def _figures_section(ctx: ReportContext, doc: ReportDocument) -> None:
+    pngs = {k: v for k, v in ctx.figures.items() if str(v).endswith(".png")}
+    if not pngs:
+        return
+    doc.h(2, "Figures")
+    doc.p(
+        "Points: steady states of the time integration (filled) and travelling ripples (open); curves: the "
+        "program's weakly nonlinear expansions (eqs. 38–42, symmetric 49–53). Under each figure the paper's "
+        "caption. PDF versions beside the PNGs."
+    )
+    for name, path in pngs.items():
+        stem = name.removesuffix(".png")
+        label, number = FIGURE_CAPTIONS.get(stem, (stem, None))
+        if number is not None and number in ctx.captions:
+            caption = f"Paper: {ctx.captions[number]}"
+        elif stem == "stability_jk":
+            caption = JK_CAPTION
+        else:
+            caption = ""
+        doc.image(label, Path(path), Path(path).relative_to(ctx.out).as_posix(), caption)
+
+
+def _errata_section(ctx: ReportContext, doc: ReportDocument) -> None:
+    doc.h(2, "Errata")
+    if not ctx.errata:
+        doc.p("No errata were found.")
+        return
+    text = ctx.errata
+    # The errata file's own title is replaced by this section's heading.
+    text = re.sub(r"^#\s+.*\n", "", text, count=1)
+    doc.markdown_text(text, shift=1)
+
+
+#: The sections of the report, in order; extend with :func:`register_section`.
+SECTIONS: list[ReportSection] = [
+    ReportSection("summary", _summary),
+    ReportSection("run", _run_section),
+    ReportSection("critical points", _critical_section),
+    ReportSection("figures", _figures_section),
+    ReportSection("comparison", lambda c, d: _comparison_tables(d, c.ds, c.models, c.printed)),
+    ReportSection("cross-check", lambda c, d: _cross_check(d, c.ds, c.models)),
+    ReportSection("deviations", lambda c, d: _deviations(d, c.ds, c.models)),
+    ReportSection("eckhaus", lambda c, d: _eckhaus_section(d, c.ds, c.models, c.eckhaus)),
+    ReportSection("failures", lambda c, d: _failures(d, c.ds)),
+    ReportSection("printed", lambda c, d: _printed_section(d, c.printed, c.printed_source)),
+    ReportSection("errata", _errata_section),
+]
+
+
+def register_section(section: ReportSection, *, before: str | None = None) -> None:
+    """Add ``section`` to :data:`SECTIONS` (at the end, or before the section named ``before``).
+
+    A section of the same name is replaced, so registering twice (a module
+    imported again) does not duplicate it.
+    """
+    if not isinstance(section, ReportSection):
+        raise TypeError(f"section must be a ReportSection, got {section!r}")
+    names = [s.name for s in SECTIONS]
+    if section.name in names:
+        SECTIONS[names.index(section.name)] = section
+        return
+    if before is None:
+        SECTIONS.append(section)
+        return
+    if before not in names:
+        raise ValueError(f"before must name a section, one of {', '.join(map(repr, names))}; got {before!r}")
+    SECTIONS.insert(names.index(before), section)
+
+
+def _printed_values(paper: str | Path | None) -> tuple[Mapping, Mapping[int, str], str]:
+    """Printed expansions and captions: from ``paper`` (or $SALTATION_PAPER) if given, else the package data."""
+    import os
+
+    from ._data import packaged_captions, packaged_printed
+    from ._printed import PAPER_ENV, paper_captions
+
+    path = Path(paper) if paper is not None else (find_paper() if os.environ.get(PAPER_ENV) else None)
+    if path is not None and path.is_file():
+        return printed_expansions(path), paper_captions(path), f"read from {path.name}"
+    printed, provenance = packaged_printed()
+    source = (
+        f"shipped with saltation: parsed from {provenance['source']} "
+        f"(sha256 {provenance['sha256'][:12]}…, {provenance['bytes']} bytes)"
+    )
+    return printed, packaged_captions(), source
 
 
 def write_report(
@@ -194,8 +496,10 @@ def write_report(
     sweeps: Sequence[Any] = (),
     paper: str | Path | None = None,
     errata: str | Path | None = None,
+    sections: Sequence[ReportSection] | None = None,
+    extra: Mapping[str, Any] | None = None,
 ) -> dict[str, Path]:
-    """Write ``report.md`` and ``report.html`` into ``out``; return their paths.
+    """Write ``report.md`` and ``report.html`` into ``out`` (atomically); return their paths.
 
     Parameters
     ----------
@@ -208,69 +512,45 @@ def write_report(
     series : mapping, optional
         Weakly nonlinear expansions per model.
     figures : mapping name -> path, optional
-        Figure files (PNG ones are shown).
+        Figure files (PNG ones are shown, with the paper's captions).
     timings : mapping, optional
         Seconds per stage.
     sweeps : sequence of SweepResult
         For the run summary lines.
-    paper, errata : path, optional
-        TeX source of the paper (printed values) and docs/errata.md.
+    paper : path, optional
+        The paper's TeX source for the printed values and captions; default
+        ``$SALTATION_PAPER`` if set, else the values shipped with the package.
+    errata : path, optional
+        An errata file like ``docs/errata.md``; default the one shipped with the package.
+    sections : sequence of ReportSection, optional
+        The sections, in order (default :data:`SECTIONS`).
+    extra : mapping, optional
+        Handed to the sections as ``context.extra``.
     """
+    from .._output import write_text_atomic
+    from ._data import errata_text
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    series = series or {}
-    figures = dict(figures or {})
-    paper_path = Path(paper) if paper is not None else find_paper()
-    printed = printed_expansions(paper_path) if paper_path is not None and paper_path.is_file() else {}
-    doc = _Doc()
-    models = [str(m) for m in np.asarray(ds.model)]
-    doc.h(1, "Surface instability in windblown sand: reproduction")
-    doc.p(
-        f"saltation {ds.attrs.get('saltation_version', '?')}, written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC"
-        f"{' (quick grid)' if ds.attrs.get('quick') else ''}. Relations: {', '.join(_label(m) for m in models)}; "
-        f"J = {', '.join(fmt(j) for j in np.asarray(ds.J))}; {ds.sizes[_kdim(ds)]} wave numbers across each unstable "
-        f"band; tasks: {ds.attrs.get('tasks', '')}."
-    )
-    for s in sweeps:
-        doc.p(f"{s.counts.summary()} — {s.executor}.")
-    if timings:
-        doc.table(["stage", "wall time [s]"], [[k, f"{v:.2f}"] for k, v in timings.items()])
-        if "elapsed" in ds:
-            el = ds["elapsed"]
-            doc.p(
-                f"Per point: mean {fmt(float(el.mean()))} s, max {fmt(float(el.max()))} s "
-                f"(all tasks of a point together)."
-            )
-    doc.h(2, "Critical points")
-    doc.table(
-        ["relation", "k_c", "J_c"],
-        [[_label(m), fmt(ds.attrs.get(f"k_c_{m}")), fmt(ds.attrs.get(f"J_c_{m}"))] for m in models],
-    )
-    pngs = {k: v for k, v in figures.items() if str(v).endswith(".png")}
-    if pngs:
-        doc.h(2, "Figures")
-        doc.p(
-            "Points: steady states of the time integration (filled) and travelling ripples (open); curves: the "
-            "program's weakly nonlinear expansions (eqs. 38–42, symmetric 49–53). PDF versions beside the PNGs."
-        )
-        for name, path in pngs.items():
-            doc.image(name.removesuffix(".png"), Path(path), Path(path).relative_to(out).as_posix())
-    _comparison_tables(doc, ds, models, printed)
-    _cross_check(doc, ds, models)
-    _deviations(doc, ds, models)
-    _eckhaus_section(doc, ds, models, eckhaus)
-    _failures(doc, ds)
-    _printed_section(doc, printed, series)
-    errata_path = _find_errata(errata)
-    doc.h(2, "Errata")
-    if errata_path is not None:
-        doc.verbatim_markdown(errata_path.read_text(encoding="utf-8"))
+    printed, captions, source = _printed_values(paper)
+    if errata is not None:
+        errata_path = Path(errata)
+        if not errata_path.is_file():
+            raise ValueError(f"errata must name a Markdown file; got {str(errata)!r}, which does not exist")
+        errata_md = errata_path.read_text(encoding="utf-8")
     else:
-        doc.p("docs/errata.md was not found.")
-    md = out / "report.md"
-    md.write_text(doc.markdown(), encoding="utf-8")
-    page = out / "report.html"
-    page.write_text(doc.html("saltation: reproduction of Kurtze, Both & Hong"), encoding="utf-8")
+        errata_md = errata_text()
+    ctx = ReportContext(
+        ds=ds, out=out, models=[str(m) for m in np.asarray(ds.model)], eckhaus=eckhaus, series=series or {},
+        figures=dict(figures or {}), timings=dict(timings or {}), sweeps=sweeps, printed=printed,
+        printed_source=source, captions=captions, errata=errata_md, extra=dict(extra or {}),
+    )  # fmt: skip
+    doc = ReportDocument()
+    doc.h(1, "Surface instability in windblown sand: reproduction")
+    for section in SECTIONS if sections is None else sections:
+        section.build(ctx, doc)
+    md = write_text_atomic(doc.markdown(), out / "report.md")
+    page = write_text_atomic(doc.html("saltation: reproduction of Kurtze, Both & Hong"), out / "report.html")
     return {"report.md": md, "report.html": page}
 
 
@@ -334,7 +614,7 @@ def _cross_check(doc: _Doc, ds: xr.Dataset, models: list[str]) -> None:
         for key, _, _ in ROWS:
             if f"simulate_{key}" in ds and f"travelling_{key}" in ds:
                 d = _difference(ds[f"simulate_{key}"], ds[f"travelling_{key}"], key).sel(model=m)
-                row.append(fmt(float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else float("nan")))
+                row.append(fmt_dev(float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else float("nan")))
             else:
                 row.append("—")
         rows.append(row)
@@ -357,7 +637,7 @@ def _deviations(doc: _Doc, ds: xr.Dataset, models: list[str]) -> None:
             if key not in orders[m]:
                 continue
             o = orders[m][key]
-            rows.append([label, *(fmt(v) for v in o["deviation"]), fmt(o["slope"]), fmt(o["eps_order"])])
+            rows.append([label, *(fmt_dev(v) for v in o["deviation"]), fmt_dev(o["slope"]), fmt_dev(o["eps_order"])])
         doc.h(3, _label(m))
         doc.table(["quantity", *(f"J = {j}" for j in fluxes), "slope", "order in ε"], rows)
 
@@ -411,15 +691,12 @@ def _failures(doc: _Doc, ds: xr.Dataset) -> None:
     doc.table(["relation", "J", "k", "error"], rows)
 
 
-def _printed_section(doc: _Doc, printed: Mapping, series: Mapping[str, Any]) -> None:
+def _printed_section(doc: ReportDocument, printed: Mapping, source: str = "") -> None:
+    doc.h(2, "Printed expansions")
     if not printed:
-        doc.h(2, "Printed expansions")
-        doc.p(
-            "The paper's TeX source was not found, so the printed values are left out of the tables: "
-            "pass `--paper FILE` or set `SALTATION_PAPER`. The errata table below still lists them."
-        )
+        doc.p("No printed expansions are available.")
         return
-    doc.h(2, "Printed expansions as read from the paper")
+    doc.p(f"The paper's printed expansions, {source}: each as printed and as read.")
     rows = []
     for m, exps in printed.items():
         for name, e in exps.items():
