@@ -92,9 +92,7 @@ def main() -> None:
     print("\nrandom-sequential (one thread; h.size events per step, sites drawn with replacement):")
     for jump in JUMPS:
         advance(h[:8, :8], 1, **PARAMS, jump=jump, update="sequential", seed=0)
-        seq = rate(
-            lambda j=jump: advance(h, 2, **PARAMS, jump=j, update="sequential", seed=0), 2 * h.size, args.repeat
-        )
+        seq = rate(lambda j=jump: advance(h, 2, **PARAMS, jump=j, update="sequential", seed=0), 2 * h.size, args.repeat)
         loop = rate(
             lambda j=jump: reference_advance(small, 1, **PARAMS, jump=j, update="sequential", seed=0), small.size, 3
         )

@@ -19,6 +19,15 @@ last axis), velocities are positive downwind.
 
 from __future__ import annotations
 
+from ._compare import (
+    DEFAULT_COMPARISON,
+    QUICK_COMPARISON,
+    compare_with_continuum,
+    comparison_figure,
+    comparison_statement,
+    comparison_table,
+    travelling_convergence,
+)
 from ._figures import (
     animate_lattice,
     lattice_figure,
@@ -34,6 +43,7 @@ from ._linear import (
     LatticeCriticalPoint,
     continuum_map,
     creep_diffusivity,
+    creep_only_rms,
     lattice_critical_point,
     lattice_dispersion_continuum_units,
     lattice_frequency,
@@ -57,9 +67,14 @@ from ._model import JUMPS, UPDATES, LatticeParameters, advance
 from ._reference import reference_advance
 from ._result import DIRECTIONS, LatticeResult, LatticeStatus
 from ._run import initial_bed, run_lattice
+from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_sweep, lattice_task
 
 __all__ = [
+    "DEFAULT_COMPARISON",
     "DIRECTIONS",
+    "LATTICE_KEYS",
+    "LATTICE_TASK",
+    "QUICK_COMPARISON",
     "FILE_KIND",
     "JUMPS",
     "UPDATES",
@@ -70,6 +85,13 @@ __all__ = [
     "LatticeStatus",
     "Topology",
     "advance",
+    "compare_with_continuum",
+    "comparison_figure",
+    "comparison_statement",
+    "comparison_table",
+    "lattice_sweep",
+    "travelling_convergence",
+    "lattice_task",
     "animate_lattice",
     "lattice_figure",
     "plot_lattice_kymograph",
@@ -80,6 +102,7 @@ __all__ = [
     "coarsening_time",
     "continuum_map",
     "creep_diffusivity",
+    "creep_only_rms",
     "crest_count",
     "crest_orientation",
     "crest_topology",

@@ -46,7 +46,7 @@ def result_to_dataset(result: LatticeResult, *, command: str = "saltation.lattic
         "wavelength": (
             ("time",),
             r.wavelength,
-            {"long_name": "dominant wavelength (first moment of S(k) over 0 < k <= 2 k_peak)", **_CELLS},
+            {"long_name": "dominant wavelength (first moment of S(k) over k_peak/2 <= k <= 3 k_peak/2)", **_CELLS},
         ),
         "wavelength_peak": (("time",), r.wavelength_peak, {"long_name": "wavelength of the peak of S(k)", **_CELLS}),
         "drift_velocity": (

@@ -67,6 +67,7 @@ __all__ = [
     "lattice_neutral_q",
     "lattice_critical_point",
     "lattice_dispersion_continuum_units",
+    "creep_only_rms",
 ]
 
 #: Creep diffusivity per unit D of the 1D and 2D stencils (cells²/step).
@@ -339,3 +340,27 @@ def lattice_dispersion_continuum_units(
     L = cmap.length_unit
     G = lattice_symbol(p, K / L, np.asarray(Ky, dtype=float) / L, ndim=ndim, h0=h0)
     return np.log(np.abs(G)) * cmap.time_unit, -np.angle(G) * cmap.time_unit
+
+
+def creep_only_rms(h: np.ndarray, D: float, steps: int) -> float:
+    """R.m.s. height (about the mean) that creep alone would leave of the bed ``h`` after ``steps`` steps.
+
+    Exact for the creep stencils (each Fourier mode is multiplied by its creep
+    symbol C per step): the yardstick for whether saltation did anything.
+    """
+    h = np.asarray(h, dtype=float)
+    steps = check_integer("steps", steps, minimum=0)
+    F = np.fft.fftn(h - h.mean())
+    if h.ndim == 1:
+        C = _creep_symbol(D, 2 * np.pi * np.fft.fftfreq(h.size), np.zeros(1), 1)
+    else:
+        ky = 2 * np.pi * np.fft.fftfreq(h.shape[0])[:, None]
+        kx = 2 * np.pi * np.fft.fftfreq(h.shape[1])[None, :]
+        C = _creep_symbol(D, kx, ky, 2)
+    # |C|^(2 steps) through its logarithm; modes that creep has damped below the smallest double
+    # contribute exactly nothing, so underflow to zero is the right answer here.
+    log_decay = 2.0 * steps * np.log(np.maximum(np.abs(C), 1e-300))
+    with np.errstate(under="ignore"):
+        decay = np.exp(np.maximum(log_decay, -745.0))
+        total = np.sum(np.abs(F) ** 2 * decay)
+    return float(np.sqrt(total) / h.size)

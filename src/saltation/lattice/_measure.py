@@ -57,15 +57,17 @@ def _structure_from_spectrum(F: np.ndarray, nx: int) -> tuple[np.ndarray, np.nda
 def dominant_wavelength(k: np.ndarray, S: np.ndarray) -> tuple[float, float]:
     """Wavelength of the pattern from its structure factor: ``(first-moment, peak)``, in cells.
 
-    The first moment :math:`2\\pi/\\langle k \\rangle` is taken over ``0 < k <= 2 k_peak``,
-    so that the lattice noise at high k does not bias it; the peak wavelength
-    is :math:`2\\pi / k_{peak}`. NaN for a flat bed.
+    The first moment :math:`2\\pi/\\langle k \\rangle` is taken over
+    :math:`k_{peak}/2 \\le k \\le 3k_{peak}/2`, which holds the ripples' band but
+    neither the lattice noise at high k nor the second harmonic at :math:`2k_{peak}`
+    (a nonlinear ripple's harmonics would pull the mean towards short waves);
+    the peak wavelength is :math:`2\\pi / k_{peak}`. NaN for a flat bed.
     """
     if S.size < 2 or not np.any(S[1:] > 0):
         return math.nan, math.nan
     m = 1 + int(np.argmax(S[1:]))
-    band = slice(1, min(2 * m, S.size - 1) + 1)
-    kk, ss = k[band], S[band]
+    lo, hi = max(1, math.ceil(m / 2)), min(S.size - 1, math.floor(1.5 * m))
+    kk, ss = k[lo : hi + 1], S[lo : hi + 1]
     mean_k = float(np.sum(kk * ss) / np.sum(ss))
     return 2.0 * np.pi / mean_k, 2.0 * np.pi / float(k[m])
 

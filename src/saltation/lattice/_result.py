@@ -24,9 +24,9 @@ DIRECTIONS = ("upwind", "downwind", "undetermined")
 class LatticeStatus(enum.IntEnum):
     """How a lattice run ended."""
 
-    #: Every step was taken and a ripple pattern stands (rms grew).
+    #: Every step was taken and a ripple pattern stands (rms well above creep alone).
     RIPPLED = 0
-    #: Every step was taken and the bed relaxed towards flat (rms fell).
+    #: Every step was taken and the bed relaxed as under creep alone (no instability acted).
     FLATTENED = 1
     #: Ctrl-C: the run stopped early; the samples taken so far are kept.
     INTERRUPTED = 2
@@ -66,6 +66,9 @@ class LatticeResult:
         The bed at the start and at the end.
     drift_lag : int
         Steps between the two beds of each drift measurement.
+    creep_only_rms : float
+        The rms height that creep alone would have left of the initial bed
+        (the run is ``RIPPLED`` when its final rms exceeds twice this).
     wall_time : float
         Seconds.
     """
@@ -96,6 +99,7 @@ class LatticeResult:
     final: np.ndarray
     drift_lag: int
     steps_requested: int
+    creep_only_rms: float = math.nan
     wall_time: float = field(default=math.nan, compare=False)
 
     # ------------------------------------------------------------- summaries
@@ -148,6 +152,7 @@ class LatticeResult:
             "rms": float(self.rms[-1]) if self.rms.size else math.nan,
             "steps": int(self.steps),
             "mass_drift": self.mass_drift,
+            "creep_only_rms": self.creep_only_rms,
             "direction": self.direction,
             "status": self.status.name.lower(),
             "message": self.message,

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from .._validation import check_integer, check_positive
-from ._linear import creep_diffusivity
+from ._linear import creep_diffusivity, creep_only_rms
 from ._measure import measure_bed, rms_height, structure_factor
 from ._model import LatticeParameters, bed_steps, check_bed, make_rng
 from ._result import LatticeResult, LatticeStatus
@@ -26,6 +26,9 @@ DEFAULT_AMPLITUDE = 0.1
 #: Drift lag, as a fraction of the continuum time unit L0^2/D_c: short enough that the
 #: pattern moves well under half a wavelength (|v| up to ~10 D_c/L0 moves 0.5 L0).
 DRIFT_LAG_FRACTION = 0.05
+#: A run counts as rippled when its final rms exceeds this many times the rms that creep
+#: alone would have left of the initial bed (see creep_only_rms).
+RIPPLE_FACTOR = 2.0
 
 
 def _shape(size: Any) -> tuple[int, ...]:
@@ -195,8 +198,11 @@ def run_lattice(
             bar.close()
     wall = time.perf_counter() - start
     rms = np.asarray(series["rms"])
+    creep_rms = creep_only_rms(initial, p.D, t)
     if status is None:
-        status = LatticeStatus.RIPPLED if rms[-1] > rms[0] else LatticeStatus.FLATTENED
+        # Saltation built a pattern if the bed is well above what creep alone would have left.
+        rippled = rms[-1] > RIPPLE_FACTOR * creep_rms
+        status = LatticeStatus.RIPPLED if rippled else LatticeStatus.FLATTENED
     if not snap_t or snap_t[-1] != t:
         snap_t.append(t)
         snaps.append(h.astype(np.float32))
@@ -227,6 +233,7 @@ def run_lattice(
         final=h,
         drift_lag=drift_lag,
         steps_requested=steps,
+        creep_only_rms=creep_rms,
         wall_time=wall,
     )
     return _with_message(result)
