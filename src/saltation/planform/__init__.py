@@ -11,6 +11,16 @@
 
 from __future__ import annotations
 
+from ._figures import (
+    animate_planform,
+    planform_figure,
+    plot_series,
+    plot_stability_region,
+    plot_top_view,
+    plot_wind_profile,
+    save_planform_animation,
+    stability_region_figure,
+)
 from ._gain import GAIN_METHODS, PlanformGain
 from ._layout import (
     coefficients_from_grid,
@@ -22,13 +32,34 @@ from ._layout import (
     y_wavenumbers,
 )
 from ._measure import StructurePeak, coarsening_rate, count_defects, crest_skeleton, straightness, structure_peak
-from ._result import SERIES, PlanformResult, PlanformStatus
+from ._report import planform_report_data, planform_section, register_report_section
+from ._result import FILE_KIND, SERIES, PlanformResult, PlanformStatus
 from ._run import DEFAULT_T_END, PLANFORM_INITS, planform_initial, simulate_planform
 from ._scheme import PlanformETDRK4, PlanformStepError
-from ._transverse import TransverseStability, ell_grid, transverse_boundary, transverse_spectrum, transverse_stability
+from ._transverse import (
+    TransverseStability,
+    ell_grid,
+    stability_region,
+    transverse_boundary,
+    transverse_spectrum,
+    transverse_stability,
+)
 
 __all__ = [
     "DEFAULT_T_END",
+    "FILE_KIND",
+    "animate_planform",
+    "planform_figure",
+    "planform_report_data",
+    "planform_section",
+    "register_report_section",
+    "plot_series",
+    "plot_stability_region",
+    "plot_top_view",
+    "plot_wind_profile",
+    "save_planform_animation",
+    "stability_region",
+    "stability_region_figure",
     "GAIN_METHODS",
     "PLANFORM_INITS",
     "SERIES",

@@ -82,5 +82,6 @@ def coefficients_from_grid(h: np.ndarray, n_modes_x: int) -> np.ndarray:
 def mean_square(c: np.ndarray) -> float:
     """Mean of :math:`(h - \\bar h)^2` over the domain (Parseval)."""
     c = np.asarray(c)
-    p = np.abs(c) ** 2
+    with np.errstate(under="ignore"):
+        p = np.abs(c) ** 2
     return float(2.0 * p[:, 1:].sum() + p[1:, 0].sum())

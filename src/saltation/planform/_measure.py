@@ -72,7 +72,8 @@ def structure_peak(c: np.ndarray, length_x: float, length_y: float) -> Structure
     ny, m = c.shape
     kx = x_wavenumbers(m, length_x)[None, :]
     ky = y_wavenumbers(ny, length_y)[:, None]
-    S = np.abs(c) ** 2
+    with np.errstate(under="ignore"):  # squares of modes that decayed to nothing
+        S = np.abs(c) ** 2
     S[0, 0] = 0.0
     # m = 0 column: q and -q are the same pair of modes; keep q > 0 only.
     S[ky[:, 0] <= 0, 0] = 0.0
@@ -85,7 +86,8 @@ def structure_peak(c: np.ndarray, length_x: float, length_y: float) -> Structure
     if kxp == 0.0:
         kyp = abs(kyp)
     kmag = np.hypot(kx, ky)
-    mean_k = float((S * kmag).sum() / total)
+    with np.errstate(under="ignore"):
+        mean_k = float((S * kmag).sum() / total)
     return StructurePeak(
         kx=kxp,
         ky=kyp,
@@ -158,7 +160,6 @@ def count_defects(h: np.ndarray, wavelength_px: float) -> tuple[int, int]:
 
 def straightness(c: np.ndarray, length_x: float, length_y: float, window: float) -> float:
     """Coherence of the gradient structure tensor over windows of size ``window`` (L0), in [0, 1]."""
-    from scipy import ndimage
 
     c = np.asarray(c)
     ny, m = c.shape
@@ -167,6 +168,13 @@ def straightness(c: np.ndarray, length_x: float, length_y: float, window: float)
     kx = x_wavenumbers(m, length_x)[None, :]
     ky = y_wavenumbers(ny, length_y)[:, None]
     nx = 2 * m
+    with np.errstate(under="ignore"):
+        return _coherence(c, kx, ky, nx, length_x, length_y, ny, window)
+
+
+def _coherence(c, kx, ky, nx, length_x, length_y, ny, window) -> float:
+    from scipy import ndimage
+
     hx = to_grid(rows_from_coefficients(1j * kx * c), nx)
     hy = to_grid(rows_from_coefficients(1j * ky * c), nx)
     w = (hx + 1j * hy) ** 2

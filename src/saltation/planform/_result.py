@@ -12,7 +12,10 @@ import numpy as np
 
 from ._layout import grid_from_coefficients, y_wavenumbers
 
-__all__ = ["PlanformStatus", "PlanformResult", "SERIES"]
+__all__ = ["PlanformStatus", "PlanformResult", "SERIES", "FILE_KIND"]
+
+#: The ``saltation_file_kind`` of the NetCDF files of 2D runs.
+FILE_KIND = "planform"
 
 #: Time series of the measurements: name -> (long_name, units, scale note).
 SERIES: dict[str, tuple[str, str]] = {
@@ -99,9 +102,27 @@ class PlanformResult:
         values = self.series[name]
         return float(values[-1]) if values.size else math.nan
 
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        """The 1D keys (a1, r2, theta2, r3, theta3, mean_height) of the y-averaged profile.
+
+        The y-average is the ``q = 0`` row; its ripples are counted at the dominant
+        x wave number of that row.
+        """
+        from ..diagnostics import ripple_shape
+
+        row = np.asarray(self.final_coefficients[0])
+        d: dict[str, Any] = {key: math.nan for key in ("a1", "r2", "theta2", "r3", "theta3")}
+        d["mean_height"] = float(row[0].real)
+        if row.size > 1 and np.any(row[1:] != 0):
+            n = int(np.argmax(np.abs(row[1:]))) + 1
+            d.update(ripple_shape(row, wavelengths=n).to_dict())
+        return d
+
     def to_dict(self) -> dict[str, Any]:
-        """Final measurements, status and run facts (the CLI's ``--json``)."""
-        d: dict[str, Any] = {name: self.final(name) for name in SERIES}
+        """Final measurements, the 1D keys (:attr:`diagnostics`), status and run facts (``--json``)."""
+        d: dict[str, Any] = dict(self.diagnostics)
+        d.update({name: self.final(name) for name in SERIES})
         for name in ("crest_ends", "junctions", "defects"):
             if math.isfinite(d[name]):
                 d[name] = int(d[name])
@@ -171,7 +192,7 @@ class PlanformResult:
                 "mode": ("mode", np.arange(m), {"long_name": "downwind mode index m", "units": "1"}),
             },
         )
-        glob: dict[str, Any] = dict(provenance_attributes(command, self.parameters))
+        glob: dict[str, Any] = dict(provenance_attributes(command, self.parameters, kind=FILE_KIND))
         glob.update(
             status=self.status.name.lower(),
             message=self.message,
@@ -192,5 +213,5 @@ class PlanformResult:
         """Write :meth:`to_dataset` atomically (the path is checked first)."""
         from .._output import check_output_path, write_dataset
 
-        p = check_output_path(path, option="path", overwrite=True)
+        p = check_output_path(path, option="path", kind=FILE_KIND)
         return write_dataset(self.to_dataset(command), p)

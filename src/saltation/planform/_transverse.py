@@ -37,7 +37,14 @@ from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
 from ..travelling import TravellingRipple, bloch_matrices, bloch_stability, travelling_ripple
 
-__all__ = ["TransverseStability", "transverse_stability", "transverse_spectrum", "transverse_boundary", "ell_grid"]
+__all__ = [
+    "TransverseStability",
+    "transverse_stability",
+    "transverse_spectrum",
+    "transverse_boundary",
+    "stability_region",
+    "ell_grid",
+]
 
 #: Transverse wave numbers of the default grid (0 plus a geometric grid).
 N_ELL = 16
@@ -276,3 +283,50 @@ def transverse_boundary(
             continue
         edges.append(float(optimize.brentq(f, ks[lo], ks[hi], xtol=xtol)))
     return edges[0], edges[1]
+
+
+def stability_region(
+    model: SaltationModel | str,
+    J_values,
+    *,
+    n_modes: int = 16,
+    n_scan: int = 12,
+    progress: bool = False,
+) -> dict[str, object]:
+    """Existence band, exact Eckhaus band and transverse boundary of straight ripples at each J.
+
+    Returns a dict of arrays over ``J``: ``k_low, k_high`` (linear band, σ > 0),
+    ``eckhaus_low, eckhaus_high`` (:func:`saltation.travelling.eckhaus_boundary`),
+    ``transverse_low, transverse_high`` (:func:`transverse_boundary`) and ``d_perp``
+    (transverse phase diffusion at the band's most unstable k); plus ``label``.
+    Ctrl-C stops and returns the fluxes done.
+    """
+    from .. import linear as lin
+    from ..travelling import eckhaus_boundary
+
+    J_values = np.atleast_1d(np.asarray(J_values, dtype=float))
+    base = model if isinstance(model, SaltationModel) else get_model(model, float(J_values[0]))
+    keys = ("k_low", "k_high", "eckhaus_low", "eckhaus_high", "transverse_low", "transverse_high", "d_perp")
+    out: dict[str, list[float]] = {key: [] for key in keys}
+    done: list[float] = []
+    iterator = J_values
+    if progress:
+        from tqdm.auto import tqdm
+
+        iterator = tqdm(J_values, desc=f"stability region {base.name}")
+    try:
+        for J in iterator:
+            m = base.with_flux(float(J))
+            band = lin.unstable_bands(m)[0]
+            e = eckhaus_boundary(m, n_modes=n_modes)
+            t = transverse_boundary(m, n_modes=n_modes, n_scan=n_scan)
+            r = travelling_ripple(m, band.k_max, n_modes=n_modes)
+            values = (band.k_low, band.k_high, e.k_low, e.k_high, t[0], t[1], transverse_stability(r, n_ell=4).d_perp)
+            for key, value in zip(keys, values, strict=True):
+                out[key].append(float(value))
+            done.append(float(J))
+    except KeyboardInterrupt:
+        pass
+    region: dict[str, object] = {key: np.asarray(v) for key, v in out.items()}
+    region.update(J=np.asarray(done), model=base.name, label=base.label)
+    return region
