@@ -59,3 +59,23 @@ def test_lattice_ripple_converges_to_the_kbh_travelling_ripple_at_second_order()
     assert np.all(ds.v_lattice < 0) and np.all(ds.v_travelling < 0)  # both upwind
     assert np.all(np.abs(np.log2(dv[:-1] / dv[1:]) - 2.0) < 0.3), dv
     assert dv[-1] < 0.04 and dr[-1] < 0.02
+
+
+def test_report_section(tmp_path):
+    import xarray as xr
+
+    from saltation.lattice._report import lattice_section
+    from saltation.reproduce import ReportContext, ReportDocument
+
+    grid = {"L0": (10.5,), "flux": (6.5,), "jump": ("split",), "amplitude": (1.0,), "size": 512, "steps": 3000}
+    data = {
+        "comparison": compare_with_continuum(grid, workers=1),
+        "convergence": travelling_convergence(L0=(10.5,), ripples=20, time_units=10.0),
+    }
+    ctx = ReportContext(ds=xr.Dataset(), out=tmp_path, models=["no"], extra={"lattice": data})
+    doc = ReportDocument()
+    lattice_section(ctx, doc)
+    text = doc.markdown()
+    assert "## Lattice model" in text and "drift upwind" in text and "| split | 10.5 |" in text
+    assert (tmp_path / "figures" / "lattice_comparison.png").is_file()
+    assert xr.open_dataset(tmp_path / "lattice_comparison.nc", engine="h5netcdf").attrs["Conventions"] == "CF-1.10"

@@ -41,7 +41,7 @@ DEFAULT_COMPARISON: dict[str, Any] = {
     "amplitude": (0.1, 1.0),
 }
 #: A small grid for quick reports and tests.
-QUICK_COMPARISON: dict[str, Any] = {"L0": (10.5, 20.5), "flux": (6.5,), "jump": ("split", "round", "floor"),
+QUICK_COMPARISON: dict[str, Any] = {"L0": (10.5,), "flux": (6.5,), "jump": ("split", "round", "floor"),
                                     "amplitude": (1.0,)}  # fmt: skip
 
 
@@ -110,6 +110,14 @@ def _fmt(x: Any, spec: str = ".3g") -> str:
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
 
+def _on_jump(jump: str, L0: Any) -> bool:
+    # Whether the flat-bed flight length sits exactly where the rule changes landing cell.
+    if L0 is None or jump == "split":
+        return False
+    frac = float(L0) - math.floor(float(L0))
+    return frac == (0.0 if jump == "floor" else 0.5)
+
+
 def comparison_statement(ds) -> str:
     """Whether lattice ripples drift upwind as KBH predict, and how the jump rule changes that, from ``ds``."""
     rows = [r for r in _points(ds) if r.get("status", 1) == 1]
@@ -123,6 +131,16 @@ def comparison_statement(ds) -> str:
         n_up = sum(r["direction"] < 0 for r in rip)
         n_down = sum(r["direction"] > 0 for r in rip)
         text = f"{jump}: {len(rip)} of {len(mine)} runs rippled, {n_up} drift upwind, {n_down} downwind"
+        down = [r for r in rip if r["direction"] > 0]
+        if down:
+            where = sorted({(r.get("L0"), r.get("amplitude")) for r in down})
+            on_jump = all(_on_jump(jump, L) for L, _ in where)
+            text += (
+                " (at "
+                + ", ".join(f"L0 = {_fmt(L, 'g')} from rms {_fmt(a, 'g')}" for L, a in where)
+                + (", where L0 sits on a jump of the rule" if on_jump else "")
+                + ")"
+            )
         ratios = [
             r["drift_velocity_continuum"] / r["travelling_phase_velocity"]
             for r in rip
@@ -199,40 +217,48 @@ def comparison_table(ds) -> list[dict[str, str]]:
 
 
 def comparison_figure(ds):
-    """Drift velocity and wavelength of the lattice runs against J, beside the continuum predictions."""
+    """Lattice drift against the continuum travelling ripple's, and lattice wavelengths against J."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(11.0, 4.2), layout="constrained")
+    fig = Figure(figsize=(11.0, 4.4), layout="constrained")
     ax_v, ax_l = fig.subplots(1, 2)
-    rows = [r for r in _points(ds) if r["rippled"] == 1]
-    jumps = list(dict.fromkeys(str(r.get("jump", "split")) for r in _points(ds)))
-    L0s = sorted({r.get("L0") for r in _points(ds)})
+    points = _points(ds)
+    rows = [r for r in points if r["rippled"] == 1]
+    jumps = list(dict.fromkeys(str(r.get("jump", "split")) for r in points))
+    L0s = sorted({r.get("L0") for r in points})
     markers = dict(zip(L0s, "osD^v<>", strict=False))
     colours = {j: f"C{i}" for i, j in enumerate(jumps)}
-    offsets = {j: (i - (len(jumps) - 1) / 2) * 0.04 for i, j in enumerate(jumps)}
+    big = max((r.get("amplitude", 1.0) for r in rows), default=1.0)
+    offsets = {j: (i - (len(jumps) - 1) / 2) * 0.03 for i, j in enumerate(jumps)}
     for r in rows:
-        j, x = str(r.get("jump", "split")), r["J"] + offsets[str(r.get("jump", "split"))]
-        filled = r.get("amplitude", 1.0) == max(rr.get("amplitude", 1.0) for rr in rows)
-        style = {"marker": markers[r.get("L0")], "color": colours[j], "mfc": colours[j] if filled else "none"}
-        ax_v.errorbar(x, r["drift_velocity_continuum"], yerr=r["drift_velocity_continuum_error"], ls="", **style)
-        ax_v.plot(x, r.get("travelling_phase_velocity", math.nan), marker="_", color="k", ms=12)
-        ax_l.plot(x, r["wavelength_L0"], ls="", **style)
-    Js = sorted({r["J"] for r in _points(ds)})
-    lin_v = {r["J"]: r.get("linear_phase_velocity_max", math.nan) for r in _points(ds)}
-    lin_l = {r["J"]: r.get("linear_wavelength_max", math.nan) for r in _points(ds)}
-    ax_v.plot(Js, [lin_v[J] for J in Js], "k:", label="continuum, fastest linear mode")
-    ax_v.plot([], [], "k_", ms=12, ls="", label="continuum travelling ripple at the lattice's k")
-    ax_l.plot(Js, [lin_l[J] for J in Js], "k:", label="continuum, fastest linear mode")
+        j = str(r.get("jump", "split"))
+        style = {"marker": markers[r.get("L0")], "color": colours[j]}
+        style["mfc"] = colours[j] if r.get("amplitude", 1.0) == big else "none"
+        v, err = r["drift_velocity_continuum"], r["drift_velocity_continuum_error"]
+        ax_v.errorbar(r.get("travelling_phase_velocity", math.nan), v, yerr=err, ls="", **style)
+        eff = r.get("travelling_phase_velocity_effective", math.nan)
+        if eff != r.get("travelling_phase_velocity"):
+            ax_v.plot([r.get("travelling_phase_velocity", math.nan), eff], [v, v], color=colours[j], lw=0.6, ls=":")
+            ax_v.plot(eff, v, marker="x", color=colours[j], ls="")
+        ax_l.plot(r["J"] + offsets[j], r["wavelength_L0"], ls="", **style)
+    lim = [min([-2.0] + [r["drift_velocity_continuum"] for r in rows]), 1.0]
+    ax_v.plot(lim, lim, color="0.5", lw=0.8, label="lattice = continuum")
+    ax_v.axhline(0.0, color="0.8", lw=0.8)
+    ax_v.axvline(0.0, color="0.8", lw=0.8)
     for j in jumps:
         ax_v.plot([], [], "o", color=colours[j], label=f"lattice, {j}")
+    ax_v.plot([], [], "x", color="0.3", ls="", label="floor: ripple for the mean flight L0 - 1/2")
+    ax_v.set_xlabel("continuum travelling ripple at the run's J and k (D_c/L0)")
+    ax_v.set_ylabel("lattice drift velocity (D_c/L0), < 0 upwind")
+    ax_v.set_title("drift (open markers: small initial rms)", fontsize=9)
+    ax_v.legend(fontsize=7)
+    for J in sorted({r["J"] for r in points}):
+        lam = next(r.get("linear_wavelength_max", math.nan) for r in points if r["J"] == J)
+        ax_l.plot([J - 0.06, J + 0.06], [lam, lam], color="k", lw=1.5)
+    ax_l.plot([], [], color="k", lw=1.5, label="continuum, fastest linear mode")
     for L0 in L0s:
         ax_l.plot([], [], markers[L0], color="0.4", mfc="none", label=f"L0 = {L0:g}")
-    ax_v.axhline(0.0, color="0.7", lw=0.8)
-    ax_v.set_xlabel("J (mapped, q b L0 / D_c)")
-    ax_v.set_ylabel("drift velocity (D_c/L0), < 0 upwind")
-    ax_v.set_title("drift: lattice against the continuum (open: small initial rms)", fontsize=9)
-    ax_v.legend(fontsize=7)
-    ax_l.set_xlabel("J")
+    ax_l.set_xlabel("J (mapped, q b L0 / D_c)")
     ax_l.set_ylabel("wavelength (L0)")
     ax_l.set_title("wavelength", fontsize=9)
     ax_l.legend(fontsize=7)
