@@ -114,7 +114,7 @@ def _difference(a: xr.DataArray, b: xr.DataArray, key: str) -> xr.DataArray:
 
 
 def deviation_orders(ds: xr.Dataset, theory: str = "series") -> dict[str, dict[str, dict[str, Any]]]:
-    """How |numerics - theory| grows with J - J_c, per relation and quantity.
+    """How abs(numerics - theory) grows with J - J_c, per relation and quantity.
 
     For each J the deviation is the r.m.s. over the band's points; the order is
     the least-squares slope of log(deviation) against log(J - J_c) (so an error

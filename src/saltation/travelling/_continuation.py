@@ -313,7 +313,7 @@ def continue_branch(
     n_points : int
         Most points on the branch.
     step, max_step : float, optional
-        First and largest arclength step (default: 1/40 and 1/20 of |stop - start|).
+        First and largest arclength step (default: 1/40 and 1/20 of abs(stop - start)).
     n_modes : int
         Fourier coefficients per ripple.
     mean_height : float

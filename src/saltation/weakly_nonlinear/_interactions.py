@@ -118,7 +118,7 @@ def interaction_coefficient(
         Phases per amplitude (P).
     n_quad : int, optional
         Quadrature points in one period; by default
-        :data:`INTERACTION_QUADRATURE` times the largest |mode|.
+        :data:`INTERACTION_QUADRATURE` times the largest abs(mode).
     """
     length = check_positive("length", length)
     modes_a = np.asarray(modes, dtype=int)
