@@ -31,10 +31,15 @@ def test_lattice_sweep_is_a_resumable_grid(tmp_path):
     np.testing.assert_array_equal(again.elapsed.values, ds.elapsed.values)  # resumed, not recomputed
 
 
-def test_comparison_with_the_continuum():
+@pytest.fixture(scope="module")
+def comparison():
     grid = {"L0": (10.5,), "flux": (6.5,), "jump": ("split", "floor"), "amplitude": (0.1, 1.0), **SMALL}
     grid.pop("b"), grid.pop("D"), grid.pop("seed")
-    ds = compare_with_continuum(grid, workers=1)
+    return compare_with_continuum(grid, workers=1)
+
+
+def test_comparison_with_the_continuum(comparison):
+    ds = comparison
     split = ds.sel(L0=10.5, flux=6.5, jump="split", amplitude=1.0)
     assert split.rippled.item() == 1 and split.direction.item() == -1
     assert split.travelling_phase_velocity.item() < 0  # the continuum ripple drifts upwind too
@@ -61,15 +66,14 @@ def test_lattice_ripple_converges_to_the_kbh_travelling_ripple_at_second_order()
     assert dv[-1] < 0.04 and dr[-1] < 0.02
 
 
-def test_report_section(tmp_path):
+def test_report_section(tmp_path, comparison):
     import xarray as xr
 
     from saltation.lattice._report import lattice_section
     from saltation.reproduce import ReportContext, ReportDocument
 
-    grid = {"L0": (10.5,), "flux": (6.5,), "jump": ("split",), "amplitude": (1.0,), "size": 512, "steps": 3000}
     data = {
-        "comparison": compare_with_continuum(grid, workers=1),
+        "comparison": comparison,
         "convergence": travelling_convergence(L0=(10.5,), ripples=20, time_units=10.0),
     }
     ctx = ReportContext(ds=xr.Dataset(), out=tmp_path, models=["no"], extra={"lattice": data})
