@@ -51,8 +51,14 @@ def domain(m: int, k_c: float) -> float:
 
 
 def rhs_costs(model, k_c: float, sizes, threads: int) -> None:
-    print("\n1. one right-hand side (median of 5), NO J = 4.70, noise of amplitude 0.1")
-    print("   M x N_y    | 1D code x rows | 2D rows  | 2D nufft2d | batching gain (1D x rows / best 2D)")
+    from saltation.planform import PlanformETDRK4
+    from saltation.simulation import SpectralETDRK4, SpectralOptions
+
+    print("\n1. cost per right-hand side and per step (median of 3), NO J = 4.70, noise of amplitude 0.1,")
+    print("   2 takeoff points per mode; '1D x rows': the 1D code on every row one by one")
+    print(
+        "   M x N_y    | RHS: 1D x rows | 2D rows  | 2D nufft2d | nufft2d eps 1e-9 | step: 1D x rows | 2D step | gain"
+    )
     for m, ny in sizes:
         L = domain(m, k_c)
         c = planform_initial("noise", (ny, m), L, seed=1, amplitude=0.1)
@@ -60,51 +66,63 @@ def rhs_costs(model, k_c: float, sizes, threads: int) -> None:
         n_quad = 2 * m
         gain_rows = PlanformGain(model, L, L, m, ny, n_quad, "rows")
         gain_2d = PlanformGain(model, L, L, m, ny, n_quad, "nufft2d", threads)
+        gain_lo = PlanformGain(model, L, L, m, ny, n_quad, "nufft2d", threads, nufft_eps=1e-9)
         one_d = median_time(lambda r=rows, L=L, n=n_quad: [model.nonlinear_remainder(row, L, n) for row in r], 3)
         t_rows = median_time(lambda g=gain_rows, c=c: g.gain(c), 3)
         t_nufft = median_time(lambda g=gain_2d, c=c: g.gain(c), 3)
-        best = min(t_rows, t_nufft)
+        t_lo = median_time(lambda g=gain_lo, c=c: g.gain(c), 3)
+        opts = SpectralOptions(n_quad=n_quad, dt_initial=0.5, dt_max=0.5)
+        # One accepted step of dt = 0.5 (max_factor cannot raise it): the 1D scheme on one row, times the rows.
+        schemes = []
+        for row in rows[: min(ny, 8)]:
+            s1 = SpectralETDRK4(model, L, m, opts)
+            s1.start(row)
+            schemes.append(s1)
+        t1 = median_time(lambda ss=schemes: [s.advance(1e9) for s in ss], 3) / len(schemes) * ny
+        s2 = PlanformETDRK4(model, L, L, m, ny, opts, nthreads=threads)
+        s2.start(c)
+        t2 = median_time(lambda s=s2: s.advance(1e9), 3)
         print(
             f"   {m:4d} x {ny:<4d} | {one_d * 1e3:10.2f} ms  | {t_rows * 1e3:6.2f} ms | {t_nufft * 1e3:8.2f} ms | "
-            f"{one_d / best:5.2f}x"
+            f"{t_lo * 1e3:12.2f} ms  | {t1 * 1e3:11.1f} ms  | {t2 * 1e3:5.0f} ms | {t1 / t2:4.2f}x"
         )
 
 
 def quadrature_accuracy(model, k_c: float) -> None:
+    from saltation.simulation import SpectralOptions
+
     m = ny = 64
     L = domain(m, k_c)
+    cases = {
+        "4 per mode, eps 1e-14 (default)": ({"n_quad": 4 * m}, None),
+        "2 per mode, eps 1e-14": ({"n_quad": 2 * m}, None),
+        "2 per mode, eps 1e-9": ({"n_quad": 2 * m}, 1e-9),
+        "default, change_tol 1e-4 (reference)": ({"change_tol": 1e-4}, None),
+    }
     out = {}
-    from saltation.simulation import SpectralOptions
-
-    for per_mode in (2, 4):
-        r = simulate_planform(
-            model,
-            (L, L),
-            (m, ny),
-            init="noise",
-            seed=1,
-            t_end=100.0,
-            snapshot_times=(),
-            measure_defects=False,
-            options=SpectralOptions(n_quad=per_mode * m, co_moving=False),
-        )
-        out[per_mode] = r
-    a, b = out[2], out[4]
-    dc = np.abs(a.final_coefficients - b.final_coefficients).max() / np.abs(b.final_coefficients).max()
-    print("\n2. quadrature points per mode, 64 x 64 to t = 100 (NO J = 4.70, noise)")
-    for p, r in out.items():
+    for name, (opts, eps) in cases.items():
+        out[name] = simulate_planform(
+            model, (L, L), (m, ny), init="noise", seed=1, t_end=100.0, snapshot_times=(), measure_defects=False,
+            options=SpectralOptions(**opts), nufft_eps=eps, gain_method="nufft2d",
+        )  # fmt: skip
+    ref = out["default, change_tol 1e-4 (reference)"]
+    print("\n2. accuracy: 64 x 64 modes from noise to t = 100 (NO J = 4.70), against a 100x tighter step tolerance")
+    for name, r in out.items():
+        dev = abs(r.final("amplitude") / ref.final("amplitude") - 1)
         print(
-            f"   {p} per mode: {r.wall_time:6.2f} s, {r.steps} steps, amplitude {r.final('amplitude'):.10f}, "
-            f"wavelength {r.final('wavelength'):.6f}, v {r.final('phase_velocity'):.8f}"
+            f"   {name:38s}: {r.wall_time:6.2f} s, {r.steps:4d} steps, amplitude {r.final('amplitude'):.12f} "
+            f"(rel. dev. {dev:.1e}), v {r.final('phase_velocity'):.9f}"
         )
-    print(f"   max |c(2) - c(4)| / max |c| = {dc:.2e}")
 
 
-def headline(model, k_c: float, m: int, ny: int, threads: int, t_end: float) -> None:
+def headline(model, k_c: float, m: int, ny: int, threads: int, t_end: float, eps: float | None) -> None:
     from saltation.simulation import SpectralOptions
 
     L = domain(m, k_c)
-    print(f"\n3. {m} x {ny} modes, {L:.2f} x {L:.2f} L0, noise 1e-3, t = 0..{t_end:g}, 2 quadrature points per mode")
+    print(
+        f"\n3. {m} x {ny} modes, {L:.2f} x {L:.2f} L0, noise 1e-3, t = 0..{t_end:g}, 2 quadrature points per mode, "
+        f"NUFFT eps {eps or 1e-14:g}"
+    )
     r = simulate_planform(
         model,
         (L, L),
@@ -112,8 +130,9 @@ def headline(model, k_c: float, m: int, ny: int, threads: int, t_end: float) -> 
         init="noise",
         seed=1,
         t_end=t_end,
-        options=SpectralOptions(n_quad=2 * m, co_moving=False),
+        options=SpectralOptions(n_quad=2 * m),
         nthreads=threads,
+        nufft_eps=eps,
         sample_interval=5.0,
     )
     per_step = r.wall_time / max(r.steps, 1)
@@ -137,7 +156,7 @@ from saltation.planform import simulate_planform
 from saltation.simulation import SpectralOptions
 m = int(sys.argv[1]); L = (m / 8) * 2 * np.pi / 4.4934
 r = simulate_planform(get_model("no", 4.7), (L, L), (m, m), init="noise", seed=1, t_end=1e9, max_steps=2,
-                      options=SpectralOptions(n_quad=2 * m, co_moving=False), snapshot_times=(0.0,))
+                      options=SpectralOptions(n_quad=2 * m), snapshot_times=(0.0,))
 print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, r.steps, r.wall_time)
 """
 
@@ -152,6 +171,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="small sizes only, a short headline run")
     parser.add_argument("--threads", type=int, default=1, help="finufft threads of the headline run")
+    parser.add_argument("--baseline", action="store_true", help="also the headline run at NUFFT eps 1e-14")
     args = parser.parse_args()
     model = get_model("no", J)
     k_c = critical_point("no").k_c
@@ -164,7 +184,11 @@ def main() -> None:
     rhs_costs(model, k_c, sizes, 1)
     if not args.quick:
         quadrature_accuracy(model, k_c)
-    headline(model, k_c, *((64, 64) if args.quick else (256, 256)), args.threads, 20.0 if args.quick else 100.0)
+    size = (64, 64) if args.quick else (256, 256)
+    t_end = 20.0 if args.quick else 100.0
+    headline(model, k_c, *size, args.threads, t_end, 1e-9)
+    if args.baseline:
+        headline(model, k_c, *size, args.threads, t_end, None)
     memory(128 if args.quick else 512)
     print(f"\n(this process: peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB)")
 

@@ -40,8 +40,11 @@ GAIN_METHODS = ("auto", "rows", "nufft2d")
 #: uses the 2D NUFFT. Measured (benchmarks/bench_planform.py, one thread):
 #: 16 x 32 modes rows 1.4 ms / nufft2d 2.2 ms; 64 x 64: 9 / 5 ms; 256 x 256: 100 / 45 ms.
 NUFFT2D_MIN_POINTS = 8192
-#: Requested accuracy of every NUFFT: round-off, as in the 1D fast path.
+#: Requested accuracy of the NUFFT by default: round-off, as in the 1D fast path.
 NUFFT_EPS = 1e-14
+#: From this requested accuracy on, finufft's low-accuracy upsampling factor 1.25
+#: is used (a smaller fine grid and kernel; finufft's own recommendation).
+NUFFT_LOW_ACCURACY = 1e-9
 
 
 class PlanformGain:
@@ -59,6 +62,9 @@ class PlanformGain:
     method : {"auto", "rows", "nufft2d"}
     nthreads : int
         finufft threads.
+    nufft_eps : float
+        Requested relative accuracy of the 2D NUFFT (default round-off); a looser
+        one is faster (benchmarks/bench_planform.py measures both).
     """
 
     def __init__(
@@ -71,8 +77,12 @@ class PlanformGain:
         n_quad: int,
         method: str = "auto",
         nthreads: int = 1,
+        nufft_eps: float = NUFFT_EPS,
     ) -> None:
+        from .._validation import check_positive
+
         self.model = model
+        self.nufft_eps = check_positive("nufft_eps", nufft_eps)
         self.length_x = float(length_x)
         self.length_y = float(length_y)
         self.M = int(n_modes_x)
@@ -119,8 +129,9 @@ class PlanformGain:
                 np.ones(xs.size, dtype=complex),
                 (2 * self.M - 1, self.ny),
                 isign=-1,
-                eps=NUFFT_EPS,
+                eps=self.nufft_eps,
                 nthreads=self.nthreads,
+                upsampfac=1.25 if self.nufft_eps >= NUFFT_LOW_ACCURACY else 2.0,
             )
             # full[m + M - 1, q + N/2] (centred orders); keep m >= 0, y in FFT order.
             out = np.fft.ifftshift(full[self.M - 1 :, :].T, axes=0) / landing.size

@@ -128,6 +128,7 @@ def simulate_planform(
     max_steps: int = 10**7,
     coarsening_tol: float = COARSENING_TOL,
     nthreads: int = 1,
+    nufft_eps: float | None = None,
     progress: bool = False,
 ) -> PlanformResult:
     """Integrate :math:`h_t = \\nabla^2 h + J(\\partial\\xi/\\partial x - 1)` on a periodic 2D domain.
@@ -164,6 +165,9 @@ def simulate_planform(
         above which ``coarsening`` is True.
     nthreads : int
         finufft threads.
+    nufft_eps : float, optional
+        Requested accuracy of the 2D NUFFT of the gain (default 1e-14, round-off); from
+        1e-9 on finufft's low-accuracy mode, about 1.5x faster at 256 x 256 modes.
     progress : bool
         tqdm bar over simulated time (stderr).
 
@@ -201,7 +205,7 @@ def simulate_planform(
     c0 = planform_initial(init, (ny, m), length_x, k=k, amplitude=amplitude, seed=seed)
     if nyquist_row(ny) is not None:
         c0[ny // 2] = 0.0
-    scheme = PlanformETDRK4(model, length_x, length_y, m, ny, options, gain_method, fundamental, nthreads)
+    scheme = PlanformETDRK4(model, length_x, length_y, m, ny, options, gain_method, fundamental, nthreads, nufft_eps)
     scheme.start(c0)
     parameters: dict[str, Any] = {
         "model": model.name,
@@ -212,6 +216,7 @@ def simulate_planform(
         "rows": ny,
         "n_quad": scheme.gainer.n_quad,
         "gain_method": scheme.gainer.method,
+        "nufft_eps": scheme.gainer.nufft_eps,
         "init": init if isinstance(init, str) else "array",
         "k": k,
         "amplitude": amplitude if amplitude is not None else DEFAULT_AMPLITUDE.get(str(init), math.nan),

@@ -66,6 +66,8 @@ class PlanformETDRK4:
         modes, :math:`v = -\\sum \\kappa\\,\\mathrm{Im}(\\bar c\\,\\dot c) / \\sum \\kappa^2|c|^2`.
     nthreads : int
         finufft threads.
+    nufft_eps : float, optional
+        Accuracy of the 2D NUFFT (default round-off).
     """
 
     def __init__(
@@ -79,8 +81,10 @@ class PlanformETDRK4:
         gain_method: str = "auto",
         fundamental: tuple[int, int] | None = None,
         nthreads: int = 1,
+        nufft_eps: float | None = None,
     ) -> None:
         from ..models import quadrature_size
+        from ._gain import NUFFT_EPS
 
         self.model = model
         self.options = DEFAULT_OPTIONS if options is None else options
@@ -88,7 +92,8 @@ class PlanformETDRK4:
             raise TypeError(f"options must be SpectralOptions, got {type(self.options).__name__}")
         self.shape = (int(n_rows), int(n_modes_x))
         n_quad = self.options.n_quad or quadrature_size(n_modes_x)
-        self.gainer = PlanformGain(model, length_x, length_y, n_modes_x, n_rows, n_quad, gain_method, nthreads)
+        eps = NUFFT_EPS if nufft_eps is None else nufft_eps
+        self.gainer = PlanformGain(model, length_x, length_y, n_modes_x, n_rows, n_quad, gain_method, nthreads, eps)
         kx = x_wavenumbers(n_modes_x, length_x)
         ky = y_wavenumbers(n_rows, length_y)
         self.kappa = np.broadcast_to(kx[None, :], self.shape).ravel().copy()
