@@ -21,6 +21,7 @@ from ._common import (
     show_progress,
     wavenumber_option,
 )
+from ._planform import SizeDispatch
 
 #: Profiles stored for the kymograph and the animation unless --snapshots says otherwise.
 DEFAULT_PICTURE_SNAPSHOTS = 200
@@ -28,7 +29,7 @@ DEFAULT_PICTURE_SNAPSHOTS = 200
 FIRST_SNAPSHOT_INTERVAL = 0.05
 
 
-@click.command()
+@click.command(cls=SizeDispatch)  # --size LX LY: the 2D bed (cli/_planform.py)
 @model_option
 @flux_option("Flux J (> 0).", required=True)
 @wavenumber_option("Wave number (1/L0, > 0); default: the critical k_c.")

@@ -68,8 +68,9 @@ def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float,
 @wavenumber_option("Ripple wave number k (> 0).", required=True)
 @_MODES_OPTION
 @click.option("--n-mu", "n_mu", type=int, default=24, show_default=True, help="Bloch wave numbers on [0, k/2].")
+@click.option("--transverse", is_flag=True, help="Also perturbations e^{i mu x + i l y} p(x) of the straight ripple.")
 @json_option
-def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, as_json: bool) -> None:
+def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, transverse: bool, as_json: bool) -> None:
     """Floquet–Bloch stability of the travelling ripple at (J, k)."""
     from ..travelling import bloch_stability
 
@@ -89,11 +90,17 @@ def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, as_json: 
         "a1": r.a1,
         "phase_velocity": r.phase_velocity,
     }
+    if transverse:
+        from ._planform import transverse_report
+
+        result.update(transverse_report(r, n_mu))
     if as_json:
         emit_json(result)
         return
     click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {r.a1:.6g}, v = {r.phase_velocity:.6g}")
     click.echo(f"Bloch: {s.message}")
+    if transverse:
+        click.echo(f"2D (mu, l): {result['message']}")
     for mu, g in zip(s.mu, s.growth, strict=True):
         click.echo(f"  mu = {mu:10.5g}   growth = {g: .6e}")
 

@@ -1,0 +1,91 @@
+"""``saltation simulate --size`` (2D), ``stability --transverse`` and the report's 2D section."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from saltation.cli import main
+
+
+def _json(capsys) -> dict:
+    return json.loads(capsys.readouterr().out)
+
+
+def test_simulate_2d_json_and_files(tmp_path, capsys):
+    out, plot, anim = tmp_path / "r.nc", tmp_path / "r.png", tmp_path / "r.gif"
+    args = ["simulate", "--J", "4.8", "--size", "8", "6", "--modes", "24", "12", "--t-end", "6", "--seed", "3"]
+    status = main([*args, "--json", "--out", str(out), "--plot", str(plot), "--animate", str(anim), "--quiet"])
+    assert status == 0
+    d = _json(capsys)
+    for key in ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "mean_height", "status", "message"):
+        assert key in d  # the 1D keys
+    for key in ("wavelength", "orientation", "defects"):
+        assert key in d
+    assert d["modes"] == [24, 12] and d["size"] == [8.0, 6.0]
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert set(ds["h"].dims) == {"snapshot_time", "y", "x"} and "time" in ds.coords
+        assert ds.attrs["Conventions"] == "CF-1.10"
+    assert plot.read_bytes()[:4] == b"\x89PNG" and anim.read_bytes()[:4] == b"GIF8"
+    # the 1D command is unchanged
+    assert main(["simulate", "--J", "4.8", "--t-end", "1", "--json", "--quiet"]) == 0
+    assert "wavelength" not in _json(capsys)
+
+
+def test_simulate_2d_bad_input_is_one_line(tmp_path, capsys):
+    assert main(["simulate", "--J", "4.8", "--size", "8", "-1", "--t-end", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "size[1]" in err and err.count("\n") == 1
+    assert main(["simulate", "--J", "4.8", "--size", "8", "6", "--out", str(tmp_path / "x.txt")]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_2d_run_at_j470_from_noise_is_inside_the_eckhaus_band(capsys):
+    # 12 critical wavelengths square: the domain's wave numbers 2 pi m / L_x resolve the band.
+    L = 12 * 2 * np.pi / 4.4934
+    args = ["simulate", "--J", "4.70", "--size", f"{L}", f"{L}", "--modes", "96", "96", "--init", "noise"]
+    assert main([*args, "--seed", "1", "--t-end", "60", "--eckhaus", "--json", "--quiet"]) == 0
+    d = _json(capsys)
+    assert d["eckhaus_k_low"] < d["dominant_k"] < d["eckhaus_k_high"]
+    assert d["in_eckhaus_band"] is True
+    assert abs(d["orientation"]) < 10 and d["amplitude"] > 0.05
+
+
+@pytest.mark.parametrize("name", ["no", "symmetric"])
+def test_stability_transverse_json(name, capsys):
+    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--n-modes", "16", "--transverse",
+                 "--json"]) == 0  # fmt: skip
+    d = _json(capsys)
+    for key in ("stable", "transverse_stable", "max_growth", "max_transverse_growth"):
+        assert key in d
+    assert d["stable"] is True and d["transverse_stable"] is True
+    assert d["max_transverse_growth"] < 0
+    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--n-modes", "16", "--transverse"]) == 0
+    assert "transvers" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_report_section_from_small_runs(tmp_path):
+    from saltation.planform import planform_report_data, planform_section
+    from saltation.reproduce import ReportContext, ReportDocument
+
+    data = planform_report_data(("no",), (4.8,), t_end=8.0, wavelengths={"no": 4}, region_fluxes=(4.7,))
+    ctx = ReportContext(ds=xr.Dataset(), out=tmp_path, models=["no"], extra={"planform": data})
+    doc = ReportDocument()
+    planform_section(ctx, doc)
+    text = doc.markdown()
+    assert "Ripples in two dimensions" in text and "Eckhaus band" in text and "D⊥" in text
+    for name in ("planform_fields", "planform_defects", "planform_stability"):
+        assert (tmp_path / "figures" / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    region = data["regions"][0]
+    assert region["eckhaus_low"][0] < region["eckhaus_high"][0]
+    assert abs(region["transverse_low"][0] - region["eckhaus_low"][0]) < 1e-2
+    # quick runs name the command instead
+    quick = ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path, models=["no"])
+    doc = ReportDocument()
+    planform_section(quick, doc)
+    assert "--quick" in doc.markdown()
