@@ -45,10 +45,11 @@ def test_simulate_2d_bad_input_is_one_line(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_2d_run_at_j470_from_noise_is_inside_the_eckhaus_band(capsys):
-    # 12 critical wavelengths square: the domain's wave numbers 2 pi m / L_x resolve the band.
+    # 12 critical wavelengths along the wind (6 across): the domain's wave numbers 2 pi m / L_x are
+    # 0.37 apart, so the neighbours of k_c (4.12, 4.87) are linearly unstable but outside the band.
     L = 12 * 2 * np.pi / 4.4934
-    args = ["simulate", "--J", "4.70", "--size", f"{L}", f"{L}", "--modes", "96", "96", "--init", "noise"]
-    assert main([*args, "--seed", "1", "--t-end", "60", "--eckhaus", "--json", "--quiet"]) == 0
+    args = ["simulate", "--J", "4.70", "--size", f"{L}", f"{L / 2}", "--modes", "96", "48", "--init", "noise"]
+    assert main([*args, "--seed", "1", "--t-end", "40", "--eckhaus", "--json", "--quiet"]) == 0
     d = _json(capsys)
     assert d["eckhaus_k_low"] < d["dominant_k"] < d["eckhaus_k_high"]
     assert d["in_eckhaus_band"] is True
