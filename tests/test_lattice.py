@@ -13,7 +13,7 @@ from saltation.lattice._kernels import parallel_steps, set_threads
 PARAMS = {"L0": 4.3, "b": 2.0, "q": 0.1, "D": 0.8}
 
 
-@pytest.mark.parametrize("shape", [(41,), (7, 23)])
+@pytest.mark.parametrize("shape", [(41,), (3, 11), (4, 13), (7, 23)])
 @pytest.mark.parametrize("jump", list(JUMPS))
 @pytest.mark.parametrize("update", UPDATES)
 def test_one_step_equals_per_site_reference(shape, jump, update, rng):

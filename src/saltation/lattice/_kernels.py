@@ -2,12 +2,15 @@
 
 Why numba and not vectorised numpy: the parallel saltation step is a scatter
 (every site adds q to one or two cells a height-dependent distance downwind),
-which numpy can only do with ``np.add.at``/``np.bincount`` over temporary index
+which numpy can only do with ``np.bincount``/``np.add.at`` over temporary index
 and weight arrays, and random-sequential updates are a true loop over sites.
-Measured on the project's 2-core machine (benchmarks/bench_lattice.py, numbers
-in docs/lattice.md and the README): the numba kernels below are one to two
-orders of magnitude faster than the best vectorised numpy step, and the numpy
-version cannot do random-sequential updates at all except as a Python loop.
+Measured on the project's 2-core machine (benchmarks/bench_lattice.py, 1024 x
+1024, median of 5, other work running): numba 1.8–2.3e8 site-updates/s on one
+thread for the parallel rules against 0.9–1.3e7 for the best vectorised numpy
+step (15–20x) and ~1e6 for a per-site Python loop (200–235x); random-sequential
+1.9–2.1e7 site-updates/s, which numpy cannot express except as that Python loop.
+No numpy fallback is kept: numba is a dependency, and the pure-Python
+:func:`saltation.lattice.reference_advance` is the slow path the tests use.
 
 Conventions: ``h`` is C-contiguous float64, indexed ``[y, x]`` (1D beds are
 one row), the wind blows along +x (the last axis), boundaries are periodic.
@@ -190,16 +193,87 @@ def _parallel_steps_threaded(h, steps, L0, b, q, D, jump, blocks):
 
 
 @njit(cache=True)
+def _saltate_into(h, y, buf, slot, L0, b, q, jump, cell, frac):
+    # _saltate_row, writing row y of the saltated bed into row ``slot`` of ``buf``.
+    nx = h.shape[1]
+    offset = 0.5 if jump == ROUND else 0.0
+    for x in range(nx):
+        L = max(L0 + b * h[y, x], 0.0)
+        n = math.floor(L + offset)
+        frac[x] = L - n
+        cell[x] = x + int(n)
+        buf[slot, x] = h[y, x] - q
+    if jump == SPLIT:
+        for x in range(nx):
+            j = cell[x]
+            if j >= nx:
+                j %= nx
+            j1 = j + 1
+            if j1 == nx:
+                j1 = 0
+            f = frac[x]
+            buf[slot, j] += q - q * f
+            buf[slot, j1] += q * f
+    else:
+        for x in range(nx):
+            j = cell[x]
+            if j >= nx:
+                j %= nx
+            buf[slot, j] += q
+
+
+@njit(cache=True)
+def _creep_slots(buf, out, y, sm, sy, sp, D):
+    # 2D creep of row y from the saltated rows in slots sm (y - 1), sy (y), sp (y + 1) of buf.
+    nx = buf.shape[1]
+    c0 = 1.0 - D
+    c6 = D / 6.0
+    c12 = D / 12.0
+    for x in range(1, nx - 1):
+        near = buf[sm, x] + buf[sp, x] + buf[sy, x - 1] + buf[sy, x + 1]
+        diag = buf[sm, x - 1] + buf[sm, x + 1] + buf[sp, x - 1] + buf[sp, x + 1]
+        out[y, x] = c0 * buf[sy, x] + c6 * near + c12 * diag
+    for x in (0, nx - 1):
+        xm = x - 1 if x > 0 else nx - 1
+        xp = x + 1 if x < nx - 1 else 0
+        near = buf[sm, x] + buf[sp, x] + buf[sy, xm] + buf[sy, xp]
+        diag = buf[sm, xm] + buf[sm, xp] + buf[sp, xm] + buf[sp, xp]
+        out[y, x] = c0 * buf[sy, x] + c6 * near + c12 * diag
+
+
+@njit(cache=True)
 def _parallel_steps_serial(h, steps, L0, b, q, D, jump):
+    # Row by row in place: the saltated rows live in a rolling buffer (slots y % 3, plus the
+    # first and last rows for the periodic wrap), so each step reads and writes the bed once
+    # (measured ~1.25x faster than a full saltated copy at 512 x 512; same operations, same result).
     ny, nx = h.shape
     a = h.copy()
-    s = np.empty_like(h)
     cell = np.empty(nx, np.int64)
     frac = np.empty(nx)
+    if ny == 1:
+        s = np.empty_like(h)
+        for _ in range(steps):
+            _saltate_row(a, s, 0, L0, b, q, jump, cell, frac)
+            _creep_row(s, a, 0, -1, -1, D)
+        return a
+    buf = np.empty((5, nx))  # slots 0-2 rolling; 3: row ny - 1; 4: row 0
     for _ in range(steps):
+        _saltate_into(a, ny - 1, buf, 3, L0, b, q, jump, cell, frac)
+        _saltate_into(a, 0, buf, 4, L0, b, q, jump, cell, frac)
+        if ny > 2:
+            _saltate_into(a, 1, buf, 1, L0, b, q, jump, cell, frac)
         for y in range(ny):
-            _saltate_row(a, s, y, L0, b, q, jump, cell, frac)
-        _creep_all(s, a, D)
+            sy = 4 if y == 0 else (3 if y == ny - 1 else y % 3)
+            sm = 3 if y == 0 else (4 if y == 1 else (y - 1) % 3)
+            if y == ny - 1:
+                sp = 4
+            elif y + 1 == ny - 1:
+                sp = 3
+            else:
+                sp = (y + 1) % 3
+                if y + 1 >= 2:
+                    _saltate_into(a, y + 1, buf, sp, L0, b, q, jump, cell, frac)
+            _creep_slots(buf, a, y, sm, sy, sp, D)
     return a
 
 
