@@ -65,6 +65,7 @@ from ._measure import (
 )
 from ._model import JUMPS, UPDATES, LatticeParameters, advance
 from ._reference import reference_advance
+from ._report import lattice_report_data, lattice_section, register_report_section
 from ._result import DIRECTIONS, LatticeResult, LatticeStatus
 from ._run import initial_bed, run_lattice
 from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_sweep, lattice_task
@@ -89,7 +90,10 @@ __all__ = [
     "comparison_figure",
     "comparison_statement",
     "comparison_table",
+    "lattice_report_data",
+    "lattice_section",
     "lattice_sweep",
+    "register_report_section",
     "travelling_convergence",
     "lattice_task",
     "animate_lattice",

@@ -1,12 +1,13 @@
 """The lattice section of the reproduction report: does the lattice drift upwind as KBH predict?
 
 :func:`lattice_report_data` runs :func:`saltation.lattice.compare_with_continuum`
-(the quick grid with ``--quick``) and :func:`saltation.lattice.travelling_convergence`;
+and :func:`saltation.lattice.travelling_convergence`;
 :func:`lattice_section` writes the statement, the table, the convergence table
 and the figure into the report, and the datasets beside it
 (``lattice_comparison.nc``, ``lattice_convergence.nc``);
 :func:`register_report_section` adds the section to
-:data:`saltation.reproduce.SECTIONS`, before the errata.
+:data:`saltation.reproduce.SECTIONS`, before the errata. A ``--quick`` report
+names the command that computes the section instead (it takes about half a minute).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ CONVERGENCE_L0 = {False: (10.5, 20.5, 40.5), True: (10.5, 20.5)}
 
 
 def lattice_report_data(*, quick: bool = False, workers: int | None = None) -> dict[str, Any]:
-    """The comparison dataset and the single-k convergence dataset of the report (~30 s full, ~8 s quick)."""
+    """The comparison dataset and the single-k convergence dataset of the report (~30 s, ~10 s quick)."""
     from ._compare import DEFAULT_COMPARISON, QUICK_COMPARISON, compare_with_continuum, travelling_convergence
 
     comparison = compare_with_continuum(QUICK_COMPARISON if quick else DEFAULT_COMPARISON, workers=workers)
@@ -39,8 +40,18 @@ def lattice_section(ctx: Any, doc: Any) -> None:
     from ._compare import comparison_figure, comparison_table
     from ._io import FILE_KIND
 
-    quick = bool(ctx.ds.attrs.get("quick", 0)) if hasattr(ctx, "ds") else False
-    data = ctx.extra.get("lattice") or lattice_report_data(quick=quick, workers=ctx.extra.get("workers"))
+    quick = bool(ctx.ds.attrs.get("quick", 0))
+    data = ctx.extra.get("lattice")
+    if data is None and quick:
+        doc.h(2, "Lattice model")
+        doc.p(
+            "The quick report leaves out the lattice model's comparison with the continuum (about half a "
+            "minute on 2 cores): `saltation reproduce` without `--quick`, or "
+            "`saltation.lattice.compare_with_continuum()`, computes it."
+        )
+        return
+    if data is None:
+        data = lattice_report_data(workers=ctx.extra.get("workers"))
     cmp_ds, conv = data["comparison"], data["convergence"]
     out = Path(ctx.out)
     for name, ds in (("lattice_comparison.nc", cmp_ds), ("lattice_convergence.nc", conv)):

@@ -355,6 +355,10 @@ def _reproduce(
     timings["figures"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     t = time.perf_counter()
+    # The lattice model's comparison with the continuum adds its section (before the errata).
+    from ..lattice import register_report_section as register_lattice_section
+
+    register_lattice_section()
     report = write_report(
         ds, out, eckhaus=eck, series=series, figures=figure_files, timings=timings, sweeps=sweeps, paper=paper,
         errata=errata,
