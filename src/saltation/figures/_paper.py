@@ -137,49 +137,99 @@ def plot_sweep_quantity(
     ax = axes_or_new(ax)
     sub = ds.sel(model=model)
     phase = quantity.startswith("theta")
-    for j, J in enumerate(np.asarray(sub.J)):
+    fluxes = np.asarray(sub.J)
+    curves = _theory_curves(sub, series, curve) if series is not None else {}
+    # A curve that is the same at every J (eqs. 41-42 in k - k_c = eps q) is drawn once, in black.
+    shared = len(curves) > 1 and _all_equal([c[1] for c in curves.values()])
+    if shared:
+        ax.plot(*_union(list(curves.values())), "-", color="k", lw=1.2, label="theory (every J)")
+    for j, J in enumerate(fluxes):
         colour = f"C{j % 10}"
         k_pts = np.asarray(sub.wavenumber.sel(J=J))
-        ref_line = None
-        if series is not None:
-            eps = float(np.sqrt(J - series.J_c)) if J > series.J_c else float("nan")
-            k_lo, k_hi = float(np.nanmin(k_pts)), float(np.nanmax(k_pts))
-            pad = 0.1 * (k_hi - k_lo) if k_hi > k_lo else 0.01
-            kk = np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS)
-            yy = np.asarray(curve(series, eps, (kk - series.k_c) / eps), dtype=float)
-            ref_line = (kk, yy)
-            ax.plot(kk, yy, "-", color=colour, lw=1.2, label=f"J = {J:g}  theory")
+        ref_line = curves.get(float(J))
+        if ref_line is not None and not shared:
+            ax.plot(*ref_line, "-", color=colour, lw=1.2, label=f"J = {J:g}  theory")
         for prefix, style, word in SOURCES:
             var = f"{prefix}_{key}"
             if var not in sub:
                 continue
             y = np.asarray(sub[var].sel(J=J), dtype=float) * scale
-            if phase and ref_line is not None:
-                y = _wrap_near(y, np.interp(k_pts, *ref_line))
+            if phase and ref_line is not None and np.isfinite(ref_line[1]).sum() >= 2:
+                ok = np.isfinite(ref_line[1])
+                y = _wrap_near(y, np.interp(k_pts, ref_line[0][ok], ref_line[1][ok]))
             ax.plot(k_pts, y, color=colour, label=f"J = {J:g}  {word}", **style)
-    label = MODELS[model].label if model in MODELS else model
     ax.set_xlabel("wave number k  [1/L0]")
     ax.set_ylabel(ylabel)
     eq = eqs[0] if model == "no" else eqs[1]
-    ax.set_title(f"{label}: {title} (curves: eq. {eq})", fontsize="medium")
-    _legend(ax, np.asarray(sub.J), series is not None)
+    ax.set_title(f"{_full_name(model)}: {title} (curves: eq. {eq})", fontsize="medium")
+    _legend(ax, fluxes, bool(curves), shared)
     return ax
 
 
-def _legend(ax: Axes, fluxes: np.ndarray, curves: bool) -> None:
-    # One entry per J (its colour) and one per kind of point, not one per line.
+def _full_name(model: str) -> str:
+    """The relation's full name for titles ("Nishimori–Ouchi relation", "symmetric relation")."""
+    label = MODELS[model].label if model in MODELS else model
+    return f"{label} relation"
+
+
+def _all_equal(arrays: list[np.ndarray]) -> bool:
+    """Whether the curves agree wherever both are drawn (each is clipped to its own existence band)."""
+    first = arrays[0]
+    for a in arrays[1:]:
+        both = np.isfinite(a) & np.isfinite(first)
+        if a.shape != first.shape or not both.any() or not np.allclose(a[both], first[both], rtol=1e-9, atol=1e-12):
+            return False
+    return True
+
+
+def _union(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """One curve from equal ones: wherever any of them is drawn."""
+    y = curves[0][1].copy()
+    for _, other in curves[1:]:
+        y = np.where(np.isfinite(y), y, other)
+    return curves[0][0], y
+
+
+def _theory_curves(sub: xr.Dataset, series: Any, curve: Callable) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    """The weakly nonlinear curve at each J, only where the ripple exists (M² > 0) [KBH eqs. 38, 49].
+
+    The curves span the study's points plus a margin, clipped to the existence band,
+    so no curve runs past the neutral edges where there is no ripple to compare with.
+    """
+    out = {}
+    k_all = np.asarray(sub.wavenumber)
+    k_lo, k_hi = float(np.nanmin(k_all)), float(np.nanmax(k_all))
+    pad = 0.1 * (k_hi - k_lo) if k_hi > k_lo else 0.01
+    kk = np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS)
+    for J in np.asarray(sub.J):
+        if J <= series.J_c:
+            continue
+        eps = float(np.sqrt(J - series.J_c))
+        q = (kk - series.k_c) / eps
+        m2 = np.array([series.amplitude_squared(eps, qq) for qq in q])
+        yy = np.asarray(curve(series, eps, q), dtype=float)
+        out[float(J)] = (kk, np.where(m2 > 0, yy, np.nan))
+    return out
+
+
+def _legend(ax: Axes, fluxes: np.ndarray, curves: bool, shared: bool = False) -> None:
+    """One entry per J (its colour), one per kind of point and one for the theory, outside the data."""
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], color=f"C{j % 10}", lw=1.2 if curves else 0, marker="" if curves else "o")
+    line = curves and not shared
+    handles = [Line2D([], [], color=f"C{j % 10}", lw=1.2 if line else 0, marker="" if line else "o")
                for j in range(fluxes.size)]  # fmt: skip
     labels = [f"J = {J:g}" for J in fluxes]
     for _prefix, style, word in SOURCES:
         handles.append(Line2D([], [], color="0.3", **style))
         labels.append(word)
     if curves:
-        handles.append(Line2D([], [], color="0.3", lw=1.2))
-        labels.append("weakly nonlinear")
-    ax.legend(handles, labels, fontsize="x-small", ncol=2)
+        handles.append(Line2D([], [], color="k" if shared else "0.3", lw=1.2))
+        labels.append("weakly nonlinear (same at every J)" if shared else "weakly nonlinear")
+    # Below the axes, so that no entry hides a point.
+    ax.legend(
+        handles, labels, fontsize="x-small", ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False
+    )
 
 
 def paper_figures(ds: xr.Dataset, *, series: Mapping[str, Any] | None = None) -> dict[str, Figure]:
@@ -196,7 +246,7 @@ def paper_figures(ds: xr.Dataset, *, series: Mapping[str, Any] | None = None) ->
     series = theory_series(models) if series is None else series
     out = {}
     for stem, quantity in PAPER_FIGURES.items():
-        fig, axes = new_figure(ncols=len(models))
+        fig, axes = new_figure(ncols=len(models), height=4.8)
         for ax, m in zip(axes[0], models, strict=True):
             plot_sweep_quantity(ds, m, quantity, series=series.get(m), ax=ax)
         fig.suptitle(f"Figure {stem[3:].split('_')[0]}: {QUANTITIES[quantity][4]} vs k")
@@ -282,8 +332,7 @@ def figure6(models: tuple[str, ...]) -> Figure:
     fig, axes = new_figure(ncols=len(models))
     for ax, m in zip(axes[0], models, strict=True):
         sides = a11_sides(m)
-        label = MODELS[m].label if m in MODELS else m
-        title = f"{label}: q = {A11_Q:g} q0, q' = {A11_QPRIME:g} q0"
+        title = f"{_full_name(m)}: q = {A11_Q:g} q0, q' = {A11_QPRIME:g} q0"
         plot_a11_sides(sides, title=title, ax=ax)
     fig.suptitle("Figure 6: the two sides of eq. (A-11)")
     return fig
@@ -333,16 +382,16 @@ def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = Non
     ax.set_xlim(k[0], k[-1])
     ax.set_xlabel("wave number k  [1/L0]")
     ax.set_ylabel("flux J")
-    label = MODELS[model].label if model in MODELS else model
-    ax.set_title(f"{label}: stability diagram", fontsize="medium")
-    ax.legend(fontsize="x-small", loc="upper center")
+    ax.set_title(f"{_full_name(model)}: stability diagram", fontsize="medium")
+    # Below the axes: inside, the legend covered the curves at the top flux.
+    ax.legend(fontsize="x-small", ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
     return ax
 
 
 def jk_diagram(ds: xr.Dataset, eckhaus: xr.Dataset | None = None) -> Figure:
     """The J–k stability diagram with the Eckhaus boundaries, one panel per relation."""
     models = tuple(str(m) for m in np.asarray(ds.model))
-    fig, axes = new_figure(ncols=len(models))
+    fig, axes = new_figure(ncols=len(models), height=4.8)
     for ax, m in zip(axes[0], models, strict=True):
         plot_jk_diagram(ds, m, eckhaus, ax=ax)
     fig.suptitle("Ripples: flat bed unstable above the neutral curve, ripples stable inside the Eckhaus band")

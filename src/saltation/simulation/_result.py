@@ -30,6 +30,9 @@ class SimulationStatus(enum.IntEnum):
     #: Ctrl-C: the run stopped early; the data up to then are kept.
     INTERRUPTED = 4
 
+    def __str__(self) -> str:
+        return self.name
+
 
 @dataclass(frozen=True)
 class SimulationResult:
@@ -117,6 +120,27 @@ class SimulationResult:
         n = 4 * self.final_coefficients.size if n_points is None else int(n_points)
         x = np.arange(n) * (self.length / n)
         return x, to_grid(self.final_coefficients, n)
+
+    def __repr__(self) -> str:
+        # Short: the arrays are summarised by their sizes (the full repr ran to 25 000 characters).
+        p = self.parameters
+        return (
+            f"SimulationResult({p.get('model')!r}, J={p.get('J'):g}, k={self.k:.6g}, {p.get('method')}: "
+            f"{self.status.name}, t = {self.t_end:.4g} after {self.steps} steps, "
+            f"{self.times.size} samples, {self.snapshot_times.size} snapshots, {self.final_coefficients.size} modes)"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        d = {**{k: self.parameters.get(k) for k in ("model", "J", "k", "method", "n_modes")}, **self.diagnostics}
+        d["status"], d["message"] = self.status.name, self.message
+        rows = "".join(
+            f"<tr><th style='text-align:left'>{html.escape(str(k))}</th>"
+            f"<td>{html.escape(f'{v:.6g}' if isinstance(v, float) else str(v))}</td></tr>"
+            for k, v in d.items()
+        )
+        return f"<table><caption>Simulation ({html.escape(self.status.name)})</caption>{rows}</table>"
 
     def to_dataset(self, n_points: int | None = None):
         """The run as an :class:`xarray.Dataset` (profiles, time series, parameters as attributes)."""

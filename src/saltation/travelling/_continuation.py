@@ -67,6 +67,9 @@ class BranchStatus(enum.IntEnum):
     STEP_TOO_SMALL = 4
     INTERRUPTED = 5
 
+    def __str__(self) -> str:
+        return self.name
+
 
 @dataclass(frozen=True)
 class Branch:
@@ -90,6 +93,11 @@ class Branch:
     status: BranchStatus
     message: str
     corrector_iterations: list[int] = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        k = self.k
+        span = f"k = {k.min():.5g} .. {k.max():.5g}" if k.size else "no points"
+        return f"Branch(in {self.parameter}: {len(self)} ripples, {span}, {self.status.name}: {self.message})"
 
     def __len__(self) -> int:
         return len(self.ripples)

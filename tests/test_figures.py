@@ -1,0 +1,96 @@
+"""Figures a reader can use: legends off the data, one entry for a J-independent curve, theory only
+where ripples exist, full names, Type 42 fonts, and the linear-stability panels."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from saltation.figures import jk_diagram, paper_figures, save_figure, stability_diagram
+from saltation.figures._paper import theory_series
+from saltation.sweeps import SweepGrid, run_sweep
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    grid = SweepGrid(
+        models=("no", "symmetric"),
+        J=(4.65, 4.8),
+        band_fractions=(0.03, 0.5, 0.97),  # near the edges: the curves' margins reach past them
+        # the curves need no computed ripple; a cheap task gives the grid its wave numbers
+        tasks=("linear",),
+    )
+    ds = run_sweep(grid, tmp_path_factory.mktemp("fig"), workers=1, progress=False).dataset
+    return ds, theory_series(("no", "symmetric"))
+
+
+def _legend_below_axes(fig: Figure) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+        assert box.y1 <= frame.y0 + 1, "the legend overlaps the data area"
+
+
+def test_legends_are_off_the_data(study):
+    ds, series = study
+    figs = paper_figures(ds, series=series)
+    for stem in ("fig2_amplitude", "fig4a_r2"):
+        _legend_below_axes(figs[stem])
+    _legend_below_axes(jk_diagram(ds))
+
+
+def test_a_curve_that_does_not_depend_on_J_is_drawn_and_listed_once(study):
+    ds, series = study
+    figs = paper_figures(ds, series=series)
+    ax = figs["fig4a_r2"].axes[0]
+    theory = [ln for ln in ax.get_lines() if "theory" in str(ln.get_label())]
+    assert [ln.get_label() for ln in theory] == ["theory (every J)"]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels.count("weakly nonlinear (same at every J)") == 1
+    # the amplitude depends on J: one curve per flux
+    amp = [ln for ln in figs["fig2_amplitude"].axes[0].get_lines() if "theory" in str(ln.get_label())]
+    assert len(amp) == 2
+
+
+def test_theory_is_drawn_only_where_the_ripple_exists(study):
+    ds, series = study
+    ax = paper_figures(ds, series=series)["fig3_phase_velocity"].axes[0]
+    s = series["no"]
+    for line in (ln for ln in ax.get_lines() if "theory" in str(ln.get_label())):
+        J = float(str(line.get_label()).split()[2])
+        eps = np.sqrt(J - s.J_c)
+        k, y = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
+        m2 = np.array([s.amplitude_squared(eps, (kk - s.k_c) / eps) for kk in k])
+        assert np.all(np.isnan(y[m2 <= 0])) and np.all(np.isfinite(y[m2 > 0])) and (m2 <= 0).any()
+
+
+def test_titles_name_the_relation_in_full(study):
+    ds, series = study
+    titles = [ax.get_title() for ax in paper_figures(ds, series=series)["fig2_amplitude"].axes]
+    assert titles[0].startswith("Nishimori–Ouchi relation") and titles[1].startswith("symmetric relation")
+
+
+def test_pdf_embeds_truetype_not_type3_fonts(tmp_path):
+    path = save_figure(stability_diagram("no", J=4.7), tmp_path / "diagram.pdf")
+    data = path.read_bytes()
+    # Type 42: a TrueType program (FontFile2) in a CID font, no Type 3 procedures
+    assert b"/FontFile2" in data and b"/CIDFontType2" in data and b"/Type3" not in data
+
+
+def test_linear_figure_has_sigma_omega_and_the_growth_map():
+    fig = stability_diagram("symmetric", J=4.7)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert any(lab.startswith("growth rate σ") for lab in labels)
+    assert any(lab.startswith("frequency ω") for lab in labels)
+    assert any(lab.startswith("transverse wave number k_y") for lab in labels)
+    (mesh_ax,) = [ax for ax in fig.axes if ax.get_ylabel().startswith("transverse")]
+    sigma = mesh_ax.collections[0].get_array()
+    assert sigma.max() > 0 > sigma.min()  # the growing band at ky = 0 and the decay around it
