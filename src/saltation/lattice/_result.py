@@ -146,7 +146,12 @@ class LatticeResult:
         from ._linear import continuum_map
 
         out: dict[str, Any] = {
-            "wavelength": float(self.wavelength[-1]) if self.wavelength.size else math.nan,
+            # A flattened bed has no ripples: the wavelength of its remnant noise would mislead.
+            "wavelength": (
+                float(self.wavelength[-1])
+                if self.wavelength.size and self.status != LatticeStatus.FLATTENED
+                else math.nan
+            ),
             "drift_velocity": v,
             "drift_velocity_error": err,
             "rms": float(self.rms[-1]) if self.rms.size else math.nan,
