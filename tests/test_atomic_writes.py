@@ -27,6 +27,7 @@ WRITERS = {
     "png": ("target.png", "save_figure(figure(v), target)"),
     "pdf": ("target.pdf", "save_figure(figure(v), target)"),
     "text": ("target.md", "write_text_atomic(text(v), target)"),
+    "gif": ("target.gif", "save_animation_atomic(animation(v), target)"),
 }
 
 CHILD = """
@@ -34,7 +35,7 @@ import sys
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
-from saltation._output import write_dataset, write_text_atomic, provenance_attributes
+from saltation._output import write_dataset, write_text_atomic, provenance_attributes, save_animation_atomic
 from saltation.figures import save_figure
 from saltation.sweeps import write_netcdf as sweep_write
 
@@ -49,6 +50,12 @@ def figure(v):
     fig = Figure(figsize=(3 + v, 2))
     fig.subplots().plot(np.arange(2000.0) * (v + 1))
     return fig
+
+def animation(v):
+    from matplotlib.animation import FuncAnimation
+    fig = Figure(figsize=(2 + v, 2))
+    (line,) = fig.subplots().plot([0, 1], [0, 1])
+    return FuncAnimation(fig, lambda i: (line.set_ydata([0, i]),), frames=4)
 
 def text(v):
     return ("AB"[v] * 1000 + "\\n") * 200
@@ -76,6 +83,12 @@ def _read_version(kind: str, path: Path) -> int:
         data = path.read_bytes()
         assert data.startswith(b"%PDF") and data.rstrip().endswith(b"%%EOF")
         return 0
+    if kind == "gif":
+        from PIL import Image
+
+        with Image.open(path) as im:
+            assert im.n_frames == 4 and im.size[0] in (200, 300)  # 100 dpi
+            return 0 if im.size[0] == 200 else 1
     text = path.read_text()
     assert text in (("A" * 1000 + "\n") * 200, ("B" * 1000 + "\n") * 200)
     return 0 if text[0] == "A" else 1
