@@ -23,13 +23,13 @@ __all__ = ["REPORT_FLUXES", "planform_report_data", "planform_section", "registe
 REPORT_FLUXES = (4.70, 5.0)
 #: Critical wavelengths per side of the report's domains, by relation (the symmetric
 #: relation's landing points are an implicit solve per row, hence the smaller domain).
-REPORT_WAVELENGTHS = {"no": 16, "symmetric": 8}
+REPORT_WAVELENGTHS = {"no": 12, "symmetric": 6}
 #: x modes (and rows) per critical wavelength.
 REPORT_MODES_PER_WAVELENGTH = 8
 #: End time of the report's runs (L0^2/D).
-REPORT_T_END = 100.0
+REPORT_T_END = 60.0
 #: Fluxes of the stability region figure.
-REGION_FLUXES = (4.62, 4.66, 4.70, 4.80, 4.90, 5.0)
+REGION_FLUXES = (4.62, 4.70, 4.80, 5.0)
 
 
 def planform_report_data(
@@ -42,7 +42,11 @@ def planform_report_data(
     seed: int = 1,
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Runs and measurements of the report's 2D section (minutes for the defaults)."""
+    """Runs and measurements of the report's 2D section.
+
+    The defaults took 11 minutes on the shared 2-core machine at 16 and 8 wavelengths,
+    t = 100 and six fluxes (load average 6); the report's defaults are a third of that.
+    """
     from ..linear import critical_point, unstable_bands
     from ..models import get_model
     from ..travelling import eckhaus_boundary, travelling_ripple

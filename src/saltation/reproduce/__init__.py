@@ -57,3 +57,8 @@ __all__ = [
     "theory_at_points",
     "write_report",
 ]
+
+# The 2D model's section ("Ripples in two dimensions", saltation.planform) joins the report before the errata.
+from ..planform import register_report_section as _register_planform_section
+
+_register_planform_section()
