@@ -61,7 +61,7 @@ class LatticeResult:
     k, structure_factor : arrays
         Wave numbers (radians per cell) and ``S(k)`` at every sample, shape (time, k).
     snapshot_times, snapshots : arrays
-        Beds at a subset of the sample times, shape (n, *shape).
+        Beds at a subset of the sample times, shape ``(n, *shape)``.
     initial, final : arrays
         The bed at the start and at the end.
     drift_lag : int
