@@ -5,10 +5,10 @@ Why numba and not vectorised numpy: the parallel saltation step is a scatter
 which numpy can only do with ``np.bincount``/``np.add.at`` over temporary index
 and weight arrays, and random-sequential updates are a true loop over sites.
 Measured on the project's 2-core machine (benchmarks/bench_lattice.py, 1024 x
-1024, median of 5, other work running): numba 1.8–2.3e8 site-updates/s on one
-thread for the parallel rules against 0.9–1.3e7 for the best vectorised numpy
-step (15–20x) and ~1e6 for a per-site Python loop (200–235x); random-sequential
-1.9–2.1e7 site-updates/s, which numpy cannot express except as that Python loop.
+1024, median of 7, other work running): numba 2.1–2.8e8 site-updates/s on one
+thread for the parallel rules against 0.8–1.2e7 for the best vectorised numpy
+step (22–25x) and ~1e6 for a per-site Python loop (210–265x); random-sequential
+1.75–1.94e7 site-updates/s, which numpy cannot express except as that Python loop.
 No numpy fallback is kept: numba is a dependency, and the pure-Python
 :func:`saltation.lattice.reference_advance` is the slow path the tests use.
 
