@@ -121,10 +121,12 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
             assert ylabels[stem] in ax.get_ylabel()
             assert ax.get_title().startswith(title)
             lines = ax.get_lines()
-            # per J: one theory curve, simulation points, travelling points
-            assert len(lines) == 3 * ds.sizes["J"]
-            theory = [ln for ln in lines if ln.get_label().endswith("theory")]
-            assert len(theory) == ds.sizes["J"] and all(ln.get_xdata().size == 200 for ln in theory)
+            # per J: simulation and travelling points; one theory curve per J, or one for all
+            # when the expansion does not depend on J (R2, R3, theta2, theta3 in k - k_c = eps q)
+            theory = [ln for ln in lines if "theory" in str(ln.get_label())]
+            n_theory = 1 if stem in ("fig4a_r2", "fig4b_r3", "fig5a_theta2", "fig5b_theta3") else ds.sizes["J"]
+            assert len(lines) == 2 * ds.sizes["J"] + n_theory
+            assert len(theory) == n_theory and all(ln.get_xdata().size == 200 for ln in theory)
             pts = [ln for ln in lines if ln.get_label().endswith("simulation")]
             assert all(ln.get_xdata().size == ds.sizes["band_fraction"] for ln in pts)
     # the points drawn are the dataset's
