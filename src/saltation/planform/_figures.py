@@ -170,7 +170,7 @@ def plot_stability_region(region: dict[str, Any], *, ax=None):
     ax.set_xlabel("k [1/L0]")
     ax.set_ylabel("J")
     ax.set_title(f"{region['label']}: straight ripples (D⊥ = {np.nanmean(region['d_perp']):.4g})", fontsize="medium")
-    ax.legend(fontsize="x-small", loc="upper right")
+    ax.legend(fontsize="x-small", loc="lower left")
     return ax
 
 
