@@ -267,3 +267,13 @@ def test_animation_is_written(tmp_path, capsys):
     assert main([*S, "--animate", str(gif), "--snapshots", "6", "-q"]) == 0
     assert gif.read_bytes().startswith(b"GIF8")
     capsys.readouterr()
+
+
+def test_a_file_of_an_earlier_saltation_is_replaced_without_overwrite(tmp_path, capsys):
+    # files written before saltation_file_kind existed carry saltation_version only
+    old = xr.Dataset({"v": ("n", np.arange(2.0))}, attrs={"saltation_version": "0.1.0"})
+    target = tmp_path / "old.nc"
+    old.to_netcdf(target, engine="h5netcdf")
+    assert main([*S, "--out", str(target), "-q"]) == 0
+    assert open_simulation(target).attrs["saltation_file_kind"] == "simulate"
+    capsys.readouterr()

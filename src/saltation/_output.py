@@ -73,6 +73,8 @@ PAPER_REFERENCE = (
 NETCDF_ENGINE: Literal["h5netcdf"] = "h5netcdf"
 #: Global attribute naming the kind of a NetCDF file (the command that wrote it).
 KIND_ATTRIBUTE = "saltation_file_kind"
+#: Kind of a NetCDF file written by a saltation before file kinds existed: replaced without --overwrite.
+LEGACY_KIND = "saltation (earlier version)"
 #: Figure formats (matplotlib backends that need nothing beyond matplotlib).
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 #: Animation formats: GIF via pillow, MP4 via ffmpeg (imageio-ffmpeg ships one).
@@ -160,7 +162,7 @@ def check_output_path(
             )
         if not overwrite and kind is not None and suffix == ".nc":
             held = file_kind(p)
-            if held != kind:
+            if held != kind and held != LEGACY_KIND:
                 what = f"a {held!r} file" if held else "a NetCDF file not written by this version of saltation"
                 raise ValueError(
                     f"{option} {text!r} exists and is {what}, not a {kind!r} file; "
@@ -187,14 +189,18 @@ def _is_kind(path: Path, suffix: str) -> bool:
 
 
 def file_kind(path: str | os.PathLike[str]) -> str | None:
-    """The ``saltation_file_kind`` of a NetCDF file, or None (not NetCDF-4, unreadable, no such attribute)."""
+    """The ``saltation_file_kind`` of a NetCDF file, :data:`LEGACY_KIND` for a file of an earlier
+    saltation (a ``saltation_version`` but no kind), or None (not NetCDF-4, unreadable, not saltation's)."""
     try:
         import h5netcdf
 
         with h5netcdf.File(os.fspath(path), "r") as f:
             value = f.attrs.get(KIND_ATTRIBUTE)
+            legacy = value is None and "saltation_version" in f.attrs
     except Exception:  # any unreadable file is "not of this kind"
         return None
+    if legacy:
+        return LEGACY_KIND
     if isinstance(value, bytes):
         value = value.decode("utf-8", "replace")
     return None if value is None else str(value)

@@ -215,10 +215,10 @@ def check_outputs(out: str | Path, *, quick: bool = False, overwrite: bool = Fal
     for name in OUTPUT_FILES:
         target = out / name
         if target.is_file() and name.endswith(".nc") and not overwrite:
-            from .._output import file_kind
+            from .._output import LEGACY_KIND, file_kind
 
             held = file_kind(target)
-            if held not in (FILE_KIND, "sweep"):
+            if held not in (FILE_KIND, "sweep", LEGACY_KIND):
                 raise ValueError(
                     f"out {str(target)!r} exists and is {'a ' + repr(held) if held else 'not a reproduction'} file; "
                     "choose another folder or pass --overwrite"
