@@ -19,25 +19,9 @@ last axis), velocities are positive downwind.
 
 from __future__ import annotations
 
-from ._compare import (
-    DEFAULT_COMPARISON,
-    QUICK_COMPARISON,
-    compare_with_continuum,
-    comparison_figure,
-    comparison_statement,
-    comparison_table,
-    travelling_convergence,
-)
-from ._figures import (
-    animate_lattice,
-    lattice_figure,
-    plot_lattice_kymograph,
-    plot_lattice_series,
-    plot_lattice_top_view,
-    save_lattice_animation,
-)
-from ._io import FILE_KIND, result_to_dataset, write_result
-from ._kernels import set_threads
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from ._linear import (
     ContinuumMap,
     LatticeCriticalPoint,
@@ -65,10 +49,73 @@ from ._measure import (
 )
 from ._model import JUMPS, UPDATES, LatticeParameters, advance
 from ._reference import reference_advance
-from ._report import lattice_report_data, lattice_section, register_report_section
 from ._result import DIRECTIONS, LatticeResult, LatticeStatus
 from ._run import initial_bed, run_lattice
-from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_sweep, lattice_task
+
+#: Names from modules that load numba, matplotlib or the sweep engine, imported on first use,
+#: so that ``import saltation.lattice`` (and every ``saltation`` command) stays quick.
+_LAZY = {
+    "DEFAULT_COMPARISON": "_compare",
+    "QUICK_COMPARISON": "_compare",
+    "compare_with_continuum": "_compare",
+    "comparison_figure": "_compare",
+    "comparison_statement": "_compare",
+    "comparison_table": "_compare",
+    "travelling_convergence": "_compare",
+    "animate_lattice": "_figures",
+    "lattice_figure": "_figures",
+    "plot_lattice_kymograph": "_figures",
+    "plot_lattice_series": "_figures",
+    "plot_lattice_top_view": "_figures",
+    "save_lattice_animation": "_figures",
+    "FILE_KIND": "_io",
+    "result_to_dataset": "_io",
+    "write_result": "_io",
+    "set_threads": "_kernels",
+    "lattice_report_data": "_report",
+    "lattice_section": "_report",
+    "register_report_section": "_report",
+    "LATTICE_KEYS": "_sweep",
+    "LATTICE_TASK": "_sweep",
+    "lattice_sweep": "_sweep",
+    "lattice_task": "_sweep",
+}
+
+if TYPE_CHECKING:
+    from ._compare import (
+        DEFAULT_COMPARISON,
+        QUICK_COMPARISON,
+        compare_with_continuum,
+        comparison_figure,
+        comparison_statement,
+        comparison_table,
+        travelling_convergence,
+    )
+    from ._figures import (
+        animate_lattice,
+        lattice_figure,
+        plot_lattice_kymograph,
+        plot_lattice_series,
+        plot_lattice_top_view,
+        save_lattice_animation,
+    )
+    from ._io import FILE_KIND, result_to_dataset, write_result
+    from ._kernels import set_threads
+    from ._report import lattice_report_data, lattice_section, register_report_section
+    from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_sweep, lattice_task
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "DEFAULT_COMPARISON",

@@ -27,9 +27,9 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["FLOOR", "ROUND", "SPLIT", "parallel_steps", "sequential_steps", "set_threads"]
+from ._model import FLOOR, ROUND, SPLIT
 
-FLOOR, ROUND, SPLIT = 0, 1, 2
+__all__ = ["FLOOR", "ROUND", "SPLIT", "parallel_steps", "sequential_steps", "set_threads"]
 
 
 #: Threads of the parallel-update kernel; 1 (the default) runs the serial kernel.

@@ -29,7 +29,10 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_integer, check_positive
-from ._kernels import FLOOR, ROUND, SPLIT, parallel_steps, sequential_steps
+
+# Jump-rule codes of the compiled kernels (kept here so that importing the package does not
+# load numba; the kernels are imported on the first step).
+FLOOR, ROUND, SPLIT = 0, 1, 2
 
 __all__ = ["JUMPS", "UPDATES", "LatticeParameters", "advance", "bed_steps", "check_bed", "make_rng"]
 
@@ -153,6 +156,8 @@ def _advance(arr: np.ndarray, steps: int, p: LatticeParameters, rng: np.random.G
     # Validated input; 1-D beds run as one row.
     if steps == 0:
         return arr.copy()
+    from ._kernels import parallel_steps, sequential_steps
+
     rows = arr.reshape(1, -1) if arr.ndim == 1 else arr
     if p.update == "parallel":
         out = parallel_steps(rows, steps, p.L0, p.b, p.q, p.D, JUMPS[p.jump])
