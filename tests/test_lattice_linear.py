@@ -145,3 +145,15 @@ def test_continuum_map_units():
         continuum_map(p, h0=-6.0)
     with pytest.raises(ValueError, match="parallel"):
         lattice_symbol(LatticeParameters(L0=5, b=1, q=0.1, D=0.5, update="sequential"), 0.3)
+
+
+def test_exact_onset_separates_flat_from_rippled_runs():
+    from saltation.lattice import LatticeStatus, run_lattice
+
+    c = lattice_critical_point(L0=10.5, b=2.0, D=0.8)
+    below = run_lattice(1024, L0=10.5, b=2.0, q=0.9 * c.q_c, D=0.8, steps=6000, seed=2, amplitude=0.01)
+    above = run_lattice(1024, L0=10.5, b=2.0, q=1.15 * c.q_c, D=0.8, steps=6000, seed=2, amplitude=0.01)
+    assert below.status == LatticeStatus.FLATTENED and above.status == LatticeStatus.RIPPLED
+    # Just above onset the pattern has the critical wavelength and drifts upwind [KBH Sec. III].
+    assert above.wavelength[-1] == pytest.approx(c.wavelength_c, rel=0.08)
+    assert above.direction == "upwind"
