@@ -90,3 +90,20 @@ def test_report_section_from_small_runs(tmp_path):
     doc = ReportDocument()
     planform_section(quick, doc)
     assert "--quick" in doc.markdown()
+
+
+def test_planform_sweep_task_in_a_grid(tmp_path):
+    from saltation.planform import PLANFORM_TASK
+    from saltation.sweeps import SweepGrid, run_sweep
+
+    grid = SweepGrid(
+        models=("no",),
+        J=(4.8,),
+        k=(4.4934,),
+        tasks=(PLANFORM_TASK,),
+        options={"wavelengths_x": 3, "wavelengths_y": 2, "t_end": 6.0},
+    )
+    result = run_sweep(grid, tmp_path, workers=1, progress=False)
+    ds = result.dataset
+    assert float(ds["planform_wavelength"].values.ravel()[0]) == pytest.approx(2 * np.pi / 4.4934, rel=1e-12)
+    assert float(ds["planform_t_end"].values.ravel()[0]) == 6.0

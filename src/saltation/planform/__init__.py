@@ -62,6 +62,9 @@ __all__ = [
     "stability_region_figure",
     "GAIN_METHODS",
     "PLANFORM_INITS",
+    "PLANFORM_KEYS",
+    "PLANFORM_TASK",
+    "planform_task",
     "SERIES",
     "PlanformETDRK4",
     "PlanformGain",
@@ -89,3 +92,12 @@ __all__ = [
     "x_wavenumbers",
     "y_wavenumbers",
 ]
+
+
+def __getattr__(name: str):
+    # The sweep task pulls in saltation.sweeps (Dask, Zarr): loaded only when asked for.
+    if name in ("PLANFORM_KEYS", "PLANFORM_TASK", "planform_task"):
+        from . import _task
+
+        return getattr(_task, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
