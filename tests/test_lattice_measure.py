@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import saltation.lattice._run as run_module
 from saltation.lattice import (
@@ -165,3 +167,12 @@ def test_rms_and_input_checks(rng):
         run_lattice(16, bed=np.zeros(16), L0=5, b=1, q=0.1, D=0.5, steps=10)
     with pytest.raises(ValueError, match="amplitude"):
         run_lattice(16, L0=5, b=1, q=0.1, D=0.5, steps=10, amplitude=0)
+
+
+@given(s=st.integers(-300, 300).map(lambda i: i / 100), seed=st.integers(0, 10_000))
+def test_drift_shift_of_any_band_limited_bed(s, seed):
+    rng = np.random.default_rng(seed)
+    F = np.zeros(65, dtype=complex)
+    F[1:13] = rng.standard_normal(12) + 1j * rng.standard_normal(12)
+    h = np.fft.irfft(F, 128)
+    assert drift_shift(h, _shifted(h, s)) == pytest.approx(s, abs=1e-8)
