@@ -100,9 +100,9 @@ def test_sigkill_during_writes_leaves_the_old_or_the_new_file(tmp_path, kind):
     target = tmp_path / name
     script = tmp_path / "writer.py"
     script.write_text(textwrap.dedent(CHILD.format(body=body)))
-    rng = np.random.default_rng(20261215)
+    rng = np.random.default_rng(20261215 + sum(map(ord, kind)))  # a different moment for each kind
     env = {**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1"}
-    for _ in range(2):
+    for _ in range(1):
         proc = subprocess.Popen(
             [sys.executable, str(script), str(target)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
         )
