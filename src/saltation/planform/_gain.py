@@ -18,8 +18,8 @@ Two ways to form the densities, chosen by measurement
   itself (powers by recurrence below 64 modes, a 1D type-1 NUFFT above);
 * ``"nufft2d"``: one 2D type-1 NUFFT (finufft) over all ``N_y N_q`` landing
   points ``(T, y_j)``, which gives the 2D coefficients directly: at 256 x 256
-  modes it took 40-60 ms against 100 ms for the row loop (2-core machine,
-  one thread), the per-row call overhead of the 1D transform dominating there.
+  modes it took 42 ms against 142 ms for the row loop (2-core machine, one
+  thread), the per-row call overhead of the 1D transform dominating there.
 
 ``"auto"`` takes the rows below :data:`NUFFT2D_MIN_POINTS` landing points.
 """
@@ -37,8 +37,9 @@ __all__ = ["GAIN_METHODS", "NUFFT2D_MIN_POINTS", "PlanformGain"]
 
 GAIN_METHODS = ("auto", "rows", "nufft2d")
 #: From this many landing points (rows times quadrature points) on, ``"auto"``
-#: uses the 2D NUFFT. Measured (benchmarks/bench_planform.py, one thread):
-#: 16 x 32 modes rows 1.4 ms / nufft2d 2.2 ms; 64 x 64: 9 / 5 ms; 256 x 256: 100 / 45 ms.
+#: uses the 2D NUFFT. Measured (benchmarks/bench_planform.py, one thread, 2 points
+#: per mode, shared machine): 32 x 16 modes (1024 points) rows 0.35 ms / nufft2d
+#: 0.78 ms; 64 x 64 (8192): 19.8 / 6.6 ms; 128 x 128: 42 / 9.6 ms; 256 x 256: 142 / 42 ms.
 NUFFT2D_MIN_POINTS = 8192
 #: Requested accuracy of the NUFFT by default: round-off, as in the 1D fast path.
 NUFFT_EPS = 1e-14
