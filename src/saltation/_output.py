@@ -135,7 +135,7 @@ def check_output_path(
         raise ValueError(f"{option} must name a file, got an empty path")
     if "\0" in text:
         raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
-    p = Path(text).expanduser()
+    p = Path(text)  # as given: the path checked is the path written (the shell expands ~)
     if text.endswith(("/", os.sep)) or p.name in ("", ".", ".."):
         raise ValueError(f"{option} must name a file, not a folder; got {text!r}")
     if len(p.name.encode("utf-8", "surrogateescape")) > NAME_MAX:
@@ -232,7 +232,7 @@ def check_output_dir(
         raise ValueError(f"{option} must name a folder, got an empty path")
     if "\0" in str(text):
         raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
-    p = Path(text).expanduser()
+    p = Path(text)  # as given: the path checked is the path written (the shell expands ~)
     try:
         exists = p.exists()
     except OSError as exc:
