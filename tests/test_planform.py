@@ -195,6 +195,10 @@ def test_interrupt_keeps_partial_result(monkeypatch):
         ({"t_end": 0.0}, "t_end"),
         ({"init": "wave"}, "init"),
         ({"snapshot_times": (5.0,), "t_end": 1.0}, "snapshot_times"),
+        ({"gain_method": "fft"}, "gain_method"),
+        ({"nthreads": 0}, "nthreads"),
+        ({"nufft_eps": -1.0}, "nufft_eps"),
+        ({"options": "tight"}, "options"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, match):

@@ -192,6 +192,9 @@ def simulate_planform(
     sample_interval = check_positive("sample_interval", sample_interval)
     max_steps = check_integer("max_steps", max_steps)
     coarsening_tol = check_positive("coarsening_tol", coarsening_tol)
+    nthreads = check_integer("nthreads", nthreads)
+    if not isinstance(measure_defects, bool):
+        raise TypeError(f"measure_defects must be a bool, got {measure_defects!r}")
     if seed is not None:
         seed = check_integer("seed", seed, minimum=0)
     if not isinstance(progress, bool):
