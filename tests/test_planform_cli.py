@@ -35,6 +35,13 @@ def test_simulate_2d_json_and_files(tmp_path, capsys):
     assert "wavelength" not in _json(capsys)
 
 
+def test_eckhaus_check_says_why_outside(capsys):
+    # 8 L0 along the wind: its wave numbers 2 pi m / 8 miss the narrow band at J = 4.8.
+    assert main(["simulate", "--J", "4.8", "--size", "8", "3", "--t-end", "3", "--eckhaus", "--json", "--quiet"]) == 0
+    d = _json(capsys)
+    assert d["in_eckhaus_band"] is False and "no wave number" in d["eckhaus_note"]
+
+
 def test_simulate_2d_bad_input_is_one_line(tmp_path, capsys):
     assert main(["simulate", "--J", "4.8", "--size", "8", "-1", "--t-end", "1"]) == 2
     err = capsys.readouterr().err
@@ -52,7 +59,7 @@ def test_2d_run_at_j470_from_noise_is_inside_the_eckhaus_band(capsys):
     assert main([*args, "--seed", "1", "--t-end", "40", "--eckhaus", "--json", "--quiet"]) == 0
     d = _json(capsys)
     assert d["eckhaus_k_low"] < d["dominant_k"] < d["eckhaus_k_high"]
-    assert d["in_eckhaus_band"] is True
+    assert d["in_eckhaus_band"] is True and d["eckhaus_note"] == ""
     assert abs(d["orientation"]) < 10 and d["amplitude"] > 0.05
 
 

@@ -39,14 +39,39 @@ def _default_modes(length: float, k_c: float) -> int:
     return max(8, math.ceil(MODES_PER_WAVELENGTH * length * k_c / (2 * math.pi)))
 
 
-def eckhaus_check(model, wavelength: float, *, n_modes: int = 16) -> dict[str, Any]:
-    """Whether the dominant wave number ``2 pi / wavelength`` lies in the exact Eckhaus band at this J."""
+def eckhaus_check(model, wavelength: float, length_x: float, n_modes_x: int, *, n_modes: int = 16) -> dict[str, Any]:
+    """Whether the dominant wave number ``2 pi / wavelength`` lies in the exact Eckhaus band at this J.
+
+    Outside, ``eckhaus_note`` says why: no wave number ``2 pi m / L_x`` of the domain
+    lies in the band, or the pattern kept the fastest-growing mode it selected from noise.
+    """
+    import numpy as np
+
+    from ..linear import unstable_bands
     from ..travelling import eckhaus_boundary
 
     k = 2 * math.pi / wavelength if wavelength and math.isfinite(wavelength) else math.nan
     lo, hi = eckhaus_boundary(model, n_modes=n_modes)
     inside = bool(lo <= k <= hi) if math.isfinite(k) and math.isfinite(lo) else False
-    return {"eckhaus_k_low": lo, "eckhaus_k_high": hi, "dominant_k": k, "in_eckhaus_band": inside}
+    note = ""
+    if not inside:
+        allowed = 2 * math.pi * np.arange(1, n_modes_x) / length_x
+        in_band = allowed[(allowed >= lo) & (allowed <= hi)] if math.isfinite(lo) else allowed[:0]
+        if not math.isfinite(k):
+            note = "the bed is flat: no dominant wave number"
+        elif in_band.size == 0:
+            note = (
+                f"no wave number 2 pi m / L_x of the domain lies in the band [{lo:.6g}, {hi:.6g}]: "
+                "enlarge --size along the wind"
+            )
+        else:
+            k_max = unstable_bands(model)[0].k_max
+            note = (
+                f"the pattern kept the domain's mode nearest the fastest-growing k_max = {k_max:.6g}, outside the "
+                f"band; the domain holds {in_band.size} wave number(s) inside it (e.g. {in_band[0]:.6g}) and the "
+                "Eckhaus instability that would move it there grows slowly near the band edge: raise --t-end"
+            )
+    return {"eckhaus_k_low": lo, "eckhaus_k_high": hi, "dominant_k": k, "in_eckhaus_band": inside, "eckhaus_note": note}
 
 
 @click.command(name="simulate")
@@ -146,7 +171,7 @@ def planform_command(
     d = result.to_dict()
     d.update(model=m.name, J=m.J, method="spectral", converged=False, folded=False)
     if eckhaus:
-        d.update(eckhaus_check(m, d["wavelength"]))
+        d.update(eckhaus_check(m, d["wavelength"], size[0], modes[0]))
     for key, path in (("out", out), ("plot", plot), ("animate", animate)):
         if path is not None:
             d[key] = path
@@ -169,6 +194,7 @@ def planform_command(
             click.echo(
                 f"  dominant k = {d['dominant_k']:.6g} is {where} the exact Eckhaus band "
                 f"[{d['eckhaus_k_low']:.6g}, {d['eckhaus_k_high']:.6g}]"
+                + (f": {d['eckhaus_note']}" if d["eckhaus_note"] else "")
             )
         for path in (out, plot, animate):
             if path is not None:
