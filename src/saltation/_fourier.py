@@ -66,6 +66,16 @@ def fourier_powers(x: np.ndarray, n_modes: int, length: float, sign: int = 1) ->
     return powers
 
 
+#: From this many modes on, :class:`PeriodicProfile` evaluates off-grid points by a
+#: type-2 NUFFT (finufft) instead of the direct sum. Measured on the 2-core
+#: machine, value and slope at 4 points per mode: 128 modes 0.83 ms direct /
+#: 0.77 ms NUFFT, 256 modes 3.6 / 0.8 ms, 1024 modes 79 / 1.3 ms (below ~128 modes
+#: the NUFFT's fixed cost loses).
+PROFILE_NUFFT_MIN_MODES = 160
+#: Requested relative accuracy of that NUFFT: round-off.
+PROFILE_NUFFT_EPS = 1e-14
+
+
 @dataclass(frozen=True)
 class PeriodicProfile:
     """A real periodic profile given by its Fourier coefficients.
@@ -95,6 +105,8 @@ class PeriodicProfile:
         symmetric relation's landing points are.
         """
         x = np.asarray(x, dtype=float)
+        if self.n_modes >= PROFILE_NUFFT_MIN_MODES and x.size >= self.n_modes:
+            return self._nufft(x, derivative)
         if self._cache and self._cache[0].shape == x.shape and np.array_equal(self._cache[0], x):
             phase = self._cache[1]
         else:
@@ -103,6 +115,18 @@ class PeriodicProfile:
         # einsum, not a BLAS matvec: at these sizes (~100 x 32) multithreaded
         # BLAS costs 5-20x more than the arithmetic on a shared 2-core machine.
         return np.einsum("...m,m->...", phase, self._weights(derivative)).real
+
+    def _nufft(self, x: np.ndarray, derivative: int) -> np.ndarray:
+        # Type-2 NUFFT: O(M log M + points) instead of the O(M * points) sum; the
+        # one-sided weights sit at k = 0..M of the symmetric mode range, Re() does the rest.
+        import finufft
+
+        n = self.n_modes
+        f = np.zeros(2 * n, dtype=complex)
+        f[n:] = self._weights(derivative)
+        angles = np.mod(np.ravel(x) * (2.0 * np.pi / self.length), 2.0 * np.pi)
+        values = finufft.nufft1d2(angles, f, isign=1, eps=PROFILE_NUFFT_EPS, nthreads=1)
+        return values.real.reshape(x.shape)
 
     def direct(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Reference for :meth:`__call__`: the direct sum with one ``exp`` per point and mode."""

@@ -19,7 +19,7 @@ import numpy as np
 
 from ._validation import check_integer
 
-__all__ = ["RippleShape", "ripple_shape", "wrap_phase", "DIAGNOSTIC_KEYS", "SHAPE_RATIO_FLOOR"]
+__all__ = ["RippleShape", "ripple_shape", "wrap_phase", "relative_difference", "DIAGNOSTIC_KEYS", "SHAPE_RATIO_FLOOR"]
 
 #: Harmonic ratio r_n = a_n / a_1^n is reported only while a_1^(n-1) is above
 #: this: below it a_n is at the round-off level of a_1 (relative 1e-16) and the
@@ -104,3 +104,15 @@ def ripple_shape(coefficients: np.ndarray, *, wavelengths: int = 1, n_harmonics:
     phases = wrap_phase(np.angle(cn) + n * phi)
     phases[0] = 0.0
     return RippleShape(amplitudes=2.0 * np.abs(cn), phases=phases, phi=phi, mean_height=float(c[0].real))
+
+
+def relative_difference(a1: float, v: float, a1_ref: float, v_ref: float) -> float:
+    """``max(|a1 - a1_ref| / a1_ref, |v - v_ref| / max(|v_ref|, 1))``: the metric of every error estimate.
+
+    Relative in the amplitude, and in the phase velocity too unless ``|v| < 1``
+    (units of D/L0), where it is absolute, so that a velocity near its reversal
+    does not make the metric blow up.
+    """
+    da = abs(a1 - a1_ref) / max(abs(a1_ref), np.finfo(float).tiny)
+    dv = abs(v - v_ref) / max(abs(v_ref), 1.0)
+    return float(max(da, dv))

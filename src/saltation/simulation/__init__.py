@@ -26,6 +26,7 @@ from ._schemes import (
     phi_functions,
 )
 from ._steady import SteadyStateDetector
+from ._verify import SteadyCheck, check_steady, dominant_mode
 
 __all__ = [
     "DEFAULT_MODES_PER_WAVELENGTH",
@@ -41,6 +42,9 @@ __all__ = [
     "SteadyStateCriterion",
     "SteadyStateDetector",
     "StepSizeError",
+    "SteadyCheck",
+    "check_steady",
+    "dominant_mode",
     "etdrk4_coefficients",
     "get_method",
     "initial_coefficients",

@@ -30,6 +30,11 @@ class SimulationStatus(enum.IntEnum):
     #: Ctrl-C: the run stopped early; the data up to then are kept.
     INTERRUPTED = 4
 
+    #: A steady state whose error estimate exceeds ``tol`` at the most modes allowed,
+    #: or that could not be estimated, or a ripple that cannot be resolved at all;
+    #: the message says which and what to change.
+    UNRESOLVED = 5
+
     def __str__(self) -> str:
         return self.name
 
@@ -84,6 +89,13 @@ class SimulationResult:
     evaluations: int
     min_landing_slope: float
     wall_time: float = field(default=math.nan, compare=False)
+    error_estimate: float = math.nan
+    fundamental: int = 0
+
+    @property
+    def n_modes(self) -> int:
+        """Fourier coefficients of the final state (the adaptive resolution may have raised them)."""
+        return int(self.final_coefficients.size)
 
     @property
     def converged(self) -> bool:
@@ -102,7 +114,8 @@ class SimulationResult:
     @property
     def diagnostics(self) -> dict[str, Any]:
         """Final ripple shape [KBH eq. 54] with the shared keys plus run facts."""
-        shape = ripple_shape(self.final_coefficients, wavelengths=self.wavelengths)
+        fundamental = self.fundamental or self.wavelengths
+        shape = ripple_shape(self.final_coefficients, wavelengths=fundamental)
         d: dict[str, Any] = {key: math.nan for key in ("r2", "theta2", "r3", "theta3")}
         d.update(shape.to_dict())
         v = self.phase_velocity[-1] if self.phase_velocity.size else math.nan
@@ -112,7 +125,14 @@ class SimulationResult:
             steps=int(self.steps),
             folded=self.folded,
             converged=self.converged,
+            n_modes=self.n_modes,
+            error_estimate=float(self.error_estimate),
+            ripples=int(fundamental),
+            ripple_k=float(2.0 * math.pi * fundamental / self.length),
         )
+        if not self.parameters.get("resolvable", True):
+            # A period so long that the flight length is below the round-off of x: nothing was measured.
+            d.update({key: math.nan for key in ("r2", "theta2", "r3", "theta3", "phase_velocity")})
         return d
 
     def profile(self, n_points: int | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -159,6 +159,12 @@ class Scheme(ABC):
     name: ClassVar[str] = ""
     #: Order of accuracy in time (the paper's scheme: also its order in space).
     order: ClassVar[int] = 0
+    #: Whether the scheme controls its step size (then :meth:`restart` keeps it).
+    adaptive_step: ClassVar[bool] = False
+    #: Whether the steady state is the fixed point of the spectral semi-discrete
+    #: equations (then it is checked against that fixed point; else against the
+    #: resolved travelling ripple, which measures the scheme's whole error).
+    spectral: ClassVar[bool] = False
     options_class: ClassVar[type] = object
 
     def __init__(
@@ -195,6 +201,18 @@ class Scheme(ABC):
     @abstractmethod
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         """Set the state to the profile with these coefficients at time ``t0``."""
+
+    def restart(self, coefficients: np.ndarray, t0: float, *, phase: float, dt: float | None = None) -> None:
+        """:meth:`start` that continues a run: keeps the unwrapped ``phase`` and the step size ``dt``."""
+        self.start(coefficients, t0)
+        self._phase = float(phase)
+        if dt is not None and self.adaptive_step:
+            self._dt = float(dt)
+
+    def track_mode(self, index: int) -> None:
+        """Track the phase of coefficient ``index`` from now on (the pattern's fundamental changed)."""
+        self.fundamental = int(index)
+        self._phase = -float(np.angle(self.coefficients()[self.fundamental]))
 
     @abstractmethod
     def advance(self, t_limit: float) -> None:
@@ -237,6 +255,8 @@ class SpectralETDRK4(Scheme):
 
     name = "spectral"
     order = 4
+    adaptive_step = True
+    spectral = True
     options_class = SpectralOptions
 
     def __init__(self, model, length, n_modes, options=None, fundamental=1) -> None:
@@ -427,8 +447,15 @@ class PaperFTCS(Scheme):
         h = to_grid(c, self.options.n_sites)
         self._state = (float(t0), 0, h)
         self._phase = -float(np.angle(c[self.fundamental]))
+        self._set_kernel()
+
+    def _set_kernel(self) -> None:
         n = self.options.n_sites
         self._fundamental_kernel = np.exp(-2j * np.pi * self.fundamental * np.arange(n) / n) / n
+
+    def track_mode(self, index: int) -> None:
+        super().track_mode(index)
+        self._set_kernel()
 
     def coefficients(self) -> np.ndarray:
         return from_grid(self._state[2], self.n_modes)

@@ -58,6 +58,10 @@ class SteadyStateDetector:
             return False
         return rate < tol and abs(v - v_prev) <= tol * max(1.0, abs(v))
 
+    def reset(self) -> None:
+        """Require ``windows`` new steady windows before :attr:`steady` holds again."""
+        self._good_windows = 0
+
     def due(self, t: float) -> bool:
         """Whether a sample should be taken at time ``t``."""
         return not self.times or t - self.times[-1] >= self.criterion.check_interval

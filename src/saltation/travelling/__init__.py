@@ -5,7 +5,14 @@ from __future__ import annotations
 from ._bloch import bloch_matrices, bloch_stability
 from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
 from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
-from ._newton import ComovingProblem, TravellingRippleError, travelling_ripple
+from ._newton import (
+    DEFAULT_ACCURACY,
+    ComovingProblem,
+    TravellingRippleError,
+    refine,
+    resolution_error,
+    travelling_ripple,
+)
 from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_dataset
 
 __all__ = [
@@ -25,4 +32,7 @@ __all__ = [
     "TravellingRipple",
     "TravellingRippleError",
     "travelling_ripple",
+    "DEFAULT_ACCURACY",
+    "refine",
+    "resolution_error",
 ]

@@ -37,6 +37,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import wavenumbers
 from .._validation import check_finite, check_integer, check_positive
+from ..diagnostics import relative_difference
 from ..models import LandingPointError, SaltationModel, get_model, quadrature_size
 from ._result import NewtonStatus, TravellingRipple
 
@@ -706,9 +707,8 @@ def resolution_error(coarse: TravellingRipple, fine: TravellingRipple) -> float:
     the estimate bounds it with room to spare (tests/test_adaptive.py checks it
     against a run at four times the modes).
     """
-    da = abs(coarse.a1 - fine.a1) / max(abs(fine.a1), np.finfo(float).tiny)
-    dv = abs(coarse.phase_velocity - fine.phase_velocity) / max(abs(fine.phase_velocity), 1.0)
-    return float(max(ERROR_SAFETY * max(da, dv), ERROR_FLOOR))
+    difference = relative_difference(coarse.a1, coarse.phase_velocity, fine.a1, fine.phase_velocity)
+    return float(max(ERROR_SAFETY * difference, ERROR_FLOOR))
 
 
 def refine(ripple: TravellingRipple, n_modes: int | None = None) -> TravellingRipple:
