@@ -94,7 +94,8 @@ class PlanformGain:
             method = "nufft2d" if self.ny * self.n_quad >= NUFFT2D_MIN_POINTS else "rows"
         self.method = method
         self.nthreads = int(nthreads)
-        self.xi = np.broadcast_to(np.arange(self.n_quad) * (self.length_x / self.n_quad), (self.ny, self.n_quad))
+        #: Takeoff points of every row (the 1D quadrature grid).
+        self.xi = np.arange(self.n_quad) * (self.length_x / self.n_quad)
         self.evaluations = 0
         self._guess: np.ndarray | None = None
 
@@ -102,7 +103,7 @@ class PlanformGain:
         """Landing points ``T[j, i]`` of the takeoff grid of every row."""
         rows = rows_from_coefficients(c)
         h_xi = to_grid(rows, self.n_quad)
-        xi = self.xi[0]
+        xi = self.xi
         implicit = self.model.implicit_landing
         guess = self._guess if implicit else None
         landing = np.empty((self.ny, self.n_quad))

@@ -152,7 +152,7 @@ class PlanformETDRK4:
             out = self.creep * d + g
             out[0] -= self.model.J
             out = out - self.L * d
-        out[0] = 0.0 if self.L[0] == 0 else out[0]
+        out[0] = 0.0  # already exactly 0 (the density's mean entry is 1): the mean height never moves
         out[~self._keep] = 0.0
         return out
 
