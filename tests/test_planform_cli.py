@@ -48,6 +48,14 @@ def test_simulate_2d_bad_input_is_one_line(tmp_path, capsys):
     assert "size[1]" in err and err.count("\n") == 1
     assert main(["simulate", "--J", "4.8", "--size", "8", "6", "--out", str(tmp_path / "x.txt")]) == 2
     assert "--out" in capsys.readouterr().err
+    # a file of another kind is kept unless --overwrite
+    foreign = tmp_path / "foreign.nc"
+    foreign.write_bytes(b"not a netcdf file")
+    short = ["simulate", "--J", "4.8", "--size", "8", "6", "--modes", "16", "8", "--t-end", "1", "--quiet"]
+    assert main([*short, "--out", str(foreign)]) == 2
+    assert foreign.read_bytes() == b"not a netcdf file"
+    assert main([*short, "--out", str(foreign), "--overwrite"]) == 0
+    assert foreign.read_bytes()[:4] == b"\x89HDF"
 
 
 @pytest.mark.slow

@@ -158,7 +158,7 @@ def planform_command(
     )
     # Written even after Ctrl-C: the partial run is returned then.
     if out is not None:
-        result.to_netcdf(out, command=f"saltation simulate --size {size[0]:g} {size[1]:g}")
+        result.to_netcdf(out, command=f"saltation simulate --size {size[0]:g} {size[1]:g}", overwrite=overwrite)
     if plot is not None:
         from ..figures import save_figure
         from ..planform import planform_figure

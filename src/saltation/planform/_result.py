@@ -209,9 +209,11 @@ class PlanformResult:
         ds.attrs.update(glob)
         return ds
 
-    def to_netcdf(self, path: str | Path, command: str = "saltation.planform.simulate_planform") -> Path:
-        """Write :meth:`to_dataset` atomically (the path is checked first)."""
+    def to_netcdf(
+        self, path: str | Path, command: str = "saltation.planform.simulate_planform", *, overwrite: bool = False
+    ) -> Path:
+        """Write :meth:`to_dataset` atomically (the path is checked first; ``overwrite`` replaces a foreign file)."""
         from .._output import check_output_path, write_dataset
 
-        p = check_output_path(path, option="path", kind=FILE_KIND)
+        p = check_output_path(path, option="path", kind=FILE_KIND, overwrite=overwrite)
         return write_dataset(self.to_dataset(command), p)
