@@ -40,7 +40,7 @@ def median_of(fn, repeat: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--J", type=float, default=4.8)
-    parser.add_argument("--n-modes", type=int, default=32)
+    parser.add_argument("--modes", dest="n_modes", type=int, default=32)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     print(f"J = {args.J}, n_modes = {args.n_modes}, median of {args.repeat}; BLAS threads = 1")

@@ -100,7 +100,7 @@ CATALOGUE: list[tuple[list[str], str]] = [
     (["simulate", "--J", "4.7", "--k", "0"], "k must be finite and > 0"),
     (["simulate", "--J", "4.7", "--k", "-inf"], "k must be finite and > 0"),
     (["simulate", "--J", "4.7", "--wavelengths", "0"], "wavelengths must be an integer >= 1"),
-    (["simulate", "--J", "4.7", "--modes", "2"], "n_modes must be an integer >= 4"),
+    (["simulate", "--J", "4.7", "--modes", "2"], "'--modes': 2 is not in the range"),
     (["simulate", "--J", "4.7", "--method", "euler"], "'euler' is not one of"),
     (["simulate", "--J", "4.7", "--init", "square"], "'square' is not one of"),
     (["simulate", "--J", "4.7", "--amplitude", "0"], "amplitude must be finite and > 0"),

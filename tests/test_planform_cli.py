@@ -73,14 +73,14 @@ def test_2d_run_at_j470_from_noise_is_inside_the_eckhaus_band(capsys):
 
 @pytest.mark.parametrize("name", ["no", "symmetric"])
 def test_stability_transverse_json(name, capsys):
-    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--n-modes", "16", "--transverse",
+    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--modes", "16", "--transverse",
                  "--json"]) == 0  # fmt: skip
     d = _json(capsys)
     for key in ("stable", "transverse_stable", "max_growth", "max_transverse_growth"):
         assert key in d
     assert d["stable"] is True and d["transverse_stable"] is True
     assert d["max_transverse_growth"] < 0
-    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--n-modes", "16", "--transverse"]) == 0
+    assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--modes", "16", "--transverse"]) == 0
     assert "transvers" in capsys.readouterr().out
 
 

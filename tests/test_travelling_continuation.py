@@ -65,7 +65,7 @@ def test_branch_validation():
 
 
 def test_cli_travelling_json(capsys):
-    assert main(["travelling", "--model", "symmetric", "--J", "4.8", "--k", "4.5", "--n-modes", "16", "--json"]) == 0
+    assert main(["travelling", "--model", "symmetric", "--J", "4.8", "--k", "4.5", "--modes", "16", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     for key in ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "mean_height", "residual", "iterations"):
         assert key in d
@@ -75,7 +75,7 @@ def test_cli_travelling_json(capsys):
 
 
 def test_cli_stability_and_errors(capsys):
-    assert main(["stability", "--model", "no", "--J", "4.8", "--k", "4.65", "--n-modes", "16", "--json"]) == 0
+    assert main(["stability", "--model", "no", "--J", "4.8", "--k", "4.65", "--modes", "16", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["stable"] is False and d["max_growth"] > 0.1
     assert main(["travelling", "--model", "no", "--J", "4.8", "--k", "4.1"]) == 1
@@ -85,7 +85,7 @@ def test_cli_stability_and_errors(capsys):
 
 def test_cli_branch_writes_netcdf_and_plot(tmp_path, capsys):
     out, png = tmp_path / "b.nc", tmp_path / "b.png"
-    args = ["branch", "--model", "no", "--J", "4.7", "--k-range", "4.45", "4.55", "--n-modes", "12"]
+    args = ["branch", "--model", "no", "--J", "4.7", "--k-range", "4.45", "4.55", "--modes", "12"]
     assert main([*args, "--out", str(out), "--plot", str(png), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "REACHED_LIMIT"

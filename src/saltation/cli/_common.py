@@ -133,3 +133,35 @@ def _plain(value: Any) -> Any:
 def emit_json(obj: dict) -> None:
     """Print ``obj`` as one JSON object (non-finite floats become null)."""
     click.echo(json.dumps(_plain(obj), sort_keys=True))
+
+
+# ------------------------------------------------------------ numerics options
+#: ``--modes``: force the number of Fourier coefficients (one name in every command).
+modes_option = click.option(
+    "--modes",
+    "n_modes",
+    type=click.IntRange(min=3),
+    default=None,
+    help="Force this many Fourier coefficients (default: chosen to meet --tol).",
+)
+#: ``--tol``: requested relative accuracy of a1 and v.
+tol_option = click.option(
+    "--tol",
+    "tol",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=1e-8,
+    show_default=True,
+    help="Requested relative accuracy of a1 and the phase velocity (adaptive resolution).",
+)
+
+
+def max_modes_option(default: int | None, help: str) -> Callable[[F], F]:
+    """``--max-modes``: the cap of the adaptive resolution."""
+    return click.option(
+        "--max-modes",
+        "max_modes",
+        type=click.IntRange(min=3),
+        default=default,
+        show_default=default is not None,
+        help=help,
+    )

@@ -2,23 +2,28 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
 from ..models import get_model
-from ..simulation import INITS, METHODS, SteadyStateCriterion, simulate
+from ..simulation import INITS, METHODS, PaperOptions, SpectralOptions, SteadyStateCriterion, simulate
 from ._common import (
     animate_option,
     check_outputs,
     emit_json,
     flux_option,
     json_option,
+    max_modes_option,
     model_option,
+    modes_option,
     note,
     out_option,
     overwrite_option,
     plot_option,
     quiet_option,
     show_progress,
+    tol_option,
     wavenumber_option,
 )
 from ._planform import SizeDispatch
@@ -34,7 +39,37 @@ FIRST_SNAPSHOT_INTERVAL = 0.05
 @flux_option("Flux J (> 0).", required=True)
 @wavenumber_option("Wave number (1/L0, > 0); default: the critical k_c.")
 @click.option("--wavelengths", type=int, default=1, show_default=True, help="Ripples in the periodic domain.")
-@click.option("--modes", "n_modes", type=int, default=None, help="Fourier coefficients (default 32 per wavelength).")
+@modes_option
+@tol_option
+@max_modes_option(None, "Most modes of the adaptive resolution (default 256 per wavelength).")
+@click.option(
+    "--dt-max",
+    "dt_max",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help=f"Largest time step of the spectral scheme (L0^2/D; default {SpectralOptions.dt_max:g}).",
+)
+@click.option(
+    "--rtol",
+    "rtol",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help=f"Local error tolerance per step of the spectral scheme (default {SpectralOptions.rtol:g}).",
+)
+@click.option(
+    "--sites",
+    "n_sites",
+    type=click.IntRange(min=8),
+    default=None,
+    help=f"Grid sites of the paper's scheme (default {PaperOptions.n_sites}).",
+)
+@click.option(
+    "--dt-factor",
+    "dt_factor",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help=f"Time step of the paper's scheme as dt = factor * dx^2 (default {PaperOptions.dt_factor:g}).",
+)
 @click.option("--method", type=click.Choice(sorted(METHODS)), default="spectral", show_default=True)
 @click.option("--init", type=click.Choice(INITS), default="sine", show_default=True, help="Initial profile.")
 @click.option("--amplitude", type=float, default=None, help="Initial amplitude (L0/b).")
@@ -67,6 +102,12 @@ def simulate_command(
     k: float | None,
     wavelengths: int,
     n_modes: int | None,
+    tol: float,
+    max_modes: int | None,
+    dt_max: float | None,
+    rtol: float | None,
+    n_sites: int | None,
+    dt_factor: float | None,
     method: str,
     init: str,
     amplitude: float | None,
@@ -89,6 +130,7 @@ def simulate_command(
     """
     check_outputs(kind="simulate", overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
+    options = _scheme_options(method, dt_max=dt_max, rtol=rtol, n_sites=n_sites, dt_factor=dt_factor)
     if k is None:
         from ..linear import critical_point
 
@@ -120,6 +162,9 @@ def simulate_command(
         seed=seed,
         t_end=t_end,
         steady_tol=steady_tol,
+        tol=tol,
+        max_modes=max_modes,
+        options=options,
         progress=progress,
         **snapshots,
     )
@@ -156,7 +201,10 @@ def simulate_command(
             raise click.exceptions.Exit(130)
         return
     click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {result.message}")
-    click.echo(f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s)")
+    click.echo(
+        f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, "
+        f"estimated relative error {d['error_estimate']:.2g}"
+    )
     click.echo(
         f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
     )
@@ -168,6 +216,17 @@ def simulate_command(
             note(f"wrote {path}", quiet)
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+
+
+def _scheme_options(method: str, **given: Any):
+    """The scheme's option object from the CLI's; an option of the other scheme is an error."""
+    spectral = {"dt_max": "--dt-max", "rtol": "--rtol"}
+    paper = {"n_sites": "--sites", "dt_factor": "--dt-factor"}
+    mine, other, cls = (spectral, paper, SpectralOptions) if method == "spectral" else (paper, spectral, PaperOptions)
+    for name, flag in other.items():
+        if given.get(name) is not None:
+            raise click.UsageError(f"{flag} applies to the other method, not --method {method}")
+    return cls(**{name: given[name] for name in mine if given.get(name) is not None})
 
 
 simulate_command.name = "simulate"

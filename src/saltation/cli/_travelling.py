@@ -12,43 +12,60 @@ from ._common import (
     emit_json,
     flux_option,
     json_option,
+    max_modes_option,
     model_option,
+    modes_option,
     note,
     out_option,
     overwrite_option,
     plot_option,
     quiet_option,
     show_progress,
+    tol_option,
     wavenumber_option,
 )
 
 _J_OPTION = flux_option("Flux J (> J_c).", required=True)
-_MODES_OPTION = click.option(
-    "--n-modes", "n_modes", type=int, default=32, show_default=True, help="Fourier coefficients c_0..c_{n-1}."
-)
+_MAX_MODES_OPTION = max_modes_option(512, "Most modes of the adaptive resolution (its check uses up to this many).")
 
 
-def _solve(model: str, J: float, k: float, n_modes: int, mean_height: float):
+def _numerics(f):
+    """``--modes``, ``--tol`` and ``--max-modes``: the resolution, as in ``simulate``."""
+    return modes_option(tol_option(_MAX_MODES_OPTION(f)))
+
+
+def _solve(model: str, J: float, k: float, n_modes: int | None, mean_height: float, tol: float, max_modes: int):
     from ..travelling import travelling_ripple
 
-    return travelling_ripple(get_model(model, J), k, n_modes=n_modes, mean_height=mean_height)
+    return travelling_ripple(
+        get_model(model, J), k, n_modes=n_modes, mean_height=mean_height, tol=tol, max_modes=max_modes
+    )
 
 
 @click.command()
 @model_option
 @_J_OPTION
 @wavenumber_option("Ripple wave number k (> 0, inside the unstable band).", required=True)
-@_MODES_OPTION
+@_numerics
 @click.option("--mean-height", "mean_height", type=float, default=0.0, show_default=True, help="Mean height h0.")
 @json_option
-def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float, as_json: bool) -> None:
+def travelling(
+    model: str,
+    J: float,
+    k: float,
+    n_modes: int | None,
+    tol: float,
+    max_modes: int,
+    mean_height: float,
+    as_json: bool,
+) -> None:
     """Solve for the travelling ripple H(x - vt) at (J, k) by Newton's method."""
     from ..travelling import bloch_stability
 
-    r = _solve(model, J, k, n_modes, mean_height)
+    r = _solve(model, J, k, n_modes, mean_height, tol, max_modes)
     s = bloch_stability(r)
     result = dict(r.diagnostics)
-    result.update(model=model, J=J, k=k, n_modes=n_modes, stable=s.stable, max_growth=s.max_growth)
+    result.update(model=model, J=J, k=k, stable=s.stable, max_growth=s.max_growth, message=r.message)
     result["min_landing_slope"] = r.min_landing_slope
     if as_json:
         emit_json(result)
@@ -59,6 +76,7 @@ def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float,
         f"theta2 = {result.get('theta2', float('nan')):.6g}, r3 = {result.get('r3', float('nan')):.6g}, "
         f"theta3 = {result.get('theta3', float('nan')):.6g}"
     )
+    click.echo(f"{r.n_modes} modes, estimated relative error of a1 and v {r.error_estimate:.2g}")
     click.echo(f"Bloch: {s.message}")
 
 
@@ -66,15 +84,25 @@ def travelling(model: str, J: float, k: float, n_modes: int, mean_height: float,
 @model_option
 @_J_OPTION
 @wavenumber_option("Ripple wave number k (> 0).", required=True)
-@_MODES_OPTION
+@_numerics
 @click.option("--n-mu", "n_mu", type=int, default=24, show_default=True, help="Bloch wave numbers on [0, k/2].")
 @click.option("--transverse", is_flag=True, help="Also perturbations e^{i mu x + i l y} p(x) of the straight ripple.")
 @json_option
-def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, transverse: bool, as_json: bool) -> None:
+def stability(
+    model: str,
+    J: float,
+    k: float,
+    n_modes: int | None,
+    tol: float,
+    max_modes: int,
+    n_mu: int,
+    transverse: bool,
+    as_json: bool,
+) -> None:
     """Floquet–Bloch stability of the travelling ripple at (J, k)."""
     from ..travelling import bloch_stability
 
-    r = _solve(model, J, k, n_modes, 0.0)
+    r = _solve(model, J, k, n_modes, 0.0, tol, max_modes)
     s = bloch_stability(r, n_mu=n_mu)
     result = {
         "model": model,
@@ -89,6 +117,8 @@ def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, transvers
         "growth": s.growth,
         "a1": r.a1,
         "phase_velocity": r.phase_velocity,
+        "n_modes": r.n_modes,
+        "error_estimate": r.error_estimate,
     }
     if transverse:
         from ._planform import transverse_report
@@ -111,7 +141,7 @@ def stability(model: str, J: float, k: float, n_modes: int, n_mu: int, transvers
 @click.option(
     "--k-range", "k_range", type=float, nargs=2, default=None, help="Continue in k from a to b (default: the band)."
 )
-@_MODES_OPTION
+@_numerics
 @click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
 @out_option("Write the branch (.nc).")
@@ -123,7 +153,9 @@ def branch(
     model: str,
     J: float,
     k_range: tuple[float, float] | None,
-    n_modes: int,
+    n_modes: int | None,
+    tol: float,
+    max_modes: int,
     n_points: int,
     no_stability: bool,
     out: str | None,
@@ -149,6 +181,8 @@ def branch(
         stop=stop,
         n_points=n_points,
         n_modes=n_modes,
+        tol=tol,
+        max_modes=max_modes,
         stability=not no_stability,
         progress=show_progress(quiet or as_json),
     )

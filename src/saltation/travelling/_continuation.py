@@ -12,8 +12,10 @@ bed at the other edge of the band, or after ``n_points``.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +24,8 @@ from .._validation import check_choice, check_finite, check_integer, check_posit
 from ..models import LandingPointError, SaltationModel, get_model
 from ._bloch import bloch_stability
 from ._newton import (
+    ADAPTIVE_MAX_MODES,
+    DEFAULT_ACCURACY,
     NEWTON_TOL,
     ComovingProblem,
     TravellingRippleError,
@@ -263,8 +267,8 @@ class _Continuation:
         return _result(problem, model, out, self.mean_height, NEWTON_TOL)
 
 
-def _start(model, parameter, fixed, start, stop, n_modes, mean_height):
-    """The first point: a small ripple just inside the neutral curve, and the stop value."""
+def _start_value(model, parameter, fixed, start, stop) -> tuple[float, float]:
+    """The first parameter value (just inside the neutral curve) and the stop value."""
     if parameter == "k":
         bands = lin.unstable_bands(model.with_flux(fixed))
         if not bands:
@@ -273,17 +277,142 @@ def _start(model, parameter, fixed, start, stop, n_modes, mean_height):
         width = band.k_high - band.k_low
         p0 = band.k_low + START_OFFSET * width if start is None else check_positive("start", start)
         p_stop = band.k_high if stop is None else check_positive("stop", stop)
-        model_j = model.with_flux(fixed)
-        return travelling_ripple(model_j, p0, n_modes=n_modes, mean_height=mean_height), p_stop
+        return p0, p_stop
     J_n = float(np.ravel(lin.neutral_flux(model, fixed))[0])
     if not np.isfinite(J_n):
         raise ValueError(f"k = {fixed}: saltation does not destabilise the flat bed at this wave number")
     p0 = J_n * (1.0 + START_OFFSET) if start is None else check_positive("start", start)
     p_stop = 2.0 * J_n if stop is None else check_positive("stop", stop)
-    return travelling_ripple(model.with_flux(p0), fixed, n_modes=n_modes, mean_height=mean_height), p_stop
+    return p0, p_stop
+
+
+def _start(model, parameter, fixed, start, stop, n_modes, mean_height, tol=DEFAULT_ACCURACY):
+    """The first point: a small ripple just inside the neutral curve (``n_modes=None``: adaptive), and the stop."""
+    p0, p_stop = _start_value(model, parameter, fixed, start, stop)
+    if parameter == "k":
+        return travelling_ripple(model.with_flux(fixed), p0, n_modes=n_modes, mean_height=mean_height, tol=tol), p_stop
+    return travelling_ripple(model.with_flux(p0), fixed, n_modes=n_modes, mean_height=mean_height, tol=tol), p_stop
 
 
 def continue_branch(
+    model: str | SaltationModel,
+    *,
+    parameter: str = "k",
+    J: float | None = None,
+    k: float | None = None,
+    start: float | None = None,
+    stop: float | None = None,
+    n_points: int = 200,
+    step: float | None = None,
+    max_step: float | None = None,
+    n_modes: int | None = None,
+    tol: float = DEFAULT_ACCURACY,
+    max_modes: int = ADAPTIVE_MAX_MODES,
+    mean_height: float = 0.0,
+    stability: bool = True,
+    n_mu: int = BRANCH_N_MU,
+    n_bloch_modes: int = BRANCH_BLOCH_MODES,
+    residual_tol: float = NEWTON_TOL,
+    progress: bool = False,
+) -> Branch:
+    """Follow a ripple family by pseudo-arclength continuation.
+
+    The resolution is adaptive unless ``n_modes`` is given: the first point is
+    solved by the adaptive :func:`travelling_ripple`, the branch is followed at
+    its modes, and if any point's ``error_estimate`` exceeds ``tol`` (the ripple
+    steepens along the branch) the branch is followed again at twice the
+    modes, up to ``max_modes``. Every point carries ``n_modes`` and
+    ``error_estimate``; the message says whether ``tol`` was met everywhere.
+
+    Parameters
+    ----------
+    model : SaltationModel or name
+        Saltation relation (its J is the fixed flux of a k-continuation unless ``J`` is given).
+    parameter : {"k", "J"}
+        Continue in the wave number at fixed J, or in the flux at fixed ``k``.
+    J, k : float, optional
+        The fixed flux (``parameter="k"``) or the fixed wave number (``parameter="J"``, required).
+    start : float, optional
+        First parameter value; by default just inside the neutral curve
+        (``START_OFFSET`` of the band in k, or of J_n(k) in J).
+    stop : float, optional
+        User limit of the parameter: by default the upper edge of the band in k,
+        or 2 J_n(k) in J.
+    n_points : int
+        Most points on the branch.
+    step, max_step : float, optional
+        First and largest arclength step (default: 1/40 and 1/20 of ``|stop - start|``).
+    n_modes : int, optional
+        Force the Fourier coefficients per ripple (default: adaptive).
+    tol : float
+        Requested relative accuracy of a1 and v at every point.
+    max_modes : int
+        Most modes of the adaptive resolution.
+    mean_height : float
+        Mean height (the band edges assume 0).
+    stability : bool
+        Compute the Floquet–Bloch stability of every point.
+    n_mu : int
+        Bloch wave numbers per stability computation (no refinement along a branch).
+    n_bloch_modes : int
+        Bloch modes per sign (see :func:`bloch_stability`); use n_modes - 1 for the full operator.
+    residual_tol : float
+        Newton tolerance of each corrector.
+    progress : bool
+        Show a tqdm progress bar.
+
+    Returns
+    -------
+    Branch
+        Stops cleanly on KeyboardInterrupt, keeping the finished points.
+    """
+    tol = check_positive("tol", tol)
+    max_modes = check_integer("max_modes", max_modes, minimum=3)
+    fixed_kwargs: dict[str, Any] = dict(
+        parameter=parameter,
+        J=J,
+        k=k,
+        start=start,
+        stop=stop,
+        n_points=n_points,
+        step=step,
+        max_step=max_step,
+        mean_height=mean_height,
+        stability=stability,
+        n_mu=n_mu,
+        n_bloch_modes=n_bloch_modes,
+        tol=residual_tol,
+        progress=progress,
+    )
+    if n_modes is not None:
+        return _continue_fixed(model, n_modes=n_modes, **fixed_kwargs)
+    parameter = check_choice("parameter", parameter, PARAMETERS)
+    if not isinstance(model, SaltationModel):
+        if J is None:
+            raise TypeError("J is required when model is given by name")
+        model = get_model(model, J)
+    fixed = (model.J if J is None else check_positive("J", J)) if parameter == "k" else k
+    if fixed is None:
+        raise TypeError("k is required for parameter='J'")
+    first, _ = _start(model, parameter, fixed, start, stop, None, mean_height, tol)
+    n = first.n_modes
+    while True:
+        branch = _continue_fixed(model, n_modes=n, first=first, **fixed_kwargs)
+        worst = max((r.error_estimate for r in branch.ripples), default=0.0)
+        if worst <= tol or 2 * n > max_modes // 2 or branch.status == BranchStatus.INTERRUPTED:
+            break
+        n *= 2
+    if worst <= tol:
+        note = f"; every point resolved with {n} modes to an estimated relative error <= {worst:.1e}"
+    else:
+        note = (
+            f"; NOT resolved to tol {tol:.1e} everywhere: worst estimated relative error {worst:.1e} with {n} "
+            "modes; raise --max-modes or loosen --tol"
+        )
+    return dataclasses.replace(branch, message=branch.message + note)
+
+
+def _continue_fixed(
     model: str | SaltationModel,
     *,
     parameter: str = "k",
@@ -301,8 +430,9 @@ def continue_branch(
     n_bloch_modes: int = BRANCH_BLOCH_MODES,
     tol: float = NEWTON_TOL,
     progress: bool = False,
+    first: TravellingRipple | None = None,
 ) -> Branch:
-    """Follow a ripple family by pseudo-arclength continuation.
+    """Follow a ripple family by pseudo-arclength continuation at a fixed resolution.
 
     Parameters
     ----------
@@ -360,7 +490,10 @@ def continue_branch(
     def _stab(r: TravellingRipple, state: _State | None = None) -> BlochStability:
         return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, _state=state)
 
-    first, p_stop = _start(model, parameter, fixed, start, stop, n_modes, mean_height)
+    if first is None or first.n_modes != n_modes:
+        first, p_stop = _start(model, parameter, fixed, start, stop, n_modes, mean_height)
+    else:
+        _, p_stop = _start_value(model, parameter, fixed, start, stop)
     p0 = first.k if parameter == "k" else first.J
     direction = 1.0 if p_stop >= p0 else -1.0
     span = abs(p_stop - p0)
@@ -483,7 +616,12 @@ def _finish(cont: _Continuation, y0: np.ndarray, y1: np.ndarray, p: float, tol: 
     c, v, _ = _unpack(cont.full(y), cont.mean_height)
     try:
         return travelling_ripple(
-            cont.model.with_flux(J), k, n_modes=cont.n_modes, mean_height=cont.mean_height, guess=(c, v), tol=tol
+            cont.model.with_flux(J),
+            k,
+            n_modes=cont.n_modes,
+            mean_height=cont.mean_height,
+            guess=(c, v),
+            residual_tol=tol,
         )
     except TravellingRippleError:
         return None
