@@ -170,7 +170,7 @@ def plot_stability_region(region: dict[str, Any], *, ax=None):
     ax.set_xlabel("k [1/L0]")
     ax.set_ylabel("J")
     ax.set_title(f"{region['label']}: straight ripples (D⊥ = {np.nanmean(region['d_perp']):.4g})", fontsize="medium")
-    ax.legend(fontsize="x-small", loc="lower left")
+    ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     return ax
 
 
