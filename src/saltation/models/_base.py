@@ -35,7 +35,7 @@ from typing import ClassVar, Protocol
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, fourier_powers, from_grid, to_grid, wavenumbers
 from .._validation import check_integer, check_positive
 
 __all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density"]
@@ -186,6 +186,34 @@ class SaltationModel(ABC):
         ``dh_xi`` and ``dh_landing`` are ``dh`` at the takeoff and landing points;
         they may carry a trailing axis of several directions at once.
         """
+
+    def paper_takeoff_rule(self, h: np.ndarray, dx: float, length: float) -> tuple[np.ndarray, np.ndarray | float]:
+        """The saltation relation on the sites of the paper's finite-difference scheme [KBH Sec. V].
+
+        Returns ``(e, b)``: a grain from site ``j`` lands at ``x_j + e_j``, and the
+        sites ``x_i`` are read as ``x_i + b_i``. The scheme finds the takeoff
+        points of the grains that land at ``x_i`` as the nearest upwind sign
+        change of :math:`G_i(p) = e_{i-p} - p\\,\\Delta x - b_i` and uses
+        :math:`d\\xi/dx = (1 + b'_i)\\,\\Delta x / (G_i(p) - G_i(p+1))`.
+
+        The default takes the landing points of this law itself
+        (:meth:`landing_points` of the sites, the profile interpolated
+        spectrally) and ``b = 0``, which is right for any law; the paper's
+        relations override it with their printed rule.
+
+        Parameters
+        ----------
+        h : array
+            Heights on the ``n`` sites ``x_j = j dx``.
+        dx : float
+            Site spacing (L0).
+        length : float
+            Period (L0).
+        """
+        n = h.size
+        profile = PeriodicProfile(from_grid(h, n // 2), length)
+        xi = np.arange(n) * dx
+        return self.landing_points(xi, h, profile) - xi, 0.0
 
     def landing_map(
         self, coefficients: np.ndarray, length: float, n_quad: int | None = None

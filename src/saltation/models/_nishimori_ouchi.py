@@ -46,3 +46,7 @@ class NishimoriOuchi(SaltationModel):
 
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
         return dh_xi
+
+    def paper_takeoff_rule(self, h, dx, length):
+        # The printed rule [KBH Sec. V]: the sign change of xi + 1 + h(xi) - x (the default, without interpolation).
+        return 1.0 + h, 0.0

@@ -210,6 +210,11 @@ class Symmetric(SaltationModel):
             f"last step {abs(float(step.flat[worst])):.3g})"
         )
 
+    def paper_takeoff_rule(self, h, dx, length):
+        # The printed rule [KBH Sec. V]: the sign change of xi + 1 + h(xi) - h(x) - x, with
+        # dxi/dx = (1 + h'(x)) / (1 + h'(xi)) from differentiating x + h(x) = xi + 1 + h(xi).
+        return 1.0 + h, h
+
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
         # Differentiate T + h(T) = xi + 1 + h(xi): (1 + h'(T)) dT = dh(xi) - dh(T).
         slope = 1.0 + profile(landing, 1)

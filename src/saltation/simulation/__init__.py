@@ -12,7 +12,7 @@ periodic domain with one of the schemes in :data:`METHODS`:
 from __future__ import annotations
 
 from ._io import open_simulation, result_to_dataset, write_netcdf
-from ._options import PaperOptions, SpectralOptions, SteadyStateCriterion
+from ._options import VARIANTS, PaperOptions, SpectralOptions, SteadyStateCriterion
 from ._result import SimulationResult, SimulationStatus
 from ._run import DEFAULT_MODES_PER_WAVELENGTH, INITS, initial_coefficients, simulate
 from ._schemes import (
@@ -29,6 +29,7 @@ from ._steady import SteadyStateDetector
 from ._verify import SteadyCheck, check_steady, dominant_mode
 
 __all__ = [
+    "VARIANTS",
     "DEFAULT_MODES_PER_WAVELENGTH",
     "INITS",
     "METHODS",

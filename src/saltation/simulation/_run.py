@@ -129,6 +129,7 @@ def simulate(
     snapshot_interval: float | None = None,
     tol: float = DEFAULT_ACCURACY,
     max_modes: int | None = None,
+    verify: bool = True,
     progress: bool = False,
 ) -> SimulationResult:
     """Integrate :math:`h_t = h_{xx} + J(d\\xi/dx - 1)` [KBH eq. 8] on a periodic domain.
@@ -179,6 +180,10 @@ def simulate(
         ``error_estimate`` is checked against it.
     max_modes : int, optional
         Most modes of the adaptive resolution (default ``256 * wavelengths``).
+    verify : bool
+        Check the steady state against the travelling ripple (the error
+        estimate, and the adaptive resolution, need it). ``False`` stops at the
+        steady-state criterion alone, as saltation 0.1 did: no error estimate.
     progress : bool
         Show a tqdm progress bar (on stderr) over simulated time.
 
@@ -209,7 +214,9 @@ def simulate(
     if not isinstance(progress, bool):
         raise TypeError(f"progress must be a bool, got {progress!r}")
     tol = check_positive("tol", tol)
-    adaptive = n_modes is None and scheme_class.spectral
+    if not isinstance(verify, bool):
+        raise TypeError(f"verify must be a bool, got {verify!r}")
+    adaptive = n_modes is None and scheme_class.spectral and verify
     if max_modes is None:
         max_modes = DEFAULT_MAX_MODES_PER_WAVELENGTH * wavelengths
     max_modes = check_integer("max_modes", max_modes, minimum=MIN_MODES_PER_WAVELENGTH * wavelengths)
@@ -222,7 +229,8 @@ def simulate(
     n_modes = check_integer("n_modes", n_modes, minimum=MIN_MODES_PER_WAVELENGTH * wavelengths)
     length = wavelengths * 2.0 * np.pi / k
     c0 = initial_coefficients(init, n_modes, wavelengths, amplitude, seed)
-    scheme = scheme_class(model, length, n_modes, options, fundamental=wavelengths)
+    with np.errstate(under="ignore"):  # kappa^2 of an unresolvably long domain underflows to 0: harmless
+        scheme = scheme_class(model, length, n_modes, options, fundamental=wavelengths)
     scheme.start(c0)
 
     parameters: dict[str, Any] = {
@@ -232,6 +240,7 @@ def simulate(
         "wavelengths": wavelengths,
         "n_modes": n_modes,
         "adaptive": adaptive,
+        "verify": verify,
         "tol": tol,
         "max_modes": max_modes,
         "method": scheme.name,
@@ -259,6 +268,7 @@ def simulate(
         max_modes=max_modes,
         max_snapshots=max_snapshots,
         snapshot_interval=snapshot_interval,
+        verify=verify,
     )
     return run.run(t_stop, parameters, progress=progress)
 
@@ -279,8 +289,10 @@ class _Runner:
         max_modes: int,
         max_snapshots: int,
         snapshot_interval: float | None,
+        verify: bool = True,
     ) -> None:
         self.model = model
+        self.verify_steady = verify
         self.scheme = scheme
         self.criterion = criterion
         self.length = length
@@ -386,6 +398,10 @@ class _Runner:
     def verify(self) -> tuple[SimulationStatus, str] | None:
         """At a steady state by the criterion: the verdict, or None to keep integrating."""
         scheme = self.scheme
+        if not self.verify_steady:
+            return SimulationStatus.STEADY, (
+                f"steady ripple: a1 and phase velocity stationary to {self.criterion.steady_tol:g} (not verified)"
+            )
         check = check_steady(
             self.model,
             scheme.coefficients(),
@@ -474,6 +490,7 @@ class _Runner:
             max_modes=max(self.max_modes // m, c.size),
             max_snapshots=self.max_snapshots,
             snapshot_interval=self.snap_dt,
+            verify=True,
         )
         self.notes.append(
             f"{m} identical ripples from t = {old.t:.4g}: refined on one of them ({reduced.size} -> {c.size} modes)"
@@ -518,7 +535,8 @@ class _Runner:
                 "flight length below the round-off of x; choose k > "
                 f"{2.0 * np.pi * self.wavelengths / UNRESOLVABLE_LENGTH:.3g}"
             )
-            self.sample()
+            with np.errstate(under="ignore"):
+                self.sample()
             return self.result(status, message, parameters, start)
         bar = None
         if progress:

@@ -425,6 +425,12 @@ class PaperFTCS(Scheme):
     difference) for the symmetric relation, from differentiating
     ``x + h(x) = xi + 1 + h(xi)``. Only the nearest root counts, as in the paper,
     so a folded map loses the other takeoff points.
+
+    The relation comes from the model, not from its name:
+    :meth:`~saltation.models.SaltationModel.paper_takeoff_rule` gives the
+    landing offsets of the sites (the two paper relations give their printed
+    rule; any other law, its own landing points), so every registered law runs
+    with the dynamics of that law.
     """
 
     name = "paper"
@@ -440,7 +446,6 @@ class PaperFTCS(Scheme):
         self._dt = self.options.dt_factor * self.dx**2
         self._sites = np.arange(n)
         self._window_key: tuple[int, int] | None = None
-        self._symmetric = bool(model.height_shift_invariant)
 
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         c = np.asarray(coefficients, dtype=complex)
@@ -465,38 +470,44 @@ class PaperFTCS(Scheme):
         return self._state[2].copy()
 
     def dxi_dx(self, h: np.ndarray) -> np.ndarray:
-        """``dxi/dx`` at every site by the nearest-upwind-sign-change rule."""
+        """``dxi/dx`` at every site by the nearest-upwind-sign-change rule of the model's
+        :meth:`~saltation.models.SaltationModel.paper_takeoff_rule`."""
         n, dx = h.size, self.dx
-        hmin, hmax = float(h.min()), float(h.max())
-        if not (math.isfinite(hmin) and math.isfinite(hmax)):
+        if not np.all(np.isfinite(h)):
             raise _blow_up(self.t, "paper")
-        if hmax - hmin > MAX_HEIGHT_RANGE * self.length:
+        excess, shift = self.model.paper_takeoff_rule(h, dx, self.length)
+        excess = np.asarray(excess, dtype=float)
+        base = np.broadcast_to(np.asarray(shift, dtype=float), h.shape)
+        emin, emax = float(excess.min()), float(excess.max())
+        bmin, bmax = float(base.min()), float(base.max())
+        if (
+            not (math.isfinite(emin) and math.isfinite(emax))
+            or emax - emin + bmax - bmin > MAX_HEIGHT_RANGE * self.length
+        ):
             # the search window would span many periods: the state has blown up.
             raise _blow_up(self.t, "paper")
-        base = h if self._symmetric else np.zeros_like(h)
-        bmin, bmax = float(base.min()), float(base.max())
-        # f(p) = 1 + h_{i-p} - b_i - p dx is > 0 for p dx < 1 + hmin - bmax and < 0
-        # for p dx > 1 + hmax - bmin: the first sign change lies between.
-        p_lo = max(int(np.floor((1.0 + hmin - bmax) / dx)) - 1, 0)
-        width = int(np.ceil((hmax - hmin + bmax - bmin) / dx)) + 4
+        # G(p) = e_{i-p} - p dx - b_i is > 0 for p dx < emin - bmax and < 0 for
+        # p dx > emax - bmin: the first sign change lies between.
+        p_lo = max(int(np.floor((emin - bmax) / dx)) - 1, 0)
+        width = int(np.ceil((emax - emin + bmax - bmin) / dx)) + 4
         if self._window_key != (p_lo, width):
             p = p_lo + np.arange(width)
             self._index = (self._sites[:, None] - p[None, :]) % n
             self._offset = p * dx
             self._window_key = (p_lo, width)
-        f = h[self._index] - self._offset[None, :] + (1.0 - base)[:, None]
+        f = (excess[self._index] - base[:, None]) - self._offset[None, :]
         positive = f > 0
         change = positive[:, :-1] != positive[:, 1:]
         first = np.argmax(change, axis=1)
         if not np.all(change[self._sites, first]):
             raise SaltationError(
                 f"paper scheme: no upwind takeoff point at t = {self.t:.6g}; the profile is too "
-                "steep for the grid: lower the amplitude or J"
+                "steep for the grid: use more --sites or a lower --amplitude"
             )
         gap = f[self._sites, first] - f[self._sites, first + 1]
         dxi = dx / gap
-        if self._symmetric:
-            dxi = dxi * (1.0 + (np.roll(h, -1) - np.roll(h, 1)) / (2.0 * dx))
+        if bmax > bmin:
+            dxi = dxi * (1.0 + (np.roll(base, -1) - np.roll(base, 1)) / (2.0 * dx))
         return dxi
 
     def advance(self, t_limit: float) -> None:
@@ -524,9 +535,9 @@ class PaperFTCS(Scheme):
 
 
 def _blow_up(t: float, method: str) -> SaltationError:
+    remedy = "a smaller --dt-factor or more --sites" if method == "paper" else "a smaller --rtol or --dt-max"
     return SaltationError(
-        f"{method} scheme: the state became non-finite at t = {t:.6g}; use a smaller dt "
-        "(dt_factor or rtol), more modes, or a lower initial amplitude"
+        f"{method} scheme: the state became non-finite at t = {t:.6g}; use {remedy}, or a lower --amplitude"
     )
 
 

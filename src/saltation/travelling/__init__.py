@@ -7,6 +7,7 @@ from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
 from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
 from ._newton import (
     DEFAULT_ACCURACY,
+    ERROR_FLOOR,
     ComovingProblem,
     TravellingRippleError,
     refine,
@@ -33,6 +34,7 @@ __all__ = [
     "TravellingRippleError",
     "travelling_ripple",
     "DEFAULT_ACCURACY",
+    "ERROR_FLOOR",
     "refine",
     "resolution_error",
 ]

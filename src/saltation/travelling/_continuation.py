@@ -542,7 +542,7 @@ def _continue_fixed(
                 status = BranchStatus.STEP_TOO_SMALL
                 message = (
                     f"corrector failed with arclength step below {ds_min:.2e} at {parameter} = {y[-1]:.6g}; "
-                    "raise n_modes or lower max_step"
+                    "raise --modes (n_modes) or lower max_step (API)"
                 )
                 break
             y_new, s, it, res, jac_last = done

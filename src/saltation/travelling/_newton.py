@@ -544,7 +544,7 @@ def _onset_guess(
         raise TravellingRippleError(
             f"travelling_ripple: no small-amplitude ripple at k = {problem.k:.6g} (Newton with a1 = "
             f"{GUESS_SMALL_AMPLITUDE:g} and free J stalled at residual {out.history[-1]:.3g}); "
-            "give a guess or more modes."
+            "raise --modes (n_modes) or give a guess (API)."
         )
     # Secant iteration on f(a1^2) = J(a1) - J, starting from (0, J_n - J).
     pts = [(0.0, J_n - J, None), (GUESS_SMALL_AMPLITUDE**2, out.z[2 * m + 1] - J, out.z)]
@@ -559,7 +559,7 @@ def _onset_guess(
             raise TravellingRippleError(
                 f"travelling_ripple: no ripple of wave number k = {problem.k:.6g} at J = {J:.6g}: the "
                 f"small-amplitude branch from the neutral flux J_n(k) = {J_n:.6g} turns away from J "
-                "(k outside the existence band); choose k inside the band or give a guess."
+                "(k outside the existence band); choose --k inside the band or give a guess (API)."
             )
         # Limit growth of a1 per step so that Newton's start stays close.
         x2 = min(x2, 4.0 * x1)
@@ -582,7 +582,8 @@ def _onset_guess(
     raise TravellingRippleError(
         f"travelling_ripple: the amplitude continuation from the flat bed at k = {problem.k:.6g} did not "
         f"reach J = {J:.6g} (last J = {pts[-1][1] + J:.6g} at a1 = {np.sqrt(pts[-1][0]):.4g}); the ripple "
-        "is far from onset: give a guess (e.g. a nearby travelling_ripple), more modes, or use continue_branch."
+        "is far from onset: raise --modes, give a guess (API: a nearby travelling_ripple), or follow the "
+        "branch (saltation branch)."
     )
 
 
@@ -630,7 +631,7 @@ def _failure_message(model: SaltationModel, k: float, n_modes: int, out: _Newton
     return (
         f"travelling_ripple: Newton for the {model.label} ripple at J = {model.J:.6g}, k = {k:.6g} "
         f"with n_modes = {n_modes} did not reach residual {tol:.1e} ({out.status.name.lower()}; "
-        f"residual history {hist}). Move closer to onset, raise n_modes, give a guess "
+        f"residual history {hist}). Move --J closer to onset, raise --modes, give a guess "
         "(a nearby travelling_ripple), or follow the family with continue_branch."
     )
 
