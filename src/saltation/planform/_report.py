@@ -74,8 +74,11 @@ def planform_report_data(
                 ripple = travelling_ripple(model, k, n_modes=32)
                 v1 = ripple.phase_velocity
                 a1 = ripple.a1
+                # The same resolution as the 2D run (modes per wavelength): separates the
+                # truncation error of the 2D grid from the 2D dynamics.
+                v1_same = travelling_ripple(model, k, n_modes=REPORT_MODES_PER_WAVELENGTH).phase_velocity
             except ArithmeticError:
-                v1 = a1 = math.nan
+                v1 = a1 = v1_same = math.nan
             allowed = 2 * math.pi * np.arange(1, modes) / L
             in_band = allowed[(allowed >= lo) & (allowed <= hi)]
             runs.append(
@@ -92,6 +95,7 @@ def planform_report_data(
                     "inside": bool(lo <= k <= hi),
                     "allowed_in_band": in_band,
                     "v_1d": v1,
+                    "v_1d_same_resolution": v1_same,
                     "a1_1d": a1,
                 }
             )
@@ -136,8 +140,9 @@ def planform_section(ctx, doc) -> None:
         f"from seeded noise (amplitude 1e-3) to t = {fmt(data['t_end'])} by the 1D simulator's ETDRK4 "
         "(`saltation.planform`). The dominant wavelength and orientation are the peak of the structure "
         "factor; the drift is the least-squares phase velocity of all modes; defects are crest ends plus "
-        "Y-junctions of the crest skeleton. Each is set beside the 1D travelling ripple of the same k and the "
-        "exact Eckhaus band at that J."
+        "Y-junctions of the crest skeleton. Each is set beside the 1D travelling ripple of the same k (at the "
+        f"2D run's {REPORT_MODES_PER_WAVELENGTH} modes per wavelength, and converged with 32) and the exact "
+        "Eckhaus band at that J."
     )
     rows = []
     notes = []
@@ -147,7 +152,8 @@ def planform_section(ctx, doc) -> None:
         rows.append(
             [
                 run["label"], fmt(run["J"]), f"{fmt(run['size'], 4)}² ({run['modes']}²)", fmt(d["wavelength"]),
-                fmt(run["k"]), fmt(d["orientation"], 3), fmt(d["phase_velocity"]), fmt(run["v_1d"]),
+                fmt(run["k"]), fmt(d["orientation"], 3), fmt(d["phase_velocity"]),
+                fmt(run.get("v_1d_same_resolution", math.nan)), fmt(run["v_1d"]),
                 str(d["defects"]), fmt(d["straightness"], 4), "yes" if d["coarsening"] else "no",
                 f"[{fmt(lo)}, {fmt(hi)}]", "yes" if run["inside"] else "no",
             ]
@@ -157,7 +163,8 @@ def planform_section(ctx, doc) -> None:
     doc.table(
         [
             "relation", "J", "domain [L0] (modes)", "wavelength [L0]", "k", "orientation [deg]", "drift v (2D)",
-            "v of the 1D ripple at k", "defects", "straightness", "coarsening", "Eckhaus band", "k inside",
+            "v, 1D ripple at k, same modes per wavelength", "v, 1D ripple at k, 32 modes", "defects",
+            "straightness", "coarsening", "Eckhaus band", "k inside",
         ],
         rows,
     )  # fmt: skip
