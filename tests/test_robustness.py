@@ -340,3 +340,22 @@ def test_cli_failure_advice_names_options_that_exist(capsys):
     err = capsys.readouterr().err
     assert code == 1 and len(err.strip().splitlines()) == 1
     _assert_advice_exists(err)
+
+
+def test_symmetric_landing_is_the_first_crossing_downwind_where_the_map_folds():
+    """x + h(x) not monotone (h' < -1 somewhere): the landing point is the smallest root x > xi."""
+    from saltation._fourier import PeriodicProfile
+
+    length = 2 * np.pi / 4.49
+    c = np.zeros(16, complex)
+    c[1], c[2] = 0.2, 0.05j  # max |h'| ~ 2.2 > 1
+    profile = PeriodicProfile(c, length)
+    xi = np.arange(64) * (length / 64)
+    h_xi = profile(xi)
+    landing = st.Symmetric(4.7).landing_points(xi, h_xi, profile)
+    g = lambda x, i: x + profile(np.array([x]))[0] - xi[i] - 1.0 - h_xi[i]  # noqa: E731
+    for i in range(xi.size):
+        assert abs(g(landing[i], i)) < 1e-12 and landing[i] > xi[i]
+        grid = np.linspace(xi[i], landing[i], 400)[:-1]
+        assert np.all(grid + profile(grid) - xi[i] - 1.0 - h_xi[i] < 0)  # no earlier crossing
+    assert np.min(1.0 + profile(np.linspace(0, length, 512), 1)) < 0  # the map does fold here
