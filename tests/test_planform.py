@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import saltation as st
-from saltation.models import LandingPointError
+from saltation.models import MODELS, LandingPointError
 from saltation.planform import (
     PlanformGain,
     PlanformStatus,
@@ -29,7 +29,7 @@ from saltation.simulation import SpectralOptions, simulate
 K_C = 4.4934
 
 
-@pytest.mark.parametrize("name", ["no", "symmetric"])
+@pytest.mark.parametrize("name", sorted(MODELS))  # every registered law
 def test_y_independent_bed_reproduces_1d_run(name):
     model = st.get_model(name, 4.7)
     r1 = simulate(model, K_C, t_end=4.0, n_modes=32, init="sine", amplitude=0.1)
@@ -52,7 +52,7 @@ def test_y_independent_bed_reproduces_1d_run(name):
     assert np.abs(c2[1:]).max() <= 1e-15 * scale
 
 
-@pytest.mark.parametrize("name", ["no", "symmetric"])
+@pytest.mark.parametrize("name", sorted(MODELS))
 @pytest.mark.parametrize("co_moving", [False, True])
 def test_small_oblique_modes_grow_at_the_2d_linear_rate(name, co_moving):
     model = st.get_model(name, 4.7)
