@@ -151,7 +151,7 @@ def test_ctrl_c_keeps_the_partial_result(monkeypatch):
 
 def test_blow_up_names_the_time_and_the_remedy():
     # dt = dx^2 is beyond forward Euler's diffusion limit dt <= dx^2 / 2.
-    with pytest.raises(SaltationError, match=r"non-finite at t = .*smaller dt"):
+    with pytest.raises(SaltationError, match=r"non-finite at t = .*smaller --dt-factor"):
         simulate(MODEL, K, method="paper", options=PaperOptions(n_sites=16, dt_factor=1.0), t_end=10.0)
 
 
