@@ -46,8 +46,8 @@ def test_y_independent_bed_reproduces_1d_run(name):
     assert r2.steps == r1.steps
     c2 = r2.final_coefficients
     scale = np.abs(r1.final_coefficients).max()
-    # Same integrator, same controller, same landing sums: identical up to round-off
-    # (the symmetric relation's Newton is warm-started in 2D, within landing_tol).
+    # Same integrator, same controller, the model's own row remainders: identical (0.0 measured)
+    # up to round-off.
     assert np.abs(c2[0] - r1.final_coefficients).max() <= 1e-13 * scale
     assert np.abs(c2[1:]).max() <= 1e-15 * scale
 
@@ -268,3 +268,29 @@ def test_dataset_is_cf_and_has_xy_t(tmp_path):
     d = r.to_dict()
     for key in ("wavelength", "orientation", "defects", "phase_velocity", "status", "message"):
         assert key in d
+
+
+class _DampedGain(st.NishimoriOuchi):
+    """A law whose gain is not J times the plain landing density (the 2D NUFFT must not be used)."""
+
+    def gain_coefficients(self, coefficients, length, n_quad=None):
+        g = super().gain_coefficients(coefficients, length, n_quad)
+        g[1:] *= 0.9
+        return g
+
+
+def test_auto_uses_the_models_own_gain_when_it_is_not_a_plain_density():
+    shape = (64, 32)  # 64 rows x 128 takeoff points: the size from which auto would take the 2D NUFFT
+    plain = PlanformGain(st.get_model("no", 4.7), 9.0, 7.0, shape[1], shape[0], 128, "auto")
+    assert plain.method == "nufft2d" and "agrees" in plain.reason
+    model = _DampedGain(4.7)
+    damped = PlanformGain(model, 9.0, 7.0, shape[1], shape[0], 128, "auto")
+    assert damped.method == "rows" and "differs" in damped.reason
+    # and the 2D run of that law still reproduces its 1D run
+    r1 = simulate(model, K_C, t_end=1.0, n_modes=32, init="sine", amplitude=0.1)
+    r2 = simulate_planform(
+        model, (2 * np.pi / K_C, 3.0), (32, 64), init=r1.snapshots[0], t_end=r1.t_end, snapshot_times=(),
+        fundamental=(0, 1), measure_defects=False,
+    )  # fmt: skip
+    assert r2.parameters["gain_method"] == "rows"
+    assert np.abs(r2.final_coefficients[0] - r1.final_coefficients).max() <= 1e-13 * np.abs(r1.final_coefficients).max()

@@ -11,17 +11,24 @@ symmetric relation does where the map folds), so rows are not stacked into one
 call; for an implicit relation each row's solve is warm-started from that row's
 previous landing points.
 
-Two ways to form the densities, chosen by measurement
+Two ways to form the nonlinear remainder, chosen by measurement
 (``benchmarks/bench_planform.py``):
 
-* ``"rows"``: :func:`saltation.models.landing_density` row by row, the 1D code
-  itself (powers by recurrence below 64 modes, a 1D type-1 NUFFT above);
-* ``"nufft2d"``: one 2D type-1 NUFFT (finufft) over all ``N_y N_q`` landing
-  points ``(T, y_j)``, which gives the 2D coefficients directly: at 256 x 256
-  modes it took 42 ms against 142 ms for the row loop (2-core machine, one
-  thread), the per-row call overhead of the 1D transform dominating there.
+* ``"rows"``: the model's own 1D remainder
+  (:meth:`~saltation.models.SaltationModel.nonlinear_remainder`) row by row, then
+  a Fourier transform over the rows. The y part of the linear operator is creep
+  only, so the 2D remainder is exactly this, for any law (takeoff rates, hop
+  distributions, loss terms included): the 1D code itself;
+* ``"nufft2d"``: the landing points from ``model.landing_points`` row by row and
+  one 2D type-1 NUFFT (finufft) over all ``N_y N_q`` landing points ``(T, y_j)``,
+  which gives the 2D density directly: at 256 x 256 modes it took 42 ms against
+  142 ms for the row loop (2-core machine, one thread), the per-row call overhead
+  of the 1D transform dominating there. It assumes the gain is ``J`` times the
+  plain landing density (both relations of the paper), so before it is used it is
+  checked against the rows on a test bed and replaced by them if it differs.
 
-``"auto"`` takes the rows below :data:`NUFFT2D_MIN_POINTS` landing points.
+``"auto"`` takes the 2D NUFFT from :data:`NUFFT2D_MIN_POINTS` landing points on
+when that check passes.
 """
 
 from __future__ import annotations
@@ -41,6 +48,9 @@ GAIN_METHODS = ("auto", "rows", "nufft2d")
 #: per mode, shared machine): 32 x 16 modes (1024 points) rows 0.35 ms / nufft2d
 #: 0.78 ms; 64 x 64 (8192): 19.8 / 6.6 ms; 128 x 128: 42 / 9.6 ms; 256 x 256: 142 / 42 ms.
 NUFFT2D_MIN_POINTS = 8192
+#: Largest difference (relative to the remainder's size) between the two methods on
+#: the test bed for which the 2D NUFFT counts as the model's own gain.
+FAST_PATH_RTOL = 1e-10
 #: Requested accuracy of the NUFFT by default: round-off, as in the 1D fast path.
 NUFFT_EPS = 1e-14
 #: From this requested accuracy on, finufft's low-accuracy upsampling factor 1.25
@@ -90,14 +100,64 @@ class PlanformGain:
         self.ny = int(n_rows)
         self.n_quad = int(n_quad)
         check_choice("gain_method", method, GAIN_METHODS)
-        if method == "auto":
-            method = "nufft2d" if self.ny * self.n_quad >= NUFFT2D_MIN_POINTS else "rows"
-        self.method = method
         self.nthreads = int(nthreads)
         #: Takeoff points of every row (the 1D quadrature grid).
         self.xi = np.arange(self.n_quad) * (self.length_x / self.n_quad)
         self.evaluations = 0
         self._guess: np.ndarray | None = None
+        #: Why the method was chosen, in words.
+        self.reason = f"{method} as requested"
+        if method == "auto":
+            method = "rows"
+            self.reason = f"rows: fewer than {NUFFT2D_MIN_POINTS} landing points"
+            if self.ny * self.n_quad >= NUFFT2D_MIN_POINTS:
+                self.method = "nufft2d"
+                ok, dev = self.fast_path_agrees()
+                method = "nufft2d" if ok else "rows"
+                self.reason = (
+                    f"nufft2d: {self.ny * self.n_quad} landing points, agrees with the model's rows to {dev:.1e}"
+                    if ok
+                    else f"rows: the 2D landing density differs from the model's own gain by {dev:.1e}"
+                )
+        self.method = method
+        self.evaluations = 0
+
+    def fast_path_agrees(self) -> tuple[bool, float]:
+        """Whether the 2D-NUFFT remainder equals the model's own row remainders on a test bed."""
+        from ._layout import coefficients_from_grid
+
+        rng = np.random.default_rng(12345)
+        c = coefficients_from_grid(rng.standard_normal((self.ny, 2 * self.M)), self.M)
+        c[0, 0] = 0.0
+        c *= 0.02 / max(float(np.abs(c).max()), 1e-300)
+        with np.errstate(under="ignore"):
+            a = self._remainder_nufft(c)
+            b = self._remainder_rows(c)
+        scale = max(float(np.abs(b).max()), 1e-300)
+        dev = float(np.abs(a - b).max()) / scale
+        return dev <= max(FAST_PATH_RTOL, 100.0 * self.nufft_eps), dev
+
+    def remainder(self, c: np.ndarray) -> np.ndarray:
+        """The nonlinear remainder :math:`N = \\mathrm{rhs} - Lc` of the 2D state [KBH eq. 8]."""
+        self.evaluations += 1
+        with np.errstate(under="ignore"):  # tiny modes of a noisy bed underflow harmlessly
+            out = self._remainder_rows(c) if self.method == "rows" else self._remainder_nufft(c)
+        ny = nyquist_row(self.ny)
+        if ny is not None:
+            out[ny] = 0.0
+        return out
+
+    def _remainder_rows(self, c: np.ndarray) -> np.ndarray:
+        rows = rows_from_coefficients(c)
+        n = np.array([self.model.nonlinear_remainder(rows[j], self.length_x, self.n_quad) for j in range(self.ny)])
+        return coefficients_from_rows(n)
+
+    def _remainder_nufft(self, c: np.ndarray) -> np.ndarray:
+        # N = creep_x c + J density - J delta_00 - L_x c, as the 1D model computes it per row.
+        kappa = 2.0 * np.pi * np.arange(self.M) / self.length_x
+        out = self.model.creep_symbol(kappa)[None, :] * c + self.model.J * self._density_nufft(self.landing(c))
+        out[0, 0] -= self.model.J
+        return out - np.asarray(self.model.linear_symbol(kappa))[None, :] * c
 
     def landing(self, c: np.ndarray) -> np.ndarray:
         """Landing points ``T[j, i]`` of the takeoff grid of every row."""
@@ -116,34 +176,37 @@ class PlanformGain:
         return landing
 
     def density(self, landing: np.ndarray) -> np.ndarray:
-        """2D coefficients of the landing-point density (the ``(0, 0)`` entry exactly 1)."""
+        """2D coefficients of the plain landing-point density (the ``(0, 0)`` entry exactly 1)."""
         if self.method == "rows":
             rows = np.array([landing_density(landing[j], self.M, self.length_x) for j in range(self.ny)])
             out = coefficients_from_rows(rows)
-        else:
-            import finufft
+            out[0, 0] = 1.0
+            return out
+        return self._density_nufft(landing)
 
-            xs = np.mod(landing.ravel() * (2.0 * np.pi / self.length_x), 2.0 * np.pi)
-            ys = np.broadcast_to((2.0 * np.pi * np.arange(self.ny) / self.ny)[:, None], landing.shape).ravel()
-            full = finufft.nufft2d1(
-                xs,
-                ys,
-                np.ones(xs.size, dtype=complex),
-                (2 * self.M - 1, self.ny),
-                isign=-1,
-                eps=self.nufft_eps,
-                nthreads=self.nthreads,
-                upsampfac=1.25 if self.nufft_eps >= NUFFT_LOW_ACCURACY else 2.0,
-            )
-            # full[m + M - 1, q + N/2] (centred orders); keep m >= 0, y in FFT order.
-            out = np.fft.ifftshift(full[self.M - 1 :, :].T, axes=0) / landing.size
-            ny = nyquist_row(self.ny)
-            if ny is not None:
-                out[ny] = 0.0
+    def _density_nufft(self, landing: np.ndarray) -> np.ndarray:
+        import finufft
+
+        xs = np.mod(landing.ravel() * (2.0 * np.pi / self.length_x), 2.0 * np.pi)
+        ys = np.broadcast_to((2.0 * np.pi * np.arange(self.ny) / self.ny)[:, None], landing.shape).ravel()
+        full = finufft.nufft2d1(
+            xs,
+            ys,
+            np.ones(xs.size, dtype=complex),
+            (2 * self.M - 1, self.ny),
+            isign=-1,
+            eps=self.nufft_eps,
+            nthreads=self.nthreads,
+            upsampfac=1.25 if self.nufft_eps >= NUFFT_LOW_ACCURACY else 2.0,
+        )
+        # full[m + M - 1, q + N/2] (centred orders); keep m >= 0, y in FFT order.
+        out = np.fft.ifftshift(full[self.M - 1 :, :].T, axes=0) / landing.size
+        ny = nyquist_row(self.ny)
+        if ny is not None:
+            out[ny] = 0.0
         out[0, 0] = 1.0
         return out
 
     def gain(self, c: np.ndarray) -> np.ndarray:
-        """Coefficients of the gain :math:`J\\,d\\xi/dx` of every row [KBH eq. 8]."""
-        self.evaluations += 1
+        """Coefficients of the plain landing-density gain :math:`J\\,d\\xi/dx` of every row [KBH eq. 8]."""
         return self.model.J * self.density(self.landing(c))

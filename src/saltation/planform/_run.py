@@ -219,6 +219,7 @@ def simulate_planform(
         "rows": ny,
         "n_quad": scheme.gainer.n_quad,
         "gain_method": scheme.gainer.method,
+        "gain_method_reason": scheme.gainer.reason,
         "nufft_eps": scheme.gainer.nufft_eps,
         "init": init if isinstance(init, str) else "array",
         "k": k,

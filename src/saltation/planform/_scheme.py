@@ -144,16 +144,10 @@ class PlanformETDRK4:
             return (d * np.exp(-1j * self.kappa * X)).reshape(self.shape)
 
     def remainder(self, d: np.ndarray) -> np.ndarray:
-        """Nonlinear remainder :math:`N(c) = \\mathrm{rhs}(c) - L c` (flat), as the 1D model computes it."""
+        """Nonlinear remainder :math:`N(c) = \\mathrm{rhs}(c) - L c` (flat), as the 1D model computes it per row."""
         self.evaluations += 1
-        c = d.reshape(self.shape)
-        g = self.gainer.gain(c).reshape(-1)
-        with np.errstate(under="ignore"):  # tiny modes of a noisy bed underflow harmlessly
-            out = self.creep * d + g
-            out[0] -= self.model.J
-            out = out - self.L * d
-        out[0] = 0.0  # already exactly 0 (the density's mean entry is 1): the mean height never moves
-        out[~self._keep] = 0.0
+        out = self.gainer.remainder(d.reshape(self.shape)).reshape(-1)
+        out[0] = 0.0  # the mean height never moves (its remainder is 0 for a mass-conserving law)
         return out
 
     def drift_velocity(self, d: np.ndarray, Nd: np.ndarray, v_old: float = 0.0) -> float:
