@@ -68,9 +68,9 @@ def rhs_costs(model, k_c: float, sizes, threads: int) -> None:
         gain_2d = PlanformGain(model, L, L, m, ny, n_quad, "nufft2d", threads)
         gain_lo = PlanformGain(model, L, L, m, ny, n_quad, "nufft2d", threads, nufft_eps=1e-9)
         one_d = median_time(lambda r=rows, L=L, n=n_quad: [model.nonlinear_remainder(row, L, n) for row in r], 3)
-        t_rows = median_time(lambda g=gain_rows, c=c: g.gain(c), 3)
-        t_nufft = median_time(lambda g=gain_2d, c=c: g.gain(c), 3)
-        t_lo = median_time(lambda g=gain_lo, c=c: g.gain(c), 3)
+        t_rows = median_time(lambda g=gain_rows, c=c: g.remainder(c), 3)
+        t_nufft = median_time(lambda g=gain_2d, c=c: g.remainder(c), 3)
+        t_lo = median_time(lambda g=gain_lo, c=c: g.remainder(c), 3)
         opts = SpectralOptions(n_quad=n_quad, dt_initial=0.5, dt_max=0.5)
         # One accepted step of dt = 0.5 (max_factor cannot raise it): the 1D scheme on one row, times the rows.
         schemes = []
