@@ -13,6 +13,7 @@ import click
 
 from .._errors import SaltationError
 from ._lattice import lattice
+from ._laws import laws
 from ._linear import linear
 from ._reproduce import reproduce
 from ._simulate import simulate_command
@@ -22,6 +23,7 @@ from ._travelling import branch, stability, travelling
 COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_command]
 COMMANDS += [travelling, branch, stability]
 COMMANDS += [lattice]
+COMMANDS += [laws]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

@@ -14,6 +14,7 @@ Conventions every command that writes files follows (``simulate``, ``branch``,
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable
@@ -23,11 +24,11 @@ import click
 import numpy as np
 
 from .._output import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, check_output_path, progress_enabled
-from ..models import MODELS
+from ..models import LAWS, MODELS, SaltationModel, get_law
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-model_option = click.option(
+_paper_model_option = click.option(
     "--model",
     "model",
     type=click.Choice(sorted(MODELS)),
@@ -35,6 +36,63 @@ model_option = click.option(
     show_default=True,
     help="Saltation relation: 'no' (Nishimori–Ouchi, x = xi + 1 + h(xi)) or 'symmetric'.",
 )
+
+
+def _parse_params(params: tuple[str, ...]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in params:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--param")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise click.BadParameter(f"{key.strip()} must be a number, got {value!r}", param_hint="--param") from None
+    return out
+
+
+def resolve_law(model: str, law: str | None, params: tuple[str, ...]) -> str | SaltationModel:
+    """The ``--model`` name as given, or with ``--law``/``--param`` a law instance (at J = 1; commands set J).
+
+    Raises ValueError (exit 2) for a parameter the law does not have or a value out of its range.
+    """
+    if law is None and not params:
+        return model
+    ctx = click.get_current_context(silent=True)
+    explicit_model = ctx is not None and ctx.get_parameter_source("model") == click.core.ParameterSource.COMMANDLINE
+    if law is not None and explicit_model and law != model:
+        raise click.BadParameter(f"--model {model} and --law {law} disagree; give one", param_hint="--law")
+    return get_law(law if law is not None else model, 1.0, **_parse_params(params))
+
+
+def model_option(f: F) -> F:
+    """``--model no|symmetric``, ``--law NAME`` (any registered law) and ``--param KEY=VALUE`` (repeatable).
+
+    The command receives ``model``: the ``--model`` name, or with ``--law`` or
+    ``--param`` the law instance (every API function that takes a model name
+    takes it; its J is replaced by the command's).
+    """
+
+    @functools.wraps(f)
+    def wrapper(*args: Any, model: str, law: str | None, params: tuple[str, ...], **kwargs: Any) -> Any:
+        return f(*args, model=resolve_law(model, law, params), **kwargs)
+
+    wrapper = click.option(
+        "--param",
+        "params",
+        multiple=True,
+        metavar="KEY=VALUE",
+        help="A parameter of the law (repeatable); `saltation laws` lists them with ranges and units.",
+    )(wrapper)
+    wrapper = click.option(
+        "--law",
+        "law",
+        type=click.Choice(sorted(LAWS)),
+        default=None,
+        help="Any registered saltation law (`saltation laws`); 'no' and 'symmetric' are the --model relations.",
+    )(wrapper)
+    return _paper_model_option(wrapper)  # type: ignore[return-value]
+
 
 json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 
@@ -125,6 +183,8 @@ def _plain(value: Any) -> Any:
         return _plain(value.tolist())
     if isinstance(value, np.generic):
         value = value.item()
+    if isinstance(value, SaltationModel):
+        return value.name  # a law given by --law: its registry name
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

@@ -2,17 +2,84 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from .._validation import check_choice
 from ._base import LandingPointError, Profile, SaltationModel, landing_density, quadrature_size
+from ._law import LAWS, LandingCoefficients, LawParameter, SaltationLaw, register_law, weighted_landing_density
 from ._nishimori_ouchi import NishimoriOuchi
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
 
-#: Registry of saltation relations by CLI name.
+#: Registry of the paper's two saltation relations by CLI name (``--model``).
 MODELS: dict[str, type[SaltationModel]] = {
     NishimoriOuchi.name: NishimoriOuchi,
     Symmetric.name: Symmetric,
 }
+for _cls in MODELS.values():
+    register_law(_cls)
+
+# The laws beyond the paper register themselves on import.
+from ._check import LawCheck, check_law  # noqa: E402
+from ._laws import BiasedCreep, GammaHops, Shadowing, SlopeEjection  # noqa: E402
+
+#: Equation references of the paper's relations (the general laws carry their own ``equation``).
+_PAPER_EQUATIONS = {
+    NishimoriOuchi.name: "x = xi + 1 + h(xi) [KBH eq. 7]",
+    Symmetric.name: "x = xi + 1 + h(xi) - h(x) [KBH eq. 9]",
+}
+
+
+def law_parameters(law: str | type[SaltationModel] | SaltationModel) -> dict[str, LawParameter]:
+    """The physical parameters of a law (none for the paper's relations)."""
+    cls = _law_class(law)
+    return dict(cls.parameters) if issubclass(cls, SaltationLaw) else {}
+
+
+def describe_laws() -> dict[str, dict]:
+    """Every registered law: label, equation or source, and parameters ``{name: {default, min, max, units}}``."""
+    out = {}
+    for name, cls in LAWS.items():
+        equation = cls.equation if issubclass(cls, SaltationLaw) else _PAPER_EQUATIONS.get(name, "")
+        out[name] = {
+            "label": cls.label,
+            "equation": equation,
+            "parameters": {key: p.to_dict() for key, p in law_parameters(cls).items()},
+        }
+    return out
+
+
+def _law_class(law: str | type[SaltationModel] | SaltationModel) -> type[SaltationModel]:
+    if isinstance(law, SaltationModel):
+        return type(law)
+    if isinstance(law, type) and issubclass(law, SaltationModel):
+        return law
+    return LAWS[check_choice("law", law, tuple(LAWS))]
+
+
+def get_law(law: str | type[SaltationModel] | SaltationModel, J: float, **params: float) -> SaltationModel:
+    """A law instance by registry name (any registered law), class or instance, with parameters.
+
+    Parameters
+    ----------
+    law : str, class or instance
+        A name of :data:`LAWS` (``saltation laws`` lists them), a class, or an instance.
+    J : float
+        Flux.
+    **params : float
+        The law's parameters (see :func:`law_parameters`); unknown names raise ValueError.
+    """
+    cls = _law_class(law)
+    base = law if isinstance(law, SaltationModel) else None
+    allowed = law_parameters(cls)
+    unknown = sorted(set(params) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"param {unknown[0]!r} is not a parameter of the {cls.name!r} law; allowed: {', '.join(allowed) or 'none'}"
+        )
+    if base is not None:
+        return dataclasses.replace(base, J=J, **params)
+    return cls(J=J, **params)
 
 
 def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | None = None) -> SaltationModel:
@@ -21,7 +88,8 @@ def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | Non
     Parameters
     ----------
     model : str, SaltationModel subclass or instance
-        ``"no"`` (Nishimori–Ouchi) or ``"symmetric"``, a model class, or a model.
+        ``"no"`` (Nishimori–Ouchi), ``"symmetric"`` or any other registered law
+        (:data:`LAWS`, at its default parameters), a model class, or a model.
     J : float, optional
         Flux; required unless ``model`` is an instance (then it replaces its J).
     """
@@ -30,14 +98,29 @@ def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | Non
     if isinstance(model, type) and issubclass(model, SaltationModel):
         cls = model
     else:
-        cls = MODELS[check_choice("model", model, tuple(MODELS))]
+        cls = LAWS[check_choice("model", model, tuple(LAWS))]
     if J is None:
         raise TypeError("J is required when model is given by name or class")
     return cls(J=J)
 
 
 __all__ = [
+    "LAWS",
     "MODELS",
+    "BiasedCreep",
+    "GammaHops",
+    "LandingCoefficients",
+    "LawCheck",
+    "LawParameter",
+    "SaltationLaw",
+    "Shadowing",
+    "SlopeEjection",
+    "check_law",
+    "describe_laws",
+    "get_law",
+    "law_parameters",
+    "register_law",
+    "weighted_landing_density",
     "FlatBedRescaling",
     "LandingPointError",
     "NishimoriOuchi",

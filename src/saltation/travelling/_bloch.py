@@ -83,14 +83,53 @@ class _BlochOperator:
         t_powers = s.powers[idx].T
         self.p_t = np.where(n >= 0, t_powers, t_powers.conj())
         self._p_t_adjoint = np.ascontiguousarray(self.p_t.conj().T)  # (modes, points)
+        self._general = problem.general
+        if self._general:
+            # A general law (takeoff rate, slopes, hop distribution): the whole sum per mu.
+            self._xi = problem.xi
+            self._landing = s.landing
+            self._diag = np.arange(self.kappa.size)
+            return
         a, b = problem.sensitivity(s)
         self._a = a
         self._drift = problem.xi - s.landing
         self._fixed = self._p_t_adjoint @ (b[:, None] * self.p_t) if np.any(b) else None
         self._diag = np.arange(self.kappa.size)
 
+    def _general_matrix(self, mu: float) -> np.ndarray:
+        r"""B(mu) of a general law: with :math:`K_n = \kappa_n + \mu`,
+
+        .. math:: B_{mn} = \delta_{mn}[C(K_m) + iK_m v] + \frac{J}{N_q}\sum_j
+           \Big[N_j e^{-iK_m\xi_j}\chi_L(K_m, L_j)\,\delta L_j^{(n)}
+           + e^{-iK_m\xi_j}(\chi(K_m, L_j) - 1)\,\delta N_j^{(n)}\Big],
+
+        :math:`\delta L^{(n)} = (a + ia_1K_n)e^{iK_n\xi} + (b + ib_1K_n)e^{iK_nT}`,
+        :math:`\delta N^{(n)} = (n_0 + in_1K_n)e^{iK_n\xi}` (the law's coefficients).
+        """
+        t = self.state.law
+        assert t is not None
+        model = self.model
+        wave = self.kappa + mu
+        xi, landing = self._xi, self._landing
+        back = np.exp(-1j * np.multiply.outer(wave, xi))  # e^{-i K_m xi_j}, (N, nq)
+        chi, chi_l = model.hop_characteristic(wave[:, None], (landing - xi)[None, :])  # type: ignore[attr-defined]
+        fwd_xi = back.conj().T  # e^{i K_n xi_j}, (nq, N)
+        fwd_t = np.exp(1j * np.multiply.outer(landing, wave))
+        d_landing = (t.a[:, None] + 1j * t.a1[:, None] * wave[None, :]) * fwd_xi
+        if np.any(t.b) or np.any(t.b1):
+            d_landing = d_landing + (t.b[:, None] + 1j * t.b1[:, None] * wave[None, :]) * fwd_t
+        out = (back * chi_l * t.rate[None, :]) @ d_landing
+        if np.any(t.n0) or np.any(t.n1):
+            d_rate = (t.n0[:, None] + 1j * t.n1[:, None] * wave[None, :]) * fwd_xi
+            out += (back * (chi - 1.0)) @ d_rate
+        out *= self.J / self.problem.n_quad
+        out[self._diag, self._diag] += model.creep_symbol(wave) + 1j * self.v * wave
+        return out
+
     def matrices(self, mu: np.ndarray) -> np.ndarray:
         mu = np.atleast_1d(np.asarray(mu, dtype=float))
+        if self._general:
+            return np.stack([self._general_matrix(float(x)) for x in mu])
         nq = self.problem.n_quad
         weight = self._a * np.exp(1j * np.multiply.outer(mu, self._drift))  # (n_mu, nq)
         sums = self._p_t_adjoint @ (weight[:, :, None] * self.p_xi)  # (n_mu, N, N)

@@ -38,7 +38,7 @@ from .._errors import SaltationError
 from .._fourier import wavenumbers
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import relative_difference
-from ..models import LandingPointError, SaltationModel, get_model, quadrature_size
+from ..models import LandingPointError, SaltationLaw, SaltationModel, get_model, quadrature_size
 from ._result import NewtonStatus, TravellingRipple
 
 __all__ = [
@@ -168,6 +168,27 @@ def _grid_phases(n_modes: int, n_quad: int) -> tuple[np.ndarray, np.ndarray, np.
 
 
 @dataclass
+class _LawTerms:
+    """What a general law (:class:`~saltation.models.SaltationLaw`) adds to a state.
+
+    Takeoff rate ``rate`` and its coefficients (n0, n1), landing coefficients
+    (a, a1, b, b1), and for a hop-length distribution the gain phases
+    ``e^{-i kappa_m xi_j} chi(kappa_m, L_j)`` and their L-derivative (modes-major).
+    """
+
+    rate: np.ndarray
+    n0: np.ndarray
+    n1: np.ndarray
+    a: np.ndarray
+    a1: np.ndarray
+    b: np.ndarray
+    b1: np.ndarray
+    phases: np.ndarray  # e^{-i kappa_m xi_j} chi(kappa_m, L_j), (n_modes, n_quad)
+    phases_hop: np.ndarray  # e^{-i kappa_m xi_j} d chi / d L, (n_modes, n_quad)
+    density: np.ndarray
+
+
+@dataclass
 class _State:
     """Landing map of one profile, shared by the residual and the Jacobian."""
 
@@ -180,6 +201,7 @@ class _State:
     h_xi: np.ndarray
     _density: np.ndarray | None = None
     _sensitivity: tuple[np.ndarray, np.ndarray] | None = None
+    law: _LawTerms | None = None
 
     @property
     def phases(self) -> np.ndarray:
@@ -189,6 +211,8 @@ class _State:
     @property
     def density(self) -> np.ndarray:
         """Landing-point density :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}` (m = 0..M)."""
+        if self.law is not None:
+            return self.law.density
         if self._density is None:
             self._density = self.powers.sum(axis=1).conj() / self.landing.size
         return self._density
@@ -248,6 +272,11 @@ class ComovingProblem:
         self.xi_phases, self.xi_powers, self.xi_directions = _grid_phases(self.n_modes, self.n_quad)
         self._rows = np.arange(1, self.n_modes)
         self._warm = model.implicit_landing
+        # A general law that needs more than the pushforward of a uniform takeoff by a
+        # landing map with (a, b) response takes the generic Jacobian (general_jacobian).
+        self.general = isinstance(model, SaltationLaw) and not (
+            model.uniform_takeoff and model.deterministic and not model.slope_dependent
+        )
 
     @property
     def M(self) -> int:
@@ -277,9 +306,74 @@ class ComovingProblem:
                 profile = _Profile(c, self.length, self.kappa)
         if landing is None:
             landing = self.model.landing_points(self.xi, h_xi, profile)
-        return _State(
-            c=c, landing=landing, profile=profile, powers=profile.powers(landing), xi=self.xi, k=self.k, h_xi=h_xi
+        powers = profile.powers(landing)
+        state = _State(c=c, landing=landing, profile=profile, powers=powers, xi=self.xi, k=self.k, h_xi=h_xi)
+        if self.general:
+            state.law = self._law_terms(state)
+        return state
+
+    def _law_terms(self, s: _State) -> _LawTerms:
+        """The general law's pieces at the state ``s`` (see :class:`_LawTerms`)."""
+        model = self.model
+        assert isinstance(model, SaltationLaw)
+        n = self.n_quad
+        ones = np.ones(n)
+        co = model.landing_coefficients(self.xi, s.landing, s.profile)
+        n0, n1 = model.takeoff_coefficients(self.xi, s.h_xi, s.profile)
+        rate = ones if model.uniform_takeoff else np.asarray(model.takeoff_rate(self.xi, s.h_xi, s.profile), float)
+        xi_conj = self.xi_powers.conj()  # e^{-i kappa_m xi_j}
+        if model.deterministic:
+            phases = s.powers.conj()
+            phases_hop = -1j * self.kappa[:, None] * phases
+        else:
+            chi, chi_l = model.hop_characteristic(self.kappa[:, None], (s.landing - self.xi)[None, :])
+            phases, phases_hop = xi_conj * chi, xi_conj * chi_l
+        density = (phases - xi_conj) @ rate / n
+        density[0] += 1.0  # the residual subtracts J at m = 0: it cancels exactly
+        return _LawTerms(
+            rate=rate,
+            n0=np.broadcast_to(np.asarray(n0, float), (n,)),
+            n1=np.broadcast_to(np.asarray(n1, float), (n,)),
+            a=np.broadcast_to(np.asarray(co.a, float), (n,)),
+            a1=np.broadcast_to(np.asarray(co.a1, float), (n,)),
+            b=np.broadcast_to(np.asarray(co.b, float), (n,)),
+            b1=np.broadcast_to(np.asarray(co.b1, float), (n,)),
+            phases=phases,
+            phases_hop=phases_hop,
+            density=density,
         )
+
+    @functools.cached_property
+    def _xi_slope_directions(self) -> np.ndarray:
+        """dh'(xi_j) for the real directions Re c_m, Im c_m: (n_quad, 2M)."""
+        p = self.xi_phases[:, 1:]
+        kap = self.kappa[1:][None, :]
+        return np.concatenate([-2.0 * kap * p.imag, -2.0 * kap * p.real], axis=1)
+
+    def general_jacobian(self, s: _State) -> np.ndarray:
+        r"""Exact derivative of the saltation sum of a general law by the real directions, (n_modes, 2M).
+
+        :math:`\delta s_m = (J/N_q)\sum_j [N_j E_{mj}' \delta L_j + (E_{mj} - F_{mj})\delta N_j]`
+        with :math:`E = e^{-i\kappa\xi}\chi`, :math:`E' = e^{-i\kappa\xi}\chi_L`,
+        :math:`F = e^{-i\kappa\xi}`, and :math:`\delta L`, :math:`\delta N` from the
+        law's coefficients on the directions at the takeoff and landing points.
+        """
+        t = s.law
+        assert t is not None
+        p = s.powers[1:]
+        kap = self.kappa[1:][:, None]
+        d_xi = self.xi_directions
+        d1_xi = self._xi_slope_directions
+        d_landing = t.a[:, None] * d_xi + t.a1[:, None] * d1_xi
+        if np.any(t.b):
+            d_landing += t.b[:, None] * np.concatenate([2.0 * p.real, -2.0 * p.imag], axis=0).T
+        if np.any(t.b1):
+            d_landing += t.b1[:, None] * np.concatenate([-2.0 * kap * p.imag, -2.0 * kap * p.real], axis=0).T
+        out = (t.phases_hop * t.rate[None, :]) @ d_landing
+        if np.any(t.n0) or np.any(t.n1):
+            d_rate = t.n0[:, None] * d_xi + t.n1[:, None] * d1_xi
+            out += (t.phases - self.xi_powers.conj()) @ d_rate
+        return out / self.n_quad
 
     def _predict_landing(self, guess: _State, profile: _Profile, h_xi: np.ndarray) -> np.ndarray:
         """First-order prediction of the landing points from a state at another k.
@@ -321,6 +415,9 @@ class ComovingProblem:
         d_v, d_J : complex arrays (n_modes,)
             Derivatives by v and by J.
         """
+        if self.general:
+            d_c = J * self.general_jacobian(s)
+            return self._finish_jacobian(s, d_c, v)
         a, b = self.sensitivity(s)
         p = s.powers
         # dT for every real direction: dh(xi) on the grid, and at the landing points
@@ -334,6 +431,10 @@ class ComovingProblem:
         im = p.imag @ d_landing
         scale = (J / self.n_quad) * self.kappa[:, None]
         d_c = scale * (-im - 1j * re)
+        return self._finish_jacobian(s, d_c, v)
+
+    def _finish_jacobian(self, s: _State, d_c: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Add the creep and comoving diagonal to the gain part ``d_c``; the v and J columns."""
         diagonal = self.creep[1:] + 1j * v * self.kappa[1:]
         m = self.M
         d_c[self._rows, self._rows - 1] += diagonal
@@ -356,12 +457,30 @@ class ComovingProblem:
         .. math:: \\partial_k R_m = C'(\\kappa_m) m C_m + i m v C_m
            - i m \\frac{J}{N_q}\\sum_j e^{-i\\kappa_m T_j}(T_j - \\xi_j)(1 + b_j h_x(T_j)).
         """
+        if self.general:
+            return self._k_derivative_differences(s, v, J)
         _a, b = self.sensitivity(s)
         excess = s.landing - self.xi
         weight = excess if not np.any(b) else excess * (1.0 + b * s.profile(s.landing, 1))
         m = np.arange(self.n_modes)
         gain = (-1j * J / self.n_quad) * m * (s.powers @ weight).conj()
         return self._creep_slope * m * s.c + 1j * v * m * s.c + gain
+
+    def _k_derivative_differences(self, s: _State, v: float, J: float) -> np.ndarray:
+        """d residual / dk of a general law by a fourth-order central difference (step 2e-4 k).
+
+        Measured on the slope-ejection ripple (16 modes): truncation ~1e-9, round-off ~1e-12 of max|R_k|.
+
+        A general law's response to stretching the bed involves h' and h'' at the
+        takeoff and landing points and the hop distribution; differences of the
+        exact residual avoid per-law algebra at the cost of four landing maps.
+        """
+        h = 2e-4 * self.k
+        out = np.zeros(self.n_modes, complex)
+        for weight, step in ((8.0, h), (-8.0, -h), (-1.0, 2 * h), (1.0, -2 * h)):
+            other = ComovingProblem(self.model, self.k + step, self.n_modes, self.n_quad)
+            out += weight * other.residual(other.state(s.c), v, J)
+        return out / (12.0 * h)
 
     @functools.cached_property
     def _creep_slope(self) -> np.ndarray:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import check_integer, check_positive
-from ..models import SaltationModel
+from ..models import SaltationLaw, SaltationModel
 
 __all__ = [
     "ComplexFourierProfile",
@@ -140,8 +140,12 @@ def interaction_coefficient(
     profile = ComplexFourierProfile(amplitudes=z, modes=modes_a, length=length)
     xi = np.arange(n_quad)[:, None] * (length / n_quad) + np.zeros(z.shape[0])  # (Nq, B)
     h_xi = profile(xi)
-    landing = model.landing_points(xi, h_xi, profile)
-    gain = model.J * np.mean(np.exp(-1j * kappa * out_mode * landing), axis=0)  # (B,)
+    if isinstance(model, SaltationLaw):
+        # A general law: takeoff rate, hop distribution and loss term, from the law itself.
+        gain = model.saltation_sum(xi, h_xi, profile, kappa * out_mode)
+    else:
+        landing = model.landing_points(xi, h_xi, profile)
+        gain = model.J * np.mean(np.exp(-1j * kappa * out_mode * landing), axis=0)  # (B,)
     spectrum = np.fft.fftn(gain.reshape((n_phase,) * d)) / n_phase**d
     return complex(spectrum[tuple(powers_a)] / r ** int(powers_a.sum()))
 

@@ -1,0 +1,25 @@
+"""``saltation laws``: every registered saltation law, its equation or source and its parameters."""
+
+from __future__ import annotations
+
+import click
+
+from ..models import describe_laws
+from ._common import emit_json, json_option
+
+
+@click.command()
+@json_option
+def laws(as_json: bool) -> None:
+    """List the saltation laws (--law NAME) with their label, equation or source, and parameters."""
+    table = describe_laws()
+    if as_json:
+        emit_json(table)
+        return
+    for name, entry in table.items():
+        click.echo(f"{name}: {entry['label']}")
+        click.echo(f"    {entry['equation']}")
+        for key, p in entry["parameters"].items():
+            click.echo(
+                f"    --param {key}=VALUE   default {p['default']:g}, range [{p['min']:g}, {p['max']:g}] {p['units']}"
+            )

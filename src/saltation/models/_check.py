@@ -1,0 +1,163 @@
+"""``check_law``: numerical verification of a saltation law, to run on every new law."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._fourier import PeriodicProfile, wavenumbers
+from .._validation import check_positive
+from ._base import SaltationModel
+from ._law import SaltationLaw
+
+__all__ = ["LawCheck", "check_law"]
+
+#: Default tolerance of the symbol check (relative to max |L(k)|).
+SYMBOL_TOL = 1e-8
+#: Default tolerance of the sensitivity check (relative, central differences with step 1e-5).
+SENSITIVITY_TOL = 1e-6
+#: Default tolerance of mass conservation (absolute, on d/dt of the mean).
+MASS_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class LawCheck:
+    """Result of :func:`check_law`: each error beside its tolerance, and whether all pass."""
+
+    law: str
+    symbol_error: float
+    sensitivity_error: float
+    mass_error: float
+    tolerances: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return (
+            self.symbol_error <= self.tolerances["symbol"]
+            and self.sensitivity_error <= self.tolerances["sensitivity"]
+            and self.mass_error <= self.tolerances["mass"]
+        )
+
+    @property
+    def message(self) -> str:
+        verdict = "passes" if self.passed else "FAILS"
+        return (
+            f"{self.law} {verdict}: symbol vs Frechet derivative {self.symbol_error:.1e} "
+            f"(tol {self.tolerances['symbol']:.0e}), landing/takeoff sensitivities vs central differences "
+            f"{self.sensitivity_error:.1e} (tol {self.tolerances['sensitivity']:.0e}), mass "
+            f"{self.mass_error:.1e} (tol {self.tolerances['mass']:.0e})"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "law": self.law,
+            "passed": self.passed,
+            "symbol_error": self.symbol_error,
+            "sensitivity_error": self.sensitivity_error,
+            "mass_error": self.mass_error,
+            "tolerances": dict(self.tolerances),
+            "message": self.message,
+        }
+
+
+def _test_profile(length: float, n_modes: int, amplitude: float, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    c = np.zeros(n_modes, complex)
+    m = np.arange(1, n_modes)
+    c[1:] = amplitude * (rng.standard_normal(n_modes - 1) + 1j * rng.standard_normal(n_modes - 1)) / m**3
+    return c
+
+
+def check_law(
+    law: SaltationModel,
+    *,
+    k: float = 4.5,
+    n_modes: int = 12,
+    amplitude: float = 0.05,
+    seed: int = 0,
+    symbol_tol: float = SYMBOL_TOL,
+    sensitivity_tol: float = SENSITIVITY_TOL,
+    mass_tol: float = MASS_TOL,
+) -> LawCheck:
+    """Verify a law numerically: symbol, sensitivities, mass.
+
+    * **Symbol**: the Fréchet derivative of :meth:`~SaltationModel.rhs` at the
+      flat bed, along each Fourier mode of a domain of wave number ``k``, by
+      complex-step differentiation where the law accepts complex profiles and by
+      a fourth-order central difference otherwise, against
+      :meth:`~SaltationModel.linear_symbol` (relative to its largest value).
+    * **Sensitivities** (for a :class:`SaltationLaw`): the landing and takeoff
+      coefficients at a random smooth bed against central differences of
+      :meth:`landing_points` and :meth:`takeoff_rate` along random directions.
+    * **Mass**: the mean of :meth:`rhs` at that bed.
+
+    Parameters
+    ----------
+    law : SaltationModel
+        The law at its flux J.
+    k : float
+        Fundamental wave number of the test domain (1/L0).
+    n_modes, amplitude, seed :
+        Size, amplitude (L0/b) and seed of the random test bed.
+    """
+    k = check_positive("k", k)
+    length = 2.0 * np.pi / k
+    kappa = wavenumbers(n_modes, length)
+    # Symbol: (rhs(eps e_m) - rhs(-eps e_m)) / 2 eps, fourth order, per mode (real direction Re c_m).
+    eps = 1e-4
+    symbol_err = 0.0
+    lin = np.asarray(law.linear_symbol(kappa[1:]))
+    scale = float(np.max(np.abs(lin)))
+    for m in range(1, n_modes):
+
+        def f(t: float, m: int = m) -> complex:
+            c = np.zeros(n_modes, complex)
+            c[m] = t
+            return complex(law.rhs(c, length)[m])
+
+        d = (8 * (f(eps) - f(-eps)) - (f(2 * eps) - f(-2 * eps))) / (12 * eps)
+        symbol_err = max(symbol_err, abs(d - lin[m - 1]) / scale)
+    c = _test_profile(length, n_modes, amplitude, seed)
+    # Before the solvers' exact m = 0 clamp: the pushforward's mean against the takeoff's.
+    loss = law.loss_coefficients(c, length)[0] if isinstance(law, SaltationLaw) else law.J
+    mass = abs(complex(law.gain_coefficients(c, length)[0]) - loss)
+    sens_err = 0.0
+    if isinstance(law, SaltationLaw):
+        sens_err = _sensitivity_error(law, c, length, seed)
+    return LawCheck(
+        law=law.name,
+        symbol_error=float(symbol_err),
+        sensitivity_error=float(sens_err),
+        mass_error=float(mass),
+        tolerances={"symbol": symbol_tol, "sensitivity": sensitivity_tol, "mass": mass_tol},
+    )
+
+
+def _sensitivity_error(law: SaltationLaw, c: np.ndarray, length: float, seed: int) -> float:
+    rng = np.random.default_rng(seed + 1)
+    n_modes = c.size
+    n = 4 * n_modes
+    xi = np.arange(n) * (length / n)
+    dc = np.zeros(n_modes, complex)
+    dc[1:] = rng.standard_normal(n_modes - 1) + 1j * rng.standard_normal(n_modes - 1)
+    dc[1:] /= np.arange(1, n_modes) ** 3
+    prof = PeriodicProfile(c, length)
+    dprof = PeriodicProfile(dc, length)
+    landing = law.landing_points(xi, prof(xi), prof)
+    co = law.landing_coefficients(xi, landing, prof)
+    predicted = co.a * dprof(xi) + co.a1 * dprof(xi, 1) + co.b * dprof(landing) + co.b1 * dprof(landing, 1)
+    n0, n1 = law.takeoff_coefficients(xi, prof(xi), prof)
+    predicted_rate = n0 * dprof(xi) + n1 * dprof(xi, 1)
+    h = 1e-5
+
+    def at(t: float) -> tuple[np.ndarray, np.ndarray]:
+        p = PeriodicProfile(c + t * dc, length)
+        return law.landing_points(xi, p(xi), p), law.takeoff_rate(xi, p(xi), p)
+
+    (t_plus, n_plus), (t_minus, n_minus) = at(h), at(-h)
+    fd_t = (t_plus - t_minus) / (2 * h)
+    fd_n = (n_plus - n_minus) / (2 * h)
+    scale = max(float(np.max(np.abs(fd_t))), 1.0)
+    return max(float(np.max(np.abs(fd_t - predicted))), float(np.max(np.abs(fd_n - predicted_rate)))) / scale

@@ -1,0 +1,358 @@
+"""The general saltation law: takeoff rate, landing rule and creep, derived generically.
+
+A :class:`SaltationLaw` is still one small frozen dataclass, a
+:class:`~saltation.models.SaltationModel`, so every solver that takes a model
+takes a law. It is built from three pieces [KBH eq. 8 and its Discussion]:
+
+* a **takeoff rate** :math:`N[h](\\xi)` relative to the flat bed (default 1),
+  with its sensitivity :math:`\\delta N = n_0\\,\\delta h(\\xi) + n_1\\,\\delta h'(\\xi)`;
+* a **landing rule**: the (mean) landing point :math:`T[h](\\xi)` with
+  :math:`\\delta T = a\\,\\delta h(\\xi) + a_1\\,\\delta h'(\\xi) + b\\,\\delta h(T) + b_1\\,\\delta h'(T)`
+  (:meth:`SaltationLaw.landing_coefficients`), and optionally a distribution of
+  hop lengths about it given by its characteristic function
+  :math:`\\chi(\\kappa, L) = E[e^{-i\\kappa \\ell}]` for mean hop :math:`L = T - \\xi`
+  (:meth:`SaltationLaw.hop_characteristic`; default the deterministic
+  :math:`e^{-i\\kappa L}`);
+* a **creep law**: its Fourier symbol (:meth:`SaltationModel.creep_symbol`,
+  default :math:`-k^2`).
+
+The saltation term is the pushforward of the takeoff rate minus the takeoff
+itself,
+
+.. math:: \\hat s_m = \\frac{J}{N_q}\\sum_j N_j\\, e^{-i\\kappa_m \\xi_j}
+   \\left[\\chi(\\kappa_m, L_j) - 1\\right],
+
+whose :math:`m = 0` entry is exactly zero (:math:`\\chi(0, L) = 1`): mass is
+conserved for every law. For a deterministic law with uniform takeoff this is
+the landing density of :func:`~saltation.models.landing_density` (NUFFT at
+large sizes). A hop-length distribution makes the phase non-linear in
+:math:`\\kappa`, so no NUFFT applies; the sum is then the direct
+:math:`O(N_q M)` trapezoid sum over a smooth periodic integrand, spectrally
+accurate in :math:`N_q` and exact at each node (the characteristic function is
+in closed form) — the same cost as one block of the Newton Jacobian.
+
+Linear symbol, the exact Newton Jacobian and the Bloch operator follow from the
+same coefficients with no per-law algebra (:mod:`saltation.travelling`).
+:func:`~saltation.models.check_law` verifies a new law numerically; run it on
+every law you write.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+
+from .._errors import SaltationError
+from .._fourier import PeriodicProfile, fourier_powers, to_grid, wavenumbers
+from .._validation import check_finite
+from ._base import NUFFT_EPS, NUFFT_MIN_MODES, Profile, SaltationModel
+
+__all__ = [
+    "LAWS",
+    "LandingCoefficients",
+    "LawParameter",
+    "SaltationLaw",
+    "register_law",
+    "weighted_landing_density",
+]
+
+#: Largest wave number (1/L0) sampled by :meth:`SaltationLaw.unstable_wavenumber_bound`.
+BOUND_SAMPLE_KMAX = 200.0
+
+
+@dataclass(frozen=True)
+class LawParameter:
+    """One physical parameter of a law: default, allowed range and units.
+
+    ``units`` is a UDUNITS string ("1" for dimensionless, "degree" for angles);
+    ``scale`` names the unit a dimensionless value is measured in.
+    """
+
+    default: float
+    min: float
+    max: float
+    units: str = "1"
+    scale: str = ""
+    description: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"default": self.default, "min": self.min, "max": self.max, "units": self.units}
+
+
+@dataclass(frozen=True)
+class LandingCoefficients:
+    """Linear response of the landing point and takeoff rate to a bed change.
+
+    :math:`\\delta T = a\\,\\delta h(\\xi) + a_1\\,\\delta h'(\\xi) + b\\,\\delta h(T) + b_1\\,\\delta h'(T)`
+    and :math:`\\delta N = n_0\\,\\delta h(\\xi) + n_1\\,\\delta h'(\\xi)`; arrays
+    over the takeoff points (or scalars broadcasting to them).
+    """
+
+    a: np.ndarray | float
+    a1: np.ndarray | float
+    b: np.ndarray | float
+    b1: np.ndarray | float
+
+
+#: Every registered saltation law by name, the two paper relations included.
+LAWS: dict[str, type[SaltationModel]] = {}
+
+_C = TypeVar("_C", bound=type[SaltationModel])
+
+
+def register_law(cls: _C) -> _C:
+    """Class decorator: register a law under its ``name`` (the one line a new law adds)."""
+    name = getattr(cls, "name", "")
+    if not name:
+        raise TypeError(f"register_law: {cls.__name__} has no name")
+    if name in LAWS and LAWS[name] is not cls:
+        raise ValueError(f"register_law: the name {name!r} is taken by {LAWS[name].__name__}")
+    LAWS[name] = cls
+    return cls
+
+
+def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float) -> np.ndarray:
+    """:math:`(1/N_q)\\sum_j w_j e^{-i\\kappa_m T_j}` for m = 0..n_modes-1 (powers, or finufft at large sizes)."""
+    landing = np.asarray(landing, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    n = landing.size
+    if n_modes < NUFFT_MIN_MODES:
+        return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
+    import finufft
+
+    angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
+    full = finufft.nufft1d1(angles, w.astype(complex), 2 * n_modes - 1, isign=-1, eps=NUFFT_EPS, nthreads=1)
+    return full[n_modes - 1 :] / n
+
+
+@dataclass(frozen=True)
+class SaltationLaw(SaltationModel):
+    """Base class of the general laws (see the module docstring).
+
+    A subclass sets ``name``, ``label``, ``equation`` (equation reference or
+    source) and ``parameters``, declares each parameter as a dataclass field,
+    implements :meth:`landing_points` and :meth:`landing_coefficients`, and
+    optionally :meth:`takeoff_rate` / :meth:`takeoff_coefficients`,
+    :meth:`hop_characteristic` and :meth:`creep_symbol`. The saltation symbol,
+    the right-hand side, the Newton Jacobian and the Bloch operator are derived.
+    """
+
+    #: Equation reference or source of the law.
+    equation: ClassVar[str] = ""
+    #: Physical parameters by field name.
+    parameters: ClassVar[Mapping[str, LawParameter]] = {}
+    #: True if the takeoff rate is 1 for every bed (the loss term is J).
+    uniform_takeoff: ClassVar[bool] = True
+    #: True if every grain lands at T (no hop-length distribution).
+    deterministic: ClassVar[bool] = True
+    #: True if the law depends on slopes h' (then the paper's FTCS site rule is not its own).
+    slope_dependent: ClassVar[bool] = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for key, spec in self.parameters.items():
+            value = check_finite(key, getattr(self, key))
+            if not spec.min <= value <= spec.max:
+                raise ValueError(
+                    f"{key} must lie in [{spec.min:g}, {spec.max:g}] ({spec.units}) for the {self.label} law, "
+                    f"got {value!r}"
+                )
+            object.__setattr__(self, key, float(value))
+
+    @classmethod
+    def from_parameters(cls, J: float, **params: float) -> SaltationLaw:
+        """An instance from keyword parameters, each checked against :attr:`parameters`."""
+        unknown = sorted(set(params) - set(cls.parameters))
+        if unknown:
+            raise ValueError(
+                f"param {unknown[0]!r} is not a parameter of the {cls.name!r} law; "
+                f"allowed: {', '.join(cls.parameters) or 'none'}"
+            )
+        return cls(J=J, **params)
+
+    @property
+    def parameter_values(self) -> dict[str, float]:
+        """The law's physical parameters and their values."""
+        return {key: float(getattr(self, key)) for key in self.parameters}
+
+    @property
+    def strength_is_zero(self) -> bool:
+        """True if every parameter sits at its default (the law reduces to its base relation)."""
+        return all(getattr(self, k) == p.default for k, p in self.parameters.items())
+
+    # ------------------------------------------------------------- the pieces
+    def takeoff_rate(self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile) -> np.ndarray:
+        """Takeoff rate :math:`N[h](\\xi)` relative to the flat bed (default 1)."""
+        return np.ones(np.shape(xi), dtype=np.result_type(h_xi, float))
+
+    def takeoff_coefficients(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile
+    ) -> tuple[np.ndarray | float, np.ndarray | float]:
+        """:math:`(n_0, n_1)` with :math:`\\delta N = n_0\\,\\delta h(\\xi) + n_1\\,\\delta h'(\\xi)` (default 0)."""
+        return 0.0, 0.0
+
+    def landing_coefficients(self, xi: np.ndarray, landing: np.ndarray, profile: Profile) -> LandingCoefficients:
+        """The response :math:`\\delta T` of the (mean) landing point; see :class:`LandingCoefficients`."""
+        raise NotImplementedError(f"{type(self).__name__} must implement landing_coefficients")
+
+    def hop_characteristic(
+        self, kappa: np.ndarray | float, hop: np.ndarray | float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`\\chi(\\kappa, L) = E[e^{-i\\kappa\\ell}]` and :math:`\\partial\\chi/\\partial L` for mean hop ``L``.
+
+        ``kappa`` and ``hop`` broadcast. The default is the deterministic hop
+        :math:`\\ell = L`.
+        """
+        chi = np.exp(-1j * np.asarray(kappa) * np.asarray(hop))
+        return chi, -1j * np.asarray(kappa) * chi
+
+    def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
+        """:meth:`SaltationModel.landing_sensitivity` from :meth:`landing_coefficients` (no slope terms)."""
+        co = self.landing_coefficients(xi, landing, profile)
+        if np.any(co.a1) or np.any(co.b1):
+            raise TypeError(
+                f"the {self.label} law depends on slopes: its landing response needs dh' too; "
+                "use landing_coefficients (the travelling solvers do)"
+            )
+        a, b = np.asarray(co.a), np.asarray(co.b)
+        if np.ndim(dh_xi) > np.ndim(a):
+            a, b = a[..., None], b[..., None]
+        return a * dh_xi + b * dh_landing
+
+    # ------------------------------------------------------------ derived
+    def flat_bed_coefficients(self) -> tuple[float, LandingCoefficients, tuple[float, float]]:
+        """Mean hop, landing and takeoff coefficients on the flat bed h = 0."""
+        profile = PeriodicProfile(np.zeros(2, dtype=complex), 2.0 * np.pi)
+        xi = np.zeros(1)
+        h = np.zeros(1)
+        landing = self.landing_points(xi, h, profile)
+        co = self.landing_coefficients(xi, landing, profile)
+        n0, n1 = self.takeoff_coefficients(xi, h, profile)
+        flat = LandingCoefficients(*(float(np.broadcast_to(v, (1,))[0]) for v in (co.a, co.a1, co.b, co.b1)))
+        n = (float(np.broadcast_to(n0, (1,))[0]), float(np.broadcast_to(n1, (1,))[0]))
+        return float(landing[0]), flat, n
+
+    def saltation_symbol(self, k: np.ndarray) -> np.ndarray:
+        """Linearised saltation per unit J, derived from the flat-bed coefficients.
+
+        .. math:: S(k) = \\chi_L(k, L_0)\\left[a + ika_1 + (b + ikb_1)e^{ikL_0}\\right]
+           + (n_0 + ikn_1)\\left[\\chi(k, L_0) - 1\\right]
+
+        (NO: :math:`-ike^{-ik}`, [KBH eq. 13]); :func:`check_law` checks it
+        against the Fréchet derivative of :meth:`rhs`.
+        """
+        k = np.asarray(k, dtype=float)
+        hop, co, (n0, n1) = self.flat_bed_coefficients()
+        chi, chi_l = self.hop_characteristic(k, hop)
+        out = chi_l * ((co.a + 1j * k * co.a1) + (co.b + 1j * k * co.b1) * np.exp(1j * k * hop))
+        return out + (n0 + 1j * k * n1) * (chi - 1.0)
+
+    def unstable_wavenumber_bound(self) -> float:
+        """A wave number above which no mode grows: from :math:`\\sup_k \\mathrm{Re}\\,S(k)/k` sampled.
+
+        Creep gives :math:`-k^2`, saltation :math:`J\\,\\mathrm{Re}\\,S(k) \\le J c k`,
+        so no mode grows beyond :math:`Jc`; ``c`` is the sampled supremum with a
+        25 % margin (the symbols of the registered laws are bounded by a multiple of k).
+        """
+        k = np.linspace(1e-3, BOUND_SAMPLE_KMAX, 20001)
+        creep = np.asarray(self.creep_symbol(k)).real / -(k**2)
+        c = float(np.max(np.asarray(self.saltation_symbol(k)).real / k))
+        return max(1.25 * self.J * max(c, 1.0) / max(float(creep.min()), 1e-3), 2.0 * np.pi) + 2.0 * np.pi
+
+    def saltation_sum(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, kappa: np.ndarray | float
+    ) -> np.ndarray:
+        """:math:`(J/N_q)\\sum_j N_j e^{-i\\kappa\\xi_j}[\\chi(\\kappa, L_j) - 1]` along axis 0, any profile.
+
+        ``xi`` and ``h_xi`` share their shape (takeoff points along axis 0);
+        ``kappa`` broadcasts against them. The weakly nonlinear engine calls this
+        with complex profiles.
+        """
+        landing = self.landing_points(xi, h_xi, profile)
+        rate = self.takeoff_rate(xi, h_xi, profile)
+        chi, _ = self.hop_characteristic(kappa, landing - xi)
+        return self.J * np.mean(rate * np.exp(-1j * kappa * xi) * (chi - 1.0), axis=0)
+
+    def gain_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """Fourier coefficients of the gain :math:`J\\,N\\,d\\xi/dx` (pushforward of the takeoff rate)."""
+        c = np.asarray(coefficients, dtype=complex)
+        n_modes = c.shape[-1]
+        xi, landing, profile = self.landing_map(c, length, n_quad)
+        h_xi = to_grid(c, xi.size)
+        rate = None if self.uniform_takeoff else self.takeoff_rate(xi, h_xi, profile)
+        if self.deterministic:
+            w = np.ones(xi.size) if rate is None else rate
+            out = weighted_landing_density(landing, w, n_modes, length)
+        else:
+            kappa = wavenumbers(n_modes, length)
+            chi, _ = self.hop_characteristic(kappa[None, :], (landing - xi)[:, None])
+            phases = np.exp(-1j * np.multiply.outer(xi, kappa))
+            w = np.ones(xi.size) if rate is None else rate
+            out = w @ (phases * chi) / xi.size
+        if rate is None:
+            out[0] = 1.0
+        return self.J * out
+
+    def loss_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """Fourier coefficients of the takeoff :math:`J N[h](x)` (``J`` at m = 0 for uniform takeoff)."""
+        c = np.asarray(coefficients, dtype=complex)
+        n_modes = c.shape[-1]
+        out = np.zeros(n_modes, dtype=complex)
+        if self.uniform_takeoff:
+            out[0] = self.J
+            return out
+        xi, _landing, profile = self.landing_map(c, length, n_quad)
+        rate = self.takeoff_rate(xi, to_grid(c, xi.size), profile)
+        return self.J * np.fft.fft(rate)[:n_modes] / xi.size
+
+    def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """:math:`\\partial_t\\hat h_m`: creep plus gain minus takeoff; the m = 0 entry is exactly 0."""
+        c = np.asarray(coefficients, dtype=complex)
+        kappa = wavenumbers(c.shape[-1], length)
+        gain = self.gain_coefficients(c, length, n_quad)
+        loss = self.loss_coefficients(c, length, n_quad)
+        out = self.creep_symbol(kappa) * c + gain - loss
+        out[0] = 0.0  # both sums equal J times the mean takeoff rate: mass is conserved exactly
+        return out
+
+    @property
+    def paper_scheme_refusal(self) -> str | None:
+        """Why the paper's FTCS scheme cannot run this law, or None if it can.
+
+        That scheme [KBH Sec. V] has a uniform takeoff, one landing point per
+        grain and the creep :math:`h_{xx}` built in; a law with a takeoff rate, a
+        hop distribution or another creep needs the spectral scheme.
+        """
+        reasons = []
+        if not self.uniform_takeoff:
+            reasons.append("a non-uniform takeoff rate")
+        if not self.deterministic:
+            reasons.append("a hop-length distribution")
+        if type(self).creep_symbol is not SaltationModel.creep_symbol:
+            reasons.append("a creep law other than h_xx")
+        if not reasons:
+            return None
+        return (
+            f"the paper's FTCS scheme cannot run the {self.label} law ({', '.join(reasons)}: the scheme has "
+            "uniform takeoff, one landing point and h_xx creep built in); use --method spectral"
+        )
+
+    def paper_takeoff_rule(self, h: np.ndarray, dx: float, length: float) -> tuple[np.ndarray, np.ndarray | float]:
+        """The site rule of the paper's scheme: this law's landing points, or an explicit refusal."""
+        refusal = self.paper_scheme_refusal
+        if refusal is not None:
+            raise SaltationError(refusal)
+        base = getattr(super(), "paper_takeoff_rule", None)
+        if base is None:  # pragma: no cover - the scheme asks for the rule only where the base class has it
+            raise SaltationError(self.paper_scheme_refusal or "the paper's scheme has no site rule")
+        return base(h, dx, length)
+
+    def with_parameter(self, name: str, value: float) -> SaltationLaw:
+        """The same law with one parameter changed (validated)."""
+        if name not in self.parameters and name != "J":
+            raise ValueError(f"name must be one of {', '.join(['J', *self.parameters])}, got {name!r}")
+        return dataclasses.replace(self, **{name: value})

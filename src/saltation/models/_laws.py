@@ -1,0 +1,237 @@
+"""The saltation laws of the KBH Discussion, beyond the paper's two relations.
+
+Each is a :class:`~saltation.models.SaltationLaw` registered by
+:func:`~saltation.models.register_law`; at zero strength (every parameter at
+its default) each reproduces the Nishimori–Ouchi relation [KBH eq. 7] to
+round-off (tests/test_laws.py). All lengths in units of L0, heights in L0/b,
+times in L0²/D.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ._law import LandingCoefficients, LawParameter, SaltationLaw, register_law
+from ._symmetric import Symmetric
+
+__all__ = ["BiasedCreep", "GammaHops", "Shadowing", "SlopeEjection"]
+
+
+class _ScaledProfile:
+    """The profile :math:`\\sigma h`, so that the symmetric relation's solver solves :math:`x + \\sigma h(x) = c`."""
+
+    def __init__(self, profile, sigma: float) -> None:
+        self._profile = profile
+        self._sigma = sigma
+        self.length = profile.length
+        coefficients = getattr(profile, "coefficients", None)
+        if coefficients is not None:
+            self.coefficients = sigma * np.asarray(coefficients)
+
+    def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        return self._sigma * self._profile(x, derivative)
+
+
+@register_law
+@dataclass(frozen=True)
+class Shadowing(SaltationLaw):
+    r"""Shadowing by straight impact rays at the impact angle :math:`\theta`.
+
+    .. math:: T + \cot\theta\, h(T) = \xi + 1 + h(\xi)
+
+    **Motivation.** KBH's Discussion: real grains descend at a shallow angle,
+    so a stoss face intercepts them early and a lee face lies in the shadow of
+    the crest. A grain from :math:`\xi` reaches the datum at the
+    Nishimori–Ouchi point :math:`x_0 = \xi + 1 + h(\xi)` [KBH eq. 7] along the
+    straight ray :math:`y = \tan\theta\,(x_0 - x)`; it lands where that ray
+    first meets the bed. This is the impact-ray geometry of Anderson's ripple
+    model (R. S. Anderson, Sedimentology 34, 943 (1987); Anderson & Haff 1988)
+    grafted on the KBH flight law. :math:`\theta = 90°` is the
+    Nishimori–Ouchi relation exactly; :math:`\theta = 45°` is the symmetric
+    relation [KBH eq. 9] exactly; natural impact angles are 10–15°.
+
+    The root is the first crossing downwind, found by the symmetric relation's
+    safeguarded Newton applied to :math:`\cot\theta\, h`; the response is
+    :math:`(1 + \cot\theta\, h'(T))\,\delta T = \delta h(\xi) - \cot\theta\,\delta h(T)`.
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless flux, > 0.
+    impact_angle : float
+        Impact angle :math:`\theta` (degrees), in [5, 90].
+    """
+
+    impact_angle: float = 90.0
+
+    name: ClassVar[str] = "shadowing"
+    label: ClassVar[str] = "shadowing (impact rays)"
+    equation: ClassVar[str] = "T + cot(theta) h(T) = xi + 1 + h(xi); Anderson, Sedimentology 34, 943 (1987)"
+    parameters: ClassVar = {
+        "impact_angle": LawParameter(90.0, 5.0, 90.0, "degree", description="impact angle of the descending ray"),
+    }
+    implicit_landing: ClassVar[bool] = True
+
+    @property
+    def cot(self) -> float:
+        """:math:`\\cot\\theta` (exactly 0 at 90°)."""
+        return 0.0 if self.impact_angle == 90.0 else float(1.0 / np.tan(np.radians(self.impact_angle)))
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        sigma = self.cot
+        if sigma == 0.0:
+            return xi + 1.0 + h_xi
+        return Symmetric(J=self.J).landing_points(xi, h_xi, _ScaledProfile(profile, sigma), guess)
+
+    def landing_coefficients(self, xi, landing, profile):
+        sigma = self.cot
+        slope = 1.0 + sigma * profile(landing, 1) if sigma else np.ones(np.shape(landing))
+        return LandingCoefficients(a=1.0 / slope, a1=0.0, b=-sigma / slope, b1=0.0)
+
+
+@register_law
+@dataclass(frozen=True)
+class SlopeEjection(SaltationLaw):
+    r"""Slope-dependent ejection: takeoff rate :math:`N = 1 + \alpha\, h'(\xi)`.
+
+    .. math:: h_t = h_{xx} + J\left(\frac{d}{dx}\int^{\xi(x)} N\,d\xi' - N\right),
+       \quad x = \xi + 1 + h(\xi)
+
+    **Motivation.** KBH's Discussion: grains are blown off the stoss side.
+    Impacting grains arrive at the angle :math:`\theta` to the datum and at
+    :math:`\theta + \arctan h'` to the bed, and the number they eject grows
+    with that angle; to first order :math:`\sin(\theta + \arctan h')/\sin\theta
+    \approx 1 + \cot\theta\, h'`, so :math:`\alpha \approx \cot\theta` (splash
+    functions: Anderson & Haff, Science 241, 820 (1988); Rioual et al. 2000).
+    The landing is Nishimori–Ouchi's; :math:`\alpha = 0` is that relation.
+    Mass is conserved for any :math:`\alpha`: what takes off lands.
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless flux, > 0.
+    alpha : float
+        Slope sensitivity of the takeoff rate (dimensionless, per unit slope
+        measured in b), in [-4, 4]; keep :math:`1 + \alpha h' > 0`.
+    """
+
+    alpha: float = 0.0
+
+    name: ClassVar[str] = "slope-ejection"
+    label: ClassVar[str] = "slope-dependent ejection"
+    equation: ClassVar[str] = "N = 1 + alpha h'(xi), x = xi + 1 + h(xi); Anderson & Haff, Science 241, 820 (1988)"
+    parameters: ClassVar = {
+        "alpha": LawParameter(0.0, -4.0, 4.0, "1", "b", "slope sensitivity of the takeoff rate"),
+    }
+    uniform_takeoff: ClassVar[bool] = False
+    slope_dependent: ClassVar[bool] = True
+
+    def takeoff_rate(self, xi, h_xi, profile):
+        return 1.0 + self.alpha * profile(xi, 1)
+
+    def takeoff_coefficients(self, xi, h_xi, profile):
+        return 0.0, self.alpha
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi + 1.0 + h_xi
+
+    def landing_coefficients(self, xi, landing, profile):
+        return LandingCoefficients(a=1.0, a1=0.0, b=0.0, b1=0.0)
+
+
+@register_law
+@dataclass(frozen=True)
+class GammaHops(SaltationLaw):
+    r"""Gamma-distributed hop lengths of mean :math:`L = 1 + h(\xi)`.
+
+    .. math:: \ell \sim \Gamma\!\left(\text{shape } 1/\vartheta,\ \text{scale } \vartheta L\right), \qquad
+       \chi(\kappa, L) = E[e^{-i\kappa\ell}] = (1 + i\kappa\vartheta L)^{-1/\vartheta}
+
+    **Motivation.** KBH's Discussion asks for "a better and more realistic
+    form of the saltation function": real hops spread. Splash and reptation
+    hop lengths are broadly distributed, close to exponential
+    (:math:`\vartheta = 1`; Anderson & Haff 1988; Andreotti, J. Fluid Mech. 510,
+    47 (2004)); :math:`\vartheta` is the squared coefficient of variation.
+    The mean follows the Nishimori–Ouchi relation; :math:`\vartheta = 0` is
+    that relation exactly (the deterministic hop).
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless flux, > 0.
+    spread : float
+        :math:`\vartheta = \mathrm{Var}\,\ell / L^2` (dimensionless), in [0, 2].
+    """
+
+    spread: float = 0.0
+
+    name: ClassVar[str] = "gamma-hops"
+    label: ClassVar[str] = "gamma hop lengths"
+    equation: ClassVar[str] = "E[exp(-i kappa l)] = (1 + i kappa spread L)^(-1/spread), L = 1 + h(xi); Andreotti (2004)"
+    parameters: ClassVar = {
+        "spread": LawParameter(0.0, 0.0, 2.0, "1", description="squared coefficient of variation of the hop length"),
+    }
+    deterministic: ClassVar[bool] = False
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi + 1.0 + h_xi
+
+    def landing_coefficients(self, xi, landing, profile):
+        return LandingCoefficients(a=1.0, a1=0.0, b=0.0, b1=0.0)
+
+    def hop_characteristic(self, kappa, hop):
+        if self.spread == 0.0:
+            return super().hop_characteristic(kappa, hop)
+        base = 1.0 + 1j * kappa * self.spread * hop
+        # exp(-log(base)/theta): base has real part >= 1 on real beds, so the principal log is the right branch.
+        chi = np.exp(-np.log(base) / self.spread)
+        return chi, -1j * kappa * chi / base
+
+
+@register_law
+@dataclass(frozen=True)
+class BiasedCreep(SaltationLaw):
+    r"""Downwind-biased creep: creep flux :math:`q = -h_x + \beta h`.
+
+    .. math:: h_t = h_{xx} - \beta h_x + J\left(\frac{d\xi}{dx} - 1\right), \quad x = \xi + 1 + h(\xi)
+
+    **Motivation.** KBH's Discussion: creep in a real bed is not the symmetric
+    relaxation of the model, it is biased downwind by the wind and the
+    impacts (Bagnold's surface creep, about a quarter of the flux;
+    Bagnold 1941, Ch. 3). The bias is modelled as a drift of the creeping
+    layer at speed :math:`\beta` (units D/L0): creep symbol
+    :math:`-k^2 - i\beta k`. By Galilean invariance every solution of the NO
+    law translates by :math:`\beta t`, so every phase velocity shifts by
+    exactly :math:`+\beta` (tests/test_laws.py checks it on the travelling
+    ripples) and the ripple turns downwind at :math:`\beta = -v_{\rm NO}`.
+    :math:`\beta = 0` is the Nishimori–Ouchi relation.
+
+    Parameters
+    ----------
+    J : float
+        Dimensionless flux, > 0.
+    bias : float
+        Drift speed :math:`\beta` of the creep (units D/L0), in [-10, 10].
+    """
+
+    bias: float = 0.0
+
+    name: ClassVar[str] = "biased-creep"
+    label: ClassVar[str] = "downwind-biased creep"
+    equation: ClassVar[str] = "h_t = h_xx - bias h_x + J (dxi/dx - 1); Bagnold (1941)"
+    parameters: ClassVar = {
+        "bias": LawParameter(0.0, -10.0, 10.0, "1", "D/L0", "downwind drift speed of the creeping layer"),
+    }
+
+    def creep_symbol(self, k, ky=0.0):
+        k = np.asarray(k, dtype=float)
+        return super().creep_symbol(k, ky) - 1j * self.bias * k
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi + 1.0 + h_xi
+
+    def landing_coefficients(self, xi, landing, profile):
+        return LandingCoefficients(a=1.0, a1=0.0, b=0.0, b1=0.0)
