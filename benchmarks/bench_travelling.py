@@ -18,7 +18,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from saltation.models import get_model  # noqa: E402
+from saltation.models import get_law  # noqa: E402
 from saltation.travelling import (  # noqa: E402
     bloch_stability,
     continue_branch,
@@ -42,10 +42,20 @@ def main() -> None:
     parser.add_argument("--J", type=float, default=4.8)
     parser.add_argument("--modes", dest="n_modes", type=int, default=32)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--law",
+        dest="laws",
+        action="append",
+        default=None,
+        metavar="NAME[:KEY=VALUE,...]",
+        help="A registered law with parameters (repeatable; default: no, symmetric).",
+    )
     args = parser.parse_args()
     print(f"J = {args.J}, n_modes = {args.n_modes}, median of {args.repeat}; BLAS threads = 1")
-    for name in ("no", "symmetric"):
-        model = get_model(name, args.J)
+    for spec in args.laws or ["no", "symmetric"]:
+        name, _, rest = spec.partition(":")
+        params = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in rest.split(",") if kv}
+        model = get_law(name, args.J, **params)
         cold = median_of(lambda m=model: travelling_ripple(m, 4.5, n_modes=args.n_modes), args.repeat)
         r = travelling_ripple(model, 4.5, n_modes=args.n_modes)
         warm = median_of(lambda m=model, g=r: travelling_ripple(m, 4.52, n_modes=args.n_modes, guess=g), args.repeat)
@@ -62,7 +72,7 @@ def main() -> None:
         b = continue_branch(model, n_modes=args.n_modes, n_points=200, max_step=0.004, stability=False)
         n = len(b)
         t_eck = median_of(lambda m=model: eckhaus_boundary(m, n_modes=16), 1)
-        print(f"\n{model.label} (k = 4.5, a1 = {r.a1:.4f}, Newton iterations {r.iterations}):")
+        print(f"\n{model.label} {params or ''} (k = 4.5, a1 = {r.a1:.4f}, Newton iterations {r.iterations}):")
         print(f"  travelling_ripple from the flat bed (amplitude continuation + Newton): {cold * 1e3:8.2f} ms")
         print(f"  travelling_ripple from a neighbour's guess:                          {warm * 1e3:8.2f} ms")
         print(f"  bloch_stability, full operator, {r.n_modes - 1} modes per sign, refined:     {full * 1e3:8.2f} ms")

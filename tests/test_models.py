@@ -164,5 +164,5 @@ def test_registry():
     assert get_model("symmetric", 5.0) == Symmetric(5.0)
     assert get_model(NishimoriOuchi, 5.0) == NishimoriOuchi(5.0)
     assert get_model(Symmetric(4.0), 5.0).J == 5.0
-    with pytest.raises(ValueError, match="model must be one of 'no', 'symmetric', .*; got 'dune'"):
+    with pytest.raises(ValueError, match=r"model must be one of 'no', 'symmetric', .*; got 'dune'"):
         get_model("dune", 5.0)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import click
 
 from .._errors import SaltationError
+from ._drift import drift
 from ._lattice import lattice
 from ._laws import laws
 from ._linear import linear
@@ -23,7 +24,7 @@ from ._travelling import branch, stability, travelling
 COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_command]
 COMMANDS += [travelling, branch, stability]
 COMMANDS += [lattice]
-COMMANDS += [laws]
+COMMANDS += [laws, drift]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

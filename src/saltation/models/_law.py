@@ -199,9 +199,7 @@ class SaltationLaw(SaltationModel):
         """The response :math:`\\delta T` of the (mean) landing point; see :class:`LandingCoefficients`."""
         raise NotImplementedError(f"{type(self).__name__} must implement landing_coefficients")
 
-    def hop_characteristic(
-        self, kappa: np.ndarray | float, hop: np.ndarray | float
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def hop_characteristic(self, kappa: np.ndarray | float, hop: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """:math:`\\chi(\\kappa, L) = E[e^{-i\\kappa\\ell}]` and :math:`\\partial\\chi/\\partial L` for mean hop ``L``.
 
         ``kappa`` and ``hop`` broadcast. The default is the deterministic hop

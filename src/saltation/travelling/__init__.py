@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ._bloch import bloch_matrices, bloch_stability
 from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
+from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
 from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
 from ._newton import (
     DEFAULT_ACCURACY,
@@ -21,6 +22,10 @@ __all__ = [
     "BlochStability",
     "Branch",
     "BranchStatus",
+    "DriftPoint",
+    "DriftResult",
+    "DriftStatus",
+    "drift_reversal",
     "EckhausEdges",
     "bloch_matrices",
     "eckhaus_boundary",

@@ -1,0 +1,47 @@
+"""``saltation drift``: where a law parameter turns the ripple's drift downwind."""
+
+from __future__ import annotations
+
+import click
+
+from ._common import emit_json, json_option, quiet_option
+
+
+def _law_option(f):
+    from ..models import LAWS
+
+    return click.option(
+        "--law", "law", type=click.Choice(sorted(LAWS)), required=True, help="The saltation law (`saltation laws`)."
+    )(f)
+
+
+@click.command()
+@_law_option
+@click.option("--param", "params", multiple=True, metavar="KEY=VALUE", help="Other parameters of the law (repeatable).")
+@click.option("--vary", "vary", required=True, help="The law parameter to continue in.")
+@click.option("--range", "value_range", type=(float, float), required=True, metavar="A B", help="Parameter range.")
+@click.option("--J", "J", type=click.FloatRange(min=0.0, min_open=True), required=True, help="Flux J (> 0).")
+@click.option("--k", "k", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Wave number (1/L0).")
+@click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
+@click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
+@json_option
+@quiet_option
+def drift(law, params, vary, value_range, J, k, n_points, no_eckhaus, as_json, quiet) -> None:
+    """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
+    from ..travelling import drift_reversal
+    from ._common import resolve_law
+
+    base = resolve_law(law, law, params)
+    result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, eckhaus=not no_eckhaus)
+    if as_json:
+        emit_json(result.to_dict())
+        return
+    click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {result.message}")
+    if result.linear_reversal is not None:
+        click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")
+    click.echo(f"  {vary:>12s} {'a1':>10s} {'v':>11s} {'v_linear':>11s} {'Eckhaus band':>21s}")
+    for p in result.points:
+        band = f"[{p.eckhaus_low:.4f}, {p.eckhaus_high:.4f}]"
+        click.echo(
+            f"  {p.value:12.6g} {p.a1:10.5g} {p.phase_velocity:11.5g} {p.linear_phase_velocity:11.5g} {band:>21s}"
+        )

@@ -1,0 +1,58 @@
+"""Drift reversal by continuation in a law parameter, against time integration and exact identities."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from saltation.cli import main
+from saltation.models import LAWS, NishimoriOuchi, SaltationLaw
+from saltation.travelling import DriftStatus, drift_reversal, travelling_ripple
+
+CREEP = next(
+    n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and c.creep_symbol is not SaltationLaw.creep_symbol
+)
+(CREEP_PARAM,) = LAWS[CREEP].parameters
+
+
+@pytest.mark.slow
+def test_creep_bias_reversal_two_methods_and_galilean_identity():
+    result = drift_reversal(CREEP, CREEP_PARAM, (0.0, 1.5), 4.8, n_points=4, eckhaus=False)
+    assert result.status == DriftStatus.REVERSAL
+    # branch continuation and bisection-safeguarded root finding on time integration
+    assert abs(result.reversal - result.reversal_simulation) <= 1e-6
+    # exact: the bias shifts v by itself, so the reversal is at -v of the NO ripple
+    ref = travelling_ripple(NishimoriOuchi(4.8), result.k, n_modes=32)
+    assert result.reversal == pytest.approx(-ref.phase_velocity, abs=1e-8)
+    assert result.linear_reversal is not None and result.linear_reversal > 0
+    d = result.to_dict()
+    assert {"parameter", "reversal", "linear_reversal", "points"} <= set(d)
+
+
+def test_no_reversal_reports_null_and_direction():
+    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and not c.deterministic)
+    (key,) = LAWS[name].parameters
+    result = drift_reversal(name, key, (0.0, 0.2), 4.8, n_points=3, eckhaus=False, simulation_check=False)
+    assert result.status == DriftStatus.NO_REVERSAL and result.reversal is None
+    assert all(p.phase_velocity < 0 for p in result.points)
+    assert "upwind" in result.message
+
+
+def test_cli_drift_json(capsys):
+    code = main(
+        ["drift", "--law", CREEP, "--vary", CREEP_PARAM, "--range", "0", "0.4", "--J", "4.8", "--points", "2",
+         "--json"]
+    )  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["parameter"] == CREEP_PARAM and data["reversal"] is None
+    assert len(data["points"]) == 2 and np.isfinite(data["points"][0]["eckhaus_low"])
+
+
+def test_cli_drift_bad_parameter_exits_2(capsys):
+    code = main(["drift", "--law", CREEP, "--vary", "nonsense", "--range", "0", "1", "--J", "4.8"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "nonsense" in err
