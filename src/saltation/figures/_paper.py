@@ -60,26 +60,25 @@ def _series_of(name: str) -> Callable[[Any, float, np.ndarray], np.ndarray]:
     return f
 
 
-#: quantity -> (dataset key, curve from the series, scale of data, y label, title, equations NO / symmetric)
-QUANTITIES: dict[str, tuple[str, Callable, float, str, str, tuple[str, str]]] = {
-    "amplitude": ("a1", _amplitude, 1.0, "εM = a₁  [L0/b]", "steady amplitude", ("38", "49")),
+#: quantity -> (dataset key, curve from the series, scale of data, y label, title); the equation
+#: numbers of the curves come from the law (``SaltationModel.series_equations``).
+QUANTITIES: dict[str, tuple[str, Callable, float, str, str]] = {
+    "amplitude": ("a1", _amplitude, 1.0, "εM = a₁  [L0/b]", "steady amplitude"),
     "phase_velocity": (
         "phase_velocity",
         _series_of("phase_velocity"),
         1.0,
         "phase velocity v_ph  [D/L0]",
         "propagation speed",
-        ("39", "50"),
     ),
-    "r2": ("r2", _series_of("r2"), 1.0, "R₂ = M₂/M²", "second harmonic", ("41", "52")),
-    "r3": ("r3", _series_of("r3"), 1.0, "R₃ = M₃/M³", "third harmonic", ("42", "53")),
+    "r2": ("r2", _series_of("r2"), 1.0, "R₂ = M₂/M²", "second harmonic"),
+    "r3": ("r3", _series_of("r3"), 1.0, "R₃ = M₃/M³", "third harmonic"),
     "theta2": (
         "theta2",
         _series_of("theta2_over_pi"),
         1.0 / np.pi,
         "θ₂/π",
         "phase of the second harmonic",
-        ("41", "52"),
     ),
     "theta3": (
         "theta3",
@@ -87,7 +86,6 @@ QUANTITIES: dict[str, tuple[str, Callable, float, str, str, tuple[str, str]]] = 
         1.0 / np.pi,
         "θ₃/π",
         "phase of the third harmonic",
-        ("42", "53"),
     ),
 }
 
@@ -133,7 +131,7 @@ def plot_sweep_quantity(
     """
     if quantity not in QUANTITIES:
         raise ValueError(f"quantity must be one of {', '.join(map(repr, QUANTITIES))}; got {quantity!r}")
-    key, curve, scale, ylabel, title, eqs = QUANTITIES[quantity]
+    key, curve, scale, ylabel, title = QUANTITIES[quantity]
     ax = axes_or_new(ax)
     sub = ds.sel(model=model)
     phase = quantity.startswith("theta")
@@ -160,8 +158,9 @@ def plot_sweep_quantity(
             ax.plot(k_pts, y, color=colour, label=f"J = {J:g}  {word}", **style)
     ax.set_xlabel("wave number k  [1/L0]")
     ax.set_ylabel(ylabel)
-    eq = eqs[0] if model == "no" else eqs[1]
-    ax.set_title(f"{_full_name(model)}: {title} (curves: eq. {eq})", fontsize="medium")
+    eq = MODELS[model].series_equations.get(key) if model in MODELS else None
+    where = f" (curves: eq. {eq})" if eq else ""
+    ax.set_title(f"{_full_name(model)}: {title}{where}", fontsize="medium")
     _legend(ax, fluxes, bool(curves), shared)
     return ax
 

@@ -115,6 +115,9 @@ class SaltationModel(ABC):
     label: ClassVar[str] = ""
     #: True if adding a constant to h leaves the dynamics unchanged.
     height_shift_invariant: ClassVar[bool] = False
+    #: Where the paper prints this relation's weakly nonlinear expansion of each
+    #: diagnostic (``a1``, ``phase_velocity``, ``r2``, ``r3``, ``theta2``, ``theta3``), for captions.
+    series_equations: ClassVar[dict[str, str]] = {}
     #: True if the landing points solve an equation (then a ``guess`` warm-starts it).
     implicit_landing: ClassVar[bool] = False
 

@@ -33,6 +33,14 @@ class NishimoriOuchi(SaltationModel):
     name: ClassVar[str] = "no"
     label: ClassVar[str] = "Nishimori–Ouchi"
     height_shift_invariant: ClassVar[bool] = False
+    series_equations: ClassVar[dict[str, str]] = {
+        "a1": "38",
+        "phase_velocity": "39",
+        "r2": "41",
+        "theta2": "41",
+        "r3": "42",
+        "theta3": "42",
+    }
 
     def saltation_symbol(self, k: np.ndarray) -> np.ndarray:
         # Linearised gain of x = xi + 1 + h(xi): -ik e^{-ik} h_k.

@@ -76,6 +76,14 @@ class Symmetric(SaltationModel):
     name: ClassVar[str] = "symmetric"
     label: ClassVar[str] = "symmetric"
     height_shift_invariant: ClassVar[bool] = True
+    series_equations: ClassVar[dict[str, str]] = {
+        "a1": "49",
+        "phase_velocity": "50",
+        "r2": "52",
+        "theta2": "52",
+        "r3": "53",
+        "theta3": "53",
+    }
     implicit_landing: ClassVar[bool] = True
 
     def __post_init__(self) -> None:

@@ -434,43 +434,10 @@ def _continue_fixed(
 ) -> Branch:
     """Follow a ripple family by pseudo-arclength continuation at a fixed resolution.
 
-    Parameters
-    ----------
-    model : SaltationModel or name
-        Saltation relation (its J is the fixed flux of a k-continuation unless ``J`` is given).
-    parameter : {"k", "J"}
-        Continue in the wave number at fixed J, or in the flux at fixed ``k``.
-    J, k : float, optional
-        The fixed flux (``parameter="k"``) or the fixed wave number (``parameter="J"``, required).
-    start : float, optional
-        First parameter value; by default just inside the neutral curve
-        (``START_OFFSET`` of the band in k, or of J_n(k) in J).
-    stop : float, optional
-        User limit of the parameter: by default the upper edge of the band in k,
-        or 2 J_n(k) in J.
-    n_points : int
-        Most points on the branch.
-    step, max_step : float, optional
-        First and largest arclength step (default: 1/40 and 1/20 of abs(stop - start)).
-    n_modes : int
-        Fourier coefficients per ripple.
-    mean_height : float
-        Mean height (the band edges assume 0).
-    stability : bool
-        Compute the Floquet–Bloch stability of every point.
-    n_mu : int
-        Bloch wave numbers per stability computation (no refinement along a branch).
-    n_bloch_modes : int
-        Bloch modes per sign (see :func:`bloch_stability`); use n_modes - 1 for the full operator.
-    tol : float
-        Newton tolerance of each corrector.
-    progress : bool
-        Show a tqdm progress bar.
-
-    Returns
-    -------
-    Branch
-        Stops cleanly on KeyboardInterrupt, keeping the finished points.
+    The parameters are those of :func:`continue_branch`, with ``n_modes`` required,
+    ``tol`` the Newton tolerance of each corrector, and ``first`` (optional) the
+    first point already solved at ``n_modes``. Stops cleanly on KeyboardInterrupt,
+    keeping the finished points.
     """
     parameter = check_choice("parameter", parameter, PARAMETERS)
     if not isinstance(model, SaltationModel):
