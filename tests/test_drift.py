@@ -34,10 +34,13 @@ def test_creep_bias_reversal_two_methods_and_galilean_identity():
 def test_no_reversal_reports_null_and_direction():
     name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and not c.deterministic)
     (key,) = LAWS[name].parameters
-    result = drift_reversal(name, key, (0.0, 0.2), 4.8, n_points=3, eckhaus=False, simulation_check=False)
+    result = drift_reversal(name, key, (0.0, 0.004), 4.8, n_points=3, eckhaus=False, simulation_check=False)
     assert result.status == DriftStatus.NO_REVERSAL and result.reversal is None
     assert all(p.phase_velocity < 0 for p in result.points)
     assert "upwind" in result.message
+    # the hop spread raises the onset: the branch ends where the ripple vanishes
+    ended = drift_reversal(name, key, (0.0, 0.05), 4.8, n_points=8, eckhaus=False, simulation_check=False)
+    assert ended.status == DriftStatus.BRANCH_ENDED and ended.reversal is None and len(ended.points) < 8
 
 
 def test_cli_drift_json(capsys):

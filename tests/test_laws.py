@@ -248,3 +248,24 @@ def test_cli_bad_law_parameters_exit_2_before_work(capsys):
     assert code == 2 and "KEY=VALUE" in err
     code, _, err = run(capsys, "linear", "--model", "no", "--param", f"{key}=1")
     assert code == 2 and key in err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ALL)
+def test_weakly_nonlinear_theory_deviates_at_the_next_order(name):
+    from saltation.weakly_nonlinear import ripple_prediction
+
+    law = strong(name)
+    cp = lin.critical_point(law)
+    dev_a, dev_v = [], []
+    for eps2 in (0.02, 0.01, 0.005):
+        model = law.with_flux(cp.J_c * (1 + eps2))
+        p = ripple_prediction(model, cp.k_c)
+        r = travelling_ripple(model, cp.k_c, n_modes=32)
+        dev_a.append(abs(r.a1 - p.a1))
+        dev_v.append(abs(r.phase_velocity - p.phase_velocity))
+    # the same power of eps at each halving of eps^2: the ratios of successive deviations agree
+    for dev in (dev_a, dev_v):
+        ratios = [dev[0] / dev[1], dev[1] / dev[2]]
+        assert ratios[0] > 1.9 and ratios[1] > 1.9  # at least O(eps^2) beyond the prediction
+        assert ratios[0] == pytest.approx(ratios[1], rel=0.1)

@@ -36,6 +36,8 @@ __all__ = ["DriftPoint", "DriftResult", "DriftStatus", "drift_reversal"]
 
 #: Relative tolerance of the reversal located on the branch and by bisection.
 REVERSAL_XTOL = 1e-9
+#: A continued ripple below this amplitude (L0/b) is the flat bed: the branch has ended.
+MIN_AMPLITUDE = 1e-6
 #: Modes of the continued ripples (fixed along the branch).
 DRIFT_MODES = 32
 
@@ -171,6 +173,17 @@ def drift_reversal(
             if guess is None:
                 raise
             status, ended = DriftStatus.BRANCH_ENDED, f"the ripple ceased to exist near {vary} = {value:.6g}: {exc}"
+            break
+        if ripple.a1 < MIN_AMPLITUDE:
+            # Newton fell onto the flat bed: below onset at this parameter, the ripple is gone.
+            if guess is None:
+                raise TravellingRippleError(
+                    f"drift_reversal: no ripple at {vary} = {value:.6g}, J = {J:g}, k = {kk:.6g} "
+                    f"(a1 = {ripple.a1:.2g}); "
+                    "raise --J or choose --range where the flat bed is unstable"
+                )
+            status = DriftStatus.BRANCH_ENDED
+            ended = f"the ripple ceased to exist (a1 -> 0) between {vary} = {points[-1].value:.6g} and {value:.6g}"
             break
         guess = ripple
         k_fast, v_lin = _fastest(model)
