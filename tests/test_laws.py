@@ -74,6 +74,14 @@ def test_check_law_symbol_sensitivities_mass(name):
     assert result.symbol_error <= 1e-8 and result.mass_error <= 1e-12
 
 
+@pytest.mark.parametrize("name", GENERAL)
+def test_check_law_passes_at_the_ends_of_every_range(name):
+    for key, p in LAWS[name].parameters.items():
+        for value in (p.min, p.max):
+            result = check_law(get_law(name, 4.8, **{key: value}))
+            assert result.passed, result.message
+
+
 def test_check_law_fails_a_wrong_symbol():
     @dataclasses.dataclass(frozen=True)
     class Wrong(NishimoriOuchi):

@@ -30,14 +30,18 @@ from .linear import (
     unstable_bands,
 )
 from .models import (
+    LAWS,
     MODELS,
     FlatBedRescaling,
     LandingPointError,
     NishimoriOuchi,
     PhysicalParameters,
+    SaltationLaw,
     SaltationModel,
     Symmetric,
+    check_law,
     flat_bed_rescaling,
+    get_law,
     get_model,
 )
 
@@ -47,7 +51,11 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
 __all__ = [
+    "LAWS",
     "MODELS",
+    "SaltationLaw",
+    "check_law",
+    "get_law",
     "CriticalPoint",
     "FlatBedRescaling",
     "LandingPointError",

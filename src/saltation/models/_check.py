@@ -16,7 +16,7 @@ __all__ = ["LawCheck", "check_law"]
 
 #: Default tolerance of the symbol check (relative to max |L(k)|).
 SYMBOL_TOL = 1e-8
-#: Default tolerance of the sensitivity check (relative, central differences with step 1e-5).
+#: Default tolerance of the sensitivity check (relative, fourth-order central differences with step 1e-4).
 SENSITIVITY_TOL = 1e-6
 #: Default tolerance of mass conservation (absolute, on d/dt of the mean).
 MASS_TOL = 1e-12
@@ -106,11 +106,14 @@ def check_law(
     length = 2.0 * np.pi / k
     kappa = wavenumbers(n_modes, length)
     # Symbol: (rhs(eps e_m) - rhs(-eps e_m)) / 2 eps, fourth order, per mode (real direction Re c_m).
-    eps = 1e-4
+    # Step 1e-4 / kappa_m: the perturbation's slope stays ~1e-4 whatever the mode, so the truncation
+    # (slope x law's slope factor)^4 stays below 1e-10 even for strongly slope-sensitive laws
+    # (shadowing at 5 degrees), and the round-off ~1e-16 kappa_m |f| / 1e-4 below 1e-10.
     symbol_err = 0.0
     lin = np.asarray(law.linear_symbol(kappa[1:]))
     scale = float(np.max(np.abs(lin)))
     for m in range(1, n_modes):
+        eps = 1e-4 / kappa[m]
 
         def f(t: float, m: int = m) -> complex:
             c = np.zeros(n_modes, complex)
@@ -119,7 +122,10 @@ def check_law(
 
         d = (8 * (f(eps) - f(-eps)) - (f(2 * eps) - f(-2 * eps))) / (12 * eps)
         symbol_err = max(symbol_err, abs(d - lin[m - 1]) / scale)
-    c = _test_profile(length, n_modes, amplitude, seed)
+    # The bed's amplitude over the law's slope factor max |S(k)|/k, so that no landing map folds
+    # (shadowing at 5 degrees has 1 + cot(theta) h' -> 0 on a bed 12 times gentler than NO's).
+    slope_factor = 1.0 + float(np.max(np.abs(lin) / kappa[1:]))
+    c = _test_profile(length, n_modes, amplitude / slope_factor, seed)
     # Before the solvers' exact m = 0 clamp: the pushforward's mean against the takeoff's.
     loss = law.loss_coefficients(c, length)[0] if isinstance(law, SaltationLaw) else law.J
     mass = abs(complex(law.gain_coefficients(c, length)[0]) - loss)
@@ -150,14 +156,15 @@ def _sensitivity_error(law: SaltationLaw, c: np.ndarray, length: float, seed: in
     predicted = co.a * dprof(xi) + co.a1 * dprof(xi, 1) + co.b * dprof(landing) + co.b1 * dprof(landing, 1)
     n0, n1 = law.takeoff_coefficients(xi, prof(xi), prof)
     predicted_rate = n0 * dprof(xi) + n1 * dprof(xi, 1)
-    h = 1e-5
+    h = 1e-4
 
     def at(t: float) -> tuple[np.ndarray, np.ndarray]:
         p = PeriodicProfile(c + t * dc, length)
         return law.landing_points(xi, p(xi), p), law.takeoff_rate(xi, p(xi), p)
 
-    (t_plus, n_plus), (t_minus, n_minus) = at(h), at(-h)
-    fd_t = (t_plus - t_minus) / (2 * h)
-    fd_n = (n_plus - n_minus) / (2 * h)
+    # fourth-order central differences
+    (t1, n1p), (t_1, n_1), (t2, n2), (t_2, n_2) = at(h), at(-h), at(2 * h), at(-2 * h)
+    fd_t = (8 * (t1 - t_1) - (t2 - t_2)) / (12 * h)
+    fd_n = (8 * (n1p - n_1) - (n2 - n_2)) / (12 * h)
     scale = max(float(np.max(np.abs(fd_t))), 1.0)
     return max(float(np.max(np.abs(fd_t - predicted))), float(np.max(np.abs(fd_n - predicted_rate)))) / scale
