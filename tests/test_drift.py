@@ -59,3 +59,15 @@ def test_cli_drift_bad_parameter_exits_2(capsys):
     code = main(["drift", "--law", CREEP, "--vary", "nonsense", "--range", "0", "1", "--J", "4.8"])
     _, err = capsys.readouterr()
     assert code == 2 and "nonsense" in err
+
+
+def test_cli_drift_plot_and_text(capsys, tmp_path):
+    path = tmp_path / "drift.png"
+    args = ["drift", "--law", CREEP, "--vary", CREEP_PARAM, "--range", "0", "1", "--J", "4.8", "--points", "3"]
+    code = main([*args, "--no-eckhaus", "--plot", str(path)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert path.stat().st_size > 0 and "reverses" in out and "wrote" in out
+    code = main([*args, "--plot", str(tmp_path / "drift.txt")])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--plot" in err

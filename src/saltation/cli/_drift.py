@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from ._common import emit_json, json_option, quiet_option
+from ._common import check_outputs, emit_json, json_option, note, overwrite_option, plot_option, quiet_option
 
 
 def _law_option(f):
@@ -24,18 +24,31 @@ def _law_option(f):
 @click.option("--k", "k", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Wave number (1/L0).")
 @click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
+@plot_option("Figure of v against the parameter (format from the suffix).")
+@overwrite_option
 @json_option
 @quiet_option
-def drift(law, params, vary, value_range, J, k, n_points, no_eckhaus, as_json, quiet) -> None:
+def drift(law, params, vary, value_range, J, k, n_points, no_eckhaus, plot, overwrite, as_json, quiet) -> None:
     """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
     from ..travelling import drift_reversal
     from ._common import resolve_law
 
+    check_outputs(kind="drift", overwrite=overwrite, plot=plot)
     base = resolve_law(law, law, params)
     result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, eckhaus=not no_eckhaus)
+    data = result.to_dict()
+    if plot is not None:
+        from ..figures import new_figure, plot_drift, save_figure
+
+        fig, axes = new_figure()
+        plot_drift(result, ax=axes[0, 0])
+        save_figure(fig, plot)
+        data["plot"] = plot
     if as_json:
-        emit_json(result.to_dict())
+        emit_json(data)
         return
+    if plot is not None:
+        note(f"wrote {plot}", quiet)
     click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {result.message}")
     if result.linear_reversal is not None:
         click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")

@@ -7,6 +7,7 @@ pyplot, so no global figure registry fills up in long sweeps or tests.
 from __future__ import annotations
 
 from ._common import new_figure, save_figure
+from ._drift import plot_drift
 from ._paper import (
     figure6,
     jk_diagram,
@@ -28,6 +29,7 @@ from ._travelling import branch_figure, plot_branch_profiles, plot_eckhaus_diagr
 
 __all__ = [
     "new_figure",
+    "plot_drift",
     "plot_final_profile",
     "plot_growth_rate",
     "plot_kymograph",

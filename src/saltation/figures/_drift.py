@@ -1,0 +1,38 @@
+"""Figure of the drift against a law parameter (:func:`saltation.travelling.drift_reversal`)."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from ._common import axes_or_new
+
+__all__ = ["plot_drift"]
+
+
+def plot_drift(result, ax: Axes | None = None) -> Axes:
+    """Phase velocity (units D/L0, > 0 downwind) against the law parameter.
+
+    Points: travelling ripples of finite amplitude on the continued branch;
+    line: linear phase velocity of the fastest-growing mode (onset theory,
+    [KBH eq. 14]); vertical lines: the reversals located by the branch and by
+    the linear theory.
+    """
+    ax = axes_or_new(ax)
+    x = np.array([p.value for p in result.points])
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.plot(x, [p.linear_phase_velocity for p in result.points], "-", color="C1", label="onset (linear, fastest mode)")
+    ax.plot(
+        x, [p.phase_velocity for p in result.points], "o", color="C0", label=f"travelling ripple, k = {result.k:.4g}"
+    )
+    if result.reversal is not None:
+        ax.axvline(result.reversal, color="C0", ls="--", lw=0.8, label=f"reversal {result.reversal:.6g}")
+    if result.linear_reversal is not None:
+        ax.axvline(
+            result.linear_reversal, color="C1", ls=":", lw=0.8, label=f"linear reversal {result.linear_reversal:.6g}"
+        )
+    ax.set_xlabel(result.parameter)
+    ax.set_ylabel("phase velocity v (D/L0; > 0 downwind)")
+    ax.set_title(f"{result.law}, J = {result.J:g}")
+    ax.legend(fontsize="small")
+    return ax
