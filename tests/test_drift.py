@@ -71,3 +71,29 @@ def test_cli_drift_plot_and_text(capsys, tmp_path):
     code = main([*args, "--plot", str(tmp_path / "drift.txt")])
     _, err = capsys.readouterr()
     assert code == 2 and "--plot" in err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if issubclass(c, SaltationLaw)))
+def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
+    # At J = 6.0 the NO ripple of the fastest mode drifts downwind (v = +0.149); within 2 % of its
+    # range around zero strength each law of the Discussion reverses it, and the branch and the time
+    # integrations locate the reversal to 1e-6.
+    ((key, p),) = LAWS[name].parameters.items()
+    width = 0.02 * (p.max - p.min)
+    lo, hi = max(p.min, p.default - width), min(p.max, p.default + width)
+    result = drift_reversal(name, key, (lo, hi), 6.0, n_points=3, eckhaus=False)
+    assert result.status == DriftStatus.REVERSAL, result.message
+    assert abs(result.reversal - result.reversal_simulation) <= 1e-6 * max(1.0, abs(result.reversal))
+
+
+@pytest.mark.slow
+def test_nishimori_ouchi_ripple_drifts_downwind_far_above_onset():
+    from saltation.simulation import simulate
+
+    law = NishimoriOuchi(6.0)
+    result = drift_reversal(CREEP, CREEP_PARAM, (0.0, 0.1), 6.0, n_points=2, eckhaus=False, simulation_check=False)
+    k = result.k
+    run = simulate(law, k, n_modes=64)
+    assert run.diagnostics["phase_velocity"] > 0.1  # downwind, by time integration
+    assert result.points[0].linear_phase_velocity < 0  # although the linear mode drifts upwind

@@ -23,19 +23,20 @@ def _law_option(f):
 @click.option("--J", "J", type=click.FloatRange(min=0.0, min_open=True), required=True, help="Flux J (> 0).")
 @click.option("--k", "k", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Wave number (1/L0).")
 @click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
+@click.option("--modes", "n_modes", type=click.IntRange(min=3), default=64, show_default=True, help="Fourier modes.")
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
 @plot_option("Figure of v against the parameter (format from the suffix).")
 @overwrite_option
 @json_option
 @quiet_option
-def drift(law, params, vary, value_range, J, k, n_points, no_eckhaus, plot, overwrite, as_json, quiet) -> None:
+def drift(law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, plot, overwrite, as_json, quiet) -> None:
     """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
     from ..travelling import drift_reversal
     from ._common import resolve_law
 
     check_outputs(kind="drift", overwrite=overwrite, plot=plot)
     base = resolve_law(law, law, params)
-    result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, eckhaus=not no_eckhaus)
+    result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, eckhaus=not no_eckhaus)
     data = result.to_dict()
     if plot is not None:
         from ..figures import new_figure, plot_drift, save_figure

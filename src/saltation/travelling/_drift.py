@@ -38,8 +38,10 @@ __all__ = ["DriftPoint", "DriftResult", "DriftStatus", "drift_reversal"]
 REVERSAL_XTOL = 1e-9
 #: A continued ripple below this amplitude (L0/b) is the flat bed: the branch has ended.
 MIN_AMPLITUDE = 1e-6
-#: Modes of the continued ripples (fixed along the branch).
-DRIFT_MODES = 32
+#: Modes of the continued ripples (fixed along the branch). At J = 6 (30 % above onset) 32 modes
+#: leave the simulated and Newton phase velocities 3e-7 apart (both under-resolved, estimated
+#: error 1e-4); 64 modes bring them within 1e-9.
+DRIFT_MODES = 64
 
 
 class DriftStatus(enum.IntEnum):
