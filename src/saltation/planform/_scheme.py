@@ -23,7 +23,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from ..models import LandingPointError, SaltationModel
-from ..simulation import SpectralOptions, phi_functions
+from ..simulation import SpectralOptions, doubling_error, phi_functions, step_factor
 from ._gain import PlanformGain
 from ._layout import nyquist_row, x_wavenumbers, y_wavenumbers
 
@@ -228,22 +228,9 @@ class PlanformETDRK4:
             if dt <= 0:
                 return
             trial = self._trial(d, Nd, Lf, dt)
-            if trial is None:
-                err = math.inf
-            else:
-                full, two = trial
-                # The 1D controller: error against the state (rtol) or its change over the step (change_tol).
-                scale = opts.atol + max(
-                    opts.rtol * float(np.max(np.abs(two[1:]), initial=0.0)), opts.change_tol * dt * speed
-                )
-                err = float(np.max(np.abs(two[1:] - full[1:]), initial=0.0)) / (2.0**ORDER - 1.0) / scale
-            if err == 0:
-                factor = opts.max_factor
-            elif math.isfinite(err):
-                factor = opts.safety * err ** (-1.0 / (ORDER + 1.0))
-            else:
-                factor = opts.min_factor
-            factor = min(opts.max_factor, max(opts.min_factor, factor))
+            # The 1D controller, shared: error against the state (rtol) or its change over the step.
+            err = math.inf if trial is None else doubling_error(trial[0], trial[1], speed, dt, ORDER, opts)
+            factor = step_factor(err, ORDER, opts)
             if err <= 1.0 and trial is not None:
                 self._dt = max(dt * factor, self._dt) if dt < self._dt else dt * factor
                 self._state = (t + dt, steps + 1, trial[1], X + s * dt, s)

@@ -21,9 +21,11 @@ from ._schemes import (
     Scheme,
     SpectralETDRK4,
     StepSizeError,
+    doubling_error,
     etdrk4_coefficients,
     get_method,
     phi_functions,
+    step_factor,
 )
 from ._steady import SteadyStateDetector
 from ._verify import SteadyCheck, check_steady, dominant_mode
@@ -46,6 +48,8 @@ __all__ = [
     "SteadyCheck",
     "check_steady",
     "dominant_mode",
+    "doubling_error",
+    "step_factor",
     "etdrk4_coefficients",
     "get_method",
     "initial_coefficients",

@@ -34,9 +34,11 @@ __all__ = [
     "SpectralETDRK4",
     "PaperFTCS",
     "StepSizeError",
+    "doubling_error",
     "get_method",
     "etdrk4_coefficients",
     "phi_functions",
+    "step_factor",
 ]
 
 #: |L dt| below which the phi-functions come from a contour integral instead of
@@ -141,6 +143,40 @@ def _contour_means(
     kernel = t[None, :] / (t[None, :] - z[where][:, None])
     for out, value in zip(outs, closed(t), strict=True):
         out[where] = (value[None, :] * kernel).mean(axis=1)
+
+
+def doubling_error(full: np.ndarray, two: np.ndarray, speed: float, dt: float, order: int, options) -> float:
+    """Local error of a step by step doubling, in units of the tolerance (accept if <= 1).
+
+    ``full`` is one step of ``dt``, ``two`` two steps of ``dt/2`` (modes ``m >= 1``
+    along the last axis; the mean is exact). Two half steps of an order-p scheme
+    err by about ``|two - full| / (2^p - 1)``. Errors are measured against the
+    state (``rtol``) or against the change of the state over the step
+    (``change_tol * dt * speed``, ``speed`` the largest rate of change): the
+    transient need not be resolved to ``rtol``, because a travelling ripple is a
+    fixed point of ETDRK4 in its co-moving frame for every dt, so the steady state
+    is exact however it is approached; the second tolerance shrinks with the
+    distance from it, which keeps the approach free of step noise.
+    """
+    scale = options.atol + max(
+        options.rtol * float(np.max(np.abs(two[..., 1:]), initial=0.0)), options.change_tol * dt * speed
+    )
+    return float(np.max(np.abs(two[..., 1:] - full[..., 1:]), initial=0.0)) / (2.0**order - 1.0) / scale
+
+
+def step_factor(err: float, order: int, options) -> float:
+    """Factor on the step after a trial with :func:`doubling_error` ``err`` (``inf``: a stage failed).
+
+    ``safety * err**(-1/(p+1))`` (the error scales as ``dt^(p+1)``), clipped to
+    ``[min_factor, max_factor]``; a failed stage shrinks the step by ``min_factor``.
+    """
+    if err == 0:
+        factor = options.max_factor
+    elif math.isfinite(err):
+        factor = options.safety * err ** (-1.0 / (order + 1.0))
+    else:
+        factor = options.min_factor
+    return min(options.max_factor, max(options.min_factor, factor))
 
 
 class Scheme(ABC):
@@ -363,29 +399,8 @@ class SpectralETDRK4(Scheme):
             if dt <= 0:
                 return
             trial = self._trial(d, Nd, Lf, dt)
-            if trial is None:
-                err = math.inf
-            else:
-                full, two = trial
-                # Errors are measured against the state (rtol) or against the change of
-                # the state over the step (change_tol): the transient need not be
-                # resolved to rtol, because a travelling ripple is a fixed point of
-                # ETDRK4 in its co-moving frame for every dt, so the steady state is
-                # exact however it is approached; the second tolerance shrinks with
-                # the distance from it, which keeps the approach free of step noise.
-                scale = opts.atol + max(
-                    opts.rtol * float(np.max(np.abs(two[1:]), initial=0.0)), opts.change_tol * dt * speed
-                )
-                # Step doubling: two half steps of an order-p scheme err by about
-                # |two - full| / (2^p - 1); the error scales as dt^(p+1).
-                err = float(np.max(np.abs(two[1:] - full[1:]), initial=0.0)) / (2.0**p - 1.0) / scale
-            if err == 0:
-                factor = opts.max_factor
-            elif math.isfinite(err):
-                factor = opts.safety * err ** (-1.0 / (p + 1.0))
-            else:
-                factor = opts.min_factor
-            factor = min(opts.max_factor, max(opts.min_factor, factor))
+            err = math.inf if trial is None else doubling_error(trial[0], trial[1], speed, dt, p, opts)
+            factor = step_factor(err, p, opts)
             if err <= 1.0:
                 assert trial is not None
                 two = trial[1]
