@@ -161,8 +161,16 @@ def test_paper_scheme_runs_or_refuses_explicitly(name):
         run = simulate(law, k, method="paper", t_end=0.02, n_modes=8, options=PaperOptions(n_sites=32))
         assert np.isfinite(run.diagnostics["a1"])
     else:
-        with pytest.raises(SaltationError, match="--method spectral"):
+        with pytest.raises(SaltationError, match="--method spectral") as info:
             simulate(law, k, method="paper", t_end=0.02, n_modes=8, options=PaperOptions(n_sites=32))
+        assert isinstance(info.value, ValueError)  # a refusal: the CLI exits 2
+
+
+def test_cli_paper_scheme_refusal_exits_2(capsys):
+    name = next(n for n in GENERAL if LAWS[n].deterministic is False)
+    code = main(["simulate", "--law", name, "--J", "6", "--k", "4.4", "--method", "paper", "--t-end", "0.01"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--method spectral" in err
 
 
 def test_slope_ejection_is_a_rescaled_nishimori_ouchi_law_drifting_downwind():

@@ -6,7 +6,15 @@ import dataclasses
 
 from .._validation import check_choice
 from ._base import LandingPointError, Profile, SaltationModel, landing_density, quadrature_size
-from ._law import LAWS, LandingCoefficients, LawParameter, SaltationLaw, register_law, weighted_landing_density
+from ._law import (
+    LAWS,
+    LandingCoefficients,
+    LawNotSupportedError,
+    LawParameter,
+    SaltationLaw,
+    register_law,
+    weighted_landing_density,
+)
 from ._nishimori_ouchi import NishimoriOuchi
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
@@ -111,6 +119,7 @@ __all__ = [
     "GammaHops",
     "LandingCoefficients",
     "LawCheck",
+    "LawNotSupportedError",
     "LawParameter",
     "SaltationLaw",
     "Shadowing",

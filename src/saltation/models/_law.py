@@ -54,11 +54,17 @@ from ._base import NUFFT_EPS, NUFFT_MIN_MODES, Profile, SaltationModel
 __all__ = [
     "LAWS",
     "LandingCoefficients",
+    "LawNotSupportedError",
     "LawParameter",
     "SaltationLaw",
     "register_law",
     "weighted_landing_density",
 ]
+
+
+class LawNotSupportedError(SaltationError, ValueError):
+    """A method cannot run this law (a refusal, not a numerical failure: the CLI exits 2)."""
+
 
 #: Largest wave number (1/L0) sampled by :meth:`SaltationLaw.unstable_wavenumber_bound`.
 BOUND_SAMPLE_KMAX = 200.0
@@ -343,7 +349,7 @@ class SaltationLaw(SaltationModel):
         """The site rule of the paper's scheme: this law's landing points, or an explicit refusal."""
         refusal = self.paper_scheme_refusal
         if refusal is not None:
-            raise SaltationError(refusal)
+            raise LawNotSupportedError(refusal)
         base = getattr(super(), "paper_takeoff_rule", None)
         if base is None:  # pragma: no cover - the scheme asks for the rule only where the base class has it
             raise SaltationError(self.paper_scheme_refusal or "the paper's scheme has no site rule")
