@@ -285,3 +285,22 @@ def test_weakly_nonlinear_theory_deviates_at_the_next_order(name):
         ratios = [dev[0] / dev[1], dev[1] / dev[2]]
         assert ratios[0] > 1.9 and ratios[1] > 1.9  # at least O(eps^2) beyond the prediction
         assert ratios[0] == pytest.approx(ratios[1], rel=0.1)
+
+
+def test_sweep_grid_takes_laws_with_parameters(tmp_path):
+    from saltation.sweeps import SweepGrid, run_sweep
+
+    name = GENERAL[0]
+    ((key, spec),) = LAWS[name].parameters.items()
+    value = spec.default + 0.1 * ((spec.max if spec.max > spec.default else spec.min) - spec.default)
+    entry = f"{name}:{key}={value!r}"
+    law = get_law(name, 1.0, **{key: value})
+    J = 1.04 * lin.critical_point(law).J_c
+    grid = SweepGrid(models=(entry, "no"), J=(J,), band_fractions=(0.5,))
+    ds = run_sweep(grid, tmp_path, workers=1, progress=False).dataset
+    band = max(lin.unstable_bands(law.with_flux(J)), key=lambda b: b.sigma_max)
+    k = 0.5 * (band.k_low + band.k_high)
+    got = ds.sel(model=entry, J=J).linear_phase_velocity.values
+    np.testing.assert_allclose(got, lin.phase_velocity(law.with_flux(J), k), rtol=1e-13)
+    with pytest.raises(ValueError, match=key):
+        SweepGrid(models=(f"{name}:{key}=1e9",), J=(J,), band_fractions=(0.5,))

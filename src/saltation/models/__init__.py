@@ -90,6 +90,21 @@ def get_law(law: str | type[SaltationModel] | SaltationModel, J: float, **params
     return cls(J=J, **params)
 
 
+def parse_law_spec(spec: str) -> tuple[str, dict[str, float]]:
+    """A law spec ``"name"`` or ``"name:key=value,key=value"`` (the sweep grid's model entries) as (name, params)."""
+    name, _, rest = str(spec).partition(":")
+    params: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in rest.split(","))):
+        key, sep, value = item.partition("=")
+        try:
+            params[key.strip()] = float(value) if sep else float("nan")
+        except ValueError:
+            raise ValueError(f"model spec {spec!r}: {key.strip()} must be a number, got {value!r}") from None
+        if not sep:
+            raise ValueError(f"model spec {spec!r}: expected KEY=VALUE after the colon, got {item!r}")
+    return name, params
+
+
 def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | None = None) -> SaltationModel:
     """A model instance from a registry name, a class or an instance.
 
@@ -97,19 +112,22 @@ def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | Non
     ----------
     model : str, SaltationModel subclass or instance
         ``"no"`` (Nishimori–Ouchi), ``"symmetric"`` or any other registered law
-        (:data:`LAWS`, at its default parameters), a model class, or a model.
+        (:data:`LAWS`), optionally with parameters as ``"name:key=value,..."``
+        (:func:`parse_law_spec`), a model class, or a model.
     J : float, optional
         Flux; required unless ``model`` is an instance (then it replaces its J).
     """
     if isinstance(model, SaltationModel):
         return model if J is None else model.with_flux(J)
+    params: dict[str, float] = {}
     if isinstance(model, type) and issubclass(model, SaltationModel):
         cls = model
     else:
-        cls = LAWS[check_choice("model", model, tuple(LAWS))]
+        name, params = parse_law_spec(model) if isinstance(model, str) else (model, {})
+        cls = LAWS[check_choice("model", name, tuple(LAWS))]
     if J is None:
         raise TypeError("J is required when model is given by name or class")
-    return cls(J=J)
+    return get_law(cls, J, **params) if params else cls(J=J)
 
 
 __all__ = [
@@ -128,6 +146,7 @@ __all__ = [
     "describe_laws",
     "get_law",
     "law_parameters",
+    "parse_law_spec",
     "register_law",
     "weighted_landing_density",
     "FlatBedRescaling",

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import linear as lin
 from .._validation import check_choice, check_finite, check_positive
-from ..models import MODELS, get_model
+from ..models import LAWS, get_law, get_model, parse_law_spec
 from ._tasks import Task, get_task
 
 __all__ = ["SweepGrid", "PointSpec"]
@@ -55,7 +55,8 @@ class SweepGrid:
     Parameters
     ----------
     models : sequence of str
-        Saltation relations by registry name (``"no"``, ``"symmetric"``).
+        Saltation laws by registry name (``"no"``, ``"symmetric"``, any law of
+        ``saltation laws``), with parameters as ``"shadowing:impact_angle=60"``.
     J : sequence of float
         Fluxes, each > 0.
     k : sequence of float, optional
@@ -90,7 +91,10 @@ class SweepGrid:
     def __post_init__(self) -> None:
         models = _as_tuple("models", self.models)
         for m in models:
-            check_choice("models", m, tuple(MODELS))
+            # a paper relation, or any registered law with parameters: "shadowing:impact_angle=60"
+            name, params = parse_law_spec(m)
+            check_choice("models", name, tuple(LAWS))
+            get_law(name, 1.0, **params)
         fluxes = tuple(check_positive("J", j) for j in _as_tuple("J", self.J))
         if (self.k is None) == (self.band_fractions is None):
             raise ValueError("give exactly one of k (wave numbers) and band_fractions (positions in the band)")
