@@ -17,6 +17,7 @@ from saltation import SaltationError
 from saltation.cli import main
 from saltation.models import (
     LAWS,
+    LandingCoefficients,
     NishimoriOuchi,
     SaltationLaw,
     Symmetric,
@@ -304,3 +305,54 @@ def test_sweep_grid_takes_laws_with_parameters(tmp_path):
     np.testing.assert_allclose(got, lin.phase_velocity(law.with_flux(J), k), rtol=1e-13)
     with pytest.raises(ValueError, match=key):
         SweepGrid(models=(f"{name}:{key}=1e9",), J=(J,), band_fractions=(0.5,))
+
+
+@dataclasses.dataclass(frozen=True)
+class _SlopeLanding(SaltationLaw):
+    """Test-only law with every slope coefficient: x = xi + 1 + h(xi) + s h'(xi) - r h'(x) (not registered)."""
+
+    s: float = 0.0
+    r: float = 0.0
+    name = "test-slope-landing"
+    label = "test slope landing"
+    slope_dependent = True
+    implicit_landing = False
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        # fixed point of x = xi + 1 + h(xi) + s h'(xi) - r h'(x), contracting for small r h''
+        x = xi + 1.0 + h_xi + self.s * profile(xi, 1)
+        base = x.copy()
+        for _ in range(60):
+            x = base - self.r * profile(x, 1)
+        return x
+
+    def landing_coefficients(self, xi, landing, profile):
+        denominator = 1.0 + self.r * profile(landing, 2)
+        return LandingCoefficients(a=1.0 / denominator, a1=self.s / denominator, b=0.0, b1=-self.r / denominator)
+
+
+def test_slope_coefficients_a1_b1_jacobian_bloch_and_check():
+    law = _SlopeLanding(J=4.8, s=0.05, r=0.03)
+    assert check_law(law).passed, check_law(law).message
+    cp = lin.critical_point(law)
+    law = law.with_flux(1.04 * cp.J_c)
+    ripple = travelling_ripple(law, cp.k_c, n_modes=16)
+    problem = ComovingProblem(law, cp.k_c, 16)
+    assert problem.general
+    c, v = ripple.coefficients, ripple.phase_velocity
+    d_c, _, _ = problem.jacobian(problem.state(c), v, law.J)
+    z = _pack(c, v, law.J)
+    # fourth-order central differences, step 1e-5 (the top modes need it: 1e-4 leaves 4e-6 truncation)
+    fd = np.zeros_like(d_c)
+
+    def res(i: int, t: float) -> np.ndarray:
+        zz = z.copy()
+        zz[i] += t
+        return problem.residual(problem.state(_unpack(zz, 0.0)[0]), v, law.J)
+
+    h = 1e-5
+    for i in range(2 * problem.M):
+        fd[:, i] = (8 * (res(i, h) - res(i, -h)) - (res(i, 2 * h) - res(i, -2 * h))) / (12 * h)
+    assert np.abs(fd - d_c).max() <= 1e-8 * np.abs(d_c).max()
+    # the two neutral Bloch eigenvalues converge to 0 spectrally (2.7e-7, 8.8e-9, 3.4e-12 at 16, 24, 32 modes)
+    assert bloch_stability(travelling_ripple(law, cp.k_c, n_modes=32)).neutral_defect < 1e-10
