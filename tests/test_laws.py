@@ -356,3 +356,26 @@ def test_slope_coefficients_a1_b1_jacobian_bloch_and_check():
     assert np.abs(fd - d_c).max() <= 1e-8 * np.abs(d_c).max()
     # the two neutral Bloch eigenvalues converge to 0 spectrally (2.7e-7, 8.8e-9, 3.4e-12 at 16, 24, 32 modes)
     assert bloch_stability(travelling_ripple(law, cp.k_c, n_modes=32)).neutral_defect < 1e-10
+
+
+@pytest.mark.parametrize("name", GENERAL)
+def test_planform_y_independent_bed_reproduces_the_1d_run(name):
+    from saltation.planform import simulate_planform
+
+    law, k = near_onset(strong(name), 1.1)
+    r1 = simulate(law, k, t_end=2.0, n_modes=16, init="sine", amplitude=0.1)
+    r2 = simulate_planform(
+        law,
+        (2 * np.pi / k, 3.0),
+        (16, 4),
+        init=r1.snapshots[0],
+        t_end=r1.t_end,
+        snapshot_times=(),
+        fundamental=(0, 1),
+        measure_defects=False,
+    )
+    c2 = r2.final_coefficients
+    scale = np.abs(r1.final_coefficients).max()
+    assert r2.steps == r1.steps
+    assert np.abs(c2[0] - r1.final_coefficients).max() <= 1e-12 * scale
+    assert np.abs(c2[1:]).max() <= 1e-14 * scale
