@@ -221,7 +221,8 @@ def simulate(
         max_modes = DEFAULT_MAX_MODES_PER_WAVELENGTH * wavelengths
     max_modes = check_integer("max_modes", max_modes, minimum=MIN_MODES_PER_WAVELENGTH * wavelengths)
     if n_modes is None:
-        if scheme_class.name == "paper" or not scheme_class.spectral:
+        if not scheme_class.spectral:
+            # A grid scheme: the coefficients its sites hold.
             n_sites = (options or scheme_class.options_class()).n_sites
             n_modes = n_sites // 2
         else:
