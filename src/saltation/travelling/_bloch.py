@@ -28,7 +28,7 @@ import numpy as np
 from scipy import optimize
 
 from .._validation import check_integer, check_positive
-from ._newton import ComovingProblem, _State
+from ._newton import ComovingProblem, LandingState
 from ._result import BlochStability, TravellingRipple
 
 __all__ = ["bloch_matrices", "bloch_stability", "mu_grid"]
@@ -62,7 +62,7 @@ class _BlochOperator:
     matrix product per mu with the phases on the takeoff grid.
     """
 
-    def __init__(self, ripple: TravellingRipple, n_bloch_modes: int, state: _State | None = None) -> None:
+    def __init__(self, ripple: TravellingRipple, n_bloch_modes: int, state: LandingState | None = None) -> None:
         problem = ComovingProblem(ripple.model, ripple.k, ripple.n_modes, ripple.n_quad or None)
         # A solver that has the ripple's landing map (a continuation) passes it in.
         s = problem.state(ripple.coefficients) if state is None else state
@@ -184,7 +184,7 @@ def bloch_stability(
     n_bloch_modes: int | None = None,
     refine: bool = True,
     growth_tol: float = GROWTH_TOL,
-    _state: _State | None = None,
+    _state: LandingState | None = None,
 ) -> BlochStability:
     """Floquet–Bloch spectrum and stability of a travelling ripple.
 

@@ -28,12 +28,12 @@ from ._newton import (
     DEFAULT_ACCURACY,
     NEWTON_TOL,
     ComovingProblem,
+    LandingState,
     TravellingRippleError,
     _pack,
     _real_rows,
     _result,
     _standard_free,
-    _State,
     _unpack,
     travelling_ripple,
 )
@@ -173,8 +173,8 @@ class _Continuation:
         self._columns = np.concatenate([self.free, [2 * self.m + 1]])
         # The last landing map: the warm start of the next one (see ComovingProblem.state).
         # Each corrector starts from the last accepted point's, not from a failed attempt's.
-        self.last_state: _State | None = None
-        self.accepted_state: _State | None = None
+        self.last_state: LandingState | None = None
+        self.accepted_state: LandingState | None = None
 
     def problem(self, k: float) -> ComovingProblem:
         p = self._problems.get(k)
@@ -454,7 +454,7 @@ def _continue_fixed(
             raise TypeError("k is required for parameter='J'")
         fixed = check_positive("k", k)
 
-    def _stab(r: TravellingRipple, state: _State | None = None) -> BlochStability:
+    def _stab(r: TravellingRipple, state: LandingState | None = None) -> BlochStability:
         return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, _state=state)
 
     if first is None or first.n_modes != n_modes:

@@ -43,6 +43,7 @@ from ._result import NewtonStatus, TravellingRipple
 
 __all__ = [
     "ComovingProblem",
+    "LandingState",
     "TravellingRippleError",
     "refine",
     "resolution_error",
@@ -189,7 +190,7 @@ class _LawTerms:
 
 
 @dataclass
-class _State:
+class LandingState:
     """Landing map of one profile, shared by the residual and the Jacobian."""
 
     c: np.ndarray
@@ -282,7 +283,7 @@ class ComovingProblem:
     def M(self) -> int:
         return self.n_modes - 1
 
-    def state(self, c: np.ndarray, guess: _State | None = None) -> _State:
+    def state(self, c: np.ndarray, guess: LandingState | None = None) -> LandingState:
         """Landing points of the profile ``c`` by the model's saltation relation.
 
         ``guess``, the state of a nearby profile (the previous Newton or
@@ -307,12 +308,12 @@ class ComovingProblem:
         if landing is None:
             landing = self.model.landing_points(self.xi, h_xi, profile)
         powers = profile.powers(landing)
-        state = _State(c=c, landing=landing, profile=profile, powers=powers, xi=self.xi, k=self.k, h_xi=h_xi)
+        state = LandingState(c=c, landing=landing, profile=profile, powers=powers, xi=self.xi, k=self.k, h_xi=h_xi)
         if self.general:
             state.law = self._law_terms(state)
         return state
 
-    def _law_terms(self, s: _State) -> _LawTerms:
+    def _law_terms(self, s: LandingState) -> _LawTerms:
         """The general law's pieces at the state ``s`` (see :class:`_LawTerms`)."""
         model = self.model
         assert isinstance(model, SaltationLaw)
@@ -350,7 +351,7 @@ class ComovingProblem:
         kap = self.kappa[1:][None, :]
         return np.concatenate([-2.0 * kap * p.imag, -2.0 * kap * p.real], axis=1)
 
-    def general_jacobian(self, s: _State) -> np.ndarray:
+    def general_jacobian(self, s: LandingState) -> np.ndarray:
         r"""Exact derivative of the saltation sum of a general law by the real directions, (n_modes, 2M).
 
         :math:`\delta s_m = (J/N_q)\sum_j [N_j E_{mj}' \delta L_j + (E_{mj} - F_{mj})\delta N_j]`
@@ -375,7 +376,7 @@ class ComovingProblem:
             out += (t.phases - self.xi_powers.conj()) @ d_rate
         return out / self.n_quad
 
-    def _predict_landing(self, guess: _State, profile: _Profile, h_xi: np.ndarray) -> np.ndarray:
+    def _predict_landing(self, guess: LandingState, profile: _Profile, h_xi: np.ndarray) -> np.ndarray:
         """First-order prediction of the landing points from a state at another k.
 
         Both states are indexed by the same scaled takeoff points :math:`k\\xi_j`.
@@ -393,19 +394,19 @@ class ComovingProblem:
         slope_t = guess.profile(guess.landing, 1)
         return guess.landing + a * (h_xi - guess.h_xi) + b * dh_t + dk_rel * (-guess.xi + b * slope_t * excess)
 
-    def residual(self, s: _State, v: float, J: float) -> np.ndarray:
+    def residual(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """:math:`\\mathrm{rhs}(C) + i\\kappa v C` (complex, m = 0..M) [KBH eq. 8]."""
         out = self.creep * s.c + J * s.density + 1j * v * self.kappa * s.c
         out[0] -= J
         return out
 
-    def sensitivity(self, s: _State) -> tuple[np.ndarray, np.ndarray]:
+    def sensitivity(self, s: LandingState) -> tuple[np.ndarray, np.ndarray]:
         """:func:`landing_sensitivity_coefficients` of the state (computed once)."""
         if s._sensitivity is None:
             s._sensitivity = landing_sensitivity_coefficients(self.model, self.xi, s.landing, s.profile)
         return s._sensitivity
 
-    def jacobian(self, s: _State, v: float, J: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def jacobian(self, s: LandingState, v: float, J: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact derivatives of :meth:`residual`.
 
         Returns
@@ -433,7 +434,7 @@ class ComovingProblem:
         d_c = scale * (-im - 1j * re)
         return self._finish_jacobian(s, d_c, v)
 
-    def _finish_jacobian(self, s: _State, d_c: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _finish_jacobian(self, s: LandingState, d_c: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Add the creep and comoving diagonal to the gain part ``d_c``; the v and J columns."""
         diagonal = self.creep[1:] + 1j * v * self.kappa[1:]
         m = self.M
@@ -444,7 +445,7 @@ class ComovingProblem:
         d_J[0] -= 1.0
         return d_c, d_v, d_J
 
-    def k_derivative(self, s: _State, v: float, J: float) -> np.ndarray:
+    def k_derivative(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """Exact derivative of :meth:`residual` by the wave number k at fixed C, v, J.
 
         A change of k scales the takeoff grid, :math:`\\delta\\xi = -\\xi\\,\\delta k/k`,
@@ -466,7 +467,7 @@ class ComovingProblem:
         gain = (-1j * J / self.n_quad) * m * (s.powers @ weight).conj()
         return self._creep_slope * m * s.c + 1j * v * m * s.c + gain
 
-    def _k_derivative_differences(self, s: _State, v: float, J: float) -> np.ndarray:
+    def _k_derivative_differences(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """d residual / dk of a general law by a fourth-order central difference (step 2e-4 k).
 
         Measured on the slope-ejection ripple (16 modes): truncation ~1e-9, round-off ~1e-12 of max|R_k|.
@@ -490,7 +491,7 @@ class ComovingProblem:
         h = 1e-6 * self.k
         return (self.model.creep_symbol(self.kappa + h) - self.model.creep_symbol(self.kappa - h)) / (2 * h)
 
-    def min_landing_slope(self, s: _State) -> float:
+    def min_landing_slope(self, s: LandingState) -> float:
         """Minimum of dT/dxi (spectral derivative of T - xi), as :meth:`SaltationModel.min_landing_slope`."""
         excess = np.fft.rfft(s.landing - self.xi)
         slope = 1.0 + np.fft.irfft(1j * self.kappa[1] * np.arange(excess.size) * excess, self.n_quad)
@@ -544,7 +545,7 @@ class _NewtonOutcome:
     z: np.ndarray
     history: list[float]
     status: NewtonStatus
-    state: _State | None
+    state: LandingState | None
     iterations: int
 
 
