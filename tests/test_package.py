@@ -46,8 +46,12 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
     # Build from a copy of the tree (the build writes build/ and *.egg-info beside the sources).
     tree = tmp_path / "tree"
     tree.mkdir()
-    for name in ("pyproject.toml", "README.md", "LICENSE"):
+    for name in ("pyproject.toml", "setup.py", "README.md", "LICENSE"):
         shutil.copy2(ROOT / name, tree / name)
+    # The build parses the paper into package data (setup.py); the copy is not beside shared/, so name it.
+    paper = find_paper(ROOT)
+    assert paper is not None
+    assert not list((tree / "src").rglob("printed_expansions.json"))  # no printed number in the sources
     shutil.copytree(ROOT / "src", tree / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     pip = [sys.executable, "-m", "pip"]
     wheels = tmp_path / "dist"
@@ -55,6 +59,7 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
         [*pip, "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q", "-w", str(wheels), str(tree)],
         check=True,
         capture_output=True,
+        env={**os.environ, "SALTATION_PAPER": str(paper)},
     )
     (wheel,) = wheels.glob("saltation-*.whl")
     # A fresh environment with the wheel alone; its dependencies are this environment's, reached by

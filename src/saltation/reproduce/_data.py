@@ -7,23 +7,24 @@ report reads both from package data:
 * ``data/printed_expansions.json``: the printed right-hand sides of
   [KBH eqs. 38–42, 49–53] and the figure captions as parsed from the paper's TeX source by
   :func:`saltation.reproduce.printed_expansions`, with the file's name, size and
-  SHA-256 as provenance. It is written by ``python -m saltation.reproduce._data
-  PAPER.tex`` and a test checks it against the paper. These are the paper's
-  printed text, shipped to be set beside the program's numbers; no computation
-  reads them.
+  SHA-256 as provenance. It is *generated when the wheel is built* (``setup.py``'s
+  ``build_py`` parses the paper found by ``$SALTATION_PAPER`` or ``shared/paper``
+  beside the source tree), so the source tree holds no printed number. In a checkout
+  (an editable install) the file is absent and the paper is parsed directly; where
+  neither exists the report leaves the printed columns out and says so. These are
+  the paper's printed text, set beside the program's numbers; no computation reads them.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 import json
 import sys
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ._printed import PrintedExpansion, paper_captions, printed_expansions
+from ._printed import PrintedExpansion, find_paper, printed_data
 
 __all__ = [
     "ERRATA_RESOURCE",
@@ -48,9 +49,29 @@ def errata_text() -> str:
     return _data_file(ERRATA_RESOURCE).read_text(encoding="utf-8")
 
 
+def _printed_document() -> dict[str, Any]:
+    """The shipped document, or one parsed from the paper found beside a checkout."""
+    resource = _data_file(PRINTED_RESOURCE)
+    if resource.is_file():
+        return json.loads(resource.read_text(encoding="utf-8"))
+    paper = find_paper()
+    if paper is None:
+        raise LookupError(
+            "the paper's printed values are not available: this installation was built without the paper "
+            "and none was found (give --paper FILE or set SALTATION_PAPER)"
+        )
+    return printed_data(paper)
+
+
 def packaged_printed() -> tuple[dict[str, dict[str, PrintedExpansion]], dict[str, Any]]:
-    """The printed expansions shipped with the package and their provenance."""
-    data = json.loads(_data_file(PRINTED_RESOURCE).read_text(encoding="utf-8"))
+    """The printed expansions shipped with the package and their provenance.
+
+    Raises
+    ------
+    LookupError
+        If the package was built without the paper and none is found.
+    """
+    data = _printed_document()
     out: dict[str, dict[str, PrintedExpansion]] = {}
     for model, quantities in data["expansions"].items():
         out[model] = {q: PrintedExpansion(**fields) for q, fields in quantities.items()}
@@ -59,32 +80,11 @@ def packaged_printed() -> tuple[dict[str, dict[str, PrintedExpansion]], dict[str
 
 def packaged_captions() -> dict[int, str]:
     """The paper's figure captions shipped with the package (figure number -> text)."""
-    data = json.loads(_data_file(PRINTED_RESOURCE).read_text(encoding="utf-8"))
-    return {int(n): text for n, text in data["captions"].items()}
-
-
-def printed_data(paper: str | Path) -> dict[str, Any]:
-    """The JSON document of :func:`write_printed_data` for the TeX file ``paper``."""
-    path = Path(paper)
-    raw = path.read_bytes()
-    expansions = printed_expansions(path)
-    return {
-        "provenance": {
-            "source": path.name,
-            "bytes": len(raw),
-            "sha256": hashlib.sha256(raw).hexdigest(),
-            "parser": "saltation.reproduce.printed_expansions",
-            "paper": "D. A. Kurtze, J. A. Both and D. C. Hong, Surface instability in windblown sand",
-        },
-        "expansions": {
-            model: {q: e.__dict__ for q, e in quantities.items()} for model, quantities in expansions.items()
-        },
-        "captions": {str(n): text for n, text in paper_captions(path).items()},
-    }
+    return {int(n): text for n, text in _printed_document()["captions"].items()}
 
 
 def write_printed_data(paper: str | Path, target: str | Path | None = None) -> Path:
-    """Parse ``paper`` and write the package's ``printed_expansions.json`` (or ``target``)."""
+    """Parse ``paper`` and write a ``printed_expansions.json`` to ``target`` (default: the package's data folder)."""
     from .._output import write_text_atomic
 
     doc = printed_data(paper)

@@ -9,14 +9,16 @@ that does not parse (a typo in the paper) is reported as such.
 from __future__ import annotations
 
 import ast
+import hashlib
 import operator
 import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-__all__ = ["PrintedExpansion", "find_paper", "paper_captions", "printed_expansions"]
+__all__ = ["PrintedExpansion", "find_paper", "paper_captions", "printed_data", "printed_expansions"]
 
 #: Equation numbers of the expansions, per relation [KBH Sec. IV].
 EQUATIONS = {"no": (38, 39, 40, 41, 42), "symmetric": (49, 50, 51, 52, 53)}
@@ -200,3 +202,27 @@ def paper_captions(path: str | Path) -> dict[int, str]:
     start = text.find("Figure Captions")
     block = text[start:] if start >= 0 else text
     return {int(m.group(1)): _plain_tex(m.group(2)) for m in _CAPTION.finditer(block)}
+
+
+def printed_data(paper: str | Path) -> dict[str, Any]:
+    """The printed expansions and captions of ``paper`` with its provenance, as a JSON document.
+
+    Only the standard library is used, so that the wheel build (``setup.py``) can
+    load this module on its own and ship the document as package data.
+    """
+    path = Path(paper)
+    raw = path.read_bytes()
+    return {
+        "provenance": {
+            "source": path.name,
+            "bytes": len(raw),
+            "sha256": hashlib.sha256(raw).hexdigest(),
+            "parser": "saltation.reproduce.printed_expansions",
+            "paper": "D. A. Kurtze, J. A. Both and D. C. Hong, Surface instability in windblown sand",
+        },
+        "expansions": {
+            model: {q: e.__dict__ for q, e in quantities.items()}
+            for model, quantities in printed_expansions(path).items()
+        },
+        "captions": {str(n): text for n, text in paper_captions(path).items()},
+    }

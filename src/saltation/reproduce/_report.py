@@ -477,12 +477,16 @@ def _printed_values(paper: str | Path | None) -> tuple[Mapping, Mapping[int, str
     path = Path(paper) if paper is not None else (find_paper() if os.environ.get(PAPER_ENV) else None)
     if path is not None and path.is_file():
         return printed_expansions(path), paper_captions(path), f"read from {path.name}"
-    printed, provenance = packaged_printed()
+    try:
+        printed, provenance = packaged_printed()
+        captions = packaged_captions()
+    except LookupError as exc:
+        return {}, {}, str(exc)
     source = (
         f"shipped with saltation: parsed from {provenance['source']} "
         f"(sha256 {provenance['sha256'][:12]}…, {provenance['bytes']} bytes)"
     )
-    return printed, packaged_captions(), source
+    return printed, captions, source
 
 
 def write_report(
