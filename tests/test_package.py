@@ -46,12 +46,14 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
     # Build from a copy of the tree (the build writes build/ and *.egg-info beside the sources).
     tree = tmp_path / "tree"
     tree.mkdir()
-    for name in ("pyproject.toml", "setup.py", "README.md", "LICENSE"):
+    for name in ("pyproject.toml", "setup.py", "README.md", "LICENSE", "docs/errata.md"):
+        (tree / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, tree / name)
     # The build parses the paper into package data (setup.py); the copy is not beside shared/, so name it.
     paper = find_paper(ROOT)
     assert paper is not None
-    assert not list((tree / "src").rglob("printed_expansions.json"))  # no printed number in the sources
+    # no printed number in the sources: both are written into the wheel by the build
+    assert not list((tree / "src").rglob("printed_expansions.json")) and not list((tree / "src").rglob("errata.md"))
     shutil.copytree(ROOT / "src", tree / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     pip = [sys.executable, "-m", "pip"]
     wheels = tmp_path / "dist"

@@ -3,7 +3,8 @@
 ``pip install saltation`` has neither ``docs/`` nor the paper beside it, so the
 report reads both from package data:
 
-* ``data/errata.md``: a copy of ``docs/errata.md`` (a test keeps them identical);
+* ``data/errata.md``: ``docs/errata.md``, copied into the wheel when it is built
+  (``setup.py``), so the table lives in one place; a checkout reads ``docs/errata.md``;
 * ``data/printed_expansions.json``: the printed right-hand sides of
   [KBH eqs. 38–42, 49–53] and the figure captions as parsed from the paper's TeX source by
   :func:`saltation.reproduce.printed_expansions`, with the file's name, size and
@@ -45,8 +46,21 @@ def _data_file(name: str) -> Any:
 
 
 def errata_text() -> str:
-    """The errata shipped with the package (Markdown, as ``docs/errata.md``)."""
-    return _data_file(ERRATA_RESOURCE).read_text(encoding="utf-8")
+    """The errata (Markdown): shipped in the wheel, or ``docs/errata.md`` of the checkout.
+
+    Raises
+    ------
+    LookupError
+        If neither is there (a wheel built without ``docs/``).
+    """
+    resource = _data_file(ERRATA_RESOURCE)
+    if resource.is_file():
+        return resource.read_text(encoding="utf-8")
+    for folder in Path(__file__).resolve().parents:
+        candidate = folder / "docs" / ERRATA_RESOURCE
+        if candidate.is_file():
+            return candidate.read_text(encoding="utf-8")
+    raise LookupError("the errata are not available: this installation was built without docs/errata.md")
 
 
 def _printed_document() -> dict[str, Any]:

@@ -543,7 +543,10 @@ def write_report(
             raise ValueError(f"errata must name a Markdown file; got {str(errata)!r}, which does not exist")
         errata_md = errata_path.read_text(encoding="utf-8")
     else:
-        errata_md = errata_text()
+        try:
+            errata_md = errata_text()
+        except LookupError as exc:
+            errata_md = f"*{exc}.*"
     ctx = ReportContext(
         ds=ds, out=out, models=[str(m) for m in np.asarray(ds.model)], eckhaus=eckhaus, series=series or {},
         figures=dict(figures or {}), timings=dict(timings or {}), sweeps=sweeps, printed=printed,
