@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from matplotlib.axes import Axes
 
@@ -10,15 +12,30 @@ from ._common import axes_or_new
 __all__ = ["plot_drift"]
 
 
-def plot_drift(result, ax: Axes | None = None) -> Axes:
+def plot_drift(
+    result, ax: Axes | None = None, *, velocity_unit: float | None = None, unit_label: str = "cm/min"
+) -> Axes:
     """Phase velocity (units D/L0, > 0 downwind) against the law parameter.
 
     Points: travelling ripples of finite amplitude on the continued branch;
     line: linear phase velocity of the fastest-growing mode (onset theory,
     [KBH eq. 14]); vertical lines: the reversals located by the branch and by
-    the linear theory.
+    the linear theory. With ``velocity_unit`` (the physical value of D/L0, e.g.
+    ``saltation.field.FINE_SAND.velocity_unit`` in cm/min) a right-hand axis
+    gives the speed in physical units (``unit_label``).
     """
     ax = axes_or_new(ax)
+    if velocity_unit is not None:
+        scale = float(velocity_unit)
+
+        def forward(v: Any) -> Any:
+            return np.asarray(v) * scale
+
+        def inverse(c: Any) -> Any:
+            return np.asarray(c) / scale
+
+        right = ax.secondary_yaxis("right", functions=(forward, inverse))
+        right.set_ylabel(f"speed ({unit_label}; > 0 downwind)")
     x = np.array([p.value for p in result.points])
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.plot(x, [p.linear_phase_velocity for p in result.points], "-", color="C1", label="onset (linear, fastest mode)")

@@ -8,6 +8,7 @@ The dimensionless model measures horizontal lengths in the saltation length
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 from .._validation import check_finite, check_positive
@@ -79,6 +80,38 @@ class PhysicalParameters:
     def rate_unit(self) -> float:
         """Unit of growth rates and frequencies, :math:`D / L_0^2`."""
         return self.D / self.L0**2
+
+    # Conversions of dimensionless results to the units L0 and D are given in (e.g. cm and
+    # cm^2/min give cm, min and cm/min). Each is the product with one unit above, so a value's
+    # sign (upwind < 0 < downwind) is kept.
+
+    def length(self, x: float) -> float:
+        """A horizontal length ``x`` (units L0) in physical units."""
+        return float(x) * self.length_unit
+
+    def height(self, h: float) -> float:
+        """A height ``h`` (units L0/b) in physical units."""
+        return float(h) * self.height_unit
+
+    def time(self, t: float) -> float:
+        """A time ``t`` (units L0^2/D) in physical units."""
+        return float(t) * self.time_unit
+
+    def velocity(self, v: float) -> float:
+        """A phase velocity ``v`` (units D/L0, > 0 downwind) in physical units."""
+        return float(v) * self.velocity_unit
+
+    def wavelength(self, k: float) -> float:
+        """The wavelength 2 pi / k of a wave number ``k`` (units 1/L0) in physical units."""
+        return 2.0 * math.pi / check_positive("k", k) * self.length_unit
+
+    def growth_time(self, sigma: float) -> float:
+        """The e-folding time 1/sigma of a growth rate ``sigma`` (units D/L0^2) in physical units."""
+        return self.time_unit / check_positive("sigma", sigma)
+
+    def dimensionless_velocity(self, c: float) -> float:
+        """A physical speed ``c`` in units D/L0 (the inverse of :meth:`velocity`)."""
+        return float(c) / self.velocity_unit
 
     def model(self, model_class: type[SaltationModel]) -> SaltationModel:
         """The dimensionless model of class ``model_class`` at this flux."""

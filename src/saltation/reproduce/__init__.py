@@ -62,3 +62,8 @@ __all__ = [
 from ..planform import register_report_section as _register_planform_section
 
 _register_planform_section()
+
+# The laws' drift in physical units beside the field speeds (saltation.field) joins it, before the errata too.
+from ..field import register_report_section as _register_field_section  # noqa: E402
+
+_register_field_section()

@@ -1,0 +1,59 @@
+"""Ripple speeds in physical units beside the field speeds [KBH Sec. II units; issue 11 item 5].
+
+:class:`SandPreset` (and the preset :data:`FINE_SAND` for 0.2–0.3 mm sand) turns
+documented, sourced inputs into KBH's units L0, b, D; the conversion functions
+take dimensionless results to cm, cm/min and minutes; :func:`field_comparison`
+computes the speed of every registered law and where its drift reverses; the
+report section "Drift in physical units" (:func:`field_section`) joins
+``saltation reproduce`` through :func:`register_report_section`.
+"""
+
+from __future__ import annotations
+
+from ._report import field_figure, field_report_data, field_section, register_report_section, speed_figure
+from ._sand import (
+    FIELD_SPEEDS,
+    FINE_SAND,
+    FieldObservation,
+    SandPreset,
+    growth_time_min,
+    height_cm,
+    length_cm,
+    speed_cm_per_min,
+    time_min,
+    wavelength_cm,
+)
+from ._speeds import (
+    FIELD_FLUXES,
+    SWEEP_FLUXES,
+    FieldComparison,
+    FieldStatus,
+    LawSpeed,
+    ParameterSweep,
+    field_comparison,
+)
+
+__all__ = [
+    "FIELD_FLUXES",
+    "FIELD_SPEEDS",
+    "FINE_SAND",
+    "SWEEP_FLUXES",
+    "FieldComparison",
+    "FieldObservation",
+    "FieldStatus",
+    "LawSpeed",
+    "ParameterSweep",
+    "SandPreset",
+    "field_comparison",
+    "field_figure",
+    "field_report_data",
+    "field_section",
+    "growth_time_min",
+    "height_cm",
+    "length_cm",
+    "register_report_section",
+    "speed_cm_per_min",
+    "speed_figure",
+    "time_min",
+    "wavelength_cm",
+]

@@ -1,0 +1,285 @@
+"""The report section "Drift in physical units": does each law turn downwind, and how fast, in cm/min?
+
+:func:`field_report_data` runs :func:`saltation.field.field_comparison` (about
+20 s on 2 cores; fewer sweep fluxes and steps with ``--quick``);
+:func:`field_section` writes the sand preset and its sensitivity, the speed
+table beside the field speeds, the reversals of every law parameter and the
+figures into the report and ``field_speeds.nc`` beside it;
+:func:`register_report_section` adds the section to
+:data:`saltation.reproduce.SECTIONS`, before the errata.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from ._sand import FINE_SAND, SandPreset
+from ._speeds import (
+    SWEEP_FLUXES,
+    WEAKLY_NONLINEAR_MAX_EPS,
+    FieldComparison,
+    LawSpeed,
+    ParameterSweep,
+    field_comparison,
+    same_speeds,
+)
+
+__all__ = ["field_figure", "field_report_data", "field_section", "register_report_section", "speed_figure"]
+
+#: Steps of the quick report's sweeps (fractions of each parameter's range).
+QUICK_FRACTIONS = (0.005, 0.02, 0.1, 0.5, 1.0)
+
+
+def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> FieldComparison:
+    """The comparison of the report (full: sweeps at J = 4.8 and 6.0; quick: at J = 6.0 with fewer steps)."""
+    if quick:
+        return field_comparison(sweep_fluxes=SWEEP_FLUXES[-1:], fractions=QUICK_FRACTIONS, sand=sand)
+    return field_comparison(sand=sand)
+
+
+def _drift_result(sweeps: Sequence[ParameterSweep]):
+    """One :class:`saltation.travelling.DriftResult` from the sweeps of one law parameter at one J (both sides)."""
+    from ..travelling import DriftResult, DriftStatus
+
+    s0 = sweeps[0]
+    points = sorted({p.value: p for s in sweeps for p in s.points}.values(), key=lambda p: p.value)
+    reversals = [s.reversal for s in sweeps if s.reversal is not None]
+    linear = [s.linear_reversal for s in sweeps if s.linear_reversal is not None]
+    return DriftResult(
+        law=s0.law, parameter=s0.parameter, J=s0.J, k=s0.k, reversal=reversals[0] if reversals else None,
+        reversal_simulation=None, linear_reversal=linear[0] if linear else None, points=tuple(points),
+        status=DriftStatus.REVERSAL if reversals else DriftStatus.NO_REVERSAL, message="",
+    )  # fmt: skip
+
+
+def _groups(comparison: FieldComparison) -> dict[tuple[str, str, float], list[ParameterSweep]]:
+    groups: dict[tuple[str, str, float], list[ParameterSweep]] = {}
+    for s in comparison.sweeps:
+        groups.setdefault((s.law, s.parameter, s.J), []).append(s)
+    return groups
+
+
+def field_figure(comparison: FieldComparison):
+    """v against each law parameter at each sweep flux: finite amplitude (points) and onset (line), cm/min axis."""
+    from ..figures import new_figure, plot_drift
+
+    groups = _groups(comparison)
+    fluxes = sorted({key[2] for key in groups})
+    rows = sorted({key[:2] for key in groups})
+    fig, axes = new_figure(max(len(fluxes), 1), max(len(rows), 1), width=4.6, height=3.3)
+    for i, (law, parameter) in enumerate(rows):
+        for j, J in enumerate(fluxes):
+            ax = axes[i, j]
+            if (law, parameter, J) not in groups:
+                ax.set_axis_off()
+                continue
+            plot_drift(_drift_result(groups[(law, parameter, J)]), ax=ax,
+                       velocity_unit=comparison.sand.velocity_unit)  # fmt: skip
+            ax.legend(fontsize="x-small")
+            ax.title.set_fontsize("small")
+    return fig
+
+
+def speed_figure(comparison: FieldComparison):
+    """Migration speed (cm/min) of every distinct law at its defaults against J, beside the field speeds."""
+    from ..figures import new_figure
+
+    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
+    ax = axes[0, 0]
+    for rows in _distinct(comparison).values():
+        J = [r.J for r in rows]
+        (line,) = ax.plot(J, [r.speed for r in rows], "o-", label=f"{rows[0].label} (travelling ripple)")
+        ax.plot(J, [r.speed_linear for r in rows], ":", color=line.get_color(), label=f"{rows[0].label} (linear)")
+    for obs, style in zip(comparison.observations, ("--", "-."), strict=False):
+        ax.axhline(obs.speed, color="k", ls=style, lw=0.8, label=f"field, {obs.wavelength:g} cm ripples")
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    ax.set_yscale("symlog", linthresh=0.1)
+    ax.set_xlabel("J (fastest-growing mode, default parameters)")
+    ax.set_ylabel("migration speed (cm/min; > 0 downwind)")
+    ax.legend(fontsize="x-small")
+    return fig
+
+
+def _distinct(comparison: FieldComparison) -> dict[str, list[LawSpeed]]:
+    """Laws whose speed rows differ (a law at zero strength equals the relation it reduces to: one entry)."""
+    by_law: dict[str, list[LawSpeed]] = {}
+    for s in comparison.speeds:
+        by_law.setdefault(s.law, []).append(s)
+    distinct: dict[str, list[LawSpeed]] = {}
+    for law, rows in by_law.items():
+        same = next((d for d, ref in distinct.items() if same_speeds(rows, ref)), None)
+        if same is None:
+            distinct[law] = rows
+    return distinct
+
+
+def _crossing(sweep: ParameterSweep, target: float, velocity_unit: float) -> float | None:
+    """The parameter value where the speed reaches ``target`` (cm/min), by linear interpolation between steps."""
+    pts = [(p.value, p.phase_velocity * velocity_unit) for p in sweep.points]
+    for (x0, c0), (x1, c1) in itertools.pairwise(pts):
+        if (c0 - target) * (c1 - target) <= 0 and c0 != c1:
+            return x0 + (target - c0) * (x1 - x0) / (c1 - c0)
+    return None
+
+
+def field_section(ctx: Any, doc: Any) -> None:
+    """Write "Drift in physical units" into the report ``doc`` (see :mod:`saltation.reproduce`)."""
+    from .._output import provenance_attributes, write_dataset
+    from ..figures import save_figure
+    from ..reproduce import fmt
+
+    quick = bool(ctx.ds.attrs.get("quick", 0))
+    data = ctx.extra.get("field")
+    comparison: FieldComparison = data if data is not None else field_report_data(quick=quick)
+    sand = comparison.sand
+    out = Path(ctx.out)
+    doc.h(2, "Drift in physical units: the laws beside the field speeds")
+    obs = comparison.observations
+    doc.p(
+        "Real ripples move downwind: "
+        + "; ".join(f"{fmt(o.wavelength)} cm ripples at {fmt(o.speed)} cm/min" for o in obs)
+        + f" under winds of about {fmt(obs[0].wind_speed)} m/s ({obs[0].source}). The model's speeds are in "
+        "D/L0 (> 0 downwind); the units below are computed from physical inputs by `saltation.field.SandPreset`, "
+        f"preset `FINE_SAND` ({sand.name}), whose docstring gives each source and marks each choice."
+    )
+    doc.table(
+        ["unit", "value", "from"],
+        [
+            ["L0 (flight length)", f"{fmt(sand.L0)} cm",
+             f"{fmt(sand.ripple_wavelength)} cm field ripples = λ_c, the critical wavelength (KBH Sec. III)"],
+            ["b (height sensitivity of the flight)", fmt(sand.b), f"cot of the impact angle {fmt(sand.impact_angle)}°"],
+            ["D (creep coefficient)", f"{fmt(sand.D)} cm²/min",
+             f"creep load (fraction {fmt(sand.creep_fraction)} of Bagnold's {fmt(sand.transport_rate)} cm²/min "
+             f"at u* = {fmt(sand.shear_velocity)} m/s) carried at the angle of repose {fmt(sand.repose_angle)}° "
+             "(a choice)"],
+            ["D/L0 (velocity unit)", f"{fmt(sand.velocity_unit)} cm/min", ""],
+            ["L0²/D (time unit)", f"{fmt(sand.time_unit)} min", ""],
+            ["L0/b (height unit)", f"{fmt(sand.L0 / sand.b)} cm", ""],
+            ["implied J = b q_s / D", fmt(sand.implied_J),
+             "hopping flux (the rest of the load) over creep [KBH eq. 6]"],
+        ],
+    )  # fmt: skip
+    rows = []
+    for key, s in sand.sensitivity().items():
+        lo, hi = s["range"]
+        rows.append([key, fmt(s["value"]), f"{fmt(lo)} … {fmt(hi)}", *(f"{fmt(a)} … {fmt(b)}" for a, b in
+                     (s["L0"], s["D"], s["velocity_unit"], s["implied_J"]))])  # fmt: skip
+    doc.p(
+        "Sensitivity: each input moved across its documented range, the others fixed. Every speed below "
+        "scales with D/L0, so its uncertainty is this column's (D is the least certain unit, a factor of a "
+        "few either way)."
+    )
+    doc.table(["input", "value", "range", "L0 [cm]", "D [cm²/min]", "D/L0 [cm/min]", "implied J"], rows)
+    distinct = _distinct(comparison)
+    same_as = {s.law: d for s in comparison.speeds for d, ref in distinct.items()
+               if s.law != d and same_speeds([r for r in comparison.speeds if r.law == s.law], ref)}  # fmt: skip
+    doc.p(
+        "Speeds at the fastest-growing mode, every law at its default parameters"
+        + (
+            " (" + ", ".join(sorted(f"`{a}`" for a in same_as)) + " equal "
+            + ", ".join(sorted({f"`{b}`" for b in same_as.values()}))
+            + " there within their error estimates and are not repeated)"
+            if same_as else ""
+        )
+        + ": v the travelling ripple (its estimated relative error and modes), v_lin the linear phase velocity, "
+        f"v_wnl the weakly nonlinear prediction (within {fmt(100 * WEAKLY_NONLINEAR_MAX_EPS)} % of onset), "
+        "then the same in cm/min, the "
+        "wavelength, the crest-to-trough height 2a1·L0/b and the e-folding time 1/σ_max of the flat bed."
+    )  # fmt: skip
+    table = []
+    for law, rows_ in distinct.items():
+        for r in rows_:
+            table.append([
+                f"`{law}`", fmt(r.J), fmt(r.v), f"{r.error_estimate:.1e} ({r.n_modes})", fmt(r.v_linear),
+                fmt(r.v_weakly_nonlinear) if math.isfinite(r.v_weakly_nonlinear) else "—",
+                f"{r.speed:+.3g}", f"{r.speed_linear:+.3g}", fmt(r.wavelength, 3), fmt(r.height, 2),
+                fmt(r.growth_time, 3), r.direction,
+            ])  # fmt: skip
+    doc.table(
+        ["law", "J", "v [D/L0]", "error (modes)", "v_lin", "v_wnl", "speed [cm/min]", "linear speed [cm/min]",
+         "wavelength [cm]", "height [cm]", "growth time [min]", "drift"],
+        table,
+    )  # fmt: skip
+    for law, J_rev in comparison.flux_reversals.items():
+        if law in distinct and J_rev is not None:
+            doc.p(f"`{law}` at its defaults turns downwind as J rises through J = {J_rev:.8g} (Brent's method on "
+                  "v(J) of the fastest mode, 64 modes); its linear phase velocity stays upwind.")  # fmt: skip
+    field = obs[0]
+    near = [r for r in comparison.order_of_field() if r.law in distinct]
+    target = field.speed
+    doc.p(
+        f"Magnitude: the 10 cm ripples' {fmt(target)} cm/min is {fmt(target / sand.velocity_unit)} D/L0. "
+        + (
+            "Within a factor 3 of it at default parameters: "
+            + ", ".join(f"`{r.law}` at J = {fmt(r.J)} ({r.speed:+.3g} cm/min, {r.direction})" for r in near) + ". "
+            if near else "No law at its defaults comes within a factor 3 of it. "
+        )
+        + "The D that would make each default law's ripple at the implied J move at the field's speed: "
+        + ", ".join(
+            f"`{law}` {fmt(target * sand.L0 / abs(r.v))} cm²/min"
+            for law, rows_ in distinct.items() for r in rows_ if r.J == sand.implied_J and math.isfinite(r.v)
+        )
+        + f" (preset: {fmt(sand.D)} cm²/min)."
+    )  # fmt: skip
+    if len(obs) > 1:
+        big = obs[1]
+        doc.p(
+            f"Size: at fixed D, b and J every speed scales as D/L0 and every length as L0, so a ripple "
+            f"{fmt(big.wavelength / field.wavelength)}× longer moves {fmt(big.wavelength / field.wavelength)}× "
+            f"slower; the field ripples are {fmt(big.wavelength / field.wavelength)}× longer and "
+            f"{fmt(field.speed / big.speed)}× slower. (The {fmt(big.wavelength)} cm ripples are granule ripples of "
+            "coarser grains, outside one sand's single L0; the scaling is the model's only statement about them.)"
+        )
+    if comparison.sweeps:
+        doc.h(3, "Where does each law turn the drift?")
+        doc.p(
+            "Each law parameter continued from its default towards each end of its range, at the fastest mode of "
+            "the default (k), on a geometric grid (steps from 0.2 % of the range), until the flat bed is linearly "
+            "stable or the branch ends; a sign change of v is located by `drift_reversal` (Brent's method on the "
+            f"continued branch, {comparison.extra.get('n_modes', '?')} modes; the error column is the estimated "
+            "relative error of v at the default and at the step past the reversal)."
+        )
+        vu = sand.velocity_unit
+        rows = []
+        for sw in comparison.sweeps:
+            speeds = [p.phase_velocity * vu for p in sw.points]
+            reach = _crossing(sw, target, vu)
+            rows.append([
+                f"`{sw.law}`", sw.parameter, fmt(sw.J), f"{fmt(sw.default)} → {fmt(sw.points[-1].value)}", fmt(sw.k),
+                "—" if sw.reversal is None else f"{sw.reversal:.8g}", sw.turns or "no reversal",
+                "—" if sw.linear_reversal is None else f"{sw.linear_reversal:.8g}",
+                f"{min(speeds):+.3g} … {max(speeds):+.3g}",
+                "—" if reach is None else f"≈ {reach:.3g}", f"{sw.error_estimate:.1e}", sw.end,
+            ])  # fmt: skip
+        doc.table(
+            ["law", "parameter", "J", "swept", "k", "reversal", "turns", "linear reversal", "speed [cm/min]",
+             f"reaches +{fmt(target)} cm/min at", "error", "sweep ended"],
+            rows,
+        )  # fmt: skip
+    ds = comparison.to_dataset()
+    ds.attrs.update(provenance_attributes("saltation reproduce (field speeds section)", kind="field_speeds"))
+    write_dataset(ds, out / "field_speeds.nc")
+    figdir = out / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+    path = save_figure(speed_figure(comparison), figdir / "field_speeds.png", dpi=120)
+    doc.image("Migration speed against J in cm/min", path, path.relative_to(out).as_posix(),
+              "Every distinct law at its defaults: travelling ripple (points) and linear phase velocity (dotted) "
+              "of the fastest mode, in cm/min with the preset's units; black: the field speeds.")  # fmt: skip
+    if comparison.sweeps:
+        path = save_figure(field_figure(comparison), figdir / "field_drift.png", dpi=110)
+        doc.image("Drift against each law parameter", path, path.relative_to(out).as_posix(),
+                  "Points: finite-amplitude travelling ripples on the continued branch; line: onset theory (linear "
+                  "phase velocity of the fastest mode); dashed/dotted: the reversals; right axis: cm/min.")  # fmt: skip
+    if comparison.message and comparison.status.name != "COMPLETE":
+        doc.p(f"Not computed: {comparison.message}.")
+
+
+def register_report_section() -> None:
+    """Add :func:`field_section` to the report, before the errata."""
+    from ..reproduce import ReportSection, register_section
+
+    register_section(ReportSection("field speeds", field_section), before="errata")

@@ -1,0 +1,186 @@
+"""Physical units and the comparison with field ripple speeds (saltation.field)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from saltation import linear as lin
+from saltation.field import (
+    FIELD_SPEEDS,
+    FINE_SAND,
+    FieldStatus,
+    SandPreset,
+    field_comparison,
+    field_section,
+    growth_time_min,
+    height_cm,
+    length_cm,
+    speed_cm_per_min,
+    time_min,
+    wavelength_cm,
+)
+from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
+
+positive = st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False)
+velocity = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(L0=positive, b=positive, D=positive, v=velocity, t=positive)
+def test_conversions_are_dimensionally_consistent(L0, b, D, v, t):
+    p = PhysicalParameters(L0=L0, b=b, D=D, A=1.0, N=1.0)
+    # v [D/L0] x D/L0 and back
+    assert p.velocity(v) == pytest.approx(v * D / L0, rel=1e-14, abs=1e-300)
+    assert p.dimensionless_velocity(p.velocity(v)) == pytest.approx(v, rel=1e-13, abs=1e-300)
+    # distance = speed x time in both unit systems: (v D/L0)(t L0^2/D) = (v t) L0
+    assert p.velocity(v) * p.time(t) == pytest.approx(p.length(v * t), rel=1e-12, abs=1e-300)
+    assert p.height(1.0) * b == pytest.approx(L0, rel=1e-14)
+    assert p.wavelength(2 * math.pi) == pytest.approx(L0, rel=1e-14)
+    assert p.growth_time(1.0 / t) == pytest.approx(p.time(t), rel=1e-12)
+    # a change of units (lengths x 1/100, as cm -> m) scales speeds by 1/100 and leaves times alone
+    q = PhysicalParameters(L0=L0 / 100, b=b, D=D / 1e4, A=1.0, N=1.0)
+    assert q.velocity(v) == pytest.approx(p.velocity(v) / 100, rel=1e-12, abs=1e-300)
+    assert q.time(t) == pytest.approx(p.time(t), rel=1e-12)
+
+
+@given(v=velocity)
+def test_speed_keeps_the_sign_of_v(v):
+    c = speed_cm_per_min(v)
+    assert np.sign(c) == np.sign(v)
+    assert c == pytest.approx(v * FINE_SAND.D / FINE_SAND.L0, rel=1e-14, abs=1e-300)
+
+
+def test_field_conversions_against_the_preset_units():
+    s = FINE_SAND
+    assert length_cm(2.0) == pytest.approx(2 * s.L0)
+    assert height_cm(1.0) == pytest.approx(s.L0 / s.b)
+    assert time_min(1.0) == pytest.approx(s.L0**2 / s.D)
+    assert growth_time_min(4.0) == pytest.approx(s.L0**2 / s.D / 4.0)
+    # L0 is fitted so that the critical wavelength is the field wavelength
+    k_c = lin.critical_point(NishimoriOuchi(J=5.0)).k_c
+    assert wavelength_cm(k_c) == pytest.approx(FIELD_SPEEDS[0].wavelength, rel=1e-12)
+    with pytest.raises(ValueError, match="k"):
+        wavelength_cm(0.0)
+
+
+def test_preset_values_within_documented_ranges():
+    s = FINE_SAND
+    for key, (lo, hi) in s.ranges.items():
+        assert lo <= getattr(s, key) <= hi, key
+    lo, hi = s.ranges["impact_angle"]
+    assert 1 / math.tan(math.radians(hi)) <= s.b <= 1 / math.tan(math.radians(lo))
+    # between the mean hop of all grains (~100 d) and the field wavelength
+    assert 100 * s.grain_diameter < s.L0 < s.ripple_wavelength
+    assert 0.25 < s.shear_velocity < 0.6  # m/s for a 10 m/s wind
+    # the implied flux lies above onset: the flat bed of this sand is unstable
+    assert s.implied_J > lin.critical_point(NishimoriOuchi(J=5.0)).J_c
+    assert s.parameters().J == pytest.approx(s.implied_J, rel=1e-12)
+    assert s.parameters(6.0).J == pytest.approx(6.0, rel=1e-12)
+    for row in s.sensitivity().values():
+        lo_u, hi_u = row["velocity_unit"]
+        assert min(lo_u, hi_u) > 0
+
+
+def test_preset_scalings_are_the_documented_formulas():
+    s = FINE_SAND
+    # Bagnold: q ~ u*^3, and u* ~ U; D ~ q; the implied J does not depend on the wind
+    twice = s.with_(wind_speed=2 * s.wind_speed)
+    assert twice.transport_rate == pytest.approx(8 * s.transport_rate, rel=1e-12)
+    assert twice.D == pytest.approx(8 * s.D, rel=1e-12)
+    assert twice.implied_J == pytest.approx(s.implied_J, rel=1e-12)
+    # J = b (1 - f) tan(repose) / f
+    f = s.creep_fraction
+    assert s.implied_J == pytest.approx(s.b * (1 - f) * math.tan(math.radians(s.repose_angle)) / f, rel=1e-12)
+    assert s.with_(creep_fraction=2 * f).D == pytest.approx(2 * s.D, rel=1e-12)
+    with pytest.raises(ValueError, match="impact_angle"):
+        s.with_(impact_angle=95.0)
+    with pytest.raises(ValueError, match="roughness"):
+        s.with_(roughness=2.0)
+    assert isinstance(dataclasses.replace(s, name="x"), SandPreset)
+
+
+@pytest.fixture(scope="module")
+def small_comparison():
+    return field_comparison(
+        fluxes=(4.8, 6.0), sweep_fluxes=(6.0,), fractions=(0.01, 0.05, 0.2, 1.0), implied_flux=False
+    )
+
+
+def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
+    fc = small_comparison
+    assert fc.status == FieldStatus.COMPLETE, fc.message
+    assert {s.law for s in fc.speeds} == set(LAWS)
+    vu = fc.sand.velocity_unit
+    for s in fc.speeds:
+        assert math.isfinite(s.v) and s.error_estimate < 1e-4
+        assert np.sign(s.speed) == np.sign(s.v)
+        assert s.speed == pytest.approx(s.v * vu, rel=1e-12)
+        assert s.speed_linear == pytest.approx(s.v_linear * vu, rel=1e-12)
+        assert s.direction == ("downwind" if s.v > 0 else "upwind")
+    d = fc.to_dict()
+    assert {"sand", "observations", "speeds", "sweeps", "status"} <= set(d)
+
+
+def test_sweeps_bracket_their_reversals(small_comparison):
+    swept = {(s.law, s.parameter) for s in small_comparison.sweeps}
+    # every parameter of every general law is swept
+    from saltation.models import law_parameters
+
+    assert swept == {(n, k) for n in LAWS for k in law_parameters(n)}
+    found = [s for s in small_comparison.sweeps if s.reversal is not None]
+    assert found
+    for s in found:
+        values = [p.value for p in s.points]
+        assert min(values) <= s.reversal <= max(values)
+        v = [p.phase_velocity for p in s.points]
+        i = next(i for i in range(len(v) - 1) if np.sign(v[i]) != np.sign(v[i + 1]))
+        assert min(values[i], values[i + 1]) <= s.reversal <= max(values[i], values[i + 1])
+        assert s.turns == ("downwind" if v[i + 1] > 0 else "upwind")
+
+
+def test_report_section_renders_every_law(small_comparison, tmp_path):
+    from saltation.reproduce import SECTIONS, ReportContext, ReportDocument
+
+    names = [s.name for s in SECTIONS]
+    assert "field speeds" in names and names.index("field speeds") < names.index("errata")
+    ctx = ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path, models=["no", "symmetric"])
+    ctx.extra["field"] = small_comparison
+    doc = ReportDocument()
+    field_section(ctx, doc)
+    text = doc.markdown()
+    for name in LAWS:
+        assert f"`{name}`" in text, name
+    assert "cm/min" in text and "1.4" in text and "error" in text
+    assert (tmp_path / "figures" / "field_speeds.png").stat().st_size > 0
+    assert (tmp_path / "figures" / "field_drift.png").stat().st_size > 0
+    ds = xr.open_dataset(tmp_path / "field_speeds.nc")
+    assert ds.attrs["Conventions"] == "CF-1.10"
+    for var in ds.data_vars.values():
+        assert var.attrs["units"] and var.attrs["long_name"]
+    assert set(ds.law.values) == set(LAWS)
+    ds.close()
+
+
+def test_plot_drift_physical_axis(small_comparison):
+    from saltation.field import field_figure
+
+    fig = field_figure(small_comparison)
+    try:
+        labels = [c.get_ylabel() for ax in fig.axes for c in (ax, *ax.child_axes)]
+        assert any("cm/min" in lab for lab in labels)
+    finally:
+        fig.clf()
+
+
+def test_bad_arguments_name_themselves():
+    with pytest.raises(ValueError, match="laws"):
+        field_comparison(laws=["nonsense"])
+    with pytest.raises(ValueError, match="fractions"):
+        field_comparison(fractions=(0.5, 0.1))
