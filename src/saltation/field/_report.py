@@ -100,7 +100,7 @@ def speed_figure(comparison: FieldComparison):
     ax.set_yscale("symlog", linthresh=0.1)
     ax.set_xlabel("J (fastest-growing mode, default parameters)")
     ax.set_ylabel("migration speed (cm/min; > 0 downwind)")
-    ax.legend(fontsize="x-small")
+    ax.legend(fontsize="x-small", loc="center right")
     return fig
 
 
@@ -240,8 +240,8 @@ def field_section(ctx: Any, doc: Any) -> None:
             "Each law parameter continued from its default towards each end of its range, at the fastest mode of "
             "the default (k), on a geometric grid (steps from 0.2 % of the range), until the flat bed is linearly "
             "stable or the branch ends; a sign change of v is located by `drift_reversal` (Brent's method on the "
-            f"continued branch, {comparison.extra.get('n_modes', '?')} modes; the error column is the estimated "
-            "relative error of v at the default and at the step past the reversal)."
+            f"continued branch, {comparison.extra.get('n_modes', '?')} modes; the error column is the largest "
+            "estimated relative error of v at the default, at the step past the reversal and at the last step)."
         )
         vu = sand.velocity_unit
         rows = []

@@ -64,6 +64,8 @@ SPEED_TOL = 1e-6
 SWEEP_MODES = 32
 #: A ripple below this amplitude (L0/b) is the flat bed.
 MIN_AMPLITUDE = 1e-6
+#: Step halvings a sweep may spend on Newton failures before it reports the branch ended.
+MAX_HALVINGS = 3
 #: Field speeds within this factor count as "of the field's order".
 ORDER_FACTOR = 3.0
 
@@ -313,6 +315,21 @@ def _grid(default: float, target: float, fractions: Sequence[float], span: float
     return [v for v in values if (v - target) * sign < 0] + [target]
 
 
+class _Vanished(ArithmeticError):
+    """The continued ripple fell onto the flat bed (its wave number left the unstable band)."""
+
+
+def _stability_edge(base: SaltationLaw, key: str, unstable: float, stable: float, steps: int = 40) -> float:
+    """Bisection for the parameter value where the flat bed turns linearly stable (no unstable band)."""
+    for _ in range(steps):
+        mid = 0.5 * (unstable + stable)
+        if _fastest(base.with_parameter(key, mid)) is None:
+            stable = mid
+        else:
+            unstable = mid
+    return unstable
+
+
 def _sweep(
     base: SaltationLaw, key: str, target: float, fractions: Sequence[float], n_modes: int
 ) -> ParameterSweep | None:
@@ -329,17 +346,34 @@ def _sweep(
     end = f"reached {key} = {target:g} (end of the range)"
     errors = []
     previous = default
-    for value in [default, *_grid(default, target, fractions, spec.max - spec.min)]:
+    queue = [default, *_grid(default, target, fractions, spec.max - spec.min)]
+    refined = False
+    halvings = 0
+    while queue:
+        value = queue.pop(0)
         model = base.with_parameter(key, value)
         f = _fastest(model)
         if f is None:
-            end = f"the flat bed is linearly stable at {key} = {value:.6g}: no ripple beyond"
-            break
+            if refined or value == default:
+                end = f"the flat bed is linearly stable at {key} = {value:.6g}: no ripple beyond"
+                break
+            # The ripples end where the flat bed turns stable: locate that edge (linear theory, cheap)
+            # and fill the last step with a few points up to it, so a short branch is not one point.
+            refined = True
+            bound = _stability_edge(base, key, previous, value)
+            queue = [previous + q * (bound - previous) for q in (0.3, 0.6, 0.85, 0.97)]
+            end = f"the flat bed turns linearly stable at {key} = {bound:.6g}: no ripple beyond"
+            continue
         try:
             r = travelling_ripple(model, k, n_modes=n_modes, guess=guess)
             if r.a1 < MIN_AMPLITUDE:
-                raise ArithmeticError(f"a1 = {r.a1:.2g}: the ripple has vanished")
+                raise _Vanished(f"a1 = {r.a1:.2g}: the ripple has vanished")
         except _FAILURES as exc:
+            if halvings < MAX_HALVINGS and not isinstance(exc, _Vanished):
+                # Natural continuation lost the branch on a long step: retry from half-way.
+                halvings += 1
+                queue = [0.5 * (previous + value), value, *queue]
+                continue
             why = "Newton did not converge" if isinstance(exc, SaltationError) else str(exc).splitlines()[0][:80]
             end = f"the branch ended between {key} = {previous:.6g} and {value:.6g} ({why})"
             break
@@ -353,6 +387,8 @@ def _sweep(
             points.append(pt)
     if math.isnan(points[0].phase_velocity):
         return None
+    if guess is not None and len(points) > 1:
+        errors.append(float(guess.error_estimate))  # the last (usually the most nonlinear) ripple
     reversal = turns = None
     for p0, p1 in itertools.pairwise(points):
         if np.sign(p0.phase_velocity) != np.sign(p1.phase_velocity):
