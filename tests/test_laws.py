@@ -26,8 +26,7 @@ from saltation.models import (
     get_law,
 )
 from saltation.simulation import PaperOptions, simulate
-from saltation.travelling import bloch_stability, travelling_ripple
-from saltation.travelling._newton import ComovingProblem, _pack, _unpack
+from saltation.travelling import ComovingProblem, bloch_stability, pack_unknowns, travelling_ripple, unpack_unknowns
 
 GENERAL = sorted(name for name, cls in LAWS.items() if issubclass(cls, SaltationLaw))
 ALL = sorted(LAWS)
@@ -114,15 +113,15 @@ def test_exact_jacobian_equals_central_differences(name):
     problem = ComovingProblem(law, k, 16)
     c, v = ripple.coefficients, ripple.phase_velocity
     d_c, _d_v, _d_J = problem.jacobian(problem.state(c), v, law.J)
-    z = _pack(c, v, law.J)
+    z = pack_unknowns(c, v, law.J)
     h = 1e-6
     fd = np.zeros_like(d_c)
     for i in range(2 * problem.M):
         zp, zm = z.copy(), z.copy()
         zp[i] += h
         zm[i] -= h
-        rp = problem.residual(problem.state(_unpack(zp, 0.0)[0]), v, law.J)
-        rm = problem.residual(problem.state(_unpack(zm, 0.0)[0]), v, law.J)
+        rp = problem.residual(problem.state(unpack_unknowns(zp, 0.0)[0]), v, law.J)
+        rm = problem.residual(problem.state(unpack_unknowns(zm, 0.0)[0]), v, law.J)
         fd[:, i] = (rp - rm) / (2 * h)
     assert np.abs(fd - d_c).max() <= 1e-8 * np.abs(d_c).max()
     # the k-derivative too (continuation in k)
@@ -341,14 +340,14 @@ def test_slope_coefficients_a1_b1_jacobian_bloch_and_check():
     assert problem.general
     c, v = ripple.coefficients, ripple.phase_velocity
     d_c, _, _ = problem.jacobian(problem.state(c), v, law.J)
-    z = _pack(c, v, law.J)
+    z = pack_unknowns(c, v, law.J)
     # fourth-order central differences, step 1e-5 (the top modes need it: 1e-4 leaves 4e-6 truncation)
     fd = np.zeros_like(d_c)
 
     def res(i: int, t: float) -> np.ndarray:
         zz = z.copy()
         zz[i] += t
-        return problem.residual(problem.state(_unpack(zz, 0.0)[0]), v, law.J)
+        return problem.residual(problem.state(unpack_unknowns(zz, 0.0)[0]), v, law.J)
 
     h = 1e-5
     for i in range(2 * problem.M):

@@ -42,7 +42,7 @@ def test_residual_is_model_rhs_in_comoving_frame(name, rng):
     got = problem.residual(problem.state(c), v, model.J)
     assert np.max(np.abs(got - expected)) < 1e-13 * max(1.0, np.max(np.abs(expected)))
     # ... and its own min landing slope is the model's.
-    assert problem.min_landing_slope(problem.state(c)) == pytest.approx(
+    assert problem.state(c).min_landing_slope == pytest.approx(
         model.min_landing_slope(c, problem.length, problem.n_quad), abs=1e-12
     )
 

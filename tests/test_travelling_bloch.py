@@ -13,9 +13,9 @@ from saltation.travelling import (
     bloch_matrices,
     bloch_stability,
     eckhaus_boundary,
+    real_rows,
     travelling_ripple,
 )
-from saltation.travelling._newton import _real_rows
 
 MODELS = ("no", "symmetric")
 
@@ -30,7 +30,7 @@ def test_bloch_spectrum_equals_long_domain_jacobian(name, k):
     c_long[::n] = r.coefficients
     problem = ComovingProblem(model, k / n, n * m + 1)
     d_c, _, _ = problem.jacobian(problem.state(c_long), r.phase_velocity, model.J)
-    lam_long = np.linalg.eigvals(_real_rows(d_c))
+    lam_long = np.linalg.eigvals(real_rows(d_c))
     top_long = lam_long[np.argsort(-lam_long.real)][:8]
     mus = np.arange(-1, 3) * k / n
     lam = np.linalg.eigvals(bloch_matrices(r, mus, n_bloch_modes=m)).ravel()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 from .._validation import check_choice
-from ._base import LandingPointError, Profile, SaltationModel, landing_density, quadrature_size
+from ._base import LandingPointError, Profile, SaltationModel, landing_density, min_landing_slope, quadrature_size
 from ._law import (
     LAWS,
     LandingCoefficients,
@@ -159,5 +159,6 @@ __all__ = [
     "flat_bed_rescaling",
     "get_model",
     "landing_density",
+    "min_landing_slope",
     "quadrature_size",
 ]

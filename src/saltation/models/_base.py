@@ -74,6 +74,21 @@ def quadrature_size(n_modes: int, points_per_mode: int = QUADRATURE_POINTS_PER_M
     return max(2 * n_modes, points_per_mode * n_modes)
 
 
+def min_landing_slope(xi: np.ndarray, landing: np.ndarray, length: float) -> float:
+    """Minimum of :math:`dT/d\\xi` of a landing map on the equispaced takeoff grid ``xi``.
+
+    The spectral derivative of the periodic excess :math:`T - \\xi` (period
+    ``length``). Negative where the landing map folds. The one implementation,
+    used by :meth:`SaltationModel.min_landing_slope` and by the comoving
+    states of travelling ripples.
+    """
+    n = np.size(xi)
+    excess = np.fft.rfft(np.asarray(landing, dtype=float) - xi)
+    kappa = 2.0 * np.pi * np.arange(excess.size) / length
+    slope = 1.0 + np.fft.irfft(1j * kappa * excess, n)
+    return float(slope.min())
+
+
 def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndarray:
     """Fourier coefficients of the landing-point density, :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}`.
 
@@ -273,8 +288,4 @@ class SaltationModel(ABC):
         the profile's smoothness class and spectral accuracy degrades.
         """
         xi, landing, _ = self.landing_map(coefficients, length, n_quad)
-        n = xi.size
-        excess = np.fft.rfft(landing - xi)
-        kappa = 2.0 * np.pi * np.arange(excess.size) / length
-        slope = 1.0 + np.fft.irfft(1j * kappa * excess, n)
-        return float(slope.min())
+        return min_landing_slope(xi, landing, length)

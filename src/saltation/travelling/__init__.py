@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 from ._bloch import bloch_matrices, bloch_stability
+from ._comoving import (
+    ComovingProblem,
+    LandingState,
+    NewtonOutcome,
+    landing_sensitivity_coefficients,
+    pack_unknowns,
+    real_rows,
+    unpack_unknowns,
+)
 from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
 from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
 from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
 from ._newton import (
     DEFAULT_ACCURACY,
     ERROR_FLOOR,
-    ComovingProblem,
     TravellingRippleError,
     refine,
     resolution_error,
@@ -34,6 +42,12 @@ __all__ = [
     "branch_to_dataset",
     "continue_branch",
     "ComovingProblem",
+    "LandingState",
+    "NewtonOutcome",
+    "landing_sensitivity_coefficients",
+    "pack_unknowns",
+    "real_rows",
+    "unpack_unknowns",
     "NewtonStatus",
     "TravellingRipple",
     "TravellingRippleError",

@@ -28,7 +28,7 @@ import numpy as np
 from scipy import optimize
 
 from .._validation import check_integer, check_positive
-from ._newton import ComovingProblem, LandingState
+from ._comoving import ComovingProblem, LandingState
 from ._result import BlochStability, TravellingRipple
 
 __all__ = ["bloch_matrices", "bloch_stability", "mu_grid"]
@@ -52,7 +52,7 @@ class _BlochOperator:
     """Precomputed pieces of B(mu) for one ripple.
 
     With :math:`\\delta T_j = a_j\\,\\delta h(\\xi_j) + b_j\\,\\delta h(T_j)`
-    (:func:`~saltation.travelling._newton.landing_sensitivity_coefficients`) and :math:`K_n = \\kappa_n + \\mu`,
+    (:func:`~saltation.travelling.landing_sensitivity_coefficients`) and :math:`K_n = \\kappa_n + \\mu`,
     the gain part of :math:`B_{mn}` is :math:`(J/N_q)(-iK_m)` times
 
     .. math:: \\sum_j e^{-i\\kappa_m T_j}\\,a_j e^{i\\mu(\\xi_j - T_j)}\\,e^{i\\kappa_n \\xi_j}
@@ -184,7 +184,7 @@ def bloch_stability(
     n_bloch_modes: int | None = None,
     refine: bool = True,
     growth_tol: float = GROWTH_TOL,
-    _state: LandingState | None = None,
+    state: LandingState | None = None,
 ) -> BlochStability:
     """Floquet–Bloch spectrum and stability of a travelling ripple.
 
@@ -206,8 +206,10 @@ def bloch_stability(
         ``stable`` means max growth <= max(growth_tol, DEFECT_FACTOR * defect), with
         defect the distance of the two neutral eigenvalues at mu = 0 from 0
         (units of D/L0^2).
-    _state : private
-        The ripple's landing map, when the caller has it (continuation).
+    state : LandingState, optional
+        The ripple's landing map (:meth:`ComovingProblem.state` of its
+        coefficients), when the caller has it (a continuation does): saves one
+        landing map. By default it is computed from the ripple.
 
     Returns
     -------
@@ -217,7 +219,7 @@ def bloch_stability(
         raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
     n_bloch_modes = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
     growth_tol = check_positive("growth_tol", growth_tol)
-    op = _BlochOperator(ripple, n_bloch_modes, _state)
+    op = _BlochOperator(ripple, n_bloch_modes, state)
     mu = mu_grid(ripple, n_mu)
     lam = op.spectrum(mu)
     growth, defect = op.growth(mu, lam)

@@ -23,20 +23,16 @@ from .. import linear as lin
 from .._validation import check_choice, check_finite, check_integer, check_positive
 from ..models import LandingPointError, SaltationModel, get_model
 from ._bloch import bloch_stability
-from ._newton import (
-    ADAPTIVE_MAX_MODES,
-    DEFAULT_ACCURACY,
-    NEWTON_TOL,
+from ._comoving import (
     ComovingProblem,
     LandingState,
-    TravellingRippleError,
-    _pack,
-    _real_rows,
-    _result,
-    _standard_free,
-    _unpack,
-    travelling_ripple,
+    NewtonOutcome,
+    pack_unknowns,
+    real_rows,
+    standard_free,
+    unpack_unknowns,
 )
+from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, NEWTON_TOL, TravellingRippleError, travelling_ripple
 from ._result import BlochStability, NewtonStatus, TravellingRipple
 
 __all__ = ["Branch", "BranchStatus", "continue_branch", "PARAMETERS"]
@@ -168,7 +164,7 @@ class _Continuation:
         self.n_modes = n_modes
         self.mean_height = mean_height
         self.m = n_modes - 1
-        self.free = _standard_free(self.m)
+        self.free = standard_free(self.m)
         self._problems: dict[float, ComovingProblem] = {}
         self._columns = np.concatenate([self.free, [2 * self.m + 1]])
         # The last landing map: the warm start of the next one (see ComovingProblem.state).
@@ -197,10 +193,10 @@ class _Continuation:
     def evaluate(self, y: np.ndarray, jacobian: bool):
         k, J = self.kJ(y[-1])
         problem = self.problem(k)
-        c, v, _ = _unpack(self.full(y), self.mean_height)
+        c, v, _ = unpack_unknowns(self.full(y), self.mean_height)
         s = problem.state(c, self.last_state)
         self.last_state = s
-        r = _real_rows(problem.residual(s, v, J))
+        r = real_rows(problem.residual(s, v, J))
         if not jacobian:
             return r, None, s
         return r, self.jacobian_at(y, s), s
@@ -209,10 +205,10 @@ class _Continuation:
         """Exact Jacobian of the residual by (z_free, p) at y, whose landing map is s."""
         k, J = self.kJ(y[-1])
         problem = self.problem(k)
-        _c, v, _ = _unpack(self.full(y), self.mean_height)
+        _c, v, _ = unpack_unknowns(self.full(y), self.mean_height)
         d_c, d_v, d_J = problem.jacobian(s, v, J)
         d_p = d_J if self.parameter == "J" else problem.k_derivative(s, v, J)
-        jac = _real_rows(np.concatenate([d_c, d_v[:, None], d_p[:, None]], axis=1))
+        jac = real_rows(np.concatenate([d_c, d_v[:, None], d_p[:, None]], axis=1))
         return jac[:, self._columns]
 
     def tangent(
@@ -261,10 +257,8 @@ class _Continuation:
         k, J = self.kJ(y[-1])
         model = self.model.with_flux(J)
         problem = self.problem(k)
-        from ._newton import _NewtonOutcome
-
-        out = _NewtonOutcome(self.full(y), [res], NewtonStatus.CONVERGED, s, it)
-        return _result(problem, model, out, self.mean_height, NEWTON_TOL)
+        out = NewtonOutcome(self.full(y), [res], NewtonStatus.CONVERGED, s, it)
+        return out.to_ripple(problem, model, self.mean_height, NEWTON_TOL)
 
 
 def _start_value(model, parameter, fixed, start, stop) -> tuple[float, float]:
@@ -455,7 +449,7 @@ def _continue_fixed(
         fixed = check_positive("k", k)
 
     def _stab(r: TravellingRipple, state: LandingState | None = None) -> BlochStability:
-        return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, _state=state)
+        return bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, state=state)
 
     if first is None or first.n_modes != n_modes:
         first, p_stop = _start(model, parameter, fixed, start, stop, n_modes, mean_height)
@@ -470,7 +464,7 @@ def _continue_fixed(
     cont = _Continuation(
         model.with_flux(first.J) if parameter == "k" else model, parameter, fixed, n_modes, mean_height
     )
-    z = _pack(first.coefficients, first.phase_velocity, first.J)
+    z = pack_unknowns(first.coefficients, first.phase_velocity, first.J)
     y = np.append(z[cont.free], p0)
     ripples = [first]
     iterations = [first.iterations]
@@ -580,7 +574,7 @@ def _finish(cont: _Continuation, y0: np.ndarray, y1: np.ndarray, p: float, tol: 
     w = (p - y0[-1]) / (y1[-1] - y0[-1])
     y = (1 - w) * y0 + w * y1
     k, J = cont.kJ(p)
-    c, v, _ = _unpack(cont.full(y), cont.mean_height)
+    c, v, _ = unpack_unknowns(cont.full(y), cont.mean_height)
     try:
         return travelling_ripple(
             cont.model.with_flux(J),
