@@ -184,3 +184,26 @@ def test_bad_arguments_name_themselves():
         field_comparison(laws=["nonsense"])
     with pytest.raises(ValueError, match="fractions"):
         field_comparison(fractions=(0.5, 0.1))
+
+
+def test_cli_drift_physical_json(capsys):
+    import json
+
+    from saltation.cli import main
+    from saltation.models import SaltationLaw
+
+    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and c.parameters)
+    (key, spec) = next(iter(LAWS[name].parameters.items()))
+    other = spec.default + 0.001 * (spec.max - spec.min) * (1 if spec.default < spec.max else -1)
+    code = main(
+        ["drift", "--law", name, "--vary", key, "--range", str(spec.default), str(other), "--J", "6", "--points",
+         "2", "--modes", "16", "--no-eckhaus", "--physical", "--json"]
+    )  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    phys = data["physical"]
+    assert phys["units"] == "cm/min"
+    for p, q in zip(data["points"], phys["points"], strict=True):
+        assert q["speed"] == pytest.approx(p["phase_velocity"] * FINE_SAND.velocity_unit, rel=1e-12)
+        assert np.sign(q["speed"]) == np.sign(p["phase_velocity"])

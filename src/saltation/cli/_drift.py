@@ -25,11 +25,14 @@ def _law_option(f):
 @click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
 @click.option("--modes", "n_modes", type=click.IntRange(min=3), default=64, show_default=True, help="Fourier modes.")
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
+@click.option("--physical", is_flag=True, help="Add speeds in cm/min for 0.2-0.3 mm sand (saltation.field.FINE_SAND).")
 @plot_option("Figure of v against the parameter (format from the suffix).")
 @overwrite_option
 @json_option
 @quiet_option
-def drift(law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, plot, overwrite, as_json, quiet) -> None:
+def drift(
+    law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, physical, plot, overwrite, as_json, quiet
+) -> None:
     """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
     from ..travelling import drift_reversal
     from ._common import resolve_law
@@ -38,6 +41,11 @@ def drift(law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, p
     base = resolve_law(law, law, params)
     result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, eckhaus=not no_eckhaus)
     data = result.to_dict()
+    phys = None
+    if physical:
+        from ..field import physical_drift
+
+        phys = data["physical"] = physical_drift(result)
     if plot is not None:
         from ..figures import new_figure, plot_drift, save_figure
 
@@ -54,8 +62,12 @@ def drift(law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, p
     if result.linear_reversal is not None:
         click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")
     click.echo(f"  {vary:>12s} {'a1':>10s} {'v':>11s} {'v_linear':>11s} {'Eckhaus band':>21s}")
-    for p in result.points:
+    for i, p in enumerate(result.points):
         band = f"[{p.eckhaus_low:.4f}, {p.eckhaus_high:.4f}]"
-        click.echo(
-            f"  {p.value:12.6g} {p.a1:10.5g} {p.phase_velocity:11.5g} {p.linear_phase_velocity:11.5g} {band:>21s}"
-        )
+        line = f"  {p.value:12.6g} {p.a1:10.5g} {p.phase_velocity:11.5g} {p.linear_phase_velocity:11.5g} {band:>21s}"
+        if phys is not None:
+            line += f"  {phys['points'][i]['speed']:+9.4g} cm/min"
+        click.echo(line)
+    if phys is not None:
+        field = ", ".join(f"{o['wavelength']:g} cm at {o['speed']:g} cm/min" for o in phys["field_speeds"])
+        click.echo(f"  ({phys['sand']}: D/L0 = {phys['velocity_unit']:.4g} cm/min; field ripples: {field})")

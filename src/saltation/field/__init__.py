@@ -31,6 +31,7 @@ from ._speeds import (
     LawSpeed,
     ParameterSweep,
     field_comparison,
+    physical_drift,
 )
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "growth_time_min",
     "height_cm",
     "length_cm",
+    "physical_drift",
     "register_report_section",
     "speed_cm_per_min",
     "speed_figure",

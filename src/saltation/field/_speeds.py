@@ -47,6 +47,7 @@ __all__ = [
     "LawSpeed",
     "ParameterSweep",
     "field_comparison",
+    "physical_drift",
     "same_speeds",
 ]
 
@@ -503,6 +504,27 @@ def field_comparison(
         sand=sand, observations=FIELD_SPEEDS, speeds=tuple(speeds), flux_reversals=flux_reversals,
         sweeps=tuple(sweeps), status=status, message=message, extra={"n_modes": n_modes, "fractions": tuple(fr)},
     )  # fmt: skip
+
+
+def physical_drift(result: Any, sand: SandPreset = FINE_SAND) -> dict[str, Any]:
+    """A :class:`saltation.travelling.DriftResult` in physical units: speeds in cm/min at each point.
+
+    Returns ``{"sand", "velocity_unit", "wavelength", "points": [{"value", "speed",
+    "linear_speed"}], "field_speeds"}`` (cm/min, > 0 downwind; the wavelength of the
+    continued k in cm).
+    """
+    vu = sand.velocity_unit
+    return {
+        "sand": sand.name,
+        "velocity_unit": vu,
+        "units": "cm/min",
+        "wavelength": 2.0 * math.pi / float(result.k) * sand.L0,
+        "points": [
+            {"value": p.value, "speed": p.phase_velocity * vu, "linear_speed": p.linear_phase_velocity * vu}
+            for p in result.points
+        ],
+        "field_speeds": [o.to_dict() for o in FIELD_SPEEDS],
+    }
 
 
 def _onset(model: SaltationModel, fallback: float) -> float:
