@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from ._sand import FINE_SAND, SandPreset
 from ._speeds import (
+    ORDER_FACTOR,
     SWEEP_FLUXES,
     WEAKLY_NONLINEAR_MAX_EPS,
     FieldComparison,
@@ -117,6 +119,17 @@ def _distinct(comparison: FieldComparison) -> dict[str, list[LawSpeed]]:
     return distinct
 
 
+def _near_text(rows: Sequence[LawSpeed]) -> str:
+    """Rows grouped by law: "`law` at J = a … b (c … d cm/min, direction)"."""
+    parts = []
+    for law in dict.fromkeys(r.law for r in rows):
+        mine = [r for r in rows if r.law == law]
+        J = f"{mine[0].J:.3g}" + (f" … {mine[-1].J:.3g}" if len(mine) > 1 else "")
+        c = f"{mine[0].speed:+.3g}" + (f" … {mine[-1].speed:+.3g}" if len(mine) > 1 else "")
+        parts.append(f"`{law}` at J = {J} ({c} cm/min, {'/'.join(dict.fromkeys(r.direction for r in mine))})")
+    return ", ".join(parts)
+
+
 def _crossing(sweep: ParameterSweep, target: float, velocity_unit: float) -> float | None:
     """The parameter value where the speed reaches ``target`` (cm/min), by linear interpolation between steps."""
     pts = [(p.value, p.phase_velocity * velocity_unit) for p in sweep.points]
@@ -130,13 +143,18 @@ def field_section(ctx: Any, doc: Any) -> None:
     """Write "Drift in physical units" into the report ``doc`` (see :mod:`saltation.reproduce`)."""
     from .._output import provenance_attributes, write_dataset
     from ..figures import save_figure
+    from ..linear import critical_point
+    from ..models import NishimoriOuchi
     from ..reproduce import fmt
 
     quick = bool(ctx.ds.attrs.get("quick", 0))
     data = ctx.extra.get("field")
+    started = time.perf_counter()
     comparison: FieldComparison = data if data is not None else field_report_data(quick=quick)
+    cost = time.perf_counter() - started
     sand = comparison.sand
     out = Path(ctx.out)
+    J_c = float(critical_point(NishimoriOuchi(J=1.0)).J_c)
     doc.h(2, "Drift in physical units: the laws beside the field speeds")
     obs = comparison.observations
     doc.p(
@@ -144,7 +162,8 @@ def field_section(ctx: Any, doc: Any) -> None:
         + "; ".join(f"{fmt(o.wavelength)} cm ripples at {fmt(o.speed)} cm/min" for o in obs)
         + f" under winds of about {fmt(obs[0].wind_speed)} m/s ({obs[0].source}). The model's speeds are in "
         "D/L0 (> 0 downwind); the units below are computed from physical inputs by `saltation.field.SandPreset`, "
-        f"preset `FINE_SAND` ({sand.name}), whose docstring gives each source and marks each choice."
+        f"preset `FINE_SAND` ({sand.name}), whose docstring gives each source and marks each choice. "
+        + (f"(This section computed in {cost:.0f} s.)" if data is None else "")
     )
     doc.table(
         ["unit", "value", "from"],
@@ -160,7 +179,8 @@ def field_section(ctx: Any, doc: Any) -> None:
             ["L0²/D (time unit)", f"{fmt(sand.time_unit)} min", ""],
             ["L0/b (height unit)", f"{fmt(sand.L0 / sand.b)} cm", ""],
             ["implied J = b q_s / D", fmt(sand.implied_J),
-             "hopping flux (the rest of the load) over creep [KBH eq. 6]"],
+             "hopping flux (the rest of the load) over creep [KBH eq. 6]; "
+             + ("above" if sand.implied_J > J_c else "below") + f" the onset J_c = {fmt(J_c)}"],
         ],
     )  # fmt: skip
     rows = []
@@ -214,9 +234,12 @@ def field_section(ctx: Any, doc: Any) -> None:
     doc.p(
         f"Magnitude: the 10 cm ripples' {fmt(target)} cm/min is {fmt(target / sand.velocity_unit)} D/L0. "
         + (
-            "Within a factor 3 of it at default parameters: "
-            + ", ".join(f"`{r.law}` at J = {fmt(r.J)} ({r.speed:+.3g} cm/min, {r.direction})" for r in near) + ". "
-            if near else "No law at its defaults comes within a factor 3 of it. "
+            f"Within a factor {fmt(ORDER_FACTOR)} of it at default parameters: " + _near_text(near) + ". "
+            if near else f"No law at its defaults comes within a factor {fmt(ORDER_FACTOR)} of it. "
+        )
+        + (
+            "Downwind ones: " + _near_text([r for r in near if r.v > 0]) + ". "
+            if any(r.v > 0 for r in near) else "None of them moves downwind. "
         )
         + "The D that would make each default law's ripple at the implied J move at the field's speed: "
         + ", ".join(

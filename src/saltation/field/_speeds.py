@@ -39,6 +39,7 @@ from ._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
 
 __all__ = [
     "FIELD_FLUXES",
+    "ORDER_FACTOR",
     "SWEEP_FLUXES",
     "STEP_FRACTIONS",
     "WEAKLY_NONLINEAR_MAX_EPS",
