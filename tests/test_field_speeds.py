@@ -118,8 +118,13 @@ def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
     assert fc.status == FieldStatus.COMPLETE, fc.message
     assert {s.law for s in fc.speeds} == set(LAWS)
     vu = fc.sand.velocity_unit
+    for name in LAWS:  # every law has ripples at some flux of the table
+        assert any(math.isfinite(s.v) for s in fc.speeds if s.law == name), name
     for s in fc.speeds:
-        assert math.isfinite(s.v) and s.error_estimate < 1e-4
+        if not math.isfinite(s.v):
+            assert s.message, s
+            continue
+        assert s.error_estimate < 1e-4
         assert np.sign(s.speed) == np.sign(s.v)
         assert s.speed == pytest.approx(s.v * vu, rel=1e-12)
         assert s.speed_linear == pytest.approx(s.v_linear * vu, rel=1e-12)

@@ -96,6 +96,10 @@ def speed_figure(comparison: FieldComparison):
         J = [r.J for r in rows]
         (line,) = ax.plot(J, [r.speed for r in rows], "o-", label=f"{rows[0].label} (travelling ripple)")
         ax.plot(J, [r.speed_linear for r in rows], ":", color=line.get_color(), label=f"{rows[0].label} (linear)")
+        wnl = [(r.J, r.v_weakly_nonlinear * comparison.sand.velocity_unit) for r in rows
+               if math.isfinite(r.v_weakly_nonlinear)]  # fmt: skip
+        if wnl:
+            ax.plot(*zip(*wnl, strict=True), "x", color=line.get_color(), label=f"{rows[0].label} (weakly nonlinear)")
     for obs, style in zip(comparison.observations, ("--", "-."), strict=False):
         ax.axhline(obs.speed, color="k", ls=style, lw=0.8, label=f"field, {obs.wavelength:g} cm ripples")
     ax.axhline(0.0, color="0.6", lw=0.6)
@@ -290,8 +294,9 @@ def field_section(ctx: Any, doc: Any) -> None:
     figdir.mkdir(parents=True, exist_ok=True)
     path = save_figure(speed_figure(comparison), figdir / "field_speeds.png", dpi=120)
     doc.image("Migration speed against J in cm/min", path, path.relative_to(out).as_posix(),
-              "Every distinct law at its defaults: travelling ripple (points) and linear phase velocity (dotted) "
-              "of the fastest mode, in cm/min with the preset's units; black: the field speeds.")  # fmt: skip
+              "Every distinct law at its defaults: travelling ripple (points), linear phase velocity (dotted) and "
+              "weakly nonlinear prediction near onset (crosses) of the fastest mode, in cm/min with the preset's "
+              "units; black: the field speeds.")  # fmt: skip
     if comparison.sweeps:
         path = save_figure(field_figure(comparison), figdir / "field_drift.png", dpi=110)
         doc.image("Drift against each law parameter", path, path.relative_to(out).as_posix(),
