@@ -31,9 +31,13 @@ from ._appendix import (
 from ._eckhaus import (
     EckhausRederived,
     GinzburgLandau,
+    MeanModeFeedback,
+    MeanModeSidebands,
     eckhaus_rederived,
     ginzburg_landau,
     mean_mode_coupling,
+    mean_mode_feedback,
+    mean_mode_sidebands,
     sideband_growth,
 )
 from ._interactions import (
@@ -68,6 +72,10 @@ __all__ = [
     "landau_coefficient",
     "landau_constant",
     "mean_mode_coupling",
+    "mean_mode_feedback",
+    "mean_mode_sidebands",
+    "MeanModeFeedback",
+    "MeanModeSidebands",
     "ripple_interactions",
     "ripple_prediction",
     "series",

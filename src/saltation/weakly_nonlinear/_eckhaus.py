@@ -32,11 +32,24 @@ O(1) change at this order if :math:`FB = O(\\kappa)` but a vanishing one if
 (Nishimori–Ouchi: the quadratic term is a second derivative, KBH eq. 29;
 symmetric: the shift symmetry makes B = O(kappa)), so the mean height does not
 enter at this order; ``mean_mode_order`` records the measured exponent.
+
+Where :math:`FB = O(\\kappa)` (the shadowing law between its two exact limits:
+a ripple changes the mean hop length at second order in its amplitude, so a
+modulated ripple train drives sand along its envelope, and the hop length, hence
+the growth rate, depends on the mean height) the quasi-static mean mode adds the
+constant matrix :math:`m\\,C`, :math:`C_{ij} = -\\lim_{\\kappa\\to0} G_i F_j / D(\\kappa)`, to the
+sideband matrix, with :math:`D(\\kappa) = L(\\kappa) - i\\kappa\\,\\mathrm{Im}\\,L'(k_c)` the mean
+mode's symbol seen from the sidebands (:func:`mean_mode_feedback`). This is the
+conserved large-scale mode of Matthews & Cox [Nonlinearity 13, 1293 (2000)]: a
+term that does not vanish as :math:`p \\to 0` destabilises every ripple near
+onset. :func:`mean_mode_sidebands` keeps the mean mode dynamic (a 3x3 matrix in
+the unscaled variables, valid also for :math:`\\kappa \\lesssim \\epsilon^2`), which the full
+Floquet–Bloch spectrum (:func:`saltation.travelling.bloch_stability`) approaches
+with an :math:`O(\\epsilon)` relative error (tests/test_law_stability.py).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +67,10 @@ __all__ = [
     "ginzburg_landau",
     "sideband_growth",
     "mean_mode_coupling",
+    "mean_mode_feedback",
+    "mean_mode_sidebands",
+    "MeanModeFeedback",
+    "MeanModeSidebands",
     "eckhaus_rederived",
     "SIDEBAND_P_MAX",
     "SIDEBAND_POINTS",
@@ -74,6 +91,23 @@ FLUX_DERIVATIVE_STEP = 1e-3
 SIDEBAND_P_MIN = 1e-4
 #: The bisection for q_E/q0 stops this short of the existence edge q = q0, where the ripple vanishes.
 EDGE_MARGIN = 1e-9
+#: The mean mode enters at leading order when its extrapolated feedback |C| exceeds this many
+#: times its error estimate ...
+MEAN_MODE_SIGNIFICANCE = 3.0
+#: ... and this fraction of |Gamma|.
+MEAN_MODE_RTOL = 1e-3
+#: Domains (wavelengths N, kappa = k/N) whose feedback matrices are extrapolated to kappa -> 0.
+#: The entries converge like kappa, the trace like kappa^2 (shadowing law at 70 deg: mean-branch growth
+#: 22.64, 25.07, 25.67, 25.83 at N = 32..256), so the quadratic through the finest three is extrapolated
+#: and the coarsest three estimate its error.
+MEAN_MODE_FEEDBACK_WAVELENGTHS = (16, 32, 64, 128)
+#: The extrapolated feedback matrix counts as determined when its error estimate is below this
+#: fraction of its largest entry.
+MEAN_MODE_FEEDBACK_RTOL = 0.05
+#: Step of the central difference for the group-velocity term Im L'(k_c) (1/L0).
+GROUP_VELOCITY_STEP = 1e-5
+#: Quadrature points per wavelength for the long-domain interaction coefficients.
+LONG_DOMAIN_QUADRATURE = 8
 
 
 @dataclass(frozen=True)
@@ -129,8 +163,19 @@ def ginzburg_landau(model: str | type[SaltationModel] | SaltationModel) -> Ginzb
     return GinzburgLandau(k_c=cp.k_c, J_c=cp.J_c, growth=growth, diffusion=-0.5 * second, cubic=cubic)
 
 
-def sideband_growth(gl: GinzburgLandau, q: float, p: np.ndarray) -> np.ndarray:
+def sideband_growth(gl: GinzburgLandau, q: float, p: np.ndarray, feedback: np.ndarray | None = None) -> np.ndarray:
     """Largest real part of the 2x2 sideband growth matrix at ripple q for sidebands p.
+
+    Parameters
+    ----------
+    gl : GinzburgLandau
+    q : float
+        Scaled wave-number offset of the ripple.
+    p : array
+        Scaled sideband wave numbers.
+    feedback : (2, 2) complex array, optional
+        The quasi-static mean mode's matrix C (:attr:`MeanModeFeedback.matrix`);
+        ``m C`` is added to the sideband matrix. Omitted: no mean mode.
 
     Returns NaN where no ripple exists (Re ell(q) <= 0).
     """
@@ -139,18 +184,42 @@ def sideband_growth(gl: GinzburgLandau, q: float, p: np.ndarray) -> np.ndarray:
     m = -lq.real / gl.cubic.real
     if m <= 0:
         return np.full(p.shape, np.nan)
+    c = np.zeros((2, 2), complex) if feedback is None else m * np.asarray(feedback, dtype=complex)
     g = gl.cubic * m
-    a = gl.ell(q + p) - lq + g
-    d = np.conj(gl.ell(q - p) - lq) + np.conj(g)
-    # Eigenvalues of [[a, g], [conj(g), d]].
-    tr, det = a + d, a * d - abs(g) ** 2
+    a = gl.ell(q + p) - lq + g + c[0, 0]
+    d = np.conj(gl.ell(q - p) - lq) + np.conj(g) + c[1, 1]
+    b, e = g + c[0, 1], np.conj(g) + c[1, 0]
+    # Eigenvalues of [[a, b], [e, d]].
+    tr, det = a + d, a * d - b * e
     root = np.sqrt(tr**2 / 4 - det + 0j)
     return np.maximum((tr / 2 + root).real, (tr / 2 - root).real)
 
 
-def _unstable(gl: GinzburgLandau, q: float, p: np.ndarray) -> bool:
+def _unstable(gl: GinzburgLandau, q: float, p: np.ndarray, feedback: np.ndarray | None = None) -> bool:
     scale = gl.diffusion.real * gl.q0**2
-    return bool(np.nanmax(sideband_growth(gl, q, p)) > STABILITY_TOL * scale)
+    return bool(np.nanmax(sideband_growth(gl, q, p, feedback)) > STABILITY_TOL * scale)
+
+
+def _sideband_interactions(model: SaltationModel, k: float, n: int) -> tuple[complex, complex, complex, complex]:
+    """Quadratic couplings of a sideband pair with the mean mode on a domain of ``n`` wavelengths.
+
+    With :math:`\\kappa = k/n` and two-sided amplitudes (fundamental z at k, sidebands
+    at :math:`k + \\kappa` and :math:`-k + \\kappa`, mean mode at :math:`\\kappa`):
+    ``F1``: :math:`z_{k+\\kappa} z_{-k} \\to \\kappa`, ``F2``: :math:`z_{-k+\\kappa} z_k \\to \\kappa`,
+    ``G1``: :math:`z_\\kappa z_k \\to k+\\kappa`, ``G2``: :math:`z_\\kappa z_{-k} \\to -k+\\kappa`.
+    """
+    length = 2 * np.pi * n / k
+    nq = LONG_DOMAIN_QUADRATURE * (n + 1)
+
+    def coefficient(modes: tuple[int, int], out: int) -> complex:
+        return interaction_coefficient(model, length, modes, (1, 1), out, n_quad=nq)
+
+    return (
+        coefficient((n + 1, -n), 1),
+        coefficient((-n + 1, n), 1),
+        coefficient((1, n), n + 1),
+        coefficient((1, -n), -n + 1),
+    )
 
 
 def mean_mode_coupling(
@@ -170,22 +239,209 @@ def mean_mode_coupling(
         The sideband wave numbers and :math:`|FB|`.
     """
     k = check_positive("k", k)
-    tol = getattr(model, "landing_tol", None)
-    if tol is not None:
-        # An absolute landing tolerance near round-off cannot be met on long domains (|x| ~ N/k).
-        model = dataclasses.replace(model, landing_tol=max(tol, 1e-13 * max(wavelengths)))  # type: ignore[call-arg]
     kappa, prod = [], []
     for n in wavelengths:
         n = check_integer("wavelengths", n, minimum=2)
-        length = 2 * np.pi * n / k
-        nq = 8 * (n + 1)
-        f = interaction_coefficient(model, length, (n + 1, -n), (1, 1), 1, n_quad=nq)
-        b = interaction_coefficient(model, length, (1, n), (1, 1), n + 1, n_quad=nq)
+        f, _, b, _ = _sideband_interactions(model, k, n)
         kappa.append(k / n)
         prod.append(abs(f * b))
     kappa_a, prod_a = np.array(kappa), np.array(prod)
     order = float(np.polyfit(np.log(kappa_a), np.log(prod_a), 1)[0])
     return order, kappa_a, prod_a
+
+
+def _group_velocity_term(model: SaltationModel, k: float) -> float:
+    """:math:`\\mathrm{Im}\\,L'(k)` by a central difference (the sidebands' frequency per unit kappa)."""
+    h = GROUP_VELOCITY_STEP
+    up = complex(model.linear_symbol(np.asarray(k + h)))
+    down = complex(model.linear_symbol(np.asarray(k - h)))
+    return float(((up - down) / (2 * h)).imag)
+
+
+@dataclass(frozen=True)
+class MeanModeFeedback:
+    """The mean mode's leading-order terms in the scaled sideband problem.
+
+    Attributes
+    ----------
+    coupling : (2, 2) complex array
+        :math:`g_{ij} = \\lim_{\\kappa \\to 0} G_i F_j / \\kappa` (the couplings of the sideband pair
+        through the mean mode; rank one).
+    drift : float
+        :math:`\\Delta = \\mathrm{Im}\\,L'(0) - \\mathrm{Im}\\,L'(k)`: the mean mode's frequency per
+        unit :math:`\\kappa` seen from the sidebands (units D/L0).
+    error : float
+        Estimated error of the extrapolation of ``coupling`` to :math:`\\kappa = 0` (max-norm).
+    order : float
+        Exponent of :math:`|FB| \\propto \\kappa^p` (:func:`mean_mode_coupling`), a diagnostic.
+    cubic : complex
+        :math:`\\Gamma` of the ripple, the scale against which C is judged.
+    """
+
+    coupling: np.ndarray
+    drift: float
+    error: float
+    order: float
+    cubic: complex
+
+    @property
+    def enters(self) -> bool:
+        """Whether the mean mode enters the sideband problem at leading order.
+
+        True when the extrapolated :math:`|C|` exceeds both ``MEAN_MODE_SIGNIFICANCE`` times its
+        error estimate and ``MEAN_MODE_RTOL`` times :math:`|\\Gamma|`.
+        """
+        size = float(np.abs(self.coupling).max()) / abs(self.drift)
+        return size > max(MEAN_MODE_SIGNIFICANCE * self.error / abs(self.drift), MEAN_MODE_RTOL * abs(self.cubic))
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """:math:`C = -g/(i\\Delta)`: the quasi-static mean mode's term in the scaled sideband matrix
+        (``m C`` is added; valid for sidebands :math:`\\kappa \\gg \\epsilon^2`); zero where it does not enter."""
+        return -self.coupling / (1j * self.drift) if self.enters else np.zeros((2, 2), complex)
+
+    @property
+    def mean_branch_growth(self) -> float:
+        """:math:`-\\mathrm{Re}\\,\\mathrm{tr}\\,C`: growth of the mean-height branch per unit m (scaled units).
+
+        The mean mode at :math:`\\kappa = \\epsilon p` turns at :math:`\\kappa\\Delta`, fast against
+        the sidebands, so the sidebands answer it off-resonantly, :math:`a_i \\approx
+        G_i\\sqrt m\\, b/(i\\kappa\\Delta)`, and return :math:`F_i \\sqrt m\\, a_i`: its eigenvalue
+        gains :math:`m\\,\\mathrm{tr}(g)/(i\\Delta) = -m\\,\\mathrm{tr}\\,C`, against its diffusion
+        :math:`-D_0 p^2`. Positive: long-wave bed modulations grow on every ripple near onset.
+        """
+        return float(-np.trace(self.matrix).real)
+
+
+def _extrapolate_to_zero(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The interpolating polynomial of the samples ``y`` (first axis) at ``x``, evaluated at 0 (Lagrange)."""
+    weights = np.array([np.prod([x[j] / (x[j] - x[i]) for j in range(x.size) if j != i]) for i in range(x.size)])
+    return np.tensordot(weights, y, axes=1)
+
+
+def mean_mode_feedback(
+    model: SaltationModel, k: float, wavelengths: tuple[int, ...] = MEAN_MODE_FEEDBACK_WAVELENGTHS
+) -> MeanModeFeedback:
+    """The mean mode's leading-order couplings in the sideband problem of the ripple at ``k``.
+
+    On a domain of N wavelengths the sidebands drive the mean mode at
+    :math:`\\kappa = k/N` with :math:`F_j` and feel it with :math:`G_i`
+    (:func:`_sideband_interactions`); the limit :math:`g = \\lim G_i F_j/\\kappa` is found by
+    polynomial (Richardson) extrapolation in :math:`\\kappa` through the ``wavelengths``
+    (the samples converge like :math:`\\kappa`, their trace like :math:`\\kappa^2`). Where
+    :math:`FB = O(\\kappa^2)` (both relations of the paper, and every law whose mean
+    hop length is that of a flat bed) the limit is 0 to the extrapolation error.
+    """
+    k = check_positive("k", k)
+    order, _, _ = mean_mode_coupling(model, k)
+    drift = _group_velocity_term(model, 0.0) - _group_velocity_term(model, k)
+    kappas, mats = [], []
+    for n in wavelengths:
+        n = check_integer("wavelengths", n, minimum=2)
+        f1, f2, g1, g2 = _sideband_interactions(model, k, n)
+        kappa = k / n
+        mats.append(np.array([[g1 * f1, g1 * f2], [g2 * f1, g2 * f2]]) / kappa)
+        kappas.append(kappa)
+    kap, stack = np.array(kappas), np.array(mats)
+    # The quadratic through the finest three samples at kappa = 0 (Richardson); the same through
+    # the coarsest three estimates its error.
+    limit = _extrapolate_to_zero(kap[-3:], stack[-3:])
+    coarse = _extrapolate_to_zero(kap[:3], stack[:3])
+    cubic = harmonic_coefficients(model, k).gamma
+    return MeanModeFeedback(limit, drift, float(np.abs(limit - coarse).max()), order, cubic)
+
+
+@dataclass(frozen=True)
+class MeanModeSidebands:
+    """Sideband spectrum of a near-onset ripple with the conserved mean mode (3x3).
+
+    Attributes
+    ----------
+    k, J, mu : float
+        Ripple wave number, flux and Bloch wave number :math:`\\kappa = k/N` (1/L0).
+    a1 : float
+        The ripple's amplitude :math:`2\\sqrt{m}` at this order (units L0/b).
+    eigenvalues : complex array (3,)
+        Of the matrix in (sideband :math:`k+\\kappa`, sideband :math:`-k+\\kappa`, mean mode
+        :math:`\\kappa`), in the frame turning with the fundamental's phase: the real
+        parts are the growth rates (units D/L0^2), frame independent.
+    without_mean : complex array (2,)
+        The same without the mean mode (the plain amplitude-equation sidebands).
+    """
+
+    k: float
+    J: float
+    mu: float
+    a1: float
+    eigenvalues: np.ndarray
+    without_mean: np.ndarray
+
+    @property
+    def growth(self) -> float:
+        """Largest growth rate with the mean mode."""
+        return float(self.eigenvalues.real.max())
+
+    @property
+    def growth_without_mean(self) -> float:
+        return float(self.without_mean.real.max())
+
+
+def mean_mode_sidebands(model: SaltationModel, k: float, wavelengths: int) -> MeanModeSidebands:
+    """Sidebands of the ripple A e^{ikx} + c.c. at Bloch wave number k/N, with the mean mode.
+
+    The amplitude equation :math:`\\dot A = L(k) A + \\Gamma |A|^2 A` gives the ripple
+    :math:`|A|^2 = m = -\\mathrm{Re}\\,L/\\mathrm{Re}\\,\\Gamma` turning at
+    :math:`\\omega = \\mathrm{Im}(L + \\Gamma m)`. Sidebands :math:`a\\,e^{i(k+\\kappa)x}`,
+    :math:`w\\,e^{i(-k+\\kappa)x}` and the mean mode :math:`b\\,e^{i\\kappa x}` obey, in the frame
+    of the fundamental's phase,
+
+    .. math:: \\begin{pmatrix} L(k+\\kappa) + 2\\Gamma m - i\\omega & \\Gamma m & G_1\\sqrt m \\
+       \\bar\\Gamma m & \\bar L(k-\\kappa) + 2\\bar\\Gamma m + i\\omega & G_2\\sqrt m \\
+       F_1\\sqrt m & F_2\\sqrt m & L(\\kappa) \\end{pmatrix}
+
+    with the exact quadratic couplings of the model (:func:`_sideband_interactions`).
+    Unlike the scaled sideband matrix it keeps the mean mode dynamic, so it holds
+    for :math:`\\kappa` down to 0.
+
+    Parameters
+    ----------
+    model : SaltationModel
+        At the flux of interest (just above onset).
+    k : float
+        Ripple wave number (1/L0) inside the existence band.
+    wavelengths : int
+        N: the sideband wave number is k/N.
+    """
+    k = check_positive("k", k)
+    n = check_integer("wavelengths", wavelengths, minimum=2)
+    hc = harmonic_coefficients(model, k)
+    gamma = hc.gamma
+    m = -hc.linear.real / gamma.real
+    if not m > 0:
+        raise ValueError(f"k = {k!r} has no small-amplitude ripple at J = {model.J!r} (m = {m:.3g} <= 0)")
+    omega = (hc.linear + gamma * m).imag
+    kappa = k / n
+    f1, f2, g1, g2 = _sideband_interactions(model, k, n)
+
+    def symbol(x: float) -> complex:
+        return complex(model.linear_symbol(np.asarray(x)))
+
+    r = np.sqrt(m)
+    matrix = np.array(
+        [
+            [symbol(k + kappa) + 2 * gamma * m - 1j * omega, gamma * m, g1 * r],
+            [np.conj(gamma) * m, np.conj(symbol(k - kappa)) + 2 * np.conj(gamma) * m + 1j * omega, g2 * r],
+            [f1 * r, f2 * r, symbol(kappa)],
+        ]
+    )
+    return MeanModeSidebands(
+        k=float(k),
+        J=float(model.J),
+        mu=float(kappa),
+        a1=float(2 * r),
+        eigenvalues=np.linalg.eigvals(matrix),
+        without_mean=np.linalg.eigvals(matrix[:2, :2]),
+    )
 
 
 @dataclass(frozen=True)
@@ -202,9 +458,14 @@ class EckhausRederived:
     mean_mode_order : float
         Exponent p of :math:`|FB| \\propto \\kappa^p` (>= 2: mean height negligible at this order).
     status : int
-        0 ok; 1 if the mean mode would enter at this order (p < 1.5; result incomplete);
-        2 if even q = 0 is unstable (Benjamin–Feir); 3 if the bifurcation is subcritical.
+        0 ok; 1 if the mean mode enters at this order but its feedback matrix could not be
+        extrapolated to ``MEAN_MODE_FEEDBACK_RTOL`` (result uncertain); 2 if even q = 0 is
+        unstable (Benjamin–Feir, or the mean-mode instability); 3 if the bifurcation is subcritical.
     message : str
+    mean_mode_feedback : MeanModeFeedback, optional
+        The mean mode's term in the sideband matrix (zero where it does not enter).
+    stable_fraction_without_mean : float
+        The fraction of the CGLE alone (equal to ``stable_fraction`` where the mean mode does not enter).
     """
 
     model: str
@@ -214,6 +475,8 @@ class EckhausRederived:
     mean_mode_order: float
     status: int
     message: str
+    mean_mode_feedback: MeanModeFeedback | None = None
+    stable_fraction_without_mean: float = float("nan")
 
     @property
     def q0(self) -> float:
@@ -244,6 +507,8 @@ class EckhausRederived:
             "cgle_b": gl.b,
             "cgle_c": gl.c,
             "mean_mode_order": self.mean_mode_order,
+            "mean_mode_enters": bool(self.mean_mode_feedback is not None and self.mean_mode_feedback.enters),
+            "stable_fraction_without_mean": self.stable_fraction_without_mean,
             "status": self.status,
             "message": self.message,
         }
@@ -276,27 +541,39 @@ def eckhaus_rederived(
     cp_model = model.with_flux(gl.J_c) if isinstance(model, SaltationModel) else get_model(model, J=gl.J_c)
     q0 = gl.q0
     p = q0 * np.geomspace(SIDEBAND_P_MIN, p_max, n_points)
-    order, _, _ = mean_mode_coupling(cp_model, gl.k_c)
+    feedback = mean_mode_feedback(cp_model, gl.k_c)
+    order = feedback.order
     status, message = 0, "ok"
-    if order < 1.5:
-        status, message = (
-            1,
-            (
-                f"mean-mode feedback scales as kappa^{order:.2f}: it enters the sideband problem at this "
-                "order and is not included; the fraction is incomplete"
-            ),
-        )
     if gl.cubic.real >= 0:
         message = "the bifurcation is subcritical (Re Gamma >= 0): no small-amplitude ripples"
-        return EckhausRederived(cp_model.name, gl, float("nan"), float("nan"), order, 3, message)
-    if _unstable(gl, 0.0, p):
-        message = "the q = 0 ripple is sideband-unstable (Benjamin–Feir–Newell)"
-        return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message)
-    # Bisection on the sign of the largest sideband growth (stable below q_E, unstable above).
-    edge = 1.0 - EDGE_MARGIN
-    frac = 1.0
-    if _unstable(gl, edge * q0, p):
-        frac = optimize.brentq(lambda x: 1.0 if _unstable(gl, x * q0, p) else -1.0, 0.0, edge, xtol=xtol)
+        return EckhausRederived(cp_model.name, gl, float("nan"), float("nan"), order, 3, message, feedback)
+    if feedback.enters and feedback.error > MEAN_MODE_FEEDBACK_RTOL * float(np.abs(feedback.coupling).max()):
+        status, message = (
+            1,
+            f"the mean-mode feedback (|FB| ~ kappa^{order:.2f}) enters at this order, but its limit kappa -> 0 "
+            f"is uncertain by {feedback.error:.2g}; the fraction is uncertain",
+        )
+    C = feedback.matrix if feedback.enters else None
+    plain = _stable_fraction(gl, p, None, xtol)
+    if feedback.mean_branch_growth > STABILITY_TOL * abs(gl.cubic.real):
+        message = (
+            f"the conserved mean height destabilises every ripple near onset: long-wave bed modulations "
+            f"grow at {feedback.mean_branch_growth:.4g} m (J - J_c) through the ripple field "
+            f"(|FB| ~ kappa^{order:.2f}; cf. Matthews & Cox 2000); the sidebands alone would give "
+            f"the stable fraction {plain:.4f}"
+        )
+        return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message, feedback, plain)
+    if _unstable(gl, 0.0, p, C):
+        if C is not None and plain > 0:
+            message = (
+                f"the conserved mean height destabilises every ripple near onset: its feedback "
+                f"(|FB| ~ kappa^{order:.2f}) adds a term to the sideband matrix that does not vanish as p -> 0 "
+                f"(Matthews & Cox 2000); without it the stable fraction would be {plain:.4f}"
+            )
+        else:
+            message = "the q = 0 ripple is sideband-unstable (Benjamin–Feir–Newell)"
+        return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message, feedback, plain)
+    frac = plain if C is None else _stable_fraction(gl, p, C, xtol)
     return EckhausRederived(
         model=cp_model.name,
         ginzburg_landau=gl,
@@ -305,4 +582,17 @@ def eckhaus_rederived(
         mean_mode_order=order,
         status=status,
         message=message,
+        mean_mode_feedback=feedback,
+        stable_fraction_without_mean=float(plain),
     )
+
+
+def _stable_fraction(gl: GinzburgLandau, p: np.ndarray, feedback: np.ndarray | None, xtol: float) -> float:
+    """q_E/q0 by bisection on the sign of the largest sideband growth (stable below, unstable above); 0 if q = 0 is."""
+    q0 = gl.q0
+    if _unstable(gl, 0.0, p, feedback):
+        return 0.0
+    edge = 1.0 - EDGE_MARGIN
+    if not _unstable(gl, edge * q0, p, feedback):
+        return 1.0
+    return float(optimize.brentq(lambda x: 1.0 if _unstable(gl, x * q0, p, feedback) else -1.0, 0.0, edge, xtol=xtol))
