@@ -155,7 +155,7 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
 
     names = [s.name for s in SECTIONS]
     assert "field speeds" in names and names.index("field speeds") < names.index("errata")
-    ctx = ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path, models=["no", "symmetric"])
+    ctx = ReportContext(ds=xr.Dataset(attrs={"quick": 0}), out=tmp_path, models=["no", "symmetric"])
     ctx.extra["field"] = small_comparison
     doc = ReportDocument()
     field_section(ctx, doc)
@@ -171,6 +171,11 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
         assert var.attrs["units"] and var.attrs["long_name"]
     assert set(ds.law.values) == set(LAWS)
     ds.close()
+    # the quick report keeps the tables and leaves the figures to the full one
+    quick_doc = ReportDocument()
+    field_section(ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path / "q", models=["no"],
+                                extra={"field": small_comparison}), quick_doc)  # fmt: skip
+    assert "full report" in quick_doc.markdown() and not (tmp_path / "q" / "figures").exists()
 
 
 def test_plot_drift_physical_axis(small_comparison):

@@ -287,9 +287,19 @@ def field_section(ctx: Any, doc: Any) -> None:
              f"reaches +{fmt(target)} cm/min at", "error", "sweep ended"],
             rows,
         )  # fmt: skip
+    if comparison.message and comparison.status.name != "COMPLETE":
+        doc.p(f"Not computed: {comparison.message}.")
     ds = comparison.to_dataset()
+    out.mkdir(parents=True, exist_ok=True)
     ds.attrs.update(provenance_attributes("saltation reproduce (field speeds section)", kind="field_speeds"))
     write_dataset(ds, out / "field_speeds.nc")
+    if quick:
+        # The quick report keeps to the paper's figures (as the 2D and lattice sections do).
+        doc.p(
+            "The figures of this section (speed against J in cm/min; v against each law parameter at onset and "
+            "at finite amplitude) are in the full report (`saltation reproduce` without `--quick`)."
+        )
+        return
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     path = save_figure(speed_figure(comparison), figdir / "field_speeds.png", dpi=120)
@@ -302,8 +312,6 @@ def field_section(ctx: Any, doc: Any) -> None:
         doc.image("Drift against each law parameter", path, path.relative_to(out).as_posix(),
                   "Points: finite-amplitude travelling ripples on the continued branch; line: onset theory (linear "
                   "phase velocity of the fastest mode); dashed/dotted: the reversals; right axis: cm/min.")  # fmt: skip
-    if comparison.message and comparison.status.name != "COMPLETE":
-        doc.p(f"Not computed: {comparison.message}.")
 
 
 def register_report_section() -> None:
