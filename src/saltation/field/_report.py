@@ -202,7 +202,8 @@ def field_section(ctx: Any, doc: Any) -> None:
     same_as = {s.law: d for s in comparison.speeds for d, ref in distinct.items()
                if s.law != d and same_speeds([r for r in comparison.speeds if r.law == s.law], ref)}  # fmt: skip
     doc.p(
-        "Speeds at the fastest-growing mode, every law at its default parameters"
+        "Speeds at the fastest-growing mode, every law at its default parameters (and at a parameter's "
+        "typical value where the law declares one, as `name:key=value`)"
         + (
             " (" + ", ".join(sorted(f"`{a}`" for a in same_as)) + " equal "
             + ", ".join(sorted({f"`{b}`" for b in same_as.values()}))

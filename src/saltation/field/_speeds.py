@@ -5,11 +5,13 @@ paper's relations and every general law, asked only through the registry and
 the law objects) and computes
 
 * at each flux of :data:`FIELD_FLUXES` (and the flux a sand preset implies), at
-  the law's default parameters and the fastest-growing mode: the travelling
+  the law's default parameters (and at each parameter's ``typical`` value where
+  the law declares one, as the law spec ``"name:key=value"``) and the
+  fastest-growing mode: the travelling
   ripple's phase velocity and its error estimate, the linear phase velocity
   [KBH eq. 14], the weakly nonlinear prediction (near onset only), the growth
   time, all in physical units (:class:`~saltation.field.SandPreset`);
-* where the drift changes sign with J at the default parameters (Brent's method
+* where the drift changes sign with J at those parameters (Brent's method
   on v(J) of the fastest mode);
 * for each law parameter and each flux of :data:`SWEEP_FLUXES`: the ripple
   continued from the default along a geometric grid towards each end of the
@@ -23,9 +25,10 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import itertools
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -94,7 +97,7 @@ class LawSpeed:
     (``message`` says why).
     """
 
-    law: str
+    law: str  #: the law's name, or a law spec "name:key=value" at a parameter's typical value
     label: str
     J: float
     k: float
@@ -291,17 +294,21 @@ def _speed_row(model: SaltationModel, sand: SandPreset, J_c: float) -> LawSpeed:
     )  # fmt: skip
 
 
-def _flux_reversal(law: str, fluxes: Sequence[float], rows: Sequence[LawSpeed]) -> float | None:
+def _law_at(name: str, params: dict[str, float], J: float) -> SaltationModel:
+    return get_law(name, J, **params)
+
+
+def _flux_reversal(make_model: Callable[[float], SaltationModel], rows: Sequence[LawSpeed]) -> float | None:
     """The J where v of the fastest mode changes sign between two table fluxes (Brent), or None."""
     pts = [(r.J, r.v) for r in rows if math.isfinite(r.v)]
     for (j0, v0), (j1, v1) in itertools.pairwise(pts):
         if np.sign(v0) != np.sign(v1):
 
             def v_of_J(J: float) -> float:
-                model = get_law(law, J)
+                model = make_model(J)
                 fast = _fastest(model)
                 if fast is None:
-                    raise ArithmeticError(f"{law}: flat bed stable at J = {J}")
+                    raise ArithmeticError(f"{model.name}: flat bed stable at J = {J}")
                 return _ripple_v(model, fast[0], n_modes=2 * SWEEP_MODES)[0]
 
             try:
@@ -474,18 +481,26 @@ def field_comparison(
     failures: list[str] = []
     J_c = float(lin.critical_point(NishimoriOuchi(J=1.0)).J_c)
     for name in names:
-        rows = []
-        for J in table_fluxes:
-            model = get_law(name, J)
-            J_c_law = _onset(model, J_c)
-            row = _speed_row(model, sand, J_c_law)
-            if row.message.startswith("no travelling"):
-                failures.append(f"{name}, J = {J:g}: {row.message}")
-            rows.append(row)
-        speeds.extend(rows)
-        # A law equal to one already done (at zero strength) shares its reversal in J.
-        twin = next((n for n in flux_reversals if same_speeds(rows, [s for s in speeds if s.law == n])), None)
-        flux_reversals[name] = flux_reversals[twin] if twin else _flux_reversal(name, table_fluxes, rows)
+        # The law at its defaults, and at each parameter's physically typical value where the law gives one.
+        entries: list[tuple[str, dict[str, float]]] = [(name, {})]
+        for key, spec in law_parameters(name).items():
+            typical = getattr(spec, "typical", None)
+            if typical is not None and typical != spec.default:
+                entries.append((f"{name}:{key}={typical:.6g}", {key: float(typical)}))
+        for label, params in entries:
+            rows = []
+            for J in table_fluxes:
+                model = get_law(name, J, **params)
+                row = dataclasses.replace(_speed_row(model, sand, _onset(model, J_c)), law=label)
+                if row.message.startswith("no travelling"):
+                    failures.append(f"{label}, J = {J:g}: {row.message}")
+                rows.append(row)
+            speeds.extend(rows)
+            # A law equal to one already done (at zero strength) shares its reversal in J.
+            twin = next((n for n in flux_reversals if same_speeds(rows, [s for s in speeds if s.law == n])), None)
+            flux_reversals[label] = (
+                flux_reversals[twin] if twin else _flux_reversal(functools.partial(_law_at, name, params), rows)
+            )
         for J in sweep_fluxes:
             base = get_law(name, J)
             if not isinstance(base, SaltationLaw):
