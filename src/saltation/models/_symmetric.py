@@ -22,19 +22,57 @@ FOLD_SCAN_POINTS_PER_POINT = 4
 FOLD_SCAN_MAX_PERIODS = 4
 #: Fewest points of that grid.
 FOLD_SCAN_MIN_POINTS = 256
+#: Safety factor on the sampled Newton constant max|h''| / (2 min(1 + h')).
+NEWTON_CONSTANT_SAFETY = 2.0
 #: Relative margin below the sampled minimum height, so that ``target - min h``
 #: brackets the landing point although the sampled minimum is above the true one.
 FOLD_BRACKET_MARGIN = 1e-3
 
 
-def _fine_values(profile: Profile, x_fine: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``h`` and ``1 + h'`` on the equispaced grid ``x_fine``: by FFT when the profile has coefficients."""
+def _fine_values(profile: Profile, x_fine: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``h``, ``1 + h'`` and ``h''`` on the equispaced grid ``x_fine``: by FFT when the profile has coefficients."""
     coefficients = getattr(profile, "coefficients", None)
     if coefficients is None or np.ndim(coefficients) != 1 or x_fine.size < 2 * np.size(coefficients):
-        return profile(x_fine), 1.0 + profile(x_fine, 1)
+        return profile(x_fine), 1.0 + profile(x_fine, 1), profile(x_fine, 2)
     c = np.asarray(coefficients, dtype=complex)
-    kappa = wavenumbers(c.size, float(profile.length))
-    return to_grid(c, x_fine.size), 1.0 + to_grid(1j * kappa * c, x_fine.size)
+    ik = 1j * wavenumbers(c.size, float(profile.length))
+    # One transform for the three (the landing solver calls this once per profile).
+    h, slope, curvature = to_grid(np.stack((c, ik * c, ik * ik * c)), x_fine.size)
+    return h, 1.0 + slope, curvature
+
+
+def _coefficient_bounds(profile: Profile) -> tuple[float, float, float] | None:
+    r"""Rigorous bounds from the Fourier coefficients: ``(min h, min (1 + h'), max |h''|)``, or None.
+
+    With :math:`h = c_0 + 2\,\mathrm{Re}\sum_{m \ge 1} c_m e^{i\kappa_m x}`,
+    :math:`|h - c_0| \le 2\sum|c_m|`, :math:`|h'| \le 2\sum\kappa_m|c_m|`,
+    :math:`|h''| \le 2\sum\kappa_m^2|c_m|`: O(modes) work, against a transform
+    to a fine grid, and sharp enough for the ripples a solver meets (the fine
+    grid is used where the slope bound does not prove :math:`1 + h' > 0`).
+    """
+    coefficients = getattr(profile, "coefficients", None)
+    if coefficients is None or np.ndim(coefficients) != 1 or np.size(coefficients) < 2:
+        return None
+    c = np.asarray(coefficients)
+    magnitude = 2.0 * np.abs(c[1:])
+    kappa = wavenumbers(c.size, float(profile.length))[1:]
+    return (
+        float(c[0].real) - float(magnitude.sum()),
+        1.0 - float(np.dot(kappa, magnitude)),
+        float(np.dot(kappa * kappa, magnitude)),
+    )
+
+
+def _newton_constant(slope_fine: np.ndarray, curvature_fine: np.ndarray) -> float:
+    r"""Bound :math:`C = \max|h''| / (2 \min(1 + h'))` of Newton's error ``e_{n+1} <= C e_n^2`` (inf if folded).
+
+    Sampled on the fine grid; the factor ``NEWTON_CONSTANT_SAFETY`` covers the
+    extrema between samples.
+    """
+    slope_min = float(slope_fine.min())
+    if slope_min <= 0.0:
+        return float("inf")
+    return NEWTON_CONSTANT_SAFETY * float(np.abs(curvature_fine).max()) / (2.0 * slope_min)
 
 
 @dataclass(frozen=True)
@@ -127,11 +165,23 @@ class Symmetric(SaltationModel):
             return self._complex_newton(xi, np.asarray(h_xi), profile, guess)
         xi = np.asarray(xi, dtype=float)
         target = xi + 1.0 + np.asarray(h_xi, dtype=float)
+        bounds = _coefficient_bounds(profile)
+        if bounds is not None and bounds[1] > 0.0:
+            # 1 + h' > 0 is guaranteed by the coefficients: one root, bracketed by [xi, target - min h],
+            # and Newton's constant bounded, without sampling the profile.
+            h_low, slope_low, curvature_max = bounds
+            start = xi + 1.0 if guess is None else np.asarray(guess, dtype=float)
+            if start.shape != target.shape:
+                raise ValueError(f"guess must have the shape of xi, {target.shape}, got {start.shape}")
+            lo, hi = xi.copy(), target - h_low
+            constant = curvature_max / (2.0 * slope_low)
+            return self._bracketed_newton(xi, target, profile, np.clip(start, lo, hi), lo, hi, constant)
         length = float(profile.length)
         n_fine = max(FOLD_SCAN_POINTS_PER_POINT * xi.size, FOLD_SCAN_MIN_POINTS)
         x_fine = np.arange(n_fine) * (length / n_fine)
-        h_fine, slope_fine = _fine_values(profile, x_fine)
-        h_min = float(h_fine.min()) - FOLD_BRACKET_MARGIN * (1.0 + float(np.ptp(h_fine)))
+        h_fine, slope_fine, curvature_fine = _fine_values(profile, x_fine)
+        low, high = float(h_fine.min()), float(h_fine.max())
+        h_min = low - FOLD_BRACKET_MARGIN * (1.0 + high - low)
         # g(xi) = -1 < 0 and g(target - min h) >= 0: a root lies between.
         lo = xi.copy()
         hi = target - h_min
@@ -144,7 +194,8 @@ class Symmetric(SaltationModel):
             start = np.asarray(guess, dtype=float)
             if start.shape != target.shape:
                 raise ValueError(f"guess must have the shape of xi, {target.shape}, got {start.shape}")
-        return self._bracketed_newton(xi, target, profile, np.clip(start, lo, hi), lo, hi)
+        constant = _newton_constant(slope_fine, curvature_fine)
+        return self._bracketed_newton(xi, target, profile, np.clip(start, lo, hi), lo, hi, constant)
 
     def _complex_newton(self, xi, h_xi, profile: Profile, guess) -> np.ndarray:
         target = xi + 1.0 + h_xi
@@ -190,11 +241,26 @@ class Symmetric(SaltationModel):
         return np.maximum(lo_new, xi), hi_new
 
     def _bracketed_newton(
-        self, xi: np.ndarray, target: np.ndarray, profile: Profile, x: np.ndarray, lo: np.ndarray, hi: np.ndarray
+        self,
+        xi: np.ndarray,
+        target: np.ndarray,
+        profile: Profile,
+        x: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        constant: float = float("inf"),
     ) -> np.ndarray:
+        """Newton safeguarded by bisection in ``[lo, hi]``.
+
+        Stops when every update is below the tolerance, or when every update was
+        a Newton step whose quadratic error bound ``constant * step**2`` is (the
+        next update would be below the tolerance: it is not computed, which saves
+        the confirming evaluation of h and h' that a continuation's good guess
+        would otherwise cost).
+        """
         tol = self.landing_tol * (1.0 + float(np.max(np.abs(target))))
         lo, hi = lo.copy(), hi.copy()
-        step = np.full_like(x, np.inf)
+        step = np.full(x.shape, np.inf)
         for _ in range(self.landing_max_iterations):
             g = x + profile(x) - target
             slope = 1.0 + profile(x, 1)
@@ -208,7 +274,8 @@ class Symmetric(SaltationModel):
             new = np.where(inside, newton, 0.5 * (lo + hi))
             step = new - x
             x = new
-            if np.max(np.abs(step)) < tol:
+            size = float(np.max(np.abs(step)))
+            if size < tol or (constant * size * size < tol and bool(np.all(inside))):
                 return x
         worst = int(np.argmax(np.abs(step)))
         raise LandingPointError(
