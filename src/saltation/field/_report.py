@@ -18,6 +18,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ._sand import FINE_SAND, SandPreset
 from ._speeds import (
     ORDER_FACTOR,
@@ -231,8 +233,20 @@ def field_section(ctx: Any, doc: Any) -> None:
     )  # fmt: skip
     for law, J_rev in comparison.flux_reversals.items():
         if law in distinct and J_rev is not None:
-            doc.p(f"`{law}` at its defaults turns downwind as J rises through J = {J_rev:.8g} (Brent's method on "
-                  "v(J) of the fastest mode, 64 modes); its linear phase velocity stays upwind.")  # fmt: skip
+            where = "" if ":" in law else " at its defaults"
+            rows_ = distinct[law]
+            after = next(r for r in rows_ if r.J > J_rev)
+            lin_signs = {np.sign(r.v_linear) for r in rows_ if math.isfinite(r.v_linear)}
+            lin = (
+                "its linear phase velocity stays "
+                + ("upwind" if lin_signs == {-1.0} else "downwind")
+                + " at every J of the table"
+                if len(lin_signs) == 1
+                else "its linear phase velocity changes sign too"
+            )
+            modes = comparison.extra.get("flux_reversal_modes", "?")
+            doc.p(f"`{law}`{where} turns {after.direction} as J rises through J = {J_rev:.8g} (Brent's method "
+                  f"on v(J) of the fastest mode, {modes} modes); {lin}.")  # fmt: skip
     field = obs[0]
     near = [r for r in comparison.order_of_field() if r.law in distinct]
     target = field.speed

@@ -67,6 +67,8 @@ WEAKLY_NONLINEAR_MAX_EPS = 0.1
 SPEED_TOL = 1e-6
 #: Modes of the swept ripples (fixed along a sweep; the error estimate is reported).
 SWEEP_MODES = 32
+#: Modes of the ripples of the root finding in J (NO at J = 6: error estimate 6e-7).
+FLUX_REVERSAL_MODES = 64
 #: A ripple below this amplitude (L0/b) is the flat bed.
 MIN_AMPLITUDE = 1e-6
 #: Step halvings a sweep may spend on Newton failures before it reports the branch ended.
@@ -309,7 +311,7 @@ def _flux_reversal(make_model: Callable[[float], SaltationModel], rows: Sequence
                 fast = _fastest(model)
                 if fast is None:
                     raise ArithmeticError(f"{model.name}: flat bed stable at J = {J}")
-                return _ripple_v(model, fast[0], n_modes=2 * SWEEP_MODES)[0]
+                return _ripple_v(model, fast[0], n_modes=FLUX_REVERSAL_MODES)[0]
 
             try:
                 return float(optimize.brentq(v_of_J, j0, j1, xtol=1e-9))
@@ -515,10 +517,11 @@ def field_comparison(
                     if sweep is not None:
                         sweeps.append(sweep)
     status = FieldStatus.PARTIAL if failures else FieldStatus.COMPLETE
+    extra = {"n_modes": n_modes, "fractions": tuple(fr), "flux_reversal_modes": FLUX_REVERSAL_MODES}
     message = "; ".join(failures) if failures else f"{len(speeds)} speeds, {len(sweeps)} parameter sweeps"
     return FieldComparison(
         sand=sand, observations=FIELD_SPEEDS, speeds=tuple(speeds), flux_reversals=flux_reversals,
-        sweeps=tuple(sweeps), status=status, message=message, extra={"n_modes": n_modes, "fractions": tuple(fr)},
+        sweeps=tuple(sweeps), status=status, message=message, extra=extra,
     )  # fmt: skip
 
 
