@@ -37,6 +37,33 @@ def median_of(fn, repeat: int) -> float:
     return float(np.median(times))
 
 
+def _law(spec: str, J: float):
+    name, _, rest = spec.partition(":")
+    params = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in rest.split(",") if kv}
+    return get_law(name, J, **params)
+
+
+def continuation_ratio(spec: str, J: float, n_modes: int, repeat: int) -> float:
+    """Median ms per point of 200-point k-branches, law and NO timed alternately; prints and returns the ratio.
+
+    Alternating the two within one loop exposes both to the same load on a
+    shared machine, so the ratio of medians is steadier than either time.
+    """
+    models = {"no": _law("no", J), spec: _law(spec, J)}
+    times: dict[str, list[float]] = {key: [] for key in models}
+    for m in models.values():  # warm caches and imports
+        continue_branch(m, n_modes=n_modes, n_points=20, max_step=0.004, stability=False)
+    for _ in range(repeat):
+        for key, m in models.items():
+            t0 = time.perf_counter()
+            b = continue_branch(m, n_modes=n_modes, n_points=200, max_step=0.004, stability=False)
+            times[key].append((time.perf_counter() - t0) / len(b))
+    no, law = float(np.median(times["no"])), float(np.median(times[spec]))
+    print(f"  continuation point, {n_modes} modes: NO {no * 1e3:.3f} ms, {spec} {law * 1e3:.3f} ms", end="")
+    print(f": ratio {law / no:.2f}")
+    return law / no
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--J", type=float, default=4.8)
@@ -50,8 +77,21 @@ def main() -> None:
         metavar="NAME[:KEY=VALUE,...]",
         help="A registered law with parameters (repeatable; default: no, symmetric).",
     )
+    parser.add_argument(
+        "--ratio",
+        dest="ratios",
+        action="append",
+        default=None,
+        metavar="NAME[:KEY=VALUE,...]",
+        help="Cost of a continuation point of this law over a Nishimori-Ouchi point at the same modes, "
+        "the two timed alternately in one run (repeatable; the README's table).",
+    )
     args = parser.parse_args()
     print(f"J = {args.J}, n_modes = {args.n_modes}, median of {args.repeat}; BLAS threads = 1")
+    if args.ratios:
+        for spec in args.ratios:
+            continuation_ratio(spec, args.J, args.n_modes, args.repeat)
+        return
     for spec in args.laws or ["no", "symmetric"]:
         name, _, rest = spec.partition(":")
         params = {kv.split("=")[0]: float(kv.split("=")[1]) for kv in rest.split(",") if kv}
