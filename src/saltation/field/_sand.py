@@ -60,7 +60,7 @@ class FieldObservation:
 
 _GSD = (
     "time-lapse imaging at Great Sand Dunes National Park, Colorado, during one movement episode "
-    "(Geomorphology 2011; cited in the issue as Zimbelman et al. 2011, the abstract by Lorenz & Valdez)"
+    "(Geomorphology 2011, to our reading by R. D. Lorenz & A. Valdez; the issue cites it as Zimbelman et al. 2011)"
 )
 #: The field speeds the model is compared with: ripples of several sizes moving at once
 #: under winds averaging about 10 m/s, smaller ones faster.
@@ -119,7 +119,7 @@ class SandPreset:
       the low-energy hops that build the ripples (Anderson 1987,
       Sedimentology 34, 943: wavelength a few mean reptation lengths). Fitting to
       the wavelength ignores that the fastest-growing mode drifts from k_c with J
-      (k_max = 4.50 … 4.70 for J = 4.7 … 9, a 5 % change in L0).
+      (k_max = 4.50 … 4.70 for J = 4.7 … 9, a 4 % change in L0).
     * **b, the growth of the flight length with takeoff height**: a grain that
       takes off at height h above the flat bed and descends at the impact angle
       θ flies further by h cot θ, so b = cot θ [KBH eq. 3]. Saltating grains
