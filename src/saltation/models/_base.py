@@ -139,6 +139,17 @@ class SaltationModel(ABC):
     def __post_init__(self) -> None:
         object.__setattr__(self, "J", check_positive("J", self.J))
 
+    @property
+    def analytic_amplitude_scale(self) -> float:
+        """Fraction of the weakly nonlinear engine's Cauchy radius within which this law is analytic.
+
+        The interaction coefficients are Cauchy integrals over complex profiles of size
+        ``CAUCHY_RADIUS / kappa`` (saltation.weakly_nonlinear); a law whose landing map
+        is singular at smaller amplitudes (a steep effective slope) returns a factor
+        below 1, and the test suite checks each law's coefficients at half the radius.
+        """
+        return 1.0
+
     def with_flux(self, J: float) -> SaltationModel:
         """The same saltation law at another flux ``J``."""
         return dataclasses.replace(self, J=J)

@@ -80,6 +80,13 @@ class Shadowing(SaltationLaw):
         """:math:`\\cot\\theta` (exactly 0 at 90°)."""
         return 0.0 if self.impact_angle == 90.0 else float(1.0 / np.tan(np.radians(self.impact_angle)))
 
+    @property
+    def analytic_amplitude_scale(self) -> float:
+        # The landing map T + cot(theta) h(T) = ... is singular where 1 + cot(theta) h'(T) = 0: complex
+        # profiles must keep cot(theta) |h'| well below 1 (at 20 deg the default radius gave a wrong
+        # cubic coefficient without any failure; min(1, tan theta) keeps 5-90 deg analytic).
+        return min(1.0, 1.0 / self.cot) if self.cot > 0 else 1.0
+
     def landing_points(self, xi, h_xi, profile, guess=None):
         sigma = self.cot
         if sigma == 0.0:

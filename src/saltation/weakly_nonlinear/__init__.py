@@ -41,6 +41,7 @@ from ._eckhaus import (
     sideband_growth,
 )
 from ._interactions import (
+    CAUCHY_RADIUS,
     ComplexFourierProfile,
     RippleInteractions,
     interaction_coefficient,
@@ -69,6 +70,7 @@ __all__ = [
     "ginzburg_landau",
     "harmonic_coefficients",
     "interaction_coefficient",
+    "CAUCHY_RADIUS",
     "landau_coefficient",
     "landau_constant",
     "mean_mode_coupling",

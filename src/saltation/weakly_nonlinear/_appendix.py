@@ -26,7 +26,7 @@ from scipy import optimize
 from .._errors import SaltationError
 from .._validation import check_positive
 from ..linear import critical_point
-from ..models import SaltationModel, get_model
+from ..models import SaltationLaw, SaltationModel, get_model
 from ._amplitude import existence_band, harmonic_coefficients, symbol_curvature
 
 __all__ = [
@@ -213,7 +213,21 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
     (A-13) is evaluated at J = J_c (leading order). Its maximum over Q > 0 is the
     threshold on :math:`M^2`; with :math:`M^2(q) = M^2(0)(1 - q^2/q_0^2)` the
     stable fraction is :math:`\\sqrt{1 - M^2_{\\min}/M^2(0)}`.
+
+    Raises
+    ------
+    ValueError
+        For a general law (:class:`~saltation.models.SaltationLaw`): the Appendix
+        is KBH's derivation for their two relations, with a known error in (A-4)
+        (docs/errata.md); a new law's boundary is :func:`eckhaus_rederived`'s.
     """
+    probe = get_model(model, 1.0) if isinstance(model, str) else model
+    if isinstance(probe, SaltationLaw) or (isinstance(probe, type) and issubclass(probe, SaltationLaw)):
+        label = probe.label
+        raise ValueError(
+            f"eckhaus_printed evaluates the paper's Appendix, derived for its two relations (--model no or "
+            f"symmetric), not the {label} law: use eckhaus_rederived"
+        )
     q_max = check_positive("q_max", q_max)
     c = appendix_constants(model)
     Q = np.linspace(q_max * A13_Q_MIN_FRACTION, q_max, A13_SCAN_POINTS)
