@@ -218,7 +218,7 @@ def test_ctrl_c_exits_130_in_every_mode_and_keeps_the_file(monkeypatch, tmp_path
     assert main(args) == 130
     stdout = capsys.readouterr().out
     if mode == "--json":
-        assert json.loads(stdout)["status"] == "interrupted"
+        assert json.loads(stdout)["status"] == "INTERRUPTED"
     ds = open_simulation(out)
     assert ds.attrs["status"] == "interrupted" and ds.time.size >= 1
 

@@ -79,6 +79,6 @@ def test_ctrl_c_writes_the_partial_run_and_exits_130(tmp_path, monkeypatch, caps
     out = tmp_path / "part.nc"
     assert main([*BASE, "--size", "256", "--steps", "5000", "--samples", "50", "--json", "--out", str(out)]) == 130
     d = json.loads(capsys.readouterr().out)
-    assert d["status"] == "interrupted" and 0 < d["steps"] < 5000
+    assert d["status"] == "INTERRUPTED" and 0 < d["steps"] < 5000
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         assert float(ds.time[-1]) == d["steps"]

@@ -76,10 +76,11 @@ def test_stability_transverse_json(name, capsys):
     assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--modes", "16", "--transverse",
                  "--json"]) == 0  # fmt: skip
     d = _json(capsys)
-    for key in ("stable", "transverse_stable", "max_growth", "max_transverse_growth"):
-        assert key in d
-    assert d["stable"] is True and d["transverse_stable"] is True
-    assert d["max_transverse_growth"] < 0
+    t = d["transverse"]
+    for key in ("stable", "max_growth"):
+        assert key in d and key in t
+    assert d["stable"] is True and t["transverse_stable"] is True
+    assert t["max_transverse_growth"] < 0
     assert main(["stability", "--model", name, "--J", "4.7", "--k", "4.4934", "--modes", "16", "--transverse"]) == 0
     assert "transvers" in capsys.readouterr().out
 

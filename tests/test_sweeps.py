@@ -31,6 +31,7 @@ from saltation.sweeps import (
     SerialExecutor,
     SweepGrid,
     SweepProgress,
+    SweepStatus,
     SweepStore,
     Task,
     run_sweep,
@@ -94,7 +95,7 @@ def test_linear_sweep_matches_linear_theory(tmp_path):
     ds = res.dataset
     assert ds.sizes == {"model": 2, "J": 2, "band_fraction": 3}
     assert (ds.status == DONE).all() and (ds.error == "").all()
-    assert res.counts.done == 12 and res.counts.skipped == 0 and res.status == "complete"
+    assert res.counts.done == 12 and res.counts.skipped == 0 and res.status == SweepStatus.COMPLETE
     for name in GRID.models:
         for J in GRID.J:
             model = get_model(name, J)
@@ -169,7 +170,7 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert (ds.error.where(good, "") == "").all()
     reference = run_sweep(GRID, tmp_path / "ref", workers=1, progress=False).dataset
     np.testing.assert_array_equal(ds.probe_sigma.where(good), reference.linear_sigma.where(good))
-    assert res.status == "failed"
+    assert res.status == SweepStatus.FAILED
     # A re-run keeps the failure (no recompute) unless asked to retry it.
     CALLS.clear()
     again = run_sweep(

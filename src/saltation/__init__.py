@@ -16,6 +16,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from ._errors import SaltationError
 from ._fourier import PeriodicProfile
+from ._status import Status
 from .linear import (
     CriticalPoint,
     LinearStability,
@@ -62,6 +63,7 @@ __all__ = [
     "LinearStability",
     "NishimoriOuchi",
     "PeriodicProfile",
+    "Status",
     "PhysicalParameters",
     "SaltationError",
     "SaltationModel",

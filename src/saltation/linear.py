@@ -8,12 +8,15 @@ travels with the phase velocity :math:`\\omega/k` (positive downwind).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 from scipy.differentiate import derivative
 
+from ._results import plain, scalar_dataset, status_fields
+from ._status import Outcome, StabilityStatus
 from ._validation import check_integer, check_positive, check_positive_array
 from .models import SaltationModel, get_model
 
@@ -99,10 +102,27 @@ def neutral_flux(model: str | type[SaltationModel] | SaltationModel, k: np.ndarr
     """
     m = _model(model)
     k = check_positive_array("k", k)
-    creep = np.real(m.creep_symbol(k))
-    salt = np.real(m.saltation_symbol(k))
+    salt_symbol = m.saltation_symbol(k)
+    # the J-independent part of the symbol: creep, and a creep flux's linearisation if the law has one
+    creep = np.real(m.linear_symbol(k) - m.J * salt_symbol)
+    salt = np.real(salt_symbol)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(salt > 0, -creep / np.where(salt > 0, salt, 1.0), np.inf)
+
+
+#: CF metadata of the linear results' scalars (the model's units; the long name states the scale).
+LINEAR_METADATA: dict[str, tuple[str, str]] = {
+    "k_c": ("critical wave number k_c (units of 1/L0)", "1"),
+    "J_c": ("critical flux J_c", "1"),
+    "wavelength_c": ("critical wavelength 2 pi / k_c (units of L0)", "1"),
+    "frequency_c": ("frequency omega at the critical point (units of D/L0^2)", "1"),
+    "phase_velocity_c": ("phase velocity at the critical point (units of D/L0)", "1"),
+    "group_velocity_c": ("group velocity at the critical point (units of D/L0)", "1"),
+    "k_low": ("lower edge of the unstable band (units of 1/L0)", "1"),
+    "k_high": ("upper edge of the unstable band (units of 1/L0)", "1"),
+    "k_max": ("wave number of the fastest-growing mode (units of 1/L0)", "1"),
+    "sigma_max": ("growth rate of the fastest-growing mode (units of D/L0^2)", "1"),
+}
 
 
 @dataclass(frozen=True)
@@ -119,6 +139,8 @@ class CriticalPoint:
         :math:`2\\pi/k_c`, in units of L0.
     frequency_c, phase_velocity_c, group_velocity_c : float
         :math:`\\omega`, :math:`\\omega/k` and :math:`d\\omega/dk` at the critical point.
+    law_parameters : dict
+        The law's parameters (empty for the paper's relations).
     """
 
     model: str
@@ -128,9 +150,29 @@ class CriticalPoint:
     frequency_c: float
     phase_velocity_c: float
     group_velocity_c: float
+    law_parameters: dict[str, float] = field(default_factory=dict)
 
-    def to_dict(self) -> dict:
-        return asdict(self)
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"onset at k_c = {self.k_c:.10g}, J_c = {self.J_c:.10g} [KBH eqs. 15-17]"
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain({**asdict(self), **status_fields(self.status, self.message)})
+
+    def to_dataset(self):
+        """The critical point as a CF :class:`xarray.Dataset` of scalars."""
+        return scalar_dataset(
+            self.to_dict(),
+            LINEAR_METADATA,
+            command="saltation.critical_point",
+            kind="linear",
+            status=self.status,
+            message=self.message,
+        )
 
 
 def critical_point(
@@ -174,6 +216,7 @@ def critical_point(
         frequency_c=float(np.ravel(frequency(mc, k_c))[0]),
         phase_velocity_c=float(np.ravel(phase_velocity(mc, k_c))[0]),
         group_velocity_c=float(np.ravel(group_velocity(mc, k_c))[0]),
+        law_parameters=dict(getattr(m, "parameter_values", {})),
     )
 
 
@@ -185,6 +228,28 @@ class UnstableBand:
     k_high: float
     k_max: float
     sigma_max: float
+
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"modes grow for {self.k_low:.6g} < k < {self.k_high:.6g}, fastest at k = {self.k_max:.6g}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain({**asdict(self), **status_fields(self.status, self.message)})
+
+    def to_dataset(self):
+        """The band as a CF :class:`xarray.Dataset` of scalars."""
+        return scalar_dataset(
+            self.to_dict(),
+            LINEAR_METADATA,
+            command="saltation.unstable_bands",
+            kind="linear",
+            status=self.status,
+            message=self.message,
+        )
 
 
 def unstable_bands(
@@ -274,14 +339,27 @@ class LinearStability:
     sigma_max: float
     phase_velocity: float
     group_velocity: float
+    law_parameters: dict[str, float] = field(default_factory=dict)
 
     @property
     def stable(self) -> bool:
         return not self.bands
 
-    def to_dict(self) -> dict:
+    @property
+    def status(self) -> StabilityStatus:
+        return StabilityStatus.STABLE if self.stable else StabilityStatus.UNSTABLE
+
+    @property
+    def message(self) -> str:
+        if self.stable:
+            return f"the flat bed is linearly stable at J = {self.J:g} (J_c = {self.critical.J_c:.6g})"
+        bands = ", ".join(f"{b.k_low:.6g} < k < {b.k_high:.6g}" for b in self.bands)
+        return f"the flat bed is unstable at J = {self.J:g} for {bands}; fastest k = {self.k_max:.6g}"
+
+    def to_dict(self) -> dict[str, Any]:
         d = self.critical.to_dict()
         d.update(
+            law_parameters=dict(self.law_parameters),
             J=self.J,
             band=[[b.k_low, b.k_high] for b in self.bands],
             k_max=self.k_max,
@@ -289,7 +367,28 @@ class LinearStability:
             phase_velocity=self.phase_velocity,
             group_velocity=self.group_velocity,
         )
-        return d
+        d.update(status_fields(self.status, self.message))
+        return plain(d)
+
+    def to_dataset(self):
+        """Linear stability as a CF :class:`xarray.Dataset`: scalars, and the band edges over ``band``."""
+        import xarray as xr
+
+        ds = scalar_dataset(
+            self.to_dict(),
+            LINEAR_METADATA,
+            command="saltation.linear_stability",
+            kind="linear",
+            status=self.status,
+            message=self.message,
+        )
+        band = np.arange(len(self.bands))
+        for name in ("k_low", "k_high"):
+            long_name, units = LINEAR_METADATA[name]
+            values = np.array([getattr(b, name) for b in self.bands], dtype=float)
+            ds[f"band_{name}"] = xr.Variable("band", values, {"long_name": long_name, "units": units})
+        ds = ds.assign_coords(band=("band", band, {"long_name": "index of the unstable band", "units": "1"}))
+        return ds
 
 
 def linear_stability(model: SaltationModel) -> LinearStability:
@@ -312,4 +411,5 @@ def linear_stability(model: SaltationModel) -> LinearStability:
         sigma_max=s_top,
         phase_velocity=vp,
         group_velocity=vg,
+        law_parameters=dict(getattr(model, "parameter_values", {})),
     )

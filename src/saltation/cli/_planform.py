@@ -169,7 +169,7 @@ def planform_command(
 
         save_planform_animation(result, animate)
     d = result.to_dict()
-    d.update(model=m.name, J=m.J, method="spectral", converged=False, folded=False)
+    d.update(method="spectral", converged=False, folded=False)
     if eckhaus:
         d.update(eckhaus_check(m, d["wavelength"], size[0], modes[0]))
     for key, path in (("out", out), ("plot", plot), ("animate", animate)):

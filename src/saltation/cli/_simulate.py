@@ -181,15 +181,7 @@ def simulate_command(
         save_simulation_animation(result, animate)
     d = result.diagnostics
     if as_json:
-        d.update(
-            status=result.status.name.lower(),
-            message=result.message,
-            model=m.name,
-            J=m.J,
-            k=k,
-            method=method,
-            wall_time=result.wall_time,
-        )
+        d = result.to_dict()
         if out is not None:
             d["out"] = out
         if plot is not None:

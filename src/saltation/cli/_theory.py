@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from .. import weakly_nonlinear as wn
+from .._results import law_fields
 from ..linear import critical_point
 from ..models import get_model
 from ._common import emit_json, flux_option, json_option, model_option, wavenumber_option
@@ -22,8 +23,9 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
     if k is not None and J is None:
         raise click.BadParameter("--k needs --J", param_hint="--k")
     coeffs = wn.series(model)
-    result: dict = {key: None for key in _PREDICTION_KEYS}
-    result.update(model=coeffs.model, k_c=coeffs.k_c, J_c=coeffs.J_c, q0=coeffs.q0, series=coeffs.to_dict())
+    result: dict = law_fields(model)
+    result.update({key: None for key in _PREDICTION_KEYS})
+    result.update(k_c=coeffs.k_c, J_c=coeffs.J_c, q0=coeffs.q0, series=coeffs.to_dict())
     prediction = None
     if J is not None:
         kk = coeffs.k_c if k is None else k
@@ -63,7 +65,8 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
     """Eckhaus boundary: the Appendix as printed, and the program's own sideband analysis."""
     printed = wn.eckhaus_printed(model)
     rederived = wn.eckhaus_rederived(model)
-    result: dict = {"model": printed.constants.model, "printed": printed.to_dict(), "rederived": rederived.to_dict()}
+    result: dict = law_fields(model)
+    result.update(printed=printed.to_dict(), rederived=rederived.to_dict())
     if J is not None:
         if J <= critical_point(model).J_c:
             raise click.BadParameter(f"J must exceed J_c = {printed.constants.J_c:.6f}, got {J}", param_hint="--J")

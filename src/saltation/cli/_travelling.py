@@ -6,6 +6,7 @@ from typing import Any
 
 import click
 
+from .._results import law_fields
 from ..models import get_model
 from ._common import (
     check_outputs,
@@ -64,9 +65,9 @@ def travelling(
 
     r = _solve(model, J, k, n_modes, mean_height, tol, max_modes)
     s = bloch_stability(r)
-    result = dict(r.diagnostics)
-    result.update(model=model, J=J, k=k, stable=s.stable, max_growth=s.max_growth, message=r.message)
-    result["min_landing_slope"] = r.min_landing_slope
+    result = r.to_dict()
+    result.update(stable=s.stable, max_growth=s.max_growth, stability=s.to_dict())
+    result["run"] = {"modes": n_modes, "tol": tol, "max_modes": max_modes, "mean_height": mean_height}
     if as_json:
         emit_json(result)
         return
@@ -104,33 +105,22 @@ def stability(
 
     r = _solve(model, J, k, n_modes, 0.0, tol, max_modes)
     s = bloch_stability(r, n_mu=n_mu)
-    result = {
-        "model": model,
-        "J": J,
-        "k": k,
-        "stable": s.stable,
-        "max_growth": s.max_growth,
-        "mu_max": s.mu_max,
-        "growth_tol": s.growth_tol,
-        "neutral_defect": s.neutral_defect,
-        "mu": s.mu,
-        "growth": s.growth,
-        "a1": r.a1,
-        "phase_velocity": r.phase_velocity,
-        "n_modes": r.n_modes,
-        "error_estimate": r.error_estimate,
-    }
+    result = law_fields(r.model)
+    result.update(J=J, k=k)
+    result.update(s.to_dict())
+    result["ripple"] = r.to_dict()
+    result["run"] = {"modes": n_modes, "tol": tol, "max_modes": max_modes, "n_mu": n_mu}
     if transverse:
         from ._planform import transverse_report
 
-        result.update(transverse_report(r, n_mu))
+        result["transverse"] = transverse_report(r, n_mu)
     if as_json:
         emit_json(result)
         return
     click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {r.a1:.6g}, v = {r.phase_velocity:.6g}")
     click.echo(f"Bloch: {s.message}")
     if transverse:
-        click.echo(f"2D (mu, l): {result['message']}")
+        click.echo(f"2D (mu, l): {result['transverse']['message']}")
     for mu, g in zip(s.mu, s.growth, strict=True):
         click.echo(f"  mu = {mu:10.5g}   growth = {g: .6e}")
 
@@ -196,8 +186,9 @@ def branch(
         save_figure(branch_figure(b), plot)
     d = b.diagnostics()
     if as_json:
-        result: dict[str, Any] = dict(d)
-        result.update(model=model, J=J, status=b.status.name, message=b.message, points=len(b), out=out, plot=plot)
+        result: dict[str, Any] = b.to_dict()
+        result.update(J=J, out=out, plot=plot)
+        result["run"] = {"modes": n_modes, "tol": tol, "max_modes": max_modes, "n_points": n_points}
         emit_json(result)
         if b.status.name == "INTERRUPTED":
             raise click.exceptions.Exit(130)

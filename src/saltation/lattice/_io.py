@@ -103,6 +103,7 @@ def result_to_dataset(result: LatticeResult, *, command: str = "saltation.lattic
                 {"long_name": "pattern defects: Y-junctions plus crest ends", "units": "1", "scale": "count"},
             ),
         )
+    data["status"] = r.status.variable("how the lattice run ended")  # type: ignore[assignment]
     ds = xr.Dataset(data, coords=coords)
     summary = r.to_dict()
     params = {
@@ -118,6 +119,7 @@ def result_to_dataset(result: LatticeResult, *, command: str = "saltation.lattic
         if key not in params:
             attrs[f"result_{key}"] = attribute_value(None if isinstance(value, float) and math.isnan(value) else value)
     attrs["wind_direction"] = "+x (last axis); velocities positive downwind"
+    attrs.update(status=r.status.name.lower(), message=r.message or r.status.message)
     ds.attrs.update(attrs)
     return ds
 

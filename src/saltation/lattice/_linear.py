@@ -47,10 +47,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 
+from .._results import plain, scalar_dataset, status_fields
+from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
 from ..models import NishimoriOuchi
 from ._model import LatticeParameters
@@ -288,8 +291,36 @@ class LatticeCriticalPoint:
     phase_velocity_c: float
     phase_velocity_c_continuum: float
 
-    def to_dict(self) -> dict:
-        return asdict(self)
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"lattice onset at q_c = {self.q_c:.8g} (J_c = {self.J_c:.8g}), k_c = {self.k_c:.6g} rad/cell"
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain({**asdict(self), **status_fields(self.status, self.message)})
+
+    def to_dataset(self):
+        """The lattice critical point as a CF :class:`xarray.Dataset` of scalars."""
+        metadata = {
+            "q_c": ("critical saltation rate q_c per cell and step", "1"),
+            "J_c": ("mapped critical flux q_c b L0 / D", "1"),
+            "k_c": ("critical wave number", "radian"),
+            "K_c": ("critical wave number k_c L0 in continuum units (units of 1/L0)", "1"),
+            "wavelength_c": ("critical wavelength (units of cells)", "1"),
+            "phase_velocity_c": ("phase velocity of the critical mode (units of cells per step)", "1"),
+            "phase_velocity_c_continuum": ("phase velocity of the critical mode (units of D_c/L0)", "1"),
+        }
+        return scalar_dataset(
+            self.to_dict(),
+            metadata,
+            command="saltation.lattice.lattice_critical_point",
+            kind="lattice-linear",
+            status=self.status,
+            message=self.message,
+        )
 
 
 def lattice_critical_point(*, L0: float, b: float, D: float, ndim: int = 1) -> LatticeCriticalPoint:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,6 +9,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._results import default_message, plain, status_fields
+from .._status import Status
 from ._model import LatticeParameters
 
 if TYPE_CHECKING:
@@ -21,15 +22,15 @@ __all__ = ["LatticeStatus", "LatticeResult", "DIRECTIONS"]
 DIRECTIONS = ("upwind", "downwind", "undetermined")
 
 
-class LatticeStatus(enum.IntEnum):
+class LatticeStatus(Status):
     """How a lattice run ended."""
 
     #: Every step was taken and a ripple pattern stands (rms well above creep alone).
-    RIPPLED = 0
+    RIPPLED = 0, "every step taken; a ripple pattern stands", True
     #: Every step was taken and the bed relaxed as under creep alone (no instability acted).
-    FLATTENED = 1
+    FLATTENED = 1, "every step taken; the bed relaxed as under creep alone (raise --q above onset)", True
     #: Ctrl-C: the run stopped early; the samples taken so far are kept.
-    INTERRUPTED = 2
+    INTERRUPTED = 2, "interrupted (Ctrl-C): the samples taken so far are kept", False
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,9 @@ class LatticeResult:
     creep_only_rms: float = math.nan
     wall_time: float = field(default=math.nan, compare=False)
 
+    def __post_init__(self) -> None:
+        default_message(self)
+
     # ------------------------------------------------------------- summaries
     @property
     def ndim(self) -> int:
@@ -159,8 +163,7 @@ class LatticeResult:
             "mass_drift": self.mass_drift,
             "creep_only_rms": self.creep_only_rms,
             "direction": self.direction,
-            "status": self.status.name.lower(),
-            "message": self.message,
+            **status_fields(self.status, self.message),
             "shape": list(self.shape),
             **self.parameters.to_dict(),
             "seed": self.seed,
@@ -182,7 +185,7 @@ class LatticeResult:
 
         t_c, stopped = coarsening_time(self.times, self.wavelength)
         out.update(coarsening_time=t_c, coarsening_stopped=stopped)
-        return out
+        return plain(out)
 
     def to_dataset(self) -> xr.Dataset:
         """The run as a CF-style :class:`xarray.Dataset` (see :func:`saltation.lattice.result_to_dataset`)."""

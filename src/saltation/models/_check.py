@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 
 from .._fourier import PeriodicProfile, wavenumbers
+from .._results import plain, scalar_dataset, status_fields
+from .._status import Status
 from .._validation import check_positive
 from ._base import SaltationModel
 from ._law import SaltationLaw
@@ -20,6 +22,13 @@ SYMBOL_TOL = 1e-8
 SENSITIVITY_TOL = 1e-6
 #: Default tolerance of mass conservation (absolute, on d/dt of the mean).
 MASS_TOL = 1e-12
+
+
+class CheckStatus(Status):
+    """Verdict of :func:`check_law`."""
+
+    PASSED = 0, "the law passes: symbol, sensitivities and mass conservation agree", True
+    FAILED = 1, "the law FAILS a check: fix its sensitivities or symbol (see the errors beside their tolerances)", False
 
 
 @dataclass(frozen=True)
@@ -41,6 +50,30 @@ class LawCheck:
         )
 
     @property
+    def status(self) -> CheckStatus:
+        return CheckStatus.PASSED if self.passed else CheckStatus.FAILED
+
+    def to_dataset(self):
+        """The errors and their tolerances as a CF :class:`xarray.Dataset` of scalars."""
+        record = dict(self.to_dict())
+        for key, tol in self.tolerances.items():
+            record[f"{key}_tolerance"] = tol
+        metadata = {
+            "symbol_error": ("linear symbol against the Frechet derivative of the rhs (relative)", "1"),
+            "sensitivity_error": ("sensitivities against central differences (relative)", "1"),
+            "mass_error": ("d/dt of the mean height at a random bed (units of L0/b D/L0^2)", "1"),
+        }
+        metadata.update({f"{k}_tolerance": (f"tolerance of the {k} check", "1") for k in self.tolerances})
+        return scalar_dataset(
+            record,
+            metadata,
+            command="saltation.models.check_law",
+            kind="check",
+            status=self.status,
+            message=self.message,
+        )
+
+    @property
     def message(self) -> str:
         verdict = "passes" if self.passed else "FAILS"
         return (
@@ -51,15 +84,16 @@ class LawCheck:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        return plain({
             "law": self.law,
+            "model": self.law,
+            **status_fields(self.status, self.message),
             "passed": self.passed,
             "symbol_error": self.symbol_error,
             "sensitivity_error": self.sensitivity_error,
             "mass_error": self.mass_error,
             "tolerances": dict(self.tolerances),
-            "message": self.message,
-        }
+        })  # fmt: skip
 
 
 def _test_profile(length: float, n_modes: int, amplitude: float, seed: int) -> np.ndarray:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from .._results import default_message, plain, status_fields
+from .._status import Status
 from ._layout import grid_from_coefficients, y_wavenumbers
 
 __all__ = ["PlanformStatus", "PlanformResult", "SERIES", "FILE_KIND"]
@@ -32,17 +33,17 @@ SERIES: dict[str, tuple[str, str]] = {
 }
 
 
-class PlanformStatus(enum.IntEnum):
+class PlanformStatus(Status):
     """How a 2D run ended."""
 
     #: ``t_end`` was reached.
-    T_END = 0
+    T_END = 0, "reached --t-end", True
     #: The bed decayed to flat (amplitude below ``flat_tol``).
-    FLAT = 1
+    FLAT = 1, "the bed decayed to flat", True
     #: ``max_steps`` was reached first.
-    MAX_STEPS = 2
+    MAX_STEPS = 2, "reached the step limit (max_steps) before --t-end: raise --dt-max or max_steps (API)", False
     #: Ctrl-C: the run stopped early; the data up to then are kept.
-    INTERRUPTED = 3
+    INTERRUPTED = 3, "interrupted (Ctrl-C): the data up to then are kept", False
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,9 @@ class PlanformResult:
     coarsening: bool
     wall_time: float = field(default=math.nan, compare=False)
 
+    def __post_init__(self) -> None:
+        default_message(self)
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(N_y, M)``: rows and x coefficients."""
@@ -121,14 +125,16 @@ class PlanformResult:
 
     def to_dict(self) -> dict[str, Any]:
         """Final measurements, the 1D keys (:attr:`diagnostics`), status and run facts (``--json``)."""
-        d: dict[str, Any] = dict(self.diagnostics)
+        p = self.parameters
+        d: dict[str, Any] = {"model": p.get("model"), "law_parameters": dict(p.get("law_parameters", {}))}
+        d["J"] = p.get("J")
+        d.update(self.diagnostics)
         d.update({name: self.final(name) for name in SERIES})
         for name in ("crest_ends", "junctions", "defects"):
             if math.isfinite(d[name]):
                 d[name] = int(d[name])
+        d.update(status_fields(self.status, self.message))
         d.update(
-            status=self.status.name.lower(),
-            message=self.message,
             t_end=float(self.t_end),
             steps=int(self.steps),
             evaluations=int(self.evaluations),
@@ -139,7 +145,7 @@ class PlanformResult:
             modes=[self.shape[1], self.shape[0]],
             wall_time=self.wall_time,
         )
-        return d
+        return plain(d)
 
     def grid(self, coefficients: np.ndarray | None = None, n_x: int | None = None):
         """``(x, y, h[y, x])`` of the final bed (or of ``coefficients``)."""
@@ -174,6 +180,7 @@ class PlanformResult:
                 attrs["scale"] = units
             data[name] = (("time",), np.asarray(self.series[name], dtype=float), attrs)
         ny, m = self.shape
+        data["status"] = self.status.variable("how the 2D run ended")
         data["final_real"] = (("ky", "mode"), self.final_coefficients.real, {"long_name": "Re c[q, m]", "units": "1"})
         data["final_imag"] = (("ky", "mode"), self.final_coefficients.imag, {"long_name": "Im c[q, m]", "units": "1"})
         time_attrs = {"long_name": "time", "units": "1", "scale": "L0^2/D"}
@@ -195,7 +202,7 @@ class PlanformResult:
         glob: dict[str, Any] = dict(provenance_attributes(command, self.parameters, kind=FILE_KIND))
         glob.update(
             status=self.status.name.lower(),
-            message=self.message,
+            message=self.message or self.status.message,
             length_x=self.length_x,
             length_y=self.length_y,
             t_end=self.t_end,

@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize
 
+from .._results import default_message, scalar_dataset, status_fields
+from .._status import StabilityStatus
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
 from ..travelling import TravellingRipple, bloch_matrices, bloch_stability, travelling_ripple
@@ -108,9 +110,53 @@ class TransverseStability:
     bloch_1d: object = field(repr=False)
     message: str = ""
 
+    def __post_init__(self) -> None:
+        default_message(self)
+
+    @property
+    def status(self) -> StabilityStatus:
+        """STABLE when the ripple is stable in 1D and to every transverse perturbation."""
+        return StabilityStatus.STABLE if self.stable and self.transverse_stable else StabilityStatus.UNSTABLE
+
+    def to_dataset(self):
+        """The growth over (mu, ell) as a CF :class:`xarray.Dataset`, the scalars as 0-d variables."""
+        import xarray as xr
+
+        metadata = {
+            "max_growth": ("largest growth rate over (mu, ell) (units of D/L0^2)", "1"),
+            "max_transverse_growth": ("largest growth rate over ell > 0 (units of D/L0^2)", "1"),
+            "max_scaled_transverse_growth": ("largest Re(lambda)/(mu^2 + ell^2) over ell > 0 (units of D)", "1"),
+            "d_perp": ("transverse phase diffusion of the neutral modes (units of D)", "1"),
+            "mu_max": ("Bloch wave number of the largest growth (units of 1/L0)", "1"),
+            "ell_max": ("transverse wave number of the largest growth (units of 1/L0)", "1"),
+            "growth_tol": ("growth rates below this count as zero (units of D/L0^2)", "1"),
+        }
+        ds = scalar_dataset(
+            self.to_dict(),
+            metadata,
+            command="saltation.planform.transverse_stability",
+            kind="transverse",
+            status=self.status,
+            message=self.message,
+        )
+        ds["growth_map"] = xr.Variable(
+            ("mu", "ell"),
+            np.asarray(self.growth, dtype=float),
+            {"long_name": "largest Floquet-Bloch growth rate at (mu, ell) (units of D/L0^2)", "units": "1"},
+        )
+        return ds.assign_coords(
+            mu=("mu", np.asarray(self.mu, float), {"long_name": "Bloch wave number mu (units of 1/L0)", "units": "1"}),
+            ell=(
+                "ell",
+                np.asarray(self.ell, float),
+                {"long_name": "transverse wave number ell (units of 1/L0)", "units": "1"},
+            ),
+        )
+
     def to_dict(self) -> dict[str, object]:
         """Scalars for ``--json``."""
         return {
+            **status_fields(self.status, self.message),
             "stable": bool(self.stable),
             "transverse_stable": bool(self.transverse_stable),
             "max_growth": float(self.max_growth),
@@ -120,7 +166,6 @@ class TransverseStability:
             "mu_max": float(self.mu_max),
             "ell_max": float(self.ell_max),
             "growth_tol": float(self.growth_tol),
-            "message": self.message,
         }
 
 

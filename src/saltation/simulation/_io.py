@@ -34,13 +34,10 @@ def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> 
 
     from .._metadata import annotate
     from .._output import attribute_value, provenance_attributes
-    from ._result import SimulationStatus
-
     n_modes = result.final_coefficients.size
     n = 2 * n_modes if n_points is None else int(n_points)
     x = np.arange(n) * (result.length / n)
     h = to_grid(result.snapshots, n) if result.snapshots.size else np.zeros((0, n))
-    statuses = list(SimulationStatus)
     ds = xr.Dataset(
         {
             "h": (("snapshot_time", "x"), h),
@@ -54,16 +51,7 @@ def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> 
             "mean_height": (("time",), result.mean_height),
             "final_real": (("mode",), result.final_coefficients.real),
             "final_imag": (("mode",), result.final_coefficients.imag),
-            "status": (
-                (),
-                np.int8(int(result.status)),
-                {
-                    "long_name": "how the run ended",
-                    "units": "1",
-                    "flag_values": np.array([int(s) for s in statuses], dtype=np.int8),
-                    "flag_meanings": " ".join(s.name.lower() for s in statuses),
-                },
-            ),
+            "status": result.status.variable("how the run ended"),
         },
         coords={
             "time": ("time", result.times),
@@ -79,7 +67,7 @@ def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> 
     attrs.update(
         title=f"saltation: simulation of the {result.parameters.get('model')} model",
         status=result.status.name.lower(),
-        message=result.message,
+        message=result.message or result.status.message,
         length=result.length,
         evaluations=result.evaluations,
         min_landing_slope=attribute_value(result.min_landing_slope),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,32 +10,31 @@ from typing import Any
 import numpy as np
 
 from .._fourier import to_grid
+from .._results import default_message, plain, status_fields
+from .._status import Status
 from ..diagnostics import ripple_shape
 
 __all__ = ["SimulationStatus", "SimulationResult"]
 
 
-class SimulationStatus(enum.IntEnum):
+class SimulationStatus(Status):
     """How a run ended."""
 
     #: The fundamental's amplitude and phase velocity became stationary.
-    STEADY = 0
+    STEADY = 0, "reached a steady travelling ripple", True
     #: The profile decayed to the flat bed (amplitude below ``flat_tol``).
-    FLAT = 1
+    FLAT = 1, "decayed to the flat bed", True
     #: ``t_end`` (or ``max_time``) was reached before a steady state.
-    T_END = 2
+    T_END = 2, "reached --t-end before a steady state: raise --t-end", False
     #: ``max_steps`` was reached before a steady state.
-    MAX_STEPS = 3
+    MAX_STEPS = 3, "reached the step limit (max_steps) before a steady state: raise --dt-max or max_steps (API)", False
     #: Ctrl-C: the run stopped early; the data up to then are kept.
-    INTERRUPTED = 4
+    INTERRUPTED = 4, "interrupted (Ctrl-C): the data up to then are kept", False
 
     #: A steady state whose error estimate exceeds ``tol`` at the most modes allowed,
     #: or that could not be estimated, or a ripple that cannot be resolved at all;
     #: the message says which and what to change.
-    UNRESOLVED = 5
-
-    def __str__(self) -> str:
-        return self.name
+    UNRESOLVED = 5, "steady, but not resolved to --tol: raise --max-modes or loosen --tol", False
 
 
 @dataclass(frozen=True)
@@ -91,6 +89,9 @@ class SimulationResult:
     wall_time: float = field(default=math.nan, compare=False)
     error_estimate: float = math.nan
     fundamental: int = 0
+
+    def __post_init__(self) -> None:
+        default_message(self)
 
     @property
     def n_modes(self) -> int:
@@ -161,6 +162,27 @@ class SimulationResult:
             for k, v in d.items()
         )
         return f"<table><caption>Simulation ({html.escape(self.status.name)})</caption>{rows}</table>"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Law and its parameters, J, k, method, status, message, the final diagnostics and every run parameter."""
+        p = self.parameters
+        d: dict[str, Any] = {
+            "model": p.get("model"),
+            "law_parameters": dict(p.get("law_parameters", {})),
+            "J": p.get("J"),
+            "k": self.k,
+            "method": p.get("method"),
+        }
+        d.update(status_fields(self.status, self.message))
+        d.update(self.diagnostics)
+        d.update(
+            wall_time=float(self.wall_time),
+            evaluations=int(self.evaluations),
+            min_landing_slope=float(self.min_landing_slope),
+            length=float(self.length),
+            parameters=dict(p),
+        )
+        return plain(d)
 
     def to_dataset(self, n_points: int | None = None):
         """The run as an :class:`xarray.Dataset` (profiles, time series, parameters as attributes)."""

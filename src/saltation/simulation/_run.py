@@ -236,6 +236,7 @@ def simulate(
 
     parameters: dict[str, Any] = {
         "model": model.name,
+        "law_parameters": dict(getattr(model, "parameter_values", {})),
         "J": model.J,
         "k": k,
         "wavelengths": wavelengths,

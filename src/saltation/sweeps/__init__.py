@@ -27,7 +27,7 @@ from ._executors import (
 )
 from ._grid import PointSpec, SweepGrid
 from ._progress import SweepCounts, SweepProgress
-from ._run import SweepResult, run_sweep
+from ._run import SweepResult, SweepStatus, run_sweep
 from ._store import DONE, FAILED, PENDING, SweepStore, write_netcdf
 from ._tasks import TASKS, Task, get_task
 
@@ -46,6 +46,7 @@ __all__ = [
     "SweepGrid",
     "SweepProgress",
     "SweepResult",
+    "SweepStatus",
     "SweepStore",
     "Task",
     "default_workers",

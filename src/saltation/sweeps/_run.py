@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -11,12 +12,21 @@ from typing import Any
 import xarray as xr
 
 from .._errors import SaltationError
+from .._results import plain, status_fields
+from .._status import Status
 from ._executors import make_executor
 from ._grid import SweepGrid
 from ._progress import SweepCounts, SweepProgress
 from ._store import FAILED, SweepStore, write_netcdf
 
 __all__ = ["SweepResult", "run_sweep"]
+
+
+class SweepStatus(Status):
+    """How a sweep run ended."""
+
+    COMPLETE = 0, "every point of the grid is computed", True
+    FAILED = 1, "some points recorded an error (see the dataset's error variable); rerun to retry", False
 
 
 @dataclass(frozen=True)
@@ -44,12 +54,31 @@ class SweepResult:
     executor: str
 
     @property
-    def status(self) -> str:
-        return "complete" if self.counts.failed == 0 and int((self.dataset.status == FAILED).sum()) == 0 else "failed"
+    def status(self) -> SweepStatus:
+        failed = self.counts.failed or int((self.dataset.status == FAILED).sum())
+        return SweepStatus.FAILED if failed else SweepStatus.COMPLETE
 
     @property
     def message(self) -> str:
         return self.counts.summary()
+
+    def to_dict(self) -> dict[str, Any]:
+        """Status, message, the counts of this run and where the results are."""
+        d: dict[str, Any] = status_fields(self.status, self.message)
+        d.update(
+            counts=dataclasses.asdict(self.counts),
+            store=self.store,
+            netcdf=self.netcdf,
+            executor=self.executor,
+            variables=sorted(str(v) for v in self.dataset.data_vars),
+        )
+        return plain(d)
+
+    def to_dataset(self) -> xr.Dataset:
+        """The grid's dataset (CF, per-point ``status``), with the run's status and message as attributes."""
+        ds = self.dataset.copy()
+        ds.attrs.update(sweep_status=self.status.name.lower(), sweep_message=self.message)
+        return ds
 
 
 def run_sweep(

@@ -13,13 +13,14 @@ bed at the other edge of the band, or after ``n_points``.
 from __future__ import annotations
 
 import dataclasses
-import enum
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .. import linear as lin
+from .._results import default_message, law_fields, plain, status_fields
+from .._status import Status
 from .._validation import check_choice, check_finite, check_integer, check_positive
 from ..models import LandingPointError, SaltationModel, get_model
 from ._bloch import bloch_stability
@@ -57,18 +58,15 @@ BRANCH_BLOCH_MODES = 12
 BRANCH_N_MU = 16
 
 
-class BranchStatus(enum.IntEnum):
+class BranchStatus(Status):
     """Why a continuation stopped."""
 
-    REACHED_LIMIT = 0
-    FLAT_BED = 1
-    LANDING_FOLD = 2
-    MAX_POINTS = 3
-    STEP_TOO_SMALL = 4
-    INTERRUPTED = 5
-
-    def __str__(self) -> str:
-        return self.name
+    REACHED_LIMIT = 0, "reached the end of the parameter range (--k-range)", True
+    FLAT_BED = 1, "the family returned to the flat bed at the other edge of the band", True
+    LANDING_FOLD = 2, "the landing map folds (min dT/dxi < 0): stopped before the fold", True
+    MAX_POINTS = 3, "reached the most points (--n-points): raise --n-points to go further", True
+    STEP_TOO_SMALL = 4, "the corrector failed with the smallest arclength step: raise --modes", False
+    INTERRUPTED = 5, "interrupted (Ctrl-C): the points found so far are kept", False
 
 
 @dataclass(frozen=True)
@@ -93,6 +91,9 @@ class Branch:
     status: BranchStatus
     message: str
     corrector_iterations: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        default_message(self)
 
     def __repr__(self) -> str:
         k = self.k
@@ -143,6 +144,16 @@ class Branch:
             out["mu_max"] = np.array([s.mu_max for s in self.stability])
             out["stable"] = self.stable.astype(float)
         return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """Law and its parameters, the continuation parameter, status, message and the diagnostics per point."""
+        model = self.ripples[0].model if self.ripples else None
+        d: dict[str, Any] = law_fields(model) if model is not None else {"model": "", "law_parameters": {}}
+        d.update(parameter=self.parameter, points=len(self))
+        d.update(status_fields(self.status, self.message))
+        d.update(self.diagnostics())
+        d["corrector_iterations"] = list(self.corrector_iterations)
+        return plain(d)
 
     def to_dataset(self):
         """The branch as a CF-style :class:`xarray.Dataset` (dims ``point`` and ``mode``).

@@ -17,7 +17,6 @@ symbol. ``tests/test_drift.py`` checks that the two nonlinear methods agree to
 from __future__ import annotations
 
 import dataclasses
-import enum
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,6 +25,8 @@ from scipy import optimize
 
 from .. import linear as lin
 from .._errors import SaltationError
+from .._results import build_dataset, default_message, plain, scalar_dataset, status_fields
+from .._status import Outcome, Status
 from .._validation import check_finite, check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel, get_law
 from ._eckhaus import eckhaus_boundary
@@ -44,15 +45,31 @@ MIN_AMPLITUDE = 1e-6
 DRIFT_MODES = 64
 
 
-class DriftStatus(enum.IntEnum):
+#: CF metadata of the drift columns (the model's units, dimensionless: the long name states the scale).
+DRIFT_METADATA: dict[str, tuple[str, str]] = {
+    "value": ("value of the law parameter", "1"),
+    "a1": ("amplitude a1 of the fundamental harmonic (units of L0/b)", "1"),
+    "phase_velocity": ("phase velocity of the travelling ripple, positive downwind (units of D/L0)", "1"),
+    "linear_phase_velocity": ("linear phase velocity at the fastest-growing mode (units of D/L0)", "1"),
+    "k_fastest": ("wave number of the fastest-growing mode (units of 1/L0)", "1"),
+    "eckhaus_low": ("lower edge of the Eckhaus-stable band (units of 1/L0)", "1"),
+    "eckhaus_high": ("upper edge of the Eckhaus-stable band (units of 1/L0)", "1"),
+}
+
+
+class DriftStatus(Status):
     """Outcome of :func:`drift_reversal`."""
 
-    REVERSAL = 0  #: the phase velocity changes sign in the range
-    NO_REVERSAL = 1  #: the ripple exists through the range and keeps its direction
-    BRANCH_ENDED = 2  #: the ripple ceased to exist (Newton failed) before the end of the range
-
-    def __str__(self) -> str:
-        return self.name
+    #: the phase velocity changes sign in the range
+    REVERSAL = 0, "the phase velocity changes sign in the range", True
+    #: the ripple exists through the range and keeps its direction
+    NO_REVERSAL = 1, "the ripple keeps its direction through the range (widen --range to look further)", True
+    #: the ripple ceased to exist (Newton failed) before the end of the range
+    BRANCH_ENDED = (
+        2,
+        "the ripple ceased to exist before the end of the range: narrow --range or choose another --k",
+        False,
+    )
 
 
 @dataclass(frozen=True)
@@ -67,8 +84,28 @@ class DriftPoint:
     eckhaus_low: float = float("nan")
     eckhaus_high: float = float("nan")
 
-    def to_dict(self) -> dict[str, float]:
-        return dataclasses.asdict(self)
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        direction = "downwind" if self.phase_velocity > 0 else "upwind" if self.phase_velocity < 0 else "standing"
+        return f"the ripple drifts {direction} (v = {self.phase_velocity:.6g})"
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain({**dataclasses.asdict(self), **status_fields(self.status, self.message)})
+
+    def to_dataset(self):
+        """The point as a CF :class:`xarray.Dataset` of scalars."""
+        return scalar_dataset(
+            self.to_dict(),
+            DRIFT_METADATA,
+            command="saltation.travelling.drift_reversal",
+            kind="drift",
+            status=self.status,
+            message=self.message,
+        )
 
 
 @dataclass(frozen=True)
@@ -86,20 +123,47 @@ class DriftResult:
     status: DriftStatus
     message: str
     extra: dict[str, Any] = field(default_factory=dict)
+    #: The law's parameters (the varied one at the start of the range).
+    law_parameters: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        default_message(self)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        d: dict[str, Any] = {
             "law": self.law,
+            "model": self.law,
+            "law_parameters": dict(self.law_parameters),
             "parameter": self.parameter,
             "J": self.J,
             "k": self.k,
             "reversal": self.reversal,
             "reversal_simulation": self.reversal_simulation,
             "linear_reversal": self.linear_reversal,
-            "status": self.status.name,
-            "message": self.message,
+            **status_fields(self.status, self.message),
             "points": [p.to_dict() for p in self.points],
         }
+        return plain(d)
+
+    def to_dataset(self):
+        """The branch in the law parameter as a CF :class:`xarray.Dataset` (dimension ``point``)."""
+        columns = ("value", "a1", "phase_velocity", "linear_phase_velocity", "k_fastest", "eckhaus_low", "eckhaus_high")
+        data: dict[str, Any] = {}
+        for name in columns:
+            long_name, units = DRIFT_METADATA[name]
+            values = np.array([getattr(p, name) for p in self.points], dtype=float)
+            data[name] = ("point", values, {"long_name": long_name, "units": units})
+        data["value"][2]["long_name"] = f"law parameter {self.parameter}"
+        parameters = {k: v for k, v in self.to_dict().items() if k not in ("points", "status", "message")}
+        return build_dataset(
+            data,
+            {"point": np.arange(len(self.points))},
+            command="saltation.travelling.drift_reversal",
+            kind="drift",
+            status=self.status,
+            message=self.message,
+            parameters=parameters,
+        )
 
 
 def _fastest(model: SaltationModel) -> tuple[float, float]:
@@ -239,6 +303,7 @@ def drift_reversal(
         points=tuple(points),
         status=status,
         message=message,
+        law_parameters=at(a).parameter_values,
     )
 
 

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import enum
 import functools
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from .._results import build_dataset, default_message, law_fields, plain, status_fields
+from .._status import StabilityStatus, Status
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
@@ -18,25 +19,20 @@ __all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "branch_to_data
 FILE_KIND = "branch"
 
 
-class NewtonStatus(enum.IntEnum):
+class NewtonStatus(Status):
     """Outcome of a Newton solve (``str()`` gives the name)."""
 
-    CONVERGED = 0
-    MAX_ITERATIONS = 1
-    DIVERGED = 2
-
-    def __str__(self) -> str:
-        return self.name
-
-
-def _finish(ds, command: str, parameters: dict):
-    """CF attributes on every variable and the provenance on the dataset."""
-    from .._metadata import annotate
-    from .._output import provenance_attributes
-
-    annotate(ds)
-    ds.attrs.update(provenance_attributes(command, parameters, kind=FILE_KIND))
-    return ds
+    CONVERGED = 0, "Newton converged", True
+    MAX_ITERATIONS = (
+        1,
+        "Newton reached its iteration cap before the residual tolerance: move --J closer to onset or raise --modes",
+        False,
+    )
+    DIVERGED = (
+        2,
+        "Newton diverged (the landing map failed or the residual grew): move --J closer to onset or raise --modes",
+        False,
+    )
 
 
 @dataclass(frozen=True)
@@ -84,6 +80,9 @@ class TravellingRipple:
     n_quad: int = 0
     estimate: float | None = field(default=None, repr=False)
     tol: float = float("nan")
+
+    def __post_init__(self) -> None:
+        default_message(self)
 
     @property
     def J(self) -> float:
@@ -154,25 +153,29 @@ class TravellingRipple:
 
         return PeriodicProfile(np.asarray(self.coefficients, dtype=complex), self.length)(np.asarray(x))
 
-    def to_dict(self) -> dict[str, object]:
-        """Model, J, k, status, message and the diagnostics, as plain values."""
-        d: dict[str, object] = {"model": self.model.name, "J": self.J, "k": float(self.k)}
+    def to_dict(self) -> dict[str, Any]:
+        """Law and its parameters, J, k, status, message and the diagnostics, as plain values."""
+        d: dict[str, Any] = law_fields(self.model)
+        d.update(J=self.J, k=float(self.k))
         d.update(self.diagnostics)
-        d.update(status=self.status.name, message=self.message, min_landing_slope=float(self.min_landing_slope))
-        return d
+        d.update(status_fields(self.status, self.message))
+        d.update(min_landing_slope=float(self.min_landing_slope), mean_height=self.mean_height)
+        return plain(d)
 
     def to_dataset(self):
         """The ripple as a CF-style :class:`xarray.Dataset`: coefficients over ``mode``, the rest as attributes."""
-        import xarray as xr
-
-        ds = xr.Dataset(
+        return build_dataset(
             {
                 "coefficients_real": ("mode", self.coefficients.real),
                 "coefficients_imag": ("mode", self.coefficients.imag),
             },
-            coords={"mode": np.arange(self.n_modes)},
+            {"mode": np.arange(self.n_modes)},
+            command="saltation.travelling.travelling_ripple",
+            kind=FILE_KIND,
+            status=self.status,
+            message=self.message,
+            parameters=self.to_dict(),
         )
-        return _finish(ds, "saltation.travelling.travelling_ripple", self.to_dict())
 
     def __repr__(self) -> str:
         return (
@@ -234,15 +237,18 @@ class BlochStability:
     mu_scaled: float = float("nan")
     message: str = field(default="")
 
-    @property
-    def status(self) -> str:
-        return "stable" if self.stable else "unstable"
+    def __post_init__(self) -> None:
+        default_message(self)
 
-    def to_dict(self) -> dict[str, object]:
+    @property
+    def status(self) -> StabilityStatus:
+        return StabilityStatus.STABLE if self.stable else StabilityStatus.UNSTABLE
+
+    def to_dict(self) -> dict[str, Any]:
         """Scalars and the growth curve, as plain values."""
         return {
             "stable": bool(self.stable),
-            "status": self.status,
+            **status_fields(self.status, self.message),
             "max_growth": float(self.max_growth),
             "mu_max": float(self.mu_max),
             "growth_tol": float(self.growth_tol),
@@ -250,35 +256,36 @@ class BlochStability:
             "neutral_defect": float(self.neutral_defect),
             "max_scaled_growth": float(self.max_scaled_growth),
             "mu_scaled": float(self.mu_scaled),
-            "message": self.message,
             "mu": np.asarray(self.mu, dtype=float).tolist(),
             "growth": np.asarray(self.growth, dtype=float).tolist(),
         }
 
     def to_dataset(self):
         """The spectrum as a CF-style :class:`xarray.Dataset` (dims ``mu``, ``eigenvalue``)."""
-        import xarray as xr
-
         spectrum = np.asarray(self.spectrum)
-        ds = xr.Dataset(
+        scalars = {k: v for k, v in self.to_dict().items() if k not in ("mu", "growth")}
+        return build_dataset(
             {
                 "growth": ("mu", np.asarray(self.growth, dtype=float)),
                 "spectrum_real": (("mu", "eigenvalue"), spectrum.real),
                 "spectrum_imag": (("mu", "eigenvalue"), spectrum.imag),
             },
-            coords={"mu": np.asarray(self.mu, dtype=float), "eigenvalue": np.arange(spectrum.shape[-1])},
+            {"mu": np.asarray(self.mu, dtype=float), "eigenvalue": np.arange(spectrum.shape[-1])},
+            command="saltation.travelling.bloch_stability",
+            kind=FILE_KIND,
+            status=self.status,
+            message=self.message,
+            parameters=scalars,
         )
-        scalars = {k: v for k, v in self.to_dict().items() if k not in ("mu", "growth")}
-        return _finish(ds, "saltation.travelling.bloch_stability", scalars)
 
     def __repr__(self) -> str:
         return (
-            f"BlochStability({self.status}: max growth {self.max_growth:.3g} at mu = {self.mu_max:.4g}, "
+            f"BlochStability({self.status.name.lower()}: max growth {self.max_growth:.3g} at mu = {self.mu_max:.4g}, "
             f"{len(self.mu)} Bloch wave numbers, {self.n_bloch_modes} modes)"
         )
 
     def _repr_html_(self) -> str:
-        return _html_table(f"Floquet–Bloch stability: {self.status}", {
+        return _html_table(f"Floquet–Bloch stability: {self.status.name.lower()}", {
             k: v for k, v in self.to_dict().items() if k not in ("mu", "growth")
         })  # fmt: skip
 
@@ -307,8 +314,6 @@ def branch_to_dataset(branch) -> object:
     it, the diagnostics per point, flags as integers (``stable``: -1 not computed,
     0 unstable, 1 stable) and the Fourier coefficients over ``point`` x ``mode``.
     """
-    import xarray as xr
-
     d = branch.diagnostics()
     coords: dict[str, object] = {
         "point": np.arange(len(branch)),
@@ -323,26 +328,22 @@ def branch_to_dataset(branch) -> object:
     data["coefficients_real"] = (("point", "mode"), coeffs.real)
     data["coefficients_imag"] = (("point", "mode"), coeffs.imag)
     coords["mode"] = np.arange(n)
-    ds = xr.Dataset(data, coords=coords)
     model = branch.ripples[0].model if branch.ripples else None
-    statuses: list[Any] = list(type(branch.status).__members__.values())
-    ds["status"] = (
-        (),
-        np.int8(int(branch.status)),
-        {
-            "long_name": "why the continuation stopped",
-            "units": "1",
-            "flag_values": np.array([int(s) for s in statuses], dtype=np.int8),
-            "flag_meanings": " ".join(s.name.lower() for s in statuses),
-        },
-    )
     parameters = {
         "parameter": branch.parameter,
         "status_name": branch.status.name,
-        "message": branch.message,
-        "model": getattr(model, "name", ""),
+        **(law_fields(model) if model is not None else {"model": ""}),
         "convention": "h = c0 + 2 Re sum c_m exp(i 2 pi m x / l), l = 2 pi / k",
     }
-    ds = _finish(ds, "saltation.travelling.continue_branch", parameters)
-    ds.attrs["title"] = f"saltation: branch of travelling ripples, continuation in {branch.parameter}"
+    ds = build_dataset(
+        data,
+        coords,
+        command="saltation.travelling.continue_branch",
+        kind=FILE_KIND,
+        status=branch.status,
+        message=branch.message,
+        parameters=parameters,
+        title=f"saltation: branch of travelling ripples, continuation in {branch.parameter}",
+    )
+    ds["status"].attrs["long_name"] = "why the continuation stopped"
     return ds

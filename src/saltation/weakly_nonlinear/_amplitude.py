@@ -27,10 +27,13 @@ real form, :math:`a_1 = 2|A| = \\epsilon M`,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .._results import plain, scalar_dataset, status_fields
+from .._status import Status
 from .._validation import check_positive
 from ..diagnostics import wrap_phase
 from ..linear import group_velocity as linear_group_velocity
@@ -184,6 +187,19 @@ def _frequency_shift_slope(model: SaltationModel, k: float, step: float = GROUP_
     return float((mu[0] - 8.0 * mu[1] + 8.0 * mu[2] - mu[3]) / (12.0 * h))
 
 
+class PredictionStatus(Status):
+    """Whether the weakly nonlinear theory gives a ripple [KBH eq. 38]."""
+
+    EXISTS = 0, "a supercritical ripple exists (sigma/lambda > 0)", True
+    NO_RIPPLE = 1, "no supercritical ripple (sigma/lambda <= 0): choose --k inside the band above onset", True
+
+
+#: CF metadata of the prediction's scalars not in :data:`saltation._metadata.QUANTITIES`.
+PREDICTION_METADATA: dict[str, tuple[str, str]] = {
+    "frequency_shift": ("nonlinear frequency shift mu of the amplitude equation (units of D/L0^2 (b/L0)^2)", "1"),
+}
+
+
 @dataclass(frozen=True)
 class WeaklyNonlinearPrediction:
     """Weakly nonlinear ripple of wave number k at flux J [KBH eqs. 36–42].
@@ -228,11 +244,35 @@ class WeaklyNonlinearPrediction:
     theta3: float
     phase_velocity: float
     group_velocity: float
+    law_parameters: dict[str, float] = field(default_factory=dict)
 
-    def to_dict(self) -> dict:
+    @property
+    def status(self) -> PredictionStatus:
+        return PredictionStatus.EXISTS if self.exists else PredictionStatus.NO_RIPPLE
+
+    @property
+    def message(self) -> str:
+        if self.exists:
+            return f"weakly nonlinear ripple at J = {self.J:g}, k = {self.k:.6g}: a1 = {self.a1:.6g}"
+        return f"no weakly nonlinear ripple at J = {self.J:g}, k = {self.k:.6g}: {self.status.message}"
+
+    def to_dataset(self):
+        """The prediction as a CF :class:`xarray.Dataset` of scalars."""
+        return scalar_dataset(
+            self.to_dict(),
+            PREDICTION_METADATA,
+            command="saltation.weakly_nonlinear.ripple_prediction",
+            kind="theory",
+            status=self.status,
+            message=self.message,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
         """Keys shared with the simulator (``a1, r2, theta2, r3, theta3, phase_velocity``) and more."""
-        return {
+        return plain({
             "model": self.model,
+            "law_parameters": dict(self.law_parameters),
+            **status_fields(self.status, self.message),
             "J": self.J,
             "k": self.k,
             "a1": self.a1,
@@ -248,7 +288,7 @@ class WeaklyNonlinearPrediction:
             "omega": self.omega,
             "mean_height": 0.0,
             "exists": self.exists,
-        }
+        })  # fmt: skip
 
 
 def ripple_prediction(model: SaltationModel, k: float) -> WeaklyNonlinearPrediction:
@@ -272,6 +312,7 @@ def ripple_prediction(model: SaltationModel, k: float) -> WeaklyNonlinearPredict
     slope = float(np.ravel(linear_group_velocity(model, k))[0])
     vg = slope + (_frequency_shift_slope(model, k) * a1_sq if exists else 0.0)
     return WeaklyNonlinearPrediction(
+        law_parameters=dict(getattr(model, "parameter_values", {})),
         model=model.name,
         J=model.J,
         k=k,

@@ -22,10 +22,13 @@ weakly nonlinear theory from its :meth:`~SaltationModel.landing_points` alone.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .._results import build_dataset, plain, status_fields
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel
 
@@ -168,6 +171,51 @@ class RippleInteractions:
     c11m1: complex
     q12: complex
     c111: complex
+    model: str = ""
+    law_parameters: dict[str, float] = field(default_factory=dict)
+
+    #: The coefficients, each complex.
+    COEFFICIENTS = ("q11", "q2m1", "c11m1", "q12", "c111")
+
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"interaction coefficients of the ripple k = {self.k:.6g} [KBH eqs. 32-35]"
+
+    def to_dict(self) -> dict[str, Any]:
+        """k, the linear symbols L_nk and the coefficients, complex numbers as [re, im]."""
+        d: dict[str, Any] = {"model": self.model, "law_parameters": dict(self.law_parameters), "k": self.k}
+        d.update(status_fields(self.status, self.message))
+        d["linear"] = [complex(v) for v in self.linear]
+        d.update({name: complex(getattr(self, name)) for name in self.COEFFICIENTS})
+        return plain(d)
+
+    def to_dataset(self):
+        """The coefficients as a CF :class:`xarray.Dataset` (real and imaginary parts; ``harmonic`` n = 1..3)."""
+        unit = "units of D/L0^2 per (L0/b)^(order - 1)"
+        data: dict[str, Any] = {}
+        for part, fn in (("real", np.real), ("imag", np.imag)):
+            data[f"linear_{part}"] = (
+                "harmonic",
+                fn(np.asarray(self.linear, dtype=complex)),
+                {"long_name": f"{part} part of the linear symbol L_nk (units of D/L0^2)", "units": "1"},
+            )
+            for name in self.COEFFICIENTS:
+                value = float(fn(complex(getattr(self, name))))
+                data[f"{name}_{part}"] = ((), value, {"long_name": f"{part} part of {name} ({unit})", "units": "1"})
+        harmonic = ("harmonic", np.arange(1, 4), {"long_name": "harmonic n of the wave number n k", "units": "1"})
+        return build_dataset(
+            data,
+            {"harmonic": harmonic},
+            command="saltation.weakly_nonlinear.ripple_interactions",
+            kind="theory",
+            status=self.status,
+            message=self.message,
+            parameters={"model": self.model, "law_parameters": self.law_parameters, "k": self.k},
+        )
 
 
 def ripple_interactions(model: SaltationModel, k: float) -> RippleInteractions:
@@ -176,6 +224,8 @@ def ripple_interactions(model: SaltationModel, k: float) -> RippleInteractions:
     length = 2.0 * np.pi / k
     linear = np.asarray(model.linear_symbol(k * np.arange(1, 4)), dtype=complex)
     return RippleInteractions(
+        model=model.name,
+        law_parameters=dict(getattr(model, "parameter_values", {})),
         k=k,
         linear=linear,
         q11=interaction_coefficient(model, length, (1,), (2,), 2),

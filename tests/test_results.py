@@ -1,0 +1,162 @@
+"""One status convention and to_dict/to_dataset on every result class (small instances, seeded)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from saltation import Status
+from saltation._status import Outcome, StabilityStatus
+from saltation.cli import main
+from saltation.lattice import lattice_critical_point, run_lattice
+from saltation.linear import critical_point, linear_stability, unstable_bands
+from saltation.models import check_law, get_law, get_model
+from saltation.planform import simulate_planform, transverse_stability
+from saltation.simulation import SimulationStatus, simulate
+from saltation.sweeps import SweepGrid, run_sweep
+from saltation.travelling import (
+    BranchStatus,
+    DriftPoint,
+    DriftResult,
+    DriftStatus,
+    EckhausEdges,
+    NewtonStatus,
+    bloch_stability,
+    continue_branch,
+    travelling_ripple,
+)
+from saltation.weakly_nonlinear import ripple_interactions, ripple_prediction
+
+#: Every status enum derives from the base and carries a message.
+STATUS_ENUMS = [SimulationStatus, NewtonStatus, BranchStatus, DriftStatus, Outcome, StabilityStatus]
+
+
+def _ripple():
+    return travelling_ripple(get_model("no", 4.8), 4.5, n_modes=12)
+
+
+def _drift_result():
+    point = DriftPoint(value=0.1, a1=0.2, phase_velocity=-0.5, linear_phase_velocity=-0.4, k_fastest=4.5)
+    return DriftResult(
+        law="slope-ejection",
+        parameter="alpha",
+        J=4.8,
+        k=4.5,
+        reversal=None,
+        reversal_simulation=None,
+        linear_reversal=0.3,
+        points=(point, point),
+        status=DriftStatus.NO_REVERSAL,
+        message="",
+        law_parameters={"alpha": 0.1},
+    )
+
+
+def _sweep(tmp_path_factory):
+    grid = SweepGrid(models=("no",), J=(4.7,), band_fractions=(0.5,))
+    return run_sweep(grid, tmp_path_factory.mktemp("sweep"), workers=1, progress=False)
+
+
+BUILDERS = {
+    "SimulationResult": lambda _t: simulate(get_model("no", 4.8), 4.5, n_modes=8, t_end=0.5),
+    "TravellingRipple": lambda _t: _ripple(),
+    "BlochStability": lambda _t: bloch_stability(_ripple(), n_mu=4, refine=False),
+    "Branch": lambda _t: continue_branch(
+        get_model("no", 4.7), start=4.45, stop=4.5, n_points=3, n_modes=12, stability=True, n_mu=4
+    ),
+    "DriftPoint": lambda _t: _drift_result().points[0],
+    "DriftResult": lambda _t: _drift_result(),
+    "EckhausEdges": lambda _t: EckhausEdges(4.4, 4.6),
+    "PlanformResult": lambda _t: simulate_planform(
+        get_model("no", 4.8), (2.8, 2.0), (16, 4), seed=1, t_end=0.5, measure_defects=False
+    ),
+    "TransverseStability": lambda _t: transverse_stability(_ripple(), n_mu=4, n_ell=3),
+    "LatticeResult": lambda _t: run_lattice(64, L0=10.5, b=2.0, q=0.1, D=0.8, steps=40, seed=1),
+    "LatticeCriticalPoint": lambda _t: lattice_critical_point(L0=10.5, b=2.0, D=0.8),
+    "CriticalPoint": lambda _t: critical_point(get_law("slope-ejection", 1.0, alpha=0.2)),
+    "LinearStability": lambda _t: linear_stability(get_model("no", 4.7)),
+    "UnstableBand": lambda _t: unstable_bands(get_model("no", 4.7))[0],
+    "WeaklyNonlinearPrediction": lambda _t: ripple_prediction(get_model("no", 4.7), 4.49),
+    "RippleInteractions": lambda _t: ripple_interactions(get_model("no", 4.7), 4.49),
+    "LawCheck": lambda _t: check_law(get_law("slope-ejection", 4.8, alpha=0.1)),
+    "SweepResult": _sweep,
+}
+
+
+def _same(a, b) -> bool:
+    """Equality of plain values with NaN equal to NaN."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and math.isnan(a):
+        return isinstance(b, float) and math.isnan(b)
+    return a == b
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    # every builder is deterministic or seeded (seed=1)
+    return {name: build(tmp_path_factory) for name, build in BUILDERS.items()}
+
+
+@pytest.mark.parametrize("status_enum", STATUS_ENUMS)
+def test_every_status_enum_derives_from_the_base_and_has_messages(status_enum):
+    assert issubclass(status_enum, Status)
+    for member in status_enum:
+        assert isinstance(member, int) and isinstance(member.message, str) and member.message
+        assert isinstance(member.success, bool) and str(member) == member.name
+    assert next(iter(status_enum)).success  # the successful outcome first, as diffrax's RESULTS
+
+
+def test_member_values_and_names_are_kept():
+    assert [(s.name, int(s)) for s in NewtonStatus] == [("CONVERGED", 0), ("MAX_ITERATIONS", 1), ("DIVERGED", 2)]
+    assert SimulationStatus.UNRESOLVED == 5 and SimulationStatus(2) is SimulationStatus.T_END
+    assert BranchStatus.INTERRUPTED == 5 and DriftStatus.BRANCH_ENDED == 2
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_result_status_message_dict_and_dataset(results, name):
+    result = results[name]
+    assert isinstance(result.status, Status), name
+    message = result.message or result.status.message  # an empty message defaults to the status's
+    assert isinstance(result.message, str) and message, name
+    d = result.to_dict()
+    assert d["status"] == result.status.name and d["message"] == message
+    text = json.dumps(d)  # JSON-serialisable: no numpy scalar, array or enum left
+    assert _same(json.loads(text), d), name
+    ds = result.to_dataset()
+    assert ds.attrs["Conventions"].startswith("CF-")
+    assert len(ds.variables) > 0
+    for var in ds.variables:
+        attrs = ds[var].attrs
+        assert attrs.get("long_name"), f"{name}: {var} has no long_name"
+        if ds[var].dtype.kind not in "USO":  # CF gives text variables no units
+            assert "units" in attrs, f"{name}: {var} has no units"
+
+
+def test_an_empty_message_defaults_to_the_status_message(results):
+    drift = results["DriftResult"]  # built with message=""
+    assert drift.message == DriftStatus.NO_REVERSAL.message
+    assert "--range" in drift.message  # actionable: names the option to change
+
+
+def test_results_with_a_law_carry_its_parameters(results):
+    assert results["CriticalPoint"].to_dict()["law_parameters"] == {"alpha": 0.2}
+    assert results["DriftResult"].to_dict()["law_parameters"] == {"alpha": 0.1}
+    for name in ("TravellingRipple", "SimulationResult", "Branch", "LinearStability", "WeaklyNonlinearPrediction"):
+        d = results[name].to_dict()
+        assert d["model"] == "no" and d["law_parameters"] == {}, name
+
+
+def test_travelling_json_carries_the_law_and_its_param_values(capsys):
+    crit = critical_point(get_law("slope-ejection", 1.0, alpha=0.15))
+    J = repr(1.05 * crit.J_c)
+    args = ["travelling", "--law", "slope-ejection", "--param", "alpha=0.15", "--J", J, "--k", repr(crit.k_c)]
+    assert main([*args, "--modes", "12", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["model"] == "slope-ejection" and data["law_parameters"] == {"alpha": 0.15}
+    assert data["status"] == "CONVERGED" and data["stability"]["status"] in ("STABLE", "UNSTABLE")
+    assert data["run"]["modes"] == 12
