@@ -34,6 +34,7 @@ def result_to_dataset(result: SimulationResult, n_points: int | None = None) -> 
 
     from .._metadata import annotate
     from .._output import attribute_value, provenance_attributes
+
     n_modes = result.final_coefficients.size
     n = 2 * n_modes if n_points is None else int(n_points)
     x = np.arange(n) * (result.length / n)
