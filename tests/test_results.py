@@ -160,3 +160,20 @@ def test_travelling_json_carries_the_law_and_its_param_values(capsys):
     assert data["model"] == "slope-ejection" and data["law_parameters"] == {"alpha": 0.15}
     assert data["status"] == "CONVERGED" and data["stability"]["status"] in ("STABLE", "UNSTABLE")
     assert data["run"]["modes"] == 12
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["linear", "--J", "{J}"],
+        ["theory", "--J", "{J}", "--k", "{k}"],
+        ["simulate", "--J", "{J}", "--k", "{k}", "--modes", "8", "--t-end", "0.2"],
+    ],
+    ids=lambda c: c[0],
+)
+def test_every_law_command_json_carries_the_param_values(command, capsys):
+    crit = critical_point(get_law("slope-ejection", 1.0, alpha=-0.2))
+    args = [a.format(J=repr(1.05 * crit.J_c), k=repr(crit.k_c)) for a in command]
+    assert main([*args, "--law", "slope-ejection", "--param", "alpha=-0.2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["model"] == "slope-ejection" and data["law_parameters"] == {"alpha": -0.2}
