@@ -14,7 +14,7 @@ from ._comoving import (
 )
 from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
 from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
-from ._eckhaus import EckhausEdges, eckhaus_boundary, eckhaus_curve
+from ._eckhaus import EckhausEdges, EckhausStatus, eckhaus_boundary, eckhaus_curve
 from ._newton import (
     DEFAULT_ACCURACY,
     ERROR_FLOOR,
@@ -35,6 +35,7 @@ __all__ = [
     "DriftStatus",
     "drift_reversal",
     "EckhausEdges",
+    "EckhausStatus",
     "bloch_matrices",
     "eckhaus_boundary",
     "eckhaus_curve",

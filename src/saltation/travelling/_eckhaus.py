@@ -8,19 +8,23 @@ bracketed by a scan across the unstable band and polished by Brent's method.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 
 from .. import linear as lin
+from .._results import plain, scalar_dataset, status_fields
+from .._status import Status
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability
 from ._newton import TravellingRippleError, travelling_ripple
 from ._result import TravellingRipple
 
-__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "eckhaus_boundary", "eckhaus_curve"]
+__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "EckhausStatus", "eckhaus_boundary", "eckhaus_curve"]
 
 #: Scan points across the unstable band used to bracket the edges.
 N_SCAN = 24
@@ -30,11 +34,74 @@ EDGE_MARGIN = 0.01
 K_XTOL = 1e-9
 
 
-class EckhausEdges(NamedTuple):
-    """Edges of the stable band ``k_low < k < k_high`` (NaN where there is none)."""
+class EckhausStatus(Status):
+    """Whether :func:`eckhaus_boundary` found a band of Bloch-stable ripples."""
+
+    BAND = 0, "a band of Bloch-stable ripples exists", True
+    NO_BAND = (
+        1,
+        "no Bloch-stable ripple at this J (the edges are NaN): try another --J (near onset every ripple of the "
+        "shadowing law is unstable to long-wave mean-height modulations, see eckhaus_rederived)",
+        True,
+    )
+
+
+@dataclass(frozen=True)
+class EckhausEdges:
+    """Edges of the stable band ``k_low < k < k_high`` (NaN where there is none).
+
+    Unpacks as ``k_low, k_high = eckhaus_boundary(...)``.
+
+    Attributes
+    ----------
+    k_low, k_high : float
+        Edges (1/L0).
+    status : EckhausStatus
+    message : str
+        Where there is no band, how unstable the least unstable ripple of the scan is.
+    max_scaled_growth : float
+        Smallest, over the scan, of the ripples' :attr:`BlochStability.max_scaled_growth`
+        (negative inside a band).
+    """
 
     k_low: float
     k_high: float
+    status: EckhausStatus = EckhausStatus.BAND
+    message: str = ""
+    max_scaled_growth: float = float("nan")
+
+    def __iter__(self) -> Iterator[float]:
+        return iter((self.k_low, self.k_high))
+
+    @property
+    def stable_band(self) -> bool:
+        return self.status == EckhausStatus.BAND
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain(
+            {
+                "k_low": self.k_low,
+                "k_high": self.k_high,
+                "max_scaled_growth": self.max_scaled_growth,
+                **status_fields(self.status, self.message),
+            }
+        )
+
+    def to_dataset(self, command: str = "eckhaus_boundary"):
+        record = {"k_low": self.k_low, "k_high": self.k_high, "max_scaled_growth": self.max_scaled_growth}
+        metadata = {
+            "k_low": ("lower edge of the Bloch-stable band", "1"),
+            "k_high": ("upper edge of the Bloch-stable band", "1"),
+            "max_scaled_growth": ("least scaled sideband growth over the scan, growth / mu^2", "1"),
+        }
+        return scalar_dataset(
+            record,
+            metadata,
+            command=command,
+            kind="eckhaus_edges",
+            status=self.status,
+            message=self.message or self.status.message,
+        )
 
 
 def _interpolated_guess(ripples: list[TravellingRipple], k: float) -> tuple[np.ndarray, float]:
@@ -74,7 +141,8 @@ def eckhaus_boundary(
     Returns
     -------
     EckhausEdges
-        ``(k_low, k_high)``; both NaN if no scanned ripple is stable.
+        ``(k_low, k_high)``; both NaN, with status ``NO_STABLE_RIPPLE`` and a message
+        giving the least unstable ripple's growth, if no scanned ripple is stable.
 
     Raises
     ------
@@ -116,7 +184,17 @@ def eckhaus_boundary(
     f = np.array([scaled(r) for r in solved])
     stable = np.flatnonzero(f < 0)
     if stable.size == 0:
-        return EckhausEdges(float("nan"), float("nan"))
+        i = int(np.argmin(f))
+        worst = bloch_stability(solved[i], n_mu=n_mu)
+        return EckhausEdges(
+            float("nan"),
+            float("nan"),
+            EckhausStatus.NO_BAND,
+            f"no ripple of the {n_scan} scanned across the band at J = {model.J:.6g} is Bloch-stable: the least "
+            f"unstable, k = {solved[i].k:.6g}, grows at {worst.max_growth:.3g} at Bloch wave number "
+            f"mu = {worst.mu_max:.3g} ({EckhausStatus.NO_BAND.message})",
+            float(f[i]),
+        )
 
     def f_at(k: float) -> float:
         guess = _interpolated_guess(solved, k)
@@ -131,7 +209,7 @@ def eckhaus_boundary(
         edges.append(
             float(optimize.brentq(f_at, ks[lo_i], ks[hi_i], xtol=xtol, rtol=4 * np.finfo(float).eps, full_output=False))
         )
-    return EckhausEdges(edges[0], edges[1])
+    return EckhausEdges(edges[0], edges[1], max_scaled_growth=float(f.min()))
 
 
 def eckhaus_curve(

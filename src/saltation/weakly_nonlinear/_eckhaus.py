@@ -416,9 +416,12 @@ def mean_mode_sidebands(model: SaltationModel, k: float, wavelengths: int) -> Me
     n = check_integer("wavelengths", wavelengths, minimum=2)
     hc = harmonic_coefficients(model, k)
     gamma = hc.gamma
+    if not (hc.linear.real > 0 and gamma.real < 0):
+        raise ValueError(
+            f"k = {k!r} has no small-amplitude ripple at J = {model.J!r}: it needs growth Re L(k) > 0 "
+            f"(got {hc.linear.real:.3g}) and a supercritical Re Gamma < 0 (got {gamma.real:.3g})"
+        )
     m = -hc.linear.real / gamma.real
-    if not m > 0:
-        raise ValueError(f"k = {k!r} has no small-amplitude ripple at J = {model.J!r} (m = {m:.3g} <= 0)")
     omega = (hc.linear + gamma * m).imag
     kappa = k / n
     f1, f2, g1, g2 = _sideband_interactions(model, k, n)

@@ -1,0 +1,229 @@
+"""Floquet–Bloch and Eckhaus stability for every registered law, against the weakly nonlinear theory.
+
+The weakly nonlinear sideband theory carries the conserved mean height where it
+enters at leading order (``saltation.weakly_nonlinear.mean_mode_feedback``):
+there the full Bloch spectrum, the three-mode sideband problem and a long-domain
+time integration agree that every ripple near onset is unstable; elsewhere the
+exact Eckhaus band converges to the amplitude equation's. No law is named: each
+is taken from the registry at a strength computed from its own parameter ranges.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import saltation.linear as lin
+from saltation import PeriodicProfile
+from saltation.models import LAWS, SaltationLaw, get_law
+from saltation.simulation import SpectralOptions, simulate
+from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
+from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
+
+ALL = sorted(LAWS)
+
+
+def at_strength(name: str, fraction: float, J: float = 4.8):
+    """The law with every parameter ``fraction`` of the way from its default towards the far end of its range."""
+    cls = LAWS[name]
+    params = {}
+    if issubclass(cls, SaltationLaw):
+        for key, p in cls.parameters.items():
+            far = p.max if p.max - p.default >= p.default - p.min else p.min
+            params[key] = p.default + fraction * (far - p.default)
+    return get_law(name, J, **params)
+
+
+#: The strength of tests/test_laws.py: a tenth of each range.
+STRENGTH = 0.1
+
+
+@pytest.fixture(scope="module")
+def feedback():
+    """(law at onset, critical point, mean-mode feedback) of every registered law."""
+    out = {}
+    for name in ALL:
+        law = at_strength(name, STRENGTH)
+        cp = lin.critical_point(law)
+        onset = law.with_flux(cp.J_c)
+        out[name] = (onset, cp, mean_mode_feedback(onset, cp.k_c))
+    return out
+
+
+def _sand_flux(law, k: float, amplitude: float, n: int = 256) -> float:
+    """Mean sand flux of the bed a cos(kx): J <N (T - xi)> (+ the mean nonlinear creep flux)."""
+    length = 2 * np.pi / k
+    c = np.zeros(8, complex)
+    c[1] = amplitude / 2
+    profile = PeriodicProfile(c, length)
+    xi = np.arange(n) * (length / n)
+    h = profile(xi)
+    landing = law.landing_points(xi, h, profile)
+    rate = law.takeoff_rate(xi, h, profile) if isinstance(law, SaltationLaw) else np.ones(n)
+    flux = law.J * float(np.mean(rate * (landing - xi)))
+    if isinstance(law, SaltationLaw) and getattr(law, "nonlinear_creep", False):
+        flux += float(np.mean(law.creep_flux(h, profile(xi, 1))[0]))
+    return flux
+
+
+def test_mean_mode_enters_where_ripples_change_the_sand_flux_and_the_hop_feels_the_mean(feedback):
+    """The mechanism: a slowly modulated ripple train drives the mean height through the amplitude
+    dependence of its sand flux Q(a^2) (F ~ kappa dQ/da^2), and the mean height feeds back through the
+    growth rate's dependence on it (G ~ dL/dh0). The mean mode enters at leading order iff both act."""
+    entering = []
+    for name in ALL:
+        law, cp, fb = feedback[name]
+        a = 1e-3
+        dq = (_sand_flux(law, cp.k_c, a) - _sand_flux(law, cp.k_c, 0.0)) / a**2
+        dq_half = (_sand_flux(law, cp.k_c, a / 2) - _sand_flux(law, cp.k_c, 0.0)) / (a / 2) ** 2
+        assert dq == pytest.approx(dq_half, rel=1e-3, abs=1e-9)  # a genuine a^2 law
+        problem = ComovingProblem(law, cp.k_c, 8)
+        dh0 = 1e-4
+        dL = (problem.linear_symbol(dh0, law.J) - problem.linear_symbol(-dh0, law.J)) / (2 * dh0)
+        both = abs(dq) > 1e-6 and abs(dL) > 1e-6
+        assert fb.enters == both, (name, dq, dL, fb)
+        if fb.enters:
+            entering.append(name)
+    # at least one registered law (shadowing between its exact limits) is of this kind
+    assert entering
+
+
+def test_rederived_eckhaus_status_follows_the_mean_branch(feedback):
+    for name in ALL:
+        law, _cp, fb = feedback[name]
+        er = eckhaus_rederived(law)
+        if fb.enters and fb.mean_branch_growth > 0:
+            assert er.status == 2 and er.stable_fraction == 0.0
+            assert "mean height" in er.message and np.isfinite(er.stable_fraction_without_mean)
+        else:
+            assert er.status == 0 and 0 < er.stable_fraction < 1
+            assert er.stable_fraction == er.stable_fraction_without_mean or fb.enters
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ALL)
+def test_three_mode_theory_converges_to_bloch_near_onset(name, feedback):
+    """The unscaled (sideband, sideband, mean) problem against the full Floquet-Bloch spectrum at the
+    same mu = k/N: the relative error falls like eps as J -> J_c."""
+    law, cp, _fb = feedback[name]
+    errors = []
+    for rel in (0.01, 0.0025):
+        model = law.with_flux(cp.J_c * (1 + rel))
+        n = round(cp.k_c / (0.15 * np.sqrt(rel * cp.J_c)))  # sidebands at mu = 0.15 eps
+        ripple = travelling_ripple(model, cp.k_c, n_modes=16)
+        bloch = np.linalg.eigvals(bloch_matrices(ripple, np.array([cp.k_c / n]))[0]).real.max()
+        theory = mean_mode_sidebands(model, cp.k_c, n)
+        assert theory.mu == pytest.approx(cp.k_c / n)
+        errors.append(abs(theory.growth - bloch) / abs(bloch))
+    assert errors[1] < 0.05
+    assert errors[1] < 0.6 * errors[0] or errors[1] < 1e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ALL)
+def test_exact_eckhaus_band_for_every_law(name, feedback):
+    """Where the mean mode does not destabilise, the exact band (Bloch) tends to the amplitude equation's
+    fraction as J -> J_c; where it does, no ripple is Bloch-stable near onset."""
+    law, cp, _ = feedback[name]
+    er = eckhaus_rederived(law)
+    if er.status == 2:
+        edges = eckhaus_boundary(law, cp.J_c * 1.01, n_modes=12, n_scan=8)
+        assert edges.status == EckhausStatus.NO_BAND and not edges.stable_band
+        assert np.isnan(edges.k_low) and edges.max_scaled_growth > 0 and "grows at" in edges.message
+        return
+    fractions = []
+    for delta in (0.004, 0.002, 0.001):
+        J = cp.J_c * (1 + delta)
+        lo, hi = eckhaus_boundary(law, J, n_modes=12)
+        ex_lo, ex_hi = er.existence_band(J)  # k_c -+ eps q0
+        fractions.append((hi - lo) / (ex_hi - ex_lo))
+    fr = np.array(fractions)
+    err = np.abs(fr - er.stable_fraction)
+    assert err[0] > err[1] > err[2]
+    assert abs(2 * fr[2] - fr[1] - er.stable_fraction) < 3e-3  # Richardson in J/J_c - 1
+
+
+@pytest.mark.slow
+def test_time_integration_confirms_the_mean_mode_instability(feedback):
+    """A long-domain run seeded with the Bloch mode at mu = k/N grows at the Bloch rate (3 %)."""
+    name = next(n for n in ALL if feedback[n][2].enters)
+    law = at_strength(name, 0.2)
+    cp = lin.critical_point(law)
+    model = law.with_flux(cp.J_c * 1.04)
+    n, per = 60, 6
+    ripple = travelling_ripple(model, cp.k_c, n_modes=per)
+    lam, vectors = np.linalg.eig(bloch_matrices(ripple, np.array([ripple.k / n]))[0])
+    top = int(np.argmax(lam.real))
+    assert lam[top].real > 1e-3  # unstable at this mu
+    mode, nb = vectors[:, top], (vectors.shape[0] - 1) // 2
+    size = n * (per - 1) + 1 + n
+    c = np.zeros(size, complex)
+    c[: n * (per - 1) + 1 : n] = ripple.coefficients
+    scale = 1e-5 / np.abs(mode).max()
+    for j, m in enumerate(range(-nb, nb + 1)):
+        index = m * n + 1  # wave number (m n + 1) mu = m k + mu; negative ones are the conjugates
+        if 0 <= index < size:
+            c[index] += scale * mode[j]
+        elif 0 < -index < size:
+            c[-index] += scale * np.conj(mode[j])
+    run = simulate(
+        model, ripple.k, wavelengths=n, n_modes=size, init=c, t_end=60.0, snapshot_interval=3.0,
+        verify=False, steady_tol=1e-300, check_interval=1e9, options=SpectralOptions(change_tol=1e-3),
+    )  # fmt: skip
+    s = run.snapshots
+    off = (np.arange(s.shape[1]) % n) != 0  # every mode that is not a harmonic of the ripple
+    size_t = np.sqrt((np.abs(s[:, off]) ** 2).sum(axis=1))
+    late = run.snapshot_times > 20.0
+    growth = np.polyfit(run.snapshot_times[late], np.log(size_t[late]), 1)[0]
+    assert growth == pytest.approx(lam[top].real, rel=0.03)
+
+
+def test_mean_mode_sidebands_validates_its_input(feedback):
+    law, cp, _ = feedback[ALL[0]]
+    model = law.with_flux(cp.J_c * 1.01)
+    with pytest.raises(ValueError, match="wavelengths"):
+        mean_mode_sidebands(model, cp.k_c, 1)
+    with pytest.raises(ValueError, match="no small-amplitude ripple"):
+        mean_mode_sidebands(model, 2 * cp.k_c, 16)
+
+
+def test_eckhaus_edges_unpack_and_report(feedback):
+    law, cp, _ = feedback[next(n for n in ALL if not feedback[n][2].enters)]
+    edges = eckhaus_boundary(law, cp.J_c * 1.02, n_modes=12, n_scan=8)
+    lo, hi = edges
+    assert lo < cp.k_c < hi and edges.stable_band and edges.max_scaled_growth < 0
+    d = edges.to_dict()
+    assert d["status"] == "BAND" and d["k_low"] == lo
+
+
+@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if issubclass(c, SaltationLaw)))
+def test_the_papers_appendix_refuses_a_general_law(name):
+    from saltation.weakly_nonlinear import eckhaus_printed
+
+    with pytest.raises(ValueError, match="eckhaus_rederived"):
+        eckhaus_printed(at_strength(name, STRENGTH))
+    with pytest.raises(ValueError, match="--model"):
+        eckhaus_printed(name)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_cauchy_integrals_stay_inside_the_laws_analytic_radius(name):
+    """The weakly nonlinear coefficients do not change when the Cauchy circle is halved: the circle lies
+    where the law's landing map is analytic (at 20 deg the shadowing law once gave a wrong cubic term),
+    from the test strength to the far end of each range wherever the bed has an onset."""
+    from saltation.weakly_nonlinear import CAUCHY_RADIUS, interaction_coefficient
+
+    checked = 0
+    for fraction in (STRENGTH, 0.3, 1.0):
+        law = at_strength(name, fraction)
+        try:
+            cp = lin.critical_point(law)
+        except ValueError:
+            continue  # no onset at this strength (e.g. widely spread hops): no weakly nonlinear theory
+        model, length = law.with_flux(cp.J_c), 2 * np.pi / cp.k_c
+        for modes, powers, out in (((1,), (2,), 2), ((1, -1), (2, 1), 1)):
+            full = interaction_coefficient(model, length, modes, powers, out, radius=CAUCHY_RADIUS)
+            half = interaction_coefficient(model, length, modes, powers, out, radius=CAUCHY_RADIUS / 2)
+            assert abs(full - half) <= 1e-7 * abs(half), (fraction, modes, full, half)
+        checked += 1
+    assert checked >= 1
