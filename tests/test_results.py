@@ -27,7 +27,7 @@ from saltation.travelling import (
     continue_branch,
     travelling_ripple,
 )
-from saltation.weakly_nonlinear import ripple_interactions, ripple_prediction
+from saltation.weakly_nonlinear import eckhaus_printed, ripple_interactions, ripple_prediction
 
 #: Every status enum derives from the base and carries a message.
 STATUS_ENUMS = [SimulationStatus, NewtonStatus, BranchStatus, DriftStatus, Outcome, StabilityStatus]
@@ -82,6 +82,7 @@ BUILDERS = {
     "RippleInteractions": lambda _t: ripple_interactions(get_model("no", 4.7), 4.49),
     "LawCheck": lambda _t: check_law(get_law("slope-ejection", 4.8, alpha=0.1)),
     "SweepResult": _sweep,
+    "EckhausPrinted": lambda _t: eckhaus_printed("no"),
 }
 
 

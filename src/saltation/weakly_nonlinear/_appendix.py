@@ -19,11 +19,14 @@ Identifications (each reproduces the printed value, see docs/errata.md):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
+from .._results import default_message, plain, scalar_dataset, status_fields
+from .._status import Status
 from .._validation import check_positive
 from ..linear import critical_point
 from ..models import SaltationLaw, SaltationModel, get_model
@@ -148,6 +151,18 @@ def appendix_a13(Q: np.ndarray | float, alpha0: float, beta: float, k_c: float, 
     return 16.0 * Q / J * g / (k2 * ((beta - Q) ** 2 + 4.0 * Q) * g - 16.0 * alpha0**2 * (beta + Q) ** 2)
 
 
+class AppendixStatus(Status):
+    """Whether the printed Appendix's (A-13) gives an Eckhaus threshold for this law."""
+
+    DEFINED = 0, "(A-13) has a single positive maximum: the printed Eckhaus band", True
+    UNDEFINED = (
+        1,
+        "(A-13) changes sign or diverges: the printed analysis does not apply to this law; "
+        "use the rederived sidebands or the exact band (saltation eckhaus, eckhaus_boundary)",
+        False,
+    )
+
+
 @dataclass(frozen=True)
 class EckhausPrinted:
     """The Appendix's Eckhaus boundary, from its formulas with the program's constants.
@@ -161,8 +176,8 @@ class EckhausPrinted:
         :math:`q_E/q_0` with :math:`M^2(q_E) = ` ``a13_max`` at leading order.
     edge_amplitude_ratio : float
         :math:`M(q_E)/M(0)`.
-    status : int
-        0 if (A-13) has a single positive maximum, 1 otherwise (then NaN results).
+    status : AppendixStatus
+        DEFINED (0) if (A-13) has a single positive maximum, UNDEFINED (1) otherwise (then NaN results).
     message : str
     """
 
@@ -171,8 +186,34 @@ class EckhausPrinted:
     a13_argmax: float
     stable_fraction: float
     edge_amplitude_ratio: float
-    status: int
+    status: AppendixStatus
     message: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", AppendixStatus(self.status))
+        default_message(self)
+
+    def to_dataset(self):
+        """The printed Appendix's constants and stable fraction as a CF :class:`xarray.Dataset` of scalars."""
+        metadata = {
+            "alpha0": ("alpha0 of the Appendix [KBH eq. A-4]", "1"),
+            "alpha0_without_second_harmonic": ("alpha0 without the second harmonic", "1"),
+            "beta": ("beta of the Appendix [KBH eq. A-4]", "1"),
+            "beta_as_printed": ("beta as printed in the paper", "1"),
+            "a13_max": ("maximum of (A-13) over Q > 0 [KBH eq. A-13]", "1"),
+            "a13_argmax": ("Q at the maximum of (A-13)", "1"),
+            "stable_fraction": ("Eckhaus-stable fraction q_E / q_0 of the existence band", "1"),
+            "edge_amplitude_ratio": ("amplitude ratio M(q_E) / M(0) at the Eckhaus edge", "1"),
+            "band_coefficient": ("c in |k - k_c| < sqrt(c (J/J_c - 1)) [KBH eqs. A-15, A-16]", "1"),
+        }
+        return scalar_dataset(
+            self.to_dict(),
+            metadata,
+            command="saltation.weakly_nonlinear.eckhaus_printed",
+            kind="eckhaus",
+            status=self.status,
+            message=self.message,
+        )
 
     @property
     def band_coefficient(self) -> float:
@@ -189,9 +230,10 @@ class EckhausPrinted:
         c = self.constants
         return existence_band(c.k_c, c.J_c, c.q0, J, self.stable_fraction)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         c = self.constants
-        return {
+        d = {
+            "model": c.model,
             "alpha0": c.alpha0,
             "alpha0_without_second_harmonic": c.alpha0_without_second_harmonic,
             "beta": c.beta,
@@ -202,9 +244,16 @@ class EckhausPrinted:
             "stable_fraction": self.stable_fraction,
             "edge_amplitude_ratio": self.edge_amplitude_ratio,
             "band_coefficient": self.band_coefficient,
-            "status": self.status,
-            "message": self.message,
+            **status_fields(self.status, self.message),
         }
+        return plain(d)
+
+
+def appendix_applies(model: str | type[SaltationModel] | SaltationModel) -> bool:
+    """Whether the paper's Appendix [KBH eqs. A-1 to A-16] covers ``model``: its two relations, not a general law."""
+    probe = get_model(model, 1.0) if isinstance(model, str) else model
+    general = isinstance(probe, SaltationLaw) or (isinstance(probe, type) and issubclass(probe, SaltationLaw))
+    return not general
 
 
 def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max: float = A13_Q_MAX) -> EckhausPrinted:
@@ -221,8 +270,8 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
         is KBH's derivation for their two relations, with a known error in (A-4)
         (docs/errata.md); a new law's boundary is :func:`eckhaus_rederived`'s.
     """
-    probe = get_model(model, 1.0) if isinstance(model, str) else model
-    if isinstance(probe, SaltationLaw) or (isinstance(probe, type) and issubclass(probe, SaltationLaw)):
+    if not appendix_applies(model):
+        probe = get_model(model, 1.0) if isinstance(model, str) else model
         label = probe.label
         raise ValueError(
             f"eckhaus_printed evaluates the paper's Appendix, derived for its two relations (--model no or "
@@ -236,7 +285,7 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
     den_sign = np.sign(v)
     if not np.all(np.isfinite(v)) or np.any(den_sign != den_sign[0]) or den_sign[0] <= 0:
         return EckhausPrinted(
-            c, float("nan"), float("nan"), float("nan"), float("nan"), 1,
+            c, float("nan"), float("nan"), float("nan"), float("nan"), AppendixStatus.UNDEFINED,
             f"(A-13) changes sign or diverges for Q in (0, {q_max}] with alpha0 = {c.alpha0:.6g}, "
             f"beta = {c.beta:.6g}: its maximum is not defined for this model",
         )  # fmt: skip
@@ -259,6 +308,6 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
         a13_argmax=float(res.x),
         stable_fraction=float(np.sqrt(1.0 - ratio_sq)) if ratio_sq < 1 else 0.0,
         edge_amplitude_ratio=float(np.sqrt(ratio_sq)) if ratio_sq < 1 else float("nan"),
-        status=0,
-        message="ok",
+        status=AppendixStatus.DEFINED,
+        message="",
     )
