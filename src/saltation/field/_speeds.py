@@ -24,7 +24,6 @@ the law objects) and computes
 from __future__ import annotations
 
 import dataclasses
-import enum
 import functools
 import itertools
 import math
@@ -36,6 +35,7 @@ import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
+from .._status import Status
 from .._validation import check_integer
 from ..models import LAWS, SaltationLaw, SaltationModel, get_law, law_parameters
 from ._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
@@ -79,14 +79,13 @@ ORDER_FACTOR = 3.0
 _FAILURES = (SaltationError, ArithmeticError, ValueError, np.linalg.LinAlgError)
 
 
-class FieldStatus(enum.IntEnum):
+class FieldStatus(Status):
     """Outcome of :func:`field_comparison`."""
 
-    COMPLETE = 0  #: every row and sweep computed
-    PARTIAL = 1  #: some rows failed (their message says why)
-
-    def __str__(self) -> str:
-        return self.name
+    #: every row and sweep computed
+    COMPLETE = 0, "every row and sweep computed", True
+    #: some rows failed (their message says why)
+    PARTIAL = 1, "some rows failed (their message says why)", False
 
 
 @dataclass(frozen=True)
