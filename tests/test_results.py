@@ -178,3 +178,24 @@ def test_every_law_command_json_carries_the_param_values(command, capsys):
     assert main([*args, "--law", "slope-ejection", "--param", "alpha=-0.2", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["model"] == "slope-ejection" and data["law_parameters"] == {"alpha": -0.2}
+
+
+def test_every_status_enum_of_the_package_derives_from_the_base():
+    import enum
+    import importlib
+    import pkgutil
+
+    import saltation
+
+    found = set()
+    for info in pkgutil.walk_packages(saltation.__path__, "saltation."):
+        if ".cli" in info.name or info.name.endswith("__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for obj in vars(module).values():
+            if isinstance(obj, type) and issubclass(obj, enum.Enum) and obj.__module__.startswith("saltation"):
+                found.add(obj)
+    assert len(found) >= 10  # the scan finds them (it could not pass vacuously)
+    for cls in found:
+        assert issubclass(cls, Status), f"{cls.__module__}.{cls.__name__} does not derive from saltation.Status"
+        assert all(member.message for member in cls), cls
