@@ -227,3 +227,19 @@ def test_cauchy_integrals_stay_inside_the_laws_analytic_radius(name):
             assert abs(full - half) <= 1e-7 * abs(half), (fraction, modes, full, half)
         checked += 1
     assert checked >= 1
+
+
+def test_cli_eckhaus_for_a_general_law_has_no_printed_part(capsys):
+    import json
+
+    from saltation.cli import main
+
+    name = next(n for n, c in sorted(LAWS.items()) if issubclass(c, SaltationLaw))
+    ((key, p),) = list(LAWS[name].parameters.items())[:1]
+    value = p.default + STRENGTH * ((p.max if p.max - p.default >= p.default - p.min else p.min) - p.default)
+    code = main(["eckhaus", "--law", name, "--param", f"{key}={value!r}", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["printed"] is None and data["rederived"]["stable_fraction"] >= 0
+    assert data["law_parameters"] == {key: value}

@@ -62,42 +62,47 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
 @flux_option("Flux J (> J_c): also report the bands.")
 @json_option
 def eckhaus(model: str, J: float | None, as_json: bool) -> None:
-    """Eckhaus boundary: the Appendix as printed, and the program's own sideband analysis."""
-    printed = wn.eckhaus_printed(model)
+    """Eckhaus boundary: the Appendix as printed (the paper's relations) and the program's own sideband analysis."""
+    # The Appendix is the paper's derivation for its two relations; a general law has only the program's.
+    printed = wn.eckhaus_printed(model) if wn.appendix_applies(model) else None
     rederived = wn.eckhaus_rederived(model)
     result: dict = law_fields(model)
-    result.update(printed=printed.to_dict(), rederived=rederived.to_dict())
+    result.update(printed=None if printed is None else printed.to_dict(), rederived=rederived.to_dict())
+    gl = rederived.ginzburg_landau
     if J is not None:
         if J <= critical_point(model).J_c:
-            raise click.BadParameter(f"J must exceed J_c = {printed.constants.J_c:.6f}, got {J}", param_hint="--J")
+            raise click.BadParameter(f"J must exceed J_c = {gl.J_c:.6f}, got {J}", param_hint="--J")
         result["J"] = J
         result["bands"] = {
             "existence": list(rederived.existence_band(J)),
-            "eckhaus_printed": list(printed.eckhaus_band(J)) if printed.status == 0 else None,
-            "eckhaus_rederived": list(rederived.eckhaus_band(J)),
+            "eckhaus_printed": list(printed.eckhaus_band(J)) if printed is not None and printed.status == 0 else None,
+            "eckhaus_rederived": list(rederived.eckhaus_band(J)) if rederived.stable_fraction > 0 else None,
         }
     if as_json:
         emit_json(result)
         return
-    c = printed.constants
-    click.echo(f"model: {c.model}   k_c = {c.k_c:.6f}, J_c = {c.J_c:.6f}, q0 = {c.q0:.6f}")
-    click.echo(
-        f"as printed (A-4)/(A-13): alpha0 = {c.alpha0:.6f} ({c.alpha0_without_second_harmonic:.6f} without "
-        f"2nd harmonic), beta = {c.beta:.6f}"
-    )
-    if printed.status == 0:
+    click.echo(f"model: {rederived.model}   k_c = {gl.k_c:.6f}, J_c = {gl.J_c:.6f}, q0 = {rederived.q0:.6f}")
+    if printed is not None:
+        c = printed.constants
         click.echo(
-            f"  max of (A-13) = {printed.a13_max:.6f}, stable |q| < {printed.stable_fraction:.6f} q0, "
-            f"edge amplitude ratio {printed.edge_amplitude_ratio:.6f}, band coefficient {printed.band_coefficient:.6f}"
+            f"as printed (A-4)/(A-13): alpha0 = {c.alpha0:.6f} ({c.alpha0_without_second_harmonic:.6f} without "
+            f"2nd harmonic), beta = {c.beta:.6f}"
         )
-    else:
-        click.echo(f"  {printed.message}")
-    gl = rederived.ginzburg_landau
+        if printed.status == 0:
+            click.echo(
+                f"  max of (A-13) = {printed.a13_max:.6f}, stable |q| < {printed.stable_fraction:.6f} q0, "
+                f"edge amplitude ratio {printed.edge_amplitude_ratio:.6f}, "
+                f"band coefficient {printed.band_coefficient:.6f}"
+            )
+        else:
+            click.echo(f"  {printed.message}")
     click.echo(
         f"rederived (CGLE sidebands, b = {gl.b:.6f}, c = {gl.c:.6f}): stable |q| < "
         f"{rederived.stable_fraction:.6f} q0, edge amplitude ratio {rederived.edge_amplitude_ratio:.6f}, "
         f"band coefficient {rederived.band_coefficient:.6f}; mean-mode feedback ~ kappa^{rederived.mean_mode_order:.2f}"
     )
+    if rederived.status != 0:
+        click.echo(f"  {rederived.message}")
     if J is not None:
         for name, band in result["bands"].items():
             if band is not None:

@@ -25,6 +25,7 @@ from ._appendix import (
     appendix_a11_sides,
     appendix_a12_stable,
     appendix_a13,
+    appendix_applies,
     appendix_constants,
     eckhaus_printed,
 )
@@ -64,6 +65,7 @@ __all__ = [
     "appendix_a11_sides",
     "appendix_a12_stable",
     "appendix_a13",
+    "appendix_applies",
     "appendix_constants",
     "eckhaus_printed",
     "eckhaus_rederived",

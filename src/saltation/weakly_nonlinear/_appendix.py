@@ -40,6 +40,7 @@ __all__ = [
     "appendix_a11_sides",
     "appendix_a12_stable",
     "appendix_a13",
+    "appendix_applies",
     "eckhaus_printed",
     "A13_Q_MAX",
 ]
