@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -131,7 +132,9 @@ def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
         assert s.speed_linear == pytest.approx(s.v_linear * vu, rel=1e-12)
         assert s.direction == ("downwind" if s.v > 0 else "upwind")
     d = fc.to_dict()
-    assert {"sand", "observations", "speeds", "sweeps", "status"} <= set(d)
+    assert {"sand", "observations", "speeds", "sweeps", "status", "success", "message"} <= set(d)
+    assert d["status"] == "COMPLETE" and d["success"] is True
+    json.dumps(d)  # plain values throughout
 
 
 @pytest.mark.slow
@@ -172,6 +175,7 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
     assert ds.attrs["Conventions"] == "CF-1.10"
     for var in ds.data_vars.values():
         assert var.attrs["units"] and var.attrs["long_name"]
+    assert int(ds.status) == int(FieldStatus.COMPLETE)
     assert {str(n).partition(":")[0] for n in ds.law.values} == set(LAWS)
     ds.close()
     # the quick report keeps the tables and leaves the figures to the full one

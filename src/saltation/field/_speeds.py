@@ -35,6 +35,7 @@ import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
+from .._results import plain, status_fields
 from .._status import Status
 from .._validation import check_integer
 from ..models import LAWS, SaltationLaw, SaltationModel, get_law, law_parameters
@@ -181,15 +182,16 @@ class FieldComparison:
         ]
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "sand": self.sand.to_dict(),
-            "observations": [o.to_dict() for o in self.observations],
-            "speeds": [s.to_dict() for s in self.speeds],
-            "flux_reversals": dict(self.flux_reversals),
-            "sweeps": [s.to_dict() for s in self.sweeps],
-            "status": self.status.name,
-            "message": self.message,
-        }
+        return plain(
+            {
+                "sand": self.sand.to_dict(),
+                "observations": [o.to_dict() for o in self.observations],
+                "speeds": [s.to_dict() for s in self.speeds],
+                "flux_reversals": dict(self.flux_reversals),
+                "sweeps": [s.to_dict() for s in self.sweeps],
+                **status_fields(self.status, self.message),
+            }
+        )
 
     def to_dataset(self):
         """The speed table as an xarray Dataset (dims law × J), CF attributes."""
@@ -219,7 +221,9 @@ class FieldComparison:
             if scale:
                 attrs["scale"] = scale
             data[key] = (("law", "J"), arr, attrs)
+        data["status"] = self.status.variable("status of the comparison")
         ds = xr.Dataset(data, coords={"law": laws, "J": ("J", fluxes, {"long_name": "flux", "units": "1"})})
+        ds.attrs["message"] = self.message
         ds.attrs.update({"Conventions": "CF-1.10", "title": "Ripple speeds of every law in physical units"})
         for key, value in self.sand.to_dict().items():
             if isinstance(value, float | int | str):
