@@ -29,6 +29,7 @@ for _cls in MODELS.values():
 
 # The laws beyond the paper register themselves on import.
 from ._check import LawCheck, check_law  # noqa: E402
+from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
 from ._laws import BiasedCreep, GammaHops, Shadowing, SlopeEjection  # noqa: E402
 
 #: Equation references of the paper's relations (the general laws carry their own ``equation``).
@@ -134,6 +135,8 @@ __all__ = [
     "LAWS",
     "MODELS",
     "BiasedCreep",
+    "CriticalSlopeCreep",
+    "CriticalSlopeError",
     "GammaHops",
     "LandingCoefficients",
     "LawCheck",

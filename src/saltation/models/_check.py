@@ -78,7 +78,7 @@ class LawCheck:
         verdict = "passes" if self.passed else "FAILS"
         return (
             f"{self.law} {verdict}: symbol vs Frechet derivative {self.symbol_error:.1e} "
-            f"(tol {self.tolerances['symbol']:.0e}), landing/takeoff sensitivities vs central differences "
+            f"(tol {self.tolerances['symbol']:.0e}), landing/takeoff/creep-flux sensitivities vs central differences "
             f"{self.sensitivity_error:.1e} (tol {self.tolerances['sensitivity']:.0e}), mass "
             f"{self.mass_error:.1e} (tol {self.tolerances['mass']:.0e})"
         )
@@ -124,7 +124,11 @@ def check_law(
       :meth:`~SaltationModel.linear_symbol` (relative to its largest value).
     * **Sensitivities** (for a :class:`SaltationLaw`): the landing and takeoff
       coefficients at a random smooth bed against central differences of
-      :meth:`landing_points` and :meth:`takeoff_rate` along random directions.
+      :meth:`landing_points` and :meth:`takeoff_rate` along random directions,
+      and for a law with a nonlinear creep flux its partial derivatives
+      :math:`\\partial q/\\partial h`, :math:`\\partial q/\\partial h_x` at random heights and
+      slopes in :math:`[-1/2, 1/2]` against central differences of
+      :meth:`~SaltationLaw.creep_flux`.
     * **Mass**: the mean of :meth:`rhs` at that bed.
 
     Parameters
@@ -201,4 +205,27 @@ def _sensitivity_error(law: SaltationLaw, c: np.ndarray, length: float, seed: in
     fd_t = (8 * (t1 - t_1) - (t2 - t_2)) / (12 * h)
     fd_n = (8 * (n1p - n_1) - (n2 - n_2)) / (12 * h)
     scale = max(float(np.max(np.abs(fd_t))), 1.0)
-    return max(float(np.max(np.abs(fd_t - predicted))), float(np.max(np.abs(fd_n - predicted_rate)))) / scale
+    err = max(float(np.max(np.abs(fd_t - predicted))), float(np.max(np.abs(fd_n - predicted_rate)))) / scale
+    if law.nonlinear_creep:
+        err = max(err, _creep_flux_error(law, rng, h))
+    return err
+
+
+#: Heights and slopes (model units) at which check_law compares the creep flux's derivatives:
+#: uniform in [-CREEP_CHECK_RANGE, CREEP_CHECK_RANGE], where the nonlinear part of a flux is O(1)
+#: (the test bed's own slopes are too gentle to exercise it).
+CREEP_CHECK_RANGE = 0.5
+
+
+def _creep_flux_error(law: SaltationLaw, rng: np.random.Generator, step: float) -> float:
+    """The creep flux's partial derivatives (dq/dh, dq/dh_x) against fourth-order central differences."""
+    h, h_x = rng.uniform(-CREEP_CHECK_RANGE, CREEP_CHECK_RANGE, (2, 64))
+    _q, q_h, q_p = law.creep_flux(h, h_x)
+
+    def diff(f) -> np.ndarray:
+        return (8 * (f(step) - f(-step)) - (f(2 * step) - f(-2 * step))) / (12 * step)
+
+    fd_h = diff(lambda t: law.creep_flux(h + t, h_x)[0])
+    fd_p = diff(lambda t: law.creep_flux(h, h_x + t)[0])
+    scale = max(float(np.max(np.abs(fd_h))), float(np.max(np.abs(fd_p))), 1.0)
+    return max(float(np.max(np.abs(fd_h - q_h))), float(np.max(np.abs(fd_p - q_p)))) / scale

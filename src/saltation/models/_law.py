@@ -14,7 +14,10 @@ takes a law. It is built from three pieces [KBH eq. 8 and its Discussion]:
   (:meth:`SaltationLaw.hop_characteristic`; default the deterministic
   :math:`e^{-i\\kappa L}`);
 * a **creep law**: its Fourier symbol (:meth:`SaltationModel.creep_symbol`,
-  default :math:`-k^2`).
+  default :math:`-k^2`) and optionally a nonlinear local creep flux
+  :math:`q_{nl}(h, h_x)` beyond it (:meth:`SaltationLaw.creep_flux`, with
+  ``nonlinear_creep = True``), which adds :math:`-\\partial_x q_{nl}` to
+  :math:`h_t` (:meth:`SaltationLaw.creep_flux_coefficients`).
 
 The saltation term is the pushforward of the takeoff rate minus the takeoff
 itself,
@@ -47,9 +50,9 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, fourier_powers, from_grid, to_grid, wavenumbers
 from .._validation import check_finite
-from ._base import NUFFT_EPS, NUFFT_MIN_MODES, Profile, SaltationModel
+from ._base import NUFFT_EPS, NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
 
 __all__ = [
     "LAWS",
@@ -75,7 +78,9 @@ class LawParameter:
     """One physical parameter of a law: default, allowed range and units.
 
     ``units`` is a UDUNITS string ("1" for dimensionless, "degree" for angles);
-    ``scale`` names the unit a dimensionless value is measured in.
+    ``scale`` names the unit a dimensionless value is measured in; ``typical``,
+    if given, is a physically typical value (its derivation in the law's
+    docstring), inside the range.
     """
 
     default: float
@@ -84,9 +89,17 @@ class LawParameter:
     units: str = "1"
     scale: str = ""
     description: str = ""
+    typical: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.typical is not None and not self.min <= self.typical <= self.max:
+            raise ValueError(f"typical must lie in [{self.min:g}, {self.max:g}], got {self.typical!r}")
 
     def to_dict(self) -> dict[str, Any]:
-        return {"default": self.default, "min": self.min, "max": self.max, "units": self.units}
+        out: dict[str, Any] = {"default": self.default, "min": self.min, "max": self.max, "units": self.units}
+        if self.typical is not None:
+            out["typical"] = self.typical
+        return out
 
 
 @dataclass(frozen=True)
@@ -157,6 +170,8 @@ class SaltationLaw(SaltationModel):
     deterministic: ClassVar[bool] = True
     #: True if the law depends on slopes h' (then the paper's FTCS site rule is not its own).
     slope_dependent: ClassVar[bool] = False
+    #: True if the law has a nonlinear creep flux (:meth:`creep_flux`); False costs nothing anywhere.
+    nonlinear_creep: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -227,6 +242,106 @@ class SaltationLaw(SaltationModel):
             a, b = a[..., None], b[..., None]
         return a * dh_xi + b * dh_landing
 
+    def creep_flux(self, h: np.ndarray, h_x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nonlinear creep flux :math:`q_{nl}(h, h_x)` and its partial derivatives.
+
+        Returns ``(q, dq/dh, dq/dh_x)`` at each point (arrays broadcasting to
+        ``h``). The creep flux of the law is the linear one of
+        :meth:`~SaltationModel.creep_symbol` plus ``q``, so that
+
+        .. math:: h_t = \\mathcal{C}[h] - \\partial_x q_{nl}(h, h_x) + \\text{saltation},
+
+        with :math:`\\mathcal{C}` the creep symbol's operator. A law with a flux
+        sets ``nonlinear_creep = True`` and overrides this method; it must accept
+        complex ``h`` and ``h_x`` (the weakly nonlinear engine evaluates it off the
+        real axis), so write it with analytic functions. Its linearisation at the
+        flat bed, if any, enters :meth:`linear_symbol` automatically
+        (:meth:`creep_flux_symbol`). The default is no flux.
+        """
+        zero = np.zeros(np.broadcast(np.asarray(h), np.asarray(h_x)).shape, dtype=np.result_type(h, h_x, float))
+        return zero, zero, zero
+
+    def creep_flux_symbol(self, k: np.ndarray) -> np.ndarray:
+        """Symbol of the flux linearised at the flat bed: :math:`-ik(q_h + ikq_p)`, :math:`q_{h}, q_{p}` at (0, 0).
+
+        The flux acts along the wind (x) only, so the symbol does not depend on
+        a transverse wave number. Zero without a flux.
+        """
+        k = np.asarray(k, dtype=float)
+        if not self.nonlinear_creep:
+            return np.zeros(k.shape, dtype=complex)
+        _q, q_h, q_p = (complex(np.asarray(v).reshape(-1)[0]) for v in self.creep_flux(np.zeros(1), np.zeros(1)))
+        return -1j * k * (q_h + 1j * k * q_p)
+
+    def linear_symbol(self, k: np.ndarray, ky: np.ndarray | float = 0.0) -> np.ndarray:
+        """Creep symbol, the creep flux's linearisation and J times the saltation symbol [KBH eq. 12]."""
+        out = super().linear_symbol(k, ky)
+        return out + self.creep_flux_symbol(k) if self.nonlinear_creep else out
+
+    def creep_flux_grid(
+        self, coefficients: np.ndarray, length: float, n_points: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(h_x, q, dq/dh, dq/dh_x)`` on ``n_points`` equispaced points of one period (real state)."""
+        c = np.asarray(coefficients, dtype=complex)
+        kappa = wavenumbers(c.shape[-1], length)
+        h = to_grid(c, n_points)
+        h_x = to_grid(1j * kappa * c, n_points)
+        q, q_h, q_p = (np.broadcast_to(v, h.shape) for v in self.creep_flux(h, h_x))
+        return h_x, q, q_h, q_p
+
+    def creep_flux_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+        """Fourier coefficients of :math:`-\\partial_x q_{nl}(h, h_x)`, pseudo-spectrally (zero without a flux).
+
+        ``h`` and ``h_x`` are exact on the grid of ``n_quad`` points (default the
+        law's quadrature grid, at least 4 points per retained mode); ``q`` is
+        evaluated there and transformed back, and :math:`\\partial_x` is exact in
+        Fourier space. The trapezoid rule on N points returns the Fourier
+        coefficient m of the smooth periodic function :math:`q(h(x), h_x(x))`
+        plus its aliases at :math:`m \\pm N, m \\pm 2N, \\ldots` and nothing else,
+        so the result is exact up to aliasing: exact for a polynomial flux of
+        degree :math:`p` when :math:`N \\ge (p + 1) M` (cubic on the default grid,
+        the 3/2-rule generalised), and for an analytic flux the aliases decay
+        like the flux's own spectrum beyond :math:`N - M \\ge 3M`, i.e.
+        spectrally.
+        """
+        c = np.asarray(coefficients, dtype=complex)
+        n_modes = c.shape[-1]
+        if not self.nonlinear_creep:
+            return np.zeros(n_modes, dtype=complex)
+        n = quadrature_size(n_modes) if n_quad is None else int(n_quad)
+        _h_x, q, _q_h, _q_p = self.creep_flux_grid(c, length, n)
+        return -1j * wavenumbers(n_modes, length) * from_grid(q, n_modes)
+
+    def creep_stiffness(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> float:
+        """Largest excess diffusivity :math:`\\max(0, -\\partial q_{nl}/\\partial h_x)` of the flux on this bed.
+
+        The flux's part of the Jacobian is a diffusion with this coefficient at
+        most (units of D); an exponential integrator that treats the flux
+        explicitly moves that much diffusion into its exact linear part to stay
+        stable at the high modes (:class:`~saltation.simulation.SpectralETDRK4`).
+        0 without a flux.
+        """
+        if not self.nonlinear_creep:
+            return 0.0
+        c = np.asarray(coefficients, dtype=complex)
+        n = quadrature_size(c.shape[-1]) if n_quad is None else int(n_quad)
+        _h_x, _q, _q_h, q_p = self.creep_flux_grid(c, length, n)
+        return max(0.0, float(np.max(-q_p)))
+
+    def creep_flux_sum(
+        self, xi: np.ndarray, h_xi: np.ndarray, profile: Profile, kappa: np.ndarray | float
+    ) -> np.ndarray:
+        """:math:`-i\\kappa (1/N_q)\\sum_j e^{-i\\kappa\\xi_j} q_{nl}(h_j, h'_j)` along axis 0, any profile.
+
+        The flux's part of the Fourier coefficient at ``kappa`` on the takeoff
+        grid ``xi`` (axis 0), like :meth:`saltation_sum`; the weakly nonlinear
+        engine calls both with complex profiles.
+        """
+        if not self.nonlinear_creep:
+            return np.zeros(np.shape(h_xi)[1:], dtype=complex)
+        q, _q_h, _q_p = self.creep_flux(h_xi, profile(xi, 1))
+        return -1j * kappa * np.mean(np.exp(-1j * kappa * xi) * q, axis=0)
+
     # ------------------------------------------------------------ derived
     def flat_bed_coefficients(self) -> tuple[float, LandingCoefficients, tuple[float, float]]:
         """Mean hop, landing and takeoff coefficients on the flat bed h = 0."""
@@ -263,7 +378,7 @@ class SaltationLaw(SaltationModel):
         25 % margin (the symbols of the registered laws are bounded by a multiple of k).
         """
         k = np.linspace(1e-3, BOUND_SAMPLE_KMAX, 20001)
-        creep = np.asarray(self.creep_symbol(k)).real / -(k**2)
+        creep = np.asarray(self.creep_symbol(k) + self.creep_flux_symbol(k)).real / -(k**2)
         c = float(np.max(np.asarray(self.saltation_symbol(k)).real / k))
         return max(1.25 * self.J * max(c, 1.0) / max(float(creep.min()), 1e-3), 2.0 * np.pi) + 2.0 * np.pi
 
@@ -314,12 +429,14 @@ class SaltationLaw(SaltationModel):
         return self.J * np.fft.fft(rate)[:n_modes] / xi.size
 
     def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
-        """:math:`\\partial_t\\hat h_m`: creep plus gain minus takeoff; the m = 0 entry is exactly 0."""
+        """:math:`\\partial_t\\hat h_m`: creep (symbol, flux) plus gain minus takeoff; the m = 0 entry is exactly 0."""
         c = np.asarray(coefficients, dtype=complex)
         kappa = wavenumbers(c.shape[-1], length)
         gain = self.gain_coefficients(c, length, n_quad)
         loss = self.loss_coefficients(c, length, n_quad)
         out = self.creep_symbol(kappa) * c + gain - loss
+        if self.nonlinear_creep:
+            out += self.creep_flux_coefficients(c, length, n_quad)
         out[0] = 0.0  # both sums equal J times the mean takeoff rate: mass is conserved exactly
         return out
 
@@ -338,6 +455,8 @@ class SaltationLaw(SaltationModel):
             reasons.append("a hop-length distribution")
         if type(self).creep_symbol is not SaltationModel.creep_symbol:
             reasons.append("a creep law other than h_xx")
+        if self.nonlinear_creep:
+            reasons.append("a nonlinear creep flux")
         if not reasons:
             return None
         return (

@@ -37,7 +37,7 @@ import numpy as np
 
 from .._fourier import PeriodicProfile, to_grid
 from .._validation import check_choice
-from ..models import SaltationModel, landing_density
+from ..models import SaltationLaw, SaltationModel, landing_density
 from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
 
 __all__ = ["GAIN_METHODS", "NUFFT2D_MIN_POINTS", "PlanformGain"]
@@ -157,6 +157,11 @@ class PlanformGain:
         kappa = 2.0 * np.pi * np.arange(self.M) / self.length_x
         out = self.model.creep_symbol(kappa)[None, :] * c + self.model.J * self._density_nufft(self.landing(c))
         out[0, 0] -= self.model.J
+        if isinstance(self.model, SaltationLaw) and self.model.nonlinear_creep:
+            # a nonlinear creep flux acts along x within each row, as the saltation does
+            rows = rows_from_coefficients(c)
+            flux = [self.model.creep_flux_coefficients(rows[j], self.length_x, self.n_quad) for j in range(self.ny)]
+            out += coefficients_from_rows(np.array(flux))
         return out - np.asarray(self.model.linear_symbol(kappa))[None, :] * c
 
     def landing(self, c: np.ndarray) -> np.ndarray:

@@ -25,7 +25,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import from_grid, to_grid, wavenumbers
 from .._validation import check_choice
-from ..models import LandingPointError, SaltationModel
+from ..models import LandingPointError, SaltationLaw, SaltationModel
 from ._options import PaperOptions, SpectralOptions
 
 __all__ = [
@@ -54,6 +54,11 @@ PHI_HO_CONTOUR_RADIUS = 4.0
 #: The paper scheme unwraps the fundamental's phase every this many steps; with
 #: dt ~ dx^2 the phase moves far less than pi in between.
 PHASE_TRACK_STEPS = 16
+#: Excess creep diffusivity (units of D) a nonlinear creep flux may keep in the explicit remainder of
+#: the spectral scheme; beyond it the excess moves into the exact linear part (SpectralETDRK4).
+#: Measured at J = 6, 64 modes: excess 0.57 (critical-slope creep, S_c = 5) runs unshifted in 46 steps,
+#: excess 1.4 (S_c = 2.9) unshifted needs more than 10 minutes, shifted by 0.9 it takes 18 steps.
+CREEP_EXPLICIT_DIFFUSIVITY = 0.5
 #: Height range (in periods) beyond which the paper scheme declares a blow-up
 #: rather than search that far upwind for takeoff points.
 MAX_HEIGHT_RANGE = 4.0
@@ -301,6 +306,14 @@ class SpectralETDRK4(Scheme):
         self.L = np.asarray(model.linear_symbol(self.kappa), dtype=complex)
         self.L[0] = 0.0
         self._dt = self.options.dt_initial
+        # A nonlinear creep flux is a diffusion with a coefficient that depends on the bed. Explicit in
+        # the remainder, an excess diffusivity above about the linear one (1) makes the stiff top modes
+        # unstable at any dt the exact linear part would allow (their ETD weights ~ 1/|L dt| leave a
+        # factor -excess). Each step moves the excess beyond CREEP_EXPLICIT_DIFFUSIVITY on the current bed
+        # into the exact linear part and subtracts it from the remainder (stabilised ETD): L + N is
+        # unchanged, so are the fixed points; below that excess nothing changes.
+        self._stiff = isinstance(model, SaltationLaw) and model.nonlinear_creep
+        self._shift = np.zeros(self.n_modes)
 
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         c = np.array(coefficients, dtype=complex)
@@ -315,9 +328,21 @@ class SpectralETDRK4(Scheme):
         _, _, d, X, _ = self._state
         return d * np.exp(-1j * self.kappa * X)
 
-    def _N(self, d: np.ndarray) -> np.ndarray:
+    def _N_raw(self, d: np.ndarray) -> np.ndarray:
         self.evaluations += 1
         return self.model.nonlinear_remainder(d, self.length, self.options.n_quad)
+
+    def _N(self, d: np.ndarray) -> np.ndarray:
+        """The remainder the stages integrate: the model's, minus the stabilising diffusion of this step."""
+        out = self._N_raw(d)
+        return out - self._shift * d if self._stiff else out
+
+    def _N_state(self, d: np.ndarray) -> np.ndarray:
+        """N at the current state: the one the last accepted step already evaluated, if it is this state."""
+        cached = getattr(self, "_N_accepted", None)
+        if cached is None or cached[0] is not d:
+            return self._N(d)
+        return cached[1] - self._shift * d if self._stiff else cached[1]
 
     def _velocity(self, d: np.ndarray, Nd: np.ndarray, v_old: float) -> float:
         # Instantaneous phase velocity of the fundamental, frame independent:
@@ -385,13 +410,16 @@ class SpectralETDRK4(Scheme):
     def advance(self, t_limit: float) -> None:
         opts = self.options
         t, steps, d, X, s = self._state
-        Nd = self._N(d)
+        if self._stiff:
+            stiffness = self.model.creep_stiffness(d, self.length, self.options.n_quad)  # type: ignore[attr-defined]
+            self._shift = -max(0.0, stiffness - CREEP_EXPLICIT_DIFFUSIVITY) * self.kappa**2
+        Nd = self._N_state(d)
         if not np.all(np.isfinite(Nd)):
             raise _blow_up(t, "spectral")
         v = self._velocity(d, Nd, getattr(self, "_v", 0.0))
         self._v = v
         s = v if opts.co_moving else 0.0
-        Lf = self.L + 1j * self.kappa * s
+        Lf = self.L + 1j * self.kappa * s + self._shift
         speed = float(np.max(np.abs(Lf[1:] * d[1:] + Nd[1:]), initial=0.0))
         p = self.order
         while True:
@@ -400,6 +428,18 @@ class SpectralETDRK4(Scheme):
                 return
             trial = self._trial(d, Nd, Lf, dt)
             err = math.inf if trial is None else doubling_error(trial[0], trial[1], speed, dt, p, opts)
+            N_new = None
+            if err <= 1.0:
+                # The new state must be one the law can evaluate (a landing map that solves, a slope below
+                # a creep law's critical slope): else the step is rejected like a failed stage. The next
+                # step needs N there anyway, so this costs no extra evaluation.
+                assert trial is not None
+                try:
+                    with np.errstate(under="ignore"):
+                        N_new = self._N_raw(trial[1])
+                except (LandingPointError, FloatingPointError) as exc:
+                    self.last_failure = f"{type(exc).__name__}: {exc}"
+                    trial, err = None, math.inf
             factor = step_factor(err, p, opts)
             if err <= 1.0:
                 assert trial is not None
@@ -410,6 +450,7 @@ class SpectralETDRK4(Scheme):
                 raw = -float(np.angle(two[n])) + self.kappa[n] * X_new
                 self._track_phase(raw, self.kappa[n] * v * dt)
                 self._state = (t + dt, steps + 1, two, X_new, s)
+                self._N_accepted = (two, N_new)
                 self.rejections = 0
                 return
             self._dt = dt * factor

@@ -84,6 +84,15 @@ class _BlochOperator:
         self.p_t = np.where(n >= 0, t_powers, t_powers.conj())
         self._p_t_adjoint = np.ascontiguousarray(self.p_t.conj().T)  # (modes, points)
         self._general = problem.general
+        self._creep = None
+        if s.creep is not None:
+            # A creep flux q(h, h'): (1/N_q) sum_j e^{-i kappa_m xi_j} (q_h, q_p)_j e^{i kappa_n xi_j}, fixed in mu.
+            adjoint = self.p_xi.conj().T
+            nq = problem.n_quad
+            self._creep = (
+                adjoint @ (s.creep.q_h[:, None] * self.p_xi) / nq,
+                adjoint @ (s.creep.q_p[:, None] * self.p_xi) / nq,
+            )
         if self._general:
             # A general law (takeoff rate, slopes, hop distribution): the whole sum per mu.
             self._xi = problem.xi
@@ -124,7 +133,21 @@ class _BlochOperator:
             out += (back * (chi - 1.0)) @ d_rate
         out *= self.J / self.problem.n_quad
         out[self._diag, self._diag] += model.creep_symbol(wave) + 1j * self.v * wave
+        if self._creep is not None:
+            out += self._creep_matrix(wave[None, :])[0]
         return out
+
+    def _creep_matrix(self, wave: np.ndarray) -> np.ndarray:
+        r"""The creep flux's part of B(mu), ``wave`` = :math:`K` of shape (n_mu, N): (n_mu, N, N).
+
+        :math:`\delta(-\partial_x q) = -\partial_x(q_h\,\delta h + q_p\,\delta h')`; for
+        :math:`\delta h = e^{iK_n x}` its :math:`e^{iK_m x}` component is
+        :math:`-iK_m (1/N_q)\sum_j e^{-i(\kappa_m - \kappa_n)\xi_j}(q_h + iK_n q_p)_j`
+        (mu cancels in the phase: the sum is mu-independent, the factors are not).
+        """
+        assert self._creep is not None
+        q_h, q_p = self._creep
+        return (-1j * wave)[:, :, None] * (q_h[None] + 1j * q_p[None] * wave[:, None, :])
 
     def matrices(self, mu: np.ndarray) -> np.ndarray:
         mu = np.atleast_1d(np.asarray(mu, dtype=float))
@@ -138,6 +161,8 @@ class _BlochOperator:
         wave = self.kappa[None, :] + mu[:, None]  # (n_mu, N)
         gain = ((-1j * self.J / nq) * wave)[:, :, None] * sums
         gain[:, self._diag, self._diag] += self.model.creep_symbol(wave) + 1j * self.v * wave
+        if self._creep is not None:
+            gain += self._creep_matrix(wave)
         return gain
 
     def spectrum(self, mu: np.ndarray) -> np.ndarray:

@@ -48,6 +48,7 @@ from ._result import NewtonStatus, TravellingRipple
 
 __all__ = [
     "ComovingProblem",
+    "CreepTerms",
     "LandingState",
     "LawTerms",
     "NewtonOutcome",
@@ -99,6 +100,21 @@ class LawTerms:
 
 
 @dataclass
+class CreepTerms:
+    """A law's nonlinear creep flux on the takeoff grid (:meth:`~saltation.models.SaltationLaw.creep_flux`).
+
+    ``h_x`` the slope, ``q_h``, ``q_p`` the flux's partial derivatives by h and
+    h_x at the grid points, ``flux`` the Fourier coefficients of
+    :math:`-\\partial_x q_{nl}` (m = 0..M), pseudo-spectral on that grid.
+    """
+
+    h_x: np.ndarray
+    q_h: np.ndarray
+    q_p: np.ndarray
+    flux: np.ndarray
+
+
+@dataclass
 class LandingState:
     """Landing map of one profile, shared by the residual and the Jacobian."""
 
@@ -112,6 +128,7 @@ class LandingState:
     _density: np.ndarray | None = None
     _sensitivity: tuple[np.ndarray, np.ndarray] | None = None
     law: LawTerms | None = None
+    creep: CreepTerms | None = None
 
     @property
     def phases(self) -> np.ndarray:
@@ -192,6 +209,8 @@ class ComovingProblem:
         self.general = isinstance(model, SaltationLaw) and not (
             model.uniform_takeoff and model.deterministic and not model.slope_dependent
         )
+        #: Whether the law has a nonlinear creep flux (then every state carries its CreepTerms).
+        self.creep_flux = isinstance(model, SaltationLaw) and model.nonlinear_creep
 
     @property
     def M(self) -> int:
@@ -225,7 +244,44 @@ class ComovingProblem:
         state = LandingState(c=c, landing=landing, profile=profile, powers=powers, xi=self.xi, k=self.k, h_xi=h_xi)
         if self.general:
             state.law = self._law_terms(state)
+        if self.creep_flux:
+            state.creep = self._creep_terms(state)
         return state
+
+    def _creep_terms(self, s: LandingState) -> CreepTerms:
+        """The law's creep flux at the state ``s``, on the takeoff grid (see :class:`CreepTerms`)."""
+        model = self.model
+        assert isinstance(model, SaltationLaw)
+        h_x = (s.profile.weights(1) @ self.xi_powers).real
+        q, q_h, q_p = (np.broadcast_to(np.asarray(v, float), h_x.shape) for v in model.creep_flux(s.h_xi, h_x))
+        # -d/dx q: the trapezoid rule on the grid, exact up to aliasing (SaltationLaw.creep_flux_coefficients)
+        flux = (-1j / self.n_quad) * self.kappa * (self.xi_powers.conj() @ q)
+        return CreepTerms(h_x=h_x, q_h=q_h, q_p=q_p, flux=flux)
+
+    def creep_jacobian(self, s: LandingState) -> np.ndarray:
+        r"""Exact derivative of the creep flux's coefficients by the real directions, (n_modes, 2M).
+
+        :math:`\delta F_m = -i\kappa_m (1/N_q)\sum_j e^{-i\kappa_m\xi_j}
+        (q_h\,\delta h + q_p\,\delta h')(\xi_j)`, with the directions' values and
+        slopes on the takeoff grid.
+        """
+        t = s.creep
+        assert t is not None
+        d_q = t.q_h[:, None] * self.xi_directions + t.q_p[:, None] * self._xi_slope_directions
+        return (-1j / self.n_quad) * self.kappa[:, None] * (self.xi_powers.conj() @ d_q)
+
+    def creep_k_derivative(self, s: LandingState) -> np.ndarray:
+        r"""Exact derivative of the creep flux's coefficients by k at fixed C.
+
+        On the takeoff grid :math:`\kappa_m\xi_j = 2\pi mj/N_q` and h do not
+        depend on k, the slope does (:math:`h' \propto k`), so with
+        :math:`F_m = -i\kappa_m\hat q_m`:
+        :math:`\partial_k F_m = F_m/k - i\kappa_m (1/N_q)\sum_j e^{-i\kappa_m\xi_j} q_p h'_j/k`.
+        """
+        t = s.creep
+        assert t is not None
+        dq = self.xi_powers.conj() @ (t.q_p * t.h_x) / self.n_quad
+        return (t.flux - 1j * self.kappa * dq) / self.k
 
     def _law_terms(self, s: LandingState) -> LawTerms:
         """The general law's pieces at the state ``s`` (see :class:`LawTerms`)."""
@@ -311,6 +367,8 @@ class ComovingProblem:
     def residual(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """:math:`\\mathrm{rhs}(C) + i\\kappa v C` (complex, m = 0..M) [KBH eq. 8]."""
         out = self.creep * s.c + J * s.density + 1j * v * self.kappa * s.c
+        if s.creep is not None:
+            out += s.creep.flux
         out[0] -= J
         return out
 
@@ -351,6 +409,8 @@ class ComovingProblem:
     def _finish_jacobian(self, s: LandingState, d_c: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Add the creep and comoving diagonal to the gain part ``d_c``; the v and J columns."""
         diagonal = self.creep[1:] + 1j * v * self.kappa[1:]
+        if s.creep is not None:
+            d_c = d_c + self.creep_jacobian(s)
         m = self.M
         d_c[self._rows, self._rows - 1] += diagonal
         d_c[self._rows, m + self._rows - 1] += 1j * diagonal
@@ -379,7 +439,8 @@ class ComovingProblem:
         weight = excess if not np.any(b) else excess * (1.0 + b * s.profile(s.landing, 1))
         m = np.arange(self.n_modes)
         gain = (-1j * J / self.n_quad) * m * (s.powers @ weight).conj()
-        return self._creep_slope * m * s.c + 1j * v * m * s.c + gain
+        out = self._creep_slope * m * s.c + 1j * v * m * s.c + gain
+        return out + self.creep_k_derivative(s) if s.creep is not None else out
 
     def _k_derivative_differences(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """d residual / dk of a general law by a fourth-order central difference (step 2e-4 k).

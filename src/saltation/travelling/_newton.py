@@ -161,8 +161,10 @@ def _onset_guess(
     """
     m = problem.M
     lin = problem.linear_symbol(mean_height, 1.0)
-    creep = float(problem.creep[1].real)
-    salt = lin - problem.creep[1]
+    # the J-independent part: the creep symbol, and a creep flux's linearisation at this mean height
+    local = problem.linear_symbol(mean_height, 0.0) if problem.creep_flux else problem.creep[1]
+    creep = float(local.real)
+    salt = lin - local
     if salt.real <= 0:
         raise TravellingRippleError(
             f"travelling_ripple: at k = {problem.k:.6g} saltation does not destabilise the flat bed "

@@ -17,7 +17,9 @@ aliasing from monomials whose degrees differ by a multiple of the phase-grid
 size, of relative size :math:`(\\kappa r)^{P}`: spectrally small.
 
 No expansion is typed in, so any subclass of :class:`SaltationModel` gets its
-weakly nonlinear theory from its :meth:`~SaltationModel.landing_points` alone.
+weakly nonlinear theory from its :meth:`~SaltationModel.landing_points` alone
+(a general law's nonlinear creep flux, analytic in :math:`(h, h')`, is
+evaluated on the same complex profiles and adds its own Taylor coefficients).
 """
 
 from __future__ import annotations
@@ -146,6 +148,9 @@ def interaction_coefficient(
     if isinstance(model, SaltationLaw):
         # A general law: takeoff rate, hop distribution and loss term, from the law itself.
         gain = model.saltation_sum(xi, h_xi, profile, kappa * out_mode)
+        if model.nonlinear_creep:
+            # a nonlinear creep flux, analytic in (h, h'), evaluated on the same complex profiles
+            gain = gain + model.creep_flux_sum(xi, h_xi, profile, kappa * out_mode)
     else:
         landing = model.landing_points(xi, h_xi, profile)
         gain = model.J * np.mean(np.exp(-1j * kappa * out_mode * landing), axis=0)  # (B,)
