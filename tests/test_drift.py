@@ -82,6 +82,10 @@ def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
     ((key, p),) = LAWS[name].parameters.items()
     width = 0.02 * (p.max - p.min)
     lo, hi = max(p.min, p.default - width), min(p.max, p.default + width)
+    if p.typical is not None:
+        # A law with a physically typical value (the critical-slope creep: S_c = b tan(repose)) acts only at
+        # finite amplitude; it reverses the ripple between zero strength and that value, not within 2 % of it.
+        lo, hi = sorted((p.default, p.typical))
     result = drift_reversal(name, key, (lo, hi), 6.0, n_points=3, eckhaus=False)
     assert result.status == DriftStatus.REVERSAL, result.message
     assert abs(result.reversal - result.reversal_simulation) <= 1e-6 * max(1.0, abs(result.reversal))
