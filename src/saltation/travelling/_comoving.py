@@ -255,7 +255,7 @@ class ComovingProblem:
         h_x = (s.profile.weights(1) @ self.xi_powers).real
         q, q_h, q_p = (np.broadcast_to(np.asarray(v, float), h_x.shape) for v in model.creep_flux(s.h_xi, h_x))
         # -d/dx q: the trapezoid rule on the grid, exact up to aliasing (SaltationLaw.creep_flux_coefficients)
-        flux = (-1j / self.n_quad) * self.kappa * (self.xi_powers.conj() @ q)
+        flux = (-1j / self.n_quad) * self.kappa * np.fft.rfft(q)[: self.n_modes]
         return CreepTerms(h_x=h_x, q_h=q_h, q_p=q_p, flux=flux)
 
     def creep_jacobian(self, s: LandingState) -> np.ndarray:
@@ -268,7 +268,9 @@ class ComovingProblem:
         t = s.creep
         assert t is not None
         d_q = t.q_h[:, None] * self.xi_directions + t.q_p[:, None] * self._xi_slope_directions
-        return (-1j / self.n_quad) * self.kappa[:, None] * (self.xi_powers.conj() @ d_q)
+        # sum_j e^{-i kappa_m xi_j} d_q[j] for every direction at once: an FFT down the grid (measured, state
+        # and Jacobian of the critical-slope creep at 128 modes: 4.9 ms with the phase matrix, 3.0 ms so; NO 2.7 ms)
+        return (-1j / self.n_quad) * self.kappa[:, None] * np.fft.rfft(d_q, axis=0)[: self.n_modes]
 
     def creep_k_derivative(self, s: LandingState) -> np.ndarray:
         r"""Exact derivative of the creep flux's coefficients by k at fixed C.
@@ -280,7 +282,7 @@ class ComovingProblem:
         """
         t = s.creep
         assert t is not None
-        dq = self.xi_powers.conj() @ (t.q_p * t.h_x) / self.n_quad
+        dq = np.fft.rfft(t.q_p * t.h_x)[: self.n_modes] / self.n_quad
         return (t.flux - 1j * self.kappa * dq) / self.k
 
     def _law_terms(self, s: LandingState) -> LawTerms:
