@@ -229,11 +229,9 @@ class ComovingProblem:
         h_xi = (profile.weights(0) @ self.xi_powers).real
         landing = None
         if guess is not None and self._warm and guess.landing.shape == self.xi.shape and guess.c.shape == c.shape:
-            if guess.k == self.k:
-                start = guess.landing
-                profile.seed(guess.landing, guess.powers)
-            else:
-                start = self._predict_landing(guess, profile, h_xi)
+            # First-order prediction from the nearby state (at this k or another): its error is
+            # second order in the change, so one safeguarded Newton step usually meets the tolerance.
+            start = self._predict_landing(guess, profile, h_xi)
             try:
                 landing = self.model.landing_points(self.xi, h_xi, profile, guess=start)
             except (LandingPointError, FloatingPointError):

@@ -137,7 +137,7 @@ def interaction_coefficient(
     n_max = int(max(np.max(np.abs(modes_a)), abs(int(out_mode)), 1))
     n_quad = INTERACTION_QUADRATURE * n_max if n_quad is None else check_integer("n_quad", n_quad, minimum=4)
     kappa = 2.0 * np.pi / length
-    r = radius / (kappa * n_max)
+    r = radius * model.analytic_amplitude_scale / (kappa * n_max)
     d = modes_a.size
     phi = 2.0 * np.pi * np.arange(n_phase) / n_phase
     grids = np.meshgrid(*([phi] * d), indexing="ij")
