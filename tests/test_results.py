@@ -27,7 +27,16 @@ from saltation.travelling import (
     continue_branch,
     travelling_ripple,
 )
-from saltation.weakly_nonlinear import eckhaus_printed, ripple_interactions, ripple_prediction
+from saltation.weakly_nonlinear import (
+    eckhaus_printed,
+    eckhaus_rederived,
+    ginzburg_landau,
+    mean_mode_feedback,
+    mean_mode_sidebands,
+    ripple_interactions,
+    ripple_prediction,
+    series,
+)
 
 #: Every status enum derives from the base and carries a message.
 STATUS_ENUMS = [SimulationStatus, NewtonStatus, BranchStatus, DriftStatus, Outcome, StabilityStatus]
@@ -83,6 +92,11 @@ BUILDERS = {
     "LawCheck": lambda _t: check_law(get_law("slope-ejection", 4.8, alpha=0.1)),
     "SweepResult": _sweep,
     "EckhausPrinted": lambda _t: eckhaus_printed("no"),
+    "EckhausRederived": lambda _t: eckhaus_rederived(get_law("shadowing", 4.8, impact_angle=70.0)),
+    "GinzburgLandau": lambda _t: ginzburg_landau("no"),
+    "MeanModeFeedback": lambda _t: mean_mode_feedback(get_model("no", 4.6033), 4.4934),
+    "MeanModeSidebands": lambda _t: mean_mode_sidebands(get_model("no", 4.7), 4.4934, 16),
+    "WeaklyNonlinearSeries": lambda _t: series("no"),
 }
 
 

@@ -50,11 +50,14 @@ with an :math:`O(\\epsilon)` relative error (tests/test_law_stability.py).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 
+from .._results import law_fields, plain, scalar_dataset, status_fields
+from .._status import Outcome, Status
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
@@ -148,6 +151,45 @@ class GinzburgLandau:
 
     def ell(self, q: np.ndarray | float) -> np.ndarray:
         return self.growth - self.diffusion * np.asarray(q, dtype=float) ** 2
+
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"amplitude equation at k_c = {self.k_c:.6g}, J_c = {self.J_c:.6g}: b = {self.b:.6g}, c = {self.c:.6g}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Coefficients (complex as [re, im]), q0 and the normalised CGLE parameters b, c."""
+        d = {
+            "k_c": self.k_c,
+            "J_c": self.J_c,
+            "growth": self.growth,
+            "diffusion": self.diffusion,
+            "cubic": self.cubic,
+            "q0": self.q0,
+            "cgle_b": self.b,
+            "cgle_c": self.c,
+        }
+        return plain({**d, **status_fields(self.status, self.message)})
+
+    def to_dataset(self, command: str = "ginzburg_landau"):
+        record: dict[str, Any] = {"k_c": self.k_c, "J_c": self.J_c, "q0": self.q0, "cgle_b": self.b, "cgle_c": self.c}
+        metadata = {
+            "q0": ("q0: half-width of the existence band per sqrt(J - J_c), units of 1/L0", "1"),
+            "cgle_b": ("linear dispersion parameter of the normalised CGLE, Im D / Re D", "1"),
+            "cgle_c": ("nonlinear dispersion parameter of the normalised CGLE", "1"),
+        }
+        for name, label in (("growth", "dL/dJ at the critical point"), ("diffusion", "D = -L''(k_c)/2"),
+                            ("cubic", "cubic coefficient Gamma")):  # fmt: skip
+            value = complex(getattr(self, name))
+            for part, x in (("real", value.real), ("imag", value.imag)):
+                record[f"{name}_{part}"] = x
+                metadata[f"{name}_{part}"] = (f"{part} part of {label} (the model's units)", "1")
+        return scalar_dataset(
+            record, metadata, command=command, kind="ginzburg_landau", status=self.status, message=self.message
+        )
 
 
 def ginzburg_landau(model: str | type[SaltationModel] | SaltationModel) -> GinzburgLandau:
@@ -312,6 +354,61 @@ class MeanModeFeedback:
         """
         return float(-np.trace(self.matrix).real)
 
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        if not self.enters:
+            return f"the mean mode does not enter at leading order (|FB| ~ kappa^{self.order:.2f})"
+        return (
+            f"the mean mode enters at leading order (|FB| ~ kappa^{self.order:.2f}): its branch grows at "
+            f"{self.mean_branch_growth:.4g} m (J - J_c), extrapolation error {self.error:.2g}"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain(
+            {
+                "coupling": self.coupling.tolist(),
+                "matrix": self.matrix.tolist(),
+                "drift": self.drift,
+                "error": self.error,
+                "order": self.order,
+                "cubic": self.cubic,
+                "enters": self.enters,
+                "mean_branch_growth": self.mean_branch_growth,
+                **status_fields(self.status, self.message),
+            }
+        )
+
+    def to_dataset(self, command: str = "mean_mode_feedback"):
+        record: dict[str, Any] = {
+            "drift": self.drift,
+            "error": self.error,
+            "order": self.order,
+            "mean_branch_growth": self.mean_branch_growth,
+            "enters": int(self.enters),
+        }
+        metadata = {
+            "drift": ("Im L'(0) - Im L'(k): the mean mode's frequency per unit kappa seen from the sidebands", "1"),
+            "error": ("error estimate of the extrapolated couplings", "1"),
+            "order": ("exponent p of |FB| ~ kappa^p", "1"),
+            "mean_branch_growth": ("growth of the mean-height branch per unit m (J - J_c), units of D/L0^2", "1"),
+            "enters": ("1 if the mean mode enters the sideband problem at leading order", "1"),
+        }
+        for i in range(2):
+            for j in range(2):
+                for part, x in (("real", self.coupling[i, j].real), ("imag", self.coupling[i, j].imag)):
+                    record[f"coupling_{i + 1}{j + 1}_{part}"] = float(x)
+                    metadata[f"coupling_{i + 1}{j + 1}_{part}"] = (
+                        f"{part} part of g_{i + 1}{j + 1} = lim G F / kappa",
+                        "1",
+                    )
+        return scalar_dataset(
+            record, metadata, command=command, kind="mean_mode_feedback", status=self.status, message=self.message
+        )
+
 
 def _extrapolate_to_zero(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """The interpolating polynomial of the samples ``y`` (first axis) at ``x``, evaluated at 0 (Lagrange)."""
@@ -385,6 +482,43 @@ class MeanModeSidebands:
     def growth_without_mean(self) -> float:
         return float(self.without_mean.real.max())
 
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return (
+            f"sidebands at mu = {self.mu:.4g} of the ripple k = {self.k:.6g} at J = {self.J:.6g}: growth "
+            f"{self.growth:.4g} with the mean mode, {self.growth_without_mean:.4g} without"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain(
+            {
+                "k": self.k,
+                "J": self.J,
+                "mu": self.mu,
+                "a1": self.a1,
+                "eigenvalues": [complex(x) for x in self.eigenvalues],
+                "without_mean": [complex(x) for x in self.without_mean],
+                "growth": self.growth,
+                "growth_without_mean": self.growth_without_mean,
+                **status_fields(self.status, self.message),
+            }
+        )
+
+    def to_dataset(self, command: str = "mean_mode_sidebands"):
+        record = {k: v for k, v in self.to_dict().items() if not isinstance(v, list | dict)}
+        metadata = {
+            "mu": ("Bloch (sideband) wave number k/N, units of 1/L0", "1"),
+            "growth": ("largest growth rate with the mean mode, units of D/L0^2", "1"),
+            "growth_without_mean": ("largest growth rate without the mean mode, units of D/L0^2", "1"),
+        }
+        return scalar_dataset(
+            record, metadata, command=command, kind="mean_mode_sidebands", status=self.status, message=self.message
+        )
+
 
 def mean_mode_sidebands(model: SaltationModel, k: float, wavelengths: int) -> MeanModeSidebands:
     """Sidebands of the ripple A e^{ikx} + c.c. at Bloch wave number k/N, with the mean mode.
@@ -447,6 +581,22 @@ def mean_mode_sidebands(model: SaltationModel, k: float, wavelengths: int) -> Me
     )
 
 
+class SidebandStatus(Status):
+    """Outcome of :func:`eckhaus_rederived` (the integer values are those it always had)."""
+
+    BAND = 0, "a band of sideband-stable ripples near onset", True
+    UNCERTAIN = (
+        1,
+        (
+            "the mean mode enters at this order but its feedback could not be extrapolated to the tolerance: "
+            "the fraction is uncertain"
+        ),
+        True,
+    )
+    UNSTABLE_AT_ONSET = 2, "no stable ripple near onset: even the ripple at k_c is sideband-unstable", True
+    SUBCRITICAL = 3, "the bifurcation is subcritical (Re Gamma >= 0): no small-amplitude ripples", True
+
+
 @dataclass(frozen=True)
 class EckhausRederived:
     """The program's Eckhaus boundary of the derived CGLE.
@@ -460,7 +610,7 @@ class EckhausRederived:
         :math:`M(q_E)/M(0) = \\sqrt{1 - (q_E/q_0)^2}`.
     mean_mode_order : float
         Exponent p of :math:`|FB| \\propto \\kappa^p` (>= 2: mean height negligible at this order).
-    status : int
+    status : SidebandStatus
         0 ok; 1 if the mean mode enters at this order but its feedback matrix could not be
         extrapolated to ``MEAN_MODE_FEEDBACK_RTOL`` (result uncertain); 2 if even q = 0 is
         unstable (Benjamin–Feir, or the mean-mode instability); 3 if the bifurcation is subcritical.
@@ -469,6 +619,8 @@ class EckhausRederived:
         The mean mode's term in the sideband matrix (zero where it does not enter).
     stable_fraction_without_mean : float
         The fraction of the CGLE alone (equal to ``stable_fraction`` where the mean mode does not enter).
+    law_parameters : dict
+        The law's parameter values (empty for the paper's relations).
     """
 
     model: str
@@ -476,10 +628,11 @@ class EckhausRederived:
     stable_fraction: float
     edge_amplitude_ratio: float
     mean_mode_order: float
-    status: int
+    status: SidebandStatus
     message: str
     mean_mode_feedback: MeanModeFeedback | None = None
     stable_fraction_without_mean: float = float("nan")
+    law_parameters: dict[str, float] = field(default_factory=dict)
 
     @property
     def q0(self) -> float:
@@ -501,6 +654,29 @@ class EckhausRederived:
         return existence_band(gl.k_c, gl.J_c, self.q0, J, self.stable_fraction)
 
     def to_dict(self) -> dict:
+        law = {"model": self.model, "law_parameters": dict(self.law_parameters)}
+        return plain({**law, **self._record(), **status_fields(self.status, self.message)})
+
+    def to_dataset(self, command: str = "eckhaus_rederived"):
+        metadata = {
+            "stable_fraction": ("stable fraction q_E/q0 of the existence band at leading order", "1"),
+            "edge_amplitude_ratio": ("amplitude ratio M(q_E)/M(0) at the stable band's edge", "1"),
+            "band_coefficient": ("c in |k - k_c| < sqrt(c (J/J_c - 1)), units of 1/L0^2", "1"),
+            "q0": ("q0: half-width of the existence band per sqrt(J - J_c), units of 1/L0", "1"),
+            "cgle_b": ("linear dispersion parameter of the normalised CGLE", "1"),
+            "cgle_c": ("nonlinear dispersion parameter of the normalised CGLE", "1"),
+            "mean_mode_order": ("exponent p of |FB| ~ kappa^p (mean-mode feedback)", "1"),
+            "mean_branch_growth": ("growth of the mean-height branch per unit m (J - J_c), units of D/L0^2", "1"),
+            "stable_fraction_without_mean": ("stable fraction of the amplitude equation without the mean mode", "1"),
+        }
+        record = {"model": self.model, **self._record()}
+        record["mean_mode_enters"] = int(record["mean_mode_enters"])
+        metadata["mean_mode_enters"] = ("1 if the conserved mean height enters at leading order", "1")
+        return scalar_dataset(
+            plain(record), metadata, command=command, kind="eckhaus_rederived", status=self.status, message=self.message
+        )
+
+    def _record(self) -> dict:
         gl = self.ginzburg_landau
         return {
             "stable_fraction": self.stable_fraction,
@@ -511,9 +687,10 @@ class EckhausRederived:
             "cgle_c": gl.c,
             "mean_mode_order": self.mean_mode_order,
             "mean_mode_enters": bool(self.mean_mode_feedback is not None and self.mean_mode_feedback.enters),
+            "mean_branch_growth": (
+                self.mean_mode_feedback.mean_branch_growth if self.mean_mode_feedback is not None else float("nan")
+            ),
             "stable_fraction_without_mean": self.stable_fraction_without_mean,
-            "status": self.status,
-            "message": self.message,
         }
 
 
@@ -546,13 +723,16 @@ def eckhaus_rederived(
     p = q0 * np.geomspace(SIDEBAND_P_MIN, p_max, n_points)
     feedback = mean_mode_feedback(cp_model, gl.k_c)
     order = feedback.order
-    status, message = 0, "ok"
+    status, message = SidebandStatus.BAND, "ok"
     if gl.cubic.real >= 0:
-        message = "the bifurcation is subcritical (Re Gamma >= 0): no small-amplitude ripples"
-        return EckhausRederived(cp_model.name, gl, float("nan"), float("nan"), order, 3, message, feedback)
+        message = SidebandStatus.SUBCRITICAL.message
+        return EckhausRederived(
+            cp_model.name, gl, float("nan"), float("nan"), order, SidebandStatus.SUBCRITICAL, message, feedback,
+            law_parameters=law_fields(cp_model)["law_parameters"],
+        )  # fmt: skip
     if feedback.enters and feedback.error > MEAN_MODE_FEEDBACK_RTOL * float(np.abs(feedback.coupling).max()):
         status, message = (
-            1,
+            SidebandStatus.UNCERTAIN,
             f"the mean-mode feedback (|FB| ~ kappa^{order:.2f}) enters at this order, but its limit kappa -> 0 "
             f"is uncertain by {feedback.error:.2g}; the fraction is uncertain",
         )
@@ -565,7 +745,10 @@ def eckhaus_rederived(
             f"(|FB| ~ kappa^{order:.2f}; cf. Matthews & Cox 2000); the sidebands alone would give "
             f"the stable fraction {plain:.4f}"
         )
-        return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message, feedback, plain)
+        return EckhausRederived(
+            cp_model.name, gl, 0.0, float("nan"), order, SidebandStatus.UNSTABLE_AT_ONSET, message, feedback, plain,
+            law_parameters=law_fields(cp_model)["law_parameters"],
+        )  # fmt: skip
     if _unstable(gl, 0.0, p, C):
         if C is not None and plain > 0:
             message = (
@@ -575,10 +758,14 @@ def eckhaus_rederived(
             )
         else:
             message = "the q = 0 ripple is sideband-unstable (Benjamin–Feir–Newell)"
-        return EckhausRederived(cp_model.name, gl, 0.0, float("nan"), order, 2, message, feedback, plain)
+        return EckhausRederived(
+            cp_model.name, gl, 0.0, float("nan"), order, SidebandStatus.UNSTABLE_AT_ONSET, message, feedback, plain,
+            law_parameters=law_fields(cp_model)["law_parameters"],
+        )  # fmt: skip
     frac = plain if C is None else _stable_fraction(gl, p, C, xtol)
     return EckhausRederived(
         model=cp_model.name,
+        law_parameters=law_fields(cp_model)["law_parameters"],
         ginzburg_landau=gl,
         stable_fraction=float(frac),
         edge_amplitude_ratio=float(np.sqrt(1.0 - frac**2)),

@@ -24,6 +24,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
+from .._results import build_dataset, status_fields
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
@@ -126,11 +128,42 @@ class WeaklyNonlinearSeries:
         "theta3_over_pi",
     )
 
+    @property
+    def status(self) -> Outcome:
+        return Outcome.COMPUTED
+
+    @property
+    def message(self) -> str:
+        return f"expansions in eps and eps q about k_c = {self.k_c:.6g}, J_c = {self.J_c:.6g} [KBH eqs. 37-42, 48-53]"
+
     def to_dict(self) -> dict:
         d: dict = {"model": self.model, "k_c": self.k_c, "J_c": self.J_c, "q0": self.q0}
         for name in self.names:
             d[name] = getattr(self, name).to_dict()
+        d.update(status_fields(self.status, self.message))
         return d
+
+    def to_dataset(self, command: str = "series"):
+        """Each expansion as a (eps_power, q_power) table of coefficients (NaN where a term is absent)."""
+        n_eps = 1 + max(max(getattr(self, name).terms) for name in self.names)
+        n_q = max(c.size for name in self.names for c in getattr(self, name).terms.values())
+        data = {}
+        for name in self.names:
+            table = np.full((n_eps, n_q), np.nan)
+            for n, c in getattr(self, name).terms.items():
+                table[n, : c.size] = c
+            data[name] = (
+                ("eps_power", "q_power"),
+                table,
+                {"long_name": f"coefficient of eps^n q^m in the expansion of {name} (the model's units)", "units": "1"},
+            )
+        coords = {
+            "eps_power": ("eps_power", np.arange(n_eps), {"long_name": "power n of eps", "units": "1"}),
+            "q_power": ("q_power", np.arange(n_q), {"long_name": "power m of q", "units": "1"}),
+        }
+        ds = build_dataset(data, coords, command=command, kind="series", status=self.status, message=self.message)
+        ds.attrs.update(model=self.model, k_c=self.k_c, J_c=self.J_c, q0=self.q0)
+        return ds
 
 
 def series(
