@@ -70,6 +70,10 @@ class EckhausEdges:
     message: str = ""
     max_scaled_growth: float = float("nan")
 
+    def __post_init__(self) -> None:
+        if not self.message:
+            object.__setattr__(self, "message", self.status.message)
+
     def __iter__(self) -> Iterator[float]:
         return iter((self.k_low, self.k_high))
 
