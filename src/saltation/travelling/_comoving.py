@@ -232,6 +232,7 @@ class ComovingProblem:
             # First-order prediction from the nearby state (at this k or another): its error is
             # second order in the change, so one safeguarded Newton step usually meets the tolerance.
             start = self._predict_landing(guess, profile, h_xi)
+
             try:
                 landing = self.model.landing_points(self.xi, h_xi, profile, guess=start)
             except (LandingPointError, FloatingPointError):
@@ -360,9 +361,12 @@ class ComovingProblem:
         excess = guess.landing - guess.xi
         dw = profile.weights(0) - guess.profile.weights(0)
         dh_t = (dw @ guess.powers).real
+        start = guess.landing + a * (h_xi - guess.h_xi) + b * dh_t
+        if self.k == guess.k:
+            return start
         dk_rel = (self.k - guess.k) / guess.k
         slope_t = guess.profile(guess.landing, 1)
-        return guess.landing + a * (h_xi - guess.h_xi) + b * dh_t + dk_rel * (-guess.xi + b * slope_t * excess)
+        return start + dk_rel * (-guess.xi + b * slope_t * excess)
 
     def residual(self, s: LandingState, v: float, J: float) -> np.ndarray:
         """:math:`\\mathrm{rhs}(C) + i\\kappa v C` (complex, m = 0..M) [KBH eq. 8]."""
