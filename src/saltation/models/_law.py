@@ -397,7 +397,21 @@ class SaltationLaw(SaltationModel):
         return self.J * np.mean(rate * np.exp(-1j * kappa * xi) * (chi - 1.0), axis=0)
 
     def gain_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
-        """Fourier coefficients of the gain :math:`J\\,N\\,d\\xi/dx` (pushforward of the takeoff rate)."""
+        """Fourier coefficients of the gain :math:`J\\,N\\,d\\xi/dx` (pushforward of the takeoff rate).
+
+        A deterministic landing map pushes the takeoff grid forward by a NUFFT
+        (:func:`~saltation.models.weighted_landing_density`). A hop-length
+        distribution is pushed forward in expectation, exactly in the
+        distribution: :math:`\\hat g_m = (J/N_q)\\sum_j N_j e^{-i\\kappa_m\\xi_j}\\chi(\\kappa_m, L_j)`
+        with the characteristic function :math:`\\chi` (no sampling of hops, no
+        grid in :math:`\\ell`). The only discretisation is the trapezoid rule in the
+        takeoff point :math:`\\xi` of a periodic analytic integrand, which converges
+        geometrically: benchmarks/bench_laws.py finds the gamma-hops gain at 2, 3 and 4
+        takeoff points per mode 2e-14, 2e-16 and 1e-16 from that at 8. Because
+        :math:`\\chi(\\kappa, L)` does not factor into a phase, the sum is a dense
+        (points x modes) product: 6.9x, 4x and 14x the NO law's NUFFT right-hand side at
+        32, 64 and 128 modes (same benchmark).
+        """
         c = np.asarray(coefficients, dtype=complex)
         n_modes = c.shape[-1]
         xi, landing, profile = self.landing_map(c, length, n_quad)
