@@ -243,3 +243,17 @@ def test_cli_eckhaus_for_a_general_law_has_no_printed_part(capsys):
     data = json.loads(out)
     assert data["printed"] is None and data["rederived"]["stable_fraction"] >= 0
     assert data["law_parameters"] == {key: value}
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_transverse_stability_runs_for_every_law_with_the_exact_phase_diffusion(name):
+    """Every law's hops run along the wind and its creep is -(k^2 + l^2) across it, so a straight
+    ripple's transverse translation e^{ily} H'(x) decays at exactly l^2: d_perp = 1."""
+    from saltation.planform import transverse_stability
+
+    law = at_strength(name, STRENGTH)
+    cp = lin.critical_point(law)
+    ripple = travelling_ripple(law.with_flux(1.04 * cp.J_c), cp.k_c, n_modes=16)
+    t = transverse_stability(ripple, n_ell=4, n_mu=8)
+    assert t.d_perp == pytest.approx(1.0, abs=1e-8)
+    np.testing.assert_array_equal(t.growth[:, 0], t.bloch_1d.growth)  # the l = 0 column is the 1D analysis
