@@ -9,6 +9,7 @@ times in L0²/D.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -87,11 +88,16 @@ class Shadowing(SaltationLaw):
         # cubic coefficient without any failure; min(1, tan theta) keeps 5-90 deg analytic).
         return min(1.0, 1.0 / self.cot) if self.cot > 0 else 1.0
 
+    @functools.cached_property
+    def _solver(self) -> Symmetric:
+        # the symmetric relation's landing solver, built once (a frozen dataclass validates on construction)
+        return Symmetric(J=self.J)
+
     def landing_points(self, xi, h_xi, profile, guess=None):
         sigma = self.cot
         if sigma == 0.0:
             return xi + 1.0 + h_xi
-        return Symmetric(J=self.J).landing_points(xi, h_xi, _ScaledProfile(profile, sigma), guess)
+        return self._solver.landing_points(xi, h_xi, _ScaledProfile(profile, sigma), guess)
 
     def landing_coefficients(self, xi, landing, profile):
         sigma = self.cot

@@ -261,21 +261,28 @@ class Symmetric(SaltationModel):
         tol = self.landing_tol * (1.0 + float(np.max(np.abs(target))))
         lo, hi = lo.copy(), hi.copy()
         step = np.full(x.shape, np.inf)
+        # A finite Newton constant comes with 1 + h' > 0 proven everywhere: no zero slope to guard.
+        monotone = np.isfinite(constant)
         for _ in range(self.landing_max_iterations):
             g = x + profile(x) - target
             slope = 1.0 + profile(x, 1)
             below = g < 0.0
-            lo = np.where(below, x, lo)
-            hi = np.where(below, hi, x)
-            with np.errstate(divide="ignore", invalid="ignore"):
+            np.copyto(lo, x, where=below)
+            np.copyto(hi, x, where=~below)
+            if monotone:
                 newton = x - g / slope
+                inside = (newton >= lo) & (newton <= hi)
+            else:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    newton = x - g / slope
+                inside = (slope > 0.0) & (newton >= lo) & (newton <= hi)
             # Newton where it stays inside the bracket; bisection where it would leave it.
-            inside = (slope > 0.0) & (newton >= lo) & (newton <= hi)
-            new = np.where(inside, newton, 0.5 * (lo + hi))
+            every = bool(inside.all())
+            new = newton if every else np.where(inside, newton, 0.5 * (lo + hi))
             step = new - x
             x = new
-            size = float(np.max(np.abs(step)))
-            if size < tol or (constant * size * size < tol and bool(np.all(inside))):
+            size = float(np.abs(step).max())
+            if size < tol or (every and constant * size * size < tol):
                 return x
         worst = int(np.argmax(np.abs(step)))
         raise LandingPointError(
