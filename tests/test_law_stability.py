@@ -14,28 +14,14 @@ import numpy as np
 import pytest
 
 import saltation.linear as lin
+from _laws import STRENGTH, at_strength
 from saltation import PeriodicProfile
-from saltation.models import LAWS, SaltationLaw, get_law
+from saltation.models import LAWS, SaltationLaw
 from saltation.simulation import SpectralOptions, simulate
 from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
 
 ALL = sorted(LAWS)
-
-
-def at_strength(name: str, fraction: float, J: float = 4.8):
-    """The law with every parameter ``fraction`` of the way from its default towards the far end of its range."""
-    cls = LAWS[name]
-    params = {}
-    if issubclass(cls, SaltationLaw):
-        for key, p in cls.parameters.items():
-            far = p.max if p.max - p.default >= p.default - p.min else p.min
-            params[key] = p.default + fraction * (far - p.default)
-    return get_law(name, J, **params)
-
-
-#: The strength of tests/test_laws.py: a tenth of each range.
-STRENGTH = 0.1
 
 
 @pytest.fixture(scope="module")

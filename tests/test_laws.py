@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import saltation.linear as lin
+from _laws import STRENGTH, at_strength
 from saltation import SaltationError
 from saltation.cli import main
 from saltation.models import (
@@ -33,14 +34,8 @@ ALL = sorted(LAWS)
 
 
 def strong(name: str, J: float = 4.8):
-    """The law at a quarter of the way from its default towards the far end of each range."""
-    cls = LAWS[name]
-    params = {}
-    if issubclass(cls, SaltationLaw):
-        for key, p in cls.parameters.items():
-            far = p.max if p.max - p.default >= p.default - p.min else p.min
-            params[key] = p.default + 0.1 * (far - p.default)
-    return get_law(name, J, **params)
+    """The law a tenth of the way from its default towards the far end of each range."""
+    return at_strength(name, STRENGTH, J)
 
 
 def near_onset(law, factor: float = 1.04):

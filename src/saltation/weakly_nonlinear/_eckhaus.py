@@ -288,12 +288,20 @@ def mean_mode_coupling(
         kappa.append(k / n)
         prod.append(abs(f * b))
     kappa_a, prod_a = np.array(kappa), np.array(prod)
-    order = float(np.polyfit(np.log(kappa_a), np.log(prod_a), 1)[0])
-    return order, kappa_a, prod_a
+    return _scaling_order(kappa_a, prod_a), kappa_a, prod_a
+
+
+def _scaling_order(kappa: np.ndarray, product: np.ndarray) -> float:
+    """p in ``product ~ kappa^p``, by least squares in log-log."""
+    return float(np.polyfit(np.log(kappa), np.log(product), 1)[0])
 
 
 def _group_velocity_term(model: SaltationModel, k: float) -> float:
-    """:math:`\\mathrm{Im}\\,L'(k)` by a central difference (the sidebands' frequency per unit kappa)."""
+    """:math:`\\mathrm{Im}\\,L'(k)` by a central difference (the sidebands' frequency per unit kappa).
+
+    It is minus :func:`saltation.linear.group_velocity`, which refuses k = 0, where the
+    mean mode needs it (Im L is odd in k, so the central difference at 0 is exact to O(h^2)).
+    """
     h = GROUP_VELOCITY_STEP
     up = complex(model.linear_symbol(np.asarray(k + h)))
     down = complex(model.linear_symbol(np.asarray(k - h)))
@@ -430,12 +438,17 @@ def mean_mode_feedback(
     hop length is that of a flat bed) the limit is 0 to the extrapolation error.
     """
     k = check_positive("k", k)
-    order, _, _ = mean_mode_coupling(model, k)
+    wavelengths = tuple(check_integer("wavelengths", n, minimum=2) for n in wavelengths)
     drift = _group_velocity_term(model, 0.0) - _group_velocity_term(model, k)
+    # One set of long-domain couplings serves the extrapolation and the scaling exponent.
+    samples = {n: _sideband_interactions(model, k, n) for n in sorted(set(wavelengths) | set(MEAN_MODE_WAVELENGTHS))}
+    order = _scaling_order(
+        np.array([k / n for n in MEAN_MODE_WAVELENGTHS]),
+        np.array([abs(samples[n][0] * samples[n][2]) for n in MEAN_MODE_WAVELENGTHS]),
+    )
     kappas, mats = [], []
     for n in wavelengths:
-        n = check_integer("wavelengths", n, minimum=2)
-        f1, f2, g1, g2 = _sideband_interactions(model, k, n)
+        f1, f2, g1, g2 = samples[n]
         kappa = k / n
         mats.append(np.array([[g1 * f1, g1 * f2], [g2 * f1, g2 * f2]]) / kappa)
         kappas.append(kappa)
