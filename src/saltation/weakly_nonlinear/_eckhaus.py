@@ -425,7 +425,11 @@ def _extrapolate_to_zero(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def mean_mode_feedback(
-    model: SaltationModel, k: float, wavelengths: tuple[int, ...] = MEAN_MODE_FEEDBACK_WAVELENGTHS
+    model: SaltationModel,
+    k: float,
+    wavelengths: tuple[int, ...] = MEAN_MODE_FEEDBACK_WAVELENGTHS,
+    *,
+    cubic: complex | None = None,
 ) -> MeanModeFeedback:
     """The mean mode's leading-order couplings in the sideband problem of the ripple at ``k``.
 
@@ -457,7 +461,8 @@ def mean_mode_feedback(
     # the coarsest three estimates its error.
     limit = _extrapolate_to_zero(kap[-3:], stack[-3:])
     coarse = _extrapolate_to_zero(kap[:3], stack[:3])
-    cubic = harmonic_coefficients(model, k).gamma
+    if cubic is None:  # eckhaus_rederived passes the Gamma it already has
+        cubic = harmonic_coefficients(model, k).gamma
     return MeanModeFeedback(limit, drift, float(np.abs(limit - coarse).max()), order, cubic)
 
 
@@ -734,7 +739,7 @@ def eckhaus_rederived(
     cp_model = model.with_flux(gl.J_c) if isinstance(model, SaltationModel) else get_model(model, J=gl.J_c)
     q0 = gl.q0
     p = q0 * np.geomspace(SIDEBAND_P_MIN, p_max, n_points)
-    feedback = mean_mode_feedback(cp_model, gl.k_c)
+    feedback = mean_mode_feedback(cp_model, gl.k_c, cubic=gl.cubic)
     order = feedback.order
     status, message = SidebandStatus.BAND, "ok"
     if gl.cubic.real >= 0:
