@@ -30,6 +30,16 @@ from ..travelling import TravellingRipple, travelling_ripple
 
 __all__ = ["SteadyCheck", "check_steady", "dominant_mode"]
 
+#: Factor on the time error in :attr:`SteadyCheck.error_estimate`. The error against
+#: the exact ripple is at most the time error plus the distance of the fixed point
+#: from the exact ripple (triangle inequality); the truncation error bounds the
+#: latter down to the round-off of the fixed points, which Newton knows only to its
+#: residual tolerance (near onset, where the amplitude mode is weakly damped, up to
+#: a few 1e-13 of a1, with some CPUs and BLAS above ``ERROR_FLOOR``). Doubling the time error
+#: covers that round-off whenever the time error exceeds it, and keeps the estimate
+#: within about twice the error where the time error dominates.
+TIME_ERROR_SAFETY = 2.0
+
 
 def dominant_mode(coefficients: np.ndarray) -> int:
     """Index ``m >= 1`` of the largest coefficient: the ripple's fundamental in the domain."""
@@ -76,7 +86,8 @@ class SteadyCheck:
 
     @property
     def error_estimate(self) -> float:
-        return self.time_error + self.truncation_error
+        """``TIME_ERROR_SAFETY * time_error + truncation_error`` (relative, a1 and v)."""
+        return TIME_ERROR_SAFETY * self.time_error + self.truncation_error
 
 
 def check_steady(
