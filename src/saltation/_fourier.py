@@ -8,17 +8,29 @@ coefficients ``c_m`` (``m = 0..M``) of a real, ``length``-periodic profile
 
 There is no Nyquist term: grids always have more than ``2M`` points, so the
 truncation is exact and the grid <-> coefficient maps are inverse to round-off.
+
+Off-grid sums at many modes use non-uniform FFTs (finufft); every one goes
+through :func:`nufft`, at the accuracy :func:`nufft_tolerance` derives from the
+transform's size.
 """
 
 from __future__ import annotations
 
 import functools
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from ._errors import SaltationError
+
 __all__ = [
+    "NufftAccuracyError",
     "PeriodicProfile",
+    "nufft",
+    "nufft_tolerance",
     "to_grid",
     "from_grid",
     "wavenumbers",
@@ -81,8 +93,149 @@ def fourier_powers(x: np.ndarray, n_modes: int, length: float, sign: int = 1) ->
 #: 0.77 ms NUFFT, 256 modes 3.6 / 0.8 ms, 1024 modes 79 / 1.3 ms (below ~128 modes
 #: the NUFFT's fixed cost loses).
 PROFILE_NUFFT_MIN_MODES = 160
-#: Requested relative accuracy of that NUFFT: round-off.
-PROFILE_NUFFT_EPS = 1e-14
+
+
+class NufftAccuracyError(SaltationError):
+    """finufft refused the accuracy :func:`nufft` asked for, even ten times looser."""
+
+
+#: Accuracies that finufft refused at nufft_tolerance() and accepted ten times looser,
+#: by (mode counts, requested): later calls of that size ask for the accepted one at once
+#: (finufft prints a line on stderr for every refusal) and report it as the one used.
+_LOOSENED: dict[tuple[tuple[int, ...], float], float] = {}
+
+
+def _mode_counts(n_modes: int | Sequence[int]) -> tuple[int, ...]:
+    counts = (n_modes,) if isinstance(n_modes, int | np.integer) else n_modes
+    if not isinstance(counts, Sequence) or not all(isinstance(n, int | np.integer) for n in counts):
+        raise TypeError(f"n_modes must be an integer or a sequence of integers, got {n_modes!r}")
+    if not 1 <= len(counts) <= 3 or min(counts) < 1:
+        raise ValueError(f"n_modes must be 1 to 3 mode counts, each >= 1, got {n_modes!r}")
+    return tuple(int(n) for n in counts)
+
+
+def nufft_tolerance(n_modes: int | Sequence[int], requested: float = 0.0) -> float:
+    """The relative accuracy to ask finufft for: ``max(requested, |N| eps_mach)``.
+
+    finufft's documentation (Troubleshooting, "Mathematical issues and error
+    size") states that one cannot demand a type-1 or type-2 NUFFT relative
+    output error below about ``N_max eps_mach``: the outputs' derivative with
+    respect to a point ``x_j`` grows like the mode index, so the unavoidable
+    rounding of ``x_j`` is amplified by the transform's size; there is no
+    dependence on the number of points. finufft 2.6 refuses such a request
+    (``RuntimeError: FINUFFT eps tolerance too small to achieve``). Measured on
+    finufft 2.6.0 (tests/test_nufft.py): it refuses below about
+    ``0.35 eps_mach |N|`` with ``|N|`` the Euclidean norm of the mode counts, in
+    1D and 2D, for either type and any number of points (in 2D this is more
+    than the largest count, up to ``sqrt(d)`` times it: the gradient of
+    ``k . x`` has that norm; the total count would be far too pessimistic).
+    ``|N| eps_mach`` is the documented rule with that norm and sits a factor
+    of about 3 above 2.6's limit. (Below about 4 modes finufft's kernel, not
+    rounding, limits it to about 1e-15; :func:`nufft`'s retry covers that.)
+
+    Parameters
+    ----------
+    n_modes : int or tuple of int
+        Mode counts of the transform as finufft is given them (for the 1D landing
+        sums ``2 M - 1``; for the 2D density ``(2 M - 1, N_y)``).
+    requested : float
+        The accuracy the caller would like (0: as accurate as the size allows).
+
+    Returns
+    -------
+    float
+        The accuracy :func:`nufft` asks for: after finufft refused it at this size
+        and accepted ten times it, that one (so it is the accuracy actually used,
+        for error estimates).
+    """
+    counts = _mode_counts(n_modes)
+    requested = float(requested)
+    if not (math.isfinite(requested) and 0.0 <= requested < 1.0):
+        raise ValueError(f"requested must be a relative accuracy in [0, 1), got {requested!r}")
+    loosened = _LOOSENED.get((counts, requested))
+    if loosened is not None:
+        return loosened
+    size = math.sqrt(math.fsum(float(n) * n for n in counts))
+    return max(requested, size * float(np.finfo(float).eps))
+
+
+def _refused(exc: RuntimeError) -> bool:
+    return "tolerance too small" in str(exc)
+
+
+def nufft(
+    transform: int,
+    points: Sequence[np.ndarray],
+    values: np.ndarray,
+    n_modes: int | Sequence[int] | None = None,
+    *,
+    isign: int,
+    requested: float = 0.0,
+    nthreads: int = 1,
+    **options: Any,
+) -> np.ndarray:
+    """A finufft type-1 or type-2 transform at the accuracy :func:`nufft_tolerance` gives for its size.
+
+    Every NUFFT of saltation goes through here. If finufft refuses that accuracy
+    (a release with a stricter rule), it is asked once more at ten times it
+    (remembered for this size), and if it refuses that too,
+    :class:`NufftAccuracyError` says so in one line.
+
+    Parameters
+    ----------
+    transform : {1, 2}
+        Type 1 (points to ``n_modes`` modes) or type 2 (modes ``values`` to points).
+    points : sequence of float arrays
+        One coordinate array per dimension (angles, any real values; finufft folds them).
+    values : complex array
+        Strengths at the points (type 1) or the modes, finufft's centred order (type 2).
+    n_modes : int or tuple of int
+        Mode counts of a type-1 transform (type 2: ``values.shape``).
+    isign : {-1, 1}
+        Sign of the exponent.
+    requested : float
+        Accuracy the caller would like (see :func:`nufft_tolerance`).
+    nthreads : int
+        finufft threads.
+    **options
+        Further finufft options (``upsampfac``, ...).
+    """
+    import finufft
+
+    dim = len(points)
+    if transform == 1:
+        if n_modes is None:
+            raise ValueError("n_modes is required for a type-1 NUFFT")
+        counts = _mode_counts(n_modes)
+        args: tuple[Any, ...] = (*points, values, counts[0] if dim == 1 else counts)
+    elif transform == 2:
+        counts = tuple(int(n) for n in np.shape(values)[-dim:])
+        args = (*points, values)
+    else:
+        raise ValueError(f"transform must be 1 or 2, got {transform!r}")
+    if len(counts) != dim or dim not in (1, 2, 3):
+        raise ValueError(f"{dim} point coordinates for modes {counts}: give one coordinate array per dimension")
+    function = getattr(finufft, f"nufft{dim}d{transform}")
+    eps = nufft_tolerance(counts, requested)
+    try:
+        return function(*args, isign=isign, eps=eps, nthreads=nthreads, **options)
+    except RuntimeError as exc:
+        if not _refused(exc):
+            raise
+    looser = 10.0 * eps
+    try:
+        out = function(*args, isign=isign, eps=looser, nthreads=nthreads, **options)
+    except RuntimeError as exc:
+        if not _refused(exc):
+            raise
+        size = " x ".join(map(str, counts))
+        raise NufftAccuracyError(
+            f"finufft {getattr(finufft, '__version__', '?')} refuses the accuracy of a {dim}D type-{transform} "
+            f"NUFFT of {size} modes: asked {eps:.1e}, then {looser:.1e} ({exc}); use fewer modes, or report "
+            "this as a bug of saltation with the finufft version"
+        ) from None
+    _LOOSENED[(counts, float(requested))] = looser
+    return out
 
 
 def mode_powers(x: np.ndarray, n_modes: int, length: float) -> np.ndarray:
@@ -200,13 +353,11 @@ class PeriodicProfile:
     def _nufft(self, x: np.ndarray, derivative: int) -> np.ndarray:
         # Type-2 NUFFT: O(M log M + points) instead of the O(M * points) sum; the
         # one-sided weights sit at k = 0..M of the symmetric mode range, Re() does the rest.
-        import finufft
-
         n = self.n_modes
         f = np.zeros(2 * n, dtype=complex)
         f[n:] = self.weights(derivative)
         angles = np.mod(np.ravel(x) * (2.0 * np.pi / self.length), 2.0 * np.pi)
-        values = finufft.nufft1d2(angles, f, isign=1, eps=PROFILE_NUFFT_EPS, nthreads=1)
+        values = nufft(2, (angles,), f, isign=1)
         return values.real.reshape(x.shape)
 
     def direct(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:

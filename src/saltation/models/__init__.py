@@ -5,7 +5,15 @@ from __future__ import annotations
 import dataclasses
 
 from .._validation import check_choice
-from ._base import LandingPointError, Profile, SaltationModel, landing_density, min_landing_slope, quadrature_size
+from ._base import (
+    LandingPointError,
+    Profile,
+    SaltationModel,
+    landing_density,
+    min_landing_slope,
+    nufft_accuracy,
+    quadrature_size,
+)
 from ._law import (
     LAWS,
     LandingCoefficients,
@@ -163,5 +171,6 @@ __all__ = [
     "get_model",
     "landing_density",
     "min_landing_slope",
+    "nufft_accuracy",
     "quadrature_size",
 ]

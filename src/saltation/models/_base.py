@@ -35,10 +35,19 @@ from typing import ClassVar, Protocol
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, from_grid, to_grid, wavenumbers
+from .._fourier import (
+    PROFILE_NUFFT_MIN_MODES,
+    PeriodicProfile,
+    fourier_powers,
+    from_grid,
+    nufft,
+    nufft_tolerance,
+    to_grid,
+    wavenumbers,
+)
 from .._validation import check_integer, check_positive
 
-__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density"]
+__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density", "nufft_accuracy"]
 
 #: Quadrature points per retained Fourier mode. The integrand e^{-i kappa T}
 #: has a wider spectrum than h, so the trapezoid rule needs more points than
@@ -51,9 +60,6 @@ QUADRATURE_POINTS_PER_MODE = 4
 #: (n_quad = 4 modes): 32 modes, direct exp 90 us, recurrence 33 us, finufft
 #: 47 us; 128 modes, 2400 / 360 / 93 us; 512 modes, 30000 / 7100 / 160 us.
 NUFFT_MIN_MODES = 64
-#: Requested relative accuracy of finufft; round-off level, so the fast path
-#: agrees with the direct sum to round-off.
-NUFFT_EPS = 1e-14
 
 
 class LandingPointError(SaltationError):
@@ -89,12 +95,31 @@ def min_landing_slope(xi: np.ndarray, landing: np.ndarray, length: float) -> flo
     return float(slope.min())
 
 
+def nufft_accuracy(n_modes: int) -> float:
+    """Relative accuracy of the NUFFTs a solver with ``n_modes`` coefficients uses (0 where it uses none).
+
+    The landing sums (:func:`landing_density`, ``2 n_modes - 1`` modes, from
+    :data:`NUFFT_MIN_MODES`) and the off-grid profile
+    (:class:`~saltation.PeriodicProfile`, ``2 n_modes``, from
+    ``PROFILE_NUFFT_MIN_MODES``) are computed to this accuracy
+    (:func:`saltation._fourier.nufft_tolerance`, the one finufft accepts for their
+    size), so no error estimate of such a result may be below it.
+    """
+    accuracy = 0.0
+    if n_modes >= NUFFT_MIN_MODES:
+        accuracy = nufft_tolerance(2 * n_modes - 1)
+    if n_modes >= PROFILE_NUFFT_MIN_MODES:
+        accuracy = max(accuracy, nufft_tolerance(2 * n_modes))
+    return accuracy
+
+
 def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndarray:
     """Fourier coefficients of the landing-point density, :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}`.
 
     Below :data:`NUFFT_MIN_MODES` modes by powers of :math:`e^{-i\\kappa_1 T_j}`
-    (recurrence), above by a type-1 non-uniform FFT; both agree with the direct
-    sum to round-off (tests/test_simulation_kernels.py). The ``m = 0`` entry is
+    (recurrence), above by a type-1 non-uniform FFT at the accuracy finufft
+    accepts for the size (:func:`nufft_accuracy`, about ``2 n_modes`` ulps); both
+    agree with the direct sum to that (tests/test_simulation_kernels.py). The ``m = 0`` entry is
     set to exactly 1, its value for any profile, so the mean height is conserved
     to round-off by any integrator that keeps the ``m = 0`` remainder at zero.
     """
@@ -103,10 +128,8 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
     if n_modes < NUFFT_MIN_MODES:
         out = fourier_powers(landing, n_modes, length, sign=-1).sum(axis=0) / n
     else:
-        import finufft
-
         angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-        full = finufft.nufft1d1(angles, np.ones(n, dtype=complex), 2 * n_modes - 1, isign=-1, eps=NUFFT_EPS, nthreads=1)
+        full = nufft(1, (angles,), np.ones(n, dtype=complex), 2 * n_modes - 1, isign=-1)
         out = full[n_modes - 1 :] / n
     out[0] = 1.0
     return out

@@ -50,9 +50,9 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, from_grid, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, fourier_powers, from_grid, nufft, to_grid, wavenumbers
 from .._validation import check_finite
-from ._base import NUFFT_EPS, NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
+from ._base import NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
 
 __all__ = [
     "LAWS",
@@ -141,10 +141,8 @@ def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: 
     n = landing.size
     if n_modes < NUFFT_MIN_MODES:
         return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
-    import finufft
-
     angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-    full = finufft.nufft1d1(angles, w.astype(complex), 2 * n_modes - 1, isign=-1, eps=NUFFT_EPS, nthreads=1)
+    full = nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1)
     return full[n_modes - 1 :] / n
 
 

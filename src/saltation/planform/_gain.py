@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._fourier import PeriodicProfile, to_grid
+from .._fourier import PeriodicProfile, nufft, nufft_tolerance, to_grid
 from .._validation import check_choice
 from ..models import SaltationLaw, SaltationModel, landing_density
 from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
@@ -51,9 +51,7 @@ NUFFT2D_MIN_POINTS = 8192
 #: Largest difference (relative to the remainder's size) between the two methods on
 #: the test bed for which the 2D NUFFT counts as the model's own gain.
 FAST_PATH_RTOL = 1e-10
-#: Requested accuracy of the NUFFT by default: round-off, as in the 1D fast path.
-NUFFT_EPS = 1e-14
-#: From this requested accuracy on, finufft's low-accuracy upsampling factor 1.25
+#: From this accuracy on, finufft's low-accuracy upsampling factor 1.25
 #: is used (a smaller fine grid and kernel; finufft's own recommendation).
 NUFFT_LOW_ACCURACY = 1e-9
 
@@ -73,9 +71,12 @@ class PlanformGain:
     method : {"auto", "rows", "nufft2d"}
     nthreads : int
         finufft threads.
-    nufft_eps : float
-        Requested relative accuracy of the 2D NUFFT (default round-off); a looser
-        one is faster (benchmarks/bench_planform.py measures both).
+    nufft_eps : float, optional
+        Requested relative accuracy of the 2D NUFFT; a looser one is faster
+        (benchmarks/bench_planform.py measures both). Default: the accuracy finufft
+        accepts for the size (:func:`saltation._fourier.nufft_tolerance` of
+        ``(2 M - 1, N_y)`` modes, round-off times the size); a smaller request is
+        raised to that. :attr:`nufft_eps` is the accuracy used.
     """
 
     def __init__(
@@ -88,12 +89,12 @@ class PlanformGain:
         n_quad: int,
         method: str = "auto",
         nthreads: int = 1,
-        nufft_eps: float = NUFFT_EPS,
+        nufft_eps: float | None = None,
     ) -> None:
         from .._validation import check_positive
 
         self.model = model
-        self.nufft_eps = check_positive("nufft_eps", nufft_eps)
+        self._requested_eps = 0.0 if nufft_eps is None else check_positive("nufft_eps", nufft_eps)
         self.length_x = float(length_x)
         self.length_y = float(length_y)
         self.M = int(n_modes_x)
@@ -121,6 +122,16 @@ class PlanformGain:
                 )
         self.method = method
         self.evaluations = 0
+
+    @property
+    def nufft_modes(self) -> tuple[int, int]:
+        """Mode counts of the 2D NUFFT: ``2 M - 1`` orders along x, ``N_y`` along y."""
+        return (2 * self.M - 1, self.ny)
+
+    @property
+    def nufft_eps(self) -> float:
+        """Relative accuracy the 2D NUFFT is computed to (the request, raised to what finufft accepts)."""
+        return nufft_tolerance(self.nufft_modes, self._requested_eps)
 
     def fast_path_agrees(self) -> tuple[bool, float]:
         """Whether the 2D-NUFFT remainder equals the model's own row remainders on a test bed."""
@@ -190,17 +201,15 @@ class PlanformGain:
         return self._density_nufft(landing)
 
     def _density_nufft(self, landing: np.ndarray) -> np.ndarray:
-        import finufft
-
         xs = np.mod(landing.ravel() * (2.0 * np.pi / self.length_x), 2.0 * np.pi)
         ys = np.broadcast_to((2.0 * np.pi * np.arange(self.ny) / self.ny)[:, None], landing.shape).ravel()
-        full = finufft.nufft2d1(
-            xs,
-            ys,
+        full = nufft(
+            1,
+            (xs, ys),
             np.ones(xs.size, dtype=complex),
-            (2 * self.M - 1, self.ny),
+            self.nufft_modes,
             isign=-1,
-            eps=self.nufft_eps,
+            requested=self._requested_eps,
             nthreads=self.nthreads,
             upsampfac=1.25 if self.nufft_eps >= NUFFT_LOW_ACCURACY else 2.0,
         )

@@ -166,8 +166,9 @@ def simulate_planform(
     nthreads : int
         finufft threads.
     nufft_eps : float, optional
-        Requested accuracy of the 2D NUFFT of the gain (default 1e-14, round-off); from
-        1e-9 on finufft's low-accuracy mode, about 1.5x faster at 256 x 256 modes.
+        Requested accuracy of the 2D NUFFT of the gain (default: round-off for its size,
+        the accuracy finufft accepts); from 1e-9 on finufft's low-accuracy mode, about
+        1.5x faster at 256 x 256 modes. The accuracy used is ``parameters["nufft_eps"]``.
     progress : bool
         tqdm bar over simulated time (stderr).
 

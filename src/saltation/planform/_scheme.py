@@ -67,7 +67,8 @@ class PlanformETDRK4:
     nthreads : int
         finufft threads.
     nufft_eps : float, optional
-        Accuracy of the 2D NUFFT (default round-off).
+        Requested accuracy of the 2D NUFFT (default: the accuracy finufft accepts
+        for its size, see :class:`~saltation.planform.PlanformGain`).
     """
 
     def __init__(
@@ -84,7 +85,6 @@ class PlanformETDRK4:
         nufft_eps: float | None = None,
     ) -> None:
         from ..models import quadrature_size
-        from ._gain import NUFFT_EPS
 
         self.model = model
         self.options = DEFAULT_OPTIONS if options is None else options
@@ -92,8 +92,9 @@ class PlanformETDRK4:
             raise TypeError(f"options must be SpectralOptions, got {type(self.options).__name__}")
         self.shape = (int(n_rows), int(n_modes_x))
         n_quad = self.options.n_quad or quadrature_size(n_modes_x)
-        eps = NUFFT_EPS if nufft_eps is None else nufft_eps
-        self.gainer = PlanformGain(model, length_x, length_y, n_modes_x, n_rows, n_quad, gain_method, nthreads, eps)
+        self.gainer = PlanformGain(
+            model, length_x, length_y, n_modes_x, n_rows, n_quad, gain_method, nthreads, nufft_eps
+        )
         kx = x_wavenumbers(n_modes_x, length_x)
         ky = y_wavenumbers(n_rows, length_y)
         self.kappa = np.broadcast_to(kx[None, :], self.shape).ravel().copy()

@@ -16,7 +16,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import relative_difference
-from ..models import LandingPointError, SaltationModel, get_model, quadrature_size
+from ..models import LandingPointError, SaltationModel, get_model, nufft_accuracy, quadrature_size
 from ._comoving import (
     ComovingProblem,
     NewtonOutcome,
@@ -320,14 +320,16 @@ def resolution_error(coarse: TravellingRipple, fine: TravellingRipple) -> float:
     """Error estimate of ``coarse`` from the same ripple at a finer resolution ``fine``.
 
     ``ERROR_SAFETY * max(|da1| / a1, |dv| / max(|v|, 1))``, never below
-    ``ERROR_FLOOR`` (round-off). With ``fine`` at twice the modes, the error of
+    ``ERROR_FLOOR`` (round-off) nor the accuracy of the NUFFTs either solve used
+    (:func:`saltation.models.nufft_accuracy`). With ``fine`` at twice the modes, the error of
     ``coarse`` is ``|da1|`` to within a factor ``1 - 2^-p`` for convergence of any
     order ``p >= 1`` (spectral for smooth ripples, algebraic beyond a fold), so
     the estimate bounds it with room to spare (tests/test_adaptive.py checks it
     against a run at four times the modes).
     """
     difference = relative_difference(coarse.a1, coarse.phase_velocity, fine.a1, fine.phase_velocity)
-    return float(max(ERROR_SAFETY * difference, ERROR_FLOOR))
+    floor = max(ERROR_FLOOR, nufft_accuracy(coarse.n_modes), nufft_accuracy(fine.n_modes))
+    return float(max(ERROR_SAFETY * difference, floor))
 
 
 def refine(ripple: TravellingRipple, n_modes: int | None = None) -> TravellingRipple:
