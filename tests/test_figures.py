@@ -25,26 +25,36 @@ def study(tmp_path_factory):
     return ds, theory_series(("no", "symmetric"))
 
 
-def _legend_below_axes(fig: Figure) -> None:
+def _legends_below_the_data(fig: Figure) -> int:
+    """Assert that every axes with labelled data has a legend, and that it lies below the data area.
+
+    Returns the number of legends checked (an axes without labelled artists needs none).
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
     renderer = canvas.get_renderer()
+    checked = 0
     for ax in fig.axes:
+        labelled = [a for a in (*ax.get_lines(), *ax.collections) if not str(a.get_label()).startswith("_")]
         legend = ax.get_legend()
-        if legend is None:
+        if not labelled:
             continue
+        assert legend is not None, f"{ax.get_title()!r}: labelled data but no legend"
+        assert legend.get_texts(), f"{ax.get_title()!r}: an empty legend"
         box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
-        assert box.y1 <= frame.y0 + 1, "the legend overlaps the data area"
+        assert box.y1 <= frame.y0 + 1, f"{ax.get_title()!r}: the legend overlaps the data area"
+        checked += 1
+    return checked
 
 
 def test_legends_are_off_the_data(study):
     ds, series = study
-    figs = paper_figures(ds, series=series)
-    for stem in ("fig2_amplitude", "fig4a_r2"):
-        _legend_below_axes(figs[stem])
-    _legend_below_axes(jk_diagram(ds))
+    figs = {**paper_figures(ds, series=series), "jk_diagram": jk_diagram(ds)}
+    for stem, fig in figs.items():
+        # every panel with labelled data has its legend, off the data; each figure has some
+        assert _legends_below_the_data(fig) >= 1, stem
 
 
 def test_a_curve_that_does_not_depend_on_J_is_drawn_and_listed_once(study):

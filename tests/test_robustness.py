@@ -24,10 +24,11 @@ import numpy as np
 import pytest
 
 import saltation as st
+import saltation.simulation._schemes as schemes_module
 from saltation.cli import app, main
 from saltation.diagnostics import relative_difference, ripple_shape
 from saltation.linear import critical_point, linear_stability, unstable_bands
-from saltation.models import MODELS, SaltationModel
+from saltation.models import MODELS, SaltationModel, nufft_accuracy
 from saltation.simulation import (
     METHODS,
     VARIANTS,
@@ -38,6 +39,7 @@ from saltation.simulation import (
     SpectralOptions,
     StepSizeError,
     simulate,
+    step_factor,
 )
 from saltation.travelling import ERROR_FLOOR, travelling_ripple
 
@@ -157,14 +159,41 @@ def test_paper_scheme_converges_in_time_at_its_declared_order():
     assert np.all(np.abs(orders - PaperFTCS.order) <= 0.3), orders
 
 
-def test_controller_exponent_follows_the_declared_order(monkeypatch):
-    """Same run with the order declared 2: the controller's exponent changes, and with it the steps."""
-    model = st.NishimoriOuchi(4.7)
-    steps = {}
-    for order in (4, 2):
+@pytest.mark.parametrize("order", [1, 2, 4])
+def test_step_factor_aims_the_next_error_at_the_tolerance_for_its_order(order):
+    """The doubling error of a scheme of order p scales as dt^(p+1): after a trial with error err, the
+    factor f = step_factor(err, p) predicts the next error err f^(p+1) = safety^(p+1), just inside the
+    tolerance, wherever f is not clipped (a few roundings of a power: rel 1e-12 is > 1000 ulp)."""
+    opts = SpectralOptions()
+    unclipped = 0
+    for err in np.geomspace(1e-4, 1e4, 17):
+        f = step_factor(err, order, opts)
+        assert opts.min_factor <= f <= opts.max_factor
+        if opts.min_factor < f < opts.max_factor:
+            unclipped += 1
+            assert err * f ** (order + 1) == pytest.approx(opts.safety ** (order + 1), rel=1e-12)
+        else:  # clipped: a small error grows the step by max_factor at most, a large one shrinks it by min_factor
+            assert (f == opts.max_factor and err < 1) or (f == opts.min_factor and err > 1)
+    assert unclipped >= 3
+    assert step_factor(math.inf, order, opts) == opts.min_factor  # a failed stage
+    assert step_factor(0.0, order, opts) == opts.max_factor
+
+
+def test_the_controller_is_given_the_order_the_scheme_declares(monkeypatch):
+    """Every step-size decision of a run uses the scheme's declared order (4, or 2 when declared 2)."""
+    real = schemes_module.step_factor
+    seen: list[int] = []
+
+    def spy(err, order, options):
+        seen.append(order)
+        return real(err, order, options)
+
+    monkeypatch.setattr(schemes_module, "step_factor", spy)
+    for order in (SpectralETDRK4.order, 2):
         monkeypatch.setattr(SpectralETDRK4, "order", order)
-        steps[order] = simulate(model, 4.49, n_modes=16, t_end=5.0).steps
-    assert steps[4] != steps[2]
+        seen.clear()
+        simulate(st.NishimoriOuchi(4.7), 4.49, n_modes=16, t_end=1.0)
+        assert seen and set(seen) == {order}
 
 
 # ------------------------------------------------------- failures are retried
@@ -233,6 +262,11 @@ def _band_points():
     return points
 
 
+def _estimate_floor(n_modes: int) -> float:
+    """The floor of an error estimate from a comparison at ``n_modes``: round-off, or the NUFFTs' accuracy."""
+    return max(ERROR_FLOOR, nufft_accuracy(n_modes))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("model", "k"), _band_points(), ids=lambda p: f"{p}" if not hasattr(p, "J") else p.name)
 def test_travelling_error_estimate_is_honest(model, k):
@@ -242,8 +276,9 @@ def test_travelling_error_estimate_is_honest(model, k):
     assert reference.n_modes >= 2 * ripple.n_modes
     measured = relative_difference(ripple.a1, ripple.phase_velocity, reference.a1, reference.phase_velocity)
     assert measured <= 1e-8
+    # the estimate is ERROR_SAFETY times the N / 2N difference, the measurement is against >= 2N (4N mostly)
     assert ripple.error_estimate >= measured
-    assert ripple.error_estimate <= 100 * max(measured, ERROR_FLOOR)
+    assert ripple.error_estimate <= 100 * max(measured, _estimate_floor(2 * ripple.n_modes))
 
 
 @pytest.mark.slow
@@ -258,7 +293,11 @@ def test_simulation_error_estimate_is_honest_and_matches_the_travelling_ripple(n
     # the 4x-resolution answer: the fixed point of 4x the modes (Newton, no time error of its own)
     fine = travelling_ripple(model, k, n_modes=4 * run.n_modes, guess=(run.final_coefficients, d["phase_velocity"]))
     measured = relative_difference(d["a1"], d["phase_velocity"], fine.a1, fine.phase_velocity)
-    assert measured <= run.error_estimate <= 100 * max(measured, ERROR_FLOOR)
+    # The estimate is computed otherwise: TIME_ERROR_SAFETY (2) times the distance from the fixed point of
+    # the same modes plus ERROR_SAFETY (4) times that fixed point's difference from 2N. Where the time
+    # error dominates (J = 4.62) it is 2x the measured error, so round-off of the fixed points (a few
+    # 1e-13) cannot turn it around; the upper bound leaves 50x.
+    assert measured <= run.error_estimate <= 100 * max(measured, _estimate_floor(2 * run.n_modes))
     ripple = travelling_ripple(model, k, tol=1e-10)
     assert relative_difference(d["a1"], d["phase_velocity"], ripple.a1, ripple.phase_velocity) <= 1e-8
 
