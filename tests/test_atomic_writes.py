@@ -7,6 +7,7 @@ moments. Afterwards the file must open and be exactly A or B.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -14,6 +15,7 @@ import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -175,3 +177,163 @@ def test_sigkill_of_reproduce_ends_the_fork_server_and_the_workers(tmp_path):
             os.kill(pid, signal.SIGKILL)
         if proc.poll() is None:
             proc.kill()
+
+
+# ------------------------------------------------------------------ a write that fails
+# Past a file-size limit (``ulimit -f``; RLIMIT_FSIZE) a write fails with EFBIG: the kernel
+# first sends SIGXFSZ, which the shell would die of but Python ignores from its start, so
+# the CLI sees an OSError. It must print one line, exit 1, keep the old file and leave no
+# temporary file. These cases once segfaulted (exit 139) at interpreter exit: HDF5 could
+# not close the failed file, and h5py's finaliser touched it again.
+EFBIG_MESSAGE = "[Errno 27] File too large"
+
+
+def _small_netcdf(path: Path, kind: str) -> bytes:
+    from saltation._output import provenance_attributes, write_dataset
+
+    ds = xr.Dataset({"v": ("n", np.arange(3.0), {"long_name": "old", "units": "1"})})
+    ds.attrs.update(provenance_attributes("test", kind=kind))
+    write_dataset(ds, path)
+    return path.read_bytes()
+
+
+def _leftovers(folder: Path) -> list[str]:
+    """Temporary files of saltation's writers or of zarr anywhere below ``folder``."""
+    return sorted(str(p) for p in folder.rglob("*") if p.name.endswith((".tmp", ".tmp.gif", ".partial")))
+
+
+def _cli_under_limit(
+    args: list[str], limit: int, cwd: Path, stdout: Any = subprocess.PIPE, *, unbuffered: bool = False
+) -> subprocess.CompletedProcess:
+    import resource
+
+    env = {**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1"}
+    env.pop("PYTHONUNBUFFERED", None)  # a user's stdout is buffered, unless asked
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    return subprocess.run(
+        [sys.executable, "-m", "saltation.cli", *args],
+        cwd=cwd,
+        env=env,
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+        preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit)),
+        check=False,
+    )
+
+
+def _assert_one_line_exit_1(proc: subprocess.CompletedProcess, path: str) -> None:
+    assert proc.returncode == 1, proc.stderr  # not 139 (segfault) nor 120 (a failed flush at exit)
+    assert proc.stderr == f"saltation: error writing output: {EFBIG_MESSAGE}: {path!r}\n"
+
+
+SMALL_RUN = ["--J", "4.7", "--modes", "16"]
+NETCDF_COMMANDS = {
+    "simulate": ["simulate", *SMALL_RUN, "--t-end", "1"],
+    "branch": ["branch", *SMALL_RUN, "--n-points", "3", "--no-stability"],
+}
+
+
+@pytest.mark.parametrize("command", list(NETCDF_COMMANDS))
+def test_netcdf_past_a_file_size_limit_is_one_line_exit_1(tmp_path, command):
+    old = _small_netcdf(tmp_path / "run.nc", command)
+    proc = _cli_under_limit([*NETCDF_COMMANDS[command], "--out", "run.nc"], 16384, tmp_path)  # the file: > 20 kB
+    _assert_one_line_exit_1(proc, "run.nc")
+    assert (tmp_path / "run.nc").read_bytes() == old
+    assert _leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("buffered", [True, False], ids=["buffered", "PYTHONUNBUFFERED"])
+def test_json_on_a_stdout_past_a_file_size_limit_is_one_line_exit_1(tmp_path, buffered):
+    # Buffered: once exit 120 after a second error from the interpreter's last flush.
+    # Unbuffered: once exit 0 with the JSON cut at the limit (the text layer drops short writes).
+    with open(tmp_path / "out.json", "w") as stdout:
+        proc = _cli_under_limit(
+            [*NETCDF_COMMANDS["simulate"], "--json"], 512, tmp_path, stdout=stdout, unbuffered=not buffered
+        )
+    _assert_one_line_exit_1(proc, "<standard output>")
+
+
+def test_sweep_store_past_a_file_size_limit_is_one_line_exit_1(tmp_path):
+    out = tmp_path / "repro"
+    out.mkdir()
+    old = _small_netcdf(out / "reproduction.nc", "reproduction")
+    # The store's array metadata (~700 bytes) is the first file past the limit.
+    proc = _cli_under_limit(["reproduce", "--quick", "--workers", "1", "--out", "repro"], 400, tmp_path)
+    _assert_one_line_exit_1(proc, str(Path("repro", "sweeps", "points.zarr")))
+    assert (out / "reproduction.nc").read_bytes() == old
+    assert _leftovers(tmp_path) == []
+
+
+@contextlib.contextmanager
+def _file_size_limit(limit: int):
+    """RLIMIT_FSIZE of this process lowered for the block (writes past it fail with EFBIG)."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    if hard != resource.RLIM_INFINITY and hard < limit:
+        pytest.skip(f"the hard file-size limit {hard} is below {limit}")
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+
+
+def _version_writer(kind: str):
+    from matplotlib.figure import Figure
+
+    from saltation._output import provenance_attributes, save_animation_atomic, write_dataset, write_text_atomic
+    from saltation.figures import save_figure
+
+    def write(v: int, target: Path) -> None:
+        if kind == "netcdf":
+            ds = xr.Dataset({"v": ("n", np.full(20000, float(v)), {"long_name": "version", "units": "1"})})
+            ds.attrs.update(provenance_attributes("test", kind="test"))
+            write_dataset(ds, target)
+        elif kind in ("png", "pdf", "svg"):
+            fig = Figure(figsize=(3 + v, 2))
+            fig.subplots().plot(np.arange(2000.0) * (v + 1))
+            save_figure(fig, target)
+        elif kind == "gif":
+            from matplotlib.animation import FuncAnimation
+
+            fig = Figure(figsize=(2 + v, 2))
+            (line,) = fig.subplots().plot([0, 1], [0, 1])
+            save_animation_atomic(FuncAnimation(fig, lambda i: (line.set_ydata([0, i]),), frames=4), target)
+        else:
+            write_text_atomic(("AB"[v] * 1000 + "\n") * 200, target)
+
+    return write
+
+
+@pytest.mark.parametrize("kind", ["netcdf", "png", "pdf", "svg", "gif", "text"])
+def test_every_writer_past_a_file_size_limit_raises_one_oserror_and_keeps_the_old_file(tmp_path, kind):
+    # In this process: once, the PDF backend turned the EFBIG into a zlib.error while closing.
+    suffix = {"netcdf": "nc", "text": "md"}.get(kind, kind)
+    target = tmp_path / f"target.{suffix}"
+    write = _version_writer(kind)
+    write(0, target)
+    old = target.read_bytes()
+    with _file_size_limit(1024), pytest.raises(OSError) as info:
+        write(1, target)
+    assert str(info.value) == f"{EFBIG_MESSAGE}: {str(target)!r}"
+    assert target.read_bytes() == old
+    assert _leftovers(tmp_path) == []
+
+
+def test_store_write_past_a_file_size_limit_keeps_the_point_pending(tmp_path):
+    from saltation.sweeps import PENDING, SweepGrid, SweepStore, evaluate_point
+
+    grid = SweepGrid(models=("no",), J=(4.7,), band_fractions=(0.3, 0.6), tasks=("linear",))
+    store = SweepStore(tmp_path / "s.zarr", grid)
+    result = evaluate_point(grid.task_objects, grid.point((0, 0, 0)))
+    with _file_size_limit(16), pytest.raises(OSError) as info:  # a chunk is ~50 bytes
+        store.write(result)
+    assert str(info.value) == f"{EFBIG_MESSAGE}: {str(tmp_path / 's.zarr')!r}"
+    reopened = SweepStore(tmp_path / "s.zarr", grid)
+    assert reopened.notes == [] and reopened.pending() == [(0, 0, 0), (0, 0, 1)]
+    assert (reopened.status() == PENDING).all()
+    assert _leftovers(tmp_path) == []

@@ -18,6 +18,19 @@ Every file saltation writes goes through this module:
   :func:`check_output_path` does for a file; :func:`write_text_atomic` writes
   reports; :func:`progress_enabled` is the one rule for progress bars (stderr is
   a terminal and not ``--quiet``).
+* A write that fails (full disk, a file-size limit, a folder removed) raises
+  one :class:`OSError` naming the file, leaves the old file as it was and no
+  temporary file behind. NetCDF files and figures are built in memory and then
+  written with plain file I/O, so the HDF5 library never sees a failed write
+  (it cannot close such a file cleanly, and h5py then crashes the interpreter
+  at exit).
+* :func:`output_lock` holds an advisory lock on an output folder for one run
+  (``reproduce``, a sweep): a second run into the same folder is refused at
+  once (:class:`OutputInUseError`, a ValueError: exit status 2, nothing
+  written) with the pid and command line of the run that holds it. The lock
+  dies with its process, also on ``kill -9``.
+* :func:`remove_stale_temporaries` removes the temporary files of writes that a
+  kill interrupted (only names of :func:`atomic_path`'s pattern).
 
 A new command that writes files (``saltation lattice``, the 2D commands) needs
 only: ``check_output_path(out, option="--out", kind="<command>", overwrite=...)``
@@ -29,8 +42,11 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import io
 import json
 import os
+import re
+import socket
 import stat
 import sys
 import tempfile
@@ -58,6 +74,12 @@ __all__ = [
     "save_animation_atomic",
     "progress_enabled",
     "file_kind",
+    "output_lock",
+    "OutputInUseError",
+    "remove_stale_temporaries",
+    "remove_stale_zarr_temporaries",
+    "LOCK_NAME",
+    "TEMPORARY_PATTERN",
     "KIND_ATTRIBUTE",
     "FIGURE_SUFFIXES",
     "ANIMATION_SUFFIXES",
@@ -265,16 +287,132 @@ def progress_enabled(quiet: bool = False, stream: Any = None) -> bool:
         return False
 
 
+#: Longest part of a target's name kept in its temporary file's name, so that the
+#: temporary name (prefix, host, pid, random part, suffixes) stays within NAME_MAX.
+_TEMPORARY_NAME_MAX = 160
+#: Names of the temporary files of :func:`atomic_path`: ``.<name>.<host>-<pid>-<random>.tmp``,
+#: with the animation's suffix appended while its writer runs (``.tmp.gif``). Names of
+#: earlier versions (``.<name>.<random>.tmp``, no host and pid) match too.
+TEMPORARY_PATTERN = re.compile(
+    r"^\.(?P<name>.+)\.(?:(?P<host>[A-Za-z0-9_]{1,16})-(?P<pid>[0-9]{1,10})-)?[a-z0-9_]{8}\.tmp(?:\.gif|\.mp4)?$"
+)
+#: Temporary files of zarr's own atomic chunk writes (``<chunk>.<32 hex digits>.partial``).
+ZARR_TEMPORARY_PATTERN = re.compile(r"^.*\.[0-9a-f]{32}\.partial$")
+
+
+def _host_tag() -> str:
+    host = re.sub(r"[^A-Za-z0-9]", "_", socket.gethostname())[:16]
+    return host or "host"
+
+
+def _temporary_stem(name: str) -> str:
+    return name[:_TEMPORARY_NAME_MAX]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):  # another user's process, or not a pid at all
+        return True
+    return True
+
+
+def remove_stale_temporaries(
+    folder: str | os.PathLike[str], *, name: str | None = None, locked: bool = False
+) -> list[Path]:
+    """Remove the temporary files that killed writes left in ``folder``; return them.
+
+    Only names of :data:`TEMPORARY_PATTERN` are touched, only in ``folder``
+    itself (not below it). A temporary file carries the host and pid of the
+    process writing it: one of this host whose process is gone is stale. With
+    ``locked`` (the caller holds :func:`output_lock` on ``folder``, so no other
+    run writes there) also those of other hosts and those of earlier versions,
+    whose names carry no pid, are removed.
+
+    Parameters
+    ----------
+    folder : path
+        The folder to clean (a missing folder holds nothing).
+    name : str, optional
+        Only the temporary files of this target file name.
+    locked : bool
+        The caller holds the folder's lock.
+    """
+    folder = Path(folder)
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:  # missing, or unreadable: nothing to clean
+        return []
+    host = _host_tag()
+    removed = []
+    for entry in entries:
+        match = TEMPORARY_PATTERN.match(entry.name)
+        if match is None or (name is not None and match["name"] != _temporary_stem(name)):
+            continue
+        pid = match["pid"]
+        if pid is None or match["host"] != host:
+            stale = locked
+        else:
+            stale = int(pid) != os.getpid() and not _alive(int(pid))
+        try:
+            if stale and entry.is_file(follow_symlinks=False):
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:  # gone meanwhile, or not ours to remove
+            continue
+    return removed
+
+
+def remove_stale_zarr_temporaries(store: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary chunk files (``*.<hex>.partial``) that a kill left in a Zarr store.
+
+    Call only with the store's :func:`output_lock` held: zarr names them without a pid.
+    """
+    removed = []
+    for root, _, files in os.walk(store):
+        for file in files:
+            if ZARR_TEMPORARY_PATTERN.match(file):
+                path = Path(root, file)
+                with contextlib.suppress(OSError):
+                    path.unlink()
+                    removed.append(path)
+    return removed
+
+
+def _io_failure(exc: BaseException) -> OSError | None:
+    """``exc`` if it is an OSError, else the OSError it was raised in handling (a writer
+    that fails while cleaning up after a failed write, as matplotlib's PDF backend does)."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, OSError):
+            return current
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return None
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """A temporary path beside ``path``; on success it is flushed and renamed onto ``path``.
 
-    On any exception (or a kill) the temporary file is removed (or left as a
-    hidden ``.*.tmp`` file) and ``path`` is untouched.
+    On any exception the temporary file is removed and ``path`` is untouched; a
+    failure of the file system (an OSError, also one that the writer turned
+    into another exception while cleaning up) is raised as one OSError naming
+    ``path``. After a kill the temporary file stays (a hidden
+    ``.<name>.<host>-<pid>-<random>.tmp``); the next write of ``path`` removes it
+    (:func:`remove_stale_temporaries`).
     """
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    remove_stale_temporaries(folder, name=target.name)
+    prefix = f".{_temporary_stem(target.name)}.{_host_tag()}-{os.getpid()}-"
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=prefix, suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise _named(exc, target) from exc
     os.close(fd)
     tmp = Path(tmp_name)
     try:
@@ -286,17 +424,45 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
-    except BaseException:
+    except Exception as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        failure = _io_failure(exc)
+        if failure is None:
+            raise
+        raise _named(failure, target) from exc
+    except BaseException:  # Ctrl-C: the old file stays, the temporary goes
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
 
 
+def _named(exc: OSError, target: Path) -> OSError:
+    """One OSError that names the file being written (not its temporary) and says what failed."""
+    if exc.errno is None:
+        return OSError(f"{exc}: {str(target)!r}")
+    # The errno picks the subclass (PermissionError, FileNotFoundError, ...); the message is the
+    # system's, without the HDF5 or zlib detail around it.
+    return OSError(exc.errno, os.strerror(exc.errno), str(target))
+
+
+def _write_bytes(data: bytes | memoryview, path: Path) -> None:
+    # A buffered file retries short writes and raises on the failing one.
+    with open(path, "wb") as fh:
+        fh.write(data)
+
+
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
-    """Write ``ds`` as NetCDF-4 to ``path`` atomically; return the path."""
+    """Write ``ds`` as NetCDF-4 to ``path`` atomically; return the path.
+
+    The file is built in memory (about the size of the data) and then written
+    with plain file I/O, so that a failed write (full disk, file-size limit) is
+    one OSError and leaves no half-closed HDF5 file behind.
+    """
     target = Path(path)
+    data = ds.to_netcdf(engine=NETCDF_ENGINE)
     with atomic_path(target) as tmp:
-        ds.to_netcdf(tmp, engine=NETCDF_ENGINE)
+        _write_bytes(data, tmp)
     return target
 
 
@@ -304,14 +470,18 @@ def save_figure_atomic(fig: Figure, path: str | os.PathLike[str], **savefig_kwar
     """Save ``fig`` to ``path`` atomically (format from the suffix); return the path.
 
     PDF and PostScript embed TrueType (Type 42) fonts, which journals accept and
-    viewers render sharply, not matplotlib's default Type 3.
+    viewers render sharply, not matplotlib's default Type 3. The figure is
+    rendered in memory and then written, so a failed write is one OSError.
     """
     import matplotlib
 
     target = Path(path)
     fmt = target.suffix.lower().lstrip(".")
-    with atomic_path(target) as tmp, matplotlib.rc_context({"pdf.fonttype": 42, "ps.fonttype": 42}):
-        fig.savefig(tmp, format=fmt, **savefig_kwargs)
+    buffer = io.BytesIO()
+    with matplotlib.rc_context({"pdf.fonttype": 42, "ps.fonttype": 42}):
+        fig.savefig(buffer, format=fmt, **savefig_kwargs)
+    with atomic_path(target) as tmp:
+        _write_bytes(buffer.getbuffer(), tmp)
     return target
 
 
@@ -319,7 +489,7 @@ def write_text_atomic(text: str, path: str | os.PathLike[str]) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
     target = Path(path)
     with atomic_path(target) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+        _write_bytes(text.encode("utf-8"), tmp)
     return target
 
 
@@ -340,6 +510,8 @@ def ffmpeg_path() -> str | None:
 
 def save_animation_atomic(animation: Any, path: str | os.PathLike[str], *, fps: int = 15, dpi: int = 100) -> Path:
     """Save a :class:`matplotlib.animation.Animation` as GIF (pillow) or MP4 (ffmpeg), atomically."""
+    import subprocess
+
     import matplotlib
     from matplotlib import animation as manim
 
@@ -361,10 +533,78 @@ def save_animation_atomic(animation: Any, path: str | os.PathLike[str], *, fps: 
         try:
             animation.save(str(named), writer=writer, dpi=dpi)
             os.replace(named, tmp)
+        except subprocess.CalledProcessError as exc:
+            # ffmpeg is another program: a write that fails there (SIGXFSZ, full disk) ends it.
+            raise OSError(f"ffmpeg could not write the animation (exit status {exc.returncode})") from exc
         finally:
             with contextlib.suppress(OSError):
                 named.unlink()
     return target
+
+
+class OutputInUseError(ValueError):
+    """Another run holds the lock of an output folder (:func:`output_lock`).
+
+    A ValueError: like every refusal before any work, the CLI prints one line and exits with status 2.
+    """
+
+
+#: Name of the lock file :func:`output_lock` holds in an output folder.
+LOCK_NAME = ".saltation.lock"
+
+
+def _lock_holder(lock: Path) -> str:
+    try:
+        lines = lock.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError:
+        lines = []
+    if len(lines) >= 2 and lines[0].strip().isdigit():
+        return f"pid {lines[0].strip()}: {lines[1].strip()}"
+    return "a process that has not yet said which"
+
+
+@contextlib.contextmanager
+def output_lock(
+    folder: str | os.PathLike[str], *, name: str = LOCK_NAME, what: str = "output folder"
+) -> Iterator[Path]:
+    """Hold an advisory lock (``flock``) on ``folder`` for the duration of the block.
+
+    The folder is created if missing. The lock file ``folder/name`` records the
+    pid and command line of the holder; it stays in the folder (removing it
+    would let a third run lock a new file while the second still holds the
+    old). The operating system releases the lock when the process ends, also on
+    ``kill -9``. A file system without locks (some network file systems) is run
+    on without one.
+
+    Raises
+    ------
+    OutputInUseError
+        At once, if another process holds the lock: one line naming the folder
+        and the other run's pid and command.
+    """
+    import fcntl
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / name
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise OutputInUseError(
+                f"{what} {str(folder)!r} is in use by another saltation run ({_lock_holder(lock)}); "
+                "wait for it to finish, or choose another folder"
+            ) from None
+        except OSError:  # no locks on this file system: go on without
+            pass
+        with contextlib.suppress(OSError):  # who holds it; a failed note (full disk) does not stop the run
+            os.ftruncate(fd, 0)
+            command = " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv and sys.argv[0] else "python"
+            os.pwrite(fd, f"{os.getpid()}\n{' '.join(command.split())}\n".encode(errors="replace"), 0)
+        yield lock
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def attribute_value(value: Any) -> Any:
@@ -386,7 +626,8 @@ def provenance_attributes(
     Parameters
     ----------
     command : str
-        What produced the file (the CLI command line or the API function).
+        What produced the file (the CLI command line or the API function); ``source``
+        names it with the package version, ``history`` with the time as well.
     parameters : dict, optional
         Run parameters, stored as attributes (non-scalars as JSON).
     kind : str, optional
@@ -400,7 +641,7 @@ def provenance_attributes(
         "Conventions": CF_CONVENTIONS,
         "title": f"saltation: {command}",
         "history": f"{now} {command} (saltation {__version__}, Python {sys.version.split()[0]})",
-        "source": f"saltation {__version__}",
+        "source": f"saltation {__version__}: {command}",
         "saltation_version": __version__,
         "institution": "saltation (open-source toolkit)",
         "references": PAPER_REFERENCE,

@@ -10,13 +10,24 @@ Conventions every command that writes files follows (``simulate``, ``branch``,
   terminal and not ``--quiet``), print "wrote ..." lines with :func:`note`;
 * after Ctrl-C, write what was computed, then ``raise click.exceptions.Exit(130)``
   (also in ``--json`` mode, after printing the JSON).
+
+Standard output that cannot be written (redirected to a full disk, or past a
+file-size limit) is an OSError like any failed write (exit status 1, one
+line): :func:`emit_json` writes its object whole or raises, and at exit a
+stdout that failed is pointed at ``os.devnull``, so that the interpreter's own
+last flush does not print a second error and change the exit status to 120.
 """
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import functools
+import io
 import json
 import math
+import os
+import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -191,8 +202,46 @@ def _plain(value: Any) -> Any:
 
 
 def emit_json(obj: dict) -> None:
-    """Print ``obj`` as one JSON object (non-finite floats become null)."""
-    click.echo(json.dumps(_plain(obj), sort_keys=True))
+    """Print ``obj`` as one JSON object (non-finite floats become null).
+
+    Raises OSError (naming standard output) if it cannot be written whole.
+    """
+    text = json.dumps(_plain(obj), sort_keys=True) + "\n"
+    stream = sys.stdout
+    raw = getattr(stream, "buffer", None)
+    try:
+        if isinstance(raw, io.RawIOBase):
+            # Unbuffered stdout (python -u, PYTHONUNBUFFERED): its text layer drops the rest of a
+            # short write without an error, so write the bytes until all are out or one fails.
+            stream.flush()
+            data = memoryview(text.encode(stream.encoding or "utf-8", "replace"))
+            while data:
+                n = raw.write(data)
+                data = data[n or 0 :]
+        else:
+            click.echo(text, nl=False)
+    except OSError as exc:
+        if exc.errno is None:
+            raise
+        raise OSError(exc.errno, os.strerror(exc.errno), "<standard output>") from exc
+
+
+def _settle_stdout() -> None:
+    """At exit: if stdout cannot take what is left in its buffer, send that to os.devnull."""
+    stream = sys.stdout
+    if stream is None:
+        return
+    try:
+        stream.flush()
+    except (OSError, ValueError):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, stream.fileno())
+            os.close(devnull)
+
+
+# Runs before the interpreter's last flush of the standard streams.
+atexit.register(_settle_stdout)
 
 
 # ------------------------------------------------------------ numerics options
