@@ -40,6 +40,7 @@ def test_unknowns_round_trip(rng):
     c = rng.standard_normal(9) + 1j * rng.standard_normal(9)
     z = pack_unknowns(c, 0.3, 4.1)
     back, v, J = unpack_unknowns(z, float(c[0].real))
+    # exact by construction: packing copies the numbers
     assert (v, J) == (0.3, 4.1)
     np.testing.assert_array_equal(back[1:], c[1:])
 
@@ -50,7 +51,7 @@ def test_bloch_with_the_callers_state_equals_without(name):
     problem = ComovingProblem(ripple.model, ripple.k, ripple.n_modes)
     state = problem.state(ripple.coefficients)
     assert state.min_landing_slope == pytest.approx(ripple.min_landing_slope, abs=1e-12)
-    assert state.min_landing_slope == min_landing_slope(state.xi, state.landing, problem.length)
+    assert state.min_landing_slope == min_landing_slope(state.xi, state.landing, problem.length)  # same function
     a = bloch_stability(ripple, n_mu=6, refine=False)
     b = bloch_stability(ripple, n_mu=6, refine=False, state=state)
     np.testing.assert_allclose(b.growth, a.growth, rtol=0, atol=1e-12)

@@ -33,6 +33,7 @@ from saltation.travelling._bloch import bloch_matrices
 from saltation.travelling._comoving import ComovingProblem, pack_unknowns, unpack_unknowns
 
 TYPICAL = CriticalSlopeCreep.parameters["inverse_critical_slope"].typical
+EPS = float(np.finfo(float).eps)
 
 
 class _NOLanding:
@@ -111,6 +112,7 @@ def test_flux_derivatives_against_central_differences(s):
         return (8 * (f(step) - f(-step)) - (f(2 * step) - f(-2 * step))) / (12 * step)
 
     assert np.abs(fd(lambda t: law.creep_flux(h, p + t)[0]) - q_p).max() <= 1e-8 * np.abs(q_p).max()
+    # exact: the Roering flux depends on h_x only, so q(h + t) is q(h) bit for bit and q_h is 0
     assert np.abs(fd(lambda t: law.creep_flux(h + t, p)[0]) - q_h).max() == 0.0
     # q + (-h_x) is the whole Roering flux
     np.testing.assert_allclose(q - p, -p / (1 - (s * p) ** 2), rtol=1e-13)
@@ -153,10 +155,13 @@ def test_rhs_converges_spectrally_in_the_quadrature():
     # measured: 6e-3, 1e-6, 6e-10, 2e-15: each step in N gains three or more digits
     assert errors[0] > 1e-4 and all(b < 1e-2 * a for a, b in itertools.pairwise(errors))
     assert errors[-1] <= 1e-13
+    # a difference of two right-hand sides (5x the flux here): 100 ulp of them
+    total = law.rhs(c, length)
     np.testing.assert_allclose(
-        law.rhs(c, length) - NishimoriOuchi(4.8).rhs(c, length),
+        total - NishimoriOuchi(4.8).rhs(c, length),
         law.creep_flux_coefficients(c, length),
-        atol=1e-14 * scale,
+        rtol=0,
+        atol=100 * EPS * np.abs(total).max(),
     )
 
 
@@ -168,9 +173,13 @@ def test_quadratic_flux_is_exact_and_does_no_work_on_the_height_variance():
     c = bed(n, 0.3, 2, decay=1.0)
     length = 2 * np.pi / 4.4
     f = law.creep_flux_coefficients(c, length)
-    np.testing.assert_allclose(law.creep_flux_coefficients(c, length, 3 * n), f, rtol=0, atol=1e-14 * np.abs(f).max())
+    # two FFT sizes: each coefficient carries O(eps log N) of the largest (measured 5 ulp); 100 ulp of it
+    fine = law.creep_flux_coefficients(c, length, 3 * n)
+    np.testing.assert_allclose(fine, f, rtol=0, atol=100 * EPS * np.abs(f).max())
     work = c[0] * f[0] + 2 * np.sum(np.conj(c[1:]) * f[1:]).real
-    assert abs(work) <= 1e-14 * np.abs(f).max() * np.abs(c).max() and abs(f[0]) == 0.0
+    # zero up to the round-off of f (100 ulp of max|f|, as above) weighted by |c|;
+    # f_0 = i kappa_0 (...) = 0 exactly (kappa_0 = 0)
+    assert abs(work) <= 100 * EPS * np.abs(f).max() * 2 * np.abs(c).sum() and abs(f[0]) == 0.0
 
 
 def test_linear_flux_is_a_time_rescaling_of_nishimori_ouchi():
@@ -179,7 +188,9 @@ def test_linear_flux_is_a_time_rescaling_of_nishimori_ouchi():
     law = _SlopeFlux(J=J, alpha=alpha)
     ref = NishimoriOuchi(J / (1 + alpha))
     ks = np.linspace(0.2, 12, 40)
-    np.testing.assert_allclose(law.linear_symbol(ks), (1 + alpha) * ref.linear_symbol(ks), rtol=1e-13)
+    # 100 ulp of the symbol's terms, -(1 + alpha) k^2 and J k e^{-ik}: the symbol itself is small where they cancel
+    terms = (1 + alpha) * ks**2 + J * ks
+    assert np.all(np.abs(law.linear_symbol(ks) - (1 + alpha) * ref.linear_symbol(ks)) <= 100 * EPS * terms)
     assert lin.critical_point(law).J_c == pytest.approx((1 + alpha) * lin.critical_point(NishimoriOuchi).J_c, 1e-9)
     r, rn = travelling_ripple(law, k, n_modes=24), travelling_ripple(ref, k, n_modes=24)
     assert r.a1 == pytest.approx(rn.a1, rel=1e-11)
@@ -304,6 +315,7 @@ def test_mass_conserved_and_simulation_reaches_the_newton_ripple():
     # the mean of the rhs vanishes exactly on any bed, at a non-zero mean height too
     c = bed(32, 0.2, 4)
     c[0] = 0.4
+    # exact by construction: the landing density's m = 0 entry is set to 1, kappa_0 = 0 in the flux's derivative
     assert law.rhs(c, 2 * np.pi / ripple.k)[0] == 0.0
     assert law.creep_flux_coefficients(c, 2 * np.pi / ripple.k)[0] == 0.0
     # the flux changes the ripple: slower and further upwind than NO's at the same J

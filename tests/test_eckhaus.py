@@ -3,6 +3,7 @@ full model's Bloch stability deciding between them."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -24,6 +25,7 @@ from saltation.weakly_nonlinear import (
     eckhaus_printed,
     eckhaus_rederived,
     mean_mode_coupling,
+    ripple_prediction,
     sideband_growth,
 )
 from saltation.weakly_nonlinear._eckhaus import SIDEBAND_POINTS
@@ -65,10 +67,41 @@ def test_symmetric_printed_appendix_is_not_reproducible_from_its_formulas():
     """(A-4) is Nishimori–Ouchi-specific: with the symmetric alpha0 and beta, (A-13) changes sign."""
     p = eckhaus_printed("symmetric")
     assert p.status == 1 and np.isnan(p.stable_fraction)
-    # The printed symmetric numbers are consistent with each other: 0.6533 = sqrt(1 - 0.7571^2),
-    # 1.1465 ~ 2 * 0.7571^2 (last digit from the unrounded fraction).
-    assert agrees(np.sqrt(1 - 0.7571**2), "0.6533")
-    assert 2 * 0.7571**2 == pytest.approx(1.1465, abs=2e-4)
+
+
+def _rounding_interval(printed: str) -> tuple[float, float]:
+    """The values that round to the printed decimal string."""
+    half = 0.5 * 10.0 ** -len(printed.split(".")[1])
+    return float(printed) - half, float(printed) + half
+
+
+def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    return min(a) <= max(b) and min(b) <= max(a)
+
+
+def test_printed_symmetric_edge_numbers_follow_from_the_printed_fraction_by_the_programs_theory(rederived):
+    """The paper's 0.6533 (amplitude ratio at the Eckhaus edge) and 1.1465 (band coefficient) of the
+    symmetric relation follow from its printed fraction 0.7571 by the program's own weakly nonlinear
+    theory of that relation: the ripple amplitude at k_c +- f eps q0 over that at k_c, and
+    c = f^2 q0^2 J_c with the program's q0 and J_c. Every f that rounds to 0.7571 is tried."""
+    r = rederived["symmetric"]
+    cp = critical_point("symmetric")
+    eps = 1e-3  # eps^2 = J - J_c; the mean of the two sides removes the O(eps) asymmetry, O(eps^2) << 5e-5
+    model = get_model("symmetric", cp.J_c + eps**2)
+    centre = ripple_prediction(model, cp.k_c).a1
+
+    def edge_ratio(f: float) -> float:
+        sides = [ripple_prediction(model, cp.k_c + s * f * eps * r.q0).a1 for s in (-1.0, 1.0)]
+        return float(np.mean(sides)) / centre
+
+    fractions = _rounding_interval("0.7571")
+    ratios = tuple(edge_ratio(f) for f in fractions)
+    assert ratios[1] < ratios[0]  # a wider stable band ends at a lower amplitude
+    assert _overlap(ratios, _rounding_interval("0.6533")), ratios
+    coefficients = tuple(dataclasses.replace(r, stable_fraction=f).band_coefficient for f in fractions)
+    assert _overlap(coefficients, _rounding_interval("1.1465")), coefficients
+    # ... and the program's own fraction is not the printed one
+    assert not _overlap((r.stable_fraction, r.stable_fraction), fractions)
 
 
 def test_a11_sides_are_symmetric_about_the_midpoint(printed_no):
@@ -95,8 +128,8 @@ def test_real_ginzburg_landau_gives_one_over_root_three():
     p = np.geomspace(1e-4, 2, SIDEBAND_POINTS)
     assert np.nanmax(sideband_growth(gl, 0.57, p)) < 1e-12
     assert np.nanmax(sideband_growth(gl, 0.58, p)) > 1e-6
-    # The phase mode is neutral at p -> 0.
-    assert sideband_growth(gl, 0.3, np.array([0.0]))[0] == pytest.approx(0.0, abs=1e-14)
+    # The phase mode is neutral at p -> 0: zero to round-off of the O(1) sideband matrix (1e-13 ~ 450 ulp).
+    assert sideband_growth(gl, 0.3, np.array([0.0]))[0] == pytest.approx(0.0, abs=1e-13)
 
 
 def test_rederived_fractions_disagree_with_print(rederived):

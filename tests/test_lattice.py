@@ -11,6 +11,7 @@ from saltation.lattice import JUMPS, UPDATES, advance, reference_advance
 from saltation.lattice._kernels import parallel_steps, set_threads
 
 PARAMS = {"L0": 4.3, "b": 2.0, "q": 0.1, "D": 0.8}
+EPS = float(np.finfo(float).eps)
 
 
 @pytest.mark.parametrize("shape", [(41,), (3, 11), (4, 13), (7, 23)])
@@ -23,7 +24,8 @@ def test_one_step_equals_per_site_reference(shape, jump, update, rng):
     for steps in (1, 3):
         fast = advance(h, steps, **PARAMS, jump=jump, update=update, seed=11)
         ref = reference_advance(h, steps, **PARAMS, jump=jump, update=update, seed=11)
-        np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-13)
+        # a few roundings of |h| per site and step (measured 1 ulp): 100 ulp of max|h| per step
+        np.testing.assert_allclose(fast, ref, rtol=0, atol=100 * steps * EPS * np.abs(h).max())
     assert np.any(PARAMS["L0"] + PARAMS["b"] * h < 0), "the test bed should reach the L >= 0 clip"
 
 
@@ -45,7 +47,8 @@ def test_threaded_kernel_equals_serial(rng):
         threaded = parallel_steps(h, 37, 10.5, 2.0, 0.1, 0.8, JUMPS["split"])
     finally:
         set_threads(1)
-    np.testing.assert_allclose(threaded, serial, rtol=0, atol=1e-14)
+    # the same arithmetic per site (0.0 measured); 100 ulp of the bed allows another vectorisation
+    np.testing.assert_allclose(threaded, serial, rtol=0, atol=100 * EPS * np.abs(serial).max())
 
 
 def test_sequential_is_seeded(rng):
@@ -73,7 +76,7 @@ def test_integer_rules_conserve_mass_exactly_on_a_dyadic_bed(jump, rng):
     # exact in binary floating point, so the total is conserved bit for bit.
     h = rng.integers(-16, 16, size=(9, 40)) / 8.0
     out = advance(h, 500, L0=5.0, b=1.0, q=0.125, D=0.0, jump=jump)
-    assert out.sum() == h.sum()
+    assert out.sum() == h.sum()  # exact by construction (dyadic moves), not a tolerance
     assert not np.array_equal(out, h)
 
 

@@ -17,6 +17,8 @@ from saltation.lattice import (
     lattice_symbol,
 )
 
+EPS = float(np.finfo(float).eps)
+
 
 def _mode_ratio(h0: np.ndarray, h1: np.ndarray, index: tuple[int, ...]) -> complex:
     F0, F1 = np.fft.fftn(h0), np.fft.fftn(h1)
@@ -61,7 +63,8 @@ def test_integer_rules_do_not_feel_small_perturbations(jump):
     h0 = 1e-4 * np.cos(k * np.arange(n))
     h1 = advance(h0, steps, L0=p.L0, b=p.b, q=p.q, D=p.D, jump=jump)
     G = complex(lattice_symbol(p, k))
-    assert G.imag == 0 and G.real == pytest.approx(1 + p.D * (np.cos(k) - 1), rel=1e-15)
+    # imag is 0 by construction (C + 0j); the real part is C computed otherwise: 100 ulp of O(1) terms
+    assert G.imag == 0 and G.real == pytest.approx(1 + p.D * (np.cos(k) - 1), rel=0, abs=100 * EPS)
     assert abs(_mode_ratio(h0, h1, (m,)) / G**steps - 1) < 1e-10
     with pytest.raises(ValueError, match="sits on a jump"):
         lattice_symbol(LatticeParameters(L0=10.0 if jump == "floor" else 10.5, b=2, q=0.1, D=0.8, jump=jump), k)

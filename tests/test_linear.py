@@ -26,6 +26,7 @@ from saltation import (
 )
 
 MODELS = ("no", "symmetric")
+EPS = float(np.finfo(float).eps)
 
 
 def printed(value: float, digits: int) -> float:
@@ -75,7 +76,8 @@ def test_critical_point_independent_route():
 def test_growth_rate_vanishes_at_critical_point(name):
     crit = critical_point(name)
     model = get_model(name, crit.J_c)
-    assert abs(growth_rate(model, crit.k_c)) < 1e-13
+    # sigma = -k^2 - J k sin k: two terms of size k_c^2 ~ 20 cancel; 100 ulp of them
+    assert abs(growth_rate(model, crit.k_c)) < 100 * EPS * crit.k_c**2
     # ... and is a maximum in k there: sigma < 0 on both sides.
     assert np.all(growth_rate(model, [crit.k_c - 1e-3, crit.k_c + 1e-3]) < 0)
 
@@ -85,11 +87,13 @@ def test_symbols_match_paper_formulae(k):
     """sigma = -k^2 - J k sin k, omega = J k cos k (NO), -J k (1 - cos k) (symmetric) [KBH eqs. 13-14]."""
     J = 4.7
     no, sym = NishimoriOuchi(J), Symmetric(J)
-    assert growth_rate(no, k) == pytest.approx(-(k**2) - J * k * math.sin(k), rel=1e-14, abs=1e-13)
-    assert growth_rate(sym, k) == pytest.approx(growth_rate(no, k), rel=1e-14, abs=1e-13)
-    assert frequency(no, k) == pytest.approx(J * k * math.cos(k), rel=1e-14, abs=1e-13)
-    assert frequency(sym, k) == pytest.approx(-J * k * (1 - math.cos(k)), rel=1e-14, abs=1e-13)
-    assert phase_velocity(no, k) == pytest.approx(J * math.cos(k), rel=1e-14, abs=1e-13)
+    # 100 ulp of the terms (k^2 and J k), which cancel near the band: the result itself may be small
+    tol = 100 * EPS * (k**2 + J * k)
+    assert growth_rate(no, k) == pytest.approx(-(k**2) - J * k * math.sin(k), rel=0, abs=tol)
+    assert growth_rate(sym, k) == pytest.approx(growth_rate(no, k), rel=0, abs=tol)
+    assert frequency(no, k) == pytest.approx(J * k * math.cos(k), rel=0, abs=tol)
+    assert frequency(sym, k) == pytest.approx(-J * k * (1 - math.cos(k)), rel=0, abs=tol)
+    assert phase_velocity(no, k) == pytest.approx(J * math.cos(k), rel=0, abs=tol / k)
 
 
 @pytest.mark.parametrize("k", [2.0, 4.4934, 5.1])

@@ -22,6 +22,7 @@ from saltation._fourier import from_grid, to_grid
 
 K = 4.5
 LENGTH = 2 * np.pi / K
+EPS = float(np.finfo(float).eps)
 
 
 def ripple(n_modes: int = 16, amplitude: float = 0.08) -> np.ndarray:
@@ -36,7 +37,8 @@ def ripple(n_modes: int = 16, amplitude: float = 0.08) -> np.ndarray:
 @pytest.mark.parametrize("cls", [NishimoriOuchi, Symmetric])
 def test_mean_height_is_conserved_exactly(cls):
     rhs = cls(4.7).rhs(ripple(), LENGTH)
-    assert abs(rhs[0]) < 1e-14
+    # exact by construction: the landing density's m = 0 entry is set to 1, so gain and loss cancel exactly
+    assert rhs[0] == 0.0
 
 
 @pytest.mark.parametrize("cls", [NishimoriOuchi, Symmetric])
@@ -77,8 +79,13 @@ def test_quadrature_converges_spectrally(cls, sizes):
 def test_symmetric_landing_points_solve_the_relation():
     model = Symmetric(4.7)
     xi, landing, profile = model.landing_map(ripple(amplitude=0.15), LENGTH, n_quad=256)
-    residual = landing + profile(landing) - (xi + 1 + profile(xi))
-    assert np.max(np.abs(residual)) < 1e-13
+    target = xi + 1 + profile(xi)
+    residual = landing + profile(landing) - target
+    # Newton stops within landing_tol (1 + max|target|) of the root; the residual is that times the
+    # slope 1 + h'(x), plus 100 ulp of the landing points (measured 9e-16, bound 7e-14)
+    slope = np.max(np.abs(1 + profile(landing, 1)))
+    bound = slope * model.landing_tol * (1 + np.max(np.abs(target))) + 100 * EPS * np.max(np.abs(landing))
+    assert np.max(np.abs(residual)) <= bound
 
 
 def test_nishimori_ouchi_gain_equals_the_all_orders_series():

@@ -3,6 +3,7 @@ and a to_dataset() on every result of a solver."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -25,9 +26,29 @@ def results():
 
 
 @pytest.mark.parametrize("enum", [SimulationStatus, NewtonStatus, BranchStatus])
-def test_status_enums_print_their_names(enum):
+def test_a_status_read_back_from_its_cf_flags_is_the_member_written(enum):
+    """Files hold a status as an integer with CF flag_values / flag_meanings: decoding by that table
+    gives back every member, and the codes are distinct (files store them, code compares with ints)."""
+    attrs = enum.flag_attributes("status")
+    table = dict(zip(np.asarray(attrs["flag_values"]).tolist(), attrs["flag_meanings"].split(), strict=True))
+    assert len(table) == len(enum)
     for member in enum:
-        assert str(member) == member.name and f"{member}" == member.name
+        assert enum[table[int(member)].upper()] is member
+        assert member.message  # every member says what it means
+
+
+@pytest.mark.parametrize("name", ["simulation", "ripple", "bloch", "branch"])
+def test_a_result_shows_its_status_by_name_in_its_dict_repr_and_file(results, name):
+    result = results[name]
+    status = result.status
+    enum = type(status)
+    d = result.to_dict()
+    assert enum[d["status"]] is status and d["success"] == status.success  # JSON: the name, not a number
+    var = result.to_dataset()["status"]
+    table = dict(zip(np.asarray(var.attrs["flag_values"]).tolist(), var.attrs["flag_meanings"].split(), strict=True))
+    assert enum[table[int(var.values)].upper()] is status  # a file: the integer and its flag table
+    if name != "bloch":  # the Bloch result's repr gives the verdict in words ("stable: ...")
+        assert status.name in repr(result)
 
 
 @pytest.mark.parametrize("name", ["simulation", "ripple", "bloch", "branch"])

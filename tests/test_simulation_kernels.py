@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -13,20 +14,33 @@ from saltation.models._base import NUFFT_MIN_MODES
 from saltation.simulation import PaperFTCS, PaperOptions, etdrk4_coefficients
 from saltation.simulation._schemes import phi_functions
 
+EPS = float(np.finfo(float).eps)
 
-def _phi_series(z: complex, j: int, terms: int = 40) -> complex:
-    return sum(z**n / math.factorial(n + j) for n in range(terms))
+
+def _phi_series(z: complex, j: int, terms: int = 90) -> complex:
+    """sum_n z^n / (n + j)! in exact rational arithmetic: no round-off, and 90 terms leave a
+    truncation below 1e-40 for |z| < 10 (a 40-term float sum was off by 6e-15 at z = -7 + 3i)."""
+    re, im = Fraction(z.real), Fraction(z.imag)
+    power_re, power_im = Fraction(1), Fraction(0)
+    total_re, total_im = Fraction(0), Fraction(0)
+    for n in range(terms):
+        factorial = math.factorial(n + j)
+        total_re += power_re / factorial
+        total_im += power_im / factorial
+        power_re, power_im = power_re * re - power_im * im, power_re * im + power_im * re
+    return complex(float(total_re), float(total_im))
 
 
 @pytest.mark.parametrize("z", [0.0, 1e-9, 1e-4j, 0.3 - 0.2j, -1.5, 1.99j, 2.01, -7.0 + 3.0j, -200.0])
 def test_phi_functions_match_their_series(z):
     phis = phi_functions(np.array([z]))
     for j, value in enumerate(phis, start=1):
-        expected = _phi_series(z, j) if abs(z) < 10 else None
-        if expected is None:
+        expected = _phi_series(complex(z), j) if abs(z) < 10 else None
+        if expected is None:  # far out, the closed forms do not cancel (e^z is negligible for Re z = -200)
             e = np.exp(z)
             expected = [(e - 1) / z, (e - 1 - z) / z**2, (e - 1 - z - z**2 / 2) / z**3][j - 1]
-        assert abs(value[0] - expected) <= 1e-14 * max(1.0, abs(expected))
+        # the condition number of phi_j at z is below |z| + j: 100 ulp of that
+        assert abs(value[0] - expected) <= 100 * EPS * (abs(z) + j) * max(1.0, abs(expected))
 
 
 def test_cox_matthews_coefficients_are_combinations_of_phi_functions():
@@ -37,7 +51,7 @@ def test_cox_matthews_coefficients_are_combinations_of_phi_functions():
     p1, p2, p3 = phi_functions(L * dt)
     h1, _, _ = phi_functions(L * dt / 2)
     with np.errstate(under="ignore"):
-        np.testing.assert_allclose(E, np.exp(L * dt), rtol=1e-15)
+        np.testing.assert_allclose(E, np.exp(L * dt), rtol=100 * EPS)
     np.testing.assert_allclose(Q, dt / 2 * h1, rtol=1e-13, atol=1e-16)
     np.testing.assert_allclose(f1, dt * (p1 - 3 * p2 + 4 * p3), rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(f2, dt * (p2 - 2 * p3), rtol=1e-12, atol=1e-15)

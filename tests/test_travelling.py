@@ -22,6 +22,7 @@ from saltation.travelling import (
 )
 
 MODELS = ("no", "symmetric")
+EPS = float(np.finfo(float).eps)
 
 
 def _random_state(rng, n_modes, amplitude):
@@ -89,6 +90,14 @@ def test_exact_k_derivative_matches_central_differences(name, rng):
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)
 
 
+def _landing_bound(model, landing) -> float:
+    """How far two landing solves of the same points may end apart: the symmetric relation's Newton stops
+    at an update (or its quadratic bound) below ``landing_tol (1 + max|x|)``, each solve within that of the
+    root; 100 ulp of the points besides."""
+    tol = getattr(model, "landing_tol", 0.0) * (1.0 + float(np.max(np.abs(landing))))
+    return 2.0 * tol + 100 * EPS * float(np.max(np.abs(landing)))
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_warm_started_state_equals_cold(name, rng):
     # A state warm-started from a nearby one (same k: reused phases; other k:
@@ -100,8 +109,13 @@ def test_warm_started_state_equals_cold(name, rng):
     for k in (4.5, 4.5 + 1e-3):
         problem = ComovingProblem(model, k, 16)
         warm, cold = problem.state(near, base), problem.state(near)
-        assert np.max(np.abs(warm.landing - cold.landing)) < 1e-14
-        assert np.max(np.abs(problem.residual(warm, -1.3, 4.8) - problem.residual(cold, -1.3, 4.8))) < 1e-12
+        # both solves stop within the landing solver's tolerance (explicit NO landings: exact)
+        bound = _landing_bound(model, cold.landing)
+        assert np.max(np.abs(warm.landing - cold.landing)) <= bound
+        # which moves each gain coefficient by at most J kappa_m times it, plus 100 ulp of the residual's terms
+        got, ref = problem.residual(warm, -1.3, 4.8), problem.residual(cold, -1.3, 4.8)
+        terms = np.abs(model.rhs(near, problem.length, problem.n_quad)) + 1.3 * problem.kappa * np.abs(near)
+        assert np.all(np.abs(got - ref) <= model.J * problem.kappa * bound + 100 * EPS * terms.max())
 
 
 def test_symmetric_landing_guess():
@@ -110,7 +124,7 @@ def test_symmetric_landing_guess():
     xi, cold, profile = model.landing_map(c, 1.4, 32)
     h_xi = profile(xi)
     warm = model.landing_points(xi, h_xi, profile, guess=cold + 1e-4 * np.sin(xi))
-    assert np.max(np.abs(warm - cold)) < 1e-14
+    assert np.max(np.abs(warm - cold)) <= _landing_bound(model, cold)  # measured 6e-15, bound 7e-14
     with pytest.raises(ValueError, match="guess"):
         model.landing_points(xi, h_xi, profile, guess=cold[:-1])
 
@@ -129,7 +143,7 @@ def test_newton_converges_quadratically_from_onset_guess(name, dk):
         if a < 1e-3 and b > 1e-12:
             assert b < 1e3 * a**2
     # The phase condition and the fixed mean.
-    assert r.coefficients[1].imag == 0.0 and r.coefficients[0] == 0.0
+    assert r.coefficients[1].imag == 0.0 and r.coefficients[0] == 0.0  # fixed by construction: phase and mean
     d = r.diagnostics
     for key in ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "mean_height", "residual", "iterations"):
         assert key in d
