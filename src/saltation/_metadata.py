@@ -1,18 +1,27 @@
-"""CF metadata of every quantity saltation writes: long names, units, scales, flags.
+"""CF metadata of every quantity saltation writes: long names, units, scales, axes, flags.
 
 The model is dimensionless [KBH eqs. 7–9]: lengths in units of the saltation
 length L0, heights in L0/b, times in L0²/D, velocities in D/L0. None of these
-is a UDUNITS unit, so every such variable has ``units = "1"`` and an attribute
-``scale`` naming the unit it is measured in (``"L0/b"``); radians and seconds
-are real units. Yes/no quantities are stored as integer flags with
-``flag_values`` / ``flag_meanings`` (-1: not computed).
+is a UDUNITS unit, so every such variable has ``units = "1"``, a long name that
+states the unit it is measured in (``"bed height h / (L0/b)"``, which is what
+``ds.h.plot()`` puts on its axis) and an attribute ``scale`` with that unit
+alone (``"L0/b"``), from which :func:`saltation.io.to_physical` converts the
+file to metres and seconds. Radians and seconds are real units. Yes/no
+quantities are stored as integer flags with ``flag_values`` / ``flag_meanings``
+(-1: not computed). Coordinates along the wind, across it and in time carry
+``axis`` (X, Y, T), so that cf-xarray finds them (``ds.cf["X"]``); a time in
+seconds also carries the CF standard name ``time``. No other CF standard name
+applies to the model's quantities (a bed height about the mean bed, a position
+in a local frame without map projection), so none is set.
 
 :func:`annotate` gives every variable and coordinate of a dataset its
-attributes, from its name: ``<task>_<quantity>`` (sweeps) or ``<quantity>``.
+attributes, from its name: ``<task>_<quantity>`` (sweeps) or ``<quantity>``;
+every file saltation writes passes through it.
 """
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -20,7 +29,7 @@ import numpy as np
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["QUANTITIES", "FLAGS", "TASK_NAMES", "annotate", "describe"]
+__all__ = ["QUANTITIES", "FLAGS", "TASK_NAMES", "AXES", "annotate", "describe", "scaled_name", "physical_scale"]
 
 #: quantity -> (long name, units, scale or None). Scales are the model's units [KBH Sec. II].
 QUANTITIES: dict[str, tuple[str, str, str | None]] = {
@@ -53,10 +62,11 @@ QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "band_fraction": ("position across the unstable band (fraction of its width from k_low)", "1", None),
     "eps": ("expansion parameter epsilon = sqrt(J - J_c)", "1", None),
     "q": ("scaled wave-number offset q = (k - k_c)/epsilon", "1", "1/L0"),
-    "x": ("position along the wind", "1", "L0"),
+    "x": ("position x along the wind", "1", "L0"),
+    "y": ("position y across the wind", "1", "L0"),
     "time": ("time", "1", "L0^2/D"),
     "snapshot_time": ("time of the stored profile", "1", "L0^2/D"),
-    "h": ("bed height h(x, t)", "1", "L0/b"),
+    "h": ("bed height h", "1", "L0/b"),
     "mode": ("Fourier mode index m (wave number 2 pi m / length)", "1", None),
     "point": ("index of the point along the branch", "1", None),
     "mu": ("Bloch wave number mu", "1", "1/L0"),
@@ -88,8 +98,26 @@ TASK_NAMES = {
     "eckhaus": "Bloch stability of travelling ripples",
 }
 
-#: Names that are CF axes.
-_AXES = {"x": "X", "time": "T", "snapshot_time": "T"}
+#: Coordinates that are CF axes, by name.
+AXES = {"x": "X", "y": "Y", "time": "T", "snapshot_time": "T"}
+#: Units of time (UDUNITS) under which a T axis carries the CF standard name ``time``.
+_TIME_UNITS = {"s", "second", "seconds", "min", "minute", "minutes", "h", "hour", "hours"}
+#: ``scale`` values that say what kind of pure number a variable is, not a unit: not put in the long name.
+_COUNT_SCALES = {"count", "fraction"}
+
+
+def scaled_name(long_name: str, scale: str | None) -> str:
+    """``long_name`` with the unit it is measured in: ``"bed height h / (L0/b)"``, ``"x / L0"``.
+
+    A single-word scale stands alone, others in parentheses; a name that already
+    states the scale, or a scale in :data:`_COUNT_SCALES`, is returned as it is.
+    """
+    if not scale or scale in _COUNT_SCALES:
+        return long_name
+    suffix = f" / {scale}" if scale.isalnum() else f" / ({scale})"
+    if suffix in long_name:
+        return long_name
+    return long_name + suffix
 
 
 def describe(name: str) -> dict[str, Any] | None:
@@ -98,12 +126,13 @@ def describe(name: str) -> dict[str, Any] | None:
     for key, source in ((name, None), (rest, TASK_NAMES.get(task))):
         if key in QUANTITIES:
             long_name, units, scale = QUANTITIES[key]
+            long_name = scaled_name(long_name, scale)
             attrs: dict[str, Any] = {"long_name": long_name if source is None else f"{long_name}: {source}"}
             attrs["units"] = units
             if scale is not None:
                 attrs["scale"] = scale
-            if name in _AXES:
-                attrs["axis"] = _AXES[name]
+            if name in AXES:
+                attrs["axis"] = AXES[name]
             return attrs
         if key in FLAGS:
             long_name, meanings = FLAGS[key]
@@ -125,18 +154,90 @@ def _flag_array(values: Any) -> np.ndarray:
 
 
 def annotate(ds: xr.Dataset) -> xr.Dataset:
-    """``ds`` with CF attributes on every known variable and coordinate; flags become int8.
+    """``ds`` with CF attributes on every variable and coordinate; flags become int8. Returns ``ds`` (changed in place).
 
-    Attributes already set are kept (a caller's ``long_name`` wins).
+    Known quantities get their attributes from :func:`describe` (not those
+    converted to SI units, which carry ``model_scale``); attributes already set
+    are kept (a caller's ``long_name`` wins). Then every variable,
+    whoever described it, is finished the same way: a ``scale`` is stated in the
+    long name (:func:`scaled_name`), text variables get ``units = "1"``, the
+    coordinates ``x``, ``y``, ``time``, ``snapshot_time`` get their CF ``axis``
+    and a T axis in a unit of time the standard name ``time``. Annotating twice
+    changes nothing.
     """
     for name in list(ds.variables):
         attrs = describe(str(name))
-        if attrs is None:
-            continue
-        var = ds[name]
-        if "flag_meanings" in attrs and var.dtype.kind == "f":
-            ds[name] = (var.dims, _flag_array(var.values), dict(var.attrs))
-            var = ds[name]
-        for key, value in attrs.items():
-            var.attrs.setdefault(key, value)
+        if attrs is not None and "model_scale" not in ds.variables[name].attrs:  # not one converted to SI
+            var = ds.variables[name]
+            if "flag_meanings" in attrs and var.dtype.kind == "f":
+                ds[name] = (var.dims, _flag_array(var.values), dict(var.attrs))
+            for key, value in attrs.items():
+                ds.variables[name].attrs.setdefault(key, value)
+        var = ds.variables[name]
+        a = var.attrs
+        if "long_name" in a and isinstance(a.get("scale"), str):
+            a["long_name"] = scaled_name(str(a["long_name"]), a["scale"])
+        if var.dtype.kind in "OUS":
+            a.setdefault("units", "1")  # text (a name, a message): a pure label, no unit
+        if name in AXES and var.dims == (name,):
+            a.setdefault("axis", AXES[str(name)])
+        if a.get("axis") == "T" and a.get("units") in _TIME_UNITS:
+            a.setdefault("standard_name", "time")
     return ds
+
+
+#: UDUNITS names of the base units of :func:`physical_scale`: metre, second.
+_SI_UNITS = ("m", "s")
+_SCALE_FACTOR = re.compile(r"^\((?P<inner>[^()]+)\)(?:\^(?P<power>-?\d+))?$|^(?P<plain>[^()]+)$")
+_SCALE_TERM = re.compile(r"^(?P<base>L0|b|D|1)(?:\^(?P<power>-?\d+))?$")
+
+
+def _scale_exponents(scale: str) -> tuple[int, int, int]:
+    """Exponents of (L0, b, D) in a scale such as ``"D/L0^2 (b/L0)^2"``; ValueError if it is not one."""
+    exps = {"L0": 0, "b": 0, "D": 0}
+    for factor in scale.split():
+        m = _SCALE_FACTOR.match(factor)
+        if m is None:
+            raise ValueError(f"scale {scale!r} is not a product of powers of L0, b and D")
+        inner = m["inner"] if m["inner"] is not None else m["plain"]
+        outer = int(m["power"]) if m["power"] else 1
+        for i, term in enumerate(inner.split("/")):
+            t = _SCALE_TERM.match(term)
+            if t is None:
+                raise ValueError(f"scale {scale!r} is not a product of powers of L0, b and D")
+            if t["base"] != "1":
+                sign = 1 if i == 0 else -1
+                exps[t["base"]] += sign * outer * (int(t["power"]) if t["power"] else 1)
+    return exps["L0"], exps["b"], exps["D"]
+
+
+def physical_scale(scale: str, L0: float, b: float, D: float) -> tuple[float, str]:
+    """The value in SI units of one unit ``scale`` of the model, and the UDUNITS string of that unit.
+
+    Parameters
+    ----------
+    scale : str
+        A ``scale`` attribute: a product of powers of L0, b and D (``"L0/b"``,
+        ``"L0^2/D"``, ``"D/L0^2 (b/L0)^2"``).
+    L0 : float
+        Flight length [m].
+    b : float
+        Height sensitivity of the flight length (a pure number).
+    D : float
+        Creep coefficient [m² s⁻¹].
+
+    Returns
+    -------
+    factor, units : float, str
+        ``L0^p b^q D^r`` and its unit, ``m^(p + 2r) s^(-r)`` (``"1"`` if none).
+
+    Raises
+    ------
+    ValueError
+        If ``scale`` is not such a product (lattice cells, counts).
+    """
+    p, q, r = _scale_exponents(scale)
+    factor = float(L0) ** p * float(b) ** q * float(D) ** r
+    powers = [(unit, n) for unit, n in zip(_SI_UNITS, (p + 2 * r, -r), strict=True) if n]
+    units = " ".join(unit if n == 1 else f"{unit}{n}" for unit, n in powers) or "1"
+    return factor, units

@@ -7,14 +7,16 @@ drift, planform, lattice, linear, weakly nonlinear, law check, sweep) has a
 enums their names, laws their registry names) and ``to_dataset()`` (an
 :class:`xarray.Dataset` whose every variable has ``long_name`` and UDUNITS
 ``units``, via :func:`saltation._metadata.annotate`, and whose attributes carry
-the provenance of :func:`saltation._output.provenance_attributes`). The CLI
-prints the one and writes the other; it assembles nothing by hand.
+the provenance of :func:`saltation._output.provenance_attributes`), and
+``to_netcdf(path)`` from :class:`NetCDFResult` (:func:`saltation.io.to_netcdf`).
+The CLI prints the one and writes the other; it assembles nothing by hand.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,7 +27,41 @@ from ._status import Status
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["build_dataset", "default_message", "law_fields", "plain", "scalar_dataset", "status_fields"]
+__all__ = [
+    "NetCDFResult",
+    "build_dataset",
+    "default_message",
+    "law_fields",
+    "plain",
+    "scalar_dataset",
+    "status_fields",
+]
+
+
+class NetCDFResult:
+    """What every result class inherits: :meth:`to_netcdf` from its ``to_dataset()``.
+
+    A class that has ``to_dataset()`` derives from this (it adds no field and
+    no state, so frozen dataclasses derive from it as they are).
+    """
+
+    __slots__ = ()
+
+    def to_netcdf(self, path: str | os.PathLike[str], *, physical: Any = None, overwrite: bool = False) -> Path:
+        """Write :meth:`to_dataset` to ``path`` as CF NetCDF-4, atomically (:func:`saltation.io.to_netcdf`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``.nc`` file in an existing folder.
+        physical : str or SandPreset, optional
+            Convert to SI units with this sand preset first (:func:`saltation.io.to_physical`).
+        overwrite : bool
+            Replace a file that another program or command wrote.
+        """
+        from .io import to_netcdf
+
+        return to_netcdf(self, path, physical=physical, overwrite=overwrite)
 
 
 def plain(value: Any) -> Any:
@@ -113,7 +149,7 @@ def build_dataset(
 
 def scalar_dataset(
     record: dict[str, Any],
-    metadata: dict[str, tuple[str, str]],
+    metadata: dict[str, tuple[Any, ...]],
     *,
     command: str,
     kind: str,
@@ -123,8 +159,9 @@ def scalar_dataset(
 ) -> xr.Dataset:
     """A result made of scalars as a dataset: each number of ``record`` named in ``metadata`` a 0-d variable.
 
-    ``metadata`` maps a key to ``(long_name, units)`` (UDUNITS; "1" for the
-    model's dimensionless quantities, whose scale the long name states); keys
+    ``metadata`` maps a key to ``(long_name, units)`` or ``(long_name, units,
+    scale)`` (UDUNITS; "1" with the scale for the model's dimensionless
+    quantities, see :mod:`saltation._metadata`); keys
     of :data:`saltation._metadata.QUANTITIES` need no entry. The other entries
     of ``record`` (strings, lists, numbers without metadata) are global attributes.
     """
@@ -136,8 +173,11 @@ def scalar_dataset(
         number = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
         known = describe(key) if key not in metadata else None
         if number and key in metadata:
-            long_name, units = metadata[key]
-            data[key] = ((), float(value), {"long_name": long_name, "units": units})
+            long_name, units, *scale = metadata[key]
+            attrs = {"long_name": long_name, "units": units}
+            if scale and scale[0]:
+                attrs["scale"] = scale[0]
+            data[key] = ((), float(value), attrs)
         elif number and known is not None and "flag_meanings" not in known:
             data[key] = ((), float(value), known)
         elif key not in ("status", "message", "success"):

@@ -15,7 +15,7 @@ import numpy as np
 from scipy import optimize
 from scipy.differentiate import derivative
 
-from ._results import plain, scalar_dataset, status_fields
+from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus
 from ._validation import check_integer, check_positive, check_positive_array
 from .models import SaltationModel, get_model
@@ -126,7 +126,7 @@ LINEAR_METADATA: dict[str, tuple[str, str]] = {
 
 
 @dataclass(frozen=True)
-class CriticalPoint:
+class CriticalPoint(NetCDFResult):
     """Onset of the ripple instability [KBH eqs. 15–17].
 
     Attributes
@@ -221,7 +221,7 @@ def critical_point(
 
 
 @dataclass(frozen=True)
-class UnstableBand:
+class UnstableBand(NetCDFResult):
     """An interval of growing wave numbers and its fastest mode."""
 
     k_low: float
@@ -312,7 +312,7 @@ def unstable_bands(
 
 
 @dataclass(frozen=True)
-class LinearStability:
+class LinearStability(NetCDFResult):
     """Linear stability of the flat bed at one flux.
 
     Attributes

@@ -44,7 +44,8 @@ def _one_line(message: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``saltation`` console script; returns the exit status."""
     try:
-        result = app.main(args=argv, prog_name="saltation", standalone_mode=False)
+        # The arguments travel with the context: files record the command line that wrote them.
+        result = app.main(args=argv, prog_name="saltation", standalone_mode=False, obj={"argv": argv})
     except click.exceptions.Exit as exc:
         return int(exc.exit_code)
     except click.Abort:

@@ -4,7 +4,17 @@ from __future__ import annotations
 
 import click
 
-from ._common import check_outputs, emit_json, json_option, note, overwrite_option, plot_option, quiet_option
+from ._common import (
+    check_outputs,
+    emit_json,
+    json_option,
+    note,
+    out_option,
+    overwrite_option,
+    plot_option,
+    quiet_option,
+)
+from ._physical import physical_option, write_output
 
 
 def _law_option(f):
@@ -25,27 +35,31 @@ def _law_option(f):
 @click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
 @click.option("--modes", "n_modes", type=click.IntRange(min=3), default=64, show_default=True, help="Fourier modes.")
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
-@click.option("--physical", is_flag=True, help="Add speeds in cm/min for 0.2-0.3 mm sand (saltation.field.FINE_SAND).")
+@physical_option("Add speeds in cm/min, and write --out in SI units (m, s, m s-1), with this sand preset.")
+@out_option("Write the branch in the law parameter as NetCDF (.nc).")
 @plot_option("Figure of v against the parameter (format from the suffix).")
 @overwrite_option
 @json_option
 @quiet_option
 def drift(
-    law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, physical, plot, overwrite, as_json, quiet
+    law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, physical, out, plot, overwrite, as_json, quiet
 ) -> None:
     """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
     from ..travelling import drift_reversal
     from ._common import resolve_law
 
-    check_outputs(kind="drift", overwrite=overwrite, plot=plot)
+    check_outputs(kind="drift", overwrite=overwrite, out=out, plot=plot)
     base = resolve_law(law, law, params)
     result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, eckhaus=not no_eckhaus)
     data = result.to_dict()
     phys = None
-    if physical:
-        from ..field import physical_drift
+    if physical is not None:
+        from ..field import get_sand_preset, physical_drift
 
-        phys = data["physical"] = physical_drift(result)
+        phys = data["physical"] = physical_drift(result, get_sand_preset(physical))
+    if out is not None:
+        write_output(result, out, physical=physical, overwrite=overwrite)
+        data["out"] = out
     if plot is not None:
         from ..figures import new_figure, plot_drift, save_figure
 
@@ -56,8 +70,9 @@ def drift(
     if as_json:
         emit_json(data)
         return
-    if plot is not None:
-        note(f"wrote {plot}", quiet)
+    for path in (out, plot):
+        if path is not None:
+            note(f"wrote {path}", quiet)
     click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {result.message}")
     if result.linear_reversal is not None:
         click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import shlex
-import sys
-
 import click
 
 from ..lattice import FILE_KIND, JUMPS, UPDATES, run_lattice
@@ -20,6 +17,7 @@ from ._common import (
     quiet_option,
     show_progress,
 )
+from ._physical import command_line
 
 
 @click.command(name="lattice")
@@ -107,9 +105,8 @@ def lattice(
         progress=show_progress(quiet, progress),
     )
     # Written even after Ctrl-C: run_lattice returns the partial result then.
-    command = "saltation " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "saltation lattice"
     if out is not None:
-        result.to_netcdf(out, command=command)
+        result.to_netcdf(out, command=command_line(), overwrite=overwrite)
     if plot is not None:
         from .._output import save_figure_atomic
         from ..lattice import lattice_figure

@@ -28,6 +28,7 @@ from ._common import (
     show_progress,
     wavenumber_option,
 )
+from ._physical import physical_option, require_out, write_output
 
 __all__ = ["SizeDispatch", "planform_command", "transverse_report", "eckhaus_check"]
 
@@ -100,6 +101,7 @@ def eckhaus_check(model, wavelength: float, length_x: float, n_modes_x: int, *, 
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
 @json_option
 @out_option("Write the run as NetCDF (.nc, dims time, snapshot_time, y, x).")
+@physical_option()
 @plot_option("Write top view, crest lines, profile along the wind and time series (PNG/PDF/SVG).")
 @animate_option("Write the pattern's drift as an animation (.gif, or .mp4 with ffmpeg).")
 @overwrite_option
@@ -122,6 +124,7 @@ def planform_command(
     progress: bool | None,
     as_json: bool,
     out: str | None,
+    physical: str | None,
     plot: str | None,
     animate: str | None,
     overwrite: bool,
@@ -132,6 +135,7 @@ def planform_command(
     from ..planform import FILE_KIND, simulate_planform
     from ..simulation import SpectralOptions
 
+    require_out(physical, out)
     check_outputs(kind=FILE_KIND, overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
     k_c = critical_point(m).k_c
@@ -158,7 +162,7 @@ def planform_command(
     )
     # Written even after Ctrl-C: the partial run is returned then.
     if out is not None:
-        result.to_netcdf(out, command=f"saltation simulate --size {size[0]:g} {size[1]:g}", overwrite=overwrite)
+        write_output(result, out, physical=physical, overwrite=overwrite)
     if plot is not None:
         from ..figures import save_figure
         from ..planform import planform_figure

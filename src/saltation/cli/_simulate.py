@@ -26,6 +26,7 @@ from ._common import (
     tol_option,
     wavenumber_option,
 )
+from ._physical import physical_option, require_out, write_output
 from ._planform import SizeDispatch
 
 #: Profiles stored for the kymograph and the animation unless --snapshots says otherwise.
@@ -92,6 +93,7 @@ FIRST_SNAPSHOT_INTERVAL = 0.05
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
 @json_option
 @out_option("Write the run as NetCDF (.nc).")
+@physical_option()
 @plot_option("Write kymograph + profile (PNG/PDF/SVG).")
 @animate_option("Write the bed's evolution as an animation (.gif, or .mp4 with ffmpeg).")
 @overwrite_option
@@ -118,6 +120,7 @@ def simulate_command(
     progress: bool | None,
     as_json: bool,
     out: str | None,
+    physical: str | None,
     plot: str | None,
     animate: str | None,
     overwrite: bool,
@@ -128,6 +131,7 @@ def simulate_command(
     Every output path is checked before the run; files are written atomically,
     also after Ctrl-C (then the exit status is 130, in --json mode too).
     """
+    require_out(physical, out)
     check_outputs(kind="simulate", overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
     options = _scheme_options(method, dt_max=dt_max, rtol=rtol, n_sites=n_sites, dt_factor=dt_factor)
@@ -170,7 +174,7 @@ def simulate_command(
     )
     # Written even after Ctrl-C: simulate returns the partial result then.
     if out is not None:
-        result.to_netcdf(out)
+        write_output(result, out, physical=physical, overwrite=overwrite)
     if plot is not None:
         from ..figures import save_figure, simulation_figure
 

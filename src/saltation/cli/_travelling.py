@@ -25,6 +25,7 @@ from ._common import (
     tol_option,
     wavenumber_option,
 )
+from ._physical import physical_option, require_out, write_output
 
 _J_OPTION = flux_option("Flux J (> J_c).", required=True)
 _MAX_MODES_OPTION = max_modes_option(512, "Most modes of the adaptive resolution (its check uses up to this many).")
@@ -49,7 +50,11 @@ def _solve(model: str, J: float, k: float, n_modes: int | None, mean_height: flo
 @wavenumber_option("Ripple wave number k (> 0, inside the unstable band).", required=True)
 @_numerics
 @click.option("--mean-height", "mean_height", type=float, default=0.0, show_default=True, help="Mean height h0.")
+@out_option("Write the ripple (profile, Fourier coefficients, Bloch growth rates) as NetCDF (.nc).")
+@physical_option()
 @json_option
+@overwrite_option
+@quiet_option
 def travelling(
     model: str,
     J: float,
@@ -58,16 +63,26 @@ def travelling(
     tol: float,
     max_modes: int,
     mean_height: float,
+    out: str | None,
+    physical: str | None,
     as_json: bool,
+    overwrite: bool,
+    quiet: bool,
 ) -> None:
     """Solve for the travelling ripple H(x - vt) at (J, k) by Newton's method."""
-    from ..travelling import bloch_stability
+    from ..travelling import bloch_stability, ripple_dataset
 
+    require_out(physical, out)
+    check_outputs(kind="travelling", overwrite=overwrite, out=out)
     r = _solve(model, J, k, n_modes, mean_height, tol, max_modes)
     s = bloch_stability(r)
+    if out is not None:
+        write_output(ripple_dataset(r, s), out, physical=physical, overwrite=overwrite)
     result = r.to_dict()
     result.update(stable=s.stable, max_growth=s.max_growth, stability=s.to_dict())
     result["run"] = {"modes": n_modes, "tol": tol, "max_modes": max_modes, "mean_height": mean_height}
+    if out is not None:
+        result["out"] = out
     if as_json:
         emit_json(result)
         return
@@ -79,6 +94,8 @@ def travelling(
     )
     click.echo(f"{r.n_modes} modes, estimated relative error of a1 and v {r.error_estimate:.2g}")
     click.echo(f"Bloch: {s.message}")
+    if out is not None:
+        note(f"wrote {out}", quiet)
 
 
 @click.command()
@@ -135,6 +152,7 @@ def stability(
 @click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
 @out_option("Write the branch (.nc).")
+@physical_option()
 @plot_option("Write a branch figure (PNG/PDF/SVG).")
 @json_option
 @overwrite_option
@@ -149,6 +167,7 @@ def branch(
     n_points: int,
     no_stability: bool,
     out: str | None,
+    physical: str | None,
     plot: str | None,
     as_json: bool,
     overwrite: bool,
@@ -161,6 +180,7 @@ def branch(
     """
     from ..travelling import continue_branch
 
+    require_out(physical, out)
     check_outputs(kind="branch", overwrite=overwrite, out=out, plot=plot)
 
     start, stop = k_range if k_range is not None else (None, None)
@@ -177,9 +197,7 @@ def branch(
         progress=show_progress(quiet or as_json),
     )
     if out is not None:
-        from .._output import write_dataset
-
-        write_dataset(b.to_dataset(), out)
+        write_output(b, out, physical=physical, overwrite=overwrite)
     if plot is not None:
         from ..figures import branch_figure, save_figure
 

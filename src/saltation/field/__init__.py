@@ -1,8 +1,9 @@
-"""Ripple speeds in physical units beside the field speeds [KBH Sec. II units; issue 11 item 5].
+"""Ripple speeds in physical units beside the field speeds [KBH Sec. II units].
 
 :class:`SandPreset` (and the preset :data:`FINE_SAND` for 0.2–0.3 mm sand) turns
 documented, sourced inputs into KBH's units L0, b, D; the conversion functions
-take dimensionless results to cm, cm/min and minutes; :func:`field_comparison`
+take dimensionless results to cm, cm/min and minutes (:func:`saltation.io.to_physical`
+converts a whole dataset to SI units with a preset of :data:`SAND_PRESETS`); :func:`field_comparison`
 computes the speed of every registered law and where its drift reverses; the
 report section "Drift in physical units" (:func:`field_section`) joins
 ``saltation reproduce`` through :func:`register_report_section`.
@@ -14,8 +15,10 @@ from ._report import field_figure, field_report_data, field_section, register_re
 from ._sand import (
     FIELD_SPEEDS,
     FINE_SAND,
+    SAND_PRESETS,
     FieldObservation,
     SandPreset,
+    get_sand_preset,
     growth_time_min,
     height_cm,
     length_cm,
@@ -38,6 +41,7 @@ __all__ = [
     "FIELD_FLUXES",
     "FIELD_SPEEDS",
     "FINE_SAND",
+    "SAND_PRESETS",
     "SWEEP_FLUXES",
     "FieldComparison",
     "FieldObservation",
@@ -49,6 +53,7 @@ __all__ = [
     "field_figure",
     "field_report_data",
     "field_section",
+    "get_sand_preset",
     "growth_time_min",
     "height_cm",
     "length_cm",

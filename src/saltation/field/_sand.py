@@ -25,8 +25,10 @@ from ..models import PhysicalParameters
 __all__ = [
     "FIELD_SPEEDS",
     "FINE_SAND",
+    "SAND_PRESETS",
     "FieldObservation",
     "SandPreset",
+    "get_sand_preset",
     "growth_time_min",
     "height_cm",
     "length_cm",
@@ -307,6 +309,17 @@ FINE_SAND = SandPreset(
         "time-lapse study (Geomorphology 2011)."
     ),
 )
+
+
+#: The sand presets by name: ``--physical NAME`` on the command line, ``saltation.io.to_physical(ds, NAME)``.
+SAND_PRESETS: Mapping[str, SandPreset] = MappingProxyType({"fine_sand": FINE_SAND})
+
+
+def get_sand_preset(name: str) -> SandPreset:
+    """The preset of :data:`SAND_PRESETS` called ``name``; ValueError naming the presets otherwise."""
+    if not isinstance(name, str) or name not in SAND_PRESETS:
+        raise ValueError(f"sand preset must be one of {', '.join(map(repr, SAND_PRESETS))}; got {name!r}")
+    return SAND_PRESETS[name]
 
 
 def length_cm(x: float, sand: SandPreset = FINE_SAND) -> float:

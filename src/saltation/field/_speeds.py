@@ -35,7 +35,7 @@ import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
-from .._results import plain, status_fields
+from .._results import NetCDFResult, plain, status_fields
 from .._status import Status
 from .._validation import check_integer
 from ..models import LAWS, SaltationLaw, SaltationModel, get_law, law_parameters
@@ -160,7 +160,7 @@ class ParameterSweep:
 
 
 @dataclass(frozen=True)
-class FieldComparison:
+class FieldComparison(NetCDFResult):
     """Result of :func:`field_comparison`: speed table, J reversals, parameter sweeps, sand preset."""
 
     sand: SandPreset

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._metadata import annotate
 from .._output import attribute_value, provenance_attributes, write_dataset
 
 if TYPE_CHECKING:
@@ -121,7 +122,7 @@ def result_to_dataset(result: LatticeResult, *, command: str = "saltation.lattic
     attrs["wind_direction"] = "+x (last axis); velocities positive downwind"
     attrs.update(status=r.status.name.lower(), message=r.message or r.status.message)
     ds.attrs.update(attrs)
-    return ds
+    return annotate(ds)
 
 
 def write_result(result: LatticeResult, path: str | Path, *, command: str | None = None) -> Path:

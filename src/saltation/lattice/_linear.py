@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from .._results import plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
 from ..models import NishimoriOuchi
@@ -263,7 +263,7 @@ def lattice_neutral_q(
 
 
 @dataclass(frozen=True)
-class LatticeCriticalPoint:
+class LatticeCriticalPoint(NetCDFResult):
     """Onset of the lattice instability (parallel split rule), from the exact dispersion relation.
 
     Attributes

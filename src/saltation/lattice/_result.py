@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._results import default_message, plain, status_fields
+from .._results import NetCDFResult, default_message, plain, status_fields
 from .._status import Status
 from ._model import LatticeParameters
 
@@ -34,7 +35,7 @@ class LatticeStatus(Status):
 
 
 @dataclass(frozen=True)
-class LatticeResult:
+class LatticeResult(NetCDFResult):
     """A lattice run.
 
     Attributes
@@ -193,8 +194,22 @@ class LatticeResult:
 
         return result_to_dataset(self)
 
-    def to_netcdf(self, path: str | Path, *, command: str | None = None) -> Path:
-        """Write :meth:`to_dataset` to ``path`` atomically (NetCDF-4)."""
-        from ._io import write_result
+    def to_netcdf(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        command: str | None = None,
+        physical: Any = None,
+        overwrite: bool = False,
+    ) -> Path:
+        """Write :meth:`to_dataset` to ``path`` atomically (CF NetCDF-4, :func:`saltation.io.to_netcdf`).
 
-        return write_result(self, path, command=command)
+        ``command`` is recorded as the file's source. A lattice run is measured
+        in cells and steps, not in the model's units, so ``physical`` is refused
+        (ValueError); ``overwrite`` replaces a file that another program wrote.
+        """
+        from ..io import to_netcdf
+        from ._io import result_to_dataset
+
+        ds = result_to_dataset(self, command=command or "saltation.lattice.run_lattice")
+        return to_netcdf(ds, path, physical=physical, overwrite=overwrite)

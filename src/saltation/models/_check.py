@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._fourier import PeriodicProfile, wavenumbers
-from .._results import plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_positive
 from ._base import SaltationModel
@@ -32,7 +32,7 @@ class CheckStatus(Status):
 
 
 @dataclass(frozen=True)
-class LawCheck:
+class LawCheck(NetCDFResult):
     """Result of :func:`check_law`: each error beside its tolerance, and whether all pass."""
 
     law: str

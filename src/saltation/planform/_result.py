@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._results import default_message, plain, status_fields
+from .._results import NetCDFResult, default_message, plain, status_fields
 from .._status import Status
 from ._layout import grid_from_coefficients, y_wavenumbers
 
@@ -47,7 +48,7 @@ class PlanformStatus(Status):
 
 
 @dataclass(frozen=True)
-class PlanformResult:
+class PlanformResult(NetCDFResult):
     """A simulated 2D ripple field: measurement time series, snapshots, final state.
 
     Attributes
@@ -159,6 +160,7 @@ class PlanformResult:
         """CF-1.10 :class:`xarray.Dataset`: ``h(snapshot_time, y, x)``, the series over ``time``, parameters."""
         import xarray as xr
 
+        from .._metadata import annotate
         from .._output import attribute_value, provenance_attributes
 
         x, y, _ = self.grid()
@@ -171,7 +173,7 @@ class PlanformResult:
             "h": (
                 ("snapshot_time", "y", "x"),
                 h,
-                {"long_name": "bed height", "units": "1", "scale": "L0/b"},
+                {"long_name": "bed height h", "units": "1", "scale": "L0/b"},
             ),
         }
         for name, (long_name, units) in SERIES.items():
@@ -181,9 +183,17 @@ class PlanformResult:
             data[name] = (("time",), np.asarray(self.series[name], dtype=float), attrs)
         ny, m = self.shape
         data["status"] = self.status.variable("how the 2D run ended")
-        data["final_real"] = (("ky", "mode"), self.final_coefficients.real, {"long_name": "Re c[q, m]", "units": "1"})
-        data["final_imag"] = (("ky", "mode"), self.final_coefficients.imag, {"long_name": "Im c[q, m]", "units": "1"})
-        time_attrs = {"long_name": "time", "units": "1", "scale": "L0^2/D"}
+        data["final_real"] = (
+            ("ky", "mode"),
+            self.final_coefficients.real,
+            {"long_name": "Re c[q, m]", "units": "1", "scale": "L0/b"},
+        )
+        data["final_imag"] = (
+            ("ky", "mode"),
+            self.final_coefficients.imag,
+            {"long_name": "Im c[q, m]", "units": "1", "scale": "L0/b"},
+        )
+        time_attrs = {"long_name": "time", "units": "1", "scale": "L0^2/D", "axis": "T"}
         ds = xr.Dataset(
             data,
             coords={
@@ -214,13 +224,20 @@ class PlanformResult:
             wall_time=attribute_value(self.wall_time),
         )
         ds.attrs.update(glob)
-        return ds
+        return annotate(ds)
 
     def to_netcdf(
-        self, path: str | Path, command: str = "saltation.planform.simulate_planform", *, overwrite: bool = False
+        self,
+        path: str | os.PathLike[str],
+        command: str = "saltation.planform.simulate_planform",
+        *,
+        physical: Any = None,
+        overwrite: bool = False,
     ) -> Path:
-        """Write :meth:`to_dataset` atomically (the path is checked first; ``overwrite`` replaces a foreign file)."""
-        from .._output import check_output_path, write_dataset
+        """Write :meth:`to_dataset` atomically (the path is checked first; ``overwrite`` replaces a foreign file).
 
-        p = check_output_path(path, option="path", kind=FILE_KIND, overwrite=overwrite)
-        return write_dataset(self.to_dataset(command), p)
+        ``physical`` (a sand preset or its name) converts to SI units first (:func:`saltation.io.to_physical`).
+        """
+        from ..io import to_netcdf
+
+        return to_netcdf(self.to_dataset(command), path, physical=physical, overwrite=overwrite)

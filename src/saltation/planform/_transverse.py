@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize
 
-from .._results import default_message, scalar_dataset, status_fields
+from .._results import NetCDFResult, default_message, scalar_dataset, status_fields
 from .._status import StabilityStatus
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
@@ -65,7 +65,7 @@ def ell_grid(k: float, n_ell: int = N_ELL) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class TransverseStability:
+class TransverseStability(NetCDFResult):
     """Floquet–Bloch spectrum of a straight ripple over (mu, ell).
 
     Attributes

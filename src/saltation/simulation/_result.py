@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -10,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .._fourier import to_grid
-from .._results import default_message, plain, status_fields
+from .._results import NetCDFResult, default_message, plain, status_fields
 from .._status import Status
 from ..diagnostics import ripple_shape
 
@@ -38,7 +39,7 @@ class SimulationStatus(Status):
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(NetCDFResult):
     """A simulated ripple: time series, snapshots and final diagnostics.
 
     Attributes
@@ -190,8 +191,19 @@ class SimulationResult:
 
         return result_to_dataset(self, n_points)
 
-    def to_netcdf(self, path: str | Path, n_points: int | None = None) -> Path:
-        """Write :meth:`to_dataset` as NetCDF-4 (h5netcdf engine)."""
-        from ._io import write_netcdf
+    def to_netcdf(
+        self,
+        path: str | os.PathLike[str],
+        n_points: int | None = None,
+        *,
+        physical: Any = None,
+        overwrite: bool = False,
+    ) -> Path:
+        """Write :meth:`to_dataset` as CF NetCDF-4, atomically (:func:`saltation.io.to_netcdf`).
 
-        return write_netcdf(self, path, n_points)
+        ``physical`` (a sand preset or its name) converts to SI units first;
+        ``overwrite`` replaces a file that another program or command wrote.
+        """
+        from ..io import to_netcdf
+
+        return to_netcdf(self.to_dataset(n_points), path, physical=physical, overwrite=overwrite)

@@ -12,7 +12,7 @@ from typing import Any
 import xarray as xr
 
 from .._errors import SaltationError
-from .._results import plain, status_fields
+from .._results import NetCDFResult, plain, status_fields
 from .._status import Status
 from ._executors import make_executor
 from ._grid import SweepGrid
@@ -30,7 +30,7 @@ class SweepStatus(Status):
 
 
 @dataclass(frozen=True)
-class SweepResult:
+class SweepResult(NetCDFResult):
     """Outcome of :func:`run_sweep`.
 
     Attributes

@@ -23,9 +23,10 @@ from ._newton import (
     resolution_error,
     travelling_ripple,
 )
-from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_dataset
+from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_dataset, ripple_dataset
 
 __all__ = [
+    "ripple_dataset",
     "PARAMETERS",
     "BlochStability",
     "Branch",

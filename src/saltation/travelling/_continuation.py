@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import linear as lin
-from .._results import default_message, law_fields, plain, status_fields
+from .._results import NetCDFResult, default_message, law_fields, plain, status_fields
 from .._status import Status
 from .._validation import check_choice, check_finite, check_integer, check_positive
 from ..models import LandingPointError, SaltationModel, get_model
@@ -70,7 +70,7 @@ class BranchStatus(Status):
 
 
 @dataclass(frozen=True)
-class Branch:
+class Branch(NetCDFResult):
     """A family of travelling ripples.
 
     Attributes

@@ -25,7 +25,7 @@ from scipy import optimize
 
 from .. import linear as lin
 from .._errors import SaltationError
-from .._results import build_dataset, default_message, plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, build_dataset, default_message, plain, scalar_dataset, status_fields
 from .._status import Outcome, Status
 from .._validation import check_finite, check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel, get_law
@@ -46,14 +46,14 @@ DRIFT_MODES = 64
 
 
 #: CF metadata of the drift columns (the model's units, dimensionless: the long name states the scale).
-DRIFT_METADATA: dict[str, tuple[str, str]] = {
-    "value": ("value of the law parameter", "1"),
-    "a1": ("amplitude a1 of the fundamental harmonic (units of L0/b)", "1"),
-    "phase_velocity": ("phase velocity of the travelling ripple, positive downwind (units of D/L0)", "1"),
-    "linear_phase_velocity": ("linear phase velocity at the fastest-growing mode (units of D/L0)", "1"),
-    "k_fastest": ("wave number of the fastest-growing mode (units of 1/L0)", "1"),
-    "eckhaus_low": ("lower edge of the Eckhaus-stable band (units of 1/L0)", "1"),
-    "eckhaus_high": ("upper edge of the Eckhaus-stable band (units of 1/L0)", "1"),
+DRIFT_METADATA: dict[str, tuple[str, str, str | None]] = {
+    "value": ("value of the law parameter", "1", None),
+    "a1": ("amplitude a1 of the fundamental harmonic", "1", "L0/b"),
+    "phase_velocity": ("phase velocity of the travelling ripple, positive downwind", "1", "D/L0"),
+    "linear_phase_velocity": ("linear phase velocity at the fastest-growing mode", "1", "D/L0"),
+    "k_fastest": ("wave number of the fastest-growing mode", "1", "1/L0"),
+    "eckhaus_low": ("lower edge of the Eckhaus-stable band", "1", "1/L0"),
+    "eckhaus_high": ("upper edge of the Eckhaus-stable band", "1", "1/L0"),
 }
 
 
@@ -73,7 +73,7 @@ class DriftStatus(Status):
 
 
 @dataclass(frozen=True)
-class DriftPoint:
+class DriftPoint(NetCDFResult):
     """One point of the branch: parameter value, ripple amplitude and phase velocities, Eckhaus band."""
 
     value: float
@@ -109,7 +109,7 @@ class DriftPoint:
 
 
 @dataclass(frozen=True)
-class DriftResult:
+class DriftResult(NetCDFResult):
     """Result of :func:`drift_reversal`; ``to_dict`` gives the CLI's ``--json`` object."""
 
     law: str
@@ -150,9 +150,12 @@ class DriftResult:
         columns = ("value", "a1", "phase_velocity", "linear_phase_velocity", "k_fastest", "eckhaus_low", "eckhaus_high")
         data: dict[str, Any] = {}
         for name in columns:
-            long_name, units = DRIFT_METADATA[name]
+            long_name, units, scale = DRIFT_METADATA[name]
             values = np.array([getattr(p, name) for p in self.points], dtype=float)
-            data[name] = ("point", values, {"long_name": long_name, "units": units})
+            attrs = {"long_name": long_name, "units": units}
+            if scale is not None:
+                attrs["scale"] = scale
+            data[name] = ("point", values, attrs)
         data["value"][2]["long_name"] = f"law parameter {self.parameter}"
         parameters = {k: v for k, v in self.to_dict().items() if k not in ("points", "status", "message")}
         return build_dataset(

@@ -16,7 +16,7 @@ import numpy as np
 from scipy import optimize
 
 from .. import linear as lin
-from .._results import plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
@@ -47,7 +47,7 @@ class EckhausStatus(Status):
 
 
 @dataclass(frozen=True)
-class EckhausEdges:
+class EckhausEdges(NetCDFResult):
     """Edges of the stable band ``k_low < k < k_high`` (NaN where there is none).
 
     Unpacks as ``k_low, k_high = eckhaus_boundary(...)``.

@@ -8,15 +8,19 @@ from typing import Any
 
 import numpy as np
 
-from .._results import build_dataset, default_message, law_fields, plain, status_fields
+from .._results import NetCDFResult, build_dataset, default_message, law_fields, plain, status_fields
 from .._status import StabilityStatus, Status
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
-__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "branch_to_dataset"]
+__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "branch_to_dataset", "ripple_dataset"]
 
-#: ``saltation_file_kind`` of the files of travelling ripples and branches.
+#: ``saltation_file_kind`` of the files of branches (and of Bloch spectra).
 FILE_KIND = "branch"
+#: ``saltation_file_kind`` of the file of one travelling ripple (``saltation travelling --out``).
+RIPPLE_FILE_KIND = "travelling"
+#: Fewest grid points of the profile ``h(x)`` in a ripple's dataset (more for many modes: 4 per mode).
+PROFILE_POINTS = 64
 
 
 class NewtonStatus(Status):
@@ -36,7 +40,7 @@ class NewtonStatus(Status):
 
 
 @dataclass(frozen=True)
-class TravellingRipple:
+class TravellingRipple(NetCDFResult):
     """A ripple :math:`h(x, t) = H(x - vt)` of the full model [KBH eq. 8].
 
     Attributes
@@ -163,15 +167,23 @@ class TravellingRipple:
         return plain(d)
 
     def to_dataset(self):
-        """The ripple as a CF-style :class:`xarray.Dataset`: coefficients over ``mode``, the rest as attributes."""
+        """The ripple as a CF-style :class:`xarray.Dataset`.
+
+        The profile ``h(x)`` over one wavelength (``x`` comoving, x − vt), the
+        Fourier coefficients over ``mode``, the diagnostics as attributes.
+        """
+        n = max(PROFILE_POINTS, 4 * self.n_modes)
+        x = np.arange(n) * (self.length / n)
+        x_attrs = {"long_name": "comoving position x - v t along the wind", "units": "1", "scale": "L0"}
         return build_dataset(
             {
+                "h": ("x", self.profile(x), {"long_name": "bed height h of the travelling ripple"}),
                 "coefficients_real": ("mode", self.coefficients.real),
                 "coefficients_imag": ("mode", self.coefficients.imag),
             },
-            {"mode": np.arange(self.n_modes)},
+            {"x": ("x", x, x_attrs), "mode": np.arange(self.n_modes)},
             command="saltation.travelling.travelling_ripple",
-            kind=FILE_KIND,
+            kind=RIPPLE_FILE_KIND,
             status=self.status,
             message=self.message,
             parameters=self.to_dict(),
@@ -188,7 +200,7 @@ class TravellingRipple:
 
 
 @dataclass(frozen=True)
-class BlochStability:
+class BlochStability(NetCDFResult):
     """Floquet–Bloch spectrum of a travelling ripple in the comoving frame.
 
     Perturbations :math:`e^{\\lambda t} e^{i\\mu x} p(x)` with p of the ripple's
@@ -346,4 +358,27 @@ def branch_to_dataset(branch) -> object:
         title=f"saltation: branch of travelling ripples, continuation in {branch.parameter}",
     )
     ds["status"].attrs["long_name"] = "why the continuation stopped"
+    return ds
+
+
+def ripple_dataset(ripple: TravellingRipple, stability: BlochStability | None = None) -> object:
+    """A ripple's dataset (:meth:`TravellingRipple.to_dataset`) with its Bloch growth rates over ``mu``.
+
+    What ``saltation travelling --out`` writes: with ``stability``, also the
+    largest growth rate at each Bloch wave number and, as attributes,
+    ``stable``, ``max_growth`` and ``mu_max``.
+    """
+    ds = ripple.to_dataset()
+    if stability is not None:
+        from .._metadata import annotate
+
+        ds = ds.assign_coords(mu=("mu", np.asarray(stability.mu, dtype=float)))
+        ds["growth"] = ("mu", np.asarray(stability.growth, dtype=float))
+        ds.attrs.update(
+            stable=int(stability.stable),
+            max_growth=float(stability.max_growth),
+            mu_max=float(stability.mu_max),
+            stability_message=stability.message,
+        )
+        annotate(ds)
     return ds

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .._results import plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_positive
 from ..diagnostics import wrap_phase
@@ -201,7 +201,7 @@ PREDICTION_METADATA: dict[str, tuple[str, str]] = {
 
 
 @dataclass(frozen=True)
-class WeaklyNonlinearPrediction:
+class WeaklyNonlinearPrediction(NetCDFResult):
     """Weakly nonlinear ripple of wave number k at flux J [KBH eqs. 36–42].
 
     Attributes

@@ -25,7 +25,7 @@ import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
-from .._results import default_message, plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, default_message, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_positive
 from ..linear import critical_point
@@ -165,7 +165,7 @@ class AppendixStatus(Status):
 
 
 @dataclass(frozen=True)
-class EckhausPrinted:
+class EckhausPrinted(NetCDFResult):
     """The Appendix's Eckhaus boundary, from its formulas with the program's constants.
 
     Attributes

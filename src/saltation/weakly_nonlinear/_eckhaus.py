@@ -56,7 +56,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from .._results import law_fields, plain, scalar_dataset, status_fields
+from .._results import NetCDFResult, law_fields, plain, scalar_dataset, status_fields
 from .._status import Outcome, Status
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
@@ -114,7 +114,7 @@ LONG_DOMAIN_QUADRATURE = 8
 
 
 @dataclass(frozen=True)
-class GinzburgLandau:
+class GinzburgLandau(NetCDFResult):
     """Coefficients of the scaled amplitude equation at the critical point.
 
     Attributes
@@ -309,7 +309,7 @@ def _group_velocity_term(model: SaltationModel, k: float) -> float:
 
 
 @dataclass(frozen=True)
-class MeanModeFeedback:
+class MeanModeFeedback(NetCDFResult):
     """The mean mode's leading-order terms in the scaled sideband problem.
 
     Attributes
@@ -467,7 +467,7 @@ def mean_mode_feedback(
 
 
 @dataclass(frozen=True)
-class MeanModeSidebands:
+class MeanModeSidebands(NetCDFResult):
     """Sideband spectrum of a near-onset ripple with the conserved mean mode (3x3).
 
     Attributes
@@ -616,7 +616,7 @@ class SidebandStatus(Status):
 
 
 @dataclass(frozen=True)
-class EckhausRederived:
+class EckhausRederived(NetCDFResult):
     """The program's Eckhaus boundary of the derived CGLE.
 
     Attributes

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .._results import build_dataset, plain, status_fields
+from .._results import NetCDFResult, build_dataset, plain, status_fields
 from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel
@@ -159,7 +159,7 @@ def interaction_coefficient(
 
 
 @dataclass(frozen=True)
-class RippleInteractions:
+class RippleInteractions(NetCDFResult):
     """The interaction coefficients a ripple of wave number k needs [KBH eqs. 32–35].
 
     Two-sided amplitudes: :math:`h = A e^{ikx} + B e^{2ikx} + C e^{3ikx} + \\mathrm{c.c.}`.

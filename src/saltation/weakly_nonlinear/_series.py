@@ -24,7 +24,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
-from .._results import build_dataset, status_fields
+from .._results import NetCDFResult, build_dataset, status_fields
 from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..linear import critical_point
@@ -91,7 +91,7 @@ def _nodes(n: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class WeaklyNonlinearSeries:
+class WeaklyNonlinearSeries(NetCDFResult):
     """The expansions of [KBH eqs. 37–42] (Nishimori–Ouchi) or (48–53) (symmetric).
 
     Attributes
