@@ -1,69 +1,73 @@
-"""What travels with the package: errata, printed values and captions (with provenance), and a wheel that works."""
+"""What travels with the package: the errata and the printed values as package data, and a wheel that works."""
 
 from __future__ import annotations
 
-import hashlib
 import os
+import re
 import shutil
 import subprocess
 import sys
 import sysconfig
+import zipfile
+from importlib import resources
 from pathlib import Path
 
 import pytest
 
-from saltation.reproduce import (
-    errata_text,
-    find_paper,
-    packaged_captions,
-    packaged_printed,
-    paper_captions,
-    printed_expansions,
-)
+from saltation.figures import FIGURE_CAPTIONS
+from saltation.reproduce import errata_text, printed_values
 
 ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "src" / "saltation" / "reproduce" / "data"
 
 
-def test_packaged_errata_are_docs_errata():
-    # docs/errata.md is the source; the package carries a copy (make them identical after editing)
-    assert errata_text() == (ROOT / "docs" / "errata.md").read_text(encoding="utf-8")
+def test_errata_have_one_source_included_by_the_docs():
+    # the table lives in the package data; the documentation page only includes it
+    assert errata_text() == (DATA / "errata.md").read_text(encoding="utf-8")
+    assert "| eq. | quantity | printed | program | agrees |" in errata_text()
+    page = (ROOT / "docs" / "errata.md").read_text(encoding="utf-8")
+    (target,) = re.findall(r"^```\{include\}\s+(\S+)\s*$", page, re.MULTILINE)
+    assert (ROOT / "docs" / target).resolve() == (DATA / "errata.md").resolve()
+    assert "|" not in page  # no second copy of the table
 
 
-def test_packaged_printed_values_are_the_papers():
-    paper = find_paper(ROOT)
-    assert paper is not None, "the paper's TeX source is expected in shared/paper beside the checkout"
-    printed, provenance = packaged_printed()
-    raw = paper.read_bytes()
-    assert provenance["sha256"] == hashlib.sha256(raw).hexdigest() and provenance["bytes"] == len(raw)
-    assert printed == printed_expansions(paper)
-    assert packaged_captions() == paper_captions(paper)
-    assert set(printed) == {"no", "symmetric"} and len(printed["no"]) == 7
-    assert printed["no"]["amplitude_squared"].equation == 38
+def test_printed_values_are_package_data():
+    assert resources.files("saltation.reproduce").joinpath("data", "printed.toml").is_file()
+    pv = printed_values()
+    assert set(pv.expansions) == {"no", "symmetric"} and len(pv.expansions["no"]) == 8
+    assert pv.expansions["no"]["amplitude_squared"].equation == 38
+    assert not (ROOT / "setup.py").exists()  # no build hook: plain package data
+
+
+def _env_without_paper() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k not in ("SALTATION_PAPER", "PYTHONPATH")}
 
 
 @pytest.mark.slow
 def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
-    # Build from a copy of the tree (the build writes build/ and *.egg-info beside the sources).
+    # Build from a copy of the tree with no paper anywhere near it (the build writes build/ and
+    # *.egg-info beside the sources), and with SALTATION_PAPER unset.
     tree = tmp_path / "tree"
     tree.mkdir()
-    for name in ("pyproject.toml", "setup.py", "README.md", "LICENSE", "docs/errata.md"):
-        (tree / name).parent.mkdir(parents=True, exist_ok=True)
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy2(ROOT / name, tree / name)
-    # The build parses the paper into package data (setup.py); the copy is not beside shared/, so name it.
-    paper = find_paper(ROOT)
-    assert paper is not None
-    # no printed number in the sources: both are written into the wheel by the build
-    assert not list((tree / "src").rglob("printed_expansions.json")) and not list((tree / "src").rglob("errata.md"))
     shutil.copytree(ROOT / "src", tree / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     pip = [sys.executable, "-m", "pip"]
     wheels = tmp_path / "dist"
+    env = _env_without_paper()
     subprocess.run(
         [*pip, "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q", "-w", str(wheels), str(tree)],
-        check=True,
-        capture_output=True,
-        env={**os.environ, "SALTATION_PAPER": str(paper)},
-    )
+        check=True, capture_output=True, env=env, cwd=tmp_path,
+    )  # fmt: skip
     (wheel,) = wheels.glob("saltation-*.whl")
+    with zipfile.ZipFile(wheel) as zf:
+        names = set(zf.namelist())
+        assert {"saltation/reproduce/data/printed.toml", "saltation/reproduce/data/errata.md"} <= names
+        assert zf.read("saltation/reproduce/data/errata.md").decode("utf-8") == errata_text()
+        # no paper in the wheel: no TeX file, no file holding the TeX source's preamble or abstract
+        assert not [n for n in names if n.endswith(".tex")]
+        markers = (b"\\documentstyle", b"\\begin{abstract}")
+        assert not [n for n in names if any(m in zf.read(n) for m in markers)]
     # A fresh environment with the wheel alone; its dependencies are this environment's, reached by
     # a path entry (no .pth of this environment is run, so the editable checkout stays out of sight).
     env_dir = tmp_path / "fresh"
@@ -75,7 +79,6 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
         check=True, capture_output=True, text=True,
     ).stdout.strip()  # fmt: skip
     Path(site, "_saltation_test_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    env = {k: v for k, v in os.environ.items() if k not in ("SALTATION_PAPER", "PYTHONPATH")}
     where = subprocess.run(
         [str(python), "-c", "import saltation; print(saltation.__file__)"],
         check=True, capture_output=True, text=True, cwd=tmp_path, env=env,
@@ -89,10 +92,13 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
     assert proc.returncode == 0, proc.stderr
     md = (out / "report.md").read_text(encoding="utf-8")
     errata = md.split("## Errata", 1)[1]
-    assert "| eq. | quantity | printed | program | agrees |" in errata and "not found" not in md
+    assert "| eq. | quantity | printed | program | agrees |" in errata and "not available" not in md
     printed = md.split("## Printed expansions", 1)[1].split("\n## ", 1)[0]
-    assert "shipped with saltation" in printed and printed.count("| Nishimori–Ouchi | (") == 7
-    # the printed values are in the comparison tables too
+    assert "shipped with saltation" in printed and printed.count("| Nishimori–Ouchi | (") == 8
+    assert "### Other printed numbers" in printed
+    # the printed values are in the comparison tables, and the printed Eckhaus band of both relations
     assert "εM = a₁ printed" in md
+    eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
+    assert eckhaus.count("| printed low | printed high |") == 2
     page = (out / "report.html").read_text(encoding="utf-8")
-    assert "The steady state amplitude ε M vs. k" in page
+    assert FIGURE_CAPTIONS["fig2_amplitude"].text.split(":")[0] in page

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+import os
 import re
 
 import matplotlib.image as mpimg
@@ -11,11 +13,20 @@ import xarray as xr
 
 from _cf import check_cf_file
 from saltation.cli import main
-from saltation.figures import figure6, jk_diagram, paper_figures
+from saltation.figures import FIGURE_CAPTIONS, figure6, jk_diagram, paper_figures
 from saltation.figures._paper import PAPER_FIGURES, theory_series
-from saltation.reproduce import deviation_orders, find_paper, printed_expansions, reproduce
+from saltation.reproduce import (
+    deviation_orders,
+    find_paper,
+    printed_expansions,
+    printed_values,
+    read_paper,
+    reproduce,
+    write_report,
+)
 from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
-from saltation.reproduce._report import FIGURE_CAPTIONS, fmt, fmt_dev
+from saltation.reproduce._report import fmt, fmt_dev
+from saltation.weakly_nonlinear import appendix_constants
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")
 
@@ -148,8 +159,14 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
 
 
 def _md_table(text: str, heading: str) -> list[list[str]]:
-    block = text.split(heading + "\n", 1)[1].strip().split("\n\n", 1)[0]
-    rows = [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()]
+    """The first table under ``heading`` (paragraphs before it skipped): header and rows."""
+    lines: list[str] = []
+    for line in text.split(heading + "\n", 1)[1].splitlines():
+        if line.startswith("|"):
+            lines.append(line)
+        elif lines or line.startswith("#"):
+            break
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in lines]
     return [rows[0], *rows[2:]]
 
 
@@ -188,7 +205,7 @@ def test_html_report_is_standalone(run):
     out, _, _ = run
     page = (out / "report.html").read_text(encoding="utf-8")
     images = re.findall(r'<img alt="([^"]+)" src="([^"]{0,30})', page)
-    assert sorted(name for name, _ in images) == sorted(FIGURE_CAPTIONS[stem][0] for stem in STEMS)
+    assert sorted(name for name, _ in images) == sorted(FIGURE_CAPTIONS[stem].label for stem in STEMS)
     assert all(src.startswith("data:image/png;base64,") for _, src in images)
     assert "<table>" in page and "Errata" in page
 
@@ -200,10 +217,15 @@ def test_html_report_has_contents_captions_and_errata_tables(run):
     anchors = re.findall(r'href="#([^"]+)"', toc)
     assert len(anchors) >= 10 and all(f'id="{a}"' in page for a in anchors)
     assert "Errata" in toc and "Figures" in toc
-    # the paper's captions under its figures (from the paper, or the copy shipped with the package)
+    # each figure's own caption under it: the paper's figure it redraws, what the points and curves are
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", page, re.DOTALL)
     assert len(captions) == len(STEMS)
-    assert any("The steady state amplitude ε M vs. k for five different values of J" in c for c in captions)
+    for stem in STEMS:
+        c = FIGURE_CAPTIONS[stem]
+        (mine,) = [x for x in captions if x.startswith(f"<strong>{c.label}.</strong>")]
+        assert html.escape(c.text) in mine
+        assert (f"Figure {c.paper_figure} of the paper" in c.text) == (c.paper_figure is not None)
+        assert "Points:" in c.text or "No points" in c.text or "not a figure of the paper" in c.text
     # the errata as HTML tables, not Markdown in a <pre>
     errata = page.split('id="errata"', 1)[1]
     assert "<pre" not in page and errata.count("<table>") >= 4 and "| eq. |" not in errata
@@ -221,96 +243,135 @@ def test_rerun_skips_every_finished_point(run):
     xr.testing.assert_identical(a, b)
 
 
-#: Section IV of the paper as printed (eqs. 38-42 and 49-53, typos included): test data for the
-#: parser, so the test does not depend on where the paper's source lies on this machine.
-PAPER_EXCERPT = r"""
-$$  M^2 = (0.25946 - 0.59719 q^2) - (0.87725 - 2.10774 q^2) \, \epsilon q
-      + O(\epsilon^2) \eqno (38)$$
-We then find the phase velocity,
-$$  v_{ph} = \omega / k = -1 + 4.4934 \epsilon q + (1.877 - 4.320 q^2) \epsilon^2
-           - (3.439 - 10.128 q^2) \epsilon^3 q + O(\epsilon^4),
-\eqno (39)$$
-and the group velocity,
-$$  v_{gr} = d\omega / dk = 19.1907 + 13.4802 \epsilon q +
-    (18.241 - 40.984 q^2) \epsilon^2 - (43.198 - 107.23 q^2) \epsilon^3 q
-    + O(\epsilon^4),\eqno (40)$$
-from (33).
-  The equation (34)
-for $M_2$ and $\theta_2$
-gives
-$$  M_2 / M^2
-=0.908115 + 0.50118 \epsilon q, \nonumber \\$$
-$$  \theta_2 / \pi =
-0.22916 - 0.36189 \epsilon q,\eqno (41)$$
-and from (35)
-we find
-$$  M_3 / M^3
-=1.52273 + 1.89385 \epsilon q, \nonumber \\$$
-$$  \theta_3 / \pi =
-0.4309 - 0.6024 \epsilon q \eqno (42)$$
+def _tex_of_printed_values() -> str:
+    """A TeX file holding the packaged expansions as the paper sets them (``$$ ... \\eqno (n)$$``), no prose.
 
-
-$$  M^2 = (0.0289975 - 0.066743 q^2) - (0.003966 - 0.0190315 q^2) \, \epsilon q
-      + O(\epsilon^2).\eqno (49)$$
-The phase velocity is more negative than before, as we found from the
-linear stability analysis,
-$$  v_{ph} = -5.6033 + 4.4934 \epsilon q - (1.506 - 1.16475 q^2) \epsilon^2
-           - (0.197 - 1.853 q^2) \epsilon^3 q + O(\epsilon^4), \eqno (50)$$
-and likewise the group velocity,
-$$  v_{gr} = 14.5874 + 13.4802 \epsilon q - (2.569 - 4.612 q^2) \epsilon^2
-           - (8.152 - 19.799 q^2) \epsilon^3 q + O(\epsilon^4). \eqno (51)$$
-For a given amplitude, however, the harmonics are stronger than before:
-we find
-$$  M_2 / M^2
-=1.41691 + 0.213856 \epsilon q, \nonumber \\$$
-$$  \theta_2 / \pi =
-x0.4443 - 0.2027 \epsilon q,\eqno (52)$$
-and
-$$  M_3 / M^3 =
-2.89266 + 1.57014 \epsilon q, \nonumber \\$$
-$$  \theta_3 / \pi =
--0.1426 - 0.3952 \epsilon q. \eqno (53)$$
-"""
+    Test data for the parser that does not depend on where the paper's source lies:
+    two quantities of one equation number share it as the paper does (the first
+    block unnumbered).
+    """
+    blocks = []
+    for exps in printed_values().expansions.values():
+        by_equation: dict[int, list] = {}
+        for e in exps.values():
+            by_equation.setdefault(e.equation, []).append(e)
+        for number, group in by_equation.items():
+            for e in group[:-1]:
+                blocks.append(f"$$  {e.lhs} =\n{e.tex}, \\nonumber \\\\$$")
+            blocks.append(f"$$  {group[-1].lhs} = {group[-1].tex}. \\eqno ({number})$$")
+    return "\nand\n".join(blocks) + "\n"
 
 
 @pytest.fixture
 def paper_tree(tmp_path):
-    """A directory tree holding shared/paper/<name> with the excerpt, as a checkout would."""
+    """A directory tree holding shared/paper/<name> with the expansions, as a checkout would."""
     path = tmp_path / "shared" / "paper" / PAPER_NAME
     path.parent.mkdir(parents=True)
-    path.write_text(PAPER_EXCERPT, encoding="utf-8")
+    path.write_text(_tex_of_printed_values(), encoding="utf-8")
     (tmp_path / "work").mkdir()
     return tmp_path
 
 
-def test_paper_is_found_beside_a_checkout_and_by_environment(paper_tree, tmp_path_factory, monkeypatch):
+def test_paper_is_found_only_where_named(paper_tree, tmp_path_factory, monkeypatch):
     monkeypatch.delenv(PAPER_ENV, raising=False)
-    found = find_paper(paper_tree / "work")
+    # nothing is searched by default: not the working directory, not the package's tree
+    monkeypatch.chdir(paper_tree / "work")
+    assert find_paper() is None
+    found = find_paper(paper_tree / "work")  # a folder handed in explicitly is searched
     assert found is not None and found.samefile(paper_tree / "shared" / "paper" / PAPER_NAME)
     elsewhere = tmp_path_factory.mktemp("elsewhere")
     assert find_paper(elsewhere) is None
     monkeypatch.setenv(PAPER_ENV, str(found))
-    assert find_paper(elsewhere) == found
+    assert find_paper() == found
     monkeypatch.setenv(PAPER_ENV, str(elsewhere / "missing.tex"))
     with pytest.raises(ValueError, match=PAPER_ENV):
-        find_paper(elsewhere)
+        find_paper()
 
 
-def test_printed_expansions_are_read_from_the_paper(series, paper_tree):
-    printed = printed_expansions(find_paper(paper_tree / "work"))
-    no = printed["no"]
-    assert no["amplitude_squared"](0.0, 0.0) == pytest.approx(0.25946)
-    assert no["phase_velocity"](0.1, 1.0) == pytest.approx(
-        -1 + 0.44934 + (1.877 - 4.320) * 0.01 - (3.439 - 10.128) * 1e-3
-    )
-    # the program's expansions reproduce the printed ones (eq. 38 to its printed digits)
-    s = series["no"]
+def test_printed_expansions_are_read_from_a_tex_source(series, paper_tree):
+    printed = printed_expansions(paper_tree / "shared" / "paper" / PAPER_NAME)
+    shipped = printed_values().expansions
+    for model, exps in shipped.items():
+        assert set(printed[model]) == set(exps)
+        for name, e in exps.items():
+            p = printed[model][name]
+            assert (p.equation, p.lhs, p.tex) == (e.equation, e.lhs, e.tex)
+            if p.expression is not None:
+                for eps, q in ((0.1, 0.3), (0.2, -0.5), (0.0, 1.0)):
+                    assert p(eps, q) == pytest.approx(e(eps, q), rel=1e-12, abs=1e-14)
+    # eq. (52) is printed with a stray "x" before 0.4443: the parser reports it, it does not guess
+    bad = printed["symmetric"]["theta2_over_pi"]
+    assert bad.expression is None and "x0" in bad.error and np.isnan(bad(0.1, 0.1))
+    assert [name for exps in printed.values() for name, p in exps.items() if p.expression is None] == ["theta2_over_pi"]
+    # the program's expansions reproduce the printed ones (eqs. 38 and 41 to their printed digits)
+    s, no = series["no"], shipped["no"]
     for eps, q in ((0.1, 0.3), (0.2, -0.5)):
         assert s.amplitude_squared(eps, q) == pytest.approx(no["amplitude_squared"](eps, q), abs=2e-5)
         assert s.r2(eps, q) == pytest.approx(no["r2"](eps, q), abs=2e-5)
-    # eq. (52) is printed with a stray "x" before 0.4443: reported, not guessed
-    bad = printed["symmetric"]["theta2_over_pi"]
-    assert bad.expression is None and "x0" in bad.error and np.isnan(bad(0.1, 0.1))
+
+
+def test_a_file_without_printed_expansions_is_refused(tmp_path, rng):
+    empty = tmp_path / "empty.tex"
+    empty.write_bytes(b"")
+    noise = tmp_path / "noise.tex"
+    noise.write_bytes(rng.integers(0, 256, 4096, dtype=np.uint8).tobytes())
+    for bad in (empty, noise):
+        with pytest.raises(ValueError, match="none was found"):
+            read_paper(bad)
+        with pytest.raises(ValueError, match=r"^paper must name"):
+            reproduce(tmp_path / "never", quick=True, workers=1, progress=False, paper=bad)
+    assert not (tmp_path / "never").exists()
+
+
+def test_report_carries_the_printed_values_and_the_printed_eckhaus_bands(run):
+    out, _, _ = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    pv = printed_values()
+    # the printed columns, filled from the package data (eq. 52 read with its misprint's reading)
+    for label in ("Nishimori–Ouchi", "symmetric"):
+        table = _md_table(md, f"### {label}: M₂/M², θ₂")
+        assert "θ₂ printed" in table[0]
+        col = table[0].index("θ₂ printed")
+        assert all(row[col] != "—" for row in table[1:])
+    printed = md.split("## Printed expansions", 1)[1].split("\n## ", 1)[0]
+    assert pv.provenance.sha256[:12] in printed and "x0.4443" in printed
+    assert printed.count("| Nishimori–Ouchi | (") == 8 and printed.count("| symmetric | (") == 8
+    numbers = [ln for ln in printed.split("### Other printed numbers", 1)[1].splitlines() if ln.startswith("|")]
+    assert len(numbers) - 2 == len(pv.numbers) and all(f"| {n.printed} |" in printed for n in pv.numbers)
+    # the Appendix's band as printed, k_c ± f ε q0, for both relations beside the others
+    eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
+    for model, label in (("no", "Nishimori–Ouchi"), ("symmetric", "symmetric")):
+        table = _md_table(eckhaus, f"### {label}")
+        header = table[0]
+        assert header[3:] == [
+            "printed low", "printed high", "(A-13) low", "(A-13) high",
+            "rederived low", "rederived high", "exact low", "exact high",
+        ]  # fmt: skip
+        c = appendix_constants(model)
+        f = pv.value("stable_fraction", model)
+        for row in table[1:]:
+            half = f * np.sqrt(float(row[0]) - c.J_c) * c.q0
+            assert row[3:5] == [fmt(c.k_c - half), fmt(c.k_c + half)]
+        assert f"printed {pv.number('stable_fraction', model).printed} (Sec. IV, A-1" in eckhaus
+    # the symmetric (A-13) gives no band; the printed one is there all the same
+    sym = _md_table(eckhaus, "### symmetric")
+    assert all(row[5] == "—" and row[3] != "—" for row in sym[1:])
+
+
+def test_report_reads_the_expansions_from_a_named_tex_source(run, paper_tree, tmp_path, monkeypatch):
+    _, ds, eck = run
+    monkeypatch.delenv(PAPER_ENV, raising=False)
+    tex = paper_tree / "shared" / "paper" / PAPER_NAME
+    files = write_report(ds, tmp_path / "report", eckhaus=eck, paper=tex)
+    md = files["report.md"].read_text(encoding="utf-8")
+    printed = md.split("## Printed expansions", 1)[1].split("\n## ", 1)[0]
+    assert f"read from {PAPER_NAME}" in printed and "does not parse" in printed
+    # the misprinted coefficient is not guessed: its printed column is empty, the others are filled
+    table = _md_table(md, "### symmetric: M₂/M², θ₂")
+    col = table[0].index("θ₂ printed")
+    assert all(row[col] == "—" for row in table[1:])
+    assert all(row[table[0].index("M₂/M² printed")] != "—" for row in table[1:])
+    assert os.environ.get(PAPER_ENV) is None
 
 
 def test_cli_rejects_bad_options(capsys, tmp_path):
@@ -319,3 +380,14 @@ def test_cli_rejects_bad_options(capsys, tmp_path):
     assert main(["reproduce", "--out", str(tmp_path / "o"), "--paper", str(tmp_path / "none.tex")]) == 2
     err = capsys.readouterr().err
     assert "--paper must name the paper's TeX file" in err and len(err.strip().splitlines()) == 1
+    # a file that is not the paper (empty, or random bytes) is bad input, refused before any work
+    empty = tmp_path / "empty.tex"
+    empty.write_bytes(b"")
+    noise = tmp_path / "noise.bin"
+    noise.write_bytes(bytes(range(256)) * 16)
+    for bad in (empty, noise):
+        assert main(["reproduce", "--quick", "--out", str(tmp_path / "o"), "--paper", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "--paper must name the paper's TeX source" in err
+        assert "none was found" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()

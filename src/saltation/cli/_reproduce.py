@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import click
 
@@ -26,8 +25,8 @@ from ._common import note, overwrite_option, quiet_option
 )  # fmt: skip
 @click.option(
     "--paper", "paper", type=str, default=None, metavar="FILE",
-    help="The paper's TeX source, for the printed values in the report [default: $SALTATION_PAPER, "
-    "else shared/paper/ beside the working directory or the checkout].",
+    help="A TeX source of the paper to read the printed expansions of the report from "
+    "[default: $SALTATION_PAPER if set, else the printed values shipped with saltation].",
 )  # fmt: skip
 @click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars (they show only on a terminal).")
 @overwrite_option
@@ -51,12 +50,12 @@ def reproduce(
     answer within 5 s is a connection error (exit status 1) before anything is
     written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
     """
-    from ..reproduce import check_outputs
+    from ..reproduce import check_outputs, read_paper
     from ..reproduce import reproduce as run
 
     start = time.perf_counter()
-    if paper is not None and not Path(paper).is_file():
-        raise ValueError(f"--paper must name the paper's TeX file; got {paper!r}, which does not exist")
+    if paper is not None:
+        read_paper(paper, name="--paper")  # a file without the printed expansions is bad input: refused first
     if scheduler is not None and not scheduler.strip():
         raise ValueError("--scheduler must be a Dask scheduler address such as tcp://host:8786, got ''")
     try:

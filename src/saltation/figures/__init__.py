@@ -6,6 +6,7 @@ pyplot, so no global figure registry fills up in long sweeps or tests.
 
 from __future__ import annotations
 
+from ._captions import FIGURE_CAPTIONS, FigureCaption, figure_caption
 from ._common import new_figure, save_figure
 from ._drift import plot_drift
 from ._paper import (
@@ -47,3 +48,4 @@ __all__ += [
     "plot_growth_map",
 ]
 __all__ += ["branch_figure", "plot_branch_profiles", "plot_eckhaus_diagram", "travelling_diagram"]
+__all__ += ["FIGURE_CAPTIONS", "FigureCaption", "figure_caption"]

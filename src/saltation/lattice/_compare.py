@@ -1,8 +1,8 @@
 """The lattice beside the continuum: onset, wavelength and drift, and the answer to KBH's open question.
 
-KBH predict that Nishimori–Ouchi ripples drift *upwind* and note that this "has
-not been examined or detected by previous Monte Carlo simulations" of the
-lattice model [KBH Sec. VI]. :func:`compare_with_continuum` runs the lattice
+KBH predict that Nishimori–Ouchi ripples drift *upwind* and remark that no
+earlier Monte Carlo study of the lattice model had looked for this drift
+[KBH Sec. VI]. :func:`compare_with_continuum` runs the lattice
 over a grid of (L0, J, jump rule, initial amplitude) through the sweep engine
 and sets beside every run the continuum predictions at its mapped J: linear
 theory [KBH eqs. 13–17] and the travelling ripple at the measured wave number

@@ -47,9 +47,9 @@ class CriticalSlopeCreep(SaltationLaw):
     .. math:: q = -\frac{h_x}{1 - (h_x/S_c)^2}, \qquad
        h_t = -\partial_x q + J\left(\frac{d\xi}{dx} - 1\right), \quad x = \xi + 1 + h(\xi)
 
-    **Motivation.** KBH take the creep flux :math:`J_l = -D h_x` and remark that
-    it "merely expresses the tendency of grains to roll downhill" (Sec. II,
-    Discussion). A granular bed does not relax linearly up to any slope: the
+    **Motivation.** KBH take the creep flux :math:`J_l = -D h_x` as no more than
+    the downhill rolling of grains (Sec. II, Discussion). A granular bed does not
+    relax linearly up to any slope: the
     downslope flux of grains grows without bound as the slope approaches the
     angle of repose, where the surface fails by avalanching. Roering, Kirchner &
     Dietrich (Water Resour. Res. 35, 853 (1999)) measured and modelled exactly

@@ -163,8 +163,8 @@ class GammaHops(SaltationLaw):
     .. math:: \ell \sim \Gamma\!\left(\text{shape } 1/\vartheta,\ \text{scale } \vartheta L\right), \qquad
        \chi(\kappa, L) = E[e^{-i\kappa\ell}] = (1 + i\kappa\vartheta L)^{-1/\vartheta}
 
-    **Motivation.** KBH's Discussion asks for "a better and more realistic
-    form of the saltation function": real hops spread. Splash and reptation
+    **Motivation.** KBH's Discussion names a more realistic saltation function
+    as the model's most critical improvement: real hops spread. Splash and reptation
     hop lengths are broadly distributed, close to exponential
     (:math:`\vartheta = 1`; Anderson & Haff 1988; Andreotti, J. Fluid Mech. 510,
     47 (2004)); :math:`\vartheta` is the squared coefficient of variation.

@@ -4,13 +4,15 @@
 numbers spanning each unstable band (time integration to steady state from a
 sinusoid, cross-checked against the travelling-ripple solver), adds the weakly
 nonlinear expansions, draws Figures 2–6 and the J–k stability diagram and writes
-a Markdown and an HTML report. ``saltation reproduce`` is its command line.
+a Markdown and an HTML report that sets the paper's printed values
+(:func:`printed_values`, package data) beside the program's. ``saltation
+reproduce`` is its command line.
 """
 
 from __future__ import annotations
 
-from ._data import errata_text, packaged_captions, packaged_printed
-from ._printed import PrintedExpansion, find_paper, paper_captions, printed_expansions
+from ._data import PrintedNumber, PrintedProvenance, PrintedValues, errata_text, printed_values
+from ._printed import PrintedExpansion, PrintedTerm, find_paper, printed_expansions, read_paper
 from ._report import (
     SECTIONS,
     ReportContext,
@@ -39,13 +41,14 @@ __all__ = [
     "ReportSection",
     "errata_text",
     "fmt",
-    "packaged_captions",
-    "packaged_printed",
-    "paper_captions",
     "register_section",
     "PAPER_FLUXES",
     "QUICK_FLUXES",
     "PrintedExpansion",
+    "PrintedNumber",
+    "PrintedProvenance",
+    "PrintedTerm",
+    "PrintedValues",
     "Reproduction",
     "check_outputs",
     "deviation_orders",
@@ -53,6 +56,8 @@ __all__ = [
     "find_paper",
     "points_grid",
     "printed_expansions",
+    "printed_values",
+    "read_paper",
     "reproduce",
     "theory_at_points",
     "write_report",

@@ -1,44 +1,50 @@
-"""Data that travel with the package: the errata and the paper's printed expansions.
+"""Data that travel with the package: the paper's printed values and the errata.
 
-``pip install saltation`` has neither ``docs/`` nor the paper beside it, so the
-report reads both from package data:
+Both are package data in ``saltation/reproduce/data/``, read with
+:mod:`importlib.resources`, so a wheel and a checkout give the same report and
+nothing outside the package is read:
 
-* ``data/errata.md``: ``docs/errata.md``, copied into the wheel when it is built
-  (``setup.py``), so the table lives in one place; a checkout reads ``docs/errata.md``;
-* ``data/printed_expansions.json``: the printed right-hand sides of
-  [KBH eqs. 38–42, 49–53] and the figure captions as parsed from the paper's TeX source by
-  :func:`saltation.reproduce.printed_expansions`, with the file's name, size and
-  SHA-256 as provenance. It is *generated when the wheel is built* (``setup.py``'s
-  ``build_py`` parses the paper found by ``$SALTATION_PAPER`` or ``shared/paper``
-  beside the source tree), so the source tree holds no printed number. In a checkout
-  (an editable install) the file is absent and the paper is parsed directly; where
-  neither exists the report leaves the printed columns out and says so. These are
-  the paper's printed text, set beside the program's numbers; no computation reads them.
+* ``printed.toml``: every number printed in Sections III, IV and the Appendix of
+  the paper, typed by hand from its TeX source, with the equation (or section)
+  it is printed in, the relation, the printed digits as a string, the convention
+  and a note; the expansions [KBH eqs. 37–42, 48–53] as printed (TeX) and as
+  terms with their printed digits. The provenance block names the paper and the
+  SHA-256 of the file the numbers were typed from; ``tests/test_printed_data.py``
+  compares every entry with that file where it is present. These are the
+  paper's numbers, set beside the program's; no computation of the package reads them.
+* ``errata.md``: the errata table (the documentation's errata page includes it).
+
+:func:`printed_values` is the one entry point to the printed values.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
-import json
-import sys
+import functools
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
 from importlib import resources
-from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
-from ._printed import PrintedExpansion, find_paper, printed_data
+from ._printed import PrintedExpansion, PrintedTerm, expression_of_terms
 
 __all__ = [
     "ERRATA_RESOURCE",
     "PRINTED_RESOURCE",
+    "RELATIONS",
+    "PrintedNumber",
+    "PrintedProvenance",
+    "PrintedValues",
     "errata_text",
-    "packaged_captions",
-    "packaged_printed",
-    "printed_data",
-    "write_printed_data",
+    "printed_values",
 ]
 
 ERRATA_RESOURCE = "errata.md"
-PRINTED_RESOURCE = "printed_expansions.json"
+PRINTED_RESOURCE = "printed.toml"
+#: Values of ``relation`` in the data: one of the paper's two relations, or both alike.
+RELATIONS = ("no", "symmetric", "both")
 
 
 def _data_file(name: str) -> Any:
@@ -46,66 +52,158 @@ def _data_file(name: str) -> Any:
 
 
 def errata_text() -> str:
-    """The errata (Markdown): shipped in the wheel, or ``docs/errata.md`` of the checkout.
+    """The errata (Markdown), shipped with the package."""
+    return _data_file(ERRATA_RESOURCE).read_text(encoding="utf-8")
 
-    Raises
-    ------
-    LookupError
-        If neither is there (a wheel built without ``docs/``).
+
+@dataclass(frozen=True)
+class PrintedProvenance:
+    """Where the printed values come from.
+
+    Attributes
+    ----------
+    reference : str
+        The paper.
+    source : str
+        The name of the TeX file the values were typed from.
+    bytes : int
+        Its size.
+    sha256 : str
+        Its SHA-256 (hex).
+    method : str
+        How the values were taken from it.
     """
-    resource = _data_file(ERRATA_RESOURCE)
-    if resource.is_file():
-        return resource.read_text(encoding="utf-8")
-    for folder in Path(__file__).resolve().parents:
-        candidate = folder / "docs" / ERRATA_RESOURCE
-        if candidate.is_file():
-            return candidate.read_text(encoding="utf-8")
-    raise LookupError("the errata are not available: this installation was built without docs/errata.md")
+
+    reference: str
+    source: str
+    bytes: int
+    sha256: str
+    method: str
+
+    def describe(self) -> str:
+        """One line for the report."""
+        return f"typed from {self.source} (sha256 {self.sha256[:12]}…, {self.bytes} bytes), shipped with saltation"
 
 
-def _printed_document() -> dict[str, Any]:
-    """The shipped document, or one parsed from the paper found beside a checkout."""
-    resource = _data_file(PRINTED_RESOURCE)
-    if resource.is_file():
-        return json.loads(resource.read_text(encoding="utf-8"))
-    paper = find_paper()
-    if paper is None:
-        raise LookupError(
-            "the paper's printed values are not available: this installation was built without the paper "
-            "and none was found (give --paper FILE or set SALTATION_PAPER)"
+@dataclass(frozen=True)
+class PrintedNumber:
+    """One number printed in the paper.
+
+    Attributes
+    ----------
+    key : str
+        Its name in the data (``k_c``, ``stable_fraction`` ...); unique per relation.
+    equation : str
+        The equation (``"A-13"``) or section (``"Sec. III"``) it is printed in.
+    relation : str
+        ``no``, ``symmetric`` or ``both``.
+    quantity : str
+        What it is, in words.
+    printed : str
+        The printed digits.
+    convention : str
+        Units, normalisation or order of the expansion it is printed in.
+    note : str
+        A remark (a misprint, how it relates to the program's value), if any.
+    also : tuple of str
+        Other places where the same number is printed.
+    """
+
+    key: str
+    equation: str
+    relation: str
+    quantity: str
+    printed: str
+    convention: str
+    note: str = ""
+    also: tuple[str, ...] = ()
+
+    @property
+    def value(self) -> float:
+        """The printed number as a float."""
+        return float(self.printed)
+
+
+@dataclass(frozen=True)
+class PrintedValues:
+    """The paper's printed values (:func:`printed_values`).
+
+    Attributes
+    ----------
+    provenance : PrintedProvenance
+    numbers : tuple of PrintedNumber
+        Sections III, IV and the Appendix, in the paper's order.
+    expansions : mapping
+        Relation -> quantity -> :class:`PrintedExpansion` (eqs. 37–42, 48–53),
+        callable at ``(eps, q)``.
+    """
+
+    provenance: PrintedProvenance
+    numbers: tuple[PrintedNumber, ...]
+    expansions: Mapping[str, Mapping[str, PrintedExpansion]]
+
+    def number(self, key: str, relation: str) -> PrintedNumber:
+        """The printed number ``key`` for ``relation`` (an entry for ``both`` relations serves either).
+
+        Raises
+        ------
+        ValueError
+            If ``relation`` is not one of :data:`RELATIONS` or no such number is printed.
+        """
+        if relation not in RELATIONS:
+            raise ValueError(f"relation must be one of {', '.join(map(repr, RELATIONS))}; got {relation!r}")
+        for n in self.numbers:
+            if n.key == key and n.relation in (relation, "both"):
+                return n
+        keys = sorted({n.key for n in self.numbers if n.relation in (relation, "both")})
+        raise ValueError(
+            f"key must be a printed number of the {relation!r} relation, one of {', '.join(keys)}; got {key!r}"
         )
-    return printed_data(paper)
+
+    def value(self, key: str, relation: str) -> float:
+        """The printed number ``key`` for ``relation`` as a float (see :meth:`number`)."""
+        return self.number(key, relation).value
 
 
-def packaged_printed() -> tuple[dict[str, dict[str, PrintedExpansion]], dict[str, Any]]:
-    """The printed expansions shipped with the package and their provenance.
+def _expansion(entry: Mapping[str, Any]) -> PrintedExpansion:
+    terms = tuple(PrintedTerm(**t) for t in entry["terms"])
+    for t in terms:
+        if not math.isfinite(t.value):
+            raise ValueError(f"printed.toml: a coefficient of eq. {entry['equation']} is not finite: {t!r}")
+    return PrintedExpansion(
+        model=entry["relation"],
+        quantity=entry["quantity"],
+        equation=int(entry["equation"]),
+        tex=entry["tex"],
+        expression=expression_of_terms(terms),
+        lhs=entry["lhs"],
+        terms=terms,
+        convention=entry["convention"],
+        note=entry.get("note", ""),
+    )
 
-    Raises
-    ------
-    LookupError
-        If the package was built without the paper and none is found.
+
+@functools.cache
+def printed_values() -> PrintedValues:
+    """The paper's printed values, from the package data ``data/printed.toml``.
+
+    Examples
+    --------
+    >>> from saltation.reproduce import printed_values
+    >>> pv = printed_values()
+    >>> pv.number("stable_fraction", "no").equation
+    'Sec. IV'
+    >>> pv.expansions["no"]["amplitude_squared"].equation
+    38
     """
-    data = _printed_document()
-    out: dict[str, dict[str, PrintedExpansion]] = {}
-    for model, quantities in data["expansions"].items():
-        out[model] = {q: PrintedExpansion(**fields) for q, fields in quantities.items()}
-    return out, data["provenance"]
-
-
-def packaged_captions() -> dict[int, str]:
-    """The paper's figure captions shipped with the package (figure number -> text)."""
-    return {int(n): text for n, text in _printed_document()["captions"].items()}
-
-
-def write_printed_data(paper: str | Path, target: str | Path | None = None) -> Path:
-    """Parse ``paper`` and write a ``printed_expansions.json`` to ``target`` (default: the package's data folder)."""
-    from .._output import write_text_atomic
-
-    doc = printed_data(paper)
-    doc["provenance"]["written"] = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d")
-    path = Path(target) if target is not None else Path(__file__).parent / "data" / PRINTED_RESOURCE
-    return write_text_atomic(json.dumps(doc, indent=1, ensure_ascii=False, sort_keys=True) + "\n", path)
-
-
-if __name__ == "__main__":  # pragma: no cover - maintenance command
-    print(write_printed_data(sys.argv[1]))
+    data = tomllib.loads(_data_file(PRINTED_RESOURCE).read_text(encoding="utf-8"))
+    numbers = tuple(PrintedNumber(**{**entry, "also": tuple(entry.get("also", ()))}) for entry in data["numbers"])
+    for n in numbers:
+        if n.relation not in RELATIONS:
+            raise ValueError(f"printed.toml: relation must be one of {RELATIONS}; got {n.relation!r} for {n.key}")
+    expansions: dict[str, dict[str, PrintedExpansion]] = {}
+    for entry in data["expansions"]:
+        e = _expansion(entry)
+        expansions.setdefault(e.model, {})[e.quantity] = e
+    frozen = MappingProxyType({m: MappingProxyType(q) for m, q in expansions.items()})
+    return PrintedValues(PrintedProvenance(**data["provenance"]), numbers, frozen)

@@ -1,29 +1,32 @@
-"""The weakly nonlinear expansions as printed, read from the paper's TeX source.
+"""The printed expansions read from a TeX source: the cross-check of the package's printed values.
 
-No coefficient of the paper is typed into the package: the printed expansions
-[KBH eqs. 38–42, 49–53] are parsed from the source file at run time, so the
-report can set the program's numbers beside the printed ones. A printed formula
-that does not parse (a typo in the paper) is reported as such.
+The paper's printed values travel with the package as data
+(``data/printed.toml``, :func:`saltation.reproduce.printed_values`). This parser
+reads the printed expansions [KBH eqs. 37–42, 48–53] from a TeX source instead,
+for ``saltation reproduce --paper FILE`` and for the test that compares the
+data file with the paper. A printed formula that does not parse (a misprint in
+the paper) is reported as such, not guessed. Nothing here is read unless a file
+is named: :func:`find_paper` looks only at ``$SALTATION_PAPER`` (or a folder it
+is handed).
 """
 
 from __future__ import annotations
 
 import ast
-import hashlib
 import operator
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-__all__ = ["PrintedExpansion", "find_paper", "paper_captions", "printed_data", "printed_expansions"]
+__all__ = ["PrintedExpansion", "PrintedTerm", "find_paper", "printed_expansions", "read_paper"]
 
 #: Equation numbers of the expansions, per relation [KBH Sec. IV].
-EQUATIONS = {"no": (38, 39, 40, 41, 42), "symmetric": (49, 50, 51, 52, 53)}
+EQUATIONS = {"no": (37, 38, 39, 40, 41, 42), "symmetric": (48, 49, 50, 51, 52, 53)}
 #: Left-hand sides (whitespace removed) -> quantity.
 LEFT_SIDES = {
+    "\\lambda": "landau",
     "M^2": "amplitude_squared",
     "v_{ph}": "phase_velocity",
     "v_{gr}": "group_velocity",
@@ -47,20 +50,74 @@ _OPS: dict[type, Callable] = {
 
 
 @dataclass(frozen=True)
+class PrintedTerm:
+    """One term ``coefficient`` :math:`\\epsilon^a q^b` of a printed expansion.
+
+    Attributes
+    ----------
+    coefficient : str
+        The printed digits, with the sign the term has once the printed brackets
+        are multiplied out (``"-1.250"`` for ``- (… + 1.250 q^2)``); a misprint is kept as printed.
+    eps, q : int
+        The powers of epsilon and q.
+    reading : str
+        How a coefficient that is not a number as printed is read (empty otherwise).
+    """
+
+    coefficient: str
+    eps: int
+    q: int
+    reading: str = ""
+
+    @property
+    def value(self) -> float:
+        """The coefficient as a number (its reading where it has one)."""
+        return float(self.reading or self.coefficient)
+
+
+def expression_of_terms(terms: Sequence[PrintedTerm]) -> str:
+    """The Python expression (``e`` = epsilon) of a sum of terms, as :class:`PrintedExpansion` evaluates it."""
+    if not terms:
+        raise ValueError("terms must hold at least one PrintedTerm; got none")
+    out: list[str] = []
+    for term in terms:
+        digits = term.reading or term.coefficient
+        negative = digits.startswith("-")
+        factors = [digits.lstrip("+-")]
+        for name, power in (("e", term.eps), ("q", term.q)):
+            if power:
+                factors.append(f"{name} ** {power}" if power > 1 else name)
+        body = " * ".join(factors)
+        out.append(f"{'-' if negative else '+'} {body}" if out else f"{'-' if negative else ''}{body}")
+    expression = " ".join(out)
+    ast.parse(expression, mode="eval")
+    return expression
+
+
+@dataclass(frozen=True)
 class PrintedExpansion:
     """One printed expansion in epsilon and q.
 
     Attributes
     ----------
     model, quantity : str
+        The relation (``no``, ``symmetric``) and what is expanded (``amplitude_squared`` ...).
     equation : int
         Its number in the paper.
     tex : str
-        The printed right-hand side.
+        The printed right-hand side (TeX).
     expression : str or None
-        As parsed (Python syntax, ``e`` = epsilon); None if it does not parse.
+        As read (Python syntax, ``e`` = epsilon); None if it does not parse.
     error : str
         Why it did not parse (empty if it did).
+    lhs : str
+        The printed left-hand side, whitespace removed.
+    terms : tuple of PrintedTerm
+        The terms with their printed digits (the package data; empty when parsed from TeX).
+    convention : str
+        What the quantity means and the expansion's order (the package data).
+    note : str
+        A remark on the printed form (a misprint, a convention), if any.
     """
 
     model: str
@@ -69,8 +126,13 @@ class PrintedExpansion:
     tex: str
     expression: str | None
     error: str = ""
+    lhs: str = ""
+    terms: tuple[PrintedTerm, ...] = ()
+    convention: str = ""
+    note: str = ""
 
     def __call__(self, eps: float, q: float) -> float:
+        """The expansion at ``(eps, q)``; NaN if it does not parse."""
         if self.expression is None:
             return float("nan")
         return float(_evaluate(ast.parse(self.expression, mode="eval").body, {"e": eps, "q": q}))
@@ -121,12 +183,16 @@ def _to_python(tex: str) -> str:
 
 
 def find_paper(start: str | Path | None = None) -> Path | None:
-    """The paper's TeX source, or None if it is nowhere to be found.
+    """The paper's TeX source named by ``$SALTATION_PAPER``, or None.
 
-    The file named by the environment variable ``SALTATION_PAPER`` comes first (a
-    ValueError if it does not exist); then ``shared/paper/<name>`` or ``paper/<name>``
-    in ``start`` or a parent of it. Without ``start`` the working directory and then
-    the package's source tree (a checkout with ``shared/`` beside or above it) are searched.
+    Nothing else is searched unless ``start`` is given: then ``shared/paper/<name>``
+    or ``paper/<name>`` in ``start`` or one of its parents (the environment
+    variable still comes first).
+
+    Raises
+    ------
+    ValueError
+        If ``SALTATION_PAPER`` is set to a path that is not a file.
     """
     env = os.environ.get(PAPER_ENV)
     if env:
@@ -134,17 +200,28 @@ def find_paper(start: str | Path | None = None) -> Path | None:
         if not path.is_file():
             raise ValueError(f"{PAPER_ENV} must name the paper's TeX file; got {env!r}, which does not exist")
         return path
-    starts = [Path(start)] if start is not None else [Path.cwd(), Path(__file__).parent]
-    for here in starts:
-        for d in (here, *here.resolve().parents):
-            for candidate in (d / "shared" / "paper" / PAPER_NAME, d / "paper" / PAPER_NAME):
-                if candidate.is_file():
-                    return candidate
+    if start is None:
+        return None
+    here = Path(start)
+    for d in (here, *here.resolve().parents):
+        for candidate in (d / "shared" / "paper" / PAPER_NAME, d / "paper" / PAPER_NAME):
+            if candidate.is_file():
+                return candidate
     return None
 
 
+def _clean_tex(rhs: str) -> str:
+    """A printed right-hand side without line breaks, ``\\nonumber`` and the closing punctuation."""
+    text = " ".join(rhs.replace("\\nonumber", " ").replace("\\\\", " ").split())
+    return text.rstrip(",.").rstrip()
+
+
 def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion]]:
-    """Printed expansions per relation and quantity, parsed from the TeX file at ``path``."""
+    """Printed expansions per relation and quantity, parsed from the TeX file at ``path``.
+
+    A relation whose expansions are not in the file has an empty mapping (see
+    :func:`read_paper` for a check that the file is the paper).
+    """
     text = Path(path).read_text(encoding="utf-8", errors="replace")
     blocks = text.split("$$")[1::2]
     numbered: list[tuple[int | None, str]] = []
@@ -173,56 +250,35 @@ def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion
                     expr, err = _to_python(rhs), ""
                 except (ValueError, SyntaxError) as exc:
                     expr, err = None, str(exc)
-                out[model][quantity] = PrintedExpansion(model, quantity, number, " ".join(rhs.split()), expr, err)
+                out[model][quantity] = PrintedExpansion(model, quantity, number, _clean_tex(rhs), expr, err, lhs)
     return out
 
 
-_CAPTION = re.compile(r"\\noindent\s+Fig\.\s*(\d+):\s*(.*?)(?=\\noindent|\\newpage|\\end\{document\}|$)", re.DOTALL)
-_TEX_SYMBOLS = {
-    "\\epsilon": "ε",
-    "\\theta": "θ",
-    "\\xi": "ξ",
-    "\\sigma": "σ",
-    "\\lambda": "λ",
-    "\\pi": "π",
-}
+def read_paper(path: str | Path, *, name: str = "paper") -> dict[str, dict[str, PrintedExpansion]]:
+    """The printed expansions of the TeX file ``path``, refusing a file that holds none.
 
+    Parameters
+    ----------
+    path : str or Path
+        The paper's TeX source.
+    name : str
+        How the argument is called in the message (``--paper`` for the command line).
 
-def _plain_tex(text: str) -> str:
-    for tex, symbol in _TEX_SYMBOLS.items():
-        text = text.replace(tex, symbol)
-    text = re.sub(r"_\{([^}]*)\}", r"_\1", text)  # v_{ph} -> v_ph
-    text = text.replace("$", "").replace("{", "").replace("}", "")
-    return " ".join(text.split())
-
-
-def paper_captions(path: str | Path) -> dict[int, str]:
-    """The figure captions of the paper (figure number -> caption as plain text with Unicode symbols)."""
-    text = Path(path).read_text(encoding="utf-8", errors="replace")
-    start = text.find("Figure Captions")
-    block = text[start:] if start >= 0 else text
-    return {int(m.group(1)): _plain_tex(m.group(2)) for m in _CAPTION.finditer(block)}
-
-
-def printed_data(paper: str | Path) -> dict[str, Any]:
-    """The printed expansions and captions of ``paper`` with its provenance, as a JSON document.
-
-    Only the standard library is used, so that the wheel build (``setup.py``) can
-    load this module on its own and ship the document as package data.
+    Raises
+    ------
+    ValueError
+        If ``path`` is not a file, or no printed expansion [KBH eqs. 37–42, 48–53] is found in it.
     """
-    path = Path(paper)
-    raw = path.read_bytes()
-    return {
-        "provenance": {
-            "source": path.name,
-            "bytes": len(raw),
-            "sha256": hashlib.sha256(raw).hexdigest(),
-            "parser": "saltation.reproduce.printed_expansions",
-            "paper": "D. A. Kurtze, J. A. Both and D. C. Hong, Surface instability in windblown sand",
-        },
-        "expansions": {
-            model: {q: e.__dict__ for q, e in quantities.items()}
-            for model, quantities in printed_expansions(path).items()
-        },
-        "captions": {str(n): text for n, text in paper_captions(path).items()},
-    }
+    file = Path(path)
+    if not file.is_file():
+        raise ValueError(f"{name} must name the paper's TeX file; got {str(path)!r}, which does not exist")
+    try:
+        printed = printed_expansions(file)
+    except OSError as exc:
+        raise ValueError(f"{name} must name a readable TeX file; got {str(path)!r}: {exc.strerror}") from exc
+    if not any(printed.values()):
+        raise ValueError(
+            f"{name} must name the paper's TeX source with its printed expansions (eqs. 37–42, 48–53); "
+            f"got {str(path)!r}, in which none was found"
+        )
+    return printed

@@ -3,8 +3,11 @@
 Every number in the report is read from the dataset handed in (formatted with
 :data:`DIGITS` significant digits, deviations with :data:`DEVIATION_DIGITS`), so
 the report and ``reproduction.nc`` agree. The HTML page is rendered from the
-Jinja2 template ``templates/report.html.j2``: a table of contents, the paper's
-captions under its figures, the errata as HTML tables.
+Jinja2 template ``templates/report.html.j2``: a table of contents, captions
+under the figures (:data:`saltation.figures.FIGURE_CAPTIONS`), the errata as HTML
+tables. The paper's printed values come from the package data
+(:func:`saltation.reproduce.printed_values`); ``paper=`` names a TeX source to
+read the printed expansions from instead.
 
 Adding a section
 ----------------
@@ -43,7 +46,8 @@ import numpy as np
 import xarray as xr
 
 from ..models import MODELS
-from ._printed import find_paper, printed_expansions
+from ._data import RELATIONS, PrintedValues, errata_text, printed_values
+from ._printed import PAPER_ENV, PrintedExpansion, find_paper, read_paper
 
 __all__ = [
     "DIGITS",
@@ -223,9 +227,10 @@ class ReportDocument:
             elif b[0] == "p":
                 out.append(b[1])
             elif b[0] == "table":
-                out.append("| " + " | ".join(b[1]) + " |")
+                # a "|" inside a cell would end it: escaped, as Markdown pipe tables read it
+                out.append("| " + " | ".join(c.replace("|", "\\|") for c in b[1]) + " |")
                 out.append("|" + "|".join("---" for _ in b[1]) + "|")
-                out.extend("| " + " | ".join(r) + " |" for r in b[2])
+                out.extend("| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in b[2])
             elif b[0] == "img":
                 out.append(f"![{b[1]}]({b[3]})")
                 if b[4]:
@@ -298,25 +303,6 @@ def _label(model: str) -> str:
     return MODELS[model].label if model in MODELS else model
 
 
-#: Figure file stem -> (label, number of the paper's figure whose caption it carries, or None).
-FIGURE_CAPTIONS: dict[str, tuple[str, int | None]] = {
-    "fig2_amplitude": ("Figure 2", 2),
-    "fig3_phase_velocity": ("Figure 3", 3),
-    "fig4a_r2": ("Figure 4a", 4),
-    "fig4b_r3": ("Figure 4b", 4),
-    "fig5a_theta2": ("Figure 5a", 5),
-    "fig5b_theta3": ("Figure 5b", 5),
-    "fig6_a11": ("Figure 6", 6),
-    "stability_jk": ("Stability diagram", None),
-}
-#: Caption of the program's own J–k diagram (not in the paper).
-JK_CAPTION = (
-    "The J–k plane (not a figure of the paper): the flat bed is unstable above the neutral curve; "
-    "ripples are Bloch-stable between the exact Eckhaus edges (red), beside the Appendix's boundary as "
-    "printed and the program's rederived weakly nonlinear one; ticks mark the study's points."
-)
-
-
 @dataclass
 class ReportContext:
     """What the sections of the report are built from (see :data:`SECTIONS`).
@@ -331,11 +317,13 @@ class ReportContext:
     eckhaus, series, figures, timings, sweeps
         As handed to :func:`write_report`.
     printed : mapping
-        Printed expansions per model and quantity (from the paper or the package data).
+        Printed expansions per relation and quantity (the package data, or a TeX source named by ``paper=``).
     printed_source : str
         Where they came from, in words.
+    values : PrintedValues
+        Every printed number of the paper (the package data, :func:`~saltation.reproduce.printed_values`).
     captions : dict
-        The paper's figure captions by figure number.
+        Figure captions by file stem (default :data:`saltation.figures.FIGURE_CAPTIONS`).
     errata : str
         The errata (Markdown).
     extra : dict
@@ -350,9 +338,10 @@ class ReportContext:
     figures: Mapping[str, Path] = field(default_factory=dict)
     timings: Mapping[str, float] = field(default_factory=dict)
     sweeps: Sequence[Any] = ()
-    printed: Mapping[str, Any] = field(default_factory=dict)
-    printed_source: str = ""
-    captions: Mapping[int, str] = field(default_factory=dict)
+    printed: Mapping[str, Any] = field(default_factory=lambda: dict(printed_values().expansions))
+    printed_source: str = field(default_factory=lambda: printed_values().provenance.describe())
+    values: PrintedValues = field(default_factory=printed_values)
+    captions: Mapping[str, str] = field(default_factory=dict)
     errata: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -403,20 +392,18 @@ def _figures_section(ctx: ReportContext, doc: ReportDocument) -> None:
     if not pngs:
         return
     doc.h(2, "Figures")
+    from ..figures import FIGURE_CAPTIONS
+
     doc.p(
         "Points: steady states of the time integration (filled) and travelling ripples (open); curves: the "
-        "program's weakly nonlinear expansions (eqs. 38–42, symmetric 49–53). Under each figure the paper's "
-        "caption. PDF versions beside the PNGs."
+        "program's weakly nonlinear expansions (eqs. 38–42, symmetric 49–53). Under each figure: which figure "
+        "of the paper it redraws and what it shows. PDF versions beside the PNGs."
     )
     for name, path in pngs.items():
         stem = name.removesuffix(".png")
-        label, number = FIGURE_CAPTIONS.get(stem, (stem, None))
-        if number is not None and number in ctx.captions:
-            caption = f"Paper: {ctx.captions[number]}"
-        elif stem == "stability_jk":
-            caption = JK_CAPTION
-        else:
-            caption = ""
+        known = FIGURE_CAPTIONS.get(stem)
+        label = known.label if known is not None else stem
+        caption = ctx.captions.get(stem, known.text if known is not None else "")
         doc.image(label, Path(path), Path(path).relative_to(ctx.out).as_posix(), caption)
 
 
@@ -440,9 +427,9 @@ SECTIONS: list[ReportSection] = [
     ReportSection("comparison", lambda c, d: _comparison_tables(d, c.ds, c.models, c.printed)),
     ReportSection("cross-check", lambda c, d: _cross_check(d, c.ds, c.models)),
     ReportSection("deviations", lambda c, d: _deviations(d, c.ds, c.models)),
-    ReportSection("eckhaus", lambda c, d: _eckhaus_section(d, c.ds, c.models, c.eckhaus)),
+    ReportSection("eckhaus", lambda c, d: _eckhaus_section(d, c.ds, c.models, c.eckhaus, c.values)),
     ReportSection("failures", lambda c, d: _failures(d, c.ds)),
-    ReportSection("printed", lambda c, d: _printed_section(d, c.printed, c.printed_source)),
+    ReportSection("printed", lambda c, d: _printed_section(d, c.printed, c.printed_source, c.values)),
     ReportSection("errata", _errata_section),
 ]
 
@@ -467,26 +454,19 @@ def register_section(section: ReportSection, *, before: str | None = None) -> No
     SECTIONS.insert(names.index(before), section)
 
 
-def _printed_values(paper: str | Path | None) -> tuple[Mapping, Mapping[int, str], str]:
-    """Printed expansions and captions: from ``paper`` (or $SALTATION_PAPER) if given, else the package data."""
-    import os
+def _printed_values(paper: str | Path | None) -> tuple[Mapping[str, Mapping[str, PrintedExpansion]], str]:
+    """The printed expansions and where they come from, in words.
 
-    from ._data import packaged_captions, packaged_printed
-    from ._printed import PAPER_ENV, paper_captions
-
-    path = Path(paper) if paper is not None else (find_paper() if os.environ.get(PAPER_ENV) else None)
-    if path is not None and path.is_file():
-        return printed_expansions(path), paper_captions(path), f"read from {path.name}"
-    try:
-        printed, provenance = packaged_printed()
-        captions = packaged_captions()
-    except LookupError as exc:
-        return {}, {}, str(exc)
-    source = (
-        f"shipped with saltation: parsed from {provenance['source']} "
-        f"(sha256 {provenance['sha256'][:12]}…, {provenance['bytes']} bytes)"
-    )
-    return printed, captions, source
+    From the TeX file ``paper`` if given, else from ``$SALTATION_PAPER`` if set,
+    else the package data. A file named but holding no printed expansion is a ValueError.
+    """
+    if paper is not None:
+        return read_paper(paper, name="paper"), f"read from {Path(paper).name}"
+    path = find_paper()
+    if path is not None:
+        return read_paper(path, name=PAPER_ENV), f"read from {path.name} (${PAPER_ENV})"
+    pv = printed_values()
+    return dict(pv.expansions), pv.provenance.describe()
 
 
 def write_report(
@@ -516,41 +496,47 @@ def write_report(
     series : mapping, optional
         Weakly nonlinear expansions per model.
     figures : mapping name -> path, optional
-        Figure files (PNG ones are shown, with the paper's captions).
+        Figure files (PNG ones are shown, with their captions).
     timings : mapping, optional
         Seconds per stage.
     sweeps : sequence of SweepResult
         For the run summary lines.
     paper : path, optional
-        The paper's TeX source for the printed values and captions; default
-        ``$SALTATION_PAPER`` if set, else the values shipped with the package.
+        A TeX source of the paper to read the printed expansions from; default
+        ``$SALTATION_PAPER`` if set, else the printed values shipped with the package.
+        The other printed numbers are always the package's.
     errata : path, optional
-        An errata file like ``docs/errata.md``; default the one shipped with the package.
+        An errata file in the format of the shipped one (:func:`~saltation.reproduce.errata_text`); default that one.
     sections : sequence of ReportSection, optional
         The sections, in order (default :data:`SECTIONS`).
     extra : mapping, optional
         Handed to the sections as ``context.extra``.
+
+    Raises
+    ------
+    ValueError
+        If ``paper`` (or ``$SALTATION_PAPER``) names a file that is missing or holds no printed
+        expansion, or ``errata`` names no file.
     """
     from .._output import write_text_atomic
-    from ._data import errata_text
+    from ..figures import FIGURE_CAPTIONS
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    printed, captions, source = _printed_values(paper)
+    printed, source = _printed_values(paper)
     if errata is not None:
         errata_path = Path(errata)
         if not errata_path.is_file():
             raise ValueError(f"errata must name a Markdown file; got {str(errata)!r}, which does not exist")
         errata_md = errata_path.read_text(encoding="utf-8")
     else:
-        try:
-            errata_md = errata_text()
-        except LookupError as exc:
-            errata_md = f"*{exc}.*"
+        errata_md = errata_text()
+    out.mkdir(parents=True, exist_ok=True)
+    captions = {stem: c.text for stem, c in FIGURE_CAPTIONS.items()}
     ctx = ReportContext(
         ds=ds, out=out, models=[str(m) for m in np.asarray(ds.model)], eckhaus=eckhaus, series=series or {},
         figures=dict(figures or {}), timings=dict(timings or {}), sweeps=sweeps, printed=printed,
-        printed_source=source, captions=captions, errata=errata_md, extra=dict(extra or {}),
+        printed_source=source, values=printed_values(), captions=captions, errata=errata_md,
+        extra=dict(extra or {}),
     )  # fmt: skip
     doc = ReportDocument()
     doc.h(1, "Surface instability in windblown sand: reproduction")
@@ -581,15 +567,12 @@ def _comparison_tables(doc: _Doc, ds: xr.Dataset, models: list[str], printed: Ma
         "wnl = the program's weakly nonlinear expansion, printed = the paper's printed expansion at the same "
         "(ε, q). Phases θ in radians, convention h = h0 + Σ aₙ cos(n(kx − φ) + θₙ)."
     )
-    have_printed = bool(printed)
     for m in models:
         sub = ds.sel(model=m)
         for group in (ROWS[:2], ROWS[2:4], ROWS[4:]):
             header = ["J", "k", "q"]
             for _key, label, _ in group:
-                header += [f"{label} sim", f"{label} tw", f"{label} wnl"] + (
-                    [f"{label} printed"] if have_printed else []
-                )
+                header += [f"{label} sim", f"{label} tw", f"{label} wnl", f"{label} printed"]
             rows = []
             for J in np.asarray(sub.J):
                 pt = sub.sel(J=J)
@@ -603,9 +586,8 @@ def _comparison_tables(doc: _Doc, ds: xr.Dataset, models: list[str], printed: Ma
                             fmt(p[f"simulate_{key}"]) if f"simulate_{key}" in p else "—",
                             fmt(p[f"travelling_{key}"]) if f"travelling_{key}" in p else "—",
                             fmt(p[f"series_{key}"]) if f"series_{key}" in p else "—",
+                            fmt(_printed_value(printed, m, key, eps, q)),
                         ]
-                        if have_printed:
-                            row.append(fmt(_printed_value(printed, m, key, eps, q)))
                     rows.append(row)
             doc.h(3, f"{_label(m)}: {', '.join(label for _, label, _ in group)}")
             doc.table(header, rows)
@@ -649,15 +631,38 @@ def _deviations(doc: _Doc, ds: xr.Dataset, models: list[str]) -> None:
         doc.table(["quantity", *(f"J = {j}" for j in fluxes), "slope", "order in ε"], rows)
 
 
-def _eckhaus_section(doc: _Doc, ds: xr.Dataset, models: list[str], eckhaus: xr.Dataset | None) -> None:
+def _printed_band(values: PrintedValues, constants: Any, model: str, J: float) -> tuple[float, float]:
+    """The Appendix's Eckhaus band as printed: k_c ± f ε q0 with the printed fraction f [KBH eqs. A-15, A-16].
+
+    The printed f is set on the program's k_c, J_c and q0 (they agree with the
+    printed ones to the printed digits), with ε = (J − J_c)^(1/2).
+    """
+    if model not in RELATIONS or J <= constants.J_c:
+        return float("nan"), float("nan")
+    half = values.value("stable_fraction", model) * math.sqrt(J - constants.J_c) * constants.q0
+    return constants.k_c - half, constants.k_c + half
+
+
+def _eckhaus_section(
+    doc: _Doc, ds: xr.Dataset, models: list[str], eckhaus: xr.Dataset | None, values: PrintedValues
+) -> None:
     from .. import linear as lin
     from ..models import get_model
 
     doc.h(2, "Stability diagram and Eckhaus boundaries")
+    doc.p(
+        "Bands of Eckhaus-stable ripples at each flux: printed = the Appendix's band as printed, "
+        "k_c ± f ε q0 with the paper's printed fraction f (Sec. IV, eqs. A-15, A-16) and the program's k_c, "
+        "J_c, q0; (A-13) = the Appendix's formula (A-13) re-evaluated with the program's constants; "
+        "rederived = the program's own weakly nonlinear sideband analysis; exact = the band of Bloch-stable "
+        "travelling ripples of the full model."
+    )
     try:
-        from ..weakly_nonlinear import eckhaus_printed, eckhaus_rederived
+        from ..weakly_nonlinear import appendix_constants, eckhaus_printed, eckhaus_rederived
 
-        wnl: dict[str, tuple[Any, Any]] = {m: (eckhaus_printed(m), eckhaus_rederived(m)) for m in models}
+        wnl: dict[str, tuple[Any, Any, Any]] = {
+            m: (appendix_constants(m), eckhaus_printed(m), eckhaus_rederived(m)) for m in models
+        }
     except ImportError:  # pragma: no cover - theory module absent
         wnl = {}
     for m in models:
@@ -665,24 +670,30 @@ def _eckhaus_section(doc: _Doc, ds: xr.Dataset, models: list[str], eckhaus: xr.D
         for J in np.asarray(ds.J, dtype=float):
             band = max(lin.unstable_bands(get_model(m, float(J))), key=lambda b: b.sigma_max)
             row = [fmt(J), fmt(band.k_low), fmt(band.k_high)]
-            for e in wnl.get(m, ()):
-                lo, hi = e.eckhaus_band(float(J))
-                row += [fmt(lo), fmt(hi)]
+            if m in wnl:
+                constants, a13, rederived = wnl[m]
+                row += [fmt(v) for v in _printed_band(values, constants, m, float(J))]
+                for e in (a13, rederived):
+                    lo, hi = e.eckhaus_band(float(J))
+                    row += [fmt(lo), fmt(hi)]
             if eckhaus is not None and m in np.asarray(eckhaus.model):
                 p = eckhaus.sel(model=m, J=J)
                 row += [fmt(p.eckhaus_k_low), fmt(p.eckhaus_k_high)]
             rows.append(row)
         header = ["J", "unstable k_low", "unstable k_high"]
+        doc.h(3, _label(m))
         if m in wnl:
-            header += ["printed (A-13) low", "printed high", "rederived low", "rederived high"]
-            p_, r_ = wnl[m]
+            header += ["printed low", "printed high", "(A-13) low", "(A-13) high", "rederived low", "rederived high"]
+            _, a13, rederived = wnl[m]
+            printed = values.number("stable_fraction", m) if m in RELATIONS else None
+            where = f" ({', '.join((printed.equation, *printed.also))})" if printed is not None else ""
+            a13_text = fmt(a13.stable_fraction) if a13.status == 0 else "— (its formulas give no band here)"
             doc.p(
-                f"{_label(m)}: stable fraction of q0 — Appendix as printed {fmt(p_.stable_fraction)}, "
-                f"rederived {fmt(r_.stable_fraction)}."
+                f"{_label(m)}: stable fraction q_E/q0 — printed {printed.printed if printed else '—'}{where}, "
+                f"(A-13) re-evaluated {a13_text}, rederived {fmt(rederived.stable_fraction)}."
             )
         if eckhaus is not None:
             header += ["exact low", "exact high"]
-        doc.h(3, _label(m))
         doc.table(header, rows)
 
 
@@ -698,14 +709,32 @@ def _failures(doc: _Doc, ds: xr.Dataset) -> None:
     doc.table(["relation", "J", "k", "error"], rows)
 
 
-def _printed_section(doc: ReportDocument, printed: Mapping, source: str = "") -> None:
+def _printed_section(doc: ReportDocument, printed: Mapping, source: str, values: PrintedValues) -> None:
     doc.h(2, "Printed expansions")
-    if not printed:
-        doc.p("No printed expansions are available.")
-        return
-    doc.p(f"The paper's printed expansions, {source}: each as printed and as read.")
+    doc.p(
+        f"The paper's printed expansions (eqs. 37–42, symmetric 48–53), {source}: each as printed and as "
+        "read, in the convention it is printed in. The program's values beside them are in the errata."
+    )
     rows = []
     for m, exps in printed.items():
         for name, e in exps.items():
-            rows.append([_label(m), f"({e.equation})", name, e.tex, e.expression or f"does not parse: {e.error}"])
-    doc.table(["relation", "eq.", "quantity", "printed", "read as"], rows)
+            read = e.expression or f"does not parse: {e.error}"
+            remark = "; ".join(x for x in (e.convention, e.note) if x)
+            rows.append([_label(m), f"({e.equation})", name, e.tex, read, remark])
+    doc.table(["relation", "eq.", "quantity", "printed", "read as", "convention, note"], rows)
+    doc.h(3, "Other printed numbers")
+    doc.p(f"Every other number printed in Sections III, IV and the Appendix, {values.provenance.describe()}.")
+    doc.table(
+        ["where", "relation", "quantity", "printed", "convention", "note"],
+        [
+            [
+                ", ".join((n.equation, *n.also)),
+                "both" if n.relation == "both" else _label(n.relation),
+                n.quantity,
+                n.printed,
+                n.convention,
+                n.note,
+            ]
+            for n in values.numbers
+        ],
+    )

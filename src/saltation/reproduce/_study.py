@@ -270,25 +270,43 @@ def reproduce(
     figures : bool
         Draw Figures 2–6 and the J–k diagram (PNG and PDF).
     paper : path, optional
-        The paper's TeX source, for the table of printed values (default: the
-        printed values shipped with the package, see :mod:`saltation.reproduce`).
+        A TeX source of the paper to read the printed expansions from (default:
+        ``$SALTATION_PAPER`` if set, else the printed values shipped with the
+        package, :func:`saltation.reproduce.printed_values`); a file that holds
+        none is refused (ValueError) before anything runs.
     errata : path, optional
-        An errata file in the format of ``docs/errata.md`` (default: the one shipped with the package).
+        An errata file in the format of the shipped one (default: that one, :func:`saltation.reproduce.errata_text`).
     overwrite : bool
         Replace files of another kind in ``out`` and recompute sweeps of another grid.
+
+    Raises
+    ------
+    saltation._output.OutputInUseError
+        A ValueError, at once, if another run holds ``out`` (its lock file
+        ``.saltation.lock`` names the pid and command line). Temporary files
+        that a killed run left in ``out`` and ``out/figures`` are removed, and
+        damaged points of the sweep stores are computed again.
     """
+    from .._output import output_lock, remove_stale_temporaries
     from ..sweeps import DaskExecutor
 
     if workers is not None:
         from .._validation import check_integer
 
         workers = check_integer("workers", workers)
+    from ._report import _printed_values
+
+    _printed_values(paper)  # a paper (or $SALTATION_PAPER) without printed expansions is refused before any work
     fresh = check_outputs(out, quick=quick, overwrite=overwrite)
     out = Path(out)
     # One connection for both sweeps, made before any file exists.
     executor = DaskExecutor(scheduler) if isinstance(scheduler, str) else None
     try:
-        return _reproduce(out, quick, workers, scheduler, executor, progress, figures, paper, errata, fresh)
+        # One run per folder (a second is refused here, before any work); then what a killed run left.
+        with output_lock(out):
+            for folder in (out, out / "figures"):
+                remove_stale_temporaries(folder, locked=True)
+            return _reproduce(out, quick, workers, scheduler, executor, progress, figures, paper, errata, fresh)
     finally:
         if executor is not None:
             executor.close()
