@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import sys
 from concurrent.futures.process import BrokenProcessPool
@@ -12,6 +13,7 @@ from typing import Any
 import xarray as xr
 
 from .._errors import SaltationError
+from .._output import output_lock, remove_stale_temporaries, remove_stale_zarr_temporaries
 from .._results import NetCDFResult, plain, status_fields
 from .._status import Status
 from ._executors import make_executor
@@ -136,29 +138,47 @@ def run_sweep(
     directory = Path(directory)
     # The executor first: an unreachable scheduler is reported before any store is created.
     ex = executor if executor is not None else make_executor(workers, scheduler)
-    try:
-        store = SweepStore(directory / f"{name}.zarr", grid, overwrite=overwrite)
-    except BaseException:
-        _close(ex, executor is None, abort=False)
-        raise
-    netcdf = directory / f"{name}.nc"
+    with contextlib.ExitStack() as held:
+        try:
+            # One run per store: a second one is refused here, before any point is computed.
+            held.enter_context(
+                output_lock(directory, name=f".{name}.lock", what=f"sweep store {str(directory / name)!r}.zarr")
+            )
+            # What a killed run left: temporary files of the NetCDF file and of zarr's chunk writes.
+            remove_stale_temporaries(directory, name=f"{name}.nc", locked=True)
+            remove_stale_zarr_temporaries(directory / f"{name}.zarr")
+            store = SweepStore(directory / f"{name}.zarr", grid, overwrite=overwrite)
+        except BaseException:
+            _close(ex, executor is None, abort=False)
+            raise
+        if progress:
+            for line in store.notes:
+                print(line, file=sys.stderr)
+        return _run(grid, store, ex, executor is None, directory / f"{name}.nc", progress, retry_failed)
+
+
+def _run(
+    grid: SweepGrid, store: SweepStore, ex: Any, owned: bool, netcdf: Path, progress: bool, retry_failed: bool
+) -> SweepResult:
     todo = store.pending(retry_failed=retry_failed)
     bar = SweepProgress(grid.size, grid.size - len(todo), enabled=progress)
     try:
         for result in ex.run(grid.task_objects, (grid.point(i) for i in todo)):
             bar.update(store.write(result) == FAILED)
     except BrokenProcessPool as exc:
-        _close(ex, executor is None, abort=True)
+        _close(ex, owned, abort=True)
         counts = _finish(store, netcdf, bar, progress, interrupted=True)
         raise SaltationError(
             f"a worker process of the sweep died ({exc}); {counts.done + counts.skipped} finished points are "
             f"stored in {store.path}; re-run the same sweep to resume, or use fewer workers if memory ran out"
         ) from exc
-    except BaseException:
-        _close(ex, executor is None, abort=True)
-        _finish(store, netcdf, bar, progress, interrupted=True)
+    except BaseException as exc:
+        _close(ex, owned, abort=True)
+        # After a failed store write (a full disk) the NetCDF file fails too: report the first failure.
+        with contextlib.suppress(OSError) if isinstance(exc, OSError) else contextlib.nullcontext():
+            _finish(store, netcdf, bar, progress, interrupted=True)
         raise
-    _close(ex, executor is None, abort=False)
+    _close(ex, owned, abort=False)
     counts = _finish(store, netcdf, bar, progress, interrupted=False)
     # The dataset as written (one call, so that its history attribute is the file's).
     from .._output import NETCDF_ENGINE

@@ -11,14 +11,22 @@ Layout of the Zarr group (one chunk per point, so one point is one write):
 file, then rename), so a point is either wholly in the store or pending: a sweep
 killed at any moment loses no finished point, and a re-run computes exactly the
 pending ones.
+
+A store heals when it is opened: a point with a chunk file that cannot be read
+(truncated, overwritten, garbled: every chunk carries a checksum) is reset to
+pending, so that the run computes it again, and :attr:`SweepStore.notes` says
+so in one line; a store whose metadata cannot be read is started afresh.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -76,11 +84,20 @@ class SweepStore:
         self._values: Any
         self._error: Any
         self._status: Any
+        #: One line per repair made on opening (damaged chunks, unreadable metadata).
+        self.notes: list[str] = []
+        #: Points whose stored result could not be read; they are pending again.
+        self.repaired: list[tuple[int, ...]] = []
         if self.path.exists() and not overwrite:
             try:
                 held = zarr.open_group(str(self.path), mode="r").attrs.get("grid_id")
-            except (FileNotFoundError, KeyError, ValueError):
+            except FileNotFoundError:
                 held = None
+            except Exception as exc:  # damaged metadata (JSON, its keys): nothing can be decoded
+                held = None
+                self.notes.append(
+                    f"sweep store {str(self.path)!r} could not be read ({type(exc).__name__}); starting it afresh"
+                )
             # No grid id: the creation of the store itself was interrupted; nothing was computed.
             overwrite = held is None
         if overwrite and self.path.exists():
@@ -93,20 +110,39 @@ class SweepStore:
                     f"store {str(self.path)!r} holds results of another grid (id {held}, this grid {grid.grid_id}): "
                     "choose another output directory, or overwrite"
                 )
-            self._values = self._group["values"]
-            self._error = self._group["error"]
-            self._status = self._group["status"]
-            return
+            try:
+                self._values = self._group["values"]
+                self._error = self._group["error"]
+                self._status = self._group["status"]
+            except Exception as exc:  # an array's metadata is damaged: its chunks cannot be decoded
+                self.notes.append(
+                    f"sweep store {str(self.path)!r} could not be read ({type(exc).__name__}); starting it afresh"
+                )
+                shutil.rmtree(self.path)
+            else:
+                self._heal()
+                return
+        with self._naming_failures():
+            self._create()
+
+    def _create(self) -> None:
+        import zarr
+        from zarr.codecs import ZstdCodec
+
+        grid = self.grid
         self.path.parent.mkdir(parents=True, exist_ok=True)
         group = zarr.open_group(str(self.path), mode="w")
         dims = grid.dims
         ones = (1,) * len(dims)
+        # A checksum in every chunk: a garbled chunk is an error on reading (then healed), not wrong numbers.
+        compressors = ZstdCodec(level=0, checksum=True)
         self._values = group.create_array(
             "values",
             shape=(*grid.shape, len(self.variables)),
             chunks=(*ones, len(self.variables)),
             dtype="f8",
             fill_value=np.nan,
+            compressors=compressors,
             dimension_names=(*dims, "variable"),
         )
         self._error = group.create_array(
@@ -115,11 +151,13 @@ class SweepStore:
             chunks=(*ones, ERROR_LENGTH),
             dtype="u1",
             fill_value=0,
+            compressors=compressors,
             dimension_names=(*dims, "byte"),
         )
         self._status = group.create_array(
-            "status", shape=grid.shape, chunks=ones, dtype="i1", fill_value=PENDING, dimension_names=dims
-        )
+            "status", shape=grid.shape, chunks=ones, dtype="i1", fill_value=PENDING, compressors=compressors,
+            dimension_names=dims,
+        )  # fmt: skip
         # Attributes last: a store without grid_id is an incomplete creation.
         group.attrs.update(
             {
@@ -131,6 +169,59 @@ class SweepStore:
             }
         )
         self._group = group
+
+    @contextmanager
+    def _naming_failures(self) -> Iterator[None]:
+        # zarr's OSError names a chunk's temporary file, or nothing: name the store.
+        try:
+            yield
+        except OSError as exc:
+            if exc.errno is None:
+                raise
+            raise OSError(exc.errno, os.strerror(exc.errno), str(self.path)) from exc
+
+    def _heal(self) -> None:
+        """Reset to pending every point with a chunk that cannot be read; note those that held a result."""
+        try:
+            for array in (self._status, self._values, self._error):
+                array[...]
+            return
+        except Exception:  # a damaged chunk (zstd, checksum, size): find it point by point
+            pass
+        lost = []
+        for index in np.ndindex(*self.grid.shape):
+            held: int | None = PENDING
+            readable = True
+            try:
+                held = int(self._status[index])
+            except Exception:
+                held, readable = None, False
+            for array in (self._values, self._error):
+                try:
+                    array[index]
+                except Exception:
+                    readable = False
+            if readable:
+                continue
+            # Whole chunks are written without reading the old ones; status first, so that the
+            # point is pending from here on whatever its other chunks hold.
+            with self._naming_failures():
+                self._status[index] = PENDING
+                self._values[index] = np.full(len(self.variables), np.nan)
+                self._error[index] = np.zeros(ERROR_LENGTH, dtype=np.uint8)
+            if held != PENDING:
+                lost.append(tuple(int(i) for i in index))
+        self.repaired = lost
+        if lost:
+            where = ", ".join(self._describe(i) for i in lost[:3]) + (", ..." if len(lost) > 3 else "")
+            self.notes.append(
+                f"sweep store {str(self.path)!r}: {len(lost)} stored point{'s' if len(lost) > 1 else ''} could "
+                f"not be read (a damaged chunk file: {where}); computing {'them' if len(lost) > 1 else 'it'} again"
+            )
+
+    def _describe(self, index: tuple[int, ...]) -> str:
+        point = self.grid.point(index)
+        return f"{point['model']} J={point['J']:g} k={point['k']:.6g}"
 
     # -------------------------------------------------------------- progress
     def status(self) -> np.ndarray:
@@ -153,11 +244,12 @@ class SweepStore:
         )
         error = result["error"].encode("utf-8")[:ERROR_LENGTH]
         status = FAILED if result["error"] else DONE
-        self._values[index] = row
         buf = np.zeros(ERROR_LENGTH, dtype=np.uint8)
         buf[: len(error)] = np.frombuffer(error, dtype=np.uint8)
-        self._error[index] = buf
-        self._status[index] = status
+        with self._naming_failures():
+            self._values[index] = row
+            self._error[index] = buf
+            self._status[index] = status
         return status
 
     # --------------------------------------------------------------- dataset
