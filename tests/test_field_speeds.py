@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pint
 import pytest
 import xarray as xr
 from hypothesis import given, settings
@@ -33,29 +34,57 @@ positive = st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False)
 velocity = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False)
 
 
+UREG = pint.UnitRegistry()
+#: A few multiplications and divisions each side, and pint's conversion factors: < 10 ulp; 1e-13 is 450 ulp.
+CONVERSION_RTOL = 1e-13
+
+
+def _cgs(p: PhysicalParameters) -> PhysicalParameters:
+    """The same sand with lengths in cm and times in min, for ``p`` in m and s (converted by pint)."""
+    return PhysicalParameters(
+        L0=UREG.Quantity(p.L0, "m").to("cm").magnitude,
+        b=p.b,
+        D=UREG.Quantity(p.D, "m**2/s").to("cm**2/min").magnitude,
+        A=UREG.Quantity(p.A, "m**2").to("cm**2").magnitude,
+        N=UREG.Quantity(p.N, "1/(m*s)").to("1/(cm*min)").magnitude,
+    )
+
+
 @settings(max_examples=40, deadline=None)
 @given(L0=positive, b=positive, D=positive, v=velocity, t=positive)
-def test_conversions_are_dimensionally_consistent(L0, b, D, v, t):
-    p = PhysicalParameters(L0=L0, b=b, D=D, A=1.0, N=1.0)
-    # v [D/L0] x D/L0 and back
-    assert p.velocity(v) == pytest.approx(v * D / L0, rel=1e-14, abs=1e-300)
-    assert p.dimensionless_velocity(p.velocity(v)) == pytest.approx(v, rel=1e-13, abs=1e-300)
-    # distance = speed x time in both unit systems: (v D/L0)(t L0^2/D) = (v t) L0
-    assert p.velocity(v) * p.time(t) == pytest.approx(p.length(v * t), rel=1e-12, abs=1e-300)
-    assert p.height(1.0) * b == pytest.approx(L0, rel=1e-14)
-    assert p.wavelength(2 * math.pi) == pytest.approx(L0, rel=1e-14)
-    assert p.growth_time(1.0 / t) == pytest.approx(p.time(t), rel=1e-12)
-    # a change of units (lengths x 1/100, as cm -> m) scales speeds by 1/100 and leaves times alone
-    q = PhysicalParameters(L0=L0 / 100, b=b, D=D / 1e4, A=1.0, N=1.0)
-    assert q.velocity(v) == pytest.approx(p.velocity(v) / 100, rel=1e-12, abs=1e-300)
-    assert q.time(t) == pytest.approx(p.time(t), rel=1e-12)
+def test_conversions_carry_the_dimensions_of_their_quantities(L0, b, D, v, t):
+    """Each conversion transforms as its dimension says: the same sand in (m, s) and in (cm, min), the
+    results converted by pint, agree; J is dimensionless; and distance = speed x time."""
+    si = PhysicalParameters(L0=L0, b=b, D=D, A=1.0, N=1.0)
+    cgs = _cgs(si)
+    assert cgs.J == pytest.approx(si.J, rel=CONVERSION_RTOL)
+    for method, x, unit_si, unit_cgs in (
+        ("velocity", v, "m/s", "cm/min"),
+        ("time", t, "s", "min"),
+        ("growth_time", 1.0 / t, "s", "min"),
+        ("length", v * t, "m", "cm"),
+        ("height", t, "m", "cm"),
+        ("wavelength", t, "m", "cm"),
+    ):
+        expected = UREG.Quantity(getattr(si, method)(x), unit_si).to(unit_cgs).magnitude
+        assert getattr(cgs, method)(x) == pytest.approx(expected, rel=CONVERSION_RTOL, abs=1e-300), method
+    # inverses and the relations between the units
+    assert si.dimensionless_velocity(si.velocity(v)) == pytest.approx(v, rel=CONVERSION_RTOL, abs=1e-300)
+    assert si.velocity(v) * si.time(t) == pytest.approx(si.length(v * t), rel=CONVERSION_RTOL, abs=1e-300)
+    assert si.height(1.0) * b == pytest.approx(L0, rel=CONVERSION_RTOL)
+    assert si.wavelength(2 * math.pi) == pytest.approx(L0, rel=CONVERSION_RTOL)
+    assert si.growth_time(1.0 / t) == pytest.approx(si.time(t), rel=CONVERSION_RTOL)
 
 
-@given(v=velocity)
-def test_speed_keeps_the_sign_of_v(v):
+@given(v=velocity, t=positive)
+def test_speed_keeps_the_sign_of_v_and_covers_its_distance(v, t):
     c = speed_cm_per_min(v)
     assert np.sign(c) == np.sign(v)
-    assert c == pytest.approx(v * FINE_SAND.D / FINE_SAND.L0, rel=1e-14, abs=1e-300)
+    # cm/min x min = cm: the distance v t (units L0) in cm
+    assert c * time_min(t) == pytest.approx(length_cm(v * t), rel=CONVERSION_RTOL, abs=1e-300)
+    # pint: v in units of D/L0 with the preset's D [cm^2/min] and L0 [cm]
+    unit = UREG.Quantity(FINE_SAND.D, "cm**2/min") / UREG.Quantity(FINE_SAND.L0, "cm")
+    assert c == pytest.approx((v * unit).to("cm/min").magnitude, rel=CONVERSION_RTOL, abs=1e-300)
 
 
 def test_field_conversions_against_the_preset_units():
@@ -119,7 +148,7 @@ def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
     fc = small_comparison
     assert fc.status == FieldStatus.COMPLETE, fc.message
     assert {s.law.partition(":")[0] for s in fc.speeds} == set(LAWS)
-    vu = fc.sand.velocity_unit
+    unit = UREG.Quantity(fc.sand.D, "cm**2/min") / UREG.Quantity(fc.sand.L0, "cm")  # v is in units of D/L0
     for name in LAWS:  # every law has ripples at some flux of the table
         assert any(math.isfinite(s.v) for s in fc.speeds if s.law.partition(":")[0] == name), name
     for s in fc.speeds:
@@ -128,8 +157,8 @@ def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
             continue
         assert s.error_estimate < 1e-2  # reported in the table; the adaptive solve asks for 1e-6
         assert np.sign(s.speed) == np.sign(s.v)
-        assert s.speed == pytest.approx(s.v * vu, rel=1e-12)
-        assert s.speed_linear == pytest.approx(s.v_linear * vu, rel=1e-12)
+        assert s.speed == pytest.approx((s.v * unit).to("cm/min").magnitude, rel=CONVERSION_RTOL)
+        assert s.speed_linear == pytest.approx((s.v_linear * unit).to("cm/min").magnitude, rel=CONVERSION_RTOL)
         assert s.direction == ("downwind" if s.v > 0 else "upwind")
     d = fc.to_dict()
     assert {"sand", "observations", "speeds", "sweeps", "status", "success", "message"} <= set(d)
@@ -222,5 +251,6 @@ def test_cli_drift_physical_json(capsys):
     phys = data["physical"]
     assert phys["units"] == "cm/min"
     for p, q in zip(data["points"], phys["points"], strict=True):
-        assert q["speed"] == pytest.approx(p["phase_velocity"] * FINE_SAND.velocity_unit, rel=1e-12)
+        unit = UREG.Quantity(FINE_SAND.D, "cm**2/min") / UREG.Quantity(FINE_SAND.L0, "cm")
+        assert q["speed"] == pytest.approx((p["phase_velocity"] * unit).to("cm/min").magnitude, rel=CONVERSION_RTOL)
         assert np.sign(q["speed"]) == np.sign(p["phase_velocity"])

@@ -31,6 +31,7 @@ from saltation.travelling import ComovingProblem, bloch_stability, pack_unknowns
 
 GENERAL = sorted(name for name, cls in LAWS.items() if issubclass(cls, SaltationLaw))
 ALL = sorted(LAWS)
+EPS = float(np.finfo(float).eps)
 
 
 def strong(name: str, J: float = 4.8):
@@ -94,9 +95,9 @@ def test_zero_strength_is_nishimori_ouchi_to_round_off(name):
     c = random_bed(24, 0.1, 3)
     scale = float(np.abs(ref.rhs(c, length)).max())
     assert np.abs(law.rhs(c, length) - ref.rhs(c, length)).max() <= 1e-13 * scale
-    assert (
-        np.abs(law.linear_symbol(np.linspace(0.1, 20, 50)) - ref.linear_symbol(np.linspace(0.1, 20, 50))).max() < 1e-12
-    )
+    ks = np.linspace(0.1, 20, 50)
+    # 100 ulp of the symbol's terms, k^2 (up to 400) and J k
+    assert np.all(np.abs(law.linear_symbol(ks) - ref.linear_symbol(ks)) <= 100 * EPS * (ks**2 + law.J * ks))
     r, rn = travelling_ripple(law, 4.4934, n_modes=24), travelling_ripple(ref, 4.4934, n_modes=24)
     assert abs(r.a1 - rn.a1) <= 1e-12 and abs(r.phase_velocity - rn.phase_velocity) <= 1e-12
 
@@ -372,4 +373,4 @@ def test_planform_y_independent_bed_reproduces_the_1d_run(name):
     scale = np.abs(r1.final_coefficients).max()
     assert r2.steps == r1.steps
     assert np.abs(c2[0] - r1.final_coefficients).max() <= 1e-12 * scale
-    assert np.abs(c2[1:]).max() <= 1e-14 * scale
+    assert np.abs(c2[1:]).max() <= 100 * EPS * scale  # identical rows: y-modes vanish to round-off (0.0 measured)

@@ -27,6 +27,7 @@ from saltation.planform import (
 from saltation.simulation import SpectralOptions, simulate
 
 K_C = 4.4934
+EPS = float(np.finfo(float).eps)
 
 
 @pytest.mark.parametrize("name", sorted(MODELS))  # every registered law
@@ -49,7 +50,7 @@ def test_y_independent_bed_reproduces_1d_run(name):
     # Same integrator, same controller, the model's own row remainders: identical (0.0 measured)
     # up to round-off.
     assert np.abs(c2[0] - r1.final_coefficients).max() <= 1e-13 * scale
-    assert np.abs(c2[1:]).max() <= 1e-15 * scale
+    assert np.abs(c2[1:]).max() <= 100 * EPS * scale  # identical rows: y-modes vanish to round-off
 
 
 @pytest.mark.parametrize("name", sorted(MODELS))

@@ -11,6 +11,7 @@ from saltation.simulation import METHODS, PaperOptions, SimulationStatus, Spectr
 
 K_C = critical_point("no").k_c
 J_C = critical_point("no").J_c
+EPS = float(np.finfo(float).eps)
 
 
 def _linear_rates(result):
@@ -34,7 +35,7 @@ def test_small_amplitude_growth_and_drift_match_linear_theory(name, J, k):
     t_end = min(2.0, 1.0 / abs(sigma))
     result = simulate(model, k, n_modes=8, amplitude=1e-6, t_end=t_end, flat_tol=0.0)
     growth, drift = _linear_rates(result)
-    assert result.t_end == pytest.approx(t_end, rel=1e-14)
+    assert result.t_end == pytest.approx(t_end, rel=100 * EPS)  # the last step lands on t_end: ~1 ulp
     assert growth == pytest.approx(sigma, rel=1e-6)
     assert drift == pytest.approx(omega / k, rel=1e-6)
 
@@ -110,7 +111,8 @@ def test_symmetric_relation_ignores_a_constant_height():
     lifted[0] += 0.37
     b = simulate(model, K_C, n_modes=16, init=lifted, t_end=5.0)
     assert np.max(np.abs(b.final_coefficients[1:] - a.final_coefficients[1:])) < 1e-12
-    assert b.final_coefficients[0] == pytest.approx(0.37, abs=1e-15)
+    # exact by construction: the m = 0 mode has E = exp(0) = 1 and a remainder of exactly 0
+    assert b.final_coefficients[0] == 0.37
     assert b.diagnostics["phase_velocity"] == pytest.approx(a.diagnostics["phase_velocity"], rel=1e-12)
 
 

@@ -41,6 +41,7 @@ from saltation.sweeps._tasks import linear_task
 HERE = Path(__file__).resolve().parent
 FRACTIONS = (0.2, 0.5, 0.8)
 GRID = SweepGrid(models=("no", "symmetric"), J=(4.62, 4.75), band_fractions=FRACTIONS)
+EPS = float(np.finfo(float).eps)
 
 
 def identical(a: xr.Dataset, b: xr.Dataset) -> None:
@@ -102,9 +103,11 @@ def test_linear_sweep_matches_linear_theory(tmp_path):
             band = max(unstable_bands(model), key=lambda b: b.sigma_max)
             k = band.k_low + np.array(FRACTIONS) * (band.k_high - band.k_low)
             pt = ds.sel(model=name, J=J)
-            np.testing.assert_array_equal(pt.wavenumber, k)
-            np.testing.assert_allclose(pt.linear_sigma, linear.growth_rate(model, k), rtol=0, atol=1e-15)
-            np.testing.assert_allclose(pt.linear_phase_velocity, linear.phase_velocity(model, k), rtol=1e-15)
+            np.testing.assert_array_equal(pt.wavenumber, k)  # the same arithmetic on the same band: exact
+            # the same functions on other arrays (SIMD paths may differ): 100 ulp of the terms k^2 and J k
+            tol = 100 * EPS * (k**2 + J * k)
+            assert np.all(np.abs(pt.linear_sigma.values - linear.growth_rate(model, k)) <= tol)
+            assert np.all(np.abs(pt.linear_phase_velocity.values - linear.phase_velocity(model, k)) <= tol / k)
             np.testing.assert_allclose(pt.linear_group_velocity, linear.group_velocity(model, k), rtol=1e-12)
             # inside the band every point grows; the band middle fastest of the three
             assert (pt.linear_sigma > 0).all() and int(np.argmax(pt.linear_sigma.values)) == 1
@@ -118,8 +121,10 @@ def test_swept_option_becomes_a_dimension(tmp_path):
     ds = run_sweep(grid, tmp_path, workers=1, progress=False).dataset
     assert ds.linear_sigma.dims == ("model", "J", "band_fraction", "ky")
     base = ds.linear_sigma.sel(ky=0.0)
+    k = float(ds.wavenumber.max())
+    tol = 100 * EPS * (k**2 + 4.7 * k + 0.5**2)  # 100 ulp of sigma's terms
     for ky in (0.25, 0.5):
-        np.testing.assert_allclose(ds.linear_sigma.sel(ky=ky), base - ky**2, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(ds.linear_sigma.sel(ky=ky), base - ky**2, rtol=0, atol=tol)
 
 
 def test_netcdf_file_is_the_dataset(tmp_path):
