@@ -49,6 +49,9 @@ def reproduce(
     OUT/figures/*.png|pdf and OUT/report.md|html. A --scheduler that does not
     answer within 5 s is a connection error (exit status 1) before anything is
     written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
+    A second run into an OUT that another run is using is refused at once (exit
+    status 2, naming the other run's pid); a re-run computes again the points
+    whose stored chunks cannot be read and removes a killed run's temporary files.
     """
     from ..reproduce import check_outputs, read_paper
     from ..reproduce import reproduce as run
