@@ -52,21 +52,41 @@ def _sand_flux(law, k: float, amplitude: float, n: int = 256) -> float:
     return flux
 
 
+def _flux_curvature(law, k: float, a: float, n: int = 256) -> tuple[float, float, float, float]:
+    """dQ/d(a^2) at a = 0, the difference quotients d(a) and d(a/2), and a bound on its round-off.
+
+    Q is even in a (a -> -a shifts the bed by half a period, n/2 grid points), so
+    d(a) = (Q(a) - Q(0)) / a^2 = q2 + q4 a^2 + O(a^4), and Richardson's (4 d(a/2) - d(a)) / 3
+    removes q4. Each Q is J times a mean of n landing distances of order one: its round-off is
+    below n eps |Q| (summation, the worst case), amplified by 2/a^2 in d(a), by 8/a^2 in d(a/2)
+    and so by (4 * 8 + 2) / 3 / a^2 in the extrapolation.
+    """
+    q0 = _sand_flux(law, k, 0.0, n)
+    d_full = (_sand_flux(law, k, a, n) - q0) / a**2
+    d_half = (_sand_flux(law, k, a / 2, n) - q0) / (a / 2) ** 2
+    roundoff = n * float(np.finfo(float).eps) * abs(q0)
+    return (4 * d_half - d_full) / 3, d_full, d_half, 34 / 3 * roundoff / a**2
+
+
 def test_mean_mode_enters_where_ripples_change_the_sand_flux_and_the_hop_feels_the_mean(feedback):
     """The mechanism: a slowly modulated ripple train drives the mean height through the amplitude
     dependence of its sand flux Q(a^2) (F ~ kappa dQ/da^2), and the mean height feeds back through the
     growth rate's dependence on it (G ~ dL/dh0). The mean mode enters at leading order iff both act."""
+    threshold = 1e-6  # |dQ/da^2| and |dL/dh0| of the registered laws are 0 (by construction) or >= 1
     entering = []
     for name in ALL:
         law, cp, fb = feedback[name]
-        a = 1e-3
-        dq = (_sand_flux(law, cp.k_c, a) - _sand_flux(law, cp.k_c, 0.0)) / a**2
-        dq_half = (_sand_flux(law, cp.k_c, a / 2) - _sand_flux(law, cp.k_c, 0.0)) / (a / 2) ** 2
-        assert dq == pytest.approx(dq_half, rel=1e-3, abs=1e-9)  # a genuine a^2 law
+        # a = 0.02: the round-off bound (<= 4e-8 for |Q| <= 25) stays 25x below the threshold,
+        # and the a^2 term of d(a) is 3e-3 of dQ/da^2 (symmetric; 1e-3 shadowing)
+        dq, d_full, d_half, noise = _flux_curvature(law, cp.k_c, 0.02)
+        assert noise < threshold / 25, (name, noise)
+        # a genuine a^2 law: Q - Q0 ~ a^p gives d(a) / d(a/2) = 2^(p-2); rel 1e-2 pins p to 2 +- 0.015
+        assert d_full == pytest.approx(d_half, rel=1e-2, abs=noise)
         problem = ComovingProblem(law, cp.k_c, 8)
         dh0 = 1e-4
+        # central difference: truncation O(dh0^2), round-off ~ eps |L| / dh0 < 1e-10, both << threshold
         dL = (problem.linear_symbol(dh0, law.J) - problem.linear_symbol(-dh0, law.J)) / (2 * dh0)
-        both = abs(dq) > 1e-6 and abs(dL) > 1e-6
+        both = abs(dq) > threshold and abs(dL) > threshold
         assert fb.enters == both, (name, dq, dL, fb)
         if fb.enters:
             entering.append(name)
@@ -79,10 +99,11 @@ def test_rederived_eckhaus_status_follows_the_mean_branch(feedback):
         law, _cp, fb = feedback[name]
         er = eckhaus_rederived(law)
         if fb.enters and fb.mean_branch_growth > 0:
-            assert er.status == 2 and er.stable_fraction == 0.0
+            assert er.status == 2 and er.stable_fraction == 0.0  # set, not computed: exact
             assert "mean height" in er.message and np.isfinite(er.stable_fraction_without_mean)
         else:
             assert er.status == 0 and 0 < er.stable_fraction < 1
+            # without the mean mode the fraction is the same number, not a recomputation: exact
             assert er.stable_fraction == er.stable_fraction_without_mean or fb.enters
 
 
@@ -242,4 +263,5 @@ def test_transverse_stability_runs_for_every_law_with_the_exact_phase_diffusion(
     ripple = travelling_ripple(law.with_flux(1.04 * cp.J_c), cp.k_c, n_modes=16)
     t = transverse_stability(ripple, n_ell=4, n_mu=8)
     assert t.d_perp == pytest.approx(1.0, abs=1e-8)
-    np.testing.assert_array_equal(t.growth[:, 0], t.bloch_1d.growth)  # the l = 0 column is the 1D analysis
+    # the l = 0 column is the 1D analysis itself (copied, so exact)
+    np.testing.assert_array_equal(t.growth[:, 0], t.bloch_1d.growth)
