@@ -337,3 +337,15 @@ def test_store_write_past_a_file_size_limit_keeps_the_point_pending(tmp_path):
     assert reopened.notes == [] and reopened.pending() == [(0, 0, 0), (0, 0, 1)]
     assert (reopened.status() == PENDING).all()
     assert _leftovers(tmp_path) == []
+
+
+def test_longest_file_name_is_written(tmp_path):
+    # The temporary name adds host, pid and a random part: it must still fit NAME_MAX.
+    from saltation._output import NAME_MAX, check_output_path, write_text_atomic
+
+    name = "é" * ((NAME_MAX - 3) // 2) + ".md"  # 255 bytes in UTF-8
+    assert len(name.encode()) == NAME_MAX
+    target = check_output_path(tmp_path / name, suffixes=(".md",))
+    write_text_atomic("first\n", target)
+    write_text_atomic("second\n", target)
+    assert target.read_text() == "second\n" and _leftovers(tmp_path) == []

@@ -287,7 +287,7 @@ def progress_enabled(quiet: bool = False, stream: Any = None) -> bool:
         return False
 
 
-#: Longest part of a target's name kept in its temporary file's name, so that the
+#: Longest part (bytes) of a target's name kept in its temporary file's name, so that the
 #: temporary name (prefix, host, pid, random part, suffixes) stays within NAME_MAX.
 _TEMPORARY_NAME_MAX = 160
 #: Names of the temporary files of :func:`atomic_path`: ``.<name>.<host>-<pid>-<random>.tmp``,
@@ -306,7 +306,9 @@ def _host_tag() -> str:
 
 
 def _temporary_stem(name: str) -> str:
-    return name[:_TEMPORARY_NAME_MAX]
+    # Cut in bytes (what NAME_MAX counts), not inside a character.
+    raw = name.encode("utf-8", "surrogateescape")[:_TEMPORARY_NAME_MAX]
+    return raw.decode("utf-8", "ignore")
 
 
 def _alive(pid: int) -> bool:
