@@ -56,8 +56,8 @@ def test_plot_is_written(capsys, tmp_path, suffix):
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (["linear", "--J", "-1"], "J must be finite and > 0, got -1.0"),
-        (["linear", "--J", "inf"], "J must be finite and > 0, got inf"),
+        (["linear", "--J", "-1"], "'--J': must lie in (0, 10000]"),
+        (["linear", "--J", "inf"], "'--J': must be finite, in (0, 10000], got inf"),
         (["linear", "--model", "dune"], "'dune' is not one of"),
         (["linear", "--plot", "x.gif"], "--plot must end in one of .png, .pdf, .svg"),
     ],
@@ -75,4 +75,4 @@ def test_console_script_exit_status():
         [sys.executable, "-m", "saltation.cli", "linear", "--J", "0"], capture_output=True, text=True, check=False
     )
     assert proc.returncode == 2
-    assert proc.stderr.strip().startswith("saltation: error: J must be finite and > 0")
+    assert proc.stderr.strip().startswith("saltation: error: Invalid value for '--J': must lie in (0, 10000]")

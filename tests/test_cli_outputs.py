@@ -94,19 +94,19 @@ CATALOGUE: list[tuple[list[str], str]] = [
     ([*S, "--animate", "{d}/x.avi"], "--animate must end in one of .gif, .mp4"),
     ([*S, "--animate", "{d}/afile/x.gif"], "--animate"),
     # simulate: options
-    (["simulate", "--J", "-1"], "J must be finite and > 0"),
-    (["simulate", "--J", "nan"], "J must be finite and > 0"),
+    (["simulate", "--J", "-1"], "'--J': must lie in (0, 10000]"),
+    (["simulate", "--J", "nan"], "'--J': must be finite"),
     (["simulate", "--J", "abc"], "'abc' is not a valid float"),
-    (["simulate", "--J", "4.7", "--k", "0"], "k must be finite and > 0"),
-    (["simulate", "--J", "4.7", "--k", "-inf"], "k must be finite and > 0"),
-    (["simulate", "--J", "4.7", "--wavelengths", "0"], "wavelengths must be an integer >= 1"),
+    (["simulate", "--J", "4.7", "--k", "0"], "'--k': must lie in (0, 1e+06]"),
+    (["simulate", "--J", "4.7", "--k", "-inf"], "'--k': must be finite"),
+    (["simulate", "--J", "4.7", "--wavelengths", "0"], "'--wavelengths': must be an integer in [1, inf]"),
     (["simulate", "--J", "4.7", "--modes", "2"], "'--modes': 2 is not in the range"),
     (["simulate", "--J", "4.7", "--method", "euler"], "'euler' is not one of"),
     (["simulate", "--J", "4.7", "--init", "square"], "'square' is not one of"),
-    (["simulate", "--J", "4.7", "--amplitude", "0"], "amplitude must be finite and > 0"),
+    (["simulate", "--J", "4.7", "--amplitude", "0"], "'--amplitude': must lie in (0, 10]"),
     (["simulate", "--J", "4.7", "--seed", "-1"], "seed must be an integer >= 0"),
-    (["simulate", "--J", "4.7", "--t-end", "0"], "t_end must be finite and > 0"),
-    (["simulate", "--J", "4.7", "--steady-tol", "-1"], "steady_tol"),
+    (["simulate", "--J", "4.7", "--t-end", "0"], "'--t-end': must lie in (0, 1e+09]"),
+    (["simulate", "--J", "4.7", "--steady-tol", "-1"], "'--steady-tol': must lie in (0, 1)"),
     (["simulate", "--J", "4.7", "--snapshots", "1"], "--snapshots"),
     (["simulate", "--J", "4.7", "--model", "dune"], "'dune' is not one of"),
     (["simulate", "--J", "4.7", "--no-such-option"], "No such option"),
@@ -116,8 +116,8 @@ CATALOGUE: list[tuple[list[str], str]] = [
     ([*B, "--out", "{d}/sim.nc"], "is a 'simulate' file, not a 'branch' file"),
     ([*B, "--plot", "/dev/null"], "--plot must end in one of"),
     ([*B, "--plot", "{d}/afile/x.png"], "--plot"),
-    (["branch", "--J", "-2"], "J must be"),
-    (["branch", "--J", "4.8", "--n-points", "1"], "n_points must be an integer >= 2"),
+    (["branch", "--J", "-2"], "'--J': must lie in"),
+    (["branch", "--J", "4.8", "--n-points", "1"], "'--n-points': must be an integer in [2, 100000]"),
     # reproduce
     ([*R, "--out", "{d}/afile"], "exists and is not a folder"),
     ([*R, "--out", "{d}/missing/deeper"], "does not exist; create it first"),
@@ -130,7 +130,7 @@ CATALOGUE: list[tuple[list[str], str]] = [
     # linear
     (["linear", "--plot", "{d}/x.gif"], "--plot must end in one of .png, .pdf, .svg"),
     (["linear", "--plot", "{d}/text.png"], "exists and is not a .png file"),
-    (["linear", "--J", "0"], "J must be finite and > 0"),
+    (["linear", "--J", "0"], "'--J': must lie in (0, 10000]"),
 ]
 
 

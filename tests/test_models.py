@@ -157,8 +157,14 @@ def test_flat_bed_rescaling_rejects_bad_height(h0):
 @given(J=st.one_of(st.floats(max_value=0.0), st.just(float("inf")), st.just(float("nan"))))
 @pytest.mark.parametrize("cls", [NishimoriOuchi, Symmetric])
 def test_bad_flux_is_rejected(cls, J):
-    with pytest.raises(ValueError, match="J must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"J must (be finite, in|lie in) \(0, 10000\]"):
         cls(J)
+
+
+@pytest.mark.parametrize("J", [1e4 * (1 + 1e-15), 1e5, 1e308])
+def test_flux_beyond_its_domain_is_rejected(J):
+    with pytest.raises(ValueError, match=r"J must lie in \(0, 10000\]"):
+        NishimoriOuchi(J)
 
 
 def test_flux_must_be_a_number():

@@ -45,7 +45,7 @@ def test_eckhaus_check_says_why_outside(capsys):
 def test_simulate_2d_bad_input_is_one_line(tmp_path, capsys):
     assert main(["simulate", "--J", "4.8", "--size", "8", "-1", "--t-end", "1"]) == 2
     err = capsys.readouterr().err
-    assert "size[1]" in err and err.count("\n") == 1
+    assert "'--size': must lie in" in err and err.count("\n") == 1
     assert main(["simulate", "--J", "4.8", "--size", "8", "6", "--out", str(tmp_path / "x.txt")]) == 2
     assert "--out" in capsys.readouterr().err
     # a file of another kind is kept unless --overwrite

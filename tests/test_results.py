@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import pytest
 
@@ -11,6 +12,7 @@ from saltation import Status
 from saltation._status import Outcome, StabilityStatus
 from saltation.cli import main
 from saltation.lattice import lattice_critical_point, run_lattice
+from saltation.limits import TOL_MIN
 from saltation.linear import critical_point, linear_stability, unstable_bands
 from saltation.models import check_law, get_law, get_model
 from saltation.planform import simulate_planform, transverse_stability
@@ -97,7 +99,16 @@ BUILDERS = {
     "MeanModeFeedback": lambda _t: mean_mode_feedback(get_model("no", 4.6033), 4.4934),
     "MeanModeSidebands": lambda _t: mean_mode_sidebands(get_model("no", 4.7), 4.4934, 16),
     "WeaklyNonlinearSeries": lambda _t: series("no"),
+    # results that are no success: status, success and message must agree there too
+    "TravellingRipple/UNRESOLVED": lambda _t: travelling_ripple(get_model("no", 4.8), 4.5, tol=TOL_MIN, max_modes=64),
+    "WeaklyNonlinearPrediction/OUTSIDE_EXPANSION": lambda _t: ripple_prediction(get_model("no", 100.0), 4.49),
+    "SimulationResult/FLAT": lambda _t: simulate(get_model("no", 4.0), 4.5, n_modes=8),
 }
+
+#: Words that say a computation did not deliver: never in the message of a successful result.
+FAILURE_WORDS = re.compile(
+    r"(?-i:\bNOT\b)|not resolved|unresolved|(?<!\b0 )failed|did not converge|diverged|outside the range", re.IGNORECASE
+)
 
 
 def _same(a, b) -> bool:
@@ -127,7 +138,8 @@ def test_every_status_enum_derives_from_the_base_and_has_messages(status_enum):
 
 
 def test_member_values_and_names_are_kept():
-    assert [(s.name, int(s)) for s in NewtonStatus] == [("CONVERGED", 0), ("MAX_ITERATIONS", 1), ("DIVERGED", 2)]
+    names = [(s.name, int(s)) for s in NewtonStatus]
+    assert names[:3] == [("CONVERGED", 0), ("MAX_ITERATIONS", 1), ("DIVERGED", 2)]  # new members only append
     assert SimulationStatus.UNRESOLVED == 5 and SimulationStatus(2) is SimulationStatus.T_END
     assert BranchStatus.INTERRUPTED == 5 and DriftStatus.BRANCH_ENDED == 2
 
@@ -150,6 +162,29 @@ def test_result_status_message_dict_and_dataset(results, name):
         assert attrs.get("long_name"), f"{name}: {var} has no long_name"
         if ds[var].dtype.kind not in "USO":  # CF gives text variables no units
             assert "units" in attrs, f"{name}: {var} has no units"
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_status_success_and_message_agree(results, name):
+    """Every result class: success is the status's, in to_dict too, and a success never says it failed."""
+    result = results[name]
+    d = result.to_dict()
+    assert d["success"] is result.status.success, name
+    if hasattr(result, "success"):
+        assert bool(result.success) is result.status.success, name
+    if result.status.success:
+        assert not FAILURE_WORDS.search(d["message"]), f"{name}: {result.status.name} but {d['message']!r}"
+    else:
+        assert d["message"] != result.status.__class__(0).message, name  # a failure says what went wrong
+
+
+def test_the_failing_builders_fail(results):
+    """The builders of failing results do fail (the invariant test could not pass vacuously)."""
+    assert results["TravellingRipple/UNRESOLVED"].status == NewtonStatus.UNRESOLVED
+    assert results["TravellingRipple/UNRESOLVED"].converged  # Newton did converge
+    assert "NOT resolved" in results["TravellingRipple/UNRESOLVED"].message
+    assert results["WeaklyNonlinearPrediction/OUTSIDE_EXPANSION"].status.name == "OUTSIDE_EXPANSION"
+    assert results["SimulationResult/FLAT"].status == SimulationStatus.FLAT
 
 
 def test_an_empty_message_defaults_to_the_status_message(results):

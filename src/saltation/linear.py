@@ -18,7 +18,7 @@ from scipy.differentiate import derivative
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus
 from ._validation import check_integer, check_positive, check_positive_array
-from .models import SaltationModel, get_model
+from .models import SaltationModel, get_model, model_at
 
 __all__ = [
     "CriticalPoint",
@@ -55,40 +55,64 @@ def _model(model: str | type[SaltationModel] | SaltationModel) -> SaltationModel
     return model if isinstance(model, SaltationModel) else get_model(model, J=1.0)
 
 
-def growth_rate(model: SaltationModel, k: np.ndarray | float, ky: np.ndarray | float = 0.0) -> np.ndarray:
+def _at_flux(model: str | type[SaltationModel] | SaltationModel, J: float | None) -> SaltationModel:
+    # A model instance (at J if given), or a law's name or class at the flux J (required then).
+    return model_at(model, J)
+
+
+def growth_rate(
+    model: str | type[SaltationModel] | SaltationModel,
+    k: np.ndarray | float,
+    ky: np.ndarray | float = 0.0,
+    *,
+    J: float | None = None,
+) -> np.ndarray:
     """Linear growth rate :math:`\\sigma(k, k_y)` [KBH eqs. 13, 20].
 
     Parameters
     ----------
-    model : SaltationModel
-        The model (its flux J is used).
+    model : SaltationModel, law name or class
+        The model (its flux J is used), or a law of :data:`saltation.LAWS` by name at ``J``.
     k : float or array
         Wave number along the wind, in units of 1/L0, > 0.
     ky : float or array
         Transverse wave number (2D bed), in units of 1/L0.
+    J : float, optional
+        Flux: required with a law's name or class, replaces an instance's J.
+        The other functions of the linear theory take ``model`` and ``J`` alike.
     """
+    model = _at_flux(model, J)
     k = check_positive_array("k", k)
     return _shaped(np.real(model.linear_symbol(k, ky)))
 
 
-def frequency(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+def frequency(
+    model: str | type[SaltationModel] | SaltationModel, k: np.ndarray | float, *, J: float | None = None
+) -> np.ndarray:
     """Linear frequency :math:`\\omega_k` [KBH eq. 14 and the symmetric form after it]."""
+    model = _at_flux(model, J)
     k = check_positive_array("k", k)
     return _shaped(-np.imag(model.linear_symbol(k)))
 
 
-def phase_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+def phase_velocity(
+    model: str | type[SaltationModel] | SaltationModel, k: np.ndarray | float, *, J: float | None = None
+) -> np.ndarray:
     """Phase velocity :math:`\\omega_k/k` in units of D/L0; negative means upwind [KBH Sec. III]."""
+    model = _at_flux(model, J)
     k = check_positive_array("k", k)
     return _shaped(frequency(model, k) / k)
 
 
-def group_velocity(model: SaltationModel, k: np.ndarray | float) -> np.ndarray:
+def group_velocity(
+    model: str | type[SaltationModel] | SaltationModel, k: np.ndarray | float, *, J: float | None = None
+) -> np.ndarray:
     """Group velocity :math:`d\\omega_k/dk` in units of D/L0 [KBH Sec. III].
 
     The derivative is taken numerically (adaptive finite differences), so it
     holds for any model's symbol.
     """
+    model = _at_flux(model, J)
     k = check_positive_array("k", k)
     res = derivative(lambda kk: -np.imag(model.linear_symbol(kk)), k)
     return _shaped(np.asarray(res.df))
@@ -253,7 +277,11 @@ class UnstableBand(NetCDFResult):
 
 
 def unstable_bands(
-    model: SaltationModel, *, k_max: float | None = None, scan_points: int = SCAN_POINTS
+    model: str | type[SaltationModel] | SaltationModel,
+    *,
+    J: float | None = None,
+    k_max: float | None = None,
+    scan_points: int = SCAN_POINTS,
 ) -> list[UnstableBand]:
     """All bands of k with σ(k; J) > 0, lowest first.
 
@@ -263,14 +291,17 @@ def unstable_bands(
 
     Parameters
     ----------
-    model : SaltationModel
-        The model at the flux of interest.
+    model : SaltationModel, law name or class
+        The model at the flux of interest (a name or class at ``J``).
+    J : float, optional
+        Flux: required with a law's name or class, replaces an instance's J.
     k_max : float, optional
         Upper end of the scan; by default the model's bound above which no mode
         grows (:meth:`SaltationModel.unstable_wavenumber_bound`).
     scan_points : int
         Points of the coarse scan.
     """
+    model = _at_flux(model, J)
     k_max = model.unstable_wavenumber_bound() if k_max is None else check_positive("k_max", k_max)
     scan_points = check_integer("scan_points", scan_points, minimum=16)
     # The bands of both relations recur with period 2 pi in k up to k ~ J: keep
@@ -391,8 +422,9 @@ class LinearStability(NetCDFResult):
         return ds
 
 
-def linear_stability(model: SaltationModel) -> LinearStability:
-    """Bands, fastest mode and velocities of the flat bed at the model's flux."""
+def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: float | None = None) -> LinearStability:
+    """Bands, fastest mode and velocities of the flat bed at the model's flux (or at ``J`` for a law's name)."""
+    model = _at_flux(model, J)
     bands = unstable_bands(model)
     crit = critical_point(model)
     if bands:

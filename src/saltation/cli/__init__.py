@@ -9,9 +9,13 @@ and ``--json`` mode alike. Shared options and output rules: :mod:`._common`.
 
 from __future__ import annotations
 
+import re
+
 import click
 
 from .._errors import SaltationError
+from ..limits import InsufficientMemoryError
+from ._domains import apply_domains, option_names
 from ._drift import drift
 from ._lattice import lattice
 from ._laws import laws
@@ -36,6 +40,14 @@ def app() -> None:
 for _command in COMMANDS:
     app.add_command(_command)
 
+# Every number option is checked against its domain of validity when parsed (cli/_domains.py).
+from ._planform import planform_command  # noqa: E402
+
+apply_domains(app)
+apply_domains(planform_command)
+#: API argument -> CLI option, for the messages of the checks that run in the API (memory).
+_OPTIONS = {**option_names(planform_command), **option_names(app)}
+
 
 def _one_line(message: str) -> str:
     return " ".join(str(message).split())
@@ -54,10 +66,24 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"saltation: error: {_one_line(exc.format_message())}", err=True)
         return 2
+    except InsufficientMemoryError as exc:
+        # Refused before any work: the message names the API argument, the user gave its option.
+        message = _one_line(str(exc))
+        name = exc.argument
+        if name in _OPTIONS:
+            message = re.sub(rf"(?<![\w-]){re.escape(name)}(?!\w)", _OPTIONS[name], message)
+        click.echo(f"saltation: error: {message}", err=True)
+        return 2
     except (ValueError, TypeError) as exc:
         click.echo(f"saltation: error: {_one_line(str(exc))}", err=True)
         return 2
-    except SaltationError as exc:
+    except MemoryError as exc:
+        # The estimate let it through (other programs took the memory meanwhile): one line, no traceback.
+        detail = _one_line(str(exc)) or "an allocation failed"
+        click.echo(f"saltation: out of memory: {detail}; lower the sizes (--modes, --sites, --size)", err=True)
+        return 1
+    except (SaltationError, ArithmeticError) as exc:
+        # ArithmeticError: an overflow or a floating-point error past the domain checks.
         click.echo(f"saltation: numerical failure: {_one_line(str(exc))}", err=True)
         return 1
     except ConnectionError as exc:

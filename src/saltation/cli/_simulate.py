@@ -135,6 +135,7 @@ def simulate_command(
     check_outputs(kind="simulate", overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
     options = _scheme_options(method, dt_max=dt_max, rtol=rtol, n_sites=n_sites, dt_factor=dt_factor)
+    _refuse_contradictions(method, n_modes=n_modes, max_modes=max_modes, t_end=t_end, n_snapshots=n_snapshots)
     if k is None:
         from ..linear import critical_point
 
@@ -184,8 +185,12 @@ def simulate_command(
 
         save_simulation_animation(result, animate)
     d = result.diagnostics
+    flat = result.status.name == "FLAT"
     if as_json:
         d = result.to_dict()
+        if flat:
+            # A decayed bed has no ripple to move: the drift of its last round-off is no speed.
+            d.update(phase_velocity=None, error_estimate=None)
         if out is not None:
             d["out"] = out
         if plot is not None:
@@ -197,14 +202,20 @@ def simulate_command(
             raise click.exceptions.Exit(130)
         return
     click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {result.message}")
-    click.echo(
-        f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, "
-        f"estimated relative error {d['error_estimate']:.2g}"
-    )
-    click.echo(
-        f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
-    )
-    click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
+    if flat:
+        click.echo(
+            f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes; "
+            f"the bed is flat (no ripple, no phase velocity), mean height = {d['mean_height']:.3g}"
+        )
+    else:
+        click.echo(
+            f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, "
+            f"estimated relative error {d['error_estimate']:.2g}"
+        )
+        click.echo(
+            f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
+        )
+        click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
     if d["folded"]:
         click.echo("the landing map folded during the run (spectral accuracy reduced)")
     for path in (out, plot, animate):
@@ -212,6 +223,20 @@ def simulate_command(
             note(f"wrote {path}", quiet)
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+
+
+def _refuse_contradictions(
+    method: str, *, n_modes: int | None, max_modes: int | None, t_end: float | None, n_snapshots: int | None
+) -> None:
+    """Options that cannot hold together: refused (exit status 2) rather than one silently ignored."""
+    if n_modes is not None and max_modes is not None:
+        raise click.UsageError(
+            f"--modes {n_modes} forces the resolution and --max-modes {max_modes} caps the adaptive one: give one"
+        )
+    if method != "spectral" and max_modes is not None:
+        raise click.UsageError(f"--max-modes caps the adaptive spectral resolution, not --method {method}")
+    if n_snapshots is not None and t_end is not None and n_snapshots > 1 and t_end / (n_snapshots - 1) <= 0.0:
+        raise click.UsageError(f"--snapshots {n_snapshots} cannot be spaced evenly over --t-end {t_end:g}")
 
 
 def _scheme_options(method: str, **given: Any):

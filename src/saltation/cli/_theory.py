@@ -31,6 +31,9 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
         kk = coeffs.k_c if k is None else k
         prediction = wn.ripple_prediction(get_model(model, J), kk)
         result.update(prediction.to_dict())
+        if not prediction.status.success:
+            # Outside the expansion's range: the values come with a warning, not as a prediction.
+            click.echo(f"saltation: warning: {prediction.message}", err=True)
     if as_json:
         emit_json(result)
         return
@@ -47,7 +50,7 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
         click.echo(f"  {name:18s} = " + " ".join(parts))
     if prediction is not None:
         p = prediction
-        click.echo(f"prediction at J = {p.J}, k = {p.k:.6f}: ripple exists: {p.exists}")
+        click.echo(f"prediction at J = {p.J}, k = {p.k:.6f}: {p.status.name.lower().replace('_', ' ')}: {p.message}")
         click.echo(
             f"  a1 = {p.a1:.6g}, r2 = {p.r2:.6g}, theta2 = {p.theta2:.6g}, r3 = {p.r3:.6g}, theta3 = {p.theta3:.6g}"
         )
@@ -63,6 +66,13 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
 @json_option
 def eckhaus(model: str, J: float | None, as_json: bool) -> None:
     """Eckhaus boundary: the Appendix as printed (the paper's relations) and the program's own sideband analysis."""
+    if J is not None:
+        # Before any work: bands exist above onset, and the leading order holds only near it.
+        J_c = critical_point(model).J_c
+        if J <= J_c:
+            raise click.BadParameter(f"J must exceed J_c = {J_c:.6f}, got {J}", param_hint="--J")
+        # Leading-order bands beyond the expansion's range are no prediction (they reach k < 0 at large J).
+        wn.check_expansion(J, J_c, label="--J")
     # The Appendix is the paper's derivation for its two relations; a general law has only the program's.
     printed = wn.eckhaus_printed(model) if wn.appendix_applies(model) else None
     rederived = wn.eckhaus_rederived(model)
@@ -70,8 +80,6 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
     result.update(printed=None if printed is None else printed.to_dict(), rederived=rederived.to_dict())
     gl = rederived.ginzburg_landau
     if J is not None:
-        if J <= critical_point(model).J_c:
-            raise click.BadParameter(f"J must exceed J_c = {gl.J_c:.6f}, got {J}", param_hint="--J")
         result["J"] = J
         result["bands"] = {
             "existence": list(rederived.existence_band(J)),

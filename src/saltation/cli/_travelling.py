@@ -36,8 +36,24 @@ def _numerics(f):
     return modes_option(tol_option(_MAX_MODES_OPTION(f)))
 
 
+def _refuse_modes_with_max_modes(n_modes: int | None, max_modes: int) -> None:
+    # --modes forces the size, --max-modes caps the adaptive one: both given, one would be ignored.
+    ctx = click.get_current_context(silent=True)
+    given = ctx is not None and ctx.get_parameter_source("max_modes") == click.core.ParameterSource.COMMANDLINE
+    if n_modes is not None and given:
+        raise click.UsageError(
+            f"--modes {n_modes} forces the resolution and --max-modes {max_modes} caps the adaptive one: give one"
+        )
+
+
 def _solve(model: str, J: float, k: float, n_modes: int | None, mean_height: float, tol: float, max_modes: int):
+    from ..limits import check_memory, travelling_memory
     from ..travelling import travelling_ripple
+
+    _refuse_modes_with_max_modes(n_modes, max_modes)
+    if n_modes is not None:
+        # The commands report the error estimate: a second solve at twice the modes.
+        check_memory(travelling_memory(2 * n_modes), label="--modes", value=n_modes, what="the error estimate's solve")
 
     return travelling_ripple(
         get_model(model, J), k, n_modes=n_modes, mean_height=mean_height, tol=tol, max_modes=max_modes
@@ -149,7 +165,13 @@ def stability(
     "--k-range", "k_range", type=float, nargs=2, default=None, help="Continue in k from a to b (default: the band)."
 )
 @_numerics
-@click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
+@click.option(
+    "--n-points",
+    "n_points",
+    type=int,
+    default=None,
+    help="Points on the branch (it ends after them); default: follow the family to its end (at most 200 points).",
+)
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
 @out_option("Write the branch (.nc).")
 @physical_option()
@@ -164,7 +186,7 @@ def branch(
     n_modes: int | None,
     tol: float,
     max_modes: int,
-    n_points: int,
+    n_points: int | None,
     no_stability: bool,
     out: str | None,
     physical: str | None,
@@ -184,12 +206,17 @@ def branch(
     check_outputs(kind="branch", overwrite=overwrite, out=out, plot=plot)
 
     start, stop = k_range if k_range is not None else (None, None)
+    _refuse_modes_with_max_modes(n_modes, max_modes)
+    if start is not None and start == stop:
+        raise click.BadParameter(
+            f"must span an interval (two different ends), got {start:g} {stop:g}", param_hint="--k-range"
+        )
     b = continue_branch(
         get_model(model, J),
         parameter="k",
         start=start,
         stop=stop,
-        n_points=n_points,
+        n_points=n_points,  # None: to the end of the family
         n_modes=n_modes,
         tol=tol,
         max_modes=max_modes,

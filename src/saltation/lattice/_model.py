@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_integer, check_positive
+from ..limits import check_domain
 
 # Jump-rule codes of the compiled kernels (kept here so that importing the package does not
 # load numba; the kernels are imported on the first step).
@@ -73,9 +74,10 @@ class LatticeParameters:
     update: str = "parallel"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "L0", check_positive("L0", self.L0))
-        object.__setattr__(self, "b", check_positive("b", self.b, allow_zero=True))
-        object.__setattr__(self, "q", check_positive("q", self.q))
+        # Domains (saltation.limits): a landing cell x + floor(L0 + b h) must stay an exact integer.
+        object.__setattr__(self, "L0", check_domain("L0", self.L0, domain="lattice_L0"))
+        object.__setattr__(self, "b", check_domain("b", self.b, domain="lattice_b"))
+        object.__setattr__(self, "q", check_domain("q", self.q, domain="lattice_q"))
         D = check_positive("D", self.D, allow_zero=True)
         if D > 1.0:
             raise ValueError(f"D must be in [0, 1] (creep is a weighted mean of neighbours), got {D!r}")

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from .._validation import check_integer, check_positive
+from ..limits import check_memory, lattice_memory
 from ._linear import creep_diffusivity, creep_only_rms
 from ._measure import measure_bed, rms_height, structure_factor
 from ._model import LatticeParameters, bed_steps, check_bed, make_rng
@@ -116,7 +117,11 @@ def run_lattice(
     elif size is None:
         raise ValueError("give size (cells) or an initial bed")
     else:
-        h = initial_bed(_shape(size), amplitude, rng)
+        shape = _shape(size)
+        planned = DEFAULT_SNAPSHOTS[len(shape)] if snapshots is None else check_integer("snapshots", snapshots)
+        need = lattice_memory(math.prod(shape), snapshots=planned)
+        check_memory(need, label="size", value=" ".join(map(str, shape[::-1])), what="the lattice")
+        h = initial_bed(shape, amplitude, rng)
     ndim = h.ndim
     samples = DEFAULT_SAMPLES[ndim] if samples is None else check_integer("samples", samples)
     n_snap = DEFAULT_SNAPSHOTS[ndim] if snapshots is None else check_integer("snapshots", snapshots)

@@ -71,6 +71,10 @@ def _law_class(law: str | type[SaltationModel] | SaltationModel) -> type[Saltati
         return type(law)
     if isinstance(law, type) and issubclass(law, SaltationModel):
         return law
+    if not isinstance(law, str):
+        raise TypeError(
+            f"law must be a law's name, a SaltationModel class or instance; got {law!r} ({type(law).__name__})"
+        )
     return LAWS[check_choice("law", law, tuple(LAWS))]
 
 
@@ -131,16 +135,34 @@ def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | Non
     params: dict[str, float] = {}
     if isinstance(model, type) and issubclass(model, SaltationModel):
         cls = model
-    else:
-        name, params = parse_law_spec(model) if isinstance(model, str) else (model, {})
+    elif isinstance(model, str):
+        name, params = parse_law_spec(model)
         cls = LAWS[check_choice("model", name, tuple(LAWS))]
+    else:
+        raise TypeError(
+            f"model must be a law's name ({', '.join(map(repr, LAWS))}), a SaltationModel class or instance; "
+            f"got {model!r} ({type(model).__name__})"
+        )
     if J is None:
         raise TypeError("J is required when model is given by name or class")
     return get_law(cls, J, **params) if params else cls(J=J)
 
 
+def model_at(model: str | type[SaltationModel] | SaltationModel, J: float | None = None) -> SaltationModel:
+    """The model an API function works on: an instance (at ``J`` if given), or a law by name or class at ``J``.
+
+    Raises TypeError naming ``J`` when a name or class comes without it, and
+    naming ``model`` for anything that is no model (see :func:`get_model`).
+    """
+    named = isinstance(model, str) or (isinstance(model, type) and issubclass(model, SaltationModel))
+    if named and J is None:
+        raise TypeError(f"J is required when model is a law's name or class, got model={model!r} and no J")
+    return get_model(model, J)
+
+
 __all__ = [
     "LAWS",
+    "model_at",
     "MODELS",
     "BiasedCreep",
     "CriticalSlopeCreep",

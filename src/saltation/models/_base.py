@@ -46,6 +46,7 @@ from .._fourier import (
     wavenumbers,
 )
 from .._validation import check_integer, check_positive
+from ..limits import check_domain
 
 __all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density", "nufft_accuracy"]
 
@@ -160,7 +161,8 @@ class SaltationModel(ABC):
     implicit_landing: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "J", check_positive("J", self.J))
+        # The flux's domain of validity is declared with the other parameters' (saltation.limits).
+        object.__setattr__(self, "J", check_domain("J", self.J))
 
     @property
     def analytic_amplitude_scale(self) -> float:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_integer, check_positive
+from ..limits import check_memory, planform_memory
 from ..models import SaltationModel
 from ..simulation import SpectralOptions
 from ._layout import coefficients_from_grid, mean_square, nyquist_row
@@ -189,6 +190,7 @@ def simulate_planform(
     length_x, length_y = _pair("size", size, check_positive)
     m, ny = _pair("modes", modes, lambda n, v: check_integer(n, v, minimum=2))
     m = check_integer("modes[0]", m, minimum=4)
+    check_memory(planform_memory(m, ny), label="modes", value=f"{m} {ny}", what="the 2D run")
     t_end = check_positive("t_end", t_end)
     sample_interval = check_positive("sample_interval", sample_interval)
     max_steps = check_integer("max_steps", max_steps)

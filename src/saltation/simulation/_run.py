@@ -11,6 +11,7 @@ import numpy as np
 from .._fourier import from_grid
 from .._validation import check_choice, check_integer, check_positive
 from ..diagnostics import ripple_shape
+from ..limits import check_memory, paper_memory, spectral_memory
 from ..models import SaltationModel
 from ..travelling import DEFAULT_ACCURACY
 from ._options import SteadyStateCriterion
@@ -201,6 +202,8 @@ def simulate(
     model = _validate_model(model)
     k = check_positive("k", k)
     wavelengths = check_integer("wavelengths", wavelengths)
+    # Which size the caller set, for the memory check's message.
+    given = "n_modes" if n_modes is not None else "max_modes" if max_modes is not None else "wavelengths"
     scheme_class = get_method(method)
     criterion = SteadyStateCriterion(
         steady_tol=steady_tol, check_interval=check_interval, flat_tol=flat_tol, max_time=max_time, max_steps=max_steps
@@ -229,6 +232,10 @@ def simulate(
             n_modes = min(ADAPTIVE_START_MODES_PER_WAVELENGTH * wavelengths, max_modes)
     n_modes = check_integer("n_modes", n_modes, minimum=MIN_MODES_PER_WAVELENGTH * wavelengths)
     length = wavelengths * 2.0 * np.pi / k
+    sizes = {"n_modes": n_modes, "max_modes": max_modes, "wavelengths": wavelengths, "max_snapshots": max_snapshots}
+    _check_memory(scheme_class, sizes, adaptive=adaptive, verify=verify, options=options, given=given,
+                  amplitude=DEFAULT_AMPLITUDE.get(str(init), 0.1) if amplitude is None else amplitude,
+                  length=length)  # fmt: skip
     c0 = initial_coefficients(init, n_modes, wavelengths, amplitude, seed)
     with np.errstate(under="ignore"):  # kappa^2 of an unresolvably long domain underflows to 0: harmless
         scheme = scheme_class(model, length, n_modes, options, fundamental=wavelengths)
@@ -273,6 +280,31 @@ def simulate(
         verify=verify,
     )
     return run.run(t_stop, parameters, progress=progress)
+
+
+def _check_memory(
+    scheme_class: Any,
+    sizes: dict[str, int],
+    *,
+    adaptive: bool,
+    verify: bool,
+    options: Any,
+    given: str,
+    amplitude: float,
+    length: float,
+) -> None:
+    """Refuse, before any allocation, a run whose peak memory (saltation.limits) exceeds what is available."""
+    n_modes, max_modes, wavelengths, max_snapshots = (sizes[key] for key in sizes)
+    if not scheme_class.spectral:
+        n_sites = (options or scheme_class.options_class()).n_sites
+        need = paper_memory(n_sites, amplitude=float(amplitude), length=length / wavelengths, snapshots=max_snapshots)
+        check_memory(need, label="n_sites", value=n_sites, what="the paper's scheme")
+        return
+    # The run may double its modes up to max_modes; its steady check solves one wavelength at twice the modes.
+    top = max(n_modes, max_modes) if adaptive else n_modes
+    check = 2 * max(top // wavelengths, 1) if verify else None
+    need = spectral_memory(top, snapshots=max_snapshots, check_modes=check)
+    check_memory(need, label=given, value=sizes[given], what=f"the spectral simulation ({top} modes)")
 
 
 class _Runner:

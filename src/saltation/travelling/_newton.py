@@ -16,6 +16,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import relative_difference
+from ..limits import check_domain, check_memory, travelling_memory
 from ..models import LandingPointError, SaltationModel, get_model, nufft_accuracy, quadrature_size
 from ._comoving import (
     ComovingProblem,
@@ -409,15 +410,18 @@ def travelling_ripple(
     model = get_model(model, J) if (J is not None or not isinstance(model, SaltationModel)) else model
     k = check_positive("k", k)
     mean_height = check_finite("mean_height", mean_height)
-    tol = check_positive("tol", tol)
+    tol = check_domain("tol", tol)  # below TOL_MIN no error estimate can meet it
     residual_tol = check_positive("residual_tol", residual_tol)
     max_iterations = check_integer("max_iterations", max_iterations)
     max_modes = check_integer("max_modes", max_modes, minimum=2 * ADAPTIVE_START_MODES)
     if n_modes is not None:
         n_modes = check_integer("n_modes", n_modes, minimum=3)
+        check_memory(travelling_memory(n_modes), label="n_modes", value=n_modes, what="the travelling-ripple solver")
         return _solve_fixed(model, k, n_modes, mean_height, guess, residual_tol, max_iterations, n_quad)
     if n_quad is not None:
         raise ValueError("n_quad needs n_modes: the adaptive resolution sets the quadrature with the modes")
+    # The adaptive resolution's last solve uses up to max_modes.
+    check_memory(travelling_memory(max_modes), label="max_modes", value=max_modes, what="the travelling-ripple solver")
     n = ADAPTIVE_START_MODES
     coarse = _solve_fixed(model, k, n, mean_height, guess, residual_tol, max_iterations, None)
     while True:
@@ -434,4 +438,6 @@ def travelling_ripple(
             f"(the most that max_modes = {max_modes} allows with its check at {2 * n}); raise --max-modes "
             "or loosen --tol"
         )
-    return dataclasses.replace(coarse, message=coarse.message + note, estimate=err, tol=tol)
+    # A solve that misses tol is no success, whatever Newton did: status, success and message agree.
+    status = coarse.status if err <= tol or coarse.status != NewtonStatus.CONVERGED else NewtonStatus.UNRESOLVED
+    return dataclasses.replace(coarse, status=status, message=coarse.message + note, estimate=err, tol=tol)

@@ -37,6 +37,11 @@ class NewtonStatus(Status):
         "Newton diverged (the landing map failed or the residual grew): move --J closer to onset or raise --modes",
         False,
     )
+    UNRESOLVED = (
+        3,
+        "Newton converged, but the error estimate misses the requested tolerance: raise --max-modes or loosen --tol",
+        False,
+    )
 
 
 @dataclass(frozen=True)
@@ -120,7 +125,8 @@ class TravellingRipple(NetCDFResult):
 
     @property
     def converged(self) -> bool:
-        return self.status == NewtonStatus.CONVERGED
+        """Whether Newton converged (also when the adaptive resolution missed ``tol``: status UNRESOLVED)."""
+        return self.status in (NewtonStatus.CONVERGED, NewtonStatus.UNRESOLVED)
 
     @property
     def mean_height(self) -> float:

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 from ._amplitude import (
     HarmonicCoefficients,
+    PredictionStatus,
     WeaklyNonlinearPrediction,
+    check_expansion,
     harmonic_coefficients,
     landau_coefficient,
     landau_constant,
@@ -57,6 +59,7 @@ __all__ = [
     "EckhausRederived",
     "GinzburgLandau",
     "HarmonicCoefficients",
+    "PredictionStatus",
     "RippleInteractions",
     "Series",
     "WeaklyNonlinearPrediction",
@@ -70,6 +73,7 @@ __all__ = [
     "eckhaus_printed",
     "eckhaus_rederived",
     "ginzburg_landau",
+    "check_expansion",
     "harmonic_coefficients",
     "interaction_coefficient",
     "CAUCHY_RADIUS",

@@ -36,8 +36,10 @@ from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_positive
 from ..diagnostics import wrap_phase
+from ..limits import EXPANSION_EPS_MAX, expansion_epsilon
+from ..linear import critical_point
 from ..linear import group_velocity as linear_group_velocity
-from ..models import SaltationModel
+from ..models import SaltationModel, model_at
 from ._interactions import RippleInteractions, ripple_interactions
 
 __all__ = [
@@ -176,8 +178,29 @@ def existence_band(k_c: float, J_c: float, q0: float, J: float, fraction: float 
 
     ``fraction = 1`` is the band of existing ripples; the stable fraction gives the Eckhaus band.
     """
-    half = np.sqrt(max(check_positive("J", J) - J_c, 0.0)) * q0 * fraction
+    J = check_positive("J", J)
+    check_expansion(J, J_c)
+    if not 0.0 <= fraction <= 1.0:
+        if np.isnan(fraction):  # no band where the theory gives no stable fraction
+            return float("nan"), float("nan")
+        raise ValueError(f"fraction must lie in [0, 1], got {fraction!r}")
+    half = np.sqrt(max(J - J_c, 0.0)) * q0 * fraction
+    if not k_c - half > 0.0:
+        raise ValueError(
+            f"J = {J!r}: the leading-order band k_c -+ {half:.6g} reaches k <= 0; the expansion does not hold there"
+        )
     return float(k_c - half), float(k_c + half)
+
+
+def check_expansion(J: float, J_c: float, label: str = "J") -> float:
+    """:func:`saltation.limits.expansion_epsilon`, or a ValueError naming ``label`` where it exceeds the range."""
+    eps = expansion_epsilon(J, J_c)
+    if eps > EXPANSION_EPS_MAX:
+        raise ValueError(
+            f"{label} {J:g} is outside the range of the weakly nonlinear expansion: eps = sqrt((J - J_c)/J_c) = "
+            f"{eps:.3g} exceeds {EXPANSION_EPS_MAX:g}; give J <= {J_c * (1.0 + EXPANSION_EPS_MAX**2):.6g}"
+        )
+    return eps
 
 
 def _frequency_shift_slope(model: SaltationModel, k: float, step: float = GROUP_VELOCITY_STEP) -> float:
@@ -192,11 +215,18 @@ class PredictionStatus(Status):
 
     EXISTS = 0, "a supercritical ripple exists (sigma/lambda > 0)", True
     NO_RIPPLE = 1, "no supercritical ripple (sigma/lambda <= 0): choose --k inside the band above onset", True
+    OUTSIDE_EXPANSION = (
+        2,
+        f"outside the range of the weakly nonlinear expansion (eps = sqrt((J - J_c)/J_c) > {EXPANSION_EPS_MAX:g}): "
+        "the leading-order values are no prediction; move --J closer to onset",
+        False,
+    )
 
 
 #: CF metadata of the prediction's scalars not in :data:`saltation._metadata.QUANTITIES`.
 PREDICTION_METADATA: dict[str, tuple[str, str]] = {
     "frequency_shift": ("nonlinear frequency shift mu of the amplitude equation (units of D/L0^2 (b/L0)^2)", "1"),
+    "epsilon": ("expansion parameter eps = sqrt((J - J_c)/J_c), 0 below onset", "1"),
 }
 
 
@@ -218,6 +248,9 @@ class WeaklyNonlinearPrediction(NetCDFResult):
         :math:`\\mu`: :math:`\\dot\\varphi = \\omega_k + \\mu a_1^2`.
     exists : bool
         True if :math:`\\sigma_k/\\lambda > 0` (a supercritical ripple exists).
+    epsilon : float
+        :math:`\\epsilon = \\sqrt{(J - J_c)/J_c}`; above
+        :data:`saltation.limits.EXPANSION_EPS_MAX` the status is ``OUTSIDE_EXPANSION``.
     a1 : float
         :math:`\\epsilon M = \\sqrt{\\sigma_k/\\lambda}` (NaN unless ``exists``), units L0/b.
     r2, theta2, r3, theta3 : float
@@ -245,13 +278,22 @@ class WeaklyNonlinearPrediction(NetCDFResult):
     phase_velocity: float
     group_velocity: float
     law_parameters: dict[str, float] = field(default_factory=dict)
+    epsilon: float = float("nan")
 
     @property
     def status(self) -> PredictionStatus:
+        if self.epsilon > EXPANSION_EPS_MAX:
+            return PredictionStatus.OUTSIDE_EXPANSION
         return PredictionStatus.EXISTS if self.exists else PredictionStatus.NO_RIPPLE
 
     @property
     def message(self) -> str:
+        if self.status == PredictionStatus.OUTSIDE_EXPANSION:
+            return (
+                f"J = {self.J:g} is outside the range of the weakly nonlinear expansion: eps = sqrt((J - J_c)/J_c) = "
+                f"{self.epsilon:.3g} exceeds {EXPANSION_EPS_MAX:g}; the leading-order values are no prediction "
+                "(move --J closer to onset)"
+            )
         if self.exists:
             return f"weakly nonlinear ripple at J = {self.J:g}, k = {self.k:.6g}: a1 = {self.a1:.6g}"
         return f"no weakly nonlinear ripple at J = {self.J:g}, k = {self.k:.6g}: {self.status.message}"
@@ -288,19 +330,30 @@ class WeaklyNonlinearPrediction(NetCDFResult):
             "omega": self.omega,
             "mean_height": 0.0,
             "exists": self.exists,
+            "epsilon": self.epsilon,
         })  # fmt: skip
 
 
-def ripple_prediction(model: SaltationModel, k: float) -> WeaklyNonlinearPrediction:
+def ripple_prediction(
+    model: str | type[SaltationModel] | SaltationModel, k: float, *, J: float | None = None
+) -> WeaklyNonlinearPrediction:
     """Weakly nonlinear prediction for the ripple of wave number ``k`` at the model's J.
 
     Parameters
     ----------
-    model : SaltationModel
-        The model at the flux of interest.
+    model : SaltationModel, law name or class
+        The model at the flux of interest (a name or class at ``J``).
     k : float
         Wave number (1/L0), > 0; the theory is asymptotic for k near k_c and J near J_c.
+    J : float, optional
+        Flux: required with a law's name or class, replaces an instance's J.
+
+    Returns
+    -------
+    WeaklyNonlinearPrediction
+        Status ``OUTSIDE_EXPANSION`` (no success) where :math:`\\epsilon > 0.5`.
     """
+    model = model_at(model, J)
     k = check_positive("k", k)
     coef = harmonic_coefficients(model, k)
     sigma, omega = coef.linear.real, -coef.linear.imag
@@ -328,4 +381,5 @@ def ripple_prediction(model: SaltationModel, k: float) -> WeaklyNonlinearPredict
         theta3=coef.theta3,
         phase_velocity=float((omega + shift) / k),
         group_velocity=float(vg),
+        epsilon=expansion_epsilon(model.J, critical_point(model).J_c),
     )
