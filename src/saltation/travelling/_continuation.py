@@ -22,6 +22,7 @@ from .. import linear as lin
 from .._results import NetCDFResult, default_message, law_fields, plain, status_fields
 from .._status import Status
 from .._validation import check_choice, check_finite, check_integer, check_positive
+from ..limits import check_domain
 from ..models import LandingPointError, SaltationModel, get_model
 from ._bloch import bloch_stability
 from ._comoving import (
@@ -371,8 +372,11 @@ def continue_branch(
     Branch
         Stops cleanly on KeyboardInterrupt, keeping the finished points.
     """
-    tol = check_positive("tol", tol)
+    tol = check_domain("tol", tol)  # below TOL_MIN no error estimate can meet it
     max_modes = check_integer("max_modes", max_modes, minimum=3)
+    if start is not None and stop is not None and check_finite("start", start) == check_finite("stop", stop):
+        # as drift_reversal's range: a branch from a point to itself has no points but that one
+        raise ValueError(f"start and stop must differ, got start = stop = {start!r}")
     fixed_kwargs: dict[str, Any] = dict(
         parameter=parameter,
         J=J,
