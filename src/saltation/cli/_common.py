@@ -110,12 +110,15 @@ json_option = click.option("--json", "as_json", is_flag=True, help="Print one JS
 
 def flux_option(help: str, *, required: bool = False) -> Callable[[F], F]:
     """``--J``: the flux J; commands differ in whether it is required and what it adds."""
-    return click.option("--J", "J", type=float, required=required, default=None, help=help)
+    # No default with required: click would count an explicit default=None as given.
+    extra: dict[str, Any] = {} if required else {"default": None}
+    return click.option("--J", "J", type=float, required=required, help=help, **extra)
 
 
 def wavenumber_option(help: str, *, required: bool = False) -> Callable[[F], F]:
     """``--k``: the ripple's wave number (1/L0)."""
-    return click.option("--k", "k", type=float, required=required, default=None, help=help)
+    extra: dict[str, Any] = {} if required else {"default": None}
+    return click.option("--k", "k", type=float, required=required, help=help, **extra)
 
 
 def out_option(help: str) -> Callable[[F], F]:

@@ -69,7 +69,9 @@ class _Checked(click.ParamType):
             return self.inner.get_metavar(param)  # type: ignore[call-arg, unused-ignore]
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
-        value = self.inner.convert(value, param, ctx)
+        # The domain speaks first (one message style); a FloatRange/IntRange then still applies.
+        plain = click.FLOAT if self.kind == "float" else click.INT
+        value = plain.convert(value, param, ctx)
         label = _label(param, self.dest)
         if self.kind == "float":
             key = OPTION_DOMAINS.get(self.dest)
@@ -79,16 +81,24 @@ class _Checked(click.ParamType):
                 elif not math.isfinite(value):
                     raise ValueError(f"{label} must be finite, got {value!r}")
             except ValueError as exc:
-                self.fail(str(exc).removeprefix(f"{label} "), param, ctx)
+                message = str(exc).removeprefix(f"{label} ")
+                raise click.BadParameter(message, ctx, param, param_hint=f"'{label}'") from None
         else:
             low, high = INTEGER_BOUNDS.get(self.dest, (None, None))
             if (low is not None and value < low) or (high is not None and value > high):
-                self.fail(f"must be an integer in [{low}, {high if high is not None else 'inf'}], got {value}")
-        return value
+                bounds = f"[{low}, {high if high is not None else 'inf'}]"
+                raise click.BadParameter(f"must be an integer in {bounds}, got {value}", ctx, param, f"'{label}'")
+        return self.inner.convert(value, param, ctx)
+
+
+#: Labels of parameters that are no option of their own (``lattice --size NX NY``: NY is an argument).
+_LABELS = {"size_across": "--size"}
 
 
 def _label(param: click.Parameter | None, dest: str) -> str:
-    opts = getattr(param, "opts", None) or []
+    if dest in _LABELS:
+        return _LABELS[dest]
+    opts = [o for o in getattr(param, "opts", None) or [] if o.startswith("-")]
     return opts[0] if opts else dest
 
 
