@@ -1,25 +1,50 @@
-"""A family of travelling ripples at fixed J, followed in k, with its Floquet–Bloch stability.
+"""A family of travelling ripples at fixed J, followed in k across the band, with its Floquet–Bloch stability.
 
 Run: ``python examples/branch_and_stability.py`` (writes ``branch.nc`` and ``branch.png`` here).
+
+The branch runs from one edge of the band of existing ripples to the other. Along it the
+scaled growth rate (largest growth / mu^2, finite as mu -> 0) changes sign where the ripples
+become Bloch-stable; interpolated between neighbouring points, those sign changes are the
+edges of the stable band, which the exact Eckhaus boundary (computed directly) confirms.
 """
 
 import numpy as np
 
 import saltation as st
-from saltation._output import write_dataset
+from saltation import io
 from saltation.figures import branch_figure, save_figure
 from saltation.travelling import continue_branch, eckhaus_boundary
 
+
+def stable_edges(branch):
+    """k where the scaled growth along the branch changes sign, lowest and highest.
+
+    Each crossing is located by inverse cubic interpolation through the two points on either
+    side of it (k as a polynomial in the scaled growth, evaluated at zero).
+    """
+    k = branch.k
+    g = np.array([s.max_scaled_growth for s in branch.stability])
+    crossings = []
+    for i in np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:])):
+        near = slice(max(i - 1, 0), min(i + 3, len(k)))
+        crossings.append(np.polyval(np.polyfit(g[near], k[near], len(k[near]) - 1), 0.0))
+    return min(crossings), max(crossings)
+
+
 if __name__ == "__main__":
     model = st.get_model("symmetric", 4.75)
-    branch = continue_branch(model, parameter="k", n_points=25)
-    print(f"{len(branch)} ripples; {branch.message}")
-    stable = branch.k[branch.stable.astype(bool)]
-    if stable.size:
-        print(f"Bloch-stable for {stable.min():.4f} <= k <= {stable.max():.4f} (on this branch's points)")
+    band = st.unstable_bands(model)[0]
+    branch = continue_branch(model, parameter="k")  # no n_points: across the whole band
+    print(f"{len(branch)} ripples, k = {branch.k.min():.4f} .. {branch.k.max():.4f}; {branch.message}")
+    print(f"band of existing ripples: {band.k_low:.4f} < k < {band.k_high:.4f}")
+    low, high = stable_edges(branch)
     edges = eckhaus_boundary(model, n_modes=16, n_scan=10)
-    print(f"exact Eckhaus band: {edges.k_low:.4f} < k < {edges.k_high:.4f}")
-    assert np.isfinite(edges.k_low)
-    write_dataset(branch.to_dataset(), "branch.nc")
+    print(f"Bloch-stable on the branch for {low:.3f} < k < {high:.3f}")
+    print(f"exact Eckhaus band:           {edges.k_low:.3f} < k < {edges.k_high:.3f}")
+    # The branch's points are a few thousandths apart; the interpolated edges agree far closer.
+    error = max(abs(low - edges.k_low), abs(high - edges.k_high))
+    print(f"(the branch's edges are within {error:.1e} of the exact ones)")
+    assert error < 0.1 * float(np.max(np.diff(branch.k)))
+    io.write_dataset(branch.to_dataset(), "branch.nc", overwrite=True)
     save_figure(branch_figure(branch), "branch.png")
     print("wrote branch.nc, branch.png")

@@ -149,13 +149,13 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
     for ax in f6.axes:
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert labels[:2] == ["left side of (A-11)", "right side of (A-11)"]
-        assert ax.get_xlabel() == "X = Re Z"
+        assert ax.get_xlabel().startswith("X = Re Z")
     jk = jk_diagram(ds, eck)
     for ax in jk.axes:
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert "neutral curve σ = 0" in labels and "Eckhaus, exact (Bloch)" in labels
         assert "Eckhaus, weakly nonlinear (rederived)" in labels
-        assert ax.get_ylabel() == "flux J"
+        assert ax.get_ylabel().startswith("flux J")
 
 
 def _md_table(text: str, heading: str) -> list[list[str]]:

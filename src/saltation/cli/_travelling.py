@@ -165,7 +165,13 @@ def stability(
     "--k-range", "k_range", type=float, nargs=2, default=None, help="Continue in k from a to b (default: the band)."
 )
 @_numerics
-@click.option("--n-points", "n_points", type=int, default=200, show_default=True, help="Most branch points.")
+@click.option(
+    "--n-points",
+    "n_points",
+    type=int,
+    default=None,
+    help="Points on the branch (it ends after them); default: follow the family to its end (at most 200 points).",
+)
 @click.option("--no-stability", "no_stability", is_flag=True, help="Skip the Bloch stability of each point.")
 @out_option("Write the branch (.nc).")
 @physical_option()
@@ -180,7 +186,7 @@ def branch(
     n_modes: int | None,
     tol: float,
     max_modes: int,
-    n_points: int,
+    n_points: int | None,
     no_stability: bool,
     out: str | None,
     physical: str | None,
@@ -210,7 +216,7 @@ def branch(
         parameter="k",
         start=start,
         stop=stop,
-        n_points=n_points,
+        n_points=n_points,  # None: to the end of the family
         n_modes=n_modes,
         tol=tol,
         max_modes=max_modes,

@@ -74,7 +74,7 @@ def field_figure(comparison: FieldComparison):
     groups = _groups(comparison)
     fluxes = sorted({key[2] for key in groups})
     rows = sorted({key[:2] for key in groups})
-    fig, axes = new_figure(max(len(fluxes), 1), max(len(rows), 1), width=4.6, height=3.3)
+    fig, axes = new_figure(max(len(rows), 1), max(len(fluxes), 1), width=4.6, height=3.3)
     for i, (law, parameter) in enumerate(rows):
         for j, J in enumerate(fluxes):
             ax = axes[i, j]
@@ -106,8 +106,8 @@ def speed_figure(comparison: FieldComparison):
         ax.axhline(obs.speed, color="k", ls=style, lw=0.8, label=f"field, {obs.wavelength:g} cm ripples")
     ax.axhline(0.0, color="0.6", lw=0.6)
     ax.set_yscale("symlog", linthresh=0.1)
-    ax.set_xlabel("J (fastest-growing mode, default parameters)")
-    ax.set_ylabel("migration speed (cm/min; > 0 downwind)")
+    ax.set_xlabel("flux J (dimensionless; fastest-growing mode, default parameters)")
+    ax.set_ylabel("migration speed  [cm/min]  (> 0 downwind)")
     ax.legend(fontsize="x-small", loc="center right")
     return fig
 

@@ -11,8 +11,12 @@ from matplotlib.figure import Figure
 FORMATS = ("png", "pdf", "svg")
 
 
-def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 6.0, height: float = 4.0):
-    """A pyplot-free figure and its axes."""
+def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 6.0, height: float = 4.0):
+    """A pyplot-free figure and its axes, ``nrows`` x ``ncols`` in matplotlib's order (as ``plt.subplots``).
+
+    ``width`` and ``height`` are those of one panel (inches); ``axes`` is always 2D
+    (``axes[row, column]``).
+    """
     fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes

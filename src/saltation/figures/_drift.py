@@ -12,6 +12,15 @@ from ._common import axes_or_new
 __all__ = ["plot_drift"]
 
 
+def _parameter_label(result) -> str:
+    """The varied law parameter with its units (those its law declares; a pure number is marked so)."""
+    from ..models import LAWS
+
+    spec = getattr(LAWS.get(result.law), "parameters", {}).get(result.parameter)
+    units = getattr(spec, "units", "1")
+    return f"{result.parameter}  [{units}]" if units not in ("1", "") else f"{result.parameter} (dimensionless)"
+
+
 def plot_drift(
     result, ax: Axes | None = None, *, velocity_unit: float | None = None, unit_label: str = "cm/min"
 ) -> Axes:
@@ -35,7 +44,7 @@ def plot_drift(
             return np.asarray(c) / scale
 
         right = ax.secondary_yaxis("right", functions=(forward, inverse))
-        right.set_ylabel(f"speed ({unit_label}; > 0 downwind)")
+        right.set_ylabel(f"speed  [{unit_label}]  (> 0 downwind)")
     x = np.array([p.value for p in result.points])
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.plot(x, [p.linear_phase_velocity for p in result.points], "-", color="C1", label="onset (linear, fastest mode)")
@@ -48,8 +57,8 @@ def plot_drift(
         ax.axvline(
             result.linear_reversal, color="C1", ls=":", lw=0.8, label=f"linear reversal {result.linear_reversal:.6g}"
         )
-    ax.set_xlabel(result.parameter)
-    ax.set_ylabel("phase velocity v (D/L0; > 0 downwind)")
+    ax.set_xlabel(_parameter_label(result))
+    ax.set_ylabel("phase velocity v  [D/L0]  (> 0 downwind)")
     ax.set_title(f"{result.law}, J = {result.J:g}")
     ax.legend(fontsize="small")
     return ax

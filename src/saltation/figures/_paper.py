@@ -71,20 +71,20 @@ QUANTITIES: dict[str, tuple[str, Callable, float, str, str]] = {
         "phase velocity v_ph  [D/L0]",
         "propagation speed",
     ),
-    "r2": ("r2", _series_of("r2"), 1.0, "R₂ = M₂/M²", "second harmonic"),
-    "r3": ("r3", _series_of("r3"), 1.0, "R₃ = M₃/M³", "third harmonic"),
+    "r2": ("r2", _series_of("r2"), 1.0, "R₂ = M₂/M²  [b/L0]", "second harmonic"),
+    "r3": ("r3", _series_of("r3"), 1.0, "R₃ = M₃/M³  [(b/L0)²]", "third harmonic"),
     "theta2": (
         "theta2",
         _series_of("theta2_over_pi"),
         1.0 / np.pi,
-        "θ₂/π",
+        "θ₂/π (dimensionless)",
         "phase of the second harmonic",
     ),
     "theta3": (
         "theta3",
         _series_of("theta3_over_pi"),
         1.0 / np.pi,
-        "θ₃/π",
+        "θ₃/π (dimensionless)",
         "phase of the third harmonic",
     ),
 }
@@ -245,7 +245,7 @@ def paper_figures(ds: xr.Dataset, *, series: Mapping[str, Any] | None = None) ->
     series = theory_series(models) if series is None else series
     out = {}
     for stem, quantity in PAPER_FIGURES.items():
-        fig, axes = new_figure(ncols=len(models), height=4.8)
+        fig, axes = new_figure(1, len(models), height=4.8)
         for ax, m in zip(axes[0], models, strict=True):
             plot_sweep_quantity(ds, m, quantity, series=series.get(m), ax=ax)
         fig.suptitle(f"Figure {stem[3:].split('_')[0]}: {QUANTITIES[quantity][4]} vs k")
@@ -276,8 +276,8 @@ def plot_a11_sides(sides: Mapping[str, np.ndarray], *, title: str = "", ax: Axes
     if finite.size:
         lo, hi = np.percentile(finite, [2, 98])
         ax.set_ylim(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
-    ax.set_xlabel("X = Re Z")
-    ax.set_ylabel("sides of eq. (A-11)")
+    ax.set_xlabel("X = Re Z (dimensionless)")
+    ax.set_ylabel("sides of eq. (A-11) (dimensionless)")
     if title:
         ax.set_title(title, fontsize="medium")
     ax.legend(fontsize="small")
@@ -328,7 +328,7 @@ def a11_sides(model: str, *, q_fraction: float = A11_Q, qprime_fraction: float =
 
 def figure6(models: tuple[str, ...]) -> Figure:
     """Figure 6: the two sides of eq. (A-11), one panel per relation."""
-    fig, axes = new_figure(ncols=len(models))
+    fig, axes = new_figure(1, len(models))
     for ax, m in zip(axes[0], models, strict=True):
         sides = a11_sides(m)
         title = f"{_full_name(m)}: q = {A11_Q:g} q0, q' = {A11_QPRIME:g} q0"
@@ -380,7 +380,7 @@ def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = Non
     ax.set_ylim(crit.J_c - 0.05 * (j_top - crit.J_c), j_top)
     ax.set_xlim(k[0], k[-1])
     ax.set_xlabel("wave number k  [1/L0]")
-    ax.set_ylabel("flux J")
+    ax.set_ylabel("flux J (dimensionless)")
     ax.set_title(f"{_full_name(model)}: stability diagram", fontsize="medium")
     # Below the axes: inside, the legend covered the curves at the top flux.
     ax.legend(fontsize="x-small", ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
@@ -390,7 +390,7 @@ def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = Non
 def jk_diagram(ds: xr.Dataset, eckhaus: xr.Dataset | None = None) -> Figure:
     """The J–k stability diagram with the Eckhaus boundaries, one panel per relation."""
     models = tuple(str(m) for m in np.asarray(ds.model))
-    fig, axes = new_figure(ncols=len(models), height=4.8)
+    fig, axes = new_figure(1, len(models), height=4.8)
     for ax, m in zip(axes[0], models, strict=True):
         plot_jk_diagram(ds, m, eckhaus, ax=ax)
     fig.suptitle("Ripples: flat bed unstable above the neutral curve, ripples stable inside the Eckhaus band")

@@ -48,9 +48,9 @@ def plot_kymograph(result: SimulationResult, *, ax: Axes | None = None, n_points
     h = np.concatenate([h, h[:, :1]], axis=1)
     t = result.snapshot_times
     mesh = ax.pcolormesh(x, t, h, shading="nearest", cmap="copper", rasterized=True)
-    ax.figure.colorbar(mesh, ax=ax, label="h (L0/b)")
-    ax.set_xlabel("x (L0)")
-    ax.set_ylabel("t (L0²/D)")
+    ax.figure.colorbar(mesh, ax=ax, label="h  [L0/b]")
+    ax.set_xlabel("x  [L0]")
+    ax.set_ylabel("t  [L0²/D]")
     ax.set_title(f"{_model_label(result)}, J = {result.parameters['J']:g}, k = {result.k:.4g}")
     return ax
 
@@ -67,8 +67,8 @@ def plot_final_profile(result: SimulationResult, *, ax: Axes | None = None, n_po
     ax = axes_or_new(ax)
     x, h = result.profile(max(256, _grid_points(result, n_points)))
     ax.plot(np.append(x, result.length), np.append(h, h[0]), color="saddlebrown")
-    ax.set_xlabel("x (L0), wind →")
-    ax.set_ylabel("h (L0/b)")
+    ax.set_xlabel("x  [L0], wind →")
+    ax.set_ylabel("h  [L0/b]")
     d = result.diagnostics
     ax.set_title(
         f"t = {d['t_end']:.4g}: a1 = {d['a1']:.5g}, v = {d['phase_velocity']:.4g} ({result.status.name.lower()})"
@@ -93,8 +93,8 @@ def animate_simulation(result: SimulationResult, *, n_points: int | None = None,
     pad = 0.05 * (hi - lo) if hi > lo else 1e-3
     ax.set_ylim(lo - pad, hi + pad)
     ax.set_xlim(0.0, result.length)
-    ax.set_xlabel("x (L0), wind →")
-    ax.set_ylabel("h (L0/b)")
+    ax.set_xlabel("x  [L0], wind →")
+    ax.set_ylabel("h  [L0/b]")
     title = ax.set_title("")
     label = _model_label(result)
 
@@ -115,7 +115,7 @@ def save_simulation_animation(result: SimulationResult, path, *, fps: int = 15):
 
 def simulation_figure(result: SimulationResult) -> Figure:
     """Kymograph and final profile side by side."""
-    fig, axes = new_figure(2, 1, width=5.5, height=4.0)
+    fig, axes = new_figure(1, 2, width=5.5, height=4.0)
     plot_kymograph(result, ax=axes[0, 0])
     plot_final_profile(result, ax=axes[0, 1])
     return fig

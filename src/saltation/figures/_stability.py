@@ -34,7 +34,7 @@ def plot_neutral_curve(
     ax.set_ylim(0.9 * crit.J_c, top)
     ax.set_xlim(lo, hi)
     ax.set_xlabel("wave number k  [1/L0]")
-    ax.set_ylabel("flux J")
+    ax.set_ylabel("flux J (dimensionless)")
     ax.set_title("flat bed unstable above the neutral curve")
     ax.legend(loc="upper center", fontsize="small")
     return ax

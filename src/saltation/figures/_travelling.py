@@ -71,7 +71,7 @@ def plot_eckhaus_diagram(
     ax.set_xlim(k[0], k[-1])
     ax.set_ylim(0.98 * crit.J_c, top * 1.05)
     ax.set_xlabel("wave number k  [1/L0]")
-    ax.set_ylabel("flux J")
+    ax.set_ylabel("flux J (dimensionless)")
     ax.set_title(f"{m.label}: stable ripples between the red curves")
     ax.legend(fontsize="small", loc="upper center")
     return ax
@@ -111,7 +111,7 @@ def plot_branch_profiles(branch, *, n_profiles: int = 6, ax: Axes | None = None)
         if branch.stability is not None:
             label += " (stable)" if branch.stability[i].stable else " (unstable)"
         ax.plot(s, r.profile(s * r.length), color=f"C{j % 10}", label=label)
-    ax.set_xlabel("x / wavelength (comoving)")
+    ax.set_xlabel("comoving x / wavelength (dimensionless)")
     ax.set_ylabel("H  [L0/b]")
     ax.legend(fontsize="x-small")
     return ax
@@ -119,7 +119,7 @@ def plot_branch_profiles(branch, *, n_profiles: int = 6, ax: Axes | None = None)
 
 def branch_figure(branch) -> Figure:
     """a1 and phase velocity along a branch (stable points filled) and profiles."""
-    fig, axes = new_figure(ncols=3, width=4.5)
+    fig, axes = new_figure(1, 3, width=4.5)
     p = branch.parameter
     x = branch.k if p == "k" else branch.J
     stable = branch.stable
@@ -130,7 +130,7 @@ def branch_figure(branch) -> Figure:
             ax.plot(x[st], y[st], "o", color="C0", ms=3, label="Bloch-stable")
             ax.plot(x[~st], y[~st], "o", mfc="none", color="C3", ms=3, label="unstable")
             ax.legend(fontsize="small")
-        ax.set_xlabel(p)
+        ax.set_xlabel("wave number k  [1/L0]" if p == "k" else "flux J (dimensionless)")
         ax.set_ylabel(name)
     plot_branch_profiles(branch, ax=axes[0, 2])
     fig.suptitle(f"travelling ripples, continuation in {p}: {branch.message}")

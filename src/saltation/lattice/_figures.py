@@ -57,9 +57,9 @@ def plot_lattice_kymograph(result: LatticeResult, *, ax: Axes | None = None, win
     h = result.snapshots.astype(float)
     h = (h - h.mean(axis=1, keepdims=True))[:, :n]
     mesh = ax.pcolormesh(np.arange(n), result.snapshot_times, h, shading="nearest", cmap="copper", rasterized=True)
-    ax.figure.colorbar(mesh, ax=ax, label="h − mean")
-    ax.set_xlabel("x (cells), wind →")
-    ax.set_ylabel("step")
+    ax.figure.colorbar(mesh, ax=ax, label="h − mean  [unit of q]")
+    ax.set_xlabel("x  [cells], wind →")
+    ax.set_ylabel("t  [steps]")
     v, err = result.mean_drift_velocity
     ax.set_title(f"{_title(result)}\ndrift {v:+.3g} ± {err:.1g} cells/step ({result.direction})", fontsize=9)
     return ax
@@ -73,9 +73,9 @@ def plot_lattice_top_view(result: LatticeResult, *, ax: Axes | None = None, inde
     h = result.final if index == -1 else result.snapshots[index].astype(float)
     t = result.steps if index == -1 else result.snapshot_times[index]
     im = ax.imshow(h - h.mean(), origin="lower", cmap="copper", interpolation="nearest")
-    ax.figure.colorbar(im, ax=ax, label="h − mean", shrink=0.8)
-    ax.set_xlabel("x (cells), wind →")
-    ax.set_ylabel("y (cells)")
+    ax.figure.colorbar(im, ax=ax, label="h − mean  [unit of q]", shrink=0.8)
+    ax.set_xlabel("x  [cells], wind →")
+    ax.set_ylabel("y  [cells]")
     ax.set_title(f"{_title(result)}\nstep {t:g}", fontsize=9)
     return ax
 
@@ -84,11 +84,11 @@ def plot_lattice_series(result: LatticeResult, *, ax: Axes | None = None) -> Axe
     """Wavelength (left axis) and rms height (right axis) against steps."""
     ax = _axes(ax)
     ax.plot(result.times, result.wavelength, color="C0", label="wavelength")
-    ax.set_xlabel("step")
-    ax.set_ylabel("wavelength (cells)", color="C0")
+    ax.set_xlabel("t  [steps]")
+    ax.set_ylabel("wavelength  [cells]", color="C0")
     twin = ax.twinx()
     twin.semilogy(result.times, result.rms, color="C3", label="rms")
-    twin.set_ylabel("rms height", color="C3")
+    twin.set_ylabel("rms height  [unit of q]", color="C3")
     from ._measure import coarsening_time
 
     t_c, stopped = coarsening_time(result.times, result.wavelength)
@@ -128,8 +128,8 @@ def animate_lattice(result: LatticeResult, *, max_frames: int = 200):
         (artist,) = ax.plot(np.arange(n), h[0], color="saddlebrown", lw=0.8)
         pad = 0.05 * (hi - lo) if hi > lo else 1e-3
         ax.set_ylim(lo - pad, hi + pad)
-        ax.set_xlabel("x (cells), wind →")
-        ax.set_ylabel("h − mean")
+        ax.set_xlabel("x  [cells], wind →")
+        ax.set_ylabel("h − mean  [unit of q]")
 
         def draw(i: int):
             artist.set_ydata(h[i])
@@ -138,8 +138,8 @@ def animate_lattice(result: LatticeResult, *, max_frames: int = 200):
 
     else:
         image = ax.imshow(h[0], origin="lower", cmap="copper", vmin=lo, vmax=hi, interpolation="nearest")
-        ax.set_xlabel("x (cells), wind →")
-        ax.set_ylabel("y (cells)")
+        ax.set_xlabel("x  [cells], wind →")
+        ax.set_ylabel("y  [cells]")
 
         def draw(i: int):
             image.set_data(h[i])

@@ -92,7 +92,8 @@ def plot_series(result: PlanformResult, names=("wavelength", "mean_wavelength"),
         ax.plot(result.times, result.series[name], marker=".", ms=3, label=name.replace("_", " "))
     units = {SERIES[n][1] for n in names}
     ax.set_xlabel("t [L0²/D]")
-    ax.set_ylabel(" / ".join(sorted(units)))
+    shown = ", ".join(n.replace("_", " ") for n in names)
+    ax.set_ylabel(f"{shown}  [{' / '.join(sorted(units))}]" if units != {"1"} else f"{shown} (dimensionless)")
     if logy:
         ax.set_yscale("log")
     ax.legend(fontsize="small")
@@ -168,7 +169,7 @@ def plot_stability_region(region: dict[str, Any], *, ax=None):
     ax.plot(region["transverse_low"], J, "o--", color="tab:red", ms=3, lw=1, label="transverse boundary (all μ, ℓ > 0)")
     ax.plot(region["transverse_high"], J, "o--", color="tab:red", ms=3, lw=1)
     ax.set_xlabel("k [1/L0]")
-    ax.set_ylabel("J")
+    ax.set_ylabel("J (dimensionless)")
     ax.set_title(f"{region['label']}: straight ripples (D⊥ = {np.nanmean(region['d_perp']):.4g})", fontsize="medium")
     ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     return ax
@@ -178,7 +179,7 @@ def stability_region_figure(regions: list[dict[str, Any]]):
     """:func:`plot_stability_region` for each relation, side by side."""
     from ..figures import new_figure
 
-    fig, axes = new_figure(len(regions), 1, width=5.0, height=4.2)
+    fig, axes = new_figure(1, len(regions), width=5.0, height=4.2)
     for ax, region in zip(axes[0], regions, strict=True):
         plot_stability_region(region, ax=ax)
     return fig

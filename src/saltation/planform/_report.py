@@ -174,7 +174,7 @@ def planform_section(ctx, doc) -> None:
         doc.p("Every dominant wave number lies inside the exact Eckhaus band of its J.")
     figdir = Path(ctx.out) / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
-    fig, axes = new_figure(len(runs), 1, width=3.6, height=3.6)
+    fig, axes = new_figure(1, len(runs), width=3.6, height=3.6)
     for ax, run in zip(axes[0], runs, strict=True):
         plot_top_view(run["result"], ax=ax, colorbar=False)
         ax.set_title(f"{run['label']}, J = {run['J']:g}", fontsize="small")
@@ -188,7 +188,7 @@ def planform_section(ctx, doc) -> None:
         ax.plot(r.times, r.series["defects"], label=f"{run['label']} J = {run['J']:g}")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("t [L0²/D]")
-    ax.set_ylabel("defects (crest ends + Y-junctions)")
+    ax.set_ylabel("defects (crest ends + Y-junctions)  [count]")
     ax.legend(fontsize="small")
     path = save_figure(fig, figdir / "planform_defects.png")
     doc.image("Defects against time", path, path.relative_to(ctx.out).as_posix(), "")

@@ -8,6 +8,11 @@ comoving residual plus the arclength condition, so folds in p are passed. The
 family ends at a user limit, where the landing map folds
 (:meth:`SaltationModel.min_landing_slope` < 0), where it returns to the flat
 bed at the other edge of the band, or after ``n_points``.
+
+With ``n_points`` given, the branch has that many points (status ``SUCCESS``)
+unless the family ends first; without it, the family is followed to its end,
+at most :data:`MAX_BRANCH_POINTS` points (``MAX_POINTS`` if that stopped it
+early, with where it stopped and where the range ends).
 """
 
 from __future__ import annotations
@@ -57,15 +62,22 @@ FLAT_FRACTION = 0.02
 BRANCH_BLOCH_MODES = 12
 #: Bloch wave numbers per branch point.
 BRANCH_N_MU = 16
+#: Most points of a branch followed to its end (``n_points`` not given).
+MAX_BRANCH_POINTS = 200
 
 
 class BranchStatus(Status):
     """Why a continuation stopped."""
 
+    SUCCESS = 6, "produced the requested number of points (n_points)", True
     REACHED_LIMIT = 0, "reached the end of the parameter range (--k-range)", True
     FLAT_BED = 1, "the family returned to the flat bed at the other edge of the band", True
     LANDING_FOLD = 2, "the landing map folds (min dT/dxi < 0): stopped before the fold", True
-    MAX_POINTS = 3, "reached the most points (--n-points): raise --n-points to go further", True
+    MAX_POINTS = (
+        3,
+        "stopped at the most points before the end of the family: give --n-points (n_points) to go further",
+        False,
+    )
     STEP_TOO_SMALL = 4, "the corrector failed with the smallest arclength step: raise --modes", False
     INTERRUPTED = 5, "interrupted (Ctrl-C): the points found so far are kept", False
 
@@ -308,7 +320,7 @@ def continue_branch(
     k: float | None = None,
     start: float | None = None,
     stop: float | None = None,
-    n_points: int = 200,
+    n_points: int | None = None,
     step: float | None = None,
     max_step: float | None = None,
     n_modes: int | None = None,
@@ -344,8 +356,10 @@ def continue_branch(
     stop : float, optional
         User limit of the parameter: by default the upper edge of the band in k,
         or 2 J_n(k) in J.
-    n_points : int
-        Most points on the branch.
+    n_points : int, optional
+        Points on the branch (the first included): the branch ends after them
+        (status ``SUCCESS``) unless the family ends first. By default the
+        family is followed to its end (at most :data:`MAX_BRANCH_POINTS`).
     step, max_step : float, optional
         First and largest arclength step (default: 1/40 and 1/20 of ``|stop - start|``).
     n_modes : int, optional
@@ -429,7 +443,7 @@ def _continue_fixed(
     k: float | None = None,
     start: float | None = None,
     stop: float | None = None,
-    n_points: int = 200,
+    n_points: int | None = None,
     step: float | None = None,
     max_step: float | None = None,
     n_modes: int = 32,
@@ -453,7 +467,8 @@ def _continue_fixed(
         if J is None:
             raise TypeError("J is required when model is given by name")
         model = get_model(model, J)
-    n_points = check_integer("n_points", n_points, minimum=2)
+    requested = n_points is not None
+    n_points = check_integer("n_points", n_points, minimum=2) if requested else MAX_BRANCH_POINTS
     n_modes = check_integer("n_modes", n_modes, minimum=3)
     mean_height = check_finite("mean_height", mean_height)
     if parameter == "k":
@@ -486,7 +501,7 @@ def _continue_fixed(
     stab: list[BlochStability] | None = [_stab(first)] if stability else None
     t: np.ndarray | None = None
     jac_last: np.ndarray | None = None
-    status, message = BranchStatus.MAX_POINTS, f"reached n_points = {n_points}"
+    status, message = BranchStatus.SUCCESS, ""
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -559,6 +574,18 @@ def _continue_fixed(
     finally:
         if bar is not None:
             bar.close()
+    if status == BranchStatus.SUCCESS:
+        # Every point asked for was produced; the family goes on past the last one.
+        where = f"{parameter} = {ripples[0].k if parameter == 'k' else ripples[0].J:.6g} .. {y[-1]:.6g}"
+        end = f"the range goes on to {parameter} = {p_stop:.6g}"
+        if requested:
+            message = f"produced the requested {n_points} points, {where} ({end})"
+        else:
+            status = BranchStatus.MAX_POINTS
+            message = (
+                f"stopped at the most points ({n_points}) at {parameter} = {y[-1]:.6g} before the end of the "
+                f"family ({end}): give --n-points (n_points) to go further"
+            )
     return Branch(
         parameter=parameter,
         ripples=ripples,
