@@ -25,6 +25,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
+    "sphinx_click",  # docs/cli.md: every command and option, from the click commands themselves
 ]
 source_suffix = {".md": "myst-nb"}
 root_doc = "index"
@@ -41,7 +42,9 @@ nb_execution_show_tb = True
 
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 autodoc_member_order = "bysource"
-autodoc_typehints = "none"
+# Type hints beside each parameter's description, not in the signature line (they are long).
+autodoc_typehints = "description"
+autodoc_typehints_format = "short"
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
 napoleon_use_rtype = False
@@ -55,3 +58,49 @@ suppress_warnings = ["ref.python"]
 html_theme = "alabaster"
 html_title = f"saltation {release}"
 html_static_path: list[str] = []
+
+#: Notebooks whose executed copy (myst-nb writes it beside the output folder) is put in the
+#: HTML output for download: ``<outdir>/tutorial.ipynb``, linked from the page.
+DOWNLOADABLE_NOTEBOOKS = ("tutorial",)
+
+
+def _copy_executed_notebooks(app, exception) -> None:
+    """Copy each executed notebook of :data:`DOWNLOADABLE_NOTEBOOKS` into the HTML output."""
+    import shutil
+
+    if exception is not None or app.builder.format != "html":
+        return
+    executed = Path(app.outdir).parent / "jupyter_execute"
+    for name in DOWNLOADABLE_NOTEBOOKS:
+        source = executed / f"{name}.ipynb"
+        if not source.is_file():
+            raise RuntimeError(f"the executed notebook {source} is missing: was {name}.md executed?")
+        shutil.copyfile(source, Path(app.outdir) / f"{name}.ipynb")
+
+
+def _plain_click_text(app, ctx, lines) -> None:
+    """The commands' help is plain text, not reStructuredText: ``*`` and ``|`` are literal there."""
+    for i, line in enumerate(lines):
+        if not line.lstrip().startswith(".. "):
+            lines[i] = line.replace("\\", "\\\\").replace("*", "\\*").replace("|", "\\|")
+
+
+def _named_click_arguments(app, ctx, lines) -> None:
+    """Drop the entry of an argument without a name (``lattice``'s NY, documented with ``--size``)."""
+    out, skip = [], False
+    for line in lines:
+        if line.startswith(".. option::"):
+            skip = not line[len(".. option::") :].strip()
+        elif line and not line.startswith(" "):
+            skip = False
+        if not skip:
+            out.append(line)
+    lines[:] = out
+
+
+def setup(app):
+    app.connect("build-finished", _copy_executed_notebooks)
+    for event in ("description", "options", "epilog"):
+        app.connect(f"sphinx-click-process-{event}", _plain_click_text)
+    app.connect("sphinx-click-process-arguments", _named_click_arguments)
+    return {"parallel_read_safe": True}

@@ -173,7 +173,7 @@ class FieldComparison(NetCDFResult):
     extra: dict[str, Any] = field(default_factory=dict)
 
     def order_of_field(self, observation: FieldObservation | None = None) -> list[LawSpeed]:
-        """The rows whose |speed| is within :data:`ORDER_FACTOR` of the observation's (default the 10 cm ripples)."""
+        """The rows whose absolute speed is within :data:`ORDER_FACTOR` of the observation's (default the 10 cm ripples)."""
         obs = observation or self.observations[0]
         return [
             s
