@@ -159,8 +159,10 @@ def to_physical(ds: xr.Dataset, sand: str | SandPreset = "fine_sand") -> xr.Data
     L0/b in m, L0²/D in s, D/L0 in m s-1) and gets the SI ``units``; its long
     name loses the model unit and its ``scale`` becomes ``model_scale``. A time
     coordinate (axis T) gets the CF standard name ``time``. Everything else
-    (radians, the flux J, counts, flags) is kept. The global attributes record
-    the preset (``physical_units``) and its L0 [m], b and D [m2 s-1].
+    (radians, the flux J, counts, flags) is kept, and so are the global
+    attributes (the run parameters, in the model's units). The global
+    attributes record the preset (``physical_units``) and its L0 [m], b and D
+    [m2 s-1].
 
     Parameters
     ----------

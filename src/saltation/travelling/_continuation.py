@@ -540,12 +540,16 @@ def _continue_fixed(
             if (y_new[-1] - p_stop) * direction > 0:
                 # Past the user limit: land exactly on it with Newton at fixed p.
                 last = _finish(cont, y, y_new, p_stop, tol)
+                message = f"reached {parameter} = {p_stop:.6g}"
                 if last is not None and last.min_landing_slope >= 0:
                     ripples.append(last)
                     iterations.append(last.iterations)
                     if stab is not None:
                         stab.append(_stab(last))
-                status, message = BranchStatus.REACHED_LIMIT, f"reached {parameter} = {p_stop:.6g}"
+                else:
+                    # At the band's edge the ripple vanishes and Newton there may not converge.
+                    message += f" (no ripple at the limit itself: the last point is at {parameter} = {y[-1]:.6g})"
+                status = BranchStatus.REACHED_LIMIT
                 break
             ripple = cont.ripple(y_new, s, it, res)
             if ripple.min_landing_slope < 0:
