@@ -70,16 +70,45 @@ def test_a_curve_that_does_not_depend_on_J_is_drawn_and_listed_once(study):
     assert len(amp) == 2
 
 
+# Band edges are Brent roots to 1e-12 in k; |dM²/dk| < 10 there, so M² at an edge is within 1e-11 of 0.
+EDGE_K, EDGE_M2 = 1e-10, 1e-10
+
+
 def test_theory_is_drawn_only_where_the_ripple_exists(study):
+    """Every theory line of every paper figure lies on its existence band: M² > 0 and σ > 0 (one piece)."""
+    from saltation import linear as lin
+    from saltation.models import get_model
+
     ds, series = study
-    ax = paper_figures(ds, series=series)["fig3_phase_velocity"].axes[0]
-    s = series["no"]
-    for line in (ln for ln in ax.get_lines() if "theory" in str(ln.get_label())):
-        J = float(str(line.get_label()).split()[2])
-        eps = np.sqrt(J - s.J_c)
-        k, y = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
-        m2 = np.array([s.amplitude_squared(eps, (kk - s.k_c) / eps) for kk in k])
-        assert np.all(np.isnan(y[m2 <= 0])) and np.all(np.isfinite(y[m2 > 0])) and (m2 <= 0).any()
+    models = [str(m) for m in ds.model.values]
+    fluxes = [float(J) for J in ds.J.values]
+    beyond = 0  # plotted wave numbers where M² > 0 but the flat bed is stable: where the old curves reappeared
+    for stem, fig in paper_figures(ds, series=series).items():
+        for ax, model in zip(fig.axes, models, strict=True):
+            s = series[model]
+            lines = [ln for ln in ax.get_lines() if "theory" in str(ln.get_label())]
+            assert lines, (stem, model)
+            for line in lines:
+                label = str(line.get_label())
+                own = fluxes if label == "theory (every J)" else [float(label.split()[2])]
+                k, y = np.asarray(line.get_xdata(), dtype=float), np.asarray(line.get_ydata(), dtype=float)
+                drawn = np.isfinite(y)
+                assert drawn.any(), (stem, label)
+                first, last = np.flatnonzero(drawn)[[0, -1]]
+                assert drawn[first : last + 1].all(), f"{stem} {model} {label}: the curve is drawn in pieces"
+                ok = np.zeros(k.shape, dtype=bool)
+                for J in own:
+                    eps = np.sqrt(J - s.J_c)
+                    m2 = np.array([s.amplitude_squared(eps, (kk - s.k_c) / eps) for kk in k])
+                    (band,) = [b for b in lin.unstable_bands(get_model(model, J)) if b.k_low <= s.k_c <= b.k_high]
+                    growing = (k >= band.k_low - EDGE_K) & (k <= band.k_high + EDGE_K)
+                    ok |= growing & (m2 > -EDGE_M2)
+                    beyond += int(np.sum(~growing & (m2 > 0)))
+                assert ok[drawn].all(), f"{stem} {model} {label}: drawn at k = {k[drawn & ~ok]}, outside its band"
+                if label != "theory (every J)":
+                    # and on the whole band: finite wherever both conditions hold near k_c
+                    assert drawn[ok & (np.abs(k - s.k_c) < 0.05)].all(), (stem, label)
+    assert beyond > 0, "the study's k range never reaches where the expansion's M² turns positive again"
 
 
 def test_titles_name_the_relation_in_full(study):

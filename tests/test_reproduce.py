@@ -223,7 +223,7 @@ def test_html_report_has_contents_captions_and_errata_tables(run):
     for stem in STEMS:
         c = FIGURE_CAPTIONS[stem]
         (mine,) = [x for x in captions if x.startswith(f"<strong>{c.label}.</strong>")]
-        assert html.escape(c.text) in mine
+        assert c.text in html.unescape(mine)
         assert (f"Figure {c.paper_figure} of the paper" in c.text) == (c.paper_figure is not None)
         assert "Points:" in c.text or "No points" in c.text or "not a figure of the paper" in c.text
     # the errata as HTML tables, not Markdown in a <pre>

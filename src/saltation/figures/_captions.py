@@ -28,6 +28,10 @@ _POINTS = (
     "solver (Newton) at the same J and k."
 )
 _PANELS = "Left panel: Nishimori–Ouchi relation; right panel: symmetric relation."
+_BAND = (
+    "Each curve is drawn only where its ripple exists: where the expansion's M² is positive, around k_c, "
+    "inside the band of wave numbers that grow on the flat bed at that J."
+)
 
 #: Figure file stem -> caption (the stems of :func:`~saltation.figures.paper_figures`,
 #: :func:`~saltation.figures.figure6` and :func:`~saltation.figures.jk_diagram` in the report).
@@ -37,21 +41,22 @@ FIGURE_CAPTIONS: dict[str, FigureCaption] = {
         2,
         "Redraws Figure 2 of the paper: the amplitude εM = a₁ of the fundamental against the wave number k. "
         f"{_PANELS} {_POINTS} Curves: ε times the square root of the program's first-order M² "
-        "(eq. 38, resp. 49) at each J, drawn where that M² is positive, i.e. inside the band where ripples exist.",
+        f"(eq. 38, resp. 49) at each J. {_BAND}",
     ),
     "fig3_phase_velocity": FigureCaption(
         "Figure 3",
         3,
         "Redraws Figure 3 of the paper: the drift speed v_ph of the ripple pattern against k, in units of "
         f"D/L0 (negative values drift upwind). {_PANELS} {_POINTS} Curves: the program's expansion of the "
-        "phase velocity to third order in ε (eq. 39, resp. 50), one per J.",
+        f"phase velocity to third order in ε (eq. 39, resp. 50), one per J. {_BAND}",
     ),
     "fig4a_r2": FigureCaption(
         "Figure 4a",
         4,
         "Redraws panel (a) of Figure 4 of the paper: the second harmonic's relative size R₂ = M₂/M² against "
         f"k. {_PANELS} {_POINTS} Curve: the program's first-order R₂ (eq. 41, resp. 52); it depends on k only "
-        "through εq = k − k_c, so one black curve serves every J.",
+        "through εq = k − k_c, so one black curve serves every J, drawn wherever the ripple of one of them "
+        "exists (the bands of Figure 2).",
     ),
     "fig4b_r3": FigureCaption(
         "Figure 4b",

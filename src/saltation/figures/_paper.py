@@ -24,6 +24,7 @@ from ._common import axes_or_new, new_figure, save_figure
 __all__ = [
     "PAPER_FIGURES",
     "a11_sides",
+    "existence_band",
     "figure6",
     "jk_diagram",
     "paper_figures",
@@ -49,8 +50,9 @@ def _wrap_near(values: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 
 def _amplitude(s: Any, eps: float, q: np.ndarray) -> np.ndarray:
+    # At a band edge M² is zero to round-off, of either sign: the amplitude there is zero.
     m2 = np.array([s.amplitude_squared(eps, qq) for qq in q])
-    return np.where(m2 > 0, eps * np.sqrt(np.clip(m2, 0.0, None)), np.nan)
+    return eps * np.sqrt(np.clip(m2, 0.0, None))
 
 
 def _series_of(name: str) -> Callable[[Any, float, np.ndarray], np.ndarray]:
@@ -136,7 +138,7 @@ def plot_sweep_quantity(
     sub = ds.sel(model=model)
     phase = quantity.startswith("theta")
     fluxes = np.asarray(sub.J)
-    curves = _theory_curves(sub, series, curve) if series is not None else {}
+    curves = _theory_curves(sub, model, series, curve) if series is not None else {}
     # A curve that is the same at every J (eqs. 41-42 in k - k_c = eps q) is drawn once, in black.
     shared = len(curves) > 1 and _all_equal([c[1] for c in curves.values()])
     if shared:
@@ -189,25 +191,70 @@ def _union(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.
     return curves[0][0], y
 
 
-def _theory_curves(sub: xr.Dataset, series: Any, curve: Callable) -> dict[float, tuple[np.ndarray, np.ndarray]]:
-    """The weakly nonlinear curve at each J, only where the ripple exists (M² > 0) [KBH eqs. 38, 49].
+def existence_band(series: Any, model: str, J: float) -> tuple[float, float] | None:
+    """Where the weakly nonlinear ripple of flux ``J`` exists: ``(k_low, k_high)``, or None [KBH eqs. 38, 49].
 
-    The curves span the study's points plus a margin, clipped to the existence band,
-    so no curve runs past the neutral edges where there is no ripple to compare with.
+    The band around k_c where the expansion's M² is positive, cut to the band of
+    growing modes of the flat bed (:func:`saltation.linear.unstable_bands`): a
+    ripple bifurcates from the flat bed only where the flat bed is unstable. The
+    expansion's M² is a polynomial in q that turns positive again far from k_c
+    (its ε q³ term), where no ripple exists; the band stops at the first root on
+    each side of k_c.
     """
-    out = {}
+    from scipy.optimize import brentq
+
+    from .. import linear as lin
+    from ..models import get_model
+
+    if not J > series.J_c:
+        return None
+    eps = float(np.sqrt(J - series.J_c))
+    k_c = float(series.k_c)
+
+    def m2(k: float) -> float:
+        return float(series.amplitude_squared(eps, (k - k_c) / eps))
+
+    bands = [b for b in lin.unstable_bands(get_model(model, float(J))) if b.k_low <= k_c <= b.k_high]
+    if not bands or not m2(k_c) > 0:
+        return None
+    edges = []
+    for edge in (bands[0].k_low, bands[0].k_high):
+        # Walk from k_c to the edge of growth; the band ends at the first sign change of M².
+        kk = np.linspace(k_c, edge, CURVE_POINTS)
+        values = np.array([m2(k) for k in kk])
+        off = np.flatnonzero(values <= 0)
+        if off.size == 0:
+            edges.append(float(edge))
+        else:
+            i = int(off[0])
+            edges.append(float(kk[i]) if values[i] == 0 else float(brentq(m2, kk[i - 1], kk[i], xtol=1e-12)))
+    return edges[0], edges[1]
+
+
+def _theory_curves(
+    sub: xr.Dataset, model: str, series: Any, curve: Callable
+) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    """The weakly nonlinear curve at each J, drawn only on its existence band (:func:`existence_band`).
+
+    Every curve is sampled on the same wave numbers (the study's points plus a
+    margin, with every band edge added), so that curves that agree at every J can
+    be recognised and drawn once.
+    """
     k_all = np.asarray(sub.wavenumber)
     k_lo, k_hi = float(np.nanmin(k_all)), float(np.nanmax(k_all))
     pad = 0.1 * (k_hi - k_lo) if k_hi > k_lo else 0.01
-    kk = np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS)
-    for J in np.asarray(sub.J):
-        if J <= series.J_c:
+    bands = {float(J): existence_band(series, model, float(J)) for J in np.asarray(sub.J)}
+    edges = [e for band in bands.values() if band is not None for e in band if k_lo - pad <= e <= k_hi + pad]
+    kk = np.unique(np.concatenate([np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS), edges]))
+    out = {}
+    for J, band in bands.items():
+        if band is None:
             continue
         eps = float(np.sqrt(J - series.J_c))
-        q = (kk - series.k_c) / eps
-        m2 = np.array([series.amplitude_squared(eps, qq) for qq in q])
-        yy = np.asarray(curve(series, eps, q), dtype=float)
-        out[float(J)] = (kk, np.where(m2 > 0, yy, np.nan))
+        inside = (kk >= band[0]) & (kk <= band[1])
+        yy = np.full(kk.shape, np.nan)
+        yy[inside] = np.asarray(curve(series, eps, (kk[inside] - series.k_c) / eps), dtype=float)
+        out[J] = (kk, yy)
     return out
 
 

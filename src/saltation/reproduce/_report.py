@@ -2,10 +2,11 @@
 
 Every number in the report is read from the dataset handed in (formatted with
 :data:`DIGITS` significant digits, deviations with :data:`DEVIATION_DIGITS`), so
-the report and ``reproduction.nc`` agree. The HTML page is rendered from the
-Jinja2 template ``templates/report.html.j2``: a table of contents, captions
-under the figures (:data:`saltation.figures.FIGURE_CAPTIONS`), the errata as HTML
-tables. The paper's printed values come from the package data
+the report and ``reproduction.nc`` agree. The document is a
+:class:`saltation.report.ReportDocument`: the HTML page is its Markdown rendered
+by markdown-it-py, with a table of contents, captions under the figures
+(:data:`saltation.figures.FIGURE_CAPTIONS`), the errata's tables and lists. The
+paper's printed values come from the package data
 (:func:`saltation.reproduce.printed_values`); ``paper=`` names a TeX source to
 read the printed expansions from instead.
 
@@ -32,10 +33,7 @@ Headings of level 2 and 3 appear in the table of contents.
 
 from __future__ import annotations
 
-import base64
-import html
 import math
-import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -46,6 +44,7 @@ import numpy as np
 import xarray as xr
 
 from ..models import MODELS
+from ..report import ReportDocument, code
 from ._data import RELATIONS, PrintedValues, errata_text, printed_values
 from ._printed import PAPER_ENV, PrintedExpansion, find_paper, read_paper
 
@@ -143,156 +142,6 @@ def deviation_orders(ds: xr.Dataset, theory: str = "series") -> dict[str, dict[s
             slope = float(np.polyfit(x[ok], np.log(dev[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
             out[m][key] = {"deviation": dev.tolist(), "slope": slope, "eps_order": 2.0 * slope}
     return out
-
-
-# --------------------------------------------------------------- documents
-_NUMBER = re.compile(r"^[−+-]?(\d+\.?\d*|\.\d+)([eE][−+-]?\d+)?$|^—$")
-
-
-def _slug(text: str, used: set[str]) -> str:
-    base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
-    slug, n = base, 1
-    while slug in used:
-        n += 1
-        slug = f"{base}-{n}"
-    used.add(slug)
-    return slug
-
-
-def _inline_html(text: str) -> str:
-    """Escape ``text`` and render the Markdown inline marks the report uses: `code` and **bold**."""
-    out = html.escape(text)
-    out = re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
-    return re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
-
-
-class ReportDocument:
-    """A report as blocks (headings, paragraphs, tables, figures), rendered as Markdown and as HTML."""
-
-    def __init__(self) -> None:
-        self.blocks: list[tuple] = []
-
-    def h(self, level: int, text: str) -> None:
-        self.blocks.append(("h", level, text))
-
-    def p(self, text: str) -> None:
-        self.blocks.append(("p", text))
-
-    def table(self, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
-        self.blocks.append(("table", list(header), [list(r) for r in rows]))
-
-    def image(self, title: str, path: Path, relative: str, caption: str = "") -> None:
-        self.blocks.append(("img", title, path, relative, caption))
-
-    def markdown_text(self, text: str, *, shift: int = 0) -> None:
-        """Add Markdown (headings, paragraphs, pipe tables) as blocks; headings ``shift`` levels deeper."""
-        lines = text.splitlines()
-        i = 0
-        paragraph: list[str] = []
-
-        def flush() -> None:
-            if paragraph:
-                self.p(" ".join(x.strip() for x in paragraph))
-                paragraph.clear()
-
-        while i < len(lines):
-            line = lines[i]
-            heading = re.match(r"^(#{1,6})\s+(.*)$", line)
-            if heading:
-                flush()
-                self.h(min(6, len(heading.group(1)) + shift), heading.group(2).strip())
-            elif line.startswith("|"):
-                flush()
-                rows = []
-                while i < len(lines) and lines[i].startswith("|"):
-                    cells = [c.strip() for c in lines[i].strip().strip("|").split("|")]
-                    if not all(re.fullmatch(r":?-{3,}:?", c) for c in cells):
-                        rows.append(cells)
-                    i += 1
-                if rows:
-                    self.table(rows[0], rows[1:])
-                continue
-            elif not line.strip():
-                flush()
-            else:
-                paragraph.append(line)
-            i += 1
-        flush()
-
-    def markdown(self) -> str:
-        out: list[str] = []
-        for b in self.blocks:
-            if b[0] == "h":
-                out.append("#" * b[1] + " " + b[2])
-            elif b[0] == "p":
-                out.append(b[1])
-            elif b[0] == "table":
-                # a "|" inside a cell would end it: escaped, as Markdown pipe tables read it
-                out.append("| " + " | ".join(c.replace("|", "\\|") for c in b[1]) + " |")
-                out.append("|" + "|".join("---" for _ in b[1]) + "|")
-                out.extend("| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in b[2])
-            elif b[0] == "img":
-                out.append(f"![{b[1]}]({b[3]})")
-                if b[4]:
-                    out.append("")
-                    out.append(f"*{b[4]}*")
-            out.append("")
-        return "\n".join(out)
-
-    def html(self, title: str) -> str:
-        """The standalone page (figures embedded as data URIs), from the Jinja2 template."""
-        import jinja2
-
-        used: set[str] = set()
-        ids = [_slug(b[2], used) if b[0] == "h" else "" for b in self.blocks]
-        toc: list[dict[str, Any]] = []
-        for b, ident in zip(self.blocks, ids, strict=True):
-            if b[0] == "h" and b[1] == 2:
-                toc.append({"id": ident, "text": b[2], "children": []})
-            elif b[0] == "h" and b[1] == 3 and toc:
-                toc[-1]["children"].append({"id": ident, "text": b[2]})
-        first = next((i for i, b in enumerate(self.blocks) if b[0] == "h" and b[1] == 2), len(self.blocks))
-        rendered = [self._html_block(b, ident) for b, ident in zip(self.blocks, ids, strict=True)]
-        env = jinja2.Environment(
-            loader=jinja2.PackageLoader("saltation.reproduce", "templates"),
-            autoescape=jinja2.select_autoescape(["html", "j2"]),
-            undefined=jinja2.StrictUndefined,
-        )
-        template = env.get_template("report.html.j2")
-        return template.render(
-            title=title,
-            toc=toc,
-            intro=rendered[:first],
-            body=rendered[first:],
-            render=lambda block: block,
-        )
-
-    @staticmethod
-    def _html_block(b: tuple, ident: str) -> Any:
-        from markupsafe import Markup
-
-        e = html.escape
-        if b[0] == "h":
-            return Markup(f'<h{b[1]} id="{ident}">{e(b[2])}</h{b[1]}>')
-        if b[0] == "p":
-            return Markup(f"<p>{_inline_html(b[1])}</p>")
-        if b[0] == "table":
-            head = "".join(f"<th>{_inline_html(c)}</th>" for c in b[1])
-
-            def cell(c: str) -> str:
-                kind = ' class="num"' if _NUMBER.match(c.replace(" ", "")) else ""
-                return f"<td{kind}>{_inline_html(c)}</td>"
-
-            rows = "".join("<tr>" + "".join(cell(c) for c in r) + "</tr>" for r in b[2])
-            return Markup(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-        if b[0] == "img":
-            data = base64.b64encode(Path(b[2]).read_bytes()).decode("ascii")
-            caption = f"<strong>{e(b[1])}.</strong> {e(b[4])}" if b[4] else f"<strong>{e(b[1])}</strong>"
-            return Markup(
-                f'<figure><img alt="{e(b[1])}" src="data:image/png;base64,{data}"/>'
-                f"<figcaption>{caption}</figcaption></figure>"
-            )
-        return Markup("")
 
 
 #: The old name of :class:`ReportDocument`.
@@ -412,10 +261,8 @@ def _errata_section(ctx: ReportContext, doc: ReportDocument) -> None:
     if not ctx.errata:
         doc.p("No errata were found.")
         return
-    text = ctx.errata
     # The errata file's own title is replaced by this section's heading.
-    text = re.sub(r"^#\s+.*\n", "", text, count=1)
-    doc.markdown_text(text, shift=1)
+    doc.markdown_text(ctx.errata, shift=1, drop_title=True)
 
 
 #: The sections of the report, in order; extend with :func:`register_section`.
@@ -718,9 +565,10 @@ def _printed_section(doc: ReportDocument, printed: Mapping, source: str, values:
     rows = []
     for m, exps in printed.items():
         for name, e in exps.items():
-            read = e.expression or f"does not parse: {e.error}"
+            # TeX and Python as typed: code spans (Markdown would eat the backslash of "\,")
+            read = code(e.expression) if e.expression else f"does not parse: {e.error}"
             remark = "; ".join(x for x in (e.convention, e.note) if x)
-            rows.append([_label(m), f"({e.equation})", name, e.tex, read, remark])
+            rows.append([_label(m), f"({e.equation})", name, code(e.tex), read, remark])
     doc.table(["relation", "eq.", "quantity", "printed", "read as", "convention, note"], rows)
     doc.h(3, "Other printed numbers")
     doc.p(f"Every other number printed in Sections III, IV and the Appendix, {values.provenance.describe()}.")
