@@ -253,8 +253,13 @@ SPECTRAL_BYTES_PER_MODE = 900.0
 PAPER_BYTES_PER_WINDOW_ELEMENT = 26.0
 #: Bytes per x mode x row of the 2D scheme (2D ETDRK4 arrays, the 2D NUFFT's
 #: oversampled grid, 4 quadrature points per x mode, the stored snapshots):
-#: measured 3.3-3.4 kB (128^2 and 256^2 modes, 4.4 kB at 64^2).
-PLANFORM_BYTES_PER_MODE = 3600.0
+#: measured 3.3-3.4 kB (128^2 and 256^2 modes), 4.4 kB at 64^2: the largest is taken.
+PLANFORM_BYTES_PER_MODE = 4500.0
+#: Float arrays of the bed a lattice run holds besides its stored beds (the bed, the
+#: saltation and creep buffers, landing cells and fractions, the measurement's FFTs):
+#: with a bed per stored profile and per measurement sample, measured 4850 B per cell
+#: (200 snapshots, 400 samples: 606 beds) at 2e5 cells.
+LATTICE_ARRAYS = 20.0
 
 
 def travelling_memory(n_modes: int) -> float:
@@ -297,6 +302,6 @@ def planform_memory(n_modes_x: int, n_rows: int) -> float:
     return PLANFORM_BYTES_PER_MODE * float(n_modes_x) * float(n_rows)
 
 
-def lattice_memory(cells: int, *, snapshots: int) -> float:
-    """Peak bytes of a lattice run of ``cells`` sites: ~12 float arrays of the bed and the stored beds."""
-    return 8.0 * (12.0 + snapshots) * float(cells)
+def lattice_memory(cells: int, *, snapshots: int, samples: int = 0) -> float:
+    """Peak bytes of a lattice run of ``cells`` sites: its working arrays, stored beds and sampled beds."""
+    return 8.0 * (LATTICE_ARRAYS + snapshots + samples) * float(cells)

@@ -119,7 +119,9 @@ def run_lattice(
     else:
         shape = _shape(size)
         planned = DEFAULT_SNAPSHOTS[len(shape)] if snapshots is None else check_integer("snapshots", snapshots)
-        need = lattice_memory(math.prod(shape), snapshots=planned)
+        planned = min(planned, steps)  # at most one stored bed per step
+        n_sampled = min(DEFAULT_SAMPLES[len(shape)] if samples is None else check_integer("samples", samples), steps)
+        need = lattice_memory(math.prod(shape), snapshots=planned, samples=n_sampled)
         check_memory(need, label="size", value=" ".join(map(str, shape[::-1])), what="the lattice")
         h = initial_bed(shape, amplitude, rng)
     ndim = h.ndim
