@@ -1,17 +1,32 @@
-# The two commands of the README's quick start. Each creates its own virtual
-# environment (.venv) on first use, so a fresh machine needs only python3 and pip.
+# The two commands of the README's quick start, `make demo` and `make test`. Each
+# creates its own virtual environment ($(VENV)) on first use, so a fresh machine needs
+# only python3 and pip. The environment gets the newest release of every dependency,
+# downloaded afresh (no pip cache), so the tests run against what a new user installs.
+#
+# Other targets: `make lint`; `make pytest` (the test suite alone); `make install`.
+# CONSTRAINTS=FILE installs through a pip constraints file instead, e.g. the minimum
+# versions CI tests:  make pytest VENV=/tmp/venv-min CONSTRAINTS=.ci/minimum-versions.txt
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= results
+CONSTRAINTS ?=
+# pytest workers: the suite is sized for two cores
+WORKERS ?= 2
 
-.PHONY: demo test lint clean
+PIP_INSTALL = $(BIN)/python -m pip install --quiet --no-cache-dir --upgrade
+# The one definition of the test command (make test, make pytest and CI's minimum-versions run).
+PYTEST = OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/pytest -n $(WORKERS) --durations=15
 
-$(BIN)/.installed: pyproject.toml
+.PHONY: demo test pytest lint install clean
+
+$(BIN)/.installed: pyproject.toml $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(PIP_INSTALL) pip
+	$(PIP_INSTALL) --upgrade-strategy eager $(if $(CONSTRAINTS),--constraint $(CONSTRAINTS)) -e '.[test]'
 	touch $@
+
+install: $(BIN)/.installed
 
 demo: $(BIN)/.installed
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/saltation reproduce --out $(OUT)
@@ -20,9 +35,13 @@ lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/ruff format --check src tests benchmarks
 	$(BIN)/mypy
+	$(BIN)/python .ci/minimum_versions.py --check
 
 test: lint
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/pytest -n 2
+	$(PYTEST)
+
+pytest: $(BIN)/.installed
+	$(PYTEST)
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .mypy_cache .ruff_cache
