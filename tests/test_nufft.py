@@ -9,13 +9,14 @@ saltation calls finufft.
 from __future__ import annotations
 
 import math
+import threading
 
 import finufft
 import numpy as np
 import pytest
 
 from saltation import SaltationError, _fourier
-from saltation._fourier import NufftAccuracyError, nufft, nufft_tolerance
+from saltation._fourier import NufftAccuracyError, nufft, nufft_tolerance, planned_nufft
 from saltation.cli import main
 from saltation.models import nufft_accuracy
 
@@ -224,11 +225,56 @@ def test_cli_reports_a_refusal_in_one_line_and_exits_1(monkeypatch, capsys):
     def refuse(*args, **kwargs):
         raise RuntimeError(REFUSAL)
 
+    class RefusingPlan:
+        def __init__(self, *args, **kwargs):
+            raise RuntimeError(REFUSAL)
+
     monkeypatch.setattr(finufft, "nufft1d1", refuse)
     monkeypatch.setattr(finufft, "nufft1d2", refuse)
+    # The solvers keep their plans (planned_nufft): a fresh cache, and plans that refuse too.
+    monkeypatch.setattr(_fourier, "_PLANS", threading.local())
+    monkeypatch.setattr(finufft, "Plan", RefusingPlan)
     assert main(SIMULATE) == 1
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert lines[0].startswith("saltation: numerical failure: finufft")
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("transform", [1, 2])
+@pytest.mark.parametrize("shape", [(1023,), (127, 64)])
+def test_planned_nufft_is_the_one_call_transform(rng, transform, shape):
+    # The kept plan gives what the one-call function gives, on new points every call.
+    for _ in range(3):
+        pts = _points(rng, 40, len(shape))
+        if transform == 1:
+            c = rng.standard_normal(40) + 1j * rng.standard_normal(40)
+            a, b = planned_nufft(1, pts, c, shape, isign=-1), nufft(1, pts, c, shape, isign=-1)
+        else:
+            f = rng.standard_normal(shape) + 1j * rng.standard_normal(shape)
+            a, b = planned_nufft(2, pts, f, isign=1), nufft(2, pts, f, isign=1)
+        # Same plan parameters and points: finufft computes the same numbers.
+        np.testing.assert_array_equal(a, b)
+
+
+def test_planned_nufft_falls_back_to_the_retry_on_a_refusal(rng, monkeypatch):
+    monkeypatch.setattr(_fourier, "_LOOSENED", {})
+    monkeypatch.setattr(_fourier, "_PLANS", threading.local())
+    calls: list[float] = []
+    first = nufft_tolerance(1023)
+
+    class RefusingPlan:
+        def __init__(self, *args, eps, **kwargs):
+            calls.append(eps)
+            raise RuntimeError(REFUSAL)
+
+    monkeypatch.setattr(finufft, "Plan", RefusingPlan)
+    monkeypatch.setattr(finufft, "nufft1d1", _refuse_below(5 * first, calls))
+    (x,) = _points(rng, 32, 1)
+    c = np.ones(32, dtype=complex)
+    out = planned_nufft(1, (x,), c, 1023, isign=-1)
+    # the plan refused at the size's accuracy, nufft() retried ten times looser and remembered it
+    assert calls == [first, first, 10 * first]
+    assert nufft_tolerance(1023) == 10 * first
+    assert _relative_l2(out, _direct_type1((x,), c, (1023,), -1)) <= ACCURACY_FACTOR * 10 * first

@@ -28,6 +28,7 @@ A new saltation law is one new subclass: implement :meth:`saltation_symbol`,
 from __future__ import annotations
 
 import dataclasses
+import functools
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
@@ -40,8 +41,8 @@ from .._fourier import (
     PeriodicProfile,
     fourier_powers,
     from_grid,
-    nufft,
     nufft_tolerance,
+    planned_nufft,
     to_grid,
     wavenumbers,
 )
@@ -114,6 +115,25 @@ def nufft_accuracy(n_modes: int) -> float:
     return accuracy
 
 
+@functools.lru_cache(maxsize=8)
+def _unit_strengths(n: int) -> np.ndarray:
+    # The landing density's strengths are all one: one read-only array per size, not one per call.
+    ones = np.ones(n, dtype=complex)
+    ones.setflags(write=False)
+    return ones
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_symbols(model: SaltationModel, n_modes: int, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Creep and full linear symbols on the modes of a period (read-only), for the right-hand side."""
+    kappa = wavenumbers(n_modes, length)
+    creep = np.asarray(model.creep_symbol(kappa), dtype=complex)
+    full = np.asarray(model.linear_symbol(kappa), dtype=complex)
+    creep.setflags(write=False)
+    full.setflags(write=False)
+    return creep, full
+
+
 def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndarray:
     """Fourier coefficients of the landing-point density, :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}`.
 
@@ -130,7 +150,7 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
         out = fourier_powers(landing, n_modes, length, sign=-1).sum(axis=0) / n
     else:
         angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-        full = nufft(1, (angles,), np.ones(n, dtype=complex), 2 * n_modes - 1, isign=-1)
+        full = planned_nufft(1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1)
         out = full[n_modes - 1 :] / n
     out[0] = 1.0
     return out
@@ -302,19 +322,34 @@ class SaltationModel(ABC):
         phases = np.exp(-1j * np.multiply.outer(landing, kappa))
         return self.J * phases.mean(axis=0)
 
+    def _symbols(self, n_modes: int, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """Creep and linear symbols on ``n_modes`` modes of a period ``length``: computed once per size.
+
+        A time stepper asks for them at every right-hand side (the saltation
+        symbol's exponentials were a tenth of a long bed's right-hand side).
+        """
+        try:
+            return _cached_symbols(self, int(n_modes), float(length))
+        except TypeError:  # a law with an unhashable field: no cache
+            kappa = wavenumbers(n_modes, length)
+            creep = np.asarray(self.creep_symbol(kappa), dtype=complex)
+            return creep, np.asarray(self.linear_symbol(kappa), dtype=complex)
+
     def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
         """Time derivative of the coefficients, :math:`\\partial_t \\hat h_m` [KBH eq. 8]."""
         c = np.asarray(coefficients, dtype=complex)
-        kappa = wavenumbers(c.shape[-1], length)
-        out = self.creep_symbol(kappa) * c + self.gain_coefficients(c, length, n_quad)
-        out[0] -= self.J
+        creep, _ = self._symbols(c.shape[-1], length)
+        out = creep * c + self.gain_coefficients(c, length, n_quad)
+        out[..., 0] -= self.J
         return out
 
     def nonlinear_remainder(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
         """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
         c = np.asarray(coefficients, dtype=complex)
-        kappa = wavenumbers(c.shape[-1], length)
-        return self.rhs(c, length, n_quad) - self.linear_symbol(kappa) * c
+        _, linear = self._symbols(c.shape[-1], length)
+        out = self.rhs(c, length, n_quad)
+        out -= linear * c
+        return out
 
     def min_landing_slope(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> float:
         """Minimum of :math:`dT/d\\xi` over the takeoff points.

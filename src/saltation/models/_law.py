@@ -50,7 +50,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, from_grid, nufft, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, fourier_powers, from_grid, planned_nufft, to_grid, wavenumbers
 from .._validation import check_finite
 from ._base import NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
 
@@ -142,7 +142,7 @@ def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: 
     if n_modes < NUFFT_MIN_MODES:
         return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
     angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-    full = nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1)
+    full = planned_nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1)
     return full[n_modes - 1 :] / n
 
 
@@ -443,10 +443,10 @@ class SaltationLaw(SaltationModel):
     def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
         """:math:`\\partial_t\\hat h_m`: creep (symbol, flux) plus gain minus takeoff; the m = 0 entry is exactly 0."""
         c = np.asarray(coefficients, dtype=complex)
-        kappa = wavenumbers(c.shape[-1], length)
+        creep, _ = self._symbols(c.shape[-1], length)
         gain = self.gain_coefficients(c, length, n_quad)
         loss = self.loss_coefficients(c, length, n_quad)
-        out = self.creep_symbol(kappa) * c + gain - loss
+        out = creep * c + gain - loss
         if self.nonlinear_creep:
             out += self.creep_flux_coefficients(c, length, n_quad)
         out[0] = 0.0  # both sums equal J times the mean takeoff rate: mass is conserved exactly
