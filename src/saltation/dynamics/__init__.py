@@ -1,0 +1,35 @@
+"""Dynamics of long beds: local measures, phase slips, the Eckhaus test by simulation, wavelength selection.
+
+* :func:`demodulate`, :func:`local_measures`: the local wave number ``k(x, t)``,
+  the amplitude envelope ``A(x, t)`` and the slowly varying mean height of a bed,
+  by the analytic signal about its dominant mode; the crest count ``N(t)`` and
+  the phase slips (:class:`PhaseSlip`), where a crest is created or annihilated.
+* Kymographs: :func:`plot_field`, :func:`plot_crest_count`, :func:`dynamics_figure`.
+"""
+
+from __future__ import annotations
+
+from ._demodulation import DEFAULT_BAND, Demodulation, crest_count, demodulate, dominant_index, winding_number
+from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
+from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
+from ._slips import PhaseSlip, find_slips
+
+__all__ = [
+    "DEFAULT_BAND",
+    "KYMOGRAPH_FIELDS",
+    "Demodulation",
+    "LocalMeasures",
+    "MeasureStatus",
+    "PhaseSlip",
+    "crest_count",
+    "demodulate",
+    "dominant_index",
+    "dynamics_figure",
+    "find_slips",
+    "local_measures",
+    "measure_simulation",
+    "plot_crest_count",
+    "plot_field",
+    "plot_slips",
+    "winding_number",
+]

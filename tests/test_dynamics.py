@@ -1,0 +1,165 @@
+"""Long-bed dynamics: demodulation, crest counts and phase slips on synthetic beds of known form."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.collections import QuadMesh
+from matplotlib.lines import Line2D
+
+from _cf import check_cf_file
+from saltation._fourier import from_grid
+from saltation.dynamics import (
+    demodulate,
+    dynamics_figure,
+    local_measures,
+    plot_crest_count,
+    plot_field,
+    winding_number,
+)
+from saltation.figures import new_figure
+
+EPS = float(np.finfo(float).eps)
+#: Carrier mode, grid and modes of the synthetic beds.
+M0, N_X, N_MODES = 64, 1024, 256
+K0 = 4.5
+LENGTH = 2.0 * np.pi * M0 / K0
+
+
+def _modulated_bed():
+    """A train with known envelope, wave number and mean height, all band-limited."""
+    x = np.arange(N_X) * (LENGTH / N_X)
+    q = 2.0 * np.pi / LENGTH
+    amplitude = 0.2 * (1.0 + 0.3 * np.cos(2 * q * x))
+    eps = 0.3
+    phase = M0 * q * x + eps * np.sin(3 * q * x)
+    wavenumber = M0 * q + 3 * eps * q * np.cos(3 * q * x)
+    mean = 0.01 + 0.05 * np.cos(q * x)
+    return x, mean + amplitude * np.cos(phase), amplitude, wavenumber, mean
+
+
+def test_demodulation_recovers_a_known_modulation():
+    x, h, amplitude, wavenumber, mean = _modulated_bed()
+    d = demodulate(from_grid(h, N_MODES), LENGTH, n_points=N_X)
+    assert d.m0 == M0
+    np.testing.assert_array_equal(d.x, x)
+    # Bedrosian: the envelope (modes +-2) and the carrier's phase modulation (Bessel tails J_n(0.3), below
+    # 1e-15 for n > 10, i.e. 30 modes from m0) do not overlap and stay inside the band (m0 +- 32), so the
+    # band-pass is exact; what remains is the FFTs' round-off, ~log2(N_X) eps of the heights' scale ...
+    scale = float(np.abs(h).max())
+    tol = 100 * np.log2(N_X) * EPS * scale
+    np.testing.assert_allclose(d.amplitude, amplitude, rtol=0, atol=tol)
+    np.testing.assert_allclose(d.mean_height, mean, rtol=0, atol=tol)
+    np.testing.assert_allclose(d.height, h, rtol=0, atol=tol)
+    # ... and for k = Im(conj(psi) psi_x) / |psi|^2, that times the band's top wave number over A_min.
+    k_top = 1.5 * K0
+    np.testing.assert_allclose(d.wavenumber, wavenumber, rtol=0, atol=tol * k_top / amplitude.min())
+    assert int(d.crests) == M0
+    assert d.mean_wavenumber == pytest.approx(K0, rel=4 * EPS)
+
+
+def _two_mode_slip(times, t_slip, j_slip, sign=1):
+    """psi = e^{i m0 q x} (a + b e^{i q (x - x_s) + i pi}): the winding goes m0 -> m0 + 1 as |b| passes |a|.
+
+    With ``a = 1 - s``, ``b = s`` and ``s = t / (2 t_slip)`` the amplitude vanishes only at
+    (x_s, t_slip); its smallest value over x is |1 - 2 s|, linear in t on either side.
+    """
+    x = np.arange(N_X) * (LENGTH / N_X)
+    q = 2.0 * np.pi / LENGTH
+    xs = x[j_slip]
+    snaps = []
+    for t in times:
+        s = np.clip(t / (2.0 * t_slip), 0.0, 1.0)
+        if sign < 0:
+            s = 1.0 - s
+        psi = np.exp(1j * M0 * q * x) * ((1.0 - s) + s * np.exp(1j * (q * (x - xs) + np.pi)))
+        snaps.append(from_grid(0.1 * psi.real, N_MODES))
+    return xs, np.array(snaps)
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_a_planted_slip_is_found_where_and_when_it_happens(sign):
+    dt, t_slip, j_slip = 0.5, 3.3, 300
+    times = np.arange(0.0, 6.6 + dt / 2, dt)
+    xs, snaps = _two_mode_slip(times, t_slip, j_slip, sign)
+    lm = local_measures(times, snaps, LENGTH, m0=M0, n_points=N_X)
+    before, after = (M0, M0 + 1) if sign > 0 else (M0 + 1, M0)
+    assert lm.crests[0] == before and lm.crests[-1] == after
+    assert np.count_nonzero(np.diff(lm.crests)) == 1
+    (slip,) = lm.slips
+    assert slip.sign == sign
+    assert (slip.crests_before, slip.crests_after) == (before, after)
+    assert slip.t_before < t_slip < slip.t_after
+    # min_x A = 0.1 |1 - 2 s(t)| is exactly linear on both sides and x_s is a grid point: the lines meet at
+    # t_slip up to the FFTs' round-off of A (~100 eps of 0.1) over the slope 0.1 / t_slip.
+    assert slip.time == pytest.approx(t_slip, abs=1000 * EPS * t_slip)
+    # The parabola through A^2 at the grid minimum is symmetric: the position is the grid point.
+    assert slip.x == pytest.approx(xs, abs=1e-9 * LENGTH / N_X)
+    assert slip.depth < 0.2
+    assert lm.first_slip_time == slip.time
+
+
+def test_no_slip_in_a_steady_modulated_train():
+    _, h, *_ = _modulated_bed()
+    c = from_grid(h, N_MODES)
+    times = np.arange(5.0)
+    lm = local_measures(times, np.repeat(c[None], times.size, axis=0), LENGTH)
+    assert lm.slips == [] and np.all(lm.crests == M0)
+    assert np.isnan(lm.first_slip_time)
+    assert lm.status.success and "0 phase slips" in lm.message
+
+
+def test_winding_number_counts_turns():
+    theta = np.linspace(0.0, 2.0 * np.pi, 200, endpoint=False)
+    np.testing.assert_array_equal(winding_number(np.exp(1j * np.outer([3, -2, 0], theta))), [3, -2, 0])
+
+
+def test_local_measures_file_is_cf(tmp_path):
+    dt, t_slip = 0.5, 3.3
+    times = np.arange(0.0, 6.6 + dt / 2, dt)
+    _, snaps = _two_mode_slip(times, t_slip, 200)
+    lm = local_measures(times, snaps, LENGTH, m0=M0, n_points=N_X, parameters={"source_kind": "synthetic"})
+    path = lm.to_netcdf(tmp_path / "measures.nc")
+    ds = check_cf_file(path, "local_measures", law=False)
+    assert ds.sizes == {"time": times.size, "x": N_X, "slip": 1}
+    assert ds.x.attrs["axis"] == "X" and ds.time.attrs["axis"] == "T"
+    np.testing.assert_array_equal(ds.crest_count.values, lm.crests)
+    assert float(ds.slip_time[0]) == lm.slips[0].time
+    for name in ("h", "envelope_amplitude", "local_wavenumber", "local_mean_height"):
+        assert ds[name].dims == ("time", "x")
+
+
+def test_kymographs_return_their_artists():
+    times = np.arange(0.0, 6.75, 0.5)
+    _, snaps = _two_mode_slip(times, 3.3, 200)
+    lm = local_measures(times, snaps, LENGTH, m0=M0, n_points=N_X)
+    _, axes = new_figure(nrows=1, ncols=4)
+    for ax, field in zip(axes[0], ("h", "wavenumber", "amplitude", "mean_height"), strict=True):
+        mesh = plot_field(lm, field, ax=ax)
+        assert isinstance(mesh, QuadMesh) and mesh.axes is ax
+        assert mesh.get_array().shape == (times.size, N_X)
+    line = plot_crest_count(lm, ax=axes[0, 0])
+    assert isinstance(line, Line2D)
+    fig = dynamics_figure(lm, title="synthetic")
+    assert len(fig.axes) >= 4
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"band": 1.5}, ValueError, "band"),
+        ({"length": -1.0}, ValueError, "length"),
+        ({"m0": 0}, ValueError, "m0"),
+        ({"n_points": 8}, ValueError, "n_points"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, error, match):
+    _, h, *_ = _modulated_bed()
+    args = {"length": LENGTH, **kwargs}
+    with pytest.raises(error, match=match):
+        demodulate(from_grid(h, N_MODES), **args)
+
+
+def test_real_heights_are_refused():
+    with pytest.raises(TypeError, match="coefficients"):
+        demodulate(np.ones(64), LENGTH)
