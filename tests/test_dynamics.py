@@ -9,15 +9,19 @@ from matplotlib.lines import Line2D
 
 from _cf import check_cf_file
 from saltation._fourier import from_grid
+from saltation.cli import main
 from saltation.dynamics import (
     demodulate,
     dynamics_figure,
+    eckhaus_test,
     local_measures,
     plot_crest_count,
     plot_field,
+    sideband_norms,
     winding_number,
 )
 from saltation.figures import new_figure
+from saltation.sweeps import TASKS
 
 EPS = float(np.finfo(float).eps)
 #: Carrier mode, grid and modes of the synthetic beds.
@@ -163,3 +167,85 @@ def test_bad_input_names_the_argument(kwargs, error, match):
 def test_real_heights_are_refused():
     with pytest.raises(TypeError, match="coefficients"):
         demodulate(np.ones(64), LENGTH)
+
+
+# ------------------------------------------------------------------ Eckhaus test by simulation
+J_NO = 4.70
+#: The NO ripple at J = 4.70 outside the band (high side) and inside it, on 32 wavelengths.
+K_OUTSIDE, K_INSIDE = 4.63, 4.45
+
+
+def test_sideband_norms_sort_the_modes_by_bloch_wave_number():
+    n, wavelengths = 64, 8
+    c = np.zeros(n, dtype=complex)
+    c[[0, 8, 16]] = 1.0  # the ripple's harmonics: no sideband
+    assert np.all(sideband_norms(c, wavelengths) == 0.0)
+    c[8 + 3] = 3.0  # mu_3 ...
+    c[16 - 3] = 4.0  # ... and its conjugate family
+    c[2 * 8 + 1] = 1.0  # mu_1
+    norms = sideband_norms(c, wavelengths)
+    assert norms.shape == (wavelengths // 2,)
+    np.testing.assert_array_equal(norms, [1.0, 0.0, 5.0, 0.0])
+
+
+def test_a_train_outside_the_band_slips_to_a_wave_number_inside_it():
+    result = eckhaus_test("no", K_OUTSIDE, J=J_NO, wavelengths=32, t_end=120.0, settle_time=20.0)
+    assert result.status.success and result.status.name == "SETTLED"
+    assert not result.inside_band and result.slipped
+    assert result.k_final_in_band and result.agrees
+    assert result.crests[0] == 32 and result.crests[-1] < 32
+    # Bloch's leading rate on the domain's mu_r = r k / 32 is 0.186 at r = 4: the sidebands grow from the
+    # 1e-4 noise to the ripple's size in ~50 time units, and the growth measured before that agrees with it.
+    assert result.bloch_growth > 0.1
+    assert result.measured_mu == pytest.approx(result.bloch_mu)
+    assert result.growth_error < 0.05
+    assert 20.0 < result.first_slip_time < 100.0
+    data = result.to_dict()
+    for key in ("slipped", "first_slip_time", "measured_growth", "bloch_growth", "k_final", "band"):
+        assert key in data
+    assert data["band"] == list(result.band)
+
+
+def test_a_train_inside_the_band_keeps_its_crests(tmp_path):
+    result = eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=32, t_end=60.0, sample_interval=4.0)
+    assert result.inside_band and not result.slipped and result.agrees
+    assert np.all(result.crests == 32) and result.k_final == pytest.approx(K_INSIDE, rel=1e-12)
+    # Every sideband decays: the slowest is the phase diffusion at the smallest mu (Bloch: -0.13 here).
+    assert result.bloch_growth < 0 and result.measured_growth < 0
+    assert np.isnan(result.growth_error) and result.to_dict()["first_slip_time"] is None
+    path = result.to_netcdf(tmp_path / "eckhaus.nc")
+    ds = check_cf_file(path, "eckhaus_test")
+    assert ds.sizes["time"] == result.times.size and ds.sizes["slip"] == 0
+    assert ds.attrs["slipped"] == 0
+
+
+def test_eckhaus_test_refuses_a_wave_number_without_ripples():
+    with pytest.raises(ValueError, match="k must lie in the band of growing modes"):
+        eckhaus_test("no", 4.9, J=J_NO, wavelengths=8)
+    with pytest.raises(ValueError, match="wavelengths"):
+        eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=2)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--k", "4.9"],  # no ripple there
+        ["--k", "4.45", "--wavelengths", "2"],
+        ["--k", "4.45", "--t-end", "-5"],
+        ["--k", "4.45", "--settle", "-1"],
+    ],
+)
+def test_cli_bad_input_is_one_line_and_exit_2(capsys, args):
+    assert main(["eckhaus-test", "--law", "no", "--J", "4.7", *args, "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("saltation: error:"), err
+
+
+def test_dynamics_is_a_sweep_task():
+    task = TASKS["dynamics"]
+    point = {"model": "no", "J": J_NO, "k": K_INSIDE, "index": (0, 0, 0)}
+    point["options"] = {"wavelengths": 8, "t_end": 10.0, "sample_interval": 5.0}
+    out = task.run(point)
+    assert set(out) == set(task.keys)
+    assert out["slipped"] == 0.0 and out["inside_band"] == 1.0 and out["k_final"] == pytest.approx(K_INSIDE)
+    assert out["k_low"] < K_INSIDE < out["k_high"]

@@ -78,6 +78,16 @@ QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "spectrum_real": ("real part of the Floquet-Bloch eigenvalues", "1", "D/L0^2"),
     "spectrum_imag": ("imaginary part of the Floquet-Bloch eigenvalues", "1", "D/L0^2"),
     "eigenvalue": ("index of the eigenvalue, by decreasing real part", "1", None),
+    "first_slip_time": ("time of the first phase slip", "1", "L0^2/D"),
+    "n_slips": ("number of phase slips", "1", None),
+    "crests_final": ("number of crests at the end", "1", None),
+    "k_final": ("final wave number 2 pi N / length", "1", "1/L0"),
+    "measured_growth": ("growth rate of the dominant sideband before the first slip", "1", "D/L0^2"),
+    "measured_mu": ("Bloch wave number of the dominant sideband", "1", "1/L0"),
+    "bloch_growth": ("leading Floquet-Bloch growth rate over the domain's Bloch wave numbers", "1", "D/L0^2"),
+    "bloch_mu": ("domain Bloch wave number of the leading growth rate", "1", "1/L0"),
+    "bloch_growth_continuum": ("leading Floquet-Bloch growth rate over the Brillouin zone", "1", "D/L0^2"),
+    "growth_error": ("relative difference of measured and Bloch sideband growth", "1", None),
 }
 
 #: Yes/no quantities: stored as int8 with -1 where not computed.
@@ -86,6 +96,13 @@ FLAGS: dict[str, tuple[str, str]] = {
     "converged": ("the run reached a steady state or the flat bed", "not_computed not_converged converged"),
     "stable": ("the ripple is Floquet-Bloch stable", "not_computed unstable stable"),
     "exists": ("the weakly nonlinear ripple exists (M^2 > 0)", "not_computed absent exists"),
+    "slipped": ("a phase slip happened", "not_computed no_slip slipped"),
+    "inside_band": ("the initial wave number lies inside the exact Eckhaus band", "not_computed outside inside"),
+    "k_final_in_band": ("the final wave number lies inside the exact Eckhaus band", "not_computed outside inside"),
+    "agrees": (
+        "slipped exactly when outside the band, and ended inside it",
+        "not_computed disagrees agrees",
+    ),
 }
 
 #: Where the values of a sweep variable ``<task>_<quantity>`` come from.
@@ -96,6 +113,7 @@ TASK_NAMES = {
     "travelling": "travelling ripple of the full model (Newton)",
     "simulate": "time integration to steady state",
     "eckhaus": "Bloch stability of travelling ripples",
+    "dynamics": "Eckhaus test by simulation of a uniform train (saltation.dynamics)",
 }
 
 #: Coordinates that are CF axes, by name.

@@ -5,17 +5,59 @@
   by the analytic signal about its dominant mode; the crest count ``N(t)`` and
   the phase slips (:class:`PhaseSlip`), where a crest is created or annihilated.
 * Kymographs: :func:`plot_field`, :func:`plot_crest_count`, :func:`dynamics_figure`.
+* :func:`eckhaus_test`: a uniform train at ``k`` plus noise on a long domain:
+  whether and when it slips, its sideband growth against Floquet–Bloch
+  (:func:`domain_bloch_growth`), its final wave number against the exact band;
+  :func:`run_bed` integrates any long bed and samples it.
 """
 
 from __future__ import annotations
 
-from ._demodulation import DEFAULT_BAND, Demodulation, crest_count, demodulate, dominant_index, winding_number
+from ._bed import BedRun, BedStatus, run_bed, spread_ripple
+from ._demodulation import (
+    DEFAULT_BAND,
+    Demodulation,
+    crest_count,
+    demodulate,
+    dominant_index,
+    envelope,
+    winding_number,
+)
+from ._eckhaus import (
+    DEFAULT_NOISE,
+    DEFAULT_T_END,
+    DEFAULT_WAVELENGTHS,
+    DYNAMICS_CHANGE_TOL,
+    EckhausTest,
+    EckhausTestStatus,
+    domain_bloch_growth,
+    dynamics_options,
+    eckhaus_test,
+    exact_band,
+    sideband_norms,
+)
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
 from ._slips import PhaseSlip, find_slips
 
 __all__ = [
     "DEFAULT_BAND",
+    "DEFAULT_NOISE",
+    "DEFAULT_T_END",
+    "DEFAULT_WAVELENGTHS",
+    "DYNAMICS_CHANGE_TOL",
+    "BedRun",
+    "BedStatus",
+    "EckhausTest",
+    "EckhausTestStatus",
+    "domain_bloch_growth",
+    "dynamics_options",
+    "eckhaus_test",
+    "envelope",
+    "exact_band",
+    "run_bed",
+    "sideband_norms",
+    "spread_ripple",
     "KYMOGRAPH_FIELDS",
     "Demodulation",
     "LocalMeasures",

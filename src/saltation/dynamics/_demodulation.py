@@ -29,7 +29,15 @@ import numpy as np
 
 from .._validation import check_integer, check_positive
 
-__all__ = ["DEFAULT_BAND", "Demodulation", "crest_count", "demodulate", "dominant_index", "winding_number"]
+__all__ = [
+    "DEFAULT_BAND",
+    "Demodulation",
+    "crest_count",
+    "demodulate",
+    "dominant_index",
+    "envelope",
+    "winding_number",
+]
 
 #: Half width of the ripple band, as a fraction of the dominant mode index: modes
 #: (1 - w) m0 < m < (1 + w) m0 form the envelope. One half keeps every wave number
@@ -61,13 +69,25 @@ def winding_number(psi: np.ndarray) -> np.ndarray:
     return np.rint(turns).astype(np.int64)
 
 
-def crest_count(coefficients: np.ndarray, *, m0: int | None = None, band: float = DEFAULT_BAND) -> np.ndarray:
-    """Crests of each bed in ``coefficients`` (last axis the modes): the envelope's winding number."""
+def envelope(
+    coefficients: np.ndarray, *, m0: int | None = None, band: float = DEFAULT_BAND, n_points: int | None = None
+) -> np.ndarray:
+    """The complex envelope :math:`\\psi` alone (last axis the modes in, grid points out).
+
+    The cheap part of :func:`demodulate`, for the crest count and the
+    amplitude of many samples; ``n_points`` defaults to 4 per period of the
+    band's highest mode (a power of two).
+    """
     c = np.asarray(coefficients)
     m0 = dominant_index(c) if m0 is None else check_integer("m0", m0)
     _lo, hi = _band(m0, band, c.shape[-1])
-    n = _grid_size(hi)
-    return winding_number(_envelope(c, m0, band, n))
+    n = _grid_size(hi) if n_points is None else check_integer("n_points", n_points, minimum=POINTS_PER_BAND_PERIOD * hi)
+    return _envelope(c, m0, band, n)
+
+
+def crest_count(coefficients: np.ndarray, *, m0: int | None = None, band: float = DEFAULT_BAND) -> np.ndarray:
+    """Crests of each bed in ``coefficients`` (last axis the modes): the envelope's winding number."""
+    return winding_number(envelope(coefficients, m0=m0, band=band))
 
 
 @dataclass(frozen=True)

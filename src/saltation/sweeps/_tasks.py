@@ -184,6 +184,50 @@ def theory_task(point: Mapping[str, Any]) -> dict[str, float]:
     return dict(ripple_prediction(_model(point), point["k"]).to_dict())
 
 
+# -------------------------------------------------------------------- dynamics
+DYNAMICS_KEYS = (
+    "slipped",
+    "first_slip_time",
+    "n_slips",
+    "measured_growth",
+    "measured_mu",
+    "bloch_growth",
+    "bloch_mu",
+    "bloch_growth_continuum",
+    "growth_error",
+    "k_final",
+    "crests_final",
+    "k_final_in_band",
+    "inside_band",
+    "agrees",
+    "k_low",
+    "k_high",
+    "t_end",
+)
+
+
+def dynamics_task(point: Mapping[str, Any]) -> dict[str, float]:
+    """The Eckhaus test by simulation (:func:`saltation.dynamics.eckhaus_test`): a uniform train at k plus noise."""
+    from ..dynamics import eckhaus_test
+
+    result = eckhaus_test(_model(point), point["k"], **_given(point["options"]))
+    out = result.to_dict()
+    out["k_low"], out["k_high"] = result.band
+    out["first_slip_time"] = result.first_slip_time
+    return out
+
+
+DYNAMICS_OPTIONS = {
+    "wavelengths": None,
+    "t_end": None,
+    "seed": None,
+    "noise": None,
+    "modes_per_wavelength": None,
+    "sample_interval": None,
+    "settle_time": None,
+}
+
+
 #: Registry of tasks by name.
 TASKS: dict[str, Task] = {
     "linear": Task(
@@ -198,6 +242,13 @@ TASKS: dict[str, Task] = {
         "travelling", travelling_task, TRAVELLING_KEYS, TRAVELLING_OPTIONS, "travelling-ripple Newton solver"
     ),
     "theory": Task("theory", theory_task, THEORY_KEYS, {}, "weakly nonlinear prediction"),
+    "dynamics": Task(
+        "dynamics",
+        dynamics_task,
+        DYNAMICS_KEYS,
+        DYNAMICS_OPTIONS,
+        "Eckhaus test by simulation: slips, sideband growth and final k of a uniform train",
+    ),
 }
 
 

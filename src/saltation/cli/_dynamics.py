@@ -1,0 +1,130 @@
+"""``saltation eckhaus-test``: the Eckhaus test by simulation of a uniform train of ripples."""
+
+from __future__ import annotations
+
+import click
+
+from ._common import (
+    check_outputs,
+    emit_json,
+    json_option,
+    note,
+    out_option,
+    overwrite_option,
+    plot_option,
+    quiet_option,
+)
+
+
+def _law_option(f):
+    from ..models import LAWS
+
+    return click.option(
+        "--law", "law", type=click.Choice(sorted(LAWS)), required=True, help="The saltation law (`saltation laws`)."
+    )(f)
+
+
+@click.command("eckhaus-test")
+@_law_option
+@click.option("--param", "params", multiple=True, metavar="KEY=VALUE", help="Other parameters of the law (repeatable).")
+@click.option("--J", "J", type=click.FloatRange(min=0.0, min_open=True), required=True, help="Flux J (> 0).")
+@click.option(
+    "--k", "k", type=click.FloatRange(min=0.0, min_open=True), required=True, help="Wave number of the train (1/L0)."
+)
+@click.option(
+    "--wavelengths", type=click.IntRange(min=4), default=128, show_default=True, help="Ripples in the domain."
+)
+@click.option("--t-end", "t_end", type=float, default=2000.0, show_default=True, help="Last time (L0^2/D).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the noise.")
+@click.option(
+    "--noise", type=click.FloatRange(min=0.0, min_open=True), default=1e-4, show_default=True, help="Noise amplitude."
+)
+@click.option(
+    "--modes-per-wavelength",
+    "modes_per_wavelength",
+    type=click.IntRange(min=4),
+    default=8,
+    show_default=True,
+    help="Fourier coefficients per wavelength.",
+)
+@click.option(
+    "--sample-interval",
+    "sample_interval",
+    type=float,
+    default=2.0,
+    show_default=True,
+    help="Time between samples (L0^2/D).",
+)
+@click.option(
+    "--settle",
+    "settle_time",
+    type=float,
+    default=None,
+    help="Stop once the crest count has kept its value this long after a slip (default: run to --t-end).",
+)
+@out_option("Write the crest count, sideband norm and slips as NetCDF (.nc).")
+@plot_option("Kymographs of h, k(x, t) and A(x, t) with the crest count (PNG/PDF/SVG).")
+@overwrite_option
+@json_option
+@quiet_option
+def eckhaus_test_command(
+    law,
+    params,
+    J,
+    k,
+    wavelengths,
+    t_end,
+    seed,
+    noise,
+    modes_per_wavelength,
+    sample_interval,
+    settle_time,
+    out,
+    plot,
+    overwrite,
+    as_json,
+    quiet,
+) -> None:
+    """A uniform train at k plus noise: does it slip, how fast do its sidebands grow, where does k end?"""
+    from ..dynamics import eckhaus_test
+    from ..models import get_law
+    from ._common import resolve_law
+
+    check_outputs(kind="eckhaus_test", overwrite=overwrite, out=out, plot=plot)
+    model = get_law(resolve_law(law, law, params), J)
+    result = eckhaus_test(
+        model,
+        k,
+        wavelengths=wavelengths,
+        t_end=t_end,
+        seed=seed,
+        noise=noise,
+        modes_per_wavelength=modes_per_wavelength,
+        sample_interval=sample_interval,
+        settle_time=settle_time,
+    )
+    data = result.to_dict()
+    if out is not None:
+        result.to_netcdf(out, overwrite=overwrite)
+        data["out"] = out
+    if plot is not None:
+        from ..dynamics import dynamics_figure
+        from ..figures import save_figure
+
+        title = f"{result.model.name}, J = {J:g}, k = {k:.5g}, {wavelengths} wavelengths"
+        save_figure(dynamics_figure(result.measures(), title=title), plot)
+        data["plot"] = plot
+    if as_json:
+        emit_json(data)
+    else:
+        for path in (out, plot):
+            if path is not None:
+                note(f"wrote {path}", quiet)
+        click.echo(result.message)
+        click.echo(
+            f"  band [{result.band[0]:.6g}, {result.band[1]:.6g}]; measured growth {result.measured_growth:.5g} "
+            f"at mu = {result.measured_mu:.4g}; Bloch {result.bloch_growth:.5g} at mu = {result.bloch_mu:.4g} "
+            f"(whole zone {result.bloch_growth_continuum:.5g}); {result.run.steps} steps, {result.run.wall_time:.3g} s"
+        )
+    if result.status.name == "INTERRUPTED":
+        raise click.exceptions.Exit(130)
