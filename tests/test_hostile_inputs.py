@@ -47,6 +47,7 @@ B = ["branch", "--J", "4.7"]
 ST = ["stability", "--J", "4.7", "--k", "4.49"]
 L = ["lattice", "--size", "64", "--L0", "10", "--b", "2", "--q", "0.1", "--D", "0.8", "--steps", "10"]
 D = ["drift", "--law", "slope-ejection", "--vary", "alpha", "--range", "0", "0.1", "--J", "4.8"]
+E = ["eckhaus-test", "--law", "no", "--J", "4.7", "--k", "4.45"]
 LAW = ["--law", "slope-ejection"]
 
 #: Float options by command base; each gets NaN, +-inf and an absurd magnitude.
@@ -86,6 +87,10 @@ FLOAT_OPTIONS: list[tuple[list[str], str, str]] = [
     (L, "--amplitude", "1e300"),
     (D, "--J", "1e5"),
     (D, "--k", "-1"),
+    (E[:5], "--k", "1e300"),
+    (E, "--J", "1e5"),
+    (E, "--t-end", "1e300"),
+    (E, "--sample-interval", "0"),
 ]
 
 CATALOGUE: list[tuple[list[str], int, str]] = []
@@ -239,6 +244,18 @@ CATALOGUE += [
     ([*L, "--q", "0"], 2, "'--q': must lie in (0, 1000]"),
     ([*L, "--D", "2"], 2, "D must be in [0, 1]"),
     ([*D, "--plot", "x.gif"], 2, "--plot must end in one of"),
+    ([*E, "--noise", "nan"], 2, "'--noise': must be finite"),
+    ([*E, "--noise", "-1"], 2, "'--noise': -1.0 is not in the range"),
+    ([*E, "--settle", "inf"], 2, "'--settle': must be finite"),
+    ([*E, "--settle", "-1"], 2, "'--settle': -1.0 is not in the range"),
+    ([*E, "--wavelengths", "3"], 2, "'--wavelengths': 3 is not in the range"),
+    ([*E, "--seed", "-1"], 2, "'--seed': -1 is not in the range"),
+    ([*E, "--modes-per-wavelength", "2"], 2, "'--modes-per-wavelength': 2 is not in the range"),
+    ([*E, "--out", "x.txt"], 2, "--out must end in one of .nc"),
+    ([*E, "--plot", "x.gif"], 2, "--plot must end in one of"),
+    ([*E, "--param", "alpha=1"], 2, "'alpha' is not a parameter of the 'no' law"),
+    (["eckhaus-test", "--law", "no", "--J", "4.5", "--k", "4.45"], 2, "must exceed J_c"),
+    ([*E[:5], "--k", "4.9"], 2, "k must lie in the band of growing modes"),
     (["simulate"], 2, "Missing option '--J'"),
     (["travelling", "--J", "4.7"], 2, "Missing option '--k'"),
     (["lattice", "--size", "64"], 2, "Missing option"),

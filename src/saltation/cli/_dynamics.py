@@ -58,7 +58,7 @@ def _law_option(f):
 @click.option(
     "--settle",
     "settle_time",
-    type=float,
+    type=click.FloatRange(min=0.0, min_open=True),
     default=None,
     help="Stop once the crest count has kept its value this long after a slip (default: run to --t-end).",
 )
