@@ -33,4 +33,4 @@ def test_the_cap_on_points_is_an_early_stop_with_its_reason(monkeypatch):
 def test_cli_branch_with_n_points_succeeds(capsys):
     assert main(["branch", "--J", "4.8", "--n-points", "3", "--modes", "10", "--no-stability", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["status"] == "SUCCESS" and d["success"] and d["points"] == 3
+    assert d["status"] == "SUCCESS" and d["success"] and len(d["points"]) == 3 == d["n_points"]

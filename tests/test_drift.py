@@ -21,8 +21,11 @@ CREEP = next(
 def test_creep_bias_reversal_two_methods_and_galilean_identity():
     result = drift_reversal(CREEP, CREEP_PARAM, (0.0, 1.5), 4.8, n_points=4, eckhaus=False)
     assert result.status == DriftStatus.REVERSAL
-    # branch continuation and bisection-safeguarded root finding on time integration
-    assert abs(result.reversal - result.reversal_simulation) <= 1e-6
+    # branch continuation and bisection-safeguarded root finding on time integration, at the same modes
+    assert result.simulation_modes in result.reversal_modes
+    assert abs(result.reversal_at_simulation_modes - result.reversal_simulation) <= 1e-6
+    # near onset the ripple is smooth: the located reversal converges spectrally in the modes
+    assert result.reversal_error <= 1e-9
     # exact: the bias shifts v by itself, so the reversal is at -v of the NO ripple
     ref = travelling_ripple(NishimoriOuchi(4.8), result.k, n_modes=32)
     assert result.reversal == pytest.approx(-ref.phase_velocity, abs=1e-8)
@@ -86,9 +89,16 @@ def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
         # A law with a physically typical value (the critical-slope creep: S_c = b tan(repose)) acts only at
         # finite amplitude; it reverses the ripple between zero strength and that value, not within 2 % of it.
         lo, hi = sorted((p.default, p.typical))
-    result = drift_reversal(name, key, (lo, hi), 6.0, n_points=3, eckhaus=False)
+    # 30 % above onset the landing map folds and the ripple converges only algebraically in the modes:
+    # the reversal is located at 32, 64 and 128 modes and extrapolated, with its error estimate
+    result = drift_reversal(name, key, (lo, hi), 6.0, n_points=3, eckhaus=False, max_modes=128)
     assert result.status == DriftStatus.REVERSAL, result.message
-    assert abs(result.reversal - result.reversal_simulation) <= 1e-6 * max(1.0, abs(result.reversal))
+    assert result.reversal_modes == (32, 64, 128)
+    assert 0 < result.reversal_error <= 1e-3 * max(1.0, abs(result.reversal))
+    # the time integrations at 64 modes against the branch at 64 modes (the same discretisation's error)
+    assert result.simulation_modes == 64
+    rev = result.reversal_at_simulation_modes
+    assert abs(rev - result.reversal_simulation) <= 1e-6 * max(1.0, abs(rev))
 
 
 @pytest.mark.slow
@@ -96,7 +106,9 @@ def test_nishimori_ouchi_ripple_drifts_downwind_far_above_onset():
     from saltation.simulation import simulate
 
     law = NishimoriOuchi(6.0)
-    result = drift_reversal(CREEP, CREEP_PARAM, (0.0, 0.1), 6.0, n_points=2, eckhaus=False, simulation_check=False)
+    result = drift_reversal(
+        CREEP, CREEP_PARAM, (0.0, 0.1), 6.0, n_points=2, eckhaus=False, simulation_check=False, max_modes=128
+    )
     k = result.k
     run = simulate(law, k, n_modes=64)
     assert run.diagnostics["phase_velocity"] > 0.1  # downwind, by time integration

@@ -39,13 +39,40 @@ def test_branch_in_k_crosses_the_band_and_agrees_with_newton(name):
     assert {"a1", "phase_velocity", "theta2", "stable", "max_growth"} <= set(ds.data_vars)
 
 
-def test_branch_in_J_stops_where_the_no_landing_map_folds():
-    b = continue_branch("no", parameter="J", J=4.7, k=4.5, stop=7.0, n_modes=24, stability=False)
+def test_branch_in_J_stops_before_the_landing_fold_when_asked():
+    b = continue_branch(
+        "no", parameter="J", J=4.7, k=4.5, stop=7.0, n_modes=24, stability=False, stop_at_landing_fold=True
+    )
     assert b.status == BranchStatus.LANDING_FOLD, b.message
     assert all(r.min_landing_slope >= 0 for r in b.ripples)
     assert np.all(np.diff(b.a1) > 0)
     nxt = travelling_ripple("no", 4.5, J=b.J[-1] + 0.1, n_modes=24, guess=b.ripples[-1])
     assert nxt.min_landing_slope < b.ripples[-1].min_landing_slope
+
+
+def test_branch_in_J_passes_the_onset_of_folding_and_meets_a_converged_ripple():
+    # From the neutral curve (J_n(4.4) = 4.62) to J = 7: min dT/dxi passes through 0 near J = 5, where the
+    # convergence in the modes turns algebraic; the adaptive resolution follows it, the ripple is not lost.
+    b = continue_branch("no", parameter="J", k=4.4, stop=7.0, tol=1e-5, max_modes=128, stability=False,
+                        events=("fold", "landing_slope"))  # fmt: skip
+    assert b.status == BranchStatus.REACHED_LIMIT, b.message
+    assert b.J[-1] == pytest.approx(7.0, abs=1e-12) and b.J[0] < 4.7
+    slopes = np.array([r.min_landing_slope for r in b.ripples])
+    assert slopes[0] > 0.3 and slopes[-1] < -0.5
+    (onset,) = [e for e in b.events if e.kind == "landing_slope"]
+    assert 4.9 < onset.value < 5.2 and onset.direction == -1
+    assert not b.folds
+    errors = np.array([r.error_estimate for r in b.ripples])
+    assert np.all(errors <= 1e-5) and max(r.n_modes for r in b.ripples) > b.ripples[0].n_modes
+    # the last point against the ripple at J = 7 converged far beyond it (256 modes: 4x the branch's)
+    last = b.ripples[-1]
+    ref = travelling_ripple("no", 4.4, J=7.0, n_modes=256, guess=last)
+    dv = abs(last.phase_velocity - ref.phase_velocity) / max(1.0, abs(ref.phase_velocity))
+    error = max(abs(last.a1 - ref.a1) / ref.a1, dv)
+    assert error <= last.error_estimate
+    # and the command's own ripple there agrees with it to the sum of their estimates
+    own = travelling_ripple("no", 4.4, J=7.0, tol=1e-5, max_modes=128)
+    assert abs(own.a1 - last.a1) / own.a1 <= own.error_estimate + last.error_estimate
 
 
 def test_branch_in_J_reaches_user_limit_symmetric():
@@ -90,7 +117,9 @@ def test_cli_branch_writes_netcdf_and_plot(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "REACHED_LIMIT"
     ds = xr.open_dataset(out, engine="h5netcdf")
-    assert ds.sizes["point"] == d["points"] and ds["k"].values[-1] == pytest.approx(4.55)
+    assert ds.sizes["point"] == d["n_points"] == len(d["points"]) and ds["k"].values[-1] == pytest.approx(4.55)
+    assert {"parameter", "a1", "phase_velocity", "error_estimate", "n_modes", "max_growth"} <= set(d["points"][0])
+    assert d["points"][-1]["parameter"] == pytest.approx(4.55) and "folds" in d and "reversals" in d
     assert png.stat().st_size > 1000
 
 

@@ -8,6 +8,8 @@ travels with the phase velocity :math:`\\omega/k` (positive downwind).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -16,7 +18,7 @@ from scipy import optimize
 from scipy.differentiate import derivative
 
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
-from ._status import Outcome, StabilityStatus
+from ._status import Outcome, StabilityStatus, Status
 from ._validation import check_integer, check_positive, check_positive_array
 from .models import SaltationModel, get_model, model_at
 
@@ -32,6 +34,9 @@ __all__ = [
     "critical_point",
     "unstable_bands",
     "linear_stability",
+    "FastestMode",
+    "FastestStatus",
+    "fastest_mode",
 ]
 
 #: Grid points used to scan for unstable bands before refining with root finders.
@@ -219,6 +224,21 @@ def critical_point(
     m = _model(model)
     k_scan_max = check_positive("k_scan_max", k_scan_max)
     scan_points = check_integer("scan_points", scan_points, minimum=16)
+    try:
+        # The critical point does not depend on J: one solve per law and parameters (every
+        # weakly nonlinear prediction and every field-speed row asks for it again).
+        cached = _critical_point_cached(m.with_flux(1.0), float(k_scan_max), int(scan_points))
+    except TypeError:  # a model with unhashable fields: solved every time
+        return _critical_point(m, k_scan_max, scan_points)
+    return dataclasses.replace(cached, law_parameters=dict(cached.law_parameters))
+
+
+@functools.lru_cache(maxsize=256)
+def _critical_point_cached(m: SaltationModel, k_scan_max: float, scan_points: int) -> CriticalPoint:
+    return _critical_point(m, k_scan_max, scan_points)
+
+
+def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> CriticalPoint:
     k = np.linspace(K_SCAN_MIN, k_scan_max, scan_points)
     jn = neutral_flux(m, k)
     if not np.any(np.isfinite(jn)):
@@ -444,4 +464,69 @@ def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: f
         phase_velocity=vp,
         group_velocity=vg,
         law_parameters=dict(getattr(model, "parameter_values", {})),
+    )
+
+
+class FastestStatus(Status):
+    """Outcome of :func:`fastest_mode`."""
+
+    FOUND = 0, "the fastest-growing mode of the flat bed", True
+    STABLE = (
+        1,
+        "the flat bed is linearly stable: no mode grows, so there is no fastest-growing mode (raise J)",
+        False,
+    )
+
+
+@dataclass(frozen=True)
+class FastestMode:
+    """The fastest-growing mode of the flat bed, or none (``k`` None) where no mode grows.
+
+    Attributes
+    ----------
+    k : float or None
+        Its wave number (1/L0), over all unstable bands.
+    sigma : float or None
+        Its growth rate (D/L0^2).
+    phase_velocity : float or None
+        Its linear phase velocity [KBH eq. 14] (D/L0).
+    status : FastestStatus
+    message : str
+    """
+
+    k: float | None
+    sigma: float | None
+    phase_velocity: float | None
+    status: FastestStatus
+    message: str
+
+    @property
+    def found(self) -> bool:
+        return self.k is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain(
+            {"k": self.k, "sigma": self.sigma, "phase_velocity": self.phase_velocity,
+             **status_fields(self.status, self.message)}
+        )  # fmt: skip
+
+
+def fastest_mode(model: str | type[SaltationModel] | SaltationModel, *, J: float | None = None) -> FastestMode:
+    """The fastest-growing mode of the flat bed (the unstable band's largest growth rate), or none below onset.
+
+    Below onset no mode grows and there is no fastest one: ``k``, ``sigma`` and
+    ``phase_velocity`` are None and the status says so (no stand-in such as
+    the critical wave number, which is the fastest mode only at onset).
+    """
+    model = _at_flux(model, J)
+    bands = unstable_bands(model)
+    if not bands:
+        return FastestMode(
+            None, None, None, FastestStatus.STABLE, f"the flat bed is linearly stable at J = {model.J:g}: no mode grows"
+        )
+    band = max(bands, key=lambda b: b.sigma_max)
+    k = float(band.k_max)
+    v = float(np.ravel(phase_velocity(model, k))[0])
+    return FastestMode(
+        k, float(band.sigma_max), v, FastestStatus.FOUND, f"fastest-growing mode k = {k:.10g}, linear v = {v:.6g}"
     )

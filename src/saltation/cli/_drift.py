@@ -8,11 +8,14 @@ from ._common import (
     check_outputs,
     emit_json,
     json_option,
+    max_modes_option,
     note,
     out_option,
     overwrite_option,
     plot_option,
     quiet_option,
+    show_progress,
+    tol_option,
 )
 from ._physical import physical_option, write_output
 
@@ -32,8 +35,18 @@ def _law_option(f):
 @click.option("--range", "value_range", type=(float, float), required=True, metavar="A B", help="Parameter range.")
 @click.option("--J", "J", type=click.FloatRange(min=0.0, min_open=True), required=True, help="Flux J (> 0).")
 @click.option("--k", "k", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Wave number (1/L0).")
-@click.option("--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True)
-@click.option("--modes", "n_modes", type=click.IntRange(min=3), default=64, show_default=True, help="Fourier modes.")
+@click.option(
+    "--points", "n_points", type=click.IntRange(min=2), default=11, show_default=True, help="Rows of the table."
+)
+@click.option(
+    "--modes",
+    "n_modes",
+    type=click.IntRange(min=3),
+    default=None,
+    help="Force the Fourier modes of the branch (default: chosen to meet --tol).",
+)
+@tol_option
+@max_modes_option(512, "Most modes of the adaptive resolution and of the reversal's extrapolation.")
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
 @physical_option("Add speeds in cm/min, and write --out in SI units (m, s, m s-1), with this sand preset.")
 @out_option("Write the branch in the law parameter as NetCDF (.nc).")
@@ -42,15 +55,41 @@ def _law_option(f):
 @json_option
 @quiet_option
 def drift(
-    law, params, vary, value_range, J, k, n_points, n_modes, no_eckhaus, physical, out, plot, overwrite, as_json, quiet
+    law,
+    params,
+    vary,
+    value_range,
+    J,
+    k,
+    n_points,
+    n_modes,
+    tol,
+    max_modes,
+    no_eckhaus,
+    physical,
+    out,
+    plot,
+    overwrite,
+    as_json,
+    quiet,
 ) -> None:
-    """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal."""
+    """Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal.
+
+    The reversal is located on the branch (as ``saltation branch --vary``) and
+    extrapolated in the modes, with its error estimate; a bisection on time
+    integrations at the first of those resolutions checks it.
+    """
     from ..travelling import drift_reversal
     from ._common import resolve_law
+    from ._travelling import _refuse_modes_with_max_modes
 
     check_outputs(kind="drift", overwrite=overwrite, out=out, plot=plot)
+    _refuse_modes_with_max_modes(n_modes, max_modes)
     base = resolve_law(law, law, params)
-    result = drift_reversal(base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, eckhaus=not no_eckhaus)
+    result = drift_reversal(
+        base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, tol=tol, max_modes=max_modes,
+        eckhaus=not no_eckhaus, progress=show_progress(quiet or as_json),
+    )  # fmt: skip
     data = result.to_dict()
     phys = None
     if physical is not None:

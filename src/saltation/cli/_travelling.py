@@ -160,10 +160,26 @@ def stability(
 
 @click.command()
 @model_option
-@_J_OPTION
+@flux_option("Flux J (> J_c); with --vary J the flux is the parameter and --J is not used.")
 @click.option(
-    "--k-range", "k_range", type=float, nargs=2, default=None, help="Continue in k from a to b (default: the band)."
+    "--vary",
+    "vary",
+    default="k",
+    show_default=True,
+    metavar="NAME",
+    help="The parameter to continue in: k (at fixed --J), J (at fixed --k) or a parameter of the --law.",
 )
+@click.option(
+    "--range",
+    "value_range",
+    type=float,
+    nargs=2,
+    default=None,
+    metavar="A B",
+    help="Continue from A to B (default: the band in k; the neutral flux J_n(k) to 2 J_n in J).",
+)
+@click.option("--k-range", "k_range", type=float, nargs=2, default=None, metavar="A B", help="The same as --range A B.")
+@wavenumber_option("Wave number with --vary J or a law parameter (default there: the fastest-growing mode).")
 @_numerics
 @click.option(
     "--n-points",
@@ -180,9 +196,12 @@ def stability(
 @overwrite_option
 @quiet_option
 def branch(
-    model: str,
-    J: float,
+    model: Any,
+    J: float | None,
+    vary: str,
+    value_range: tuple[float, float] | None,
     k_range: tuple[float, float] | None,
+    k: float | None,
     n_modes: int | None,
     tol: float,
     max_modes: int,
@@ -195,25 +214,45 @@ def branch(
     overwrite: bool,
     quiet: bool,
 ) -> None:
-    """Follow the ripple family at fixed J in k by pseudo-arclength continuation.
+    """Follow a ripple family by pseudo-arclength continuation in k, J or a law parameter.
 
-    Output paths are checked before any work; Ctrl-C writes the points found so
-    far and exits with status 130.
+    Reports every point with its error estimate and modes, the folds and the
+    reversals of the drift (each located and extrapolated in the modes, with
+    its error estimate). Output paths are checked before any work; Ctrl-C
+    writes the points found so far and exits with status 130.
     """
     from ..travelling import continue_branch
 
     require_out(physical, out)
     check_outputs(kind="branch", overwrite=overwrite, out=out, plot=plot)
-
-    start, stop = k_range if k_range is not None else (None, None)
+    if k_range is not None:
+        # --k-range A B: the name of --range A B when the parameter is k
+        if value_range is not None:
+            raise click.UsageError("--k-range and --range are the same option: give one")
+        if vary != "k":
+            raise click.UsageError(f"--k-range continues in k, but --vary {vary}: give --range instead")
+        value_range = k_range
+    start, stop = value_range if value_range is not None else (None, None)
     _refuse_modes_with_max_modes(n_modes, max_modes)
+    option = "--k-range" if k_range is not None else "--range"
     if start is not None and start == stop:
         raise click.BadParameter(
-            f"must span an interval (two different ends), got {start:g} {stop:g}", param_hint="--k-range"
+            f"must span an interval (two different ends), got {start:g} {stop:g}", param_hint=option
         )
+    if vary != "J" and J is None:
+        raise click.UsageError("--J is required (the fixed flux) unless --vary J")
+    if vary == "J" and k is None:
+        raise click.UsageError("--vary J continues at a fixed wave number: give --k")
+    if vary == "k" and k is not None:
+        raise click.UsageError("--vary k continues in the wave number: --k is not used, give --range A B")
+    if vary not in ("k", "J") and stop is None:
+        raise click.UsageError(f"--vary {vary} needs --range A B (the values of the law parameter)")
+    law = get_model(model, J if J is not None else 1.0)
     b = continue_branch(
-        get_model(model, J),
-        parameter="k",
+        law,
+        parameter=vary,
+        J=J,
+        k=k,
         start=start,
         stop=stop,
         n_points=n_points,  # None: to the end of the family
@@ -229,20 +268,25 @@ def branch(
         from ..figures import branch_figure, save_figure
 
         save_figure(branch_figure(b), plot)
-    d = b.diagnostics()
     if as_json:
         result: dict[str, Any] = b.to_dict()
         result.update(J=J, out=out, plot=plot)
-        result["run"] = {"modes": n_modes, "tol": tol, "max_modes": max_modes, "n_points": n_points}
+        result["run"] = {
+            "vary": vary, "range": list(value_range) if value_range else None, "k": k, "modes": n_modes, "tol": tol,
+            "max_modes": max_modes, "n_points": n_points,
+        }  # fmt: skip
         emit_json(result)
         if b.status.name == "INTERRUPTED":
             raise click.exceptions.Exit(130)
         return
-    click.echo(f"{len(b)} points; {b.message}")
-    stable = d.get("stable")
-    for i in range(len(b)):
+    click.echo(f"{len(b)} points; {b.status.name}: {b.message}")
+    stable = b.stable if b.stability is not None else None
+    for i, r in enumerate(b.ripples):
         flag = "" if stable is None else ("  stable" if stable[i] else "  unstable")
-        click.echo(f"  k = {d['k'][i]:.6f}  a1 = {d['a1'][i]:.6g}  v = {d['phase_velocity'][i]: .6g}{flag}")
+        click.echo(
+            f"  {vary} = {b.values[i]:.8g}  a1 = {r.a1:.6g}  v = {r.phase_velocity: .6g}  "
+            f"({r.n_modes} modes, error {r.error_estimate:.1e}){flag}"
+        )
     for path in (out, plot):
         if path is not None:
             note(f"wrote {path}", quiet)

@@ -13,12 +13,12 @@ the law objects) and computes
   time, all in physical units (:class:`~saltation.field.SandPreset`);
 * where the drift changes sign with J at those parameters (Brent's method
   on v(J) of the fastest mode);
-* for each law parameter and each flux of :data:`SWEEP_FLUXES`: the ripple
-  continued from the default along a geometric grid towards each end of the
-  parameter's range (steps growing from 0.2 % of the range, so a reversal near
-  the default is not stepped over), stopping where the flat bed stops being
-  linearly unstable or the branch ends; a sign change of v is located by
-  :func:`saltation.travelling.drift_reversal` on the bracketing step.
+* for each law parameter and each flux of :data:`SWEEP_FLUXES`: the ripple of
+  the fastest mode at the default continued in the parameter towards each end
+  of its range (:func:`saltation.travelling.continue_branch`: pseudo-arclength,
+  the reversal of v located on the branch and extrapolated in the modes),
+  reported at a geometric grid of values (from 0.2 % of the range), up to where
+  the flat bed stops being linearly unstable or the branch ends.
 """
 
 from __future__ import annotations
@@ -66,14 +66,13 @@ STEP_FRACTIONS = (0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 WEAKLY_NONLINEAR_MAX_EPS = 0.1
 #: Accuracy requested of the speed table's ripples (adaptive resolution).
 SPEED_TOL = 1e-6
-#: Modes of the swept ripples (fixed along a sweep; the error estimate is reported).
+#: Modes of the swept ripples (fixed along a sweep, the reversal located at 32, 64 and 128; the
+#: error estimates are reported).
 SWEEP_MODES = 32
 #: Modes of the ripples of the root finding in J (NO at J = 6: error estimate 6e-7).
 FLUX_REVERSAL_MODES = 64
 #: A ripple below this amplitude (L0/b) is the flat bed.
 MIN_AMPLITUDE = 1e-6
-#: Step halvings a sweep may spend on Newton failures before it reports the branch ended.
-MAX_HALVINGS = 3
 #: Field speeds within this factor count as "of the field's order".
 ORDER_FACTOR = 3.0
 
@@ -173,7 +172,7 @@ class FieldComparison(NetCDFResult):
     extra: dict[str, Any] = field(default_factory=dict)
 
     def order_of_field(self, observation: FieldObservation | None = None) -> list[LawSpeed]:
-        """The rows whose absolute speed is within :data:`ORDER_FACTOR` of the observation's (default the 10 cm ripples)."""
+        """The rows whose absolute speed is within :data:`ORDER_FACTOR` of the observation (default: 10 cm ripples)."""
         obs = observation or self.observations[0]
         return [
             s
@@ -248,14 +247,13 @@ def same_speeds(a: Sequence[LawSpeed], b: Sequence[LawSpeed]) -> bool:
 
 
 def _fastest(model: SaltationModel) -> tuple[float, float, float] | None:
-    """(k_max, sigma_max, linear v at k_max), or None when the flat bed is stable."""
+    """(k_max, sigma_max, linear v at k_max) of :func:`saltation.linear.fastest_mode`, None when the bed is stable."""
     from .. import linear as lin
 
-    bands = lin.unstable_bands(model)
-    if not bands:
+    fast = lin.fastest_mode(model)
+    if fast.k is None or fast.sigma is None or fast.phase_velocity is None:
         return None
-    band = max(bands, key=lambda b: b.sigma_max)
-    return float(band.k_max), float(band.sigma_max), float(lin.phase_velocity(model, band.k_max))
+    return fast.k, fast.sigma, fast.phase_velocity
 
 
 def _ripple_v(model: SaltationModel, k: float, **kw: Any) -> tuple[float, float, float, int]:
@@ -329,10 +327,6 @@ def _grid(default: float, target: float, fractions: Sequence[float], span: float
     return [v for v in values if (v - target) * sign < 0] + [target]
 
 
-class _Vanished(ArithmeticError):
-    """The continued ripple fell onto the flat bed (its wave number left the unstable band)."""
-
-
 def _stability_edge(base: SaltationLaw, key: str, unstable: float, stable: float, steps: int = 40) -> float:
     """Bisection for the parameter value where the flat bed turns linearly stable (no unstable band)."""
     for _ in range(steps):
@@ -347,7 +341,7 @@ def _stability_edge(base: SaltationLaw, key: str, unstable: float, stable: float
 def _sweep(
     base: SaltationLaw, key: str, target: float, fractions: Sequence[float], n_modes: int
 ) -> ParameterSweep | None:
-    from ..travelling import DriftPoint, drift_reversal, travelling_ripple
+    from ..travelling import BranchStatus, DriftPoint, continue_branch
 
     spec = base.parameters[key]
     default = float(getattr(base, key))
@@ -355,70 +349,41 @@ def _sweep(
     if fast is None or target == default:
         return None
     k = fast[0]
-    points = [DriftPoint(default, math.nan, math.nan, fast[2], k)]
-    guess = None
+    # Where the flat bed turns linearly stable (linear theory, cheap), the ripples end: the branch
+    # stops there, and the last grid step is filled with a few values so a short branch is not one point.
+    values = _grid(default, target, fractions, spec.max - spec.min)
+    stop = float(target)
     end = f"reached {key} = {target:g} (end of the range)"
-    errors = []
     previous = default
-    queue = [default, *_grid(default, target, fractions, spec.max - spec.min)]
-    refined = False
-    halvings = 0
-    while queue:
-        value = queue.pop(0)
-        model = base.with_parameter(key, value)
-        f = _fastest(model)
-        if f is None:
-            if refined or value == default:
-                end = f"the flat bed is linearly stable at {key} = {value:.6g}: no ripple beyond"
-                break
-            # The ripples end where the flat bed turns stable: locate that edge (linear theory, cheap)
-            # and fill the last step with a few points up to it, so a short branch is not one point.
-            refined = True
-            bound = _stability_edge(base, key, previous, value)
-            queue = [previous + q * (bound - previous) for q in (0.3, 0.6, 0.85, 0.97)]
-            end = f"the flat bed turns linearly stable at {key} = {bound:.6g}: no ripple beyond"
-            continue
-        try:
-            r = travelling_ripple(model, k, n_modes=n_modes, guess=guess)
-            if r.a1 < MIN_AMPLITUDE:
-                raise _Vanished(f"a1 = {r.a1:.2g}: the ripple has vanished")
-        except _FAILURES as exc:
-            if halvings < MAX_HALVINGS and not isinstance(exc, _Vanished):
-                # Natural continuation lost the branch on a long step: retry from half-way.
-                halvings += 1
-                queue = [0.5 * (previous + value), value, *queue]
-                continue
-            why = "Newton did not converge" if isinstance(exc, SaltationError) else str(exc).splitlines()[0][:80]
-            end = f"the branch ended between {key} = {previous:.6g} and {value:.6g} ({why})"
+    for i, value in enumerate(values):
+        if _fastest(base.with_parameter(key, value)) is None:
+            stop = _stability_edge(base, key, previous, value)
+            values = values[:i] + [previous + q * (stop - previous) for q in (0.3, 0.6, 0.85, 0.97)] + [stop]
+            end = f"the flat bed turns linearly stable at {key} = {stop:.6g}: no ripple beyond"
             break
         previous = value
-        guess = r
-        pt = DriftPoint(float(value), float(r.a1), float(r.phase_velocity), f[2], f[0])
-        if value == default:
-            points[0] = pt
-            errors.append(float(r.error_estimate))
-        else:
-            points.append(pt)
-    if math.isnan(points[0].phase_velocity):
+    if stop == default:
         return None
-    if guess is not None and len(points) > 1:
-        errors.append(float(guess.error_estimate))  # the last (usually the most nonlinear) ripple
+    branch = continue_branch(
+        base, parameter=key, k=k, start=default, stop=stop, n_modes=n_modes, stability=False,
+        events=("v",), samples=(default, *values),
+    )  # fmt: skip
+    if branch.status not in (BranchStatus.REACHED_LIMIT, BranchStatus.SUCCESS):
+        last = float(branch.values[-1])
+        end = f"the branch ended near {key} = {last:.6g} ({branch.status.name.lower().replace('_', ' ')})"
+    samples = [r for r in branch.samples if r.a1 >= MIN_AMPLITUDE]
+    points = tuple(
+        DriftPoint(float(getattr(r.model, key)), float(r.a1), float(r.phase_velocity), *_linear_at(r.model))
+        for r in samples
+    )
+    if not points:
+        return None
+    errors = [float(branch.ripples[0].error_estimate), float(branch.ripples[-1].error_estimate)]
     reversal = turns = None
-    for p0, p1 in itertools.pairwise(points):
-        if np.sign(p0.phase_velocity) != np.sign(p1.phase_velocity):
-            try:
-                res = drift_reversal(
-                    base, key, (p0.value, p1.value), base.J, k=k, n_points=2, n_modes=n_modes, eckhaus=False,
-                    simulation_check=False,
-                )  # fmt: skip
-                reversal = res.reversal
-            except _FAILURES:
-                reversal = None
-            turns = "downwind" if p1.phase_velocity > 0 else "upwind"
-            errors.append(
-                float(travelling_ripple(base.with_parameter(key, p1.value), k, n_modes=n_modes).error_estimate)
-            )
-            break
+    if branch.reversals:
+        event = branch.reversals[0]
+        reversal = event.value if math.isfinite(event.value) else None
+        turns = "downwind" if event.direction > 0 else "upwind"
     linear_reversal = None
     for p0, p1 in itertools.pairwise(points):
         if np.sign(p0.linear_phase_velocity) != np.sign(p1.linear_phase_velocity):
@@ -434,9 +399,15 @@ def _sweep(
             break
     return ParameterSweep(
         law=base.name, parameter=key, J=float(base.J), k=k, default=default, target=float(target),
-        points=tuple(points), error_estimate=max(errors) if errors else math.nan, reversal=reversal,
+        points=points, error_estimate=max(errors), reversal=reversal,
         linear_reversal=linear_reversal, turns=turns, end=end,
     )  # fmt: skip
+
+
+def _linear_at(model: SaltationModel) -> tuple[float, float]:
+    """(linear v, k) of the fastest mode of ``model``, NaN where the flat bed is stable."""
+    f = _fastest(model)
+    return (math.nan, math.nan) if f is None else (f[2], f[0])
 
 
 def field_comparison(

@@ -12,7 +12,7 @@ from ._comoving import (
     real_rows,
     unpack_unknowns,
 )
-from ._continuation import PARAMETERS, Branch, BranchStatus, continue_branch
+from ._continuation import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus, continue_branch
 from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
 from ._eckhaus import EckhausEdges, EckhausStatus, eckhaus_boundary, eckhaus_curve
 from ._newton import (
@@ -28,8 +28,10 @@ from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_d
 __all__ = [
     "ripple_dataset",
     "PARAMETERS",
+    "EVENTS",
     "BlochStability",
     "Branch",
+    "BranchEvent",
     "BranchStatus",
     "DriftPoint",
     "DriftResult",

@@ -3,20 +3,25 @@
 KBH's ripples drift upwind (v < 0); real ripples drift downwind. For a law
 with a parameter (the impact angle, the ejection slope, the hop spread, the
 creep bias), :func:`drift_reversal` follows the travelling ripple of fixed
-wave number k and flux J through the parameter range (natural-parameter
-continuation, each Newton solve started from the previous ripple) and
-locates where its phase velocity changes sign by Brent's method on the
-continued branch; the same reversal is located independently by bisection on
-the phase velocity of time integrations (:func:`saltation.simulation.simulate`)
-from a small sine (bracketed, bisection-safeguarded root finding), and the
-linear reversal (the phase velocity of the fastest growing mode, [KBH eq. 14]) by Brent's method on the linear
-symbol. ``tests/test_drift.py`` checks that the two nonlinear methods agree to
-1e-6.
+wave number k and flux J through the parameter range with the continuation
+engine (:func:`saltation.travelling.continue_branch` in the law parameter:
+pseudo-arclength, adaptive modes, an error estimate at every point). The
+reversal, where the phase velocity changes sign, is located on the branch and
+extrapolated in the modes (Richardson, the order fitted from N, 2N, 4N), with
+its own error estimate. The same reversal is located a second time by
+bisection on the phase velocity of time integrations
+(:func:`saltation.simulation.simulate`) from a small sine at the first of
+those resolutions: the two methods share that resolution's truncation error,
+so their agreement checks the solvers, not the accuracy. The linear reversal
+(the phase velocity of the fastest growing mode, [KBH eq. 14]) is found by
+Brent's method on the linear symbol.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,20 +34,22 @@ from .._results import NetCDFResult, build_dataset, default_message, plain, scal
 from .._status import Outcome, Status
 from .._validation import check_finite, check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel, get_law
+from ._continuation import BranchEvent, BranchStatus, continue_branch
 from ._eckhaus import eckhaus_boundary
-from ._newton import TravellingRippleError, travelling_ripple
-from ._result import TravellingRipple
+from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, TravellingRippleError
 
 __all__ = ["DriftPoint", "DriftResult", "DriftStatus", "drift_reversal"]
 
-#: Relative tolerance of the reversal located on the branch and by bisection.
+#: Relative tolerance of the reversal located by bisection on time integrations.
 REVERSAL_XTOL = 1e-9
-#: A continued ripple below this amplitude (L0/b) is the flat bed: the branch has ended.
+#: A first ripple below this amplitude (L0/b) is the flat bed: there is no ripple to continue.
 MIN_AMPLITUDE = 1e-6
-#: Modes of the continued ripples (fixed along the branch). At J = 6 (30 % above onset) 32 modes
-#: leave the simulated and Newton phase velocities 3e-7 apart (both under-resolved, estimated
-#: error 1e-4); 64 modes bring them within 1e-9.
-DRIFT_MODES = 64
+#: Modes of the Eckhaus band at each point (the exact band, about 1 s each).
+ECKHAUS_MODES = 16
+#: The time integrations of the check run at the reversal's resolution nearest to this: the simulator's
+#: discretisation differs from Newton's beyond the truncation (at J = 6: 1.6e-6 apart at 32 modes,
+#: 1e-9 at 64), and 8 integrations at 64 modes take 17 s (128: 60 s) on the 2-core development machine.
+SIMULATION_MODES = 64
 
 
 #: CF metadata of the drift columns (the model's units, dimensionless: the long name states the scale).
@@ -125,6 +132,22 @@ class DriftResult(NetCDFResult):
     extra: dict[str, Any] = field(default_factory=dict)
     #: The law's parameters (the varied one at the start of the range).
     law_parameters: dict[str, float] = field(default_factory=dict)
+    #: Error estimate of ``reversal`` (absolute, from the modes), None without a reversal.
+    reversal_error: float | None = None
+    #: The resolutions the reversal was located at, and its value at each (the first is the simulation's).
+    reversal_modes: tuple[int, ...] = ()
+    reversal_values: tuple[float, ...] = ()
+    #: Every located event of the branch (folds, other reversals), as :class:`BranchEvent`.
+    events: tuple[BranchEvent, ...] = ()
+    #: The modes of the time integrations of ``reversal_simulation`` (one of ``reversal_modes``).
+    simulation_modes: int | None = None
+
+    @property
+    def reversal_at_simulation_modes(self) -> float | None:
+        """The branch's reversal at the simulation's modes: what ``reversal_simulation`` checks."""
+        if self.simulation_modes is None or self.simulation_modes not in self.reversal_modes:
+            return None
+        return self.reversal_values[self.reversal_modes.index(self.simulation_modes)]
 
     def __post_init__(self) -> None:
         default_message(self)
@@ -138,8 +161,14 @@ class DriftResult(NetCDFResult):
             "J": self.J,
             "k": self.k,
             "reversal": self.reversal,
+            "reversal_error": self.reversal_error,
+            "reversal_modes": list(self.reversal_modes),
+            "reversal_values": list(self.reversal_values),
             "reversal_simulation": self.reversal_simulation,
+            "simulation_modes": self.simulation_modes,
             "linear_reversal": self.linear_reversal,
+            "folds": [e.to_dict() for e in self.events if e.kind == "fold"],
+            "reversals": [e.to_dict() for e in self.events if e.kind == "v"],
             **status_fields(self.status, self.message),
             "points": [p.to_dict() for p in self.points],
         }
@@ -157,7 +186,8 @@ class DriftResult(NetCDFResult):
                 attrs["scale"] = scale
             data[name] = ("point", values, attrs)
         data["value"][2]["long_name"] = f"law parameter {self.parameter}"
-        parameters = {k: v for k, v in self.to_dict().items() if k not in ("points", "status", "message")}
+        skip = ("points", "status", "message", "folds", "reversals")
+        parameters = {k: v for k, v in self.to_dict().items() if k not in skip}
         return build_dataset(
             data,
             {"point": np.arange(len(self.points))},
@@ -169,16 +199,6 @@ class DriftResult(NetCDFResult):
         )
 
 
-def _fastest(model: SaltationModel) -> tuple[float, float]:
-    """Wave number and linear phase velocity of the fastest-growing mode (or of k_c below onset)."""
-    bands = lin.unstable_bands(model)
-    if bands:
-        k = max(bands, key=lambda b: b.sigma_max).k_max
-    else:
-        k = lin.critical_point(model).k_c
-    return float(k), float(lin.phase_velocity(model, k))
-
-
 def drift_reversal(
     law: str | SaltationModel,
     vary: str,
@@ -187,9 +207,12 @@ def drift_reversal(
     *,
     k: float | None = None,
     n_points: int = 11,
-    n_modes: int = DRIFT_MODES,
+    n_modes: int | None = None,
+    tol: float = DEFAULT_ACCURACY,
+    max_modes: int = ADAPTIVE_MAX_MODES,
     eckhaus: bool = True,
     simulation_check: bool = True,
+    progress: bool = False,
 ) -> DriftResult:
     """Continue the ripple of wave number ``k`` in the law parameter ``vary`` and find where its drift reverses.
 
@@ -206,13 +229,20 @@ def drift_reversal(
     k : float, optional
         Wave number (1/L0); default the fastest-growing mode at ``a``.
     n_points : int
-        Points of the continuation, equispaced in [a, b].
-    n_modes : int
-        Fourier modes of every ripple.
+        Points of the table (``points``), equispaced in [a, b], solved on the branch.
+    n_modes : int, optional
+        Force the Fourier modes of the branch (default: adaptive to ``tol``); the reversal is then
+        located at n_modes, 2 n_modes and 4 n_modes.
+    tol, max_modes :
+        Accuracy and most modes of the adaptive resolution, as :func:`continue_branch`
+        (the same defaults, so that ``saltation branch`` in the parameter finds the same reversal).
     eckhaus : bool
-        Compute the exact Eckhaus band at every point (about 1 s each).
+        Compute the exact Eckhaus band at every point of the table (about 1 s each).
     simulation_check : bool
-        Locate the reversal a second time by bisection on time integration.
+        Locate the reversal a second time by bisection on time integration (at the first
+        resolution of the reversal's ladder).
+    progress : bool
+        A progress bar of the branch.
     """
     base = get_law(law, check_positive("J", J)) if isinstance(law, str) else law.with_flux(J)
     if not isinstance(base, SaltationLaw) or vary not in base.parameters:
@@ -227,71 +257,83 @@ def drift_reversal(
         return base.with_parameter(vary, float(value))
 
     at(a), at(b)  # both ends validated before any work
-    kk = _fastest(at(a))[0] if k is None else check_positive("k", k)
-    values = np.linspace(a, b, n_points)
+    if k is None:
+        fastest = lin.fastest_mode(at(a))
+        if fastest.k is None:
+            raise ValueError(
+                f"drift_reversal: no fastest-growing mode at {vary} = {a:g}, J = {J:g} ({fastest.message}); "
+                "raise --J or give --k"
+            )
+        kk = fastest.k
+    else:
+        kk = check_positive("k", k)
+    branch = continue_branch(
+        at(a), parameter=vary, J=J, k=kk, start=a, stop=b, n_modes=n_modes, tol=tol, max_modes=max_modes,
+        stability=False, events=("fold", "v"), samples=tuple(np.linspace(a, b, n_points)), progress=progress,
+    )  # fmt: skip
+    if branch.ripples[0].a1 < MIN_AMPLITUDE:
+        # Newton fell onto the flat bed: below onset at this parameter, there is no ripple.
+        raise TravellingRippleError(
+            f"drift_reversal: no ripple at {vary} = {a:.6g}, J = {J:g}, k = {kk:.6g} "
+            f"(a1 = {branch.ripples[0].a1:.2g}); raise --J or choose --range where the flat bed is unstable"
+        )
     points: list[DriftPoint] = []
-    ripples: list[TravellingRipple] = []
-    guess: TravellingRipple | None = None
-    status = DriftStatus.NO_REVERSAL
-    ended = ""
-    for value in values:
+    for ripple in branch.samples:
+        value = float(getattr(ripple.model, vary))
         model = at(value)
-        try:
-            ripple = travelling_ripple(model, kk, n_modes=n_modes, guess=guess)
-        except TravellingRippleError as exc:
-            if guess is None:
-                raise
-            status, ended = DriftStatus.BRANCH_ENDED, f"the ripple ceased to exist near {vary} = {value:.6g}: {exc}"
-            break
-        if ripple.a1 < MIN_AMPLITUDE:
-            # Newton fell onto the flat bed: below onset at this parameter, the ripple is gone.
-            if guess is None:
-                raise TravellingRippleError(
-                    f"drift_reversal: no ripple at {vary} = {value:.6g}, J = {J:g}, k = {kk:.6g} "
-                    f"(a1 = {ripple.a1:.2g}); "
-                    "raise --J or choose --range where the flat bed is unstable"
-                )
-            status = DriftStatus.BRANCH_ENDED
-            ended = f"the ripple ceased to exist (a1 -> 0) between {vary} = {points[-1].value:.6g} and {value:.6g}"
-            break
-        guess = ripple
-        k_fast, v_lin = _fastest(model)
+        fast = lin.fastest_mode(model)
         lo = hi = float("nan")
         if eckhaus:
             try:
-                edges = eckhaus_boundary(model, n_modes=min(n_modes, 16))
+                edges = eckhaus_boundary(model, n_modes=min(n_modes or ECKHAUS_MODES, ECKHAUS_MODES))
                 lo, hi = edges.k_low, edges.k_high
             except SaltationError:
                 pass
-        points.append(DriftPoint(float(value), ripple.a1, ripple.phase_velocity, v_lin, k_fast, lo, hi))
-        ripples.append(ripple)
-    reversal = None
-    reversal_sim = None
-    for i in range(len(points) - 1):
-        if np.sign(points[i].phase_velocity) != np.sign(points[i + 1].phase_velocity):
-            lo_v, hi_v, start = points[i].value, points[i + 1].value, ripples[i]
-
-            def v_branch(x: float, start: TravellingRipple = start) -> float:
-                return travelling_ripple(at(x), kk, n_modes=n_modes, guess=start).phase_velocity
-
-            reversal = float(optimize.brentq(v_branch, lo_v, hi_v, xtol=REVERSAL_XTOL * max(1.0, abs(lo_v))))
-            if simulation_check:
-                reversal_sim = _bisect_simulation(at, kk, lo_v, hi_v, n_modes)
-            status = DriftStatus.REVERSAL
-            break
+        v_lin = math.nan if fast.phase_velocity is None else fast.phase_velocity
+        k_fast = math.nan if fast.k is None else fast.k
+        points.append(DriftPoint(value, ripple.a1, ripple.phase_velocity, v_lin, k_fast, lo, hi))
+    reversals = branch.reversals
+    reversal = reversal_error = reversal_sim = None
+    modes: tuple[int, ...] = ()
+    located: tuple[float, ...] = ()
+    sim_modes: int | None = None
+    sim_branch = math.nan
+    status = DriftStatus.NO_REVERSAL
+    if reversals:
+        first = reversals[0]
+        status = DriftStatus.REVERSAL
+        if math.isfinite(first.value):
+            reversal, reversal_error = first.value, first.error_estimate
+            modes, located = first.n_modes, first.values
+        if simulation_check and modes:
+            i = min(range(len(modes)), key=lambda j: (abs(math.log2(modes[j] / SIMULATION_MODES)), modes[j]))
+            sim_modes, sim_branch = modes[i], located[i]
+            lo_v, hi_v = _bracket(branch.values, sim_branch)
+            reversal_sim = _bisect_simulation(at, kk, lo_v, hi_v, sim_modes)
+    elif branch.status not in (BranchStatus.REACHED_LIMIT, BranchStatus.SUCCESS, BranchStatus.UNRESOLVED):
+        status = DriftStatus.BRANCH_ENDED
     linear_reversal = None
-    for i in range(len(points) - 1):
-        if np.sign(points[i].linear_phase_velocity) != np.sign(points[i + 1].linear_phase_velocity):
-            linear_reversal = float(
-                optimize.brentq(lambda x: _fastest(at(x))[1], points[i].value, points[i + 1].value, xtol=1e-12)
-            )
+    for p0, p1 in itertools.pairwise(points):
+        v0, v1 = p0.linear_phase_velocity, p1.linear_phase_velocity
+        if math.isfinite(v0) and math.isfinite(v1) and np.sign(v0) != np.sign(v1):
+            linear_reversal = float(optimize.brentq(_linear_v(at), p0.value, p1.value, xtol=1e-12))
             break
     if status == DriftStatus.REVERSAL:
-        message = f"the drift reverses at {vary} = {reversal:.10g} (branch)"
+        if reversal is None:
+            message = f"the drift reverses near {vary} = {first.values[0] if first.values else math.nan:.6g}: "
+            message += first.message
+        else:
+            message = (
+                f"the drift reverses at {vary} = {reversal:.10g} +- {reversal_error:.1e} "
+                f"(branch, extrapolated in the modes from {', '.join(map(str, modes))})"
+            )
         if reversal_sim is not None:
-            message += f", {reversal_sim:.10g} (bisection on time integration)"
+            message += (
+                f"; bisection on time integration at {sim_modes} modes: {reversal_sim:.10g} "
+                f"(the branch at {sim_modes} modes: {sim_branch:.10g})"
+            )
     elif status == DriftStatus.BRANCH_ENDED:
-        message = ended
+        message = f"the ripple ceased to exist before {vary} = {b:g}: {branch.message}"
     else:
         direction = "downwind" if points[0].phase_velocity > 0 else "upwind"
         message = f"the ripple drifts {direction} throughout {vary} in [{a:g}, {b:g}]"
@@ -307,7 +349,30 @@ def drift_reversal(
         status=status,
         message=message,
         law_parameters=at(a).parameter_values,
+        reversal_error=reversal_error,
+        reversal_modes=modes,
+        reversal_values=located,
+        events=tuple(branch.events),
+        simulation_modes=sim_modes if reversal_sim is not None else None,
     )
+
+
+def _linear_v(at):
+    def v(x: float) -> float:
+        fast = lin.fastest_mode(at(x))
+        if fast.phase_velocity is None:
+            raise ArithmeticError(f"the flat bed is stable at {x:.6g}: no fastest-growing mode")
+        return fast.phase_velocity
+
+    return v
+
+
+def _bracket(values: np.ndarray, x: float) -> tuple[float, float]:
+    """The two consecutive branch values around x."""
+    for lo, hi in itertools.pairwise(values):
+        if min(lo, hi) <= x <= max(lo, hi):
+            return float(lo), float(hi)
+    raise ValueError(f"{x!r} lies outside the branch")
 
 
 def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> float:

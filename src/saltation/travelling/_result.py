@@ -338,7 +338,17 @@ def branch_to_dataset(branch) -> object:
         "k": ("point", d.pop("k")),
         "J": ("point", d.pop("J")),
     }
+    law = branch.parameter not in ("k", "J")
+    value = d.pop(branch.parameter) if law else None
     data: dict[str, object] = {key: ("point", val) for key, val in d.items()}
+    model = branch.ripples[0].model if branch.ripples else None
+    if law:
+        # the continued law parameter, in the units its law declares
+        spec = getattr(model, "parameters", {}).get(branch.parameter)
+        units = getattr(spec, "units", "1") or "1"
+        coords[branch.parameter] = ("point", value, {"long_name": f"law parameter {branch.parameter}", "units": units})
+    data["n_modes"] = ("point", np.array([r.n_modes for r in branch.ripples], dtype=np.int32),
+                       {"long_name": "Fourier modes of the point", "units": "1"})  # fmt: skip
     n = max((r.n_modes for r in branch.ripples), default=0)
     coeffs = np.zeros((len(branch), n), complex)
     for i, r in enumerate(branch.ripples):
@@ -346,7 +356,6 @@ def branch_to_dataset(branch) -> object:
     data["coefficients_real"] = (("point", "mode"), coeffs.real)
     data["coefficients_imag"] = (("point", "mode"), coeffs.imag)
     coords["mode"] = np.arange(n)
-    model = branch.ripples[0].model if branch.ripples else None
     parameters = {
         "parameter": branch.parameter,
         "status_name": branch.status.name,
