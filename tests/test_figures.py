@@ -1,5 +1,6 @@
-"""Figures a reader can use: legends off the data, one entry for a J-independent curve, theory only
-where ripples exist, full names, Type 42 fonts, and the linear-stability panels."""
+"""Figures a reader can use: every figure of the package laid out whole (no text cut off, no legend on the
+data, a colour bar with units for every colour map), legends off the data, one entry for a J-independent
+curve, theory only where ripples exist, full names, Type 42 fonts, and the linear-stability panels."""
 
 from __future__ import annotations
 
@@ -7,22 +8,50 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from _figure_cases import every_figure, small_runs
+from _figure_checks import check_figure, clipped_texts, colour_maps_without_colourbar, legends_over_data
 from saltation.figures import jk_diagram, paper_figures, save_figure, stability_diagram
 from saltation.figures._paper import theory_series
-from saltation.sweeps import SweepGrid, run_sweep
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    grid = SweepGrid(
-        models=("no", "symmetric"),
-        J=(4.65, 4.8),
-        band_fractions=(0.03, 0.5, 0.97),  # near the edges: the curves' margins reach past them
-        # the curves need no computed ripple; a cheap task gives the grid its wave numbers
-        tasks=("linear",),
-    )
-    ds = run_sweep(grid, tmp_path_factory.mktemp("fig"), workers=1, progress=False).dataset
-    return ds, theory_series(("no", "symmetric"))
+def runs(tmp_path_factory):
+    return small_runs(tmp_path_factory.mktemp("figures"))
+
+
+@pytest.fixture(scope="module")
+def study(runs):
+    # Both relations at J = 4.65 and 4.8, band fractions 0.03, 0.5, 0.97: near the edges, where the
+    # curves' margins reach past them (a cheap "linear" task gives the grid its wave numbers).
+    return runs["study"], theory_series(("no", "symmetric"))
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
+def test_every_figure_is_laid_out_whole(runs):
+    """Every figure function, drawn as it is saved: no text outside the canvas, no legend over data,
+    every colour map with a colour bar that gives its unit."""
+    names, bad = [], []
+    for name, fig in every_figure(runs):
+        names.append(name)
+        bad += [f"{name}: {b}" for b in check_figure(fig)]
+    assert len(names) >= 30 and {"planform_fields", "field_speeds", "fig2_amplitude", "lattice_2d"} <= set(names)
+    assert not bad, "\n".join(bad)
+
+
+def test_the_layout_checks_can_fail():
+    fig = Figure(figsize=(4.0, 3.0))  # no layout engine: a long y label runs off the canvas
+    ax, ax_map, ax_bar = fig.subplots(1, 3)
+    x = np.linspace(0.0, 1.0, 50)
+    ax.plot(x, x, label="the data")
+    ax.legend(loc="center")  # on the line through the middle
+    ax.set_ylabel("a label far too long to fit beside three panels on four inches")
+    ax_map.imshow(np.outer(x, x))  # a colour map without a colour bar
+    fig.colorbar(ax_bar.imshow(np.outer(x, x)), ax=ax_bar, label="h")  # a colour bar without a unit
+    clipped = clipped_texts(fig)
+    assert any("a label far too long" in c for c in clipped)
+    (covered,) = legends_over_data(fig)
+    assert "covers" in covered
+    assert len(colour_maps_without_colourbar(fig)) == 2
 
 
 def _legends_below_the_data(fig: Figure) -> int:

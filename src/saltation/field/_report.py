@@ -89,26 +89,43 @@ def field_figure(comparison: FieldComparison):
 
 
 def speed_figure(comparison: FieldComparison):
-    """Migration speed (cm/min) of every distinct law at its defaults against J, beside the field speeds."""
+    """Migration speed (cm/min) of every distinct law at its defaults against J, beside the field speeds.
+
+    One colour per law, one line style per kind of speed; the legend lies below
+    the axes (inside, it hid the curves that cross zero between J = 6 and 7).
+    """
+    from matplotlib.lines import Line2D
+
     from ..figures import new_figure
 
-    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
+    fig, axes = new_figure(1, 1, width=6.0, height=5.2)
     ax = axes[0, 0]
-    for rows in _distinct(comparison).values():
+    handles, labels = [], []
+    for i, rows in enumerate(_distinct(comparison).values()):
+        colour = f"C{i % 10}"
         J = [r.J for r in rows]
-        (line,) = ax.plot(J, [r.speed for r in rows], "o-", label=f"{rows[0].label} (travelling ripple)")
-        ax.plot(J, [r.speed_linear for r in rows], ":", color=line.get_color(), label=f"{rows[0].label} (linear)")
+        ax.plot(J, [r.speed for r in rows], "o-", color=colour, label=f"{rows[0].label} (travelling ripple)")
+        ax.plot(J, [r.speed_linear for r in rows], ":", color=colour, label=f"{rows[0].label} (linear)")
         wnl = [(r.J, r.v_weakly_nonlinear * comparison.sand.velocity_unit) for r in rows
                if math.isfinite(r.v_weakly_nonlinear)]  # fmt: skip
         if wnl:
-            ax.plot(*zip(*wnl, strict=True), "x", color=line.get_color(), label=f"{rows[0].label} (weakly nonlinear)")
+            ax.plot(*zip(*wnl, strict=True), "x", color=colour, label=f"{rows[0].label} (weakly nonlinear)")
+        handles.append(Line2D([], [], color=colour, lw=2.5))
+        labels.append(rows[0].label)
+    for style, word in (({"marker": "o", "ls": "-"}, "travelling ripple"), ({"ls": ":"}, "linear, fastest mode"),
+                        ({"marker": "x", "ls": "none"}, "weakly nonlinear")):  # fmt: skip
+        handles.append(Line2D([], [], color="0.3", **style))
+        labels.append(word)
     for obs, style in zip(comparison.observations, ("--", "-."), strict=False):
         ax.axhline(obs.speed, color="k", ls=style, lw=0.8, label=f"field, {obs.wavelength:g} cm ripples")
+        handles.append(Line2D([], [], color="k", ls=style, lw=0.8))
+        labels.append(f"field, {obs.wavelength:g} cm ripples")
     ax.axhline(0.0, color="0.6", lw=0.6)
     ax.set_yscale("symlog", linthresh=0.1)
     ax.set_xlabel("flux J (dimensionless; fastest-growing mode, default parameters)")
     ax.set_ylabel("migration speed  [cm/min]  (> 0 downwind)")
-    ax.legend(fontsize="x-small", loc="center right")
+    ax.legend(handles, labels, fontsize="x-small", ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.14),
+              frameon=False)  # fmt: skip
     return fig
 
 

@@ -62,7 +62,7 @@ class FieldObservation:
 
 _GSD = (
     "time-lapse imaging at Great Sand Dunes National Park, Colorado, during one movement episode "
-    "(Geomorphology 2011, to our reading by R. D. Lorenz & A. Valdez; the issue cites it as Zimbelman et al. 2011)"
+    "(R. D. Lorenz & A. Valdez, Geomorphology 2011)"
 )
 #: The field speeds the model is compared with: ripples of several sizes moving at once
 #: under winds averaging about 10 m/s, smaller ones faster.

@@ -327,7 +327,8 @@ def plot_a11_sides(sides: Mapping[str, np.ndarray], *, title: str = "", ax: Axes
     ax.set_ylabel("sides of eq. (A-11) (dimensionless)")
     if title:
         ax.set_title(title, fontsize="medium")
-    ax.legend(fontsize="small")
+    # Below the axes: inside, it covered the right side where it dives to its pole.
+    ax.legend(fontsize="small", ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
     return ax
 
 

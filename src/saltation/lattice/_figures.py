@@ -138,6 +138,9 @@ def animate_lattice(result: LatticeResult, *, max_frames: int = 200):
 
     else:
         image = ax.imshow(h[0], origin="lower", cmap="copper", vmin=lo, vmax=hi, interpolation="nearest")
+        fig.colorbar(image, ax=ax, label="h − mean  [unit of q]", shrink=0.8)
+        # A bed of fixed aspect with its colour bar: constrained layout cut the y label off.
+        fig.set_layout_engine("compressed")
         ax.set_xlabel("x  [cells], wind →")
         ax.set_ylabel("y  [cells]")
 

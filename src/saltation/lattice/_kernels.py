@@ -39,7 +39,7 @@ _THREADS = [1]
 def set_threads(n: int | None = None) -> int:
     """Threads for parallel updates of 2D beds (None: leave as is); return the count in use.
 
-    The default is one thread: on the project's shared 2-core machine the
+    The default is one thread: on a shared 2-core machine the
     threaded kernel was measured slower than the serial one whenever other
     work ran (benchmarks/bench_lattice.py reports both), and a single thread
     already exceeds 1e8 site-updates per second.
@@ -150,7 +150,7 @@ def _creep_all(s, out, D):
 
 #: Steps per synchronisation of the threaded kernel: each thread advances its block of rows
 #: with this many halo rows on each side, so the threads meet once per HALO_STEPS steps
-#: instead of twice per step. On the shared 2-core machine a barrier per step made the
+#: instead of twice per step. On a loaded 2-core machine a barrier per step made the
 #: threaded kernel ~20x slower than one thread under load (a descheduled thread stalls
 #: every barrier); the redundant halo work is HALO_STEPS / rows-per-block (~6% at 512 x 512).
 HALO_STEPS = 16

@@ -58,7 +58,7 @@ __all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", 
 QUADRATURE_POINTS_PER_MODE = 4
 
 #: From this many modes on, the landing-point sums go through finufft (type 1)
-#: instead of powers by recurrence. Measured on the 2-core development machine
+#: instead of powers by recurrence. Measured on a 2-core machine
 #: (n_quad = 4 modes): 32 modes, direct exp 90 us, recurrence 33 us, finufft
 #: 47 us; 128 modes, 2400 / 360 / 93 us; 512 modes, 30000 / 7100 / 160 us.
 NUFFT_MIN_MODES = 64

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from ._figures import (
     animate_planform,
+    defects_figure,
+    fields_figure,
     planform_figure,
     plot_series,
     plot_stability_region,
@@ -20,6 +22,7 @@ from ._figures import (
     plot_wind_profile,
     save_planform_animation,
     stability_region_figure,
+    wavelength_figure,
 )
 from ._gain import GAIN_METHODS, PlanformGain
 from ._layout import (
@@ -49,6 +52,8 @@ __all__ = [
     "DEFAULT_T_END",
     "FILE_KIND",
     "animate_planform",
+    "defects_figure",
+    "fields_figure",
     "planform_figure",
     "planform_report_data",
     "planform_section",
@@ -60,6 +65,7 @@ __all__ = [
     "save_planform_animation",
     "stability_region",
     "stability_region_figure",
+    "wavelength_figure",
     "GAIN_METHODS",
     "PLANFORM_INITS",
     "PLANFORM_KEYS",

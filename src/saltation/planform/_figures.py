@@ -21,6 +21,9 @@ __all__ = [
     "save_planform_animation",
     "plot_stability_region",
     "stability_region_figure",
+    "fields_figure",
+    "defects_figure",
+    "wavelength_figure",
 ]
 
 #: Perceptually uniform colour map of the heights (also readable in grey and by colour-blind readers).
@@ -114,6 +117,54 @@ def planform_figure(result: PlanformResult):
     return fig
 
 
+def fields_figure(runs) -> Any:
+    """Top views of several runs side by side, each with its colour bar (the report's "2D fields from noise").
+
+    ``runs``: mappings with the run's ``result`` (:class:`PlanformResult`), ``label`` and ``J``.
+    The panels keep the beds' aspect ratio: the "compressed" layout packs such
+    panels without cutting off their titles and labels, which constrained layout did.
+    """
+    from ..figures import new_figure
+
+    fig, axes = new_figure(1, max(len(runs), 1), width=3.6, height=3.6)
+    fig.set_layout_engine("compressed")
+    for ax, run in zip(axes[0], runs, strict=False):
+        plot_top_view(run["result"], ax=ax)
+        ax.set_title(f"{run['label']}, J = {run['J']:g}", fontsize="small")
+    return fig
+
+
+def defects_figure(runs) -> Any:
+    """Defects (crest ends + Y-junctions) of several runs against time (``runs`` as :func:`fields_figure`)."""
+    from ..figures import new_figure
+
+    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
+    ax = axes[0, 0]
+    for run in runs:
+        r = run["result"]
+        ax.plot(r.times, r.series["defects"], label=f"{run['label']} J = {run['J']:g}")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("t [L0²/D]")
+    ax.set_ylabel("defects (crest ends + Y-junctions)  [count]")
+    ax.legend(fontsize="small", loc="best")
+    return fig
+
+
+def wavelength_figure(runs) -> Any:
+    """Mean wavelength of several runs against time (``runs`` as :func:`fields_figure`)."""
+    from ..figures import new_figure
+
+    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
+    ax = axes[0, 0]
+    for run in runs:
+        r = run["result"]
+        ax.plot(r.times, r.series["mean_wavelength"], marker=".", ms=3, label=f"{run['label']} J = {run['J']:g}")
+    ax.set_xlabel("t [L0²/D]")
+    ax.set_ylabel("mean wavelength  [L0]")
+    ax.legend(fontsize="small", loc="best")
+    return fig
+
+
 def animate_planform(result: PlanformResult, *, interval_ms: int = 120):
     """A matplotlib animation of the stored beds (top view): the pattern's drift and coarsening."""
     from matplotlib import animation
@@ -127,6 +178,8 @@ def animate_planform(result: PlanformResult, *, interval_ms: int = 120):
     vmax = max(float(np.abs(_bed(result, s)[1]).max()) for s in result.snapshots) or 1.0
     extent = (0.0, result.length_x, 0.0, result.length_y)
     im = ax.imshow(h0, origin="lower", extent=extent, cmap=CMAP, vmin=-vmax, vmax=vmax, aspect="equal")
+    # The colour bar follows the image's range, which each frame sets.
+    fig.colorbar(im, ax=ax, label="h [L0/b]", shrink=0.8)
     ax.set_xlabel("x (downwind) [L0]")
     ax.set_ylabel("y [L0]")
     title = ax.set_title("")

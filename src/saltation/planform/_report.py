@@ -44,8 +44,8 @@ def planform_report_data(
 ) -> dict[str, Any]:
     """Runs and measurements of the report's 2D section.
 
-    The defaults took 11 minutes on the shared 2-core machine at 16 and 8 wavelengths,
-    t = 100 and six fluxes (load average 6); the report's defaults are a third of that.
+    With the defaults this takes a few minutes on two cores: four 2D integrations to
+    t = 60 and the transverse stability at four fluxes.
     """
     from ..linear import critical_point, unstable_bands
     from ..models import get_model
@@ -103,6 +103,14 @@ def planform_report_data(
     return {"runs": runs, "regions": regions, "t_end": t_end}
 
 
+def _span(values: Any) -> str:
+    """``values`` as "a … b" (smallest to largest, as printed in the report), or one value when they all print alike."""
+    from ..reproduce import fmt
+
+    lo, hi = fmt(float(np.nanmin(values))), fmt(float(np.nanmax(values)))
+    return lo if lo == hi else f"{lo} … {hi}"
+
+
 def _why_outside(run: dict[str, Any]) -> str:
     lo, hi = run["eckhaus"]
     k = run["k"]
@@ -120,9 +128,9 @@ def _why_outside(run: dict[str, Any]) -> str:
 
 def planform_section(ctx, doc) -> None:
     """Report section "Ripples in two dimensions" (see :mod:`saltation.reproduce`)."""
-    from ..figures import new_figure, save_figure
+    from ..figures import save_figure
     from ..reproduce import fmt
-    from ._figures import plot_series, plot_top_view, stability_region_figure
+    from ._figures import defects_figure, fields_figure, stability_region_figure, wavelength_figure
 
     data = ctx.extra.get("planform")
     doc.h(2, "Ripples in two dimensions")
@@ -174,28 +182,12 @@ def planform_section(ctx, doc) -> None:
         doc.p("Every dominant wave number lies inside the exact Eckhaus band of its J.")
     figdir = Path(ctx.out) / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
-    fig, axes = new_figure(1, len(runs), width=3.6, height=3.6)
-    for ax, run in zip(axes[0], runs, strict=True):
-        plot_top_view(run["result"], ax=ax, colorbar=False)
-        ax.set_title(f"{run['label']}, J = {run['J']:g}", fontsize="small")
-    path = save_figure(fig, figdir / "planform_fields.png")
+    path = save_figure(fields_figure(runs), figdir / "planform_fields.png")
     doc.image("2D fields from noise", path, path.relative_to(ctx.out).as_posix(),
               "Top views at t_end (wind from the left), crest skeleton in white.")  # fmt: skip
-    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
-    ax = axes[0, 0]
-    for run in runs:
-        r = run["result"]
-        ax.plot(r.times, r.series["defects"], label=f"{run['label']} J = {run['J']:g}")
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_xlabel("t [L0²/D]")
-    ax.set_ylabel("defects (crest ends + Y-junctions)  [count]")
-    ax.legend(fontsize="small")
-    path = save_figure(fig, figdir / "planform_defects.png")
+    path = save_figure(defects_figure(runs), figdir / "planform_defects.png")
     doc.image("Defects against time", path, path.relative_to(ctx.out).as_posix(), "")
-    fig, axes = new_figure(1, 1, width=6.0, height=4.0)
-    for run in runs:
-        plot_series(run["result"], ("mean_wavelength",), ax=axes[0, 0])
-    path = save_figure(fig, figdir / "planform_wavelength.png")
+    path = save_figure(wavelength_figure(runs), figdir / "planform_wavelength.png")
     doc.image("Mean wavelength against time", path, path.relative_to(ctx.out).as_posix(),
               "Coarsening would show as a mean wavelength that keeps growing.")  # fmt: skip
     if data["regions"]:
@@ -210,7 +202,7 @@ def planform_section(ctx, doc) -> None:
             "Transverse Floquet–Bloch stability of the straight ripple (perturbations e^{iμx+iℓy}p(x)): within a "
             "row the perturbation is the 1D one, so the operator is the 1D Bloch operator plus the model's "
             "y-creep, −ℓ² on the diagonal. The bending (zigzag) mode relaxes with transverse phase diffusion "
-            f"D⊥ = {fmt(float(np.nanmin(d_perp)))} … {fmt(float(np.nanmax(d_perp)))} (finite difference in ℓ), "
+            f"D⊥ = {_span(d_perp)} (finite difference in ℓ), "
             "so straight ripples are never zigzag-unstable in this model; the transverse boundary (sign of the "
             "largest growth/(μ²+ℓ²) over ℓ > 0) coincides with the Eckhaus boundary to "
             f"{', '.join(fmt(x, 2) for x in dev)} in k (the ℓ grid's resolution)."
