@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import ast
+import dataclasses
 import math
 import re
 from dataclasses import dataclass
@@ -24,9 +25,11 @@ import numpy as np
 import pytest
 
 import saltation as st
-import saltation.simulation._schemes as schemes_module
+import saltation.integrate._integrator as integrator_module
+from saltation._fourier import wavenumbers
 from saltation.cli import app, main
 from saltation.diagnostics import relative_difference, ripple_shape
+from saltation.integrate import METHODS as ETD_METHODS
 from saltation.linear import critical_point, linear_stability, unstable_bands
 from saltation.models import MODELS, SaltationModel, nufft_accuracy
 from saltation.simulation import (
@@ -111,35 +114,31 @@ def test_the_paper_scheme_asks_the_law_not_its_name():
 
 
 # ---------------------------------------------------------- order in time
-class _CreepSplit(SpectralETDRK4):
-    """ETDRK4 with only the creep treated exactly: the saltation term goes through the stages,
-    so the error against the exact linear solution measures the scheme's order."""
-
-    def __init__(self, model, length, n_modes, options=None, fundamental=1):
-        super().__init__(model, length, n_modes, options, fundamental)
-        self.L = np.asarray(model.creep_symbol(self.kappa), dtype=complex)
-
-    def _N(self, d):
-        return self.model.rhs(d, self.length) - self.L * d
-
-
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_etdrk4_variants_converge_at_their_declared_order(variant):
+    """ETD with only the creep treated exactly: the saltation term goes through the stages,
+    so the error against the exact linear solution measures the scheme's order."""
+    stepper = ETD_METHODS[variant]
     model, k, t_end = st.NishimoriOuchi(4.7), 4.49, 1.0
+    length = 2 * np.pi / k
+    creep = np.asarray(model.creep_symbol(wavenumbers(8, length)), dtype=complex)
+
+    def remainder(u):
+        return model.rhs(u, length) - creep * u
+
     exact_rate = complex(model.linear_symbol(k))
     c0 = np.zeros(8, complex)
     # linear regime: the nonlinear part of c_1 is ~1e-10 of it, round-off ~1e-11
     c0[1] = 1e-5
     errors = []
     for n in (16, 32, 64, 128):
-        scheme = _CreepSplit(model, 2 * np.pi / k, 8, SpectralOptions(variant=variant, co_moving=False))
         u = c0.copy()
         for _ in range(n):
-            u = scheme._step(u, scheme._N(u), scheme.L, t_end / n)
+            u = stepper.step(u, remainder(u), remainder, creep, t_end / n)
         errors.append(abs(u[1] / (c0[1] * np.exp(exact_rate * t_end)) - 1))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     # the asymptotic order (the coarsest steps, |L dt| ~ 1, are still pre-asymptotic)
-    assert abs(orders[-1] - SpectralETDRK4.order) <= 0.3, orders
+    assert abs(orders[-1] - stepper.order) <= 0.3, orders
     assert np.all(np.diff(orders) > -0.3), orders
 
 
@@ -181,16 +180,17 @@ def test_step_factor_aims_the_next_error_at_the_tolerance_for_its_order(order):
 
 def test_the_controller_is_given_the_order_the_scheme_declares(monkeypatch):
     """Every step-size decision of a run uses the scheme's declared order (4, or 2 when declared 2)."""
-    real = schemes_module.step_factor
+    real = integrator_module.step_factor
     seen: list[int] = []
 
     def spy(err, order, options):
         seen.append(order)
         return real(err, order, options)
 
-    monkeypatch.setattr(schemes_module, "step_factor", spy)
-    for order in (SpectralETDRK4.order, 2):
-        monkeypatch.setattr(SpectralETDRK4, "order", order)
+    monkeypatch.setattr(integrator_module, "step_factor", spy)
+    default = SpectralOptions().variant
+    for order in (ETD_METHODS[default].order, 2):
+        monkeypatch.setitem(ETD_METHODS, default, dataclasses.replace(ETD_METHODS[default], order=order))
         seen.clear()
         simulate(st.NishimoriOuchi(4.7), 4.49, n_modes=16, t_end=1.0)
         assert seen and set(seen) == {order}

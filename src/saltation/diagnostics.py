@@ -19,7 +19,19 @@ import numpy as np
 
 from ._validation import check_integer
 
-__all__ = ["RippleShape", "ripple_shape", "wrap_phase", "relative_difference", "DIAGNOSTIC_KEYS", "SHAPE_RATIO_FLOOR"]
+__all__ = [
+    "RippleShape",
+    "ripple_shape",
+    "wrap_phase",
+    "relative_difference",
+    "DEFAULT_ACCURACY",
+    "DIAGNOSTIC_KEYS",
+    "SHAPE_RATIO_FLOOR",
+]
+
+#: Default requested accuracy of a1 and v in the metric of :func:`relative_difference`: the
+#: adaptive resolution of the travelling-ripple solver and the verified steady state of the simulator.
+DEFAULT_ACCURACY = 1e-8
 
 #: Harmonic ratio r_n = a_n / a_1^n is reported only while a_1^(n-1) is above
 #: this: below it a_n is at the round-off level of a_1 (relative 1e-16) and the

@@ -1,106 +1,152 @@
-"""Frozen, validated option sets of the simulator."""
+"""Frozen, validated option sets of the simulator.
+
+:func:`~saltation.simulation.simulate` takes a few arguments (the model, the wave
+number, the domain, the start, the end time, the scheme) and one option object
+per concern, each checked when it is made:
+
+* :class:`InitialBed`: the named initial profile, its amplitude and seed;
+* :class:`Resolution`: forced or adaptive modes, the accuracy and whether the
+  steady state is verified;
+* :class:`SteadyStateCriterion`: when the run counts as steady, flat or done;
+* :class:`Output`: stored profiles and the progress bar;
+* :class:`SpectralOptions` (from :mod:`saltation.integrate`) or
+  :class:`PaperOptions`: the options of the time-stepping scheme.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from .._validation import check_choice, check_integer, check_positive
+from ..diagnostics import DEFAULT_ACCURACY
+from ..integrate import VARIANTS, SpectralOptions
 
-__all__ = ["SpectralOptions", "PaperOptions", "SteadyStateCriterion", "VARIANTS"]
+__all__ = [
+    "DEFAULT_AMPLITUDE",
+    "DEFAULT_MAX_SNAPSHOTS",
+    "INITS",
+    "InitialBed",
+    "Output",
+    "PaperOptions",
+    "Resolution",
+    "SpectralOptions",
+    "SteadyStateCriterion",
+    "VARIANTS",
+]
 
-#: ETDRK4 variants of the spectral scheme.
-VARIANTS = ("hochbruck-ostermann", "cox-matthews")
+#: Initial conditions by name (or pass an array).
+INITS = ("sine", "noise")
+#: Default amplitudes a1 of the initial conditions (units of L0/b).
+DEFAULT_AMPLITUDE = {"sine": 0.1, "noise": 1e-3}
+#: Most stored profile snapshots; older ones are thinned by half when exceeded.
+DEFAULT_MAX_SNAPSHOTS = 400
+
+
+def _check_bool(name: str, value: object) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"{name} must be a bool, got {value!r}")
+    return value
 
 
 @dataclass(frozen=True)
-class SpectralOptions:
-    """Options of the exponential integrator (``method="spectral"``).
+class InitialBed:
+    """A named initial profile (an array of coefficients or heights is passed as ``init`` itself).
 
     Parameters
     ----------
-    rtol, change_tol, atol : float
-        Local error per step, estimated by step doubling, must stay below
-        ``atol + max(rtol * max_m |c_m|, change_tol * dt * max_m |dc_m/dt|)``
-        (modes ``m >= 1``; the mean is exact; ``dc/dt`` in the co-moving frame).
-        The second term lets the transient be integrated to a relative accuracy
-        ``change_tol`` while the steady ripple, a fixed point of the scheme, is
-        still reached exactly. Set ``change_tol`` tiny to resolve transients to ``rtol``.
-    dt_initial : float
-        First step (units of L0^2/D); the controller adapts it.
-    dt_max : float
-        Largest step. ETDRK4 is exact for a frozen remainder, so near a steady
-        state the step may become large; this bounds it for the diagnostics.
-    safety, min_factor, max_factor : float
-        Step-size controller: ``dt *= clip(safety * err**(-1/(p+1)), min_factor, max_factor)``
-        with ``p`` the scheme's declared order (:attr:`Scheme.order`); a failed
-        stage shrinks ``dt`` by ``min_factor``.
-    contour_points : int
-        Points of the contour integral that evaluates the phi-functions for
-        ``|L dt| < 1`` [Kassam & Trefethen 2005].
-    n_quad : int, optional
-        Quadrature points in the takeoff coordinate (default: the model's rule).
-    co_moving : bool
-        Integrate in a frame moving with the current phase velocity. The
-        equation is translation invariant, so this is the same ETDRK4 with the
-        symbol ``L_m + i kappa_m s``; the ripple is then nearly frozen and the
-        controller takes long steps.
-    dt_min : float
-        Floor of the step size. A step whose error is too large, or in which a
-        stage fails (a landing point that does not converge, a non-finite
-        value), is rejected and retried with a smaller ``dt``; the run fails
-        (:class:`~saltation.simulation.StepSizeError`) only when ``dt`` would fall
-        below this floor.
-    variant : {"hochbruck-ostermann", "cox-matthews"}
-        ETDRK4 of Cox & Matthews (2002) or the five-stage ETDRK4 of Hochbruck &
-        Ostermann (2005). Both treat the linear symbol exactly and share the
-        phi-functions; Cox–Matthews drops to stiff order 2 here (the remainder
-        couples the fundamental to strongly damped, fast-rotating harmonics), so
-        the default is Hochbruck–Ostermann, which needed 5-10x fewer right-hand
-        sides to a steady state at J = 4.62 (benchmarks/bench_simulation.py).
+    kind : {"sine", "noise"}
+        ``"sine"``: ``h = A cos(k x)``, centred on ``h = 0`` (the paper's start);
+        ``"noise"``: seeded random coefficients in every mode ``m >= 1`` with
+        r.m.s. height ``A / sqrt 2`` (that of a sinusoid of amplitude ``A``).
+    amplitude : float, optional
+        ``A`` (units of L0/b), > 0; default :data:`DEFAULT_AMPLITUDE` of the kind.
+    seed : int, optional
+        Seed (>= 0) of ``numpy.random.default_rng`` for ``"noise"``.
     """
 
-    rtol: float = 1e-12
-    change_tol: float = 1e-2
-    atol: float = 1e-15
-    dt_initial: float = 1e-2
-    dt_max: float = 10.0
-    safety: float = 0.9
-    min_factor: float = 0.2
-    max_factor: float = 4.0
-    contour_points: int = 64
-    n_quad: int | None = None
-    co_moving: bool = True
-    dt_min: float = 1e-12
-    variant: str = "hochbruck-ostermann"
+    kind: str = "sine"
+    amplitude: float | None = None
+    seed: int | None = None
 
     def __post_init__(self) -> None:
-        for name in (
-            "rtol",
-            "change_tol",
-            "atol",
-            "dt_initial",
-            "dt_max",
-            "dt_min",
-            "safety",
-            "min_factor",
-            "max_factor",
-        ):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        if not self.safety <= 1.0:
-            raise ValueError(f"safety must be in (0, 1], got {self.safety!r}")
-        if not self.min_factor < 1.0 < self.max_factor:
-            raise ValueError(
-                f"min_factor must be < 1 < max_factor, got min_factor={self.min_factor!r}, "
-                f"max_factor={self.max_factor!r}"
-            )
-        object.__setattr__(self, "contour_points", check_integer("contour_points", self.contour_points, minimum=8))
-        if self.n_quad is not None:
-            object.__setattr__(self, "n_quad", check_integer("n_quad", self.n_quad, minimum=2))
-        if not self.dt_min < self.dt_max:
-            raise ValueError(f"dt_min must be < dt_max, got dt_min={self.dt_min!r}, dt_max={self.dt_max!r}")
-        check_choice("variant", self.variant, VARIANTS)
-        if not isinstance(self.co_moving, bool):
-            raise TypeError(f"co_moving must be a bool, got {self.co_moving!r}")
+        check_choice("init", self.kind, INITS)
+        if self.amplitude is not None:
+            object.__setattr__(self, "amplitude", check_positive("amplitude", self.amplitude))
+        if self.seed is not None:
+            object.__setattr__(self, "seed", check_integer("seed", self.seed, minimum=0))
+
+    @property
+    def a1(self) -> float:
+        """The amplitude used: the given one or the kind's default."""
+        return DEFAULT_AMPLITUDE[self.kind] if self.amplitude is None else float(self.amplitude)
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """How many Fourier modes a run uses, how accurate its steady state must be, and whether it is checked.
+
+    Parameters
+    ----------
+    n_modes : int, optional
+        Force this many coefficients ``c_0..c_{n_modes-1}`` (at least ``4`` per
+        wavelength of the domain). By default the spectral scheme chooses them:
+        it starts from 32 per wavelength, doubles them when the step size fails,
+        and at the steady state checks the result against the travelling ripple
+        of the same modes and of twice the modes
+        (:func:`saltation.simulation.check_steady`), doubling until the error
+        estimate meets ``tol``. The paper's scheme uses ``n_sites // 2``.
+    max_modes : int, optional
+        Most modes of the adaptive resolution (default 256 per wavelength).
+    tol : float
+        Requested relative accuracy of the steady a1 and phase velocity (see
+        :func:`saltation.diagnostics.relative_difference`); the result's
+        ``error_estimate`` is checked against it.
+    verify : bool
+        Check the steady state against the travelling ripple (the error
+        estimate, and the adaptive resolution, need it). ``False`` stops at the
+        steady-state criterion alone: no error estimate.
+    """
+
+    n_modes: int | None = None
+    max_modes: int | None = None
+    tol: float = DEFAULT_ACCURACY
+    verify: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("n_modes", "max_modes"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_integer(name, getattr(self, name)))
+        object.__setattr__(self, "tol", check_positive("tol", self.tol))
+        _check_bool("verify", self.verify)
+
+
+@dataclass(frozen=True)
+class Output:
+    """What a run keeps besides its samples, and whether it shows its progress.
+
+    Parameters
+    ----------
+    max_snapshots : int
+        Most profile snapshots kept (>= 2; thinned evenly when exceeded).
+    snapshot_interval : float, optional
+        Store profiles at exactly t = 0, dt, 2 dt, ... (units of L0^2/D): the
+        steps are shortened to land on those times, so a kymograph is evenly
+        sampled. When more than ``max_snapshots`` accrue, every other one is
+        dropped and the interval doubled (still evenly spaced). Default: a
+        profile at every steady-state check.
+    progress : bool
+        Show a tqdm progress bar (on stderr) over simulated time.
+    """
+
+    max_snapshots: int = DEFAULT_MAX_SNAPSHOTS
+    snapshot_interval: float | None = None
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "max_snapshots", check_integer("max_snapshots", self.max_snapshots, minimum=2))
+        if self.snapshot_interval is not None:
+            object.__setattr__(self, "snapshot_interval", check_positive("snapshot_interval", self.snapshot_interval))
+        _check_bool("progress", self.progress)
 
 
 @dataclass(frozen=True)

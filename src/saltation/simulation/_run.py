@@ -10,10 +10,9 @@ import numpy as np
 
 from .._fourier import from_grid
 from .._validation import check_choice, check_integer, check_positive
-from ..diagnostics import ripple_shape
+from ..diagnostics import DEFAULT_ACCURACY, ripple_shape
 from ..limits import check_memory, paper_memory, spectral_memory
 from ..models import SaltationModel
-from ..travelling import DEFAULT_ACCURACY
 from ._options import SteadyStateCriterion
 from ._result import SimulationResult, SimulationStatus
 from ._schemes import Scheme, StepSizeError, get_method

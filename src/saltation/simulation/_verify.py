@@ -14,19 +14,33 @@ few iterations, which gives two honest numbers:
 A state with several ripples per period is reduced to one ripple of the
 dominant wave number first (coefficients ``c_0, c_m, c_2m, ...``), so the check
 costs a one-wavelength Newton solve whatever the domain.
+
+The Newton solve is a function handed in (``solve``); by default it is
+:func:`saltation.travelling.travelling_ripple`, imported when a check first runs,
+so importing the simulator does not load the travelling-ripple solver (which
+itself runs short simulations for its starting guesses: the two packages use
+each other only inside functions, and their imports form no cycle).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._errors import SaltationError
 from ..diagnostics import relative_difference
 from ..models import SaltationModel
-from ..travelling import TravellingRipple, travelling_ripple
+
+if TYPE_CHECKING:
+    from ..travelling import TravellingRipple
+
+#: ``solve(model, k, **keywords)``: a travelling ripple with ``a1``, ``phase_velocity`` and
+#: ``error_estimate``; the keywords are those of :func:`saltation.travelling.travelling_ripple`.
+RippleSolver = Callable[..., Any]
 
 __all__ = ["SteadyCheck", "check_steady", "dominant_mode"]
 
@@ -99,6 +113,7 @@ def check_steady(
     n_quad: int | None = None,
     tol: float,
     resolved_reference: bool = False,
+    solve: RippleSolver | None = None,
 ) -> SteadyCheck:
     """Compare a simulated state with the travelling ripple it approaches.
 
@@ -120,6 +135,11 @@ def check_steady(
         instead of the fixed point of the same modes (for a scheme whose steady
         state is not that fixed point, such as the paper's finite differences):
         ``time_error`` is then the scheme's whole error.
+    solve : callable, optional
+        The fixed-point solver, called as
+        ``solve(model, k, guess=..., mean_height=..., tol=...)`` (resolved reference) or
+        ``solve(model, k, n_modes=..., guess=..., n_quad=..., mean_height=...)``; default
+        :func:`saltation.travelling.travelling_ripple`.
     """
     c = np.asarray(coefficients, dtype=complex)
     m = dominant_mode(c)
@@ -133,12 +153,16 @@ def check_steady(
     a1 = 2.0 * abs(reduced[1])
     guess = (reduced, float(phase_velocity))
     h0 = float(reduced[0].real)
+    if solve is None:
+        from ..travelling import travelling_ripple
+
+        solve = travelling_ripple
     try:
         if resolved_reference:
-            ripple = travelling_ripple(model, k, guess=guess, tol=tol, mean_height=h0)
+            ripple = solve(model, k, guess=guess, tol=tol, mean_height=h0)
         else:
             nq = n_quad // m if n_quad is not None and n_quad % m == 0 else None
-            ripple = travelling_ripple(model, k, n_modes=reduced.size, guess=guess, n_quad=nq, mean_height=h0)
+            ripple = solve(model, k, n_modes=reduced.size, guess=guess, n_quad=nq, mean_height=h0)
     except (SaltationError, FloatingPointError) as exc:
         return SteadyCheck(None, m, k, math.nan, f"Newton from the simulated state failed ({exc})")
     time_error = relative_difference(a1, phase_velocity, ripple.a1, ripple.phase_velocity)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from .._validation import check_finite, check_integer, check_positive
-from ..diagnostics import relative_difference
+from ..diagnostics import DEFAULT_ACCURACY, relative_difference
 from ..limits import check_domain, check_memory, travelling_memory
 from ..models import LandingPointError, SaltationModel, get_model, nufft_accuracy, quadrature_size
 from ._comoving import (
@@ -37,8 +37,6 @@ __all__ = [
     "travelling_ripple",
 ]
 
-#: Default requested relative accuracy of a1 and v (adaptive resolution).
-DEFAULT_ACCURACY = 1e-8
 #: Modes of the first solve of the adaptive resolution.
 ADAPTIVE_START_MODES = 16
 #: Default cap on the modes of the adaptive resolution.
