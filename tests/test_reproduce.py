@@ -14,7 +14,7 @@ import xarray as xr
 from _cf import check_cf_file
 from saltation.cli import main
 from saltation.figures import FIGURE_CAPTIONS, figure6, jk_diagram, paper_figures
-from saltation.figures._paper import PAPER_FIGURES, theory_series
+from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES, theory_series
 from saltation.reproduce import (
     deviation_orders,
     find_paper,
@@ -137,7 +137,9 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
             theory = [ln for ln in lines if "theory" in str(ln.get_label())]
             n_theory = 1 if stem in ("fig4a_r2", "fig4b_r3", "fig5a_theta2", "fig5b_theta3") else ds.sizes["J"]
             assert len(lines) == 2 * ds.sizes["J"] + n_theory
-            assert len(theory) == n_theory and all(ln.get_xdata().size == 200 for ln in theory)
+            # CURVE_POINTS wave numbers, and the edges of every J's existence band that fall among them
+            sizes = [ln.get_xdata().size for ln in theory]
+            assert len(theory) == n_theory and all(CURVE_POINTS <= n <= CURVE_POINTS + 2 * ds.sizes["J"] for n in sizes)
             pts = [ln for ln in lines if ln.get_label().endswith("simulation")]
             assert all(ln.get_xdata().size == ds.sizes["band_fraction"] for ln in pts)
     # the points drawn are the dataset's
