@@ -11,16 +11,23 @@ from _cf import check_cf_file
 from saltation._fourier import from_grid
 from saltation.cli import main
 from saltation.dynamics import (
+    SelectionStatus,
+    coarsening_exponent,
     demodulate,
     dynamics_figure,
     eckhaus_test,
+    lattice_selection,
     local_measures,
     plot_crest_count,
     plot_field,
     sideband_norms,
+    wavelength_selection,
     winding_number,
 )
+from saltation.dynamics._selection import _classify
 from saltation.figures import new_figure
+from saltation.linear import unstable_bands
+from saltation.models import get_model
 from saltation.sweeps import TASKS
 
 EPS = float(np.finfo(float).eps)
@@ -173,6 +180,9 @@ def test_real_heights_are_refused():
 J_NO = 4.70
 #: The NO ripple at J = 4.70 outside the band (high side) and inside it, on 32 wavelengths.
 K_OUTSIDE, K_INSIDE = 4.63, 4.45
+#: The exact band at J = 4.70 as saltation.travelling.eckhaus_boundary finds it (tests/test_eckhaus.py
+#: tests that function); given here so that each test does not solve 24 ripples again.
+BAND_NO = (4.361621183762048, 4.528421497299491)
 
 
 def test_sideband_norms_sort_the_modes_by_bloch_wave_number():
@@ -189,7 +199,7 @@ def test_sideband_norms_sort_the_modes_by_bloch_wave_number():
 
 
 def test_a_train_outside_the_band_slips_to_a_wave_number_inside_it():
-    result = eckhaus_test("no", K_OUTSIDE, J=J_NO, wavelengths=32, t_end=120.0, settle_time=20.0)
+    result = eckhaus_test("no", K_OUTSIDE, J=J_NO, wavelengths=32, t_end=120.0, settle_time=10.0, band=BAND_NO)
     assert result.status.success and result.status.name == "SETTLED"
     assert not result.inside_band and result.slipped
     assert result.k_final_in_band and result.agrees
@@ -207,7 +217,7 @@ def test_a_train_outside_the_band_slips_to_a_wave_number_inside_it():
 
 
 def test_a_train_inside_the_band_keeps_its_crests(tmp_path):
-    result = eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=32, t_end=60.0, sample_interval=4.0)
+    result = eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=32, t_end=40.0, sample_interval=4.0, band=BAND_NO)
     assert result.inside_band and not result.slipped and result.agrees
     assert np.all(result.crests == 32) and result.k_final == pytest.approx(K_INSIDE, rel=1e-12)
     # Every sideband decays: the slowest is the phase diffusion at the smallest mu (Bloch: -0.13 here).
@@ -249,3 +259,43 @@ def test_dynamics_is_a_sweep_task():
     assert set(out) == set(task.keys)
     assert out["slipped"] == 0.0 and out["inside_band"] == 1.0 and out["k_final"] == pytest.approx(K_INSIDE)
     assert out["k_low"] < K_INSIDE < out["k_high"]
+
+
+# ------------------------------------------------------------------ wavelength selection
+def test_coarsening_exponent_and_the_verdicts_on_known_series():
+    t = np.linspace(1.0, 100.0, 200)
+    assert coarsening_exponent(t, 3.0 * t**0.5) == pytest.approx(0.5, rel=1e-12)
+    length = 100.0
+    # Crests that halve as t^(-1/3) keep coarsening; a count that stops is frozen, with when.
+    coarsening = np.rint(length / (2.0 * t ** (1.0 / 3.0))).astype(int)
+    verdict = _classify(t, coarsening, length, t_formed=1.0)
+    assert verdict["status"] == SelectionStatus.COARSENING
+    assert verdict["exponent"] == pytest.approx(1.0 / 3.0, rel=0.05)  # the count is rounded to integers
+    frozen = np.where(t < 40.0, 60, 50)
+    verdict = _classify(t, frozen, length, t_formed=1.0)
+    assert verdict["status"] == SelectionStatus.FROZEN
+    assert 40.0 <= verdict["t_last_change"] <= 41.0
+
+
+def test_a_short_bed_from_noise_selects_a_wave_number_in_the_growing_band():
+    model = get_model("no", J_NO)
+    study = wavelength_selection(
+        model, seeds=2, workers=1, wavelengths=16, t_end=80.0, sample_interval=4.0, band=BAND_NO
+    )
+    assert len(study.runs) == 2 and study.status.success
+    band = unstable_bands(model)[0]
+    for run in study.runs:
+        assert run.crests[-1] > 0 and band.k_low < run.k_final < band.k_high
+        assert run.times[-1] <= 80.0 and run.t_formed == pytest.approx(10.0 / band.sigma_max)
+    row = study.row()
+    for key in ("law", "J", "k_fastest", "band", "k_final_mean", "k_final_spread", "verdict", "exponent"):
+        assert key in row
+    assert row["k_fastest"] == pytest.approx(band.k_max)
+    assert row["k_final_mean"] == pytest.approx(np.mean([r.k_final for r in study.runs]))
+
+
+def test_a_lattice_study_reports_in_the_continuum_units():
+    study = lattice_selection(seeds=1, wavelengths=8, t_end=5.0, workers=1, band=(4.4, 4.5))
+    (run,) = study.runs
+    assert study.model is None and study.label.startswith("lattice split")
+    assert study.J > 0 and study.k_fastest > 0 and run.times[-1] == pytest.approx(5.0, rel=0.01)

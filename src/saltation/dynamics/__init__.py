@@ -9,6 +9,9 @@
   whether and when it slips, its sideband growth against Floquet–Bloch
   (:func:`domain_bloch_growth`), its final wave number against the exact band;
   :func:`run_bed` integrates any long bed and samples it.
+* :func:`wavelength_selection`, :func:`lattice_selection`: beds from noise over
+  many seeds: the final wave numbers against the fastest mode and the exact
+  band, the mean wavelength against time, frozen or coarsening (with the exponent).
 """
 
 from __future__ import annotations
@@ -38,9 +41,27 @@ from ._eckhaus import (
 )
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
+from ._selection import (
+    DEFAULT_SEEDS,
+    SelectionRun,
+    SelectionStatus,
+    WavelengthSelection,
+    coarsening_exponent,
+    lattice_selection,
+    select_wavelength,
+    wavelength_selection,
+)
 from ._slips import PhaseSlip, find_slips
 
 __all__ = [
+    "DEFAULT_SEEDS",
+    "SelectionRun",
+    "SelectionStatus",
+    "WavelengthSelection",
+    "coarsening_exponent",
+    "lattice_selection",
+    "select_wavelength",
+    "wavelength_selection",
     "DEFAULT_BAND",
     "DEFAULT_NOISE",
     "DEFAULT_T_END",

@@ -124,6 +124,14 @@ def _unit_strengths(n: int) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=64)
+def _takeoff_grid(n_quad: int, length: float) -> np.ndarray:
+    # The equispaced takeoff points of a period: the same at every right-hand side (read-only).
+    xi = np.arange(n_quad) * (length / n_quad)
+    xi.setflags(write=False)
+    return xi
+
+
+@functools.lru_cache(maxsize=64)
 def _cached_symbols(model: SaltationModel, n_modes: int, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Creep and full linear symbols on the modes of a period (read-only), for the right-hand side."""
     kappa = wavenumbers(n_modes, length)
@@ -145,11 +153,17 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
     to round-off by any integrator that keeps the ``m = 0`` remainder at zero.
     """
     landing = np.asarray(landing, dtype=float)
+    if landing.ndim > 1:
+        # A batch of beds (leading axes): one density per bed, all through the same kept plan.
+        rows = landing.reshape(-1, landing.shape[-1])
+        out = np.array([landing_density(row, n_modes, length) for row in rows])
+        return out.reshape(*landing.shape[:-1], n_modes)
     n = landing.size
     if n_modes < NUFFT_MIN_MODES:
         out = fourier_powers(landing, n_modes, length, sign=-1).sum(axis=0) / n
     else:
-        angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
+        angles = landing * (2.0 * np.pi / length)
+        np.mod(angles, 2.0 * np.pi, out=angles)
         full = planned_nufft(1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1)
         out = full[n_modes - 1 :] / n
     out[0] = 1.0
@@ -298,7 +312,7 @@ class SaltationModel(ABC):
         n_quad = quadrature_size(n_modes) if n_quad is None else check_integer("n_quad", n_quad, minimum=2 * n_modes)
         length = check_positive("length", length)
         profile = PeriodicProfile(coefficients, length)
-        xi = np.arange(n_quad) * (length / n_quad)
+        xi = _takeoff_grid(n_quad, length)
         h_xi = to_grid(coefficients, n_quad)
         return xi, self.landing_points(xi, h_xi, profile), profile
 
