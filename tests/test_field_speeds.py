@@ -20,13 +20,13 @@ from saltation.field import (
     FieldStatus,
     SandPreset,
     field_comparison,
-    field_section,
     growth_time_min,
     height_cm,
     length_cm,
     speed_cm_per_min,
     time_min,
     wavelength_cm,
+    write_field_section,
 )
 from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
 
@@ -186,14 +186,13 @@ def test_sweeps_bracket_their_reversals(small_comparison):
 
 @pytest.mark.slow
 def test_report_section_renders_every_law(small_comparison, tmp_path):
-    from saltation.reproduce import SECTIONS, ReportContext, ReportDocument
+    from saltation.report import ReportDocument, ReportOutput
+    from saltation.reproduce import SECTIONS
 
     names = [s.name for s in SECTIONS]
-    assert "field speeds" in names and names.index("field speeds") < names.index("errata")
-    ctx = ReportContext(ds=xr.Dataset(attrs={"quick": 0}), out=tmp_path, models=["no", "symmetric"])
-    ctx.extra["field"] = small_comparison
+    assert "field" in names and names.index("field") > names.index("paper")
     doc = ReportDocument()
-    field_section(ctx, doc)
+    write_field_section(small_comparison, doc, ReportOutput(tmp_path))
     text = doc.markdown()
     for name in LAWS:
         assert f"`{name}`" in text, name
@@ -209,8 +208,7 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
     ds.close()
     # the quick report keeps the tables and leaves the figures to the full one
     quick_doc = ReportDocument()
-    field_section(ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path / "q", models=["no"],
-                                extra={"field": small_comparison}), quick_doc)  # fmt: skip
+    write_field_section(small_comparison, quick_doc, ReportOutput(tmp_path / "q", quick=True))
     assert "full report" in quick_doc.markdown() and not (tmp_path / "q" / "figures").exists()
 
 

@@ -69,16 +69,15 @@ def test_lattice_ripple_converges_to_the_kbh_travelling_ripple_at_second_order()
 def test_report_section(tmp_path, comparison):
     import xarray as xr
 
-    from saltation.lattice._report import lattice_section
-    from saltation.reproduce import ReportContext, ReportDocument
+    from saltation.lattice import write_lattice_section
+    from saltation.report import ReportDocument, ReportOutput
 
     data = {
         "comparison": comparison,
         "convergence": travelling_convergence(L0=(10.5,), ripples=20, time_units=10.0),
     }
-    ctx = ReportContext(ds=xr.Dataset(), out=tmp_path, models=["no"], extra={"lattice": data})
     doc = ReportDocument()
-    lattice_section(ctx, doc)
+    write_lattice_section(data, doc, ReportOutput(tmp_path))
     text = doc.markdown()
     assert "## Lattice model" in text and "drift upwind" in text and "| split | 10.5 |" in text
     assert (tmp_path / "figures" / "lattice_comparison.png").is_file()

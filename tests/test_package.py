@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -14,7 +15,6 @@ from pathlib import Path
 
 import pytest
 
-from saltation.figures import FIGURE_CAPTIONS
 from saltation.reproduce import errata_text, printed_values
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +44,7 @@ def _env_without_paper() -> dict[str, str]:
 
 
 @pytest.mark.slow
-def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
+def test_a_wheel_in_a_fresh_environment_carries_its_data_and_runs(tmp_path):
     # Build from a copy of the tree with no paper anywhere near it (the build writes build/ and
     # *.egg-info beside the sources), and with SALTATION_PAPER unset.
     tree = tmp_path / "tree"
@@ -84,21 +84,17 @@ def test_a_wheel_in_a_fresh_environment_gives_the_full_report(tmp_path):
         check=True, capture_output=True, text=True, cwd=tmp_path, env=env,
     ).stdout  # fmt: skip
     assert where.startswith(str(env_dir)), where
-    out = tmp_path / "report"
+    # The wheel's own command, its package data read from the wheel (the report itself is checked on the
+    # suite's one reproduction run, tests/test_reproduce.py).
     proc = subprocess.run(
-        [str(env_dir / "bin" / "saltation"), "reproduce", "--quick", "--workers", "2", "--out", str(out), "-q"],
+        [str(env_dir / "bin" / "saltation"), "linear", "--json"],
         capture_output=True, text=True, cwd=tmp_path, env=env, check=False,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    md = (out / "report.md").read_text(encoding="utf-8")
-    errata = md.split("## Errata", 1)[1]
-    assert "| eq. | quantity | printed | program | agrees |" in errata and "not available" not in md
-    printed = md.split("## Printed expansions", 1)[1].split("\n## ", 1)[0]
-    assert "shipped with saltation" in printed and printed.count("| Nishimori–Ouchi | (") == 8
-    assert "### Other printed numbers" in printed
-    # the printed values are in the comparison tables, and the printed Eckhaus band of both relations
-    assert "εM = a₁ printed" in md
-    eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
-    assert eckhaus.count("| printed low | printed high |") == 2
-    page = (out / "report.html").read_text(encoding="utf-8")
-    assert FIGURE_CAPTIONS["fig2_amplitude"].text.split(":")[0] in page
+    assert json.loads(proc.stdout)["status"]
+    data = subprocess.run(
+        [str(python), "-c", "from saltation.reproduce import printed_values as p; v = p(); "
+         "print(v.provenance.sha256, len(v.numbers))"],
+        capture_output=True, text=True, cwd=tmp_path, env=env, check=True,
+    ).stdout.split()  # fmt: skip
+    assert data == [printed_values().provenance.sha256, str(len(printed_values().numbers))]

@@ -87,13 +87,13 @@ def test_stability_transverse_json(name, capsys):
 
 @pytest.mark.slow
 def test_report_section_from_small_runs(tmp_path):
-    from saltation.planform import planform_report_data, planform_section
-    from saltation.reproduce import ReportContext, ReportDocument
+    from saltation.planform import PLANFORM_SECTION, planform_report_data, write_planform_section
+    from saltation.report import ReportDocument, ReportOutput
+    from saltation.sweeps import TaskStore
 
     data = planform_report_data(("no",), (4.8,), t_end=8.0, wavelengths={"no": 4}, region_fluxes=(4.7,))
-    ctx = ReportContext(ds=xr.Dataset(), out=tmp_path, models=["no"], extra={"planform": data})
     doc = ReportDocument()
-    planform_section(ctx, doc)
+    write_planform_section(data, doc, ReportOutput(tmp_path))
     text = doc.markdown()
     assert "Ripples in two dimensions" in text and "Eckhaus band" in text and "D⊥" in text
     for name in ("planform_fields", "planform_defects", "planform_stability"):
@@ -101,10 +101,10 @@ def test_report_section_from_small_runs(tmp_path):
     region = data["regions"][0]
     assert region["eckhaus_low"][0] < region["eckhaus_high"][0]
     assert abs(region["transverse_low"][0] - region["eckhaus_low"][0]) < 1e-2
-    # quick runs name the command instead
-    quick = ReportContext(ds=xr.Dataset(attrs={"quick": 1}), out=tmp_path, models=["no"])
+    # quick runs have no 2D task and name the command instead
+    assert PLANFORM_SECTION.tasks(True) == ()
     doc = ReportDocument()
-    planform_section(quick, doc)
+    PLANFORM_SECTION.render(TaskStore(tmp_path / "sweeps", "planform", ()), doc, ReportOutput(tmp_path, quick=True))
     assert "--quick" in doc.markdown()
 
 

@@ -1,10 +1,16 @@
-"""``saltation reproduce --quick``: dataset, figures and report, looked at, not only written."""
+"""``saltation reproduce --quick``: datasets, figures and report, looked at, not only written.
+
+Every test here reads the suite's one quick run (the session fixture ``reproduction`` of
+conftest.py) and checks the report's sections against what their tasks stored.
+"""
 
 from __future__ import annotations
 
 import html
 import os
 import re
+import shutil
+import time
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -14,8 +20,10 @@ import xarray as xr
 from _cf import check_cf_file
 from saltation.cli import main
 from saltation.figures import FIGURE_CAPTIONS, figure6, jk_diagram, paper_figures
-from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES, theory_series
+from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES
+from saltation.report import fmt, fmt_dev
 from saltation.reproduce import (
+    SECTIONS,
     deviation_orders,
     find_paper,
     printed_expansions,
@@ -24,23 +32,25 @@ from saltation.reproduce import (
     reproduce,
     write_report,
 )
+from saltation.reproduce._paper import MODELS, series_from
 from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
-from saltation.reproduce._report import fmt, fmt_dev
 from saltation.weakly_nonlinear import appendix_constants
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")
+#: Every test of this module reads the suite's one quick run: one xdist worker runs them all.
+pytestmark = pytest.mark.xdist_group("reproduce")
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduction")
-    status = main(["reproduce", "--quick", "--out", str(out), "--workers", "2", "--no-progress"])
-    assert status == 0
-    with xr.open_dataset(out / "reproduction.nc", engine="h5netcdf") as ds:
-        data = ds.load()
-    with xr.open_dataset(out / "eckhaus.nc", engine="h5netcdf") as ds:
-        eck = ds.load()
-    return out, data, eck
+@pytest.fixture
+def run(reproduction):
+    return reproduction.out, reproduction.ds, reproduction.eckhaus
+
+
+@pytest.fixture
+def series(reproduction):
+    """The weakly nonlinear expansions as the study stored them."""
+    store = reproduction.store("paper")
+    return {m: series_from(store.value(f"series-{m}")) for m in MODELS}
 
 
 def test_files_are_cf_with_real_coordinates(run):
@@ -56,11 +66,6 @@ def test_files_are_cf_with_real_coordinates(run):
     assert ((ds.simulate_converged.cf == "converged") == (ds.simulate_converged == 1)).all()
     assert ds.attrs["J_c_no"] > 4.6 and ds.attrs["quick"] == 1 and "--quick" in ds.attrs["history"]
     assert eck.eckhaus_k_low.dims == ("model", "J")
-
-
-@pytest.fixture(scope="module")
-def series():
-    return theory_series(("no", "symmetric"))
 
 
 def test_cli_writes_dataset_figures_and_report(run, capsys):
@@ -112,8 +117,9 @@ def test_figure_files_open(run):
         assert (out / "figures" / f"{stem}.pdf").read_bytes()[:5] == b"%PDF-"
 
 
-def test_paper_figures_have_the_expected_axes_and_series(run, series):
+def test_paper_figures_have_the_expected_axes_and_series(run, series, reproduction):
     _, ds, eck = run
+    store = reproduction.store("paper")
     figs = paper_figures(ds, series=series)
     assert set(figs) == set(PAPER_FIGURES)
     ylabels = {
@@ -147,12 +153,12 @@ def test_paper_figures_have_the_expected_axes_and_series(run, series):
     sim = next(ln for ln in ax.get_lines() if ln.get_label() == "J = 4.65  simulation")
     np.testing.assert_array_equal(sim.get_ydata(), ds.simulate_a1.sel(model="no", J=4.65))
     np.testing.assert_array_equal(sim.get_xdata(), ds.wavenumber.sel(model="no", J=4.65))
-    f6 = figure6(("no", "symmetric"))
+    f6 = figure6(MODELS, sides={m: store.value(f"a11-{m}") for m in MODELS})
     for ax in f6.axes:
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert labels[:2] == ["left side of (A-11)", "right side of (A-11)"]
         assert ax.get_xlabel().startswith("X = Re Z")
-    jk = jk_diagram(ds, eck)
+    jk = jk_diagram(ds, eck, curves={m: store.value(f"jk-{m}") for m in MODELS})
     for ax in jk.axes:
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert "neutral curve σ = 0" in labels and "Eckhaus, exact (Bloch)" in labels
@@ -172,35 +178,134 @@ def _md_table(text: str, heading: str) -> list[list[str]]:
     return [rows[0], *rows[2:]]
 
 
-def test_report_numbers_are_the_datasets(run):
-    out, ds, eck = run
+def _section(md: str, heading: str) -> str:
+    """The text of the level-2 section ``heading`` of the report."""
+    return md.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
+
+
+def test_report_numbers_are_the_stored_points(run, reproduction):
+    out, ds, _ = run
     md = (out / "report.md").read_text(encoding="utf-8")
-    for model, label in (("no", "Nishimori–Ouchi"), ("symmetric", "symmetric")):
+    store = reproduction.store("paper")
+    points = store.grid("points")  # what the workers stored, not the dataset the renderer wrote
+    series = {m: store.value(f"series-{m}") for m in MODELS}
+    for i, (model, label) in enumerate((("no", "Nishimori–Ouchi"), ("symmetric", "symmetric"))):
         table = _md_table(md, f"### {label}: εM = a₁, v_ph")
         header, rows = table[0], table[1:]
         assert header[:5] == ["J", "k", "q", "εM = a₁ sim", "εM = a₁ tw"]
-        assert len(rows) == ds.sizes["J"] * ds.sizes["band_fraction"]
+        assert len(rows) == points.sizes["J"] * points.sizes["band_fraction"]
         for row in rows:
-            J = float(row[0])
-            n = int(np.argmin(np.abs(ds.wavenumber.sel(model=model, J=J).values - float(row[1]))))
-            p = ds.sel(model=model, J=J).isel(band_fraction=n)
+            j = list(np.asarray(points.J)).index(float(row[0]))
+            n = int(np.argmin(np.abs(points.wavenumber.sel(model=model).values[j] - float(row[1]))))
+            p = points.sel(model=model).isel(J=j, band_fraction=n)
             cells = dict(zip(header, row, strict=True))
             assert cells["k"] == fmt(p.wavenumber)
+            assert cells["q"] == fmt(series[model]["q"][j][n])
             assert cells["εM = a₁ sim"] == fmt(p.simulate_a1)
             assert cells["εM = a₁ tw"] == fmt(p.travelling_a1)
-            assert cells["εM = a₁ wnl"] == fmt(p.series_a1)
+            assert cells["εM = a₁ wnl"] == fmt(series[model]["values"]["a1"][j][n])
             assert cells["v_ph sim"] == fmt(p.simulate_phase_velocity)
             assert float(cells["v_ph sim"]) == pytest.approx(float(p.simulate_phase_velocity), rel=1e-5)
+            # and the dataset written beside the report holds the same numbers
+            assert float(ds.simulate_a1.sel(model=model).values[j, n]) == float(p.simulate_a1)
+        assert _md_table(md, "## Critical points")[1 + i] == [
+            label, fmt(series[model]["critical"]["k_c"]), fmt(series[model]["critical"]["J_c"])
+        ]  # fmt: skip
     orders = deviation_orders(ds)
     dev = _md_table(md, "### Nishimori–Ouchi")
     row = next(r for r in dev[1:] if r[0] == "θ₂")
     # deviations and their slopes to three digits: their own error is larger than the values'
     assert row[-2] == fmt_dev(orders["no"]["theta2"]["slope"])
-    eckhaus = md.split("## Stability diagram and Eckhaus boundaries", 1)[1].split("\n## ", 1)[0]
-    for m in ("no", "symmetric"):
-        for J in (4.65, 4.8):
-            p = eck.sel(model=m, J=J)
-            assert f"| {fmt(J)} |" in eckhaus and fmt(p.eckhaus_k_low) in eckhaus and fmt(p.eckhaus_k_high) in eckhaus
+
+
+def test_eckhaus_tables_are_the_stored_bands(run, reproduction):
+    out, _, _ = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    store = reproduction.store("paper")
+    exact = store.grid("eckhaus")
+    eckhaus = _section(md, "Stability diagram and Eckhaus boundaries")
+    for m, label in (("no", "Nishimori–Ouchi"), ("symmetric", "symmetric")):
+        theory = store.value(f"eckhaus-theory-{m}")
+        table = _md_table(eckhaus, f"### {label}")
+        assert len(table) - 1 == len(theory["rows"]) == exact.sizes["J"]
+        for row, t in zip(table[1:], theory["rows"], strict=True):
+            assert row[0] == fmt(t["J"])
+            assert row[1:3] == [fmt(v) for v in t["unstable"]]
+            assert row[5:9] == [fmt(v) for v in (*t["a13"], *t["rederived"])]
+            p = exact.sel(model=m, J=t["J"]).isel(band_fraction=0)
+            assert row[9:] == [fmt(p.eckhaus_k_low), fmt(p.eckhaus_k_high)]
+        assert f"rederived {fmt(theory['rederived_stable_fraction'])}." in eckhaus
+
+
+def test_field_section_is_the_stored_tasks(run, reproduction):
+    out, _, _ = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    store = reproduction.store("field")
+    text = _section(md, "Drift in physical units: the laws beside the field speeds")
+    table = _md_table(text, "units; v the travelling ripple")  # the speed table follows that paragraph
+    rows = {(r[0], r[1]): r for r in table[1:]}
+    speeds = [store.value(k) for k in store.keys if k.startswith("speed-")]
+    assert speeds and all(v is not None for v in speeds)
+    shown = [v for v in speeds if (f"`{v['law']}`", fmt(v["J"])) in rows]
+    assert len(shown) == len(rows) >= 6  # every row of the table is a stored task (twins are not repeated)
+    for v in shown:
+        row = rows[(f"`{v['law']}`", fmt(v["J"]))]
+        assert row[2] == fmt(v["v"]) and row[4] == fmt(v["v_linear"])
+        assert row[6] == f"{v['speed']:+.3g}" and row[8] == fmt(v["wavelength"], 3)
+    no = store.value("reversal-no")
+    if no["reversal"] is not None:
+        assert "`no` at its defaults turns" in text and f"J = {no['reversal']:.8g}" in text
+    sweeps = [store.value(k) for k in store.keys if k.startswith("sweep-")]
+    done = [v["sweep"] for v in sweeps if v["sweep"] is not None]
+    reversal_table = _md_table(text, "### Where does each law turn the drift?")
+    assert len(reversal_table) - 1 == len(done)
+    for row, sw in zip(reversal_table[1:], done, strict=True):
+        assert row[:3] == [f"`{sw['law']}`", sw["parameter"], fmt(sw["J"])]
+        assert row[5] == ("—" if sw["reversal"] is None else f"{sw['reversal']:.8g}")
+    ds = check_cf_file(out / "field_speeds.nc", "field_speeds")
+    assert float(ds.v.sel(law="no", J=no_J(speeds))) == next(v["v"] for v in speeds if v["law"] == "no")
+
+
+def no_J(speeds):
+    """The first flux of the Nishimori–Ouchi rows."""
+    return next(v["J"] for v in speeds if v["law"] == "no")
+
+
+def test_quick_report_names_the_commands_of_the_2d_and_lattice_sections(run):
+    out, _, _ = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert "Not computed in a --quick run" in _section(md, "Ripples in two dimensions")
+    assert "`saltation reproduce` without `--quick`" in _section(md, "Lattice model")
+    assert not (out / "sweeps" / "planform").exists() and not (out / "sweeps" / "lattice").exists()
+
+
+def test_run_table_is_true(reproduction):
+    md = (reproduction.out / "report.md").read_text(encoding="utf-8")
+    table = _md_table(md, "## Run")
+    stages = {row[0]: row for row in table[1:]}
+    total = float(stages["total (the command's wall time)"][1])
+    # the command, timed from outside: the table's total is its wall time (within the listing it prints after)
+    assert total == pytest.approx(reproduction.wall, abs=0.5 + 0.02 * reproduction.wall)
+    parts = [float(r[1]) for name, r in stages.items() if not r[2] and not name.startswith("total")]
+    assert sum(parts) == pytest.approx(total, abs=0.05 * total + 0.05)
+    for section in SECTIONS:
+        assert f"render: {section.name}" in stages and f"compute: {section.name}" in stages
+    paper = stages["compute: paper"]
+    assert paper[4].startswith(f"{len(SECTIONS[0].tasks(True)) - 2 + 4 * 3 + 4} done, 0 failed")
+
+
+def test_listing_names_every_file_written(reproduction):
+    out = reproduction.out
+    lines = reproduction.stdout.splitlines()
+    named = {line.removeprefix("wrote ") for line in lines if line.startswith("wrote ")}
+    for name in ("reproduction.nc", "eckhaus.nc", "field_speeds.nc", "report.md", "report.html"):
+        assert str(out / name) in named
+    (figures,) = [line for line in lines if line.startswith("figures in ")]
+    on_disk = sorted(p.name for p in (out / "figures").iterdir() if not p.name.startswith("."))
+    assert sorted(figures.split(": ", 1)[1].split(", ")) == on_disk and len(on_disk) == 2 * len(STEMS)
+    # and one summary line per section on stderr
+    for section in SECTIONS:
+        assert re.search(rf"^{section.name}: \d+ tasks: \d+ done, 0 failed", reproduction.stderr, re.M)
 
 
 def test_html_report_is_standalone(run):
@@ -234,15 +339,50 @@ def test_html_report_has_contents_captions_and_errata_tables(run):
     assert "<td>k_c</td>" in errata and '<td class="num">4.493409</td>' in errata
 
 
-def test_rerun_skips_every_finished_point(run):
-    out, ds, _ = run
-    again = reproduce(out, quick=True, workers=1, progress=False, figures=False)
-    for s in again.sweeps:
-        assert s.counts.done == 0 and s.counts.skipped == s.counts.total
-    # identical but for the wall times and the time stamp of the history
-    a, b = again.dataset.drop_vars("elapsed"), ds.drop_vars("elapsed")
+def _without_timings(md: str) -> str:
+    """The report without what differs between runs: the date, the task counts and the Run table."""
+    head, rest = md.split("## Run", 1)
+    rest = rest.split("\n## ", 1)[1]
+    lines = [ln for ln in head.splitlines() if not re.match(r"^(saltation \S+, written|\w+: \d+ tasks:)", ln)]
+    return "\n".join(lines) + "\n## " + rest
+
+
+def test_rerun_computes_nothing_and_gives_the_same_report(reproduction, tmp_path, capsys):
+    out = tmp_path / "again"
+    shutil.copytree(reproduction.out, out)  # the shared folder stays as the other tests read it
+    before = (out / "report.md").read_text(encoding="utf-8")
+    figures = {p.name: p.stat().st_mtime_ns for p in (out / "figures").iterdir()}
+    start = time.perf_counter()
+    assert main(["reproduce", "--quick", "--out", str(out), "--workers", "2", "--no-progress"]) == 0
+    wall = time.perf_counter() - start
+    err = capsys.readouterr().err
+    for section in SECTIONS:
+        assert re.search(rf"^{section.name}: \d+ tasks: 0 done, 0 failed, \d+ skipped", err, re.M), err
+    # no figure drawn again, the same report apart from the run's timings
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "figures").iterdir()} == figures
+    assert _without_timings((out / "report.md").read_text(encoding="utf-8")) == _without_timings(before)
+    again = xr.open_dataset(out / "reproduction.nc", engine="h5netcdf").load()
+    a, b = again.drop_vars("elapsed"), reproduction.ds.drop_vars("elapsed")
     assert a.attrs.pop("history") != "" and b.attrs.pop("history") != ""
     xr.testing.assert_identical(a, b)
+    # nothing computed, nothing drawn: the rerun is quick (5 s on an idle 2-core machine; a loaded one gets slack)
+    assert wall < 30
+
+
+def test_sections_picks_a_subset_and_refuses_unknown_names(reproduction, tmp_path, capsys):
+    out = tmp_path / "paper-only"
+    shutil.copytree(reproduction.out, out)
+    assert main(["reproduce", "--quick", "--out", str(out), "--sections", "field,paper", "--no-progress"]) == 0
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert "## Critical points" in md and "## Drift in physical units" in md
+    assert "## Ripples in two dimensions" not in md and "## Lattice model" not in md
+    # the report's order, not the option's
+    assert md.index("## Critical points") < md.index("## Drift in physical units")
+    capsys.readouterr()
+    assert main(["reproduce", "--quick", "--out", str(tmp_path / "x"), "--sections", "paper,dunes"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "--sections" in line and "paper, planform, field, lattice" in line and "'paper,dunes'" in line
+    assert not (tmp_path / "x").exists()
 
 
 def _tex_of_printed_values() -> str:
@@ -360,11 +500,27 @@ def test_report_carries_the_printed_values_and_the_printed_eckhaus_bands(run):
     assert all(row[5] == "—" and row[3] != "—" for row in sym[1:])
 
 
+def test_report_has_the_shipped_errata_and_printed_values(run, monkeypatch):
+    out, _, _ = run
+    md = (out / "report.md").read_text(encoding="utf-8")
+    errata = md.split("## Errata", 1)[1]
+    assert "| eq. | quantity | printed | program | agrees |" in errata and "not available" not in md
+    printed = _section(md, "Printed expansions")
+    if os.environ.get(PAPER_ENV) is None:
+        assert "shipped with saltation" in printed
+    assert printed.count("| Nishimori–Ouchi | (") == 8 and "### Other printed numbers" in printed
+    # the printed values are in the comparison tables, and the printed Eckhaus band of both relations
+    assert "εM = a₁ printed" in md
+    assert _section(md, "Stability diagram and Eckhaus boundaries").count("| printed low | printed high |") == 2
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert html.escape(FIGURE_CAPTIONS["fig2_amplitude"].text.split(":")[0]) in page
+
+
 def test_report_reads_the_expansions_from_a_named_tex_source(run, paper_tree, tmp_path, monkeypatch):
-    _, ds, eck = run
     monkeypatch.delenv(PAPER_ENV, raising=False)
     tex = paper_tree / "shared" / "paper" / PAPER_NAME
-    files = write_report(ds, tmp_path / "report", eckhaus=eck, paper=tex)
+    out = run[0]
+    files = write_report(out, paper=tex, target=tmp_path / "report", figures=False)
     md = files["report.md"].read_text(encoding="utf-8")
     printed = md.split("## Printed expansions", 1)[1].split("\n## ", 1)[0]
     assert f"read from {PAPER_NAME}" in printed and "does not parse" in printed

@@ -2,17 +2,26 @@
 
 from __future__ import annotations
 
-import time
-
 import click
 
 from ._common import note, overwrite_option, quiet_option
 
 
+def _command_start(process_start) -> float:
+    """When the command started: the process's start when this process is ``saltation``
+    (so the Run table's total is the command's wall time, start-up included), else now."""
+    import sys
+    import time
+    from pathlib import Path
+
+    program = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    return process_start() if program in ("saltation", "__main__.py") else time.perf_counter()
+
+
 @click.command()
 @click.option(
     "--out", "out", type=str, default="reproduction", metavar="DIR", show_default=True,
-    help="Output directory (dataset, figures, report); re-running resumes its sweeps.",
+    help="Output directory (datasets, figures, report, the tasks' store); re-running computes only what is missing.",
 )  # fmt: skip
 @click.option("--quick", is_flag=True, help="Small grid (2 fluxes x 3 wave numbers) for smoke tests.")
 @click.option(
@@ -28,6 +37,11 @@ from ._common import note, overwrite_option, quiet_option
     help="A TeX source of the paper to read the printed expansions of the report from "
     "[default: $SALTATION_PAPER if set, else the printed values shipped with saltation].",
 )  # fmt: skip
+@click.option(
+    "--sections", "sections", type=str, default=None, metavar="NAMES",
+    help="Compute and report only these sections, comma-separated, of: paper, planform, field, lattice "
+    "[default: all].",
+)  # fmt: skip
 @click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars (they show only on a terminal).")
 @overwrite_option
 @quiet_option
@@ -37,6 +51,7 @@ def reproduce(
     workers: int | None,
     scheduler: str | None,
     paper: str | None,
+    sections: str | None,
     no_progress: bool,
     overwrite: bool,
     quiet: bool,
@@ -45,38 +60,48 @@ def reproduce(
 
     Both saltation relations at J = 4.62 ... 4.80 with wave numbers spanning each
     unstable band, integrated to steady state from a sinusoid and cross-checked
-    against the travelling-ripple solver; writes OUT/reproduction.nc,
-    OUT/figures/*.png|pdf and OUT/report.md|html. A --scheduler that does not
+    against the travelling-ripple solver, then the 2D model, the laws' drift in
+    physical units and the lattice model (the sections; --sections picks some).
+    Every task is stored in OUT/sweeps as it finishes, on a local pool or a Dask
+    cluster; the report is then drawn from the store: OUT/reproduction.nc and the
+    other datasets, OUT/figures/*.png|pdf and OUT/report.md|html. A re-run over a
+    finished folder computes nothing. A --scheduler that does not
     answer within 5 s is a connection error (exit status 1) before anything is
     written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
     A second run into an OUT that another run is using is refused at once (exit
     status 2, naming the other run's pid); a re-run computes again the points
     whose stored chunks cannot be read and removes a killed run's temporary files.
     """
-    from ..reproduce import check_outputs, read_paper
+    from ..reproduce import check_outputs, process_start, read_paper, select_sections
     from ..reproduce import reproduce as run
 
-    start = time.perf_counter()
+    start = _command_start(process_start)
+    try:
+        chosen = select_sections(sections)
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("sections ", "--sections ", 1)) from exc
     if paper is not None:
         read_paper(paper, name="--paper")  # a file without the printed expansions is bad input: refused first
     if scheduler is not None and not scheduler.strip():
         raise ValueError("--scheduler must be a Dask scheduler address such as tcp://host:8786, got ''")
     try:
-        check_outputs(out, quick=quick, overwrite=overwrite)
+        check_outputs(out, quick=quick, overwrite=overwrite, sections=chosen)
     except ValueError as exc:
         raise ValueError(str(exc).replace("out ", "--out ", 1)) from exc
-    # Bars appear only on a terminal (SweepProgress decides); the one-line summaries unless quiet.
+    # Bars appear only on a terminal; the one-line summaries unless quiet.
     progress = not (quiet or no_progress)
     result = run(
-        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=progress, overwrite=overwrite
-    )
-    wall = time.perf_counter() - start
-    for name in ("dataset", "report.md", "report.html"):
-        note(f"wrote {result.files[name]}", quiet)
-    n_fig = sum(1 for k in result.files if k.endswith((".png", ".pdf")))
-    if n_fig:
-        folder = result.files[next(k for k in result.files if k.endswith(".png"))].parent
-        note(f"wrote {n_fig} figure files in {folder}", quiet)
-    note(f"reproduction {result.status} in {wall:.1f} s", quiet)
+        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=progress, overwrite=overwrite,
+        sections=[s.name for s in chosen], started=start,
+    )  # fmt: skip
+    figures = [path for name, path in result.files.items() if name.endswith((".png", ".pdf"))]
+    for name, path in result.files.items():
+        if not name.endswith((".png", ".pdf")):
+            note(f"wrote {path}", quiet)
+    if figures:
+        folder = figures[0].parent
+        note(f"figures in {folder} ({len(figures)} files): {', '.join(p.name for p in figures)}", quiet)
+    note(f"the tasks' results are stored in {out}/sweeps (a re-run computes only what is missing)", quiet)
+    note(f"reproduction {result.status} in {result.timings['total']:.1f} s", quiet)
     if result.status != "complete":
-        click.echo("some points failed; see the report's 'Points that failed'", err=True)
+        click.echo("some tasks failed; see the report's 'Points that failed' and each section", err=True)

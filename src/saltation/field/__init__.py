@@ -5,13 +5,22 @@ documented, sourced inputs into KBH's units L0, b, D; the conversion functions
 take dimensionless results to cm, cm/min and minutes (:func:`saltation.io.to_physical`
 converts a whole dataset to SI units with a preset of :data:`SAND_PRESETS`); :func:`field_comparison`
 computes the speed of every registered law and where its drift reverses; the
-report section "Drift in physical units" (:func:`field_section`) joins
-``saltation reproduce`` through :func:`register_report_section`.
+report section "Drift in physical units" (:data:`FIELD_SECTION`: its tasks and
+its renderer) is one of the sections of ``saltation reproduce``.
 """
 
 from __future__ import annotations
 
-from ._report import field_figure, field_report_data, field_section, register_report_section, speed_figure
+from ._report import (
+    FIELD_SECTION,
+    comparison_from_store,
+    field_figure,
+    field_report_data,
+    field_tasks,
+    render_field,
+    speed_figure,
+    write_field_section,
+)
 from ._sand import (
     FIELD_SPEEDS,
     FINE_SAND,
@@ -51,14 +60,17 @@ __all__ = [
     "SandPreset",
     "field_comparison",
     "field_figure",
+    "FIELD_SECTION",
+    "comparison_from_store",
     "field_report_data",
-    "field_section",
+    "field_tasks",
+    "render_field",
+    "write_field_section",
     "get_sand_preset",
     "growth_time_min",
     "height_cm",
     "length_cm",
     "physical_drift",
-    "register_report_section",
     "speed_cm_per_min",
     "speed_figure",
     "time_min",

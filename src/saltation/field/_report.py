@@ -1,48 +1,248 @@
 """The report section "Drift in physical units": does each law turn downwind, and how fast, in cm/min?
 
-:func:`field_report_data` runs :func:`saltation.field.field_comparison` (about
-20 s on 2 cores; fewer sweep fluxes and steps with ``--quick``);
-:func:`field_section` writes the sand preset and its sensitivity, the speed
-table beside the field speeds, the reversals of every law parameter and the
-figures into the report and ``field_speeds.nc`` beside it;
-:func:`register_report_section` adds the section to
-:data:`saltation.reproduce.SECTIONS`, before the errata.
+Its tasks (:func:`field_tasks`) are the pieces of :func:`saltation.field.field_comparison`,
+each stored on its own: one job per law entry and flux of the speed table, one
+per law entry for the flux where its drift reverses (after its speeds, and
+those of the entries before it: a law that equals an earlier one shares its
+reversal), one per law parameter, flux and end of the range for the parameter
+sweeps (fewer fluxes and steps with ``--quick``), and one for the sand preset's
+sensitivity. :func:`render_field` writes the sand preset and its sensitivity,
+the speed table beside the field speeds, the reversals of every law parameter
+and the figures into the report and ``field_speeds.nc`` beside it, from the
+store; :data:`FIELD_SECTION` is the section. :func:`field_report_data` computes
+the same comparison in this process.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import itertools
 import math
-import time
-from collections.abc import Sequence
+import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._sand import FINE_SAND, SandPreset
+from ..report import ReportOutput, Section, fmt
+from ..sweeps import Job
+from ._sand import FIELD_SPEEDS, FINE_SAND, SandPreset
 from ._speeds import (
+    FIELD_FLUXES,
+    FLUX_REVERSAL_MODES,
     ORDER_FACTOR,
+    STEP_FRACTIONS,
     SWEEP_FLUXES,
+    SWEEP_MODES,
     WEAKLY_NONLINEAR_MAX_EPS,
     FieldComparison,
+    FieldStatus,
     LawSpeed,
     ParameterSweep,
     field_comparison,
     same_speeds,
 )
 
-__all__ = ["field_figure", "field_report_data", "field_section", "register_report_section", "speed_figure"]
+__all__ = [
+    "FIELD_SECTION",
+    "comparison_from_store",
+    "field_figure",
+    "field_report_data",
+    "field_tasks",
+    "render_field",
+    "speed_figure",
+    "write_field_section",
+]
 
 #: Steps of the quick report's sweeps (fractions of each parameter's range).
 QUICK_FRACTIONS = (0.005, 0.02, 0.1, 0.5, 1.0)
+#: Estimated seconds on one core (the longest start first).
+COST = {"speed": 0.6, "reversal": 2.5, "sweep": 3.0, "sand": 0.1}
 
 
 def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> FieldComparison:
-    """The comparison of the report (full: sweeps at J = 4.8 and 6.0; quick: at J = 6.0 with fewer steps)."""
+    """The comparison of the report, computed in this process (full: sweeps at J = 4.8 and 6.0;
+    quick: at J = 6.0 with fewer steps)."""
     if quick:
         return field_comparison(sweep_fluxes=SWEEP_FLUXES[-1:], fractions=QUICK_FRACTIONS, sand=sand)
     return field_comparison(sand=sand)
+
+
+# ----------------------------------------------------------------------- the tasks
+def _entries() -> list[tuple[str, str, dict[str, float]]]:
+    """(label, law, parameters): every law at its defaults, and at each parameter's typical value it declares."""
+    from ..models import LAWS, law_parameters
+
+    out: list[tuple[str, str, dict[str, float]]] = []
+    for name in LAWS:
+        out.append((name, name, {}))
+        for key, spec in law_parameters(name).items():
+            typical = getattr(spec, "typical", None)
+            if typical is not None and typical != spec.default:
+                out.append((f"{name}:{key}={typical:.6g}", name, {key: float(typical)}))
+    return out
+
+
+def _slug(label: str) -> str:
+    """A law label as a task key ("name:key=value" -> "name+key=value")."""
+    return re.sub(r"[^A-Za-z0-9._=+-]", "+", label)
+
+
+def _table_fluxes(sand: SandPreset = FINE_SAND) -> list[float]:
+    return sorted({*(float(J) for J in FIELD_FLUXES), float(sand.implied_J)})
+
+
+def speed_job(label: str, law: str, parameters: dict[str, float], J: float) -> dict[str, Any]:
+    """One row of the speed table: ``law`` at ``parameters`` and flux ``J``, the fastest mode (a :class:`LawSpeed`)."""
+    from ..linear import critical_point
+    from ..models import NishimoriOuchi, get_law
+    from ._speeds import _onset, _speed_row
+
+    J_c = float(critical_point(NishimoriOuchi(J=1.0)).J_c)
+    model = get_law(law, float(J), **parameters)
+    row = dataclasses.replace(_speed_row(model, FINE_SAND, _onset(model, J_c)), law=label)
+    return dataclasses.asdict(row)
+
+
+def _rows(values: Sequence[Mapping[str, Any]]) -> list[LawSpeed]:
+    names = {f.name for f in dataclasses.fields(LawSpeed)}
+    return [LawSpeed(**{k: v for k, v in row.items() if k in names}) for row in values]
+
+
+def reversal_job(label: str, law: str, parameters: dict[str, float], speeds: list[list[str]], needs: dict) -> dict:
+    """Where the drift of ``label`` changes sign with J (Brent on v(J) of the fastest mode), or the earlier law it
+    equals (``speeds``: the keys of each entry's rows up to this one, in order; ``needs``: their stored rows)."""
+    from ._speeds import _flux_reversal, _law_at
+
+    by_entry = [_rows([needs[k] for k in keys]) for keys in speeds]
+    rows = by_entry[-1]
+    earlier = [r[0].law for r in by_entry[:-1]]
+    twin = next((name for name, r in zip(earlier, by_entry[:-1], strict=True) if same_speeds(rows, r)), None)
+    if twin is not None:
+        return {"twin": twin, "reversal": None}
+    reversal = _flux_reversal(functools.partial(_law_at, law, parameters), rows)
+    return {"twin": None, "reversal": reversal}
+
+
+def sweep_job(law: str, J: float, parameter: str, target: float, fractions: list[float], n_modes: int) -> dict:
+    """One parameter of ``law`` continued from its default towards ``target`` at flux ``J`` (a ParameterSweep)."""
+    from ..models import SaltationLaw, get_law
+    from ._speeds import _FAILURES, _sweep
+
+    base = get_law(law, float(J))
+    if not isinstance(base, SaltationLaw):
+        raise TypeError(f"law must be a law with parameters to sweep; {law!r} has none")
+    try:
+        sweep = _sweep(base, parameter, float(target), [float(f) for f in fractions], int(n_modes))
+    except _FAILURES as exc:
+        return {"sweep": None, "failure": f"{law} {parameter} at J = {J:g}: {exc}"}
+    return {"sweep": None if sweep is None else sweep.to_dict(), "failure": ""}
+
+
+def sand_job() -> dict[str, Any]:
+    """The preset's sensitivity (each input across its range) and the onset flux of the Nishimori–Ouchi relation."""
+    from ..linear import critical_point
+    from ..models import NishimoriOuchi
+
+    return {
+        "sensitivity": FINE_SAND.sensitivity(),
+        "J_c": float(critical_point(NishimoriOuchi(J=1.0)).J_c),
+    }
+
+
+def _sweep_specs(quick: bool) -> list[tuple[str, float, str, float]]:
+    from ..models import LAWS, SaltationLaw, get_law, law_parameters
+
+    specs = []
+    for name in LAWS:
+        for J in SWEEP_FLUXES[-1:] if quick else SWEEP_FLUXES:
+            if not isinstance(get_law(name, J), SaltationLaw):
+                continue
+            for key, spec in law_parameters(name).items():
+                for target in (spec.min, spec.max):
+                    specs.append((name, float(J), key, float(target)))
+    return specs
+
+
+def field_tasks(quick: bool) -> tuple[Job, ...]:
+    """The comparison's pieces: speed rows, reversals in J, parameter sweeps, the preset's sensitivity."""
+    fluxes = _table_fluxes()
+    entries = _entries()
+    tasks: list[Job] = [Job("sand", sand_job, {}, COST["sand"])]
+    keys: list[list[str]] = []
+    for label, law, params in entries:
+        mine = []
+        for J in fluxes:
+            key = f"speed-{_slug(label)}-J{J:.6g}"
+            tasks.append(Job(key, speed_job, {"label": label, "law": law, "parameters": params, "J": J}, COST["speed"]))
+            mine.append(key)
+        keys.append(mine)
+        tasks.append(
+            Job(
+                f"reversal-{_slug(label)}", reversal_job,
+                {"label": label, "law": law, "parameters": params, "speeds": [list(k) for k in keys]},
+                COST["reversal"], needs=tuple(k for ks in keys for k in ks),
+            )
+        )  # fmt: skip
+    fractions = list(QUICK_FRACTIONS if quick else STEP_FRACTIONS)
+    for law, J, key, target in _sweep_specs(quick):
+        tasks.append(
+            Job(
+                f"sweep-{law}-{key}-J{J:g}-to{target:g}", sweep_job,
+                {"law": law, "J": J, "parameter": key, "target": target, "fractions": fractions,
+                 "n_modes": SWEEP_MODES},
+                COST["sweep"],
+            )
+        )  # fmt: skip
+    return tuple(tasks)
+
+
+def _sweep_from(d: Mapping[str, Any]) -> ParameterSweep:
+    from ..travelling import DriftPoint
+
+    names = {f.name for f in dataclasses.fields(DriftPoint)}
+    points = tuple(DriftPoint(**{k: v for k, v in p.items() if k in names}) for p in d["points"])
+    fields = {f.name for f in dataclasses.fields(ParameterSweep)} - {"points"}
+    return ParameterSweep(points=points, **{k: d[k] for k in fields})
+
+
+def comparison_from_store(store: Any, quick: bool) -> tuple[FieldComparison, dict[str, Any]]:
+    """The :class:`FieldComparison` of the stored tasks, as :func:`field_report_data` would compute it,
+    and the stored sand job (sensitivity, onset)."""
+    speeds: list[LawSpeed] = []
+    reversals: dict[str, float | None] = {}
+    sweeps: list[ParameterSweep] = []
+    failures: list[str] = [f"{s.key}: {s.error}" for s in store.failures()]
+    labels = {t.key: t.kwargs.get("label") for t in store.tasks}
+    for key in store.keys:
+        value = store.value(key)
+        if value is None:
+            continue
+        if key.startswith("speed-"):
+            (row,) = _rows([value])
+            if row.message.startswith("no travelling"):
+                failures.append(f"{row.law}, J = {row.J:g}: {row.message}")
+            speeds.append(row)
+        elif key.startswith("reversal-"):
+            reversals[labels[key]] = reversals.get(value["twin"]) if value["twin"] else value["reversal"]
+        elif key.startswith("sweep-"):
+            if value["failure"]:
+                failures.append(value["failure"])
+            elif value["sweep"] is not None:
+                sweeps.append(_sweep_from(value["sweep"]))
+    swept = [t.kwargs for t in store.tasks if t.key.startswith("sweep-")]
+    fractions = swept[0]["fractions"] if swept else (QUICK_FRACTIONS if quick else STEP_FRACTIONS)
+    n_modes = swept[0]["n_modes"] if swept else SWEEP_MODES
+    extra = {"n_modes": n_modes, "fractions": tuple(fractions), "flux_reversal_modes": FLUX_REVERSAL_MODES}
+    message = "; ".join(failures) if failures else f"{len(speeds)} speeds, {len(sweeps)} parameter sweeps"
+    comparison = FieldComparison(
+        sand=FINE_SAND, observations=FIELD_SPEEDS, speeds=tuple(speeds), flux_reversals=reversals,
+        sweeps=tuple(sweeps), status=FieldStatus.PARTIAL if failures else FieldStatus.COMPLETE, message=message,
+        extra=extra,
+    )  # fmt: skip
+    return comparison, store.value("sand") or {}
 
 
 def _drift_result(sweeps: Sequence[ParameterSweep]):
@@ -162,22 +362,25 @@ def _crossing(sweep: ParameterSweep, target: float, velocity_unit: float) -> flo
     return None
 
 
-def field_section(ctx: Any, doc: Any) -> None:
-    """Write "Drift in physical units" into the report ``doc`` (see :mod:`saltation.reproduce`)."""
-    from .._output import provenance_attributes, write_dataset
-    from ..figures import save_figure
-    from ..linear import critical_point
-    from ..models import NishimoriOuchi
-    from ..reproduce import fmt
+def render_field(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
+    """Report section "Drift in physical units", from the store (see :data:`FIELD_SECTION`)."""
+    comparison, sand_job_value = comparison_from_store(store, out.quick)
+    return write_field_section(comparison, doc, out, sand_job_value)
 
-    quick = bool(ctx.ds.attrs.get("quick", 0))
-    data = ctx.extra.get("field")
-    started = time.perf_counter()
-    comparison: FieldComparison = data if data is not None else field_report_data(quick=quick)
-    cost = time.perf_counter() - started
+
+def write_field_section(
+    comparison: FieldComparison, doc: Any, out: ReportOutput, stored: Mapping[str, Any] | None = None
+) -> dict[str, Path]:
+    """Write "Drift in physical units" from ``comparison`` into ``doc`` and ``field_speeds.nc`` into ``out``.
+
+    ``stored``: the sand job's value (the preset's sensitivity and the onset J_c); computed here if not given.
+    """
+    from .._output import provenance_attributes
+
+    stored = dict(stored) if stored else sand_job()
+    quick = out.quick
     sand = comparison.sand
-    out = Path(ctx.out)
-    J_c = float(critical_point(NishimoriOuchi(J=1.0)).J_c)
+    J_c = float(stored["J_c"])
     doc.h(2, "Drift in physical units: the laws beside the field speeds")
     obs = comparison.observations
     doc.p(
@@ -185,8 +388,7 @@ def field_section(ctx: Any, doc: Any) -> None:
         + "; ".join(f"{fmt(o.wavelength)} cm ripples at {fmt(o.speed)} cm/min" for o in obs)
         + f" under winds of about {fmt(obs[0].wind_speed)} m/s ({obs[0].source}). The model's speeds are in "
         "D/L0 (> 0 downwind); the units below are computed from physical inputs by `saltation.field.SandPreset`, "
-        f"preset `FINE_SAND` ({sand.name}), whose docstring gives each source and marks each choice. "
-        + (f"(This section computed in {cost:.0f} s.)" if data is None else "")
+        f"preset `FINE_SAND` ({sand.name}), whose docstring gives each source and marks each choice."
     )
     doc.table(
         ["unit", "value", "from"],
@@ -207,7 +409,7 @@ def field_section(ctx: Any, doc: Any) -> None:
         ],
     )  # fmt: skip
     rows = []
-    for key, s in sand.sensitivity().items():
+    for key, s in stored["sensitivity"].items():
         lo, hi = s["range"]
         rows.append([key, fmt(s["value"]), f"{fmt(lo)} … {fmt(hi)}", *(f"{fmt(a)} … {fmt(b)}" for a, b in
                      (s["L0"], s["D"], s["velocity_unit"], s["implied_J"]))])  # fmt: skip
@@ -322,32 +524,30 @@ def field_section(ctx: Any, doc: Any) -> None:
     if comparison.message and comparison.status.name != "COMPLETE":
         doc.p(f"Not computed: {comparison.message}.")
     ds = comparison.to_dataset()
-    out.mkdir(parents=True, exist_ok=True)
     ds.attrs.update(provenance_attributes("saltation reproduce (field speeds section)", kind="field_speeds"))
-    write_dataset(ds, out / "field_speeds.nc")
+    files = {"field_speeds.nc": out.dataset("field_speeds.nc", ds)}
     if quick:
         # The quick report keeps to the paper's figures (as the 2D and lattice sections do).
         doc.p(
             "The figures of this section (speed against J in cm/min; v against each law parameter at onset and "
             "at finite amplitude) are in the full report (`saltation reproduce` without `--quick`)."
         )
-        return
-    figdir = out / "figures"
-    figdir.mkdir(parents=True, exist_ok=True)
-    path = save_figure(speed_figure(comparison), figdir / "field_speeds.png", dpi=120)
-    doc.image("Migration speed against J in cm/min", path, path.relative_to(out).as_posix(),
+        return files
+    shown = comparison.to_dict()
+    path = out.figure("field_speeds", lambda: speed_figure(comparison), inputs=shown, dpi=120)
+    files[path.name] = path
+    doc.image("Migration speed against J in cm/min", path, out.relative(path),
               "Every distinct law at its defaults: travelling ripple (points), linear phase velocity (dotted) and "
               "weakly nonlinear prediction near onset (crosses) of the fastest mode, in cm/min with the preset's "
               "units; black: the field speeds.")  # fmt: skip
     if comparison.sweeps:
-        path = save_figure(field_figure(comparison), figdir / "field_drift.png", dpi=110)
-        doc.image("Drift against each law parameter", path, path.relative_to(out).as_posix(),
+        path = out.figure("field_drift", lambda: field_figure(comparison), inputs=shown, dpi=110)
+        files[path.name] = path
+        doc.image("Drift against each law parameter", path, out.relative(path),
                   "Points: finite-amplitude travelling ripples on the continued branch; line: onset theory (linear "
                   "phase velocity of the fastest mode); dashed/dotted: the reversals; right axis: cm/min.")  # fmt: skip
+    return files
 
 
-def register_report_section() -> None:
-    """Add :func:`field_section` to the report, before the errata."""
-    from ..reproduce import ReportSection, register_section
-
-    register_section(ReportSection("field speeds", field_section), before="errata")
+#: The laws' drift in physical units beside the field speeds.
+FIELD_SECTION = Section("field", "every law's drift in cm/min beside the field speeds", field_tasks, render_field)

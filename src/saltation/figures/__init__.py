@@ -11,6 +11,7 @@ from ._common import new_figure, save_figure
 from ._drift import plot_drift
 from ._paper import (
     figure6,
+    jk_curves,
     jk_diagram,
     paper_figures,
     plot_a11_sides,
@@ -39,7 +40,15 @@ __all__ = [
     "simulation_figure",
     "stability_diagram",
 ]
-__all__ += ["figure6", "jk_diagram", "paper_figures", "plot_a11_sides", "plot_jk_diagram", "plot_sweep_quantity"]
+__all__ += [
+    "figure6",
+    "jk_curves",
+    "jk_diagram",
+    "paper_figures",
+    "plot_a11_sides",
+    "plot_jk_diagram",
+    "plot_sweep_quantity",
+]
 __all__ += [
     "save_paper_figures",
     "animate_simulation",

@@ -26,6 +26,7 @@ __all__ = [
     "a11_sides",
     "existence_band",
     "figure6",
+    "jk_curves",
     "jk_diagram",
     "paper_figures",
     "plot_a11_sides",
@@ -374,50 +375,86 @@ def a11_sides(model: str, *, q_fraction: float = A11_Q, qprime_fraction: float =
     }  # fmt: skip
 
 
-def figure6(models: tuple[str, ...]) -> Figure:
-    """Figure 6: the two sides of eq. (A-11), one panel per relation."""
+def figure6(models: tuple[str, ...], sides: Mapping[str, Mapping[str, Any]] | None = None) -> Figure:
+    """Figure 6: the two sides of eq. (A-11), one panel per relation.
+
+    ``sides``: :func:`a11_sides` of each model, computed already (default: computed here).
+    """
     fig, axes = new_figure(1, len(models))
     for ax, m in zip(axes[0], models, strict=True):
-        sides = a11_sides(m)
+        data = sides[m] if sides is not None else a11_sides(m)
         title = f"{_full_name(m)}: q = {A11_Q:g} q0, q' = {A11_QPRIME:g} q0"
-        plot_a11_sides(sides, title=title, ax=ax)
+        plot_a11_sides(
+            {key: np.asarray(v) if isinstance(v, list) else v for key, v in data.items()}, title=title, ax=ax
+        )
     fig.suptitle("Figure 6: the two sides of eq. (A-11)")
     return fig
 
 
-def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = None, *, ax: Axes | None = None) -> Axes:
+def jk_curves(model: str, fluxes: Any, wavenumbers: Any) -> dict[str, Any]:
+    """What :func:`plot_jk_diagram` draws beside the data, computed: the neutral curve and the weakly nonlinear
+    Eckhaus bands (the Appendix's as printed and the rederived one) up to a quarter above the top flux.
+
+    ``fluxes``: the sweep's J; ``wavenumbers``: its k (any shape) of this model. Returns
+    ``{"J_c", "j_top", "k", "neutral", "J", "printed", "rederived"}`` (bands as (n_J, 2) arrays, NaN where none).
+    """
+    from .. import linear as lin
+
+    crit = lin.critical_point(model)
+    fluxes = np.asarray(fluxes, dtype=float)
+    j_top = float(fluxes.max()) + 0.25 * (float(fluxes.max()) - crit.J_c)
+    kw = np.asarray(wavenumbers, dtype=float)
+    span = float(np.nanmax(kw) - np.nanmin(kw))
+    k = np.linspace(float(np.nanmin(kw)) - 0.3 * span, float(np.nanmax(kw)) + 0.3 * span, 400)
+    jj = np.linspace(crit.J_c, j_top, 120)
+    out: dict[str, Any] = {
+        "J_c": float(crit.J_c),
+        "j_top": j_top,
+        "k": k,
+        "neutral": lin.neutral_flux(model, k),
+        "J": jj,
+    }
+    try:
+        from ..weakly_nonlinear import eckhaus_printed, eckhaus_rederived
+
+        for name, eck in (("printed", eckhaus_printed(model)), ("rederived", eckhaus_rederived(model))):
+            out[name] = np.array([eck.eckhaus_band(float(J)) for J in jj])
+    except ImportError:  # pragma: no cover - theory module absent
+        pass
+    return out
+
+
+def plot_jk_diagram(
+    ds: xr.Dataset,
+    model: str,
+    eckhaus: xr.Dataset | None = None,
+    *,
+    ax: Axes | None = None,
+    curves: Mapping[str, Any] | None = None,
+) -> Axes:
     """J–k plane of one relation: neutral curve, Eckhaus boundaries and the sweep's points.
 
     The weakly nonlinear boundaries are the Appendix's as printed
     (:func:`saltation.weakly_nonlinear.eckhaus_printed`) and the program's own
     sideband analysis (:func:`~saltation.weakly_nonlinear.eckhaus_rederived`); the
     exact one is the band of Bloch-stable travelling ripples (``eckhaus`` dataset).
+    ``curves``: :func:`jk_curves` of this model, computed already (default: computed here).
     """
-    from .. import linear as lin
-
     ax = axes_or_new(ax)
-    crit = lin.critical_point(model)
     fluxes = np.asarray(ds.J, dtype=float)
-    j_top = float(fluxes.max()) + 0.25 * (float(fluxes.max()) - crit.J_c)
     kw = np.asarray(ds.wavenumber.sel(model=model))
-    span = float(np.nanmax(kw) - np.nanmin(kw))
-    k = np.linspace(float(np.nanmin(kw)) - 0.3 * span, float(np.nanmax(kw)) + 0.3 * span, 400)
-    jn = lin.neutral_flux(model, k)
+    c = curves if curves is not None else jk_curves(model, fluxes, kw)
+    J_c, j_top = float(c["J_c"]), float(c["j_top"])
+    k, jn, jj = np.asarray(c["k"], dtype=float), np.asarray(c["neutral"], dtype=float), np.asarray(c["J"], dtype=float)
     ax.plot(k, np.where(jn < 1.5 * j_top, jn, np.nan), "-", color="k", lw=1.3, label="neutral curve σ = 0")
-    jj = np.linspace(crit.J_c, j_top, 120)
-    try:
-        from ..weakly_nonlinear import eckhaus_printed, eckhaus_rederived
-
-        for eck, style, word in (
-            (eckhaus_printed(model), "--", "Eckhaus, Appendix as printed"),
-            (eckhaus_rederived(model), "-.", "Eckhaus, weakly nonlinear (rederived)"),
-        ):
-            band = np.array([eck.eckhaus_band(float(J)) for J in jj])
-            if np.isfinite(band).any():
-                ax.plot(band[:, 0], jj, style, color="C0" if style == "--" else "C2", label=word)
-                ax.plot(band[:, 1], jj, style, color="C0" if style == "--" else "C2")
-    except ImportError:  # pragma: no cover - theory module absent
-        pass
+    for name, style, word in (
+        ("printed", "--", "Eckhaus, Appendix as printed"),
+        ("rederived", "-.", "Eckhaus, weakly nonlinear (rederived)"),
+    ):
+        band = np.asarray(c.get(name, np.full((jj.size, 2), np.nan)), dtype=float)
+        if np.isfinite(band).any():
+            ax.plot(band[:, 0], jj, style, color="C0" if style == "--" else "C2", label=word)
+            ax.plot(band[:, 1], jj, style, color="C0" if style == "--" else "C2")
     if eckhaus is not None and model in np.asarray(eckhaus.model):
         e = eckhaus.sel(model=model)
         ax.plot(np.asarray(e.eckhaus_k_low), fluxes, "o-", color="C3", ms=4, label="Eckhaus, exact (Bloch)")
@@ -425,7 +462,7 @@ def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = Non
     for J, row in zip(fluxes, kw, strict=True):
         ax.plot(row, np.full(row.shape, J), "|", color="0.45", ms=6)
     ax.plot([], [], "|", color="0.45", label="sweep points")
-    ax.set_ylim(crit.J_c - 0.05 * (j_top - crit.J_c), j_top)
+    ax.set_ylim(J_c - 0.05 * (j_top - J_c), j_top)
     ax.set_xlim(k[0], k[-1])
     ax.set_xlabel("wave number k  [1/L0]")
     ax.set_ylabel("flux J (dimensionless)")
@@ -435,11 +472,16 @@ def plot_jk_diagram(ds: xr.Dataset, model: str, eckhaus: xr.Dataset | None = Non
     return ax
 
 
-def jk_diagram(ds: xr.Dataset, eckhaus: xr.Dataset | None = None) -> Figure:
-    """The J–k stability diagram with the Eckhaus boundaries, one panel per relation."""
+def jk_diagram(
+    ds: xr.Dataset, eckhaus: xr.Dataset | None = None, curves: Mapping[str, Mapping[str, Any]] | None = None
+) -> Figure:
+    """The J–k stability diagram with the Eckhaus boundaries, one panel per relation.
+
+    ``curves``: :func:`jk_curves` of each model, computed already (default: computed here).
+    """
     models = tuple(str(m) for m in np.asarray(ds.model))
     fig, axes = new_figure(1, len(models), height=4.8)
     for ax, m in zip(axes[0], models, strict=True):
-        plot_jk_diagram(ds, m, eckhaus, ax=ax)
+        plot_jk_diagram(ds, m, eckhaus, ax=ax, curves=None if curves is None else curves[m])
     fig.suptitle("Ripples: flat bed unstable above the neutral curve, ripples stable inside the Eckhaus band")
     return fig

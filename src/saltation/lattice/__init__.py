@@ -59,6 +59,7 @@ _LAZY = {
     "QUICK_COMPARISON": "_compare",
     "compare_with_continuum": "_compare",
     "comparison_figure": "_compare",
+    "comparison_options": "_compare",
     "comparison_statement": "_compare",
     "comparison_table": "_compare",
     "travelling_convergence": "_compare",
@@ -72,9 +73,13 @@ _LAZY = {
     "result_to_dataset": "_io",
     "write_result": "_io",
     "set_threads": "_kernels",
+    "LATTICE_SECTION": "_report",
     "lattice_report_data": "_report",
-    "lattice_section": "_report",
-    "register_report_section": "_report",
+    "lattice_tasks": "_report",
+    "render_lattice": "_report",
+    "write_lattice_section": "_report",
+    "lattice_dataset": "_sweep",
+    "lattice_grid": "_sweep",
     "LATTICE_KEYS": "_sweep",
     "LATTICE_TASK": "_sweep",
     "lattice_sweep": "_sweep",
@@ -87,6 +92,7 @@ if TYPE_CHECKING:
         QUICK_COMPARISON,
         compare_with_continuum,
         comparison_figure,
+        comparison_options,
         comparison_statement,
         comparison_table,
         travelling_convergence,
@@ -101,8 +107,8 @@ if TYPE_CHECKING:
     )
     from ._io import FILE_KIND, result_to_dataset, write_result
     from ._kernels import set_threads
-    from ._report import lattice_report_data, lattice_section, register_report_section
-    from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_sweep, lattice_task
+    from ._report import LATTICE_SECTION, lattice_report_data, lattice_tasks, render_lattice, write_lattice_section
+    from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_dataset, lattice_grid, lattice_sweep, lattice_task
 
 
 def __getattr__(name: str) -> Any:
@@ -137,10 +143,15 @@ __all__ = [
     "comparison_figure",
     "comparison_statement",
     "comparison_table",
+    "LATTICE_SECTION",
+    "comparison_options",
+    "lattice_dataset",
+    "lattice_grid",
     "lattice_report_data",
-    "lattice_section",
     "lattice_sweep",
-    "register_report_section",
+    "lattice_tasks",
+    "render_lattice",
+    "write_lattice_section",
     "travelling_convergence",
     "lattice_task",
     "animate_lattice",

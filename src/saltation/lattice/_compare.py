@@ -25,6 +25,7 @@ __all__ = [
     "DEFAULT_COMPARISON",
     "QUICK_COMPARISON",
     "compare_with_continuum",
+    "comparison_options",
     "comparison_statement",
     "comparison_table",
     "comparison_figure",
@@ -79,7 +80,7 @@ def compare_with_continuum(
         ``travelling_phase_velocity`` (and ``_matched``); the attribute
         ``statement`` holds :func:`comparison_statement`.
     """
-    options = {**(DEFAULT_COMPARISON if grid is None else grid), "b": b, "D": D, "seed": seed, "continuum": True}
+    options = comparison_options(grid, b=b, D=D, seed=seed)
     ds = lattice_sweep(
         options,
         directory=directory,
@@ -92,6 +93,14 @@ def compare_with_continuum(
     ds.attrs["title"] = "saltation: the lattice model beside the continuum model"
     ds.attrs["statement"] = comparison_statement(ds)
     return ds
+
+
+def comparison_options(
+    grid: dict[str, Any] | None = None, *, b: float = 2.0, D: float = 0.8, seed: int = 1
+) -> dict[str, Any]:
+    """The lattice options of :func:`compare_with_continuum` (its sweep grid is
+    :func:`saltation.lattice.lattice_grid` of these)."""
+    return {**(DEFAULT_COMPARISON if grid is None else grid), "b": b, "D": D, "seed": seed, "continuum": True}
 
 
 def _points(ds) -> list[dict[str, Any]]:

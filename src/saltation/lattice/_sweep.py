@@ -29,7 +29,16 @@ from ._linear import (
 )
 from ._model import LatticeParameters
 
-__all__ = ["LATTICE_TASK", "LATTICE_KEYS", "lattice_task", "lattice_sweep", "default_size", "default_steps"]
+__all__ = [
+    "LATTICE_TASK",
+    "LATTICE_KEYS",
+    "lattice_task",
+    "lattice_sweep",
+    "lattice_grid",
+    "lattice_dataset",
+    "default_size",
+    "default_steps",
+]
 
 #: Cells per flight length of the default 1D bed: about a hundred ripples.
 CELLS_PER_L0 = 140
@@ -283,9 +292,7 @@ def lattice_sweep(
         Dims: the swept options; variables :data:`LATTICE_KEYS` plus ``status``,
         ``error``, ``elapsed``.
     """
-    opts = {k: (tuple(v) if isinstance(v, list | tuple | np.ndarray) else v) for k, v in dict(options).items()}
-    J, k = _placeholder()
-    grid = SweepGrid(models=("no",), J=(J,), k=(k,), tasks=(LATTICE_TASK,), options=opts)
+    grid = lattice_grid(options)
     if directory is None:
         with tempfile.TemporaryDirectory(prefix="saltation-lattice-") as tmp:
             result = run_sweep(grid, tmp, name=name, workers=workers, scheduler=scheduler, progress=progress)
@@ -295,6 +302,22 @@ def lattice_sweep(
             grid, directory, name=name, workers=workers, scheduler=scheduler, progress=progress, overwrite=overwrite
         )
         ds = result.dataset.load()
+    return lattice_dataset(ds)
+
+
+def lattice_grid(options: Mapping[str, Any]) -> SweepGrid:
+    """The sweep grid of :func:`lattice_sweep`: one placeholder (model, J, k) point, the lattice options swept."""
+    opts = {k: (tuple(v) if isinstance(v, list | tuple | np.ndarray) else v) for k, v in dict(options).items()}
+    J, k = _placeholder()
+    return SweepGrid(models=("no",), J=(J,), k=(k,), tasks=(LATTICE_TASK,), options=opts)
+
+
+def lattice_dataset(ds):
+    """The dataset of :func:`lattice_sweep` from the sweep's (the store's) dataset of :func:`lattice_grid`.
+
+    The placeholder dimensions are dropped, the outputs lose their ``lattice_`` prefix
+    and get their CF metadata.
+    """
     ds = ds.isel(model=0, J=0, k=0, drop=True)
     ds = ds.drop_vars([v for v in ("wavenumber",) if v in ds.variables])
     # An output that is also a swept option (q, size, steps) is the coordinate itself: drop the copy.

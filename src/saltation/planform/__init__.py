@@ -35,7 +35,7 @@ from ._layout import (
     y_wavenumbers,
 )
 from ._measure import StructurePeak, coarsening_rate, count_defects, crest_skeleton, straightness, structure_peak
-from ._report import planform_report_data, planform_section, register_report_section
+from ._report import PLANFORM_SECTION, planform_report_data, planform_tasks, render_planform, write_planform_section
 from ._result import FILE_KIND, SERIES, PlanformResult, PlanformStatus
 from ._run import DEFAULT_T_END, PLANFORM_INITS, planform_initial, simulate_planform
 from ._scheme import PlanformETDRK4, PlanformStepError
@@ -55,9 +55,11 @@ __all__ = [
     "defects_figure",
     "fields_figure",
     "planform_figure",
+    "PLANFORM_SECTION",
     "planform_report_data",
-    "planform_section",
-    "register_report_section",
+    "planform_tasks",
+    "render_planform",
+    "write_planform_section",
     "plot_series",
     "plot_stability_region",
     "plot_top_view",

@@ -1,23 +1,38 @@
 """The 2D section of the reproduction report: patterns from noise and the stability region.
 
-:func:`planform_report_data` runs the 2D model from noise at J = 4.70 and 5.0
-for both relations, compares the dominant wavelength and drift with the 1D
-travelling ripple of the same k, checks the wave number against the exact
-Eckhaus band, and computes the stability region of straight ripples (existence
-band, Eckhaus, transverse). :func:`planform_section` writes it into the report;
-:func:`register_report_section` adds it to :data:`saltation.reproduce.SECTIONS`.
-With ``--quick`` the report names the command that computes the section instead.
+Its tasks (:func:`planform_tasks`) are one job per 2D run (the model from noise
+at J = 4.70 and 5.0 for both relations, with the 1D travelling ripple of the
+dominant k and the exact Eckhaus band at that J beside it) and one per flux of
+the stability region of straight ripples (existence band, Eckhaus, transverse).
+:func:`render_planform` writes them into the report from the store;
+:data:`PLANFORM_SECTION` is the section. With ``--quick`` it has no tasks and the
+report names the command that computes it instead. :func:`planform_report_data`
+computes the same in this process.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["REPORT_FLUXES", "planform_report_data", "planform_section", "register_report_section"]
+from ..report import ReportOutput, Section, fmt
+from ..sweeps import Job
+
+__all__ = [
+    "PLANFORM_SECTION",
+    "REPORT_FLUXES",
+    "planform_region",
+    "planform_report_data",
+    "planform_run",
+    "planform_tasks",
+    "render_planform",
+    "run_from_dataset",
+    "write_planform_section",
+]
 
 #: Fluxes of the 2D runs of the report.
 REPORT_FLUXES = (4.70, 5.0)
@@ -30,83 +45,189 @@ REPORT_MODES_PER_WAVELENGTH = 8
 REPORT_T_END = 60.0
 #: Fluxes of the stability region figure.
 REGION_FLUXES = (4.62, 4.70, 4.80, 5.0)
+#: Relations of the section.
+REPORT_MODELS = ("no", "symmetric")
+#: Seed of the runs' initial noise.
+REPORT_SEED = 1
+#: Estimated seconds on one core (the longest start first): a 2D run by relation, a region flux.
+COST = {"no": 30.0, "symmetric": 20.0, "region": 4.0}
 
 
-def planform_report_data(
-    models=("no", "symmetric"),
-    fluxes=REPORT_FLUXES,
-    *,
-    t_end: float = REPORT_T_END,
-    wavelengths: dict[str, int] | None = None,
-    region_fluxes=REGION_FLUXES,
-    seed: int = 1,
-    progress: bool = False,
+def planform_run(
+    model: str, J: float, *, t_end: float = REPORT_T_END, wavelengths: int | None = None, seed: int = REPORT_SEED
 ) -> dict[str, Any]:
-    """Runs and measurements of the report's 2D section.
+    """One 2D run of the report from seeded noise, and beside it the 1D ripple of its k and the Eckhaus band.
 
-    With the defaults this takes a few minutes on two cores: four 2D integrations to
-    t = 60 and the transverse stability at four fluxes.
+    Returns the run's facts: ``result`` (:class:`PlanformResult`), ``k``, ``k_max``,
+    ``eckhaus`` (low, high), ``inside``, ``allowed_in_band``, ``v_1d`` (32 modes),
+    ``v_1d_same_resolution``, ``a1_1d``, ``size``, ``modes``, ``label``.
     """
     from ..linear import critical_point, unstable_bands
     from ..models import get_model
     from ..travelling import eckhaus_boundary, travelling_ripple
     from ._run import simulate_planform
+
+    n = REPORT_WAVELENGTHS[model] if wavelengths is None else int(wavelengths)
+    m = get_model(model, float(J))
+    k_c = critical_point(m).k_c
+    L = n * 2 * math.pi / k_c
+    modes = n * REPORT_MODES_PER_WAVELENGTH
+    r = simulate_planform(
+        m, (L, L), (modes, modes), init="noise", seed=seed, t_end=t_end, sample_interval=2.0, snapshot_times=(),
+        progress=False,
+    )  # fmt: skip
+    d = r.to_dict()
+    k = 2 * math.pi / d["wavelength"]
+    lo, hi = eckhaus_boundary(m)
+    band = unstable_bands(m)[0]
+    try:
+        ripple = travelling_ripple(m, k, n_modes=32)
+        v1 = ripple.phase_velocity
+        a1 = ripple.a1
+        # The same resolution as the 2D run (modes per wavelength): separates the
+        # truncation error of the 2D grid from the 2D dynamics.
+        v1_same = travelling_ripple(m, k, n_modes=REPORT_MODES_PER_WAVELENGTH).phase_velocity
+    except ArithmeticError:
+        v1 = a1 = v1_same = math.nan
+    allowed = 2 * math.pi * np.arange(1, modes) / L
+    in_band = allowed[(allowed >= lo) & (allowed <= hi)]
+    return {
+        "model": model,
+        "label": m.label,
+        "J": float(J),
+        "size": L,
+        "modes": modes,
+        "result": r,
+        "k": k,
+        "k_max": band.k_max,
+        "eckhaus": (float(lo), float(hi)),
+        "inside": bool(lo <= k <= hi),
+        "allowed_in_band": in_band,
+        "v_1d": float(v1),
+        "v_1d_same_resolution": float(v1_same),
+        "a1_1d": float(a1),
+    }
+
+
+#: The scalar facts of a run kept in its stored dataset's attributes.
+_RUN_FACTS = ("model", "label", "J", "size", "modes", "k", "k_max", "inside", "v_1d", "v_1d_same_resolution", "a1_1d")
+
+
+def run_job(model: str, J: float, t_end: float, wavelengths: int, seed: int) -> Any:
+    """:func:`planform_run` as a stored dataset: the run's CF dataset with the 1D comparison as attributes."""
+    from .._results import plain
+
+    run = planform_run(model, J, t_end=t_end, wavelengths=wavelengths, seed=seed)
+    r = run["result"]
+    ds = r.to_dataset("saltation reproduce (planform section)")
+    ds["allowed_in_band"] = (
+        ("allowed",), np.asarray(run["allowed_in_band"], dtype=float),
+        {"long_name": "wave numbers of the periodic domain inside the Eckhaus band", "units": "1", "scale": "1/L0"},
+    )  # fmt: skip
+    for key in _RUN_FACTS:
+        value = run[key]
+        ds.attrs[f"run_{key}"] = int(value) if isinstance(value, bool | np.bool_) else value
+    ds.attrs["run_eckhaus_low"], ds.attrs["run_eckhaus_high"] = run["eckhaus"]
+    ds.attrs["run_parameters"] = json.dumps(plain(r.parameters))
+    ds.attrs["run_message"] = r.message
+    return ds
+
+
+def run_from_dataset(ds: Any) -> dict[str, Any]:
+    """The run of a stored :func:`run_job` dataset, as :func:`planform_run` returns it."""
+    from ._result import SERIES, PlanformResult, PlanformStatus
+
+    a = ds.attrs
+    final = np.asarray(ds.final_real.values) + 1j * np.asarray(ds.final_imag.values)
+    rate = a.get("coarsening_rate")
+    result = PlanformResult(
+        status=PlanformStatus(int(ds.status.values)),
+        message=str(a.get("run_message", "")),
+        parameters=json.loads(a["run_parameters"]),
+        length_x=float(a["length_x"]),
+        length_y=float(a["length_y"]),
+        times=np.asarray(ds.time.values, dtype=float),
+        series={name: np.asarray(ds[name].values, dtype=float) for name in SERIES},
+        snapshot_times=np.asarray(ds.snapshot_time.values, dtype=float),
+        snapshots=np.zeros((0, *final.shape), dtype=complex),
+        final_coefficients=final,
+        t_end=float(a["t_end"]),
+        steps=int(a["steps"]),
+        evaluations=int(a["evaluations"]),
+        rejections=int(a["rejections"]),
+        coarsening_rate=float(rate) if isinstance(rate, int | float | np.number) else math.nan,
+        coarsening=bool(a["coarsening"]),
+        wall_time=float(a["wall_time"]) if isinstance(a.get("wall_time"), int | float | np.number) else math.nan,
+    )
+    run: dict[str, Any] = {key: a[f"run_{key}"] for key in _RUN_FACTS}
+    run.update(
+        model=str(run["model"]), label=str(run["label"]), J=float(run["J"]), modes=int(run["modes"]),
+        inside=bool(run["inside"]), result=result,
+        eckhaus=(float(a["run_eckhaus_low"]), float(a["run_eckhaus_high"])),
+        allowed_in_band=np.asarray(ds.allowed_in_band.values, dtype=float),
+    )  # fmt: skip
+    return run
+
+
+def planform_region(model: str, J: float) -> dict[str, Any]:
+    """One flux of the stability region of straight ripples (:func:`saltation.planform.stability_region`)."""
     from ._transverse import stability_region
 
-    wavelengths = dict(REPORT_WAVELENGTHS, **(wavelengths or {}))
-    runs = []
-    for name in models:
-        k_c = critical_point(get_model(name, fluxes[0])).k_c
-        n = wavelengths[name]
-        L = n * 2 * math.pi / k_c
-        modes = n * REPORT_MODES_PER_WAVELENGTH
-        for J in fluxes:
-            model = get_model(name, J)
-            r = simulate_planform(
-                model, (L, L), (modes, modes), init="noise", seed=seed, t_end=t_end, sample_interval=2.0,
-                snapshot_times=(), progress=progress,
-            )  # fmt: skip
-            d = r.to_dict()
-            k = 2 * math.pi / d["wavelength"]
-            lo, hi = eckhaus_boundary(model)
-            band = unstable_bands(model)[0]
-            try:
-                ripple = travelling_ripple(model, k, n_modes=32)
-                v1 = ripple.phase_velocity
-                a1 = ripple.a1
-                # The same resolution as the 2D run (modes per wavelength): separates the
-                # truncation error of the 2D grid from the 2D dynamics.
-                v1_same = travelling_ripple(model, k, n_modes=REPORT_MODES_PER_WAVELENGTH).phase_velocity
-            except ArithmeticError:
-                v1 = a1 = v1_same = math.nan
-            allowed = 2 * math.pi * np.arange(1, modes) / L
-            in_band = allowed[(allowed >= lo) & (allowed <= hi)]
-            runs.append(
-                {
-                    "model": name,
-                    "label": model.label,
-                    "J": J,
-                    "size": L,
-                    "modes": modes,
-                    "result": r,
-                    "k": k,
-                    "k_max": band.k_max,
-                    "eckhaus": (lo, hi),
-                    "inside": bool(lo <= k <= hi),
-                    "allowed_in_band": in_band,
-                    "v_1d": v1,
-                    "v_1d_same_resolution": v1_same,
-                    "a1_1d": a1,
-                }
-            )
-    regions = [stability_region(name, region_fluxes, progress=progress) for name in models] if region_fluxes else []
+    region = stability_region(model, (float(J),))
+    return {key: np.asarray(v) if isinstance(v, np.ndarray) else v for key, v in region.items()}
+
+
+def _merge_regions(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """One relation's stability region from its stored fluxes (in order)."""
+    keys = ("k_low", "k_high", "eckhaus_low", "eckhaus_high", "transverse_low", "transverse_high", "d_perp", "J")
+    region: dict[str, Any] = {key: np.concatenate([np.asarray(p[key], dtype=float) for p in parts]) for key in keys}
+    region.update(model=parts[0]["model"], label=parts[0]["label"])
+    return region
+
+
+def planform_tasks(quick: bool) -> tuple[Job, ...]:
+    """One job per 2D run and per flux of the stability region; none with ``--quick``."""
+    if quick:
+        return ()
+    runs = [
+        Job(f"run-{m}-J{J:g}", run_job,
+            {"model": m, "J": float(J), "t_end": REPORT_T_END, "wavelengths": REPORT_WAVELENGTHS[m],
+             "seed": REPORT_SEED}, COST[m])
+        for m in REPORT_MODELS for J in REPORT_FLUXES
+    ]  # fmt: skip
+    regions = [
+        Job(f"region-{m}-J{J:g}", planform_region, {"model": m, "J": float(J)}, COST["region"])
+        for m in REPORT_MODELS
+        for J in REGION_FLUXES
+    ]
+    return (*runs, *regions)
+
+
+def planform_report_data(
+    models=REPORT_MODELS,
+    fluxes=REPORT_FLUXES,
+    *,
+    t_end: float = REPORT_T_END,
+    wavelengths: dict[str, int] | None = None,
+    region_fluxes=REGION_FLUXES,
+    seed: int = REPORT_SEED,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Runs and measurements of the report's 2D section, computed in this process (``{"runs", "regions", "t_end"}``).
+
+    With the defaults this takes a few minutes on one core: four 2D integrations to
+    t = 60 and the transverse stability at four fluxes.
+    """
+    from ._transverse import stability_region
+
+    sizes = dict(REPORT_WAVELENGTHS, **(wavelengths or {}))
+    runs = [planform_run(m, J, t_end=t_end, wavelengths=sizes[m], seed=seed) for m in models for J in fluxes]
+    regions = [stability_region(m, region_fluxes, progress=progress) for m in models] if region_fluxes else []
     return {"runs": runs, "regions": regions, "t_end": t_end}
 
 
 def _span(values: Any) -> str:
     """``values`` as "a … b" (smallest to largest, as printed in the report), or one value when they all print alike."""
-    from ..reproduce import fmt
-
     lo, hi = fmt(float(np.nanmin(values))), fmt(float(np.nanmax(values)))
     return lo if lo == hi else f"{lo} … {hi}"
 
@@ -126,22 +247,34 @@ def _why_outside(run: dict[str, Any]) -> str:
     )
 
 
-def planform_section(ctx, doc) -> None:
-    """Report section "Ripples in two dimensions" (see :mod:`saltation.reproduce`)."""
-    from ..figures import save_figure
-    from ..reproduce import fmt
-    from ._figures import defects_figure, fields_figure, stability_region_figure, wavelength_figure
-
-    data = ctx.extra.get("planform")
+def render_planform(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
+    """Report section "Ripples in two dimensions", from the store (see :data:`PLANFORM_SECTION`)."""
     doc.h(2, "Ripples in two dimensions")
-    if data is None and ctx.ds.attrs.get("quick"):
+    if not store.keys:
         doc.p(
             "Not computed in a --quick run (minutes of 2D integration): the full `saltation reproduce` adds "
             "it, or `saltation simulate --size LX LY --J 4.7 --init noise --eckhaus` runs one field."
         )
-        return
-    if data is None:
-        data = planform_report_data()
+        return {}
+    stored = {key: store.value(key) for key in store.keys}
+    runs = [run_from_dataset(v) for k, v in stored.items() if k.startswith("run-") and v is not None]
+    by_model: dict[str, list[dict[str, Any]]] = {}
+    for k, v in stored.items():
+        if k.startswith("region-") and v is not None:
+            by_model.setdefault(str(v["model"]), []).append(v)
+    t_end = max((float(t.kwargs["t_end"]) for t in store.tasks if t.key.startswith("run-")), default=REPORT_T_END)
+    data = {"runs": runs, "regions": [_merge_regions(p) for p in by_model.values()], "t_end": t_end}
+    missing = [s.key for s in store.failures()]
+    files = write_planform_section(data, doc, out)
+    if missing:
+        doc.p(f"Not computed (the task failed; see its stored error): {', '.join(missing)}.")
+    return files
+
+
+def write_planform_section(data: dict[str, Any], doc: Any, out: ReportOutput) -> dict[str, Path]:
+    """Write the section's text, table and figures from ``data`` (as :func:`planform_report_data` returns it)."""
+    from ._figures import defects_figure, fields_figure, stability_region_figure, wavelength_figure
+
     runs = data["runs"]
     doc.p(
         "The 2D bed h_t = ∇²h + J(∂ξ/∂x − 1) with grains hopping along the wind within each row, integrated "
@@ -180,23 +313,33 @@ def planform_section(ctx, doc) -> None:
         doc.p(text)
     if not notes:
         doc.p("Every dominant wave number lies inside the exact Eckhaus band of its J.")
-    figdir = Path(ctx.out) / "figures"
-    figdir.mkdir(parents=True, exist_ok=True)
-    path = save_figure(fields_figure(runs), figdir / "planform_fields.png")
-    doc.image("2D fields from noise", path, path.relative_to(ctx.out).as_posix(),
+    files: dict[str, Path] = {}
+    shown = [
+        {"label": r["label"], "J": r["J"], "times": r["result"].times, "series": r["result"].series,
+         "final": np.stack([r["result"].final_coefficients.real, r["result"].final_coefficients.imag]),
+         "size": [r["result"].length_x, r["result"].length_y]}
+        for r in runs
+    ]  # fmt: skip
+    path = out.figure("planform_fields", lambda: fields_figure(runs), inputs=shown)
+    files[path.name] = path
+    doc.image("2D fields from noise", path, out.relative(path),
               "Top views at t_end (wind from the left), crest skeleton in white.")  # fmt: skip
-    path = save_figure(defects_figure(runs), figdir / "planform_defects.png")
-    doc.image("Defects against time", path, path.relative_to(ctx.out).as_posix(), "")
-    path = save_figure(wavelength_figure(runs), figdir / "planform_wavelength.png")
-    doc.image("Mean wavelength against time", path, path.relative_to(ctx.out).as_posix(),
+    path = out.figure("planform_defects", lambda: defects_figure(runs), inputs=shown)
+    files[path.name] = path
+    doc.image("Defects against time", path, out.relative(path), "")
+    path = out.figure("planform_wavelength", lambda: wavelength_figure(runs), inputs=shown)
+    files[path.name] = path
+    doc.image("Mean wavelength against time", path, out.relative(path),
               "Coarsening would show as a mean wavelength that keeps growing.")  # fmt: skip
     if data["regions"]:
-        path = save_figure(stability_region_figure(data["regions"]), figdir / "planform_stability.png")
-        d_perp = np.concatenate([np.asarray(r["d_perp"]) for r in data["regions"]])
+        regions = data["regions"]
+        path = out.figure("planform_stability", lambda: stability_region_figure(regions), inputs=regions)
+        files[path.name] = path
+        d_perp = np.concatenate([np.asarray(r["d_perp"]) for r in regions])
         dev = [
             float(np.nanmax(np.abs(np.concatenate([r["transverse_low"] - r["eckhaus_low"],
                                                    r["transverse_high"] - r["eckhaus_high"]]))))
-            for r in data["regions"]
+            for r in regions
         ]  # fmt: skip
         doc.p(
             "Transverse Floquet–Bloch stability of the straight ripple (perturbations e^{iμx+iℓy}p(x)): within a "
@@ -207,13 +350,14 @@ def planform_section(ctx, doc) -> None:
             "largest growth/(μ²+ℓ²) over ℓ > 0) coincides with the Eckhaus boundary to "
             f"{', '.join(fmt(x, 2) for x in dev)} in k (the ℓ grid's resolution)."
         )
-        doc.image("Stability region of straight ripples", path, path.relative_to(ctx.out).as_posix(),
+        doc.image("Stability region of straight ripples", path, out.relative(path),
                   "Grey: ripples exist (σ > 0); blue: Eckhaus-stable (exact Bloch); red: the transverse "
                   "boundary over all μ and ℓ > 0.")  # fmt: skip
+    return files
 
 
-def register_report_section() -> None:
-    """Add :func:`planform_section` to the report, before the errata."""
-    from ..reproduce import ReportSection, register_section
-
-    register_section(ReportSection("planform", planform_section), before="errata")
+#: The 2D model's section: runs from noise and the stability region of straight ripples.
+PLANFORM_SECTION = Section(
+    "planform", "the 2D model from noise and the stability region of straight ripples", planform_tasks,
+    render_planform,
+)  # fmt: skip

@@ -1,28 +1,24 @@
-"""The paper's numerical study in one call: sweeps, theory, figures and report [KBH Sec. V].
+"""The paper's numerical study in one call: tasks, a resumable store, figures and report [KBH Sec. V].
 
-:func:`reproduce` runs both saltation relations at the paper's fluxes with wave
-numbers spanning each unstable band (time integration to steady state from a
-sinusoid, cross-checked against the travelling-ripple solver), adds the weakly
-nonlinear expansions, draws Figures 2–6 and the J–k stability diagram and writes
-a Markdown and an HTML report that sets the paper's printed values
-(:func:`printed_values`, package data) beside the program's. ``saltation
-reproduce`` is its command line.
+:func:`reproduce` computes the tasks of every section of :data:`SECTIONS` into a
+resumable store (``out/sweeps``) on a local pool or a Dask cluster, then renders
+the report from the store: both saltation relations at the paper's fluxes with
+wave numbers spanning each unstable band (time integration to steady state from
+a sinusoid, cross-checked against the travelling-ripple solver), the weakly
+nonlinear expansions, Figures 2–6 and the J–k stability diagram, the 2D model,
+the laws' drift in physical units and the lattice model, in a Markdown and an
+HTML report that sets the paper's printed values (:func:`printed_values`,
+package data) beside the program's. ``saltation reproduce`` is its command line.
 """
 
 from __future__ import annotations
 
+from ..report import DEVIATION_DIGITS, DIGITS, ReportDocument, Section, fmt, fmt_dev
 from ._data import PrintedNumber, PrintedProvenance, PrintedValues, errata_text, printed_values
+from ._paper import PAPER_SECTION, deviation_orders, numerics, paper_tasks, render_paper
 from ._printed import PrintedExpansion, PrintedTerm, find_paper, printed_expansions, read_paper
-from ._report import (
-    SECTIONS,
-    ReportContext,
-    ReportDocument,
-    ReportSection,
-    deviation_orders,
-    fmt,
-    register_section,
-    write_report,
-)
+from ._report import RunStage, write_report
+from ._sections import SECTIONS, section_names
 from ._study import (
     PAPER_FLUXES,
     QUICK_FLUXES,
@@ -30,45 +26,48 @@ from ._study import (
     check_outputs,
     eckhaus_grid,
     points_grid,
+    process_start,
     reproduce,
+    select_sections,
+    stored_quick,
     theory_at_points,
 )
 
 __all__ = [
-    "SECTIONS",
-    "ReportContext",
-    "ReportDocument",
-    "ReportSection",
-    "errata_text",
-    "fmt",
-    "register_section",
+    "DEVIATION_DIGITS",
+    "DIGITS",
     "PAPER_FLUXES",
+    "PAPER_SECTION",
     "QUICK_FLUXES",
+    "SECTIONS",
     "PrintedExpansion",
     "PrintedNumber",
     "PrintedProvenance",
     "PrintedTerm",
     "PrintedValues",
+    "ReportDocument",
     "Reproduction",
+    "RunStage",
+    "Section",
     "check_outputs",
     "deviation_orders",
     "eckhaus_grid",
+    "errata_text",
     "find_paper",
+    "fmt",
+    "fmt_dev",
+    "numerics",
+    "paper_tasks",
     "points_grid",
     "printed_expansions",
     "printed_values",
+    "process_start",
     "read_paper",
+    "render_paper",
     "reproduce",
+    "section_names",
+    "select_sections",
+    "stored_quick",
     "theory_at_points",
     "write_report",
 ]
-
-# The 2D model's section ("Ripples in two dimensions", saltation.planform) joins the report before the errata.
-from ..planform import register_report_section as _register_planform_section
-
-_register_planform_section()
-
-# The laws' drift in physical units beside the field speeds (saltation.field) joins it, before the errata too.
-from ..field import register_report_section as _register_field_section  # noqa: E402
-
-_register_field_section()

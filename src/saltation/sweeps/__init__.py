@@ -4,7 +4,9 @@ A :class:`SweepGrid` (models x J x k x options, validated before any work) is
 turned into independent tasks (:data:`TASKS`), run by an executor
 (:data:`EXECUTORS`: in process, a local process pool, or Dask distributed) and
 stored point by point in a resumable Zarr store; the result is one xarray
-Dataset with dims ``(model, J, k)``, also written as NetCDF.
+Dataset with dims ``(model, J, k)``, also written as NetCDF. Work that is not a
+grid (:class:`Job`: one call, one stored file per key) runs beside grids
+(:class:`GridJob`) on the same executor with :func:`run_tasks`.
 
 Example
 -------
@@ -26,6 +28,7 @@ from ._executors import (
     make_executor,
 )
 from ._grid import PointSpec, SweepGrid
+from ._jobs import GridJob, Job, JobStatus, JobStore, StoredJob, TaskCounts, TaskStore, evaluate_unit, run_tasks
 from ._progress import SweepCounts, SweepProgress
 from ._run import SweepResult, SweepStatus, run_sweep
 from ._store import DONE, FAILED, PENDING, SweepStore, write_netcdf
@@ -35,6 +38,10 @@ __all__ = [
     "DONE",
     "EXECUTORS",
     "FAILED",
+    "GridJob",
+    "Job",
+    "JobStatus",
+    "JobStore",
     "PENDING",
     "SCHEDULER_TIMEOUT",
     "TASKS",
@@ -42,6 +49,7 @@ __all__ = [
     "PointSpec",
     "ProcessExecutor",
     "SerialExecutor",
+    "StoredJob",
     "SweepCounts",
     "SweepGrid",
     "SweepProgress",
@@ -49,10 +57,14 @@ __all__ = [
     "SweepStatus",
     "SweepStore",
     "Task",
+    "TaskCounts",
+    "TaskStore",
     "default_workers",
     "evaluate_point",
+    "evaluate_unit",
     "get_task",
     "make_executor",
     "run_sweep",
+    "run_tasks",
     "write_netcdf",
 ]

@@ -9,13 +9,14 @@ only interrupts and dead workers reach the engine as exceptions.
 from __future__ import annotations
 
 import contextlib
+import functools
 import multiprocessing
 import os
 import signal
 import threading
 import time
 import traceback
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sized
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, ClassVar
 
@@ -120,6 +121,21 @@ class SerialExecutor:
         for point in points:
             yield evaluate_point(tasks, point)
 
+    def map(self, function: Callable[[Any], dict], items: Iterable[Any], *, failed: Any = None) -> Iterator[dict]:
+        """``function(item)`` for every item, in order (see :meth:`ProcessExecutor.map`)."""
+        for item in items:
+            if item is not None:  # None: "nothing ready yet"; here every earlier result is already back
+                yield function(item)
+
+    def submit(self, function: Callable[..., Any], *args: Any) -> Future:
+        """``function(*args)`` now, as a finished future (see :meth:`ProcessExecutor.submit`)."""
+        fut: Future = Future()
+        try:
+            fut.set_result(function(*args))
+        except Exception as exc:
+            fut.set_exception(exc)
+        return fut
+
     def describe(self) -> str:
         return "serial (this process)"
 
@@ -155,48 +171,88 @@ class ProcessExecutor:
     ----------
     workers : int, optional
         Pool size; by default the cores this process may use.
+    persistent : bool
+        Keep the workers between calls of :meth:`map` and :meth:`submit` until
+        :meth:`close` (a study that computes and then renders on the same workers);
+        by default each :meth:`map` shuts its pool down when it ends.
     """
 
     name: ClassVar[str] = "process"
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, *, persistent: bool = False) -> None:
         self.workers = default_workers() if workers is None else check_integer("workers", workers)
+        self.persistent = bool(persistent)
         self._pool: ProcessPoolExecutor | None = None
 
+    def _start(self, size: int | None = None) -> ProcessPoolExecutor:
+        if self._pool is None:
+            ctx = multiprocessing.get_context("forkserver")
+            ctx.set_forkserver_preload(["saltation.sweeps._executors"])
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers if size is None or self.persistent else min(self.workers, size),
+                mp_context=ctx,
+                initializer=_die_with_parent,
+                initargs=(os.getpid(),),
+            )
+        return self._pool
+
+    def submit(self, function: Callable[..., Any], *args: Any) -> Future:
+        """``function(*args)`` on the pool (started if need be): a future of its result."""
+        with _environment_defaults(WORKER_ENVIRONMENT):
+            return self._start().submit(function, *args)
+
     def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
-        points = list(points)
-        if not points:
+        yield from self.map(functools.partial(evaluate_point, tasks), points)
+
+    def map(self, function: Callable[[Any], dict], items: Iterable[Any], *, failed: Any = None) -> Iterator[dict]:
+        """``function(item)`` for every item on the pool, yielded as each finishes.
+
+        ``function`` must be picklable (a module-level function, or a partial of one).
+        Items are taken in order, a bounded window at a time, and only when a
+        worker is about to be free: an iterator of items may depend on the results
+        already yielded, and may give None for "nothing ready until the next result".
+        ``failed`` is unused here (a dead worker breaks the whole pool: BrokenProcessPool).
+        """
+        size = len(items) if isinstance(items, Sized) else None
+        if size == 0:
             return
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["saltation.sweeps._executors"])
-        self._pool = ProcessPoolExecutor(
-            max_workers=min(self.workers, len(points)),
-            mp_context=ctx,
-            initializer=_die_with_parent,
-            initargs=(os.getpid(),),
-        )
+        todo = iter(items)
         # Submit a bounded window so that Ctrl-C leaves little queued work to cancel.
         window = 2 * self.workers
-        todo = iter(points)
         running: set[Future] = set()
-        try:
+        exhausted = False
+
+        def fill() -> None:
+            nonlocal exhausted
+            while not exhausted and len(running) < window:
+                try:
+                    item = next(todo)
+                except StopIteration:
+                    exhausted = True
+                    return
+                if item is None:
+                    return
+                running.add(self._start(size).submit(function, item))
+
+        def fill_with_environment() -> None:
             # The fork server (and so every worker) starts at the first submit: it inherits
             # one-thread BLAS from this window.
             with _environment_defaults(WORKER_ENVIRONMENT):
-                for point in todo:
-                    running.add(self._pool.submit(evaluate_point, tasks, point))
-                    if len(running) >= window:
-                        break
+                fill()
+
+        try:
+            fill_with_environment()
             while running:
                 done, running = wait(running, return_when=FIRST_COMPLETED)
-                # Finished points first: a dead worker must not hide results already back.
+                # Finished items first: a dead worker must not hide results already back.
                 for fut in sorted(done, key=lambda f: f.exception() is not None):
                     yield fut.result()
-                    nxt = next(todo, None)
-                    if nxt is not None:
-                        running.add(self._pool.submit(evaluate_point, tasks, nxt))
+                    fill_with_environment()
+                if not running and not exhausted:
+                    fill_with_environment()  # the last result may have made the rest ready
         finally:
-            self.close()
+            if not self.persistent:
+                self.close()
 
     def describe(self) -> str:
         return f"local process pool ({self.workers} workers)"
@@ -273,29 +329,67 @@ class DaskExecutor:
         self.workers = max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
 
     def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
-        from distributed import as_completed
+        def killed(point: dict, exc: BaseException) -> dict:
+            # The point killed its workers repeatedly: record it and go on.
+            return {
+                "index": point["index"],
+                "values": {},
+                "error": f"KilledWorker: {' '.join(str(exc).split())}"[:ERROR_LENGTH],
+                "elapsed": float("nan"),
+            }
 
-        points = list(points)
+        yield from self.map(functools.partial(evaluate_point, tasks), points, failed=killed)
+
+    def map(self, function: Callable[[Any], dict], items: Iterable[Any], *, failed: Any = None) -> Iterator[dict]:
+        """``function(item)`` for every item on the cluster, yielded as each finishes.
+
+        Items are taken as :meth:`ProcessExecutor.map` takes them (None: nothing ready
+        until the next result), all that are ready at once. An item whose workers died
+        repeatedly (``KilledWorker``) gives ``failed(item, exc)`` if ``failed`` is
+        given (else the exception is raised).
+        """
+        from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
-        futures = [self._client.submit(evaluate_point, tasks, point, pure=False) for point in points]
-        self._futures = futures
-        by_key = {fut.key: point for fut, point in zip(futures, points, strict=True)}
+        todo = iter(items)
+        by_key: dict[Any, Any] = {}
+        self._futures = []
+        running = as_completed()
+        exhausted = False
+
+        def fill() -> None:
+            nonlocal exhausted
+            while not exhausted:
+                try:
+                    item = next(todo)
+                except StopIteration:
+                    exhausted = True
+                    return
+                if item is None:
+                    return
+                fut = self._client.submit(function, item, pure=False)
+                by_key[fut.key] = item
+                self._futures.append(fut)
+                running.add(fut)
+
         try:
-            for fut in as_completed(futures):
+            fill()
+            while not running.is_empty():
+                fut = next(running)
                 try:
                     yield fut.result()
                 except KilledWorker as exc:
-                    # The point killed its workers repeatedly: record it and go on.
-                    yield {
-                        "index": by_key[fut.key]["index"],
-                        "values": {},
-                        "error": f"KilledWorker: {' '.join(str(exc).split())}"[:ERROR_LENGTH],
-                        "elapsed": float("nan"),
-                    }
+                    if failed is None:
+                        raise
+                    yield failed(by_key[fut.key], exc)
+                fill()
         finally:
-            for fut in futures:
+            for fut in self._futures:
                 fut.cancel()
+
+    def submit(self, function: Callable[..., Any], *args: Any) -> Any:
+        """``function(*args)`` on the cluster: a future of its result."""
+        return self._client.submit(function, *args, pure=False)
 
     def abort(self) -> None:
         """Cancel the points not yet finished, then close an owned client."""
@@ -320,11 +414,11 @@ EXECUTORS: dict[str, type] = {
 }
 
 
-def make_executor(workers: int | None = None, scheduler: Any = None):
+def make_executor(workers: int | None = None, scheduler: Any = None, *, persistent: bool = False):
     """The executor for ``workers`` / ``scheduler``: Dask if a scheduler is given,
-    serial for one worker, else a process pool."""
+    serial for one worker, else a process pool (``persistent``: see :class:`ProcessExecutor`)."""
     if scheduler is not None:
         return DaskExecutor(scheduler)
     if workers is not None and check_integer("workers", workers) == 1:
         return SerialExecutor()
-    return ProcessExecutor(workers)
+    return ProcessExecutor(workers, persistent=persistent)

@@ -8,6 +8,7 @@ worker loads only what its tasks need.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -124,21 +125,20 @@ def simulate_task(point: Mapping[str, Any]) -> dict[str, float]:
     """Time integration to steady state from the paper's sinusoid [KBH Sec. V].
 
     Option ``amplitude="theory"`` starts from the sinusoid with the weakly
-    nonlinear amplitude; any other option goes to :func:`saltation.simulation.simulate`.
+    nonlinear amplitude; the other options are simulate's flat keywords
+    (:func:`saltation.simulation.simulate_arguments`).
     """
-    from ..simulation import simulate
+    from ..simulation import simulate, simulate_arguments
 
     model = _model(point)
     options = _given(point["options"])
     if options.get("amplitude") == "theory":
         # Start the sinusoid at the weakly nonlinear amplitude (still centred on h = 0):
         # the slow approach along the amplitude direction is skipped, the shape still relaxes.
-        from ..weakly_nonlinear import ripple_prediction
-
-        prediction = ripple_prediction(model, point["k"])
+        prediction = _prediction(point["model"], float(point["J"]), float(point["k"]))
         options["amplitude"] = prediction.a1 if prediction.exists else None
         options = _given(options)
-    result = simulate(model, point["k"], **options)
+    result = simulate(model, point["k"], **simulate_arguments(**options))
     return dict(result.diagnostics)
 
 
@@ -179,9 +179,17 @@ THEORY_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "group_ve
 
 def theory_task(point: Mapping[str, Any]) -> dict[str, float]:
     """Weakly nonlinear prediction of the ripple [KBH eqs. 38–42, 49–53]."""
+    return dict(_prediction(point["model"], float(point["J"]), float(point["k"])).to_dict())
+
+
+@functools.lru_cache(maxsize=16)
+def _prediction(model: str, J: float, k: float) -> Any:
+    """The weakly nonlinear prediction at a point, once per worker: the theory task and the simulation's
+    starting amplitude at the same point ask for the same one."""
+    from ..models import get_model
     from ..weakly_nonlinear import ripple_prediction
 
-    return dict(ripple_prediction(_model(point), point["k"]).to_dict())
+    return ripple_prediction(get_model(model, J), k)
 
 
 # -------------------------------------------------------------------- dynamics

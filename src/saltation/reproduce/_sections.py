@@ -1,0 +1,20 @@
+"""The sections of the reproduction report, listed once, in report order."""
+
+from __future__ import annotations
+
+from ..field import FIELD_SECTION
+from ..lattice import LATTICE_SECTION
+from ..planform import PLANFORM_SECTION
+from ..report import Section
+from ._paper import PAPER_SECTION
+
+__all__ = ["SECTIONS", "section_names"]
+
+#: The report's sections, in order: the paper's study, the 2D model, the field speeds, the lattice model.
+#: Each lists its tasks and renders them (:class:`saltation.report.Section`); none registers itself.
+SECTIONS: tuple[Section, ...] = (PAPER_SECTION, PLANFORM_SECTION, FIELD_SECTION, LATTICE_SECTION)
+
+
+def section_names() -> tuple[str, ...]:
+    """The names of :data:`SECTIONS` (``saltation reproduce --sections``)."""
+    return tuple(s.name for s in SECTIONS)
