@@ -11,9 +11,7 @@ from saltation.cli import main
 from saltation.models import LAWS, NishimoriOuchi, SaltationLaw
 from saltation.travelling import DriftStatus, drift_reversal, travelling_ripple
 
-CREEP = next(
-    n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and c.creep_symbol is not SaltationLaw.creep_symbol
-)
+CREEP = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and "creep_symbol" in c.implements)
 (CREEP_PARAM,) = LAWS[CREEP].parameters
 
 
@@ -35,7 +33,7 @@ def test_creep_bias_reversal_two_methods_and_galilean_identity():
 
 
 def test_no_reversal_reports_null_and_direction():
-    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and not c.deterministic)
+    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and "hop_distribution" in c.implements)
     (key,) = LAWS[name].parameters
     result = drift_reversal(name, key, (0.0, 0.004), 4.8, n_points=3, eckhaus=False, simulation_check=False)
     assert result.status == DriftStatus.NO_REVERSAL and result.reversal is None
@@ -103,13 +101,13 @@ def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
 
 @pytest.mark.slow
 def test_nishimori_ouchi_ripple_drifts_downwind_far_above_onset():
-    from saltation.simulation import simulate
+    from saltation.simulation import Resolution, simulate
 
     law = NishimoriOuchi(6.0)
     result = drift_reversal(
         CREEP, CREEP_PARAM, (0.0, 0.1), 6.0, n_points=2, eckhaus=False, simulation_check=False, max_modes=128
     )
     k = result.k
-    run = simulate(law, k, n_modes=64)
+    run = simulate(law, k, resolution=Resolution(n_modes=64))
     assert run.diagnostics["phase_velocity"] > 0.1  # downwind, by time integration
     assert result.points[0].linear_phase_velocity < 0  # although the linear mode drifts upwind

@@ -26,7 +26,7 @@ from saltation.models import (
     describe_laws,
     get_law,
 )
-from saltation.simulation import PaperOptions, simulate
+from saltation.simulation import InitialBed, PaperOptions, Resolution, simulate
 from saltation.travelling import ComovingProblem, bloch_stability, pack_unknowns, travelling_ripple, unpack_unknowns
 
 GENERAL = sorted(name for name, cls in LAWS.items() if issubclass(cls, SaltationLaw))
@@ -154,16 +154,20 @@ def test_paper_scheme_runs_or_refuses_explicitly(name):
     law, k = near_onset(strong(name))
     refusal = law.paper_scheme_refusal if isinstance(law, SaltationLaw) else None
     if refusal is None:
-        run = simulate(law, k, method="paper", t_end=0.02, n_modes=8, options=PaperOptions(n_sites=32))
+        run = simulate(
+            law, k, method="paper", t_end=0.02, options=PaperOptions(n_sites=32), resolution=Resolution(n_modes=8)
+        )
         assert np.isfinite(run.diagnostics["a1"])
     else:
         with pytest.raises(SaltationError, match="--method spectral") as info:
-            simulate(law, k, method="paper", t_end=0.02, n_modes=8, options=PaperOptions(n_sites=32))
+            simulate(
+                law, k, method="paper", t_end=0.02, options=PaperOptions(n_sites=32), resolution=Resolution(n_modes=8)
+            )
         assert isinstance(info.value, ValueError)  # a refusal: the CLI exits 2
 
 
 def test_cli_paper_scheme_refusal_exits_2(capsys):
-    name = next(n for n in GENERAL if LAWS[n].deterministic is False)
+    name = next(n for n in GENERAL if "hop_distribution" in LAWS[n].implements)
     code = main(["simulate", "--law", name, "--J", "6", "--k", "4.4", "--method", "paper", "--t-end", "0.01"])
     _, err = capsys.readouterr()
     assert code == 2 and "--method spectral" in err
@@ -173,7 +177,7 @@ def test_slope_ejection_is_a_rescaled_nishimori_ouchi_law_drifting_downwind():
     # N = 1 + alpha h' pushed forward by x = xi + 1 + h(xi): gain - loss =
     # J (1 - alpha) (dxi/dx - 1) - J alpha h_x exactly, so the ripple is the NO ripple at
     # J (1 - alpha), advected downwind at J alpha. An independent check of the generic path.
-    name = next(n for n in GENERAL if not LAWS[n].uniform_takeoff)
+    name = next(n for n in GENERAL if "takeoff_rate" in LAWS[n].implements)
     cls = LAWS[name]
     (key,) = cls.parameters
     alpha = 0.3
@@ -187,7 +191,7 @@ def test_slope_ejection_is_a_rescaled_nishimori_ouchi_law_drifting_downwind():
 
 
 def test_shadowing_at_45_degrees_is_the_symmetric_relation():
-    name = next(n for n in GENERAL if LAWS[n].implicit_landing)
+    name = next(n for n in GENERAL if "implicit_landing" in LAWS[n].implements)
     (key,) = LAWS[name].parameters
     law = get_law(name, 4.8, **{key: 45.0})
     c = random_bed(16, 0.1, 5)
@@ -197,7 +201,7 @@ def test_shadowing_at_45_degrees_is_the_symmetric_relation():
 
 
 def test_biased_creep_shifts_every_phase_velocity_by_the_bias():
-    name = next(n for n in GENERAL if LAWS[n].creep_symbol is not SaltationLaw.creep_symbol)
+    name = next(n for n in GENERAL if "creep_symbol" in LAWS[n].implements)
     (key,) = LAWS[name].parameters
     law = get_law(name, 4.8, **{key: 0.7})
     r = travelling_ripple(law, 4.4934, n_modes=24)
@@ -310,8 +314,7 @@ class _SlopeLanding(SaltationLaw):
     r: float = 0.0
     name = "test-slope-landing"
     label = "test slope landing"
-    slope_dependent = True
-    implicit_landing = False
+    implements = frozenset({"slope_landing"})
 
     def landing_points(self, xi, h_xi, profile, guess=None):
         # fixed point of x = xi + 1 + h(xi) + s h'(xi) - r h'(x), contracting for small r h''
@@ -358,7 +361,7 @@ def test_planform_y_independent_bed_reproduces_the_1d_run(name):
     from saltation.planform import simulate_planform
 
     law, k = near_onset(strong(name), 1.1)
-    r1 = simulate(law, k, t_end=2.0, n_modes=16, init="sine", amplitude=0.1)
+    r1 = simulate(law, k, t_end=2.0, init=InitialBed("sine", amplitude=0.1), resolution=Resolution(n_modes=16))
     r2 = simulate_planform(
         law,
         (2 * np.pi / k, 3.0),

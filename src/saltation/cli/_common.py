@@ -35,7 +35,7 @@ import click
 import numpy as np
 
 from .._output import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, check_output_path, progress_enabled
-from ..models import LAWS, MODELS, SaltationModel, get_law
+from ..models import MODELS, SaltationModel, get_law
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -47,6 +47,33 @@ _paper_model_option = click.option(
     show_default=True,
     help="Saltation relation: 'no' (Nishimori–Ouchi, x = xi + 1 + h(xi)) or 'symmetric'.",
 )
+
+
+class LawName(click.ParamType):
+    """A registered law's name, checked when the command runs (laws of installed packages included).
+
+    The registry is read at run time, not when the command is defined, so a law
+    that an installed package declares in the entry-point group ``saltation.laws``
+    is a valid ``--law`` as soon as the package is installed. A bad name is one
+    usage error (exit status 2) listing the valid names.
+    """
+
+    name = "law"
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        return "NAME"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        from ..models import LAWS
+
+        if isinstance(value, str) and value in LAWS:
+            return value
+        names = ", ".join(LAWS)
+        self.fail(f"{value!r} is not one of the registered laws: {names} (see `saltation laws`)", param, ctx)
+
+
+#: The ``--law`` option's type: a registered law's name, checked at run time.
+LAW_NAME = LawName()
 
 
 def _parse_params(params: tuple[str, ...]) -> dict[str, float]:
@@ -98,7 +125,7 @@ def model_option(f: F) -> F:
     wrapper = click.option(
         "--law",
         "law",
-        type=click.Choice(sorted(LAWS)),
+        type=LAW_NAME,
         default=None,
         help="Any registered saltation law (`saltation laws`); 'no' and 'symmetric' are the --model relations.",
     )(wrapper)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from ._common import (
+    LAW_NAME,
     check_outputs,
     emit_json,
     json_option,
@@ -21,11 +22,7 @@ from ._physical import physical_option, write_output
 
 
 def _law_option(f):
-    from ..models import LAWS
-
-    return click.option(
-        "--law", "law", type=click.Choice(sorted(LAWS)), required=True, help="The saltation law (`saltation laws`)."
-    )(f)
+    return click.option("--law", "law", type=LAW_NAME, required=True, help="The saltation law (`saltation laws`).")(f)
 
 
 @click.command()
@@ -48,6 +45,9 @@ def _law_option(f):
 @tol_option
 @max_modes_option(512, "Most modes of the adaptive resolution and of the reversal's extrapolation.")
 @click.option("--no-eckhaus", "no_eckhaus", is_flag=True, help="Skip the exact Eckhaus band at each point.")
+@click.option(
+    "--no-check", "no_check", is_flag=True, help="Skip the second location of the reversal by time integrations."
+)
 @physical_option("Add speeds in cm/min, and write --out in SI units (m, s, m s-1), with this sand preset.")
 @out_option("Write the branch in the law parameter as NetCDF (.nc).")
 @plot_option("Figure of v against the parameter (format from the suffix).")
@@ -66,6 +66,7 @@ def drift(
     tol,
     max_modes,
     no_eckhaus,
+    no_check,
     physical,
     out,
     plot,
@@ -88,7 +89,7 @@ def drift(
     base = resolve_law(law, law, params)
     result = drift_reversal(
         base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, tol=tol, max_modes=max_modes,
-        eckhaus=not no_eckhaus, progress=show_progress(quiet or as_json),
+        eckhaus=not no_eckhaus, simulation_check=not no_check, progress=show_progress(quiet or as_json),
     )  # fmt: skip
     data = result.to_dict()
     phys = None

@@ -15,11 +15,16 @@ from ._base import (
     quadrature_size,
 )
 from ._law import (
+    BUILTIN_LAWS,
+    ENTRY_POINT_GROUP,
+    LAW_PARTS,
     LAWS,
     LandingCoefficients,
     LawNotSupportedError,
     LawParameter,
+    LawPluginWarning,
     SaltationLaw,
+    discover_laws,
     register_law,
     weighted_landing_density,
 )
@@ -32,10 +37,9 @@ MODELS: dict[str, type[SaltationModel]] = {
     NishimoriOuchi.name: NishimoriOuchi,
     Symmetric.name: Symmetric,
 }
-for _cls in MODELS.values():
-    register_law(_cls)
 
-# The laws beyond the paper register themselves on import.
+# Every law, the paper's two included, is registered in LAWS through the entry-point group
+# "saltation.laws" (pyproject.toml; other packages add theirs the same way), on the first use of LAWS.
 from ._check import LawCheck, check_law  # noqa: E402
 from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
 from ._laws import BiasedCreep, GammaHops, Shadowing, SlopeEjection  # noqa: E402
@@ -54,7 +58,8 @@ def law_parameters(law: str | type[SaltationModel] | SaltationModel) -> dict[str
 
 
 def describe_laws() -> dict[str, dict]:
-    """Every registered law: label, equation or source, and parameters ``{name: {default, min, max, units}}``."""
+    """Every registered law: label, equation or source, parameters ``{name: {default, min, max, units}}``,
+    what it implements beyond the Nishimori–Ouchi law, and the package it comes from."""
     out = {}
     for name, cls in LAWS.items():
         equation = cls.equation if issubclass(cls, SaltationLaw) else _PAPER_EQUATIONS.get(name, "")
@@ -62,6 +67,8 @@ def describe_laws() -> dict[str, dict]:
             "label": cls.label,
             "equation": equation,
             "parameters": {key: p.to_dict() for key, p in law_parameters(cls).items()},
+            "implements": sorted(cls.implements) if issubclass(cls, SaltationLaw) else [],
+            "package": LAWS.sources.get(name, ""),
         }
     return out
 
@@ -161,7 +168,12 @@ def model_at(model: str | type[SaltationModel] | SaltationModel, J: float | None
 
 
 __all__ = [
+    "BUILTIN_LAWS",
+    "ENTRY_POINT_GROUP",
+    "LAW_PARTS",
     "LAWS",
+    "LawPluginWarning",
+    "discover_laws",
     "model_at",
     "MODELS",
     "BiasedCreep",

@@ -12,7 +12,7 @@ from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_positive
 from ._base import SaltationModel
-from ._law import SaltationLaw
+from ._law import LAW_PARTS, SaltationLaw
 
 __all__ = ["LawCheck", "check_law"]
 
@@ -22,13 +22,26 @@ SYMBOL_TOL = 1e-8
 SENSITIVITY_TOL = 1e-6
 #: Default tolerance of mass conservation (absolute, on d/dt of the mean).
 MASS_TOL = 1e-12
+#: Slope added to the test bed's h' (heights unchanged) to find out whether a landing rule reads h'.
+SLOPE_PROBE = 1e-3
+#: A landing point that moves by more than this per unit of probe slope (relative to the hop) reads h':
+#: an implicit landing solve's own tolerance moves it by 5.5e-9 (shadowing at 5 degrees: the slopes of
+#: cot(theta) h are 11 times the bed's), a law with a slope term s by s.
+SLOPE_TOL = 1e-6
+#: An undeclared part may not change anything else by more than this (relative): the takeoff rate, the
+#: hop characteristic, the creep symbol (each exact for a law without the part).
+DECLARATION_TOL = 1e-8
 
 
 class CheckStatus(Status):
     """Verdict of :func:`check_law`."""
 
-    PASSED = 0, "the law passes: symbol, sensitivities and mass conservation agree", True
-    FAILED = 1, "the law FAILS a check: fix its sensitivities or symbol (see the errors beside their tolerances)", False
+    PASSED = 0, "the law passes: symbol, sensitivities, mass conservation and its declaration agree", True
+    FAILED = (
+        1,
+        "the law FAILS a check: fix its sensitivities, symbol or declaration (see the errors beside their tolerances)",
+        False,
+    )
 
 
 @dataclass(frozen=True)
@@ -40,6 +53,8 @@ class LawCheck(NetCDFResult):
     sensitivity_error: float
     mass_error: float
     tolerances: dict[str, float] = field(default_factory=dict)
+    #: Where the law's declaration (:attr:`SaltationLaw.implements`) and its methods disagree, each naming the part.
+    declaration_errors: tuple[str, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -47,6 +62,7 @@ class LawCheck(NetCDFResult):
             self.symbol_error <= self.tolerances["symbol"]
             and self.sensitivity_error <= self.tolerances["sensitivity"]
             and self.mass_error <= self.tolerances["mass"]
+            and not self.declaration_errors
         )
 
     @property
@@ -56,6 +72,7 @@ class LawCheck(NetCDFResult):
     def to_dataset(self):
         """The errors and their tolerances as a CF :class:`xarray.Dataset` of scalars."""
         record = dict(self.to_dict())
+        record["declaration_errors"] = "; ".join(self.declaration_errors)  # an attribute: text
         for key, tol in self.tolerances.items():
             record[f"{key}_tolerance"] = tol
         metadata = {
@@ -81,7 +98,9 @@ class LawCheck(NetCDFResult):
             f"(tol {self.tolerances['symbol']:.0e}), landing/takeoff/creep-flux sensitivities vs central differences "
             f"{self.sensitivity_error:.1e} (tol {self.tolerances['sensitivity']:.0e}), mass "
             f"{self.mass_error:.1e} (tol {self.tolerances['mass']:.0e})"
-        )
+            + (f"; its declaration (implements) does not match: {'; '.join(self.declaration_errors)}"
+               if self.declaration_errors else "")
+        )  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         return plain({
@@ -93,6 +112,7 @@ class LawCheck(NetCDFResult):
             "sensitivity_error": self.sensitivity_error,
             "mass_error": self.mass_error,
             "tolerances": dict(self.tolerances),
+            "declaration_errors": list(self.declaration_errors),
         })  # fmt: skip
 
 
@@ -130,6 +150,17 @@ def check_law(
       slopes in :math:`[-1/2, 1/2]` against central differences of
       :meth:`~SaltationLaw.creep_flux`.
     * **Mass**: the mean of :meth:`rhs` at that bed.
+    * **Declaration** (for a :class:`SaltationLaw`): every part it implements
+      beyond the Nishimori–Ouchi law is declared in
+      :attr:`~SaltationLaw.implements`, and every declared part is implemented
+      (:data:`~saltation.models.LAW_PARTS`). Numerically: the landing points
+      with the bed's slopes changed by :data:`SLOPE_PROBE` and its heights kept
+      (a landing rule that reads h' needs ``"slope_landing"``, as do slope
+      terms in its landing coefficients), the takeoff rate against 1, the hop
+      characteristic against :math:`e^{-i\\kappa L}`, the creep symbol against
+      :math:`-k^2` and the creep flux against 0; a declared part whose method is
+      the base class's is not implemented. Each mismatch is named in
+      ``declaration_errors``.
 
     Parameters
     ----------
@@ -168,7 +199,9 @@ def check_law(
     loss = law.loss_coefficients(c, length)[0] if isinstance(law, SaltationLaw) else law.J
     mass = abs(complex(law.gain_coefficients(c, length)[0]) - loss)
     sens_err = 0.0
+    declaration: tuple[str, ...] = ()
     if isinstance(law, SaltationLaw):
+        declaration = tuple(declaration_errors(law, c, length, seed))
         sens_err = _sensitivity_error(law, c, length, seed)
     return LawCheck(
         law=law.name,
@@ -176,7 +209,91 @@ def check_law(
         sensitivity_error=float(sens_err),
         mass_error=float(mass),
         tolerances={"symbol": symbol_tol, "sensitivity": sensitivity_tol, "mass": mass_tol},
+        declaration_errors=declaration,
     )
+
+
+class _TiltedProfile:
+    """A profile whose heights are the bed's and whose slopes are the bed's plus ``tilt`` (a probe, not a bed)."""
+
+    def __init__(self, profile: PeriodicProfile, tilt: float) -> None:
+        self._profile = profile
+        self._tilt = tilt
+        self.length = profile.length
+
+    def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        out = self._profile(x, derivative)
+        return out + self._tilt if derivative == 1 else out
+
+
+def declaration_errors(law: SaltationLaw, c: np.ndarray, length: float, seed: int = 0) -> list[str]:
+    """Where ``law.implements`` and the law's methods disagree on the bed ``c``: one line per part, naming it."""
+    cls = type(law)
+    parts = law.implements
+    out: list[str] = []
+
+    def own(method: str) -> bool:
+        return getattr(cls, method) is not getattr(SaltationLaw, method)
+
+    def undeclared(part: str, how: str) -> None:
+        out.append(f"{how}, but {cls.__qualname__}.implements does not declare {part!r} ({LAW_PARTS[part]})")
+
+    def missing(part: str, method: str) -> None:
+        out.append(f"{cls.__qualname__}.implements declares {part!r} but the law does not implement {method}")
+
+    n = 4 * c.size
+    xi = np.arange(n) * (length / n)
+    prof = PeriodicProfile(c, length)
+    h_xi = prof(xi)
+    landing = np.asarray(law.landing_points(xi, h_xi, prof), dtype=float)
+    hop = max(float(np.max(np.abs(landing - xi))), 1.0)
+    # the slope: change h' alone and see whether the landing point moves; and the coefficients' slope terms
+    tilted = np.asarray(law.landing_points(xi, h_xi, _TiltedProfile(prof, SLOPE_PROBE)), dtype=float)
+    moved = float(np.max(np.abs(tilted - landing))) / (SLOPE_PROBE * hop)
+    co = law.landing_coefficients(xi, landing, prof)
+    slope_terms = float(max(np.max(np.abs(co.a1)), np.max(np.abs(co.b1))))
+    if "slope_landing" not in parts:
+        if moved > SLOPE_TOL:
+            undeclared("slope_landing", f"its landing point moves by {moved:.2g} per unit slope when only h' changes")
+        elif slope_terms > 0:
+            undeclared("slope_landing", f"its landing coefficients have slope terms (max |a1|, |b1| {slope_terms:.2g})")
+    elif moved <= SLOPE_TOL and slope_terms == 0:
+        out.append(
+            f"{cls.__qualname__}.implements declares 'slope_landing' but its landing point does not depend on h' "
+            "(and its landing coefficients have no slope terms)"
+        )
+    # the takeoff rate
+    rate = np.asarray(law.takeoff_rate(xi, h_xi, prof), dtype=float)
+    off = float(np.max(np.abs(rate - 1.0)))
+    if "takeoff_rate" not in parts and off > DECLARATION_TOL:
+        undeclared("takeoff_rate", f"its takeoff rate differs from 1 on the test bed (by {off:.2g})")
+    if "takeoff_rate" in parts and not own("takeoff_rate"):
+        missing("takeoff_rate", "takeoff_rate")
+    # the hop distribution
+    kappa = wavenumbers(c.size, length)[1:]
+    chi, _ = law.hop_characteristic(kappa[None, :], (landing - xi)[:, None])
+    spread = float(np.max(np.abs(np.asarray(chi) - np.exp(-1j * kappa[None, :] * (landing - xi)[:, None]))))
+    if "hop_distribution" not in parts and spread > DECLARATION_TOL:
+        undeclared("hop_distribution", f"its hop characteristic is not that of one hop length (by {spread:.2g})")
+    if "hop_distribution" in parts and not own("hop_characteristic"):
+        missing("hop_distribution", "hop_characteristic")
+    # the linear creep
+    k = np.linspace(0.5, 20.0, 40)
+    creep = np.asarray(law.creep_symbol(k))
+    other = float(np.max(np.abs(creep + k**2) / (k**2)))
+    if "creep_symbol" not in parts and other > DECLARATION_TOL:
+        undeclared("creep_symbol", f"its creep symbol is not -k^2 (relative difference {other:.2g})")
+    if "creep_symbol" in parts and not own("creep_symbol"):
+        missing("creep_symbol", "creep_symbol")
+    # the creep flux
+    rng = np.random.default_rng(seed + 2)
+    h, h_x = rng.uniform(-0.1, 0.1, (2, 16))
+    flux = max(float(np.max(np.abs(np.asarray(v)))) for v in law.creep_flux(h, h_x))
+    if "creep_flux" not in parts and own("creep_flux") and flux > 0:
+        undeclared("creep_flux", f"it has a creep flux (max |q|, |dq| = {flux:.2g} at slopes <= 0.1)")
+    if "creep_flux" in parts and not own("creep_flux"):
+        missing("creep_flux", "creep_flux")
+    return out
 
 
 def _sensitivity_error(law: SaltationLaw, c: np.ndarray, length: float, seed: int) -> float:

@@ -1,6 +1,6 @@
 """A creep law with a nonlinear flux: slope-limited (critical-slope) creep.
 
-The law registers itself (:func:`~saltation.models.register_law`) and uses the
+The law is registered through the entry-point group ``saltation.laws`` and uses the
 optional nonlinear creep flux of :class:`~saltation.models.SaltationLaw`
 (:meth:`~saltation.models.SaltationLaw.creep_flux`): everything else (the
 right-hand side, the linear symbol, the Newton Jacobian, the Bloch operator, the
@@ -16,7 +16,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._base import LandingPointError
-from ._law import LandingCoefficients, LawParameter, SaltationLaw, register_law
+from ._law import LandingCoefficients, LawParameter, SaltationLaw
 
 __all__ = ["CriticalSlopeCreep", "CriticalSlopeError"]
 
@@ -39,7 +39,6 @@ class CriticalSlopeError(LandingPointError):
     """
 
 
-@register_law
 @dataclass(frozen=True)
 class CriticalSlopeCreep(SaltationLaw):
     r"""Slope-limited creep: the creep flux diverges at a critical slope :math:`S_c`.
@@ -100,7 +99,7 @@ class CriticalSlopeCreep(SaltationLaw):
             typical=TYPICAL_INVERSE_CRITICAL_SLOPE,
         ),
     }
-    nonlinear_creep: ClassVar[bool] = True
+    implements: ClassVar = frozenset({"creep_flux"})
 
     def creep_flux(self, h, h_x):
         s2 = self.inverse_critical_slope**2

@@ -43,7 +43,9 @@ every law you write.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+import importlib
+import warnings
+from collections.abc import Iterator, Mapping, MutableMapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar
 
@@ -55,7 +57,12 @@ from .._validation import check_finite
 from ._base import NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
 
 __all__ = [
+    "BUILTIN_LAWS",
+    "ENTRY_POINT_GROUP",
     "LAWS",
+    "LAW_PARTS",
+    "LawPluginWarning",
+    "discover_laws",
     "LandingCoefficients",
     "LawNotSupportedError",
     "LawParameter",
@@ -117,21 +124,173 @@ class LandingCoefficients:
     b1: np.ndarray | float
 
 
-#: Every registered saltation law by name, the two paper relations included.
-LAWS: dict[str, type[SaltationModel]] = {}
+#: The entry-point group of saltation laws: ``name = "module:Class"``, one per law. A package that
+#: declares one in its ``[project.entry-points."saltation.laws"]`` table adds its law to :data:`LAWS`
+#: (and to every command's ``--law``) when it is installed; saltation's own laws are declared the same way.
+ENTRY_POINT_GROUP = "saltation.laws"
+#: saltation's own laws as its pyproject.toml declares them in :data:`ENTRY_POINT_GROUP`. They are
+#: loaded from the entry points; this table stands in only where the package's metadata is not
+#: installed (a source tree on ``sys.path``), and tests/test_plugins.py checks that the two agree.
+BUILTIN_LAWS: dict[str, str] = {
+    "no": "saltation.models._nishimori_ouchi:NishimoriOuchi",
+    "symmetric": "saltation.models._symmetric:Symmetric",
+    "shadowing": "saltation.models._laws:Shadowing",
+    "slope-ejection": "saltation.models._laws:SlopeEjection",
+    "gamma-hops": "saltation.models._laws:GammaHops",
+    "biased-creep": "saltation.models._laws:BiasedCreep",
+    "critical-slope-creep": "saltation.models._creep:CriticalSlopeCreep",
+}
+
+
+class LawPluginWarning(UserWarning):
+    """A law of the entry-point group could not be registered (it is left out; the message says why)."""
+
+
+class _LawRegistry(MutableMapping[str, type[SaltationModel]]):
+    """The laws by name; the first look discovers the entry points of :data:`ENTRY_POINT_GROUP`."""
+
+    def __init__(self) -> None:
+        self._laws: dict[str, type[SaltationModel]] = {}
+        self._discovered = False
+        #: Entry points that could not be registered: name -> why.
+        self.errors: dict[str, str] = {}
+        #: The distribution each law came from ("" for one registered at run time).
+        self.sources: dict[str, str] = {}
+
+    def _ensure(self) -> None:
+        if not self._discovered:
+            self._discovered = True
+            discover_laws()
+
+    def __getitem__(self, name: str) -> type[SaltationModel]:
+        self._ensure()
+        return self._laws[name]
+
+    def __setitem__(self, name: str, cls: type[SaltationModel]) -> None:
+        self._laws[name] = cls
+
+    def __delitem__(self, name: str) -> None:
+        self._ensure()
+        del self._laws[name]
+        self.sources.pop(name, None)
+
+    def __iter__(self) -> Iterator[str]:
+        self._ensure()
+        return iter(list(self._laws))
+
+    def __len__(self) -> int:
+        self._ensure()
+        return len(self._laws)
+
+    def __contains__(self, name: object) -> bool:
+        self._ensure()
+        return name in self._laws
+
+    def __repr__(self) -> str:
+        return f"LAWS({', '.join(self)})"
+
+
+#: Every registered saltation law by name, the two paper relations included: the laws of the
+#: entry-point group :data:`ENTRY_POINT_GROUP` (saltation's own and those of any installed package),
+#: discovered on first use, and any registered at run time by :func:`register_law`.
+LAWS: _LawRegistry = _LawRegistry()
 
 _C = TypeVar("_C", bound=type[SaltationModel])
 
 
-def register_law(cls: _C) -> _C:
-    """Class decorator: register a law under its ``name`` (the one line a new law adds)."""
+def _register(cls: type[SaltationModel], source: str) -> None:
     name = getattr(cls, "name", "")
     if not name:
         raise TypeError(f"register_law: {cls.__name__} has no name")
-    if name in LAWS and LAWS[name] is not cls:
-        raise ValueError(f"register_law: the name {name!r} is taken by {LAWS[name].__name__}")
-    LAWS[name] = cls
+    taken = LAWS._laws.get(name)
+    if taken is not None and taken is not cls:
+        raise ValueError(f"register_law: the name {name!r} is taken by {taken.__module__}.{taken.__qualname__}")
+    LAWS._laws[name] = cls
+    LAWS.sources.setdefault(name, source)
+
+
+def register_law(cls: _C) -> _C:
+    """Register a law class under its ``name`` at run time (a law of an installed package needs none:
+    its entry point registers it, see :data:`ENTRY_POINT_GROUP`)."""
+    LAWS._ensure()
+    _register(cls, "")
     return cls
+
+
+def _load(target: str) -> Any:
+    module, _, attr = target.partition(":")
+    obj: Any = importlib.import_module(module)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def discover_laws() -> dict[str, str]:
+    """Register the laws of the entry-point group :data:`ENTRY_POINT_GROUP`; returns those that failed.
+
+    saltation's own laws first (in :data:`BUILTIN_LAWS` order), then those of
+    other packages by name. An entry point that cannot be loaded, is no
+    :class:`SaltationModel` class, registers under another name than its
+    class's ``name``, or takes a name already taken, is left out with a
+    :class:`LawPluginWarning`; ``LAWS.errors`` keeps why. Called on the first
+    use of :data:`LAWS`; call it again after installing a package at run time.
+    """
+    from importlib.metadata import entry_points
+
+    LAWS._discovered = True
+    found = list(entry_points(group=ENTRY_POINT_GROUP))
+    own = {ep.name: ep for ep in found if _distribution(ep) == "saltation"}
+    plugins = sorted((ep for ep in found if _distribution(ep) != "saltation"), key=lambda ep: ep.name)
+    failed: dict[str, str] = {}
+    # saltation's own: from its entry points, or from the table where its metadata is not installed
+    for name, target in BUILTIN_LAWS.items():
+        ep = own.pop(name, None)
+        _add(name, (lambda ep=ep: ep.load()) if ep is not None else (lambda t=target: _load(t)), "saltation", failed)
+    for name, ep in own.items():
+        _add(name, ep.load, "saltation", failed)
+    for ep in plugins:
+        _add(ep.name, ep.load, _distribution(ep) or ep.value, failed)
+    LAWS.errors.update(failed)
+    for name, why in failed.items():
+        warnings.warn(f"saltation law {name!r} left out: {why}", LawPluginWarning, stacklevel=2)
+    return failed
+
+
+def _distribution(ep: Any) -> str:
+    dist = getattr(ep, "dist", None)
+    return str(getattr(dist, "name", "") or "") if dist is not None else ""
+
+
+def _add(name: str, load: Any, source: str, failed: dict[str, str]) -> None:
+    if name in LAWS._laws and LAWS.sources.get(name) == source:
+        return  # already registered (a second discovery)
+    try:
+        cls = load()
+    except Exception as exc:  # a plugin's import error must not take the other laws down
+        failed[name] = f"its entry point does not load ({type(exc).__name__}: {exc})"
+        return
+    if not (isinstance(cls, type) and issubclass(cls, SaltationModel)):
+        failed[name] = f"its entry point gives {cls!r}, not a SaltationModel class"
+        return
+    if getattr(cls, "name", "") != name:
+        failed[name] = f"its entry point gives {cls.__qualname__}, whose name is {getattr(cls, 'name', '')!r}"
+        return
+    try:
+        _register(cls, source)
+    except (TypeError, ValueError) as exc:
+        failed[name] = str(exc)
+
+
+#: The parts a law may implement beyond the Nishimori–Ouchi defaults, declared in one place,
+#: :attr:`SaltationLaw.implements`; each names what the solvers then use (and check_law checks).
+LAW_PARTS: dict[str, str] = {
+    "takeoff_rate": "a takeoff rate N[h] other than 1 (takeoff_rate, takeoff_coefficients)",
+    "slope_landing": "a landing point that depends on the slope h' (landing_coefficients with a1 or b1)",
+    "hop_distribution": "a distribution of hop lengths (hop_characteristic)",
+    "creep_symbol": "a linear creep other than h_xx (creep_symbol)",
+    "creep_flux": "a nonlinear creep flux (creep_flux)",
+    "implicit_landing": "landing points solved by iteration, warm-started from a guess (landing_points)",
+}
 
 
 def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float) -> np.ndarray:
@@ -162,14 +321,52 @@ class SaltationLaw(SaltationModel):
     equation: ClassVar[str] = ""
     #: Physical parameters by field name.
     parameters: ClassVar[Mapping[str, LawParameter]] = {}
-    #: True if the takeoff rate is 1 for every bed (the loss term is J).
+    #: What the law implements beyond the Nishimori–Ouchi defaults: a subset of :data:`LAW_PARTS`,
+    #: the one place a law declares what it can do (``frozenset({"takeoff_rate"})``).
+    #: :func:`~saltation.models.check_law` checks it against the methods.
+    implements: ClassVar[frozenset[str]] = frozenset()
+    # Derived from ``implements`` for every subclass (__init_subclass__); never set by hand.
+    #: True if the takeoff rate is 1 for every bed (the loss term is J): no ``"takeoff_rate"``.
     uniform_takeoff: ClassVar[bool] = True
-    #: True if every grain lands at T (no hop-length distribution).
+    #: True if every grain lands at T: no ``"hop_distribution"``.
     deterministic: ClassVar[bool] = True
-    #: True if the law depends on slopes h' (then the paper's FTCS site rule is not its own).
+    #: True if the law depends on slopes h' (``"slope_landing"`` or ``"takeoff_rate"``): the solvers
+    #: then take the general Jacobian, with the slope terms.
     slope_dependent: ClassVar[bool] = False
-    #: True if the law has a nonlinear creep flux (:meth:`creep_flux`); False costs nothing anywhere.
+    #: True if the law has a nonlinear creep flux (``"creep_flux"``); False costs nothing anywhere.
     nonlinear_creep: ClassVar[bool] = False
+
+    #: The flags of earlier versions, read as the parts they stand for (a law that sets one still works).
+    _FLAG_PARTS: ClassVar[dict[str, tuple[object, str]]] = {
+        "uniform_takeoff": (False, "takeoff_rate"),
+        "deterministic": (False, "hop_distribution"),
+        "slope_dependent": (True, "slope_landing"),
+        "nonlinear_creep": (True, "creep_flux"),
+        "implicit_landing": (True, "implicit_landing"),
+    }
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        declared = set(cls.implements)
+        unknown = sorted(str(p) for p in declared - set(LAW_PARTS))
+        if unknown:
+            raise TypeError(
+                f"{cls.__qualname__}.implements: unknown part {unknown[0]!r}; the parts are {', '.join(LAW_PARTS)}"
+            )
+        for flag, (value, part) in cls._FLAG_PARTS.items():
+            if (
+                flag in cls.__dict__
+                and cls.__dict__[flag] == value
+                and not (part == "slope_landing" and "takeoff_rate" in declared)
+            ):
+                declared.add(part)
+        parts = frozenset(declared)
+        cls.implements = parts
+        cls.uniform_takeoff = "takeoff_rate" not in parts
+        cls.deterministic = "hop_distribution" not in parts
+        cls.slope_dependent = bool(parts & {"slope_landing", "takeoff_rate"})
+        cls.nonlinear_creep = "creep_flux" in parts
+        cls.implicit_landing = "implicit_landing" in parts
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -232,8 +429,9 @@ class SaltationLaw(SaltationModel):
         co = self.landing_coefficients(xi, landing, profile)
         if np.any(co.a1) or np.any(co.b1):
             raise TypeError(
-                f"the {self.label} law depends on slopes: its landing response needs dh' too; "
-                "use landing_coefficients (the travelling solvers do)"
+                f"the {self.label} law's landing depends on slopes (landing_coefficients has a1 or b1) but "
+                f"{type(self).__qualname__}.implements does not declare 'slope_landing': add it "
+                "(check_law names what a law's declaration misses)"
             )
         a, b = np.asarray(co.a), np.asarray(co.b)
         if np.ndim(dh_xi) > np.ndim(a):
@@ -465,7 +663,7 @@ class SaltationLaw(SaltationModel):
             reasons.append("a non-uniform takeoff rate")
         if not self.deterministic:
             reasons.append("a hop-length distribution")
-        if type(self).creep_symbol is not SaltationModel.creep_symbol:
+        if "creep_symbol" in self.implements:
             reasons.append("a creep law other than h_xx")
         if self.nonlinear_creep:
             reasons.append("a nonlinear creep flux")

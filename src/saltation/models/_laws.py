@@ -1,7 +1,9 @@
 """The saltation laws of the KBH Discussion, beyond the paper's two relations.
 
-Each is a :class:`~saltation.models.SaltationLaw` registered by
-:func:`~saltation.models.register_law`; at zero strength (every parameter at
+Each is a :class:`~saltation.models.SaltationLaw` registered through the
+entry-point group ``saltation.laws`` (pyproject.toml), as a law of any other
+package is; each declares what it implements beyond the Nishimori–Ouchi law in
+``implements``. At zero strength (every parameter at
 its default) each reproduces the Nishimori–Ouchi relation [KBH eq. 7] to
 round-off (tests/test_laws.py). All lengths in units of L0, heights in L0/b,
 times in L0²/D.
@@ -15,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._law import LandingCoefficients, LawParameter, SaltationLaw, register_law
+from ._law import LandingCoefficients, LawParameter, SaltationLaw
 from ._symmetric import Symmetric
 
 __all__ = ["BiasedCreep", "GammaHops", "Shadowing", "SlopeEjection"]
@@ -36,7 +38,6 @@ class _ScaledProfile:
         return self._sigma * self._profile(x, derivative)
 
 
-@register_law
 @dataclass(frozen=True)
 class Shadowing(SaltationLaw):
     r"""Shadowing by straight impact rays at the impact angle :math:`\theta`.
@@ -74,7 +75,7 @@ class Shadowing(SaltationLaw):
     parameters: ClassVar = {
         "impact_angle": LawParameter(90.0, 5.0, 90.0, "degree", description="impact angle of the descending ray"),
     }
-    implicit_landing: ClassVar[bool] = True
+    implements: ClassVar = frozenset({"implicit_landing"})
 
     @property
     def cot(self) -> float:
@@ -105,7 +106,6 @@ class Shadowing(SaltationLaw):
         return LandingCoefficients(a=1.0 / slope, a1=0.0, b=-sigma / slope, b1=0.0)
 
 
-@register_law
 @dataclass(frozen=True)
 class SlopeEjection(SaltationLaw):
     r"""Slope-dependent ejection: takeoff rate :math:`N = 1 + \alpha\, h'(\xi)`.
@@ -139,8 +139,7 @@ class SlopeEjection(SaltationLaw):
     parameters: ClassVar = {
         "alpha": LawParameter(0.0, -4.0, 4.0, "1", "b", "slope sensitivity of the takeoff rate"),
     }
-    uniform_takeoff: ClassVar[bool] = False
-    slope_dependent: ClassVar[bool] = True
+    implements: ClassVar = frozenset({"takeoff_rate"})
 
     def takeoff_rate(self, xi, h_xi, profile):
         return 1.0 + self.alpha * profile(xi, 1)
@@ -155,7 +154,6 @@ class SlopeEjection(SaltationLaw):
         return LandingCoefficients(a=1.0, a1=0.0, b=0.0, b1=0.0)
 
 
-@register_law
 @dataclass(frozen=True)
 class GammaHops(SaltationLaw):
     r"""Gamma-distributed hop lengths of mean :math:`L = 1 + h(\xi)`.
@@ -187,7 +185,7 @@ class GammaHops(SaltationLaw):
     parameters: ClassVar = {
         "spread": LawParameter(0.0, 0.0, 2.0, "1", description="squared coefficient of variation of the hop length"),
     }
-    deterministic: ClassVar[bool] = False
+    implements: ClassVar = frozenset({"hop_distribution"})
 
     def landing_points(self, xi, h_xi, profile, guess=None):
         return xi + 1.0 + h_xi
@@ -204,7 +202,6 @@ class GammaHops(SaltationLaw):
         return chi, -1j * kappa * chi / base
 
 
-@register_law
 @dataclass(frozen=True)
 class BiasedCreep(SaltationLaw):
     r"""Downwind-biased creep: creep flux :math:`q = -h_x + \beta h`.
@@ -238,6 +235,7 @@ class BiasedCreep(SaltationLaw):
     parameters: ClassVar = {
         "bias": LawParameter(0.0, -10.0, 10.0, "1", "D/L0", "downwind drift speed of the creeping layer"),
     }
+    implements: ClassVar = frozenset({"creep_symbol"})
 
     def creep_symbol(self, k, ky=0.0):
         k = np.asarray(k, dtype=float)
