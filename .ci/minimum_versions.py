@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
             version = "not installed"
         off = args.expect_minimum and version != lower
         wrong += off
-        print(f"  {name:<14} {version:<12} (minimum {lower}){'  <-- not the minimum' if off else ''}")
+        print(f"  {name:<16} {version:<12} (minimum {lower}){'  <-- not the minimum' if off else ''}")
     if wrong:
         print(f"{wrong} dependencies are not at their minimum version")
         return 1
