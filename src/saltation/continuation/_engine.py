@@ -560,6 +560,8 @@ def continue_curve(
 
     point, solver = settle(point, solver)
     points.append(point)
+    if tol is not None and point.error_estimate is not None and point.error_estimate > tol:
+        unresolved.append(0)
     if on_point is not None:
         on_point(point)
     while pending_samples and pending_samples[0] == p0:
