@@ -256,6 +256,13 @@ CATALOGUE += [
     ([*E, "--param", "alpha=1"], 2, "'alpha' is not a parameter of the 'no' law"),
     (["eckhaus-test", "--law", "no", "--J", "4.5", "--k", "4.45"], 2, "must exceed J_c"),
     ([*E[:5], "--k", "4.9"], 2, "k must lie in the band of growing modes"),
+    (["wavelength-selection", "--law", "nope"], 2, "laws must be registered law names"),
+    (["wavelength-selection", "--flux-ratio", "0.5"], 2, "'--flux-ratio': 0.5 is not in the range"),
+    (["wavelength-selection", "--flux-ratio", "nan"], 2, "'--flux-ratio': must be finite"),
+    (["wavelength-selection", "--seeds", "0"], 2, "'--seeds': 0 is not in the range"),
+    (["wavelength-selection", "--wavelengths", "2"], 2, "'--wavelengths': 2 is not in the range"),
+    (["wavelength-selection", "--t-end", "-1"], 2, "'--t-end': must lie in"),
+    (["wavelength-selection", "--workers", "0"], 2, "'--workers': 0 is not in the range"),
     (["simulate"], 2, "Missing option '--J'"),
     (["travelling", "--J", "4.7"], 2, "Missing option '--k'"),
     (["lattice", "--size", "64"], 2, "Missing option"),
@@ -302,6 +309,7 @@ def test_the_catalogue_covers_every_option_of_every_command():
     harmless = {"--help", "--version", "--json", "--quiet", "--overwrite", "--progress", "--no-progress"}
     harmless |= {"--no-stability", "--transverse", "--eckhaus", "--no-eckhaus", "--quick", "--no-progress"}
     harmless |= {"--physical", "--paper"}  # presets and the paper's source: their own tests
+    harmless |= {"--lattice", "--no-lattice"}  # wavelength-selection's switch: tests/test_dynamics.py
     missing = []
     for command in [*app.commands.values(), planform_command]:
         for param in command.params:

@@ -17,7 +17,7 @@ from .._errors import SaltationError
 from ..limits import InsufficientMemoryError
 from ._domains import apply_domains, option_names
 from ._drift import drift
-from ._dynamics import eckhaus_test_command
+from ._dynamics import eckhaus_test_command, wavelength_selection_command
 from ._lattice import lattice
 from ._laws import laws
 from ._linear import linear
@@ -30,7 +30,7 @@ COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_co
 COMMANDS += [travelling, branch, stability]
 COMMANDS += [lattice]
 COMMANDS += [laws, drift]
-COMMANDS += [eckhaus_test_command]
+COMMANDS += [eckhaus_test_command, wavelength_selection_command]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

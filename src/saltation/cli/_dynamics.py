@@ -128,3 +128,54 @@ def eckhaus_test_command(
         )
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+
+
+@click.command("wavelength-selection")
+@click.option(
+    "--law",
+    "laws",
+    multiple=True,
+    help="A registered law (repeatable; default: every law, at its defaults and its typical values).",
+)
+@click.option("--lattice/--no-lattice", default=True, show_default=True, help="Add the lattice model (split rule).")
+@click.option(
+    "--flux-ratio",
+    "flux_ratio",
+    type=click.FloatRange(min=1.0, min_open=True),
+    default=1.021,
+    show_default=True,
+    help="J as a multiple of each law's onset J_c.",
+)
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True, help="Seeds per law.")
+@click.option(
+    "--wavelengths",
+    type=click.IntRange(min=4),
+    default=256,
+    show_default=True,
+    help="Fastest-mode wavelengths per bed.",
+)
+@click.option("--t-end", "t_end", type=float, default=1000.0, show_default=True, help="Last time (L0^2/D).")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: the cores).")
+@json_option
+@quiet_option
+def wavelength_selection_command(laws, lattice, flux_ratio, seeds, wavelengths, t_end, workers, as_json, quiet):
+    """Beds from noise: final k of every law (mean +- spread over seeds) against its fastest mode and band."""
+    from ..dynamics import format_table, selection_table
+
+    def progress(study) -> None:
+        note(study.message, quiet or as_json, err=True)
+
+    studies = selection_table(
+        laws or None,
+        lattice=lattice,
+        flux_ratio=flux_ratio,
+        seeds=seeds,
+        workers=workers,
+        progress=progress,
+        wavelengths=wavelengths,
+        t_end=t_end,
+    )
+    if as_json:
+        emit_json({"rows": [s.row() for s in studies], "studies": [s.to_dict() for s in studies]})
+        return
+    click.echo(format_table(studies))

@@ -43,12 +43,16 @@ from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
 from ._selection import (
     DEFAULT_SEEDS,
+    SELECTION_FLUX_RATIO,
     SelectionRun,
     SelectionStatus,
     WavelengthSelection,
     coarsening_exponent,
+    format_table,
     lattice_selection,
     select_wavelength,
+    selection_cases,
+    selection_table,
     wavelength_selection,
 )
 from ._slips import PhaseSlip, find_slips
@@ -58,9 +62,13 @@ __all__ = [
     "SelectionRun",
     "SelectionStatus",
     "WavelengthSelection",
+    "SELECTION_FLUX_RATIO",
     "coarsening_exponent",
+    "format_table",
     "lattice_selection",
     "select_wavelength",
+    "selection_cases",
+    "selection_table",
     "wavelength_selection",
     "DEFAULT_BAND",
     "DEFAULT_NOISE",

@@ -46,9 +46,13 @@ __all__ = [
     "SelectionRun",
     "SelectionStatus",
     "WavelengthSelection",
+    "SELECTION_FLUX_RATIO",
     "coarsening_exponent",
+    "format_table",
     "lattice_selection",
     "select_wavelength",
+    "selection_cases",
+    "selection_table",
     "wavelength_selection",
 ]
 
@@ -605,3 +609,78 @@ def lattice_selection(
         + (f" ({row['evidence']})" if row["evidence"] else "")
     )
     return WavelengthSelection(**{**result.__dict__, "message": message})
+
+
+#: Flux of the selection table, as a multiple of each law's onset: NO's J = 4.70 (the Eckhaus test's flux).
+SELECTION_FLUX_RATIO = 1.021
+
+
+def selection_cases(laws: Sequence[str] | None = None) -> list[tuple[str, SaltationModel]]:
+    """``(label, law at J = 1)`` for every registered law (or those named) at its defaults, and at each
+    parameter's physically typical value where it declares one."""
+    from ..models import LAWS, get_law, law_parameters
+
+    names = list(LAWS) if laws is None else list(laws)
+    cases: list[tuple[str, SaltationModel]] = []
+    for name in names:
+        if name not in LAWS:
+            raise ValueError(f"laws must be registered law names ({', '.join(LAWS)}); got {name!r}")
+        cases.append((f"{name} (defaults)", get_law(name, 1.0)))
+        for key, parameter in law_parameters(name).items():
+            if parameter.typical is not None:
+                cases.append((f"{name} {key}={parameter.typical:g}", get_law(name, 1.0, **{key: parameter.typical})))
+    return cases
+
+
+def selection_table(
+    laws: Sequence[str] | None = None,
+    *,
+    lattice: bool = True,
+    flux_ratio: float = SELECTION_FLUX_RATIO,
+    seeds: int | Sequence[int] = DEFAULT_SEEDS,
+    workers: int | None = None,
+    progress: Any = None,
+    **kwargs: Any,
+) -> list[WavelengthSelection]:
+    """:func:`wavelength_selection` of every case of :func:`selection_cases` at ``flux_ratio`` times its onset,
+    and the lattice (:func:`lattice_selection`); ``progress(study)`` is called after each."""
+    from .. import linear as lin
+
+    flux_ratio = check_positive("flux_ratio", flux_ratio)
+    studies = []
+    for label, law in selection_cases(laws):
+        J = flux_ratio * lin.critical_point(law).J_c
+        study = wavelength_selection(law, J=J, seeds=seeds, workers=workers, label=label, **kwargs)
+        studies.append(study)
+        if progress is not None:
+            progress(study)
+    if lattice:
+        keep = {k: kwargs[k] for k in ("wavelengths", "t_end") if k in kwargs}
+        study = lattice_selection(seeds=seeds, workers=workers, **keep)
+        studies.append(study)
+        if progress is not None:
+            progress(study)
+    return studies
+
+
+def format_table(studies: Sequence[WavelengthSelection]) -> str:
+    """The selection table as Markdown: law, J, fastest k, band, final k (mean +- spread), exponent or frozen."""
+    lines = [
+        "| law | J | fastest k | exact band | final k (mean ± s.d.) | in band | verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for s in studies:
+        row = s.row()
+        lo, hi = row["band"]
+        band = "none" if not (math.isfinite(lo) and math.isfinite(hi)) else f"[{lo:.4f}, {hi:.4f}]"
+        if row["verdict"] == "coarsening":
+            verdict = f"coarsening, n = {row['exponent']:.3f}"
+        elif row["verdict"] == "frozen":
+            verdict = f"frozen ({row['evidence']})"
+        else:
+            verdict = f"{row['verdict']} at t = {row['t_end']:.0f}"
+        lines.append(
+            f"| {row['law']} | {row['J']:.4f} | {row['k_fastest']:.4f} | {band} | "
+            f"{row['k_final_mean']:.4f} ± {row['k_final_spread']:.4f} | {100 * row['in_band']:.0f}% | {verdict} |"
+        )
+    return "\n".join(lines)
