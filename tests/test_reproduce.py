@@ -7,6 +7,7 @@ conftest.py) and checks the report's sections against what their tasks stored.
 from __future__ import annotations
 
 import html
+import itertools
 import os
 import re
 import shutil
@@ -242,7 +243,7 @@ def test_field_section_is_the_stored_tasks(run, reproduction):
     md = (out / "report.md").read_text(encoding="utf-8")
     store = reproduction.store("field")
     text = _section(md, "Drift in physical units: the laws beside the field speeds")
-    table = _md_table(text, "units; v the travelling ripple")  # the speed table follows that paragraph
+    table = _table_with(text, "| law | J | v [D/L0] |")
     rows = {(r[0], r[1]): r for r in table[1:]}
     speeds = [store.value(k) for k in store.keys if k.startswith("speed-")]
     assert speeds and all(v is not None for v in speeds)
@@ -257,13 +258,21 @@ def test_field_section_is_the_stored_tasks(run, reproduction):
         assert "`no` at its defaults turns" in text and f"J = {no['reversal']:.8g}" in text
     sweeps = [store.value(k) for k in store.keys if k.startswith("sweep-")]
     done = [v["sweep"] for v in sweeps if v["sweep"] is not None]
-    reversal_table = _md_table(text, "### Where does each law turn the drift?")
+    reversal_table = _table_with(text, "| law | parameter | J | swept |")
     assert len(reversal_table) - 1 == len(done)
     for row, sw in zip(reversal_table[1:], done, strict=True):
         assert row[:3] == [f"`{sw['law']}`", sw["parameter"], fmt(sw["J"])]
         assert row[5] == ("—" if sw["reversal"] is None else f"{sw['reversal']:.8g}")
-    ds = check_cf_file(out / "field_speeds.nc", "field_speeds")
+    ds = check_cf_file(out / "field_speeds.nc", "field_speeds", law=False)  # one dataset of every law
     assert float(ds.v.sel(law="no", J=no_J(speeds))) == next(v["v"] for v in speeds if v["law"] == "no")
+
+
+def _table_with(text: str, header: str) -> list[list[str]]:
+    """The table of ``text`` whose header line starts with ``header``: header and rows."""
+    lines = text.split("\n" + header, 1)[1].splitlines()
+    body = [header + lines[0]] + [ln for ln in itertools.takewhile(lambda ln: ln.startswith("|"), lines[1:])]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in body]
+    return [rows[0], *rows[2:]]
 
 
 def no_J(speeds):

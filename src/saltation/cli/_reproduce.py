@@ -88,11 +88,10 @@ def reproduce(
         check_outputs(out, quick=quick, overwrite=overwrite, sections=chosen)
     except ValueError as exc:
         raise ValueError(str(exc).replace("out ", "--out ", 1)) from exc
-    # Bars appear only on a terminal; the one-line summaries unless quiet.
-    progress = not (quiet or no_progress)
+    # Bars appear only on a terminal and not with --no-progress; the one-line summaries unless quiet.
     result = run(
-        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=progress, overwrite=overwrite,
-        sections=[s.name for s in chosen], started=start,
+        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not quiet,
+        bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
     )  # fmt: skip
     figures = [path for name, path in result.files.items() if name.endswith((".png", ".pdf"))]
     for name, path in result.files.items():

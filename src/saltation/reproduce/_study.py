@@ -218,6 +218,7 @@ def reproduce(
     overwrite: bool = False,
     sections: str | Iterable[str | Section] | None = None,
     started: float | None = None,
+    bars: bool | None = None,
 ) -> Reproduction:
     """Rerun the paper's numerical study and the other sections; write datasets, figures and report into ``out``.
 
@@ -239,6 +240,8 @@ def reproduce(
         :data:`saltation.sweeps.SCHEDULER_TIMEOUT` seconds raises ConnectionError.
     progress : bool
         Progress bars per section (only when stderr is a terminal) and summaries on stderr.
+    bars : bool, optional
+        Progress bars, separately from the summaries (default: as ``progress``).
     figures : bool
         Draw the figures (PNG, and PDF for the paper's).
     paper : path, optional
@@ -290,7 +293,8 @@ def reproduce(
         with output_lock(out):
             for folder in (out, out / "figures"):
                 remove_stale_temporaries(folder, locked=True)
-            return _reproduce(out, quick, chosen, executor, progress, figures, paper, errata, fresh, start)
+            shown = progress if bars is None else bool(bars)
+            return _reproduce(out, quick, chosen, executor, (progress, shown), figures, paper, errata, fresh, start)
     finally:
         executor.close()
 
@@ -300,7 +304,7 @@ def _reproduce(
     quick: bool,
     chosen: tuple[Section, ...],
     executor: Any,
-    progress: bool,
+    progress: tuple[bool, bool],
     figures: bool,
     paper: str | Path | None,
     errata: str | Path | None,
@@ -319,7 +323,9 @@ def _reproduce(
     )
     t = time.perf_counter()
     groups = {s.name: s.tasks(quick) for s in chosen}
-    counts = run_tasks(groups, out / "sweeps", executor=executor, progress=progress, overwrite=fresh)
+    counts = run_tasks(
+        groups, out / "sweeps", executor=executor, progress=progress[0], bars=progress[1], overwrite=fresh
+    )
     compute = time.perf_counter() - t
     for name, c in counts.items():
         detail = f"{c.done} done, {c.failed} failed, {c.skipped} stored before, of {c.total} tasks"

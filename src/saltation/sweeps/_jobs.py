@@ -445,6 +445,7 @@ def run_tasks(
     overwrite: Iterable[str] = (),
     retry_failed: bool = False,
     stream: Any = None,
+    bars: bool | None = None,
 ) -> dict[str, TaskCounts]:
     """Compute every unit of ``groups`` not yet stored under ``directory``, all on ``executor``.
 
@@ -465,6 +466,8 @@ def run_tasks(
         Compute again the units stored as failed.
     stream : text stream, optional
         Where the notes and summaries go (default stderr).
+    bars : bool, optional
+        The progress bars alone (default: as ``progress``); the notes and summaries follow ``progress``.
 
     Returns
     -------
@@ -550,7 +553,7 @@ def run_tasks(
         # Longest first: the last units to finish are short ones, so no worker idles long at the end.
         units.sort(key=lambda u: (-u.cost, u.uid))
         feed = _Feed(units, state, stored_ok)
-        bars = _Bars(state, enabled=progress, stream=stream)
+        meter = _Bars(state, enabled=progress if bars is None else bool(bars), stream=stream)
         try:
             for result in executor.map(evaluate_unit, feed, failed=_lost_unit):
                 group, kind, where = targets[result["id"]]
@@ -573,11 +576,11 @@ def run_tasks(
                     group.worker_time += elapsed
                 group.cpu_time += float(result.get("cpu", 0.0))
                 group.finished = time.perf_counter() - start
-                bars.update(group.name, failed)
+                meter.update(group.name, failed)
         except BrokenProcessPool as exc:
             if hasattr(executor, "abort"):
                 executor.abort()
-            bars.close()
+            meter.close()
             counts = _counts(state, interrupted=True)
             _summaries(counts, progress, out)
             kept = sum(c.done + c.failed + c.skipped for c in counts.values())
@@ -588,10 +591,10 @@ def run_tasks(
         except BaseException:
             if hasattr(executor, "abort"):
                 executor.abort()
-            bars.close()
+            meter.close()
             _summaries(_counts(state, interrupted=True), progress, out)
             raise
-        bars.close()
+        meter.close()
     counts = _counts(state, interrupted=False)
     _summaries(counts, progress, out)
     return counts
