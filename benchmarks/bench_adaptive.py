@@ -23,7 +23,7 @@ import numpy as np
 
 from saltation import get_model
 from saltation.linear import unstable_bands
-from saltation.simulation import simulate
+from saltation.simulation import Resolution, simulate
 from saltation.travelling import travelling_ripple
 
 FLUXES = (4.62, 4.65, 4.70, 4.75, 4.80)
@@ -65,7 +65,9 @@ def main() -> None:
                 ratios["travelling"].append(adaptive / fixed)
                 modes["travelling"].add(adaptive_ripple.n_modes)
                 worst = max(worst, adaptive_ripple.error_estimate)
-                sim_fixed = best_of(lambda m=model, k=k: simulate(m, k, n_modes=32, verify=False), repeat)
+                sim_fixed = best_of(
+                    lambda m=model, k=k: simulate(m, k, resolution=Resolution(n_modes=32, verify=False)), repeat
+                )
                 run = simulate(model, k)
                 sim_adaptive = best_of(lambda m=model, k=k: simulate(m, k), repeat)
                 ratios["simulate"].append(sim_adaptive / sim_fixed)

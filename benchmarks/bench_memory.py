@@ -29,7 +29,7 @@ import saltation as st
 from saltation import limits
 from saltation.lattice import run_lattice
 from saltation.planform import simulate_planform
-from saltation.simulation import PaperOptions, simulate
+from saltation.simulation import Output, PaperOptions, Resolution, simulate
 from saltation.travelling import travelling_ripple
 
 def peak():
@@ -38,7 +38,7 @@ def peak():
 kind, n = sys.argv[1], int(sys.argv[2])
 m = st.NishimoriOuchi(4.7)
 travelling_ripple(m, 4.49, n_modes=12)
-simulate(m, 4.49, n_modes=8, t_end=0.1, verify=False)
+simulate(m, 4.49, t_end=0.1, resolution=Resolution(n_modes=8, verify=False))
 simulate_planform(m, (2.8, 2.0), (8, 4), seed=1, t_end=0.1, measure_defects=False)
 run_lattice(64, L0=10.5, b=2.0, q=0.1, D=0.8, steps=4, seed=1)
 base = peak()
@@ -47,11 +47,12 @@ if kind == "travelling":
     travelling_ripple(m, 4.49, n_modes=n)
     estimate = limits.travelling_memory(n)
 elif kind == "simulate":
-    simulate(m, 4.49, n_modes=n, t_end=0.05, verify=False, max_snapshots=2)
+    simulate(m, 4.49, t_end=0.05, resolution=Resolution(n_modes=n, verify=False), output=Output(max_snapshots=2))
     estimate = limits.spectral_memory(n, snapshots=2)
 elif kind == "paper":
     dt = 0.25 * (length / n) ** 2
-    simulate(m, 4.49, method="paper", options=PaperOptions(n_sites=n), t_end=3 * dt, verify=False, max_snapshots=2)
+    simulate(m, 4.49, method="paper", options=PaperOptions(n_sites=n), t_end=3 * dt,
+             resolution=Resolution(verify=False), output=Output(max_snapshots=2))
     estimate = limits.paper_memory(n, amplitude=0.1, length=length, snapshots=2)
 elif kind == "planform":
     simulate_planform(m, (2.8 * n / 16, 2.8 * n / 16), (n, n), seed=1, t_end=0.05, measure_defects=False)

@@ -19,7 +19,14 @@ import numpy as np
 
 from saltation import get_model
 from saltation.linear import critical_point
-from saltation.simulation import PaperOptions, SpectralOptions, simulate
+from saltation.simulation import (
+    PaperOptions,
+    Resolution,
+    SpectralOptions,
+    SteadyStateCriterion,
+    simulate,
+    simulate_arguments,
+)
 
 J = 4.70
 
@@ -49,7 +56,13 @@ def main() -> None:
     print(f"Nishimori-Ouchi, J = {J}, k = k_c = {k:.6f}, start h = 0.1 cos(kx)")
 
     t0 = time.perf_counter()
-    ref = simulate(model, k, n_modes=64, steady_tol=1e-12, max_time=500.0, options=SpectralOptions(change_tol=1e-4))
+    ref = simulate(
+        model,
+        k,
+        options=SpectralOptions(change_tol=1e-4),
+        resolution=Resolution(n_modes=64),
+        steady=SteadyStateCriterion(steady_tol=1e-12, max_time=500.0),
+    )
     a1_ref, v_ref = ref.diagnostics["a1"], ref.diagnostics["phase_velocity"]
     print(f"reference: a1 = {a1_ref:.15g}, v = {v_ref:.15g} ({ref.status.name}, {time.perf_counter() - t0:.2f} s)")
 
@@ -63,7 +76,7 @@ def main() -> None:
         best = np.inf
         for _ in range(5):
             t0 = time.perf_counter()
-            r = simulate(model, k, **kwargs)
+            r = simulate(model, k, **simulate_arguments(**kwargs))
             best = min(best, time.perf_counter() - t0)
         d = r.diagnostics
         rows.append((label, best, rel(d["a1"], a1_ref), rel(d["phase_velocity"], v_ref), r.steps, "measured"))
@@ -92,7 +105,12 @@ def main() -> None:
     )
     for n_sites in (32,) if args.quick else (32, 64):
         r = simulate(
-            model, k, method="paper", options=PaperOptions(n_sites=n_sites), t_end=t_settle + 10.0, steady_tol=1e-6
+            model,
+            k,
+            method="paper",
+            options=PaperOptions(n_sites=n_sites),
+            t_end=t_settle + 10.0,
+            steady=SteadyStateCriterion(steady_tol=1e-6),
         )
         d = r.diagnostics
         rows.append(

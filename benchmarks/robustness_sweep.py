@@ -19,7 +19,7 @@ import numpy as np
 from saltation import get_model
 from saltation.diagnostics import relative_difference
 from saltation.linear import critical_point
-from saltation.simulation import simulate
+from saltation.simulation import InitialBed, simulate
 from saltation.travelling import travelling_ripple
 
 FLUXES = (4.62, 4.70, 5.0, 5.5)
@@ -45,7 +45,7 @@ def main() -> None:
                 for init, extra in inits:
                     t0 = time.perf_counter()
                     try:
-                        run = simulate(model, k, init=init, wavelengths=wavelengths, **extra)
+                        run = simulate(model, k, wavelengths=wavelengths, init=InitialBed(init, **extra))
                     except Exception as exc:  # a failure is what this script looks for
                         failures += 1
                         print(f"FAIL {name} J={J} n={wavelengths} {init} {extra}: {type(exc).__name__}: {exc}")

@@ -47,7 +47,7 @@ def small_runs(directory) -> dict[str, Any]:
     from saltation.field import field_comparison
     from saltation.lattice import compare_with_continuum, run_lattice
     from saltation.planform import simulate_planform
-    from saltation.simulation import simulate
+    from saltation.simulation import Output, Resolution, simulate
     from saltation.sweeps import SweepGrid, run_sweep
     from saltation.travelling import continue_branch
 
@@ -67,7 +67,13 @@ def small_runs(directory) -> dict[str, Any]:
     # sweeps; the law-parameter sweeps are made-up drift results of the same form.
     field = field_comparison(laws=["no"], sweep_fluxes=(), implied_flux=False)
     return {
-        "simulation": simulate(model, 4.5, n_modes=8, t_end=2.0, snapshot_interval=0.25, max_snapshots=9),
+        "simulation": simulate(
+            model,
+            4.5,
+            t_end=2.0,
+            resolution=Resolution(n_modes=8),
+            output=Output(snapshot_interval=0.25, max_snapshots=9),
+        ),
         "branch": continue_branch(get_model("no", 4.7), start=4.45, stop=4.5, n_points=3, n_modes=10, n_mu=4),
         "planform": beds[0]["result"],
         "beds": beds,

@@ -22,7 +22,7 @@ import xarray as xr
 from saltation import get_model
 from saltation._output import check_output_path, provenance_attributes, write_dataset
 from saltation.cli import main
-from saltation.simulation import SpectralETDRK4, open_simulation, simulate
+from saltation.simulation import Output, Resolution, SpectralETDRK4, open_simulation, simulate
 
 LONG_NAME = "x" * 300
 
@@ -250,8 +250,14 @@ def test_plot_of_a_run_with_many_modes(tmp_path, capsys):
 
 def test_snapshots_are_evenly_spaced_and_the_run_unchanged():
     model = get_model("no", 4.7)
-    plain = simulate(model, 4.4934, n_modes=16, t_end=5.0)
-    even = simulate(model, 4.4934, n_modes=16, t_end=5.0, snapshot_interval=0.1, max_snapshots=20)
+    plain = simulate(model, 4.4934, t_end=5.0, resolution=Resolution(n_modes=16))
+    even = simulate(
+        model,
+        4.4934,
+        t_end=5.0,
+        resolution=Resolution(n_modes=16),
+        output=Output(snapshot_interval=0.1, max_snapshots=20),
+    )
     t = even.snapshot_times
     spacing = np.diff(t[:-1])
     assert t[0] == 0.0 and np.allclose(spacing, spacing[0], rtol=1e-9, atol=1e-12) and t.size <= 22
@@ -259,7 +265,7 @@ def test_snapshots_are_evenly_spaced_and_the_run_unchanged():
     # the steps land on the snapshot times; the solution agrees within the step control's error
     assert even.diagnostics["a1"] == pytest.approx(plain.diagnostics["a1"], rel=1e-4)
     with pytest.raises(ValueError, match="snapshot_interval must be finite and > 0"):
-        simulate(model, 4.4934, snapshot_interval=0.0)
+        simulate(model, 4.4934, output=Output(snapshot_interval=0.0))
 
 
 def test_animation_is_written(tmp_path, capsys):

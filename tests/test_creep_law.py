@@ -27,7 +27,7 @@ from saltation.models import (
     SaltationLaw,
     check_law,
 )
-from saltation.simulation import simulate
+from saltation.simulation import Resolution, simulate
 from saltation.travelling import bloch_stability, travelling_ripple
 from saltation.travelling._bloch import bloch_matrices
 from saltation.travelling._comoving import ComovingProblem, pack_unknowns, unpack_unknowns
@@ -330,7 +330,7 @@ def test_paper_scheme_refuses_and_planform_fast_path_keeps_the_flux():
     law = CriticalSlopeCreep(J=4.8, inverse_critical_slope=TYPICAL)
     assert "nonlinear creep flux" in law.paper_scheme_refusal and "--method spectral" in law.paper_scheme_refusal
     with pytest.raises(ValueError, match="--method spectral"):
-        simulate(law, 4.4, method="paper", t_end=0.01, n_modes=8)
+        simulate(law, 4.4, method="paper", t_end=0.01, resolution=Resolution(n_modes=8))
     rows = np.stack([bed(16, 0.05, 10 + j) for j in range(4)])
     c = coefficients_from_rows(rows)
     a = PlanformGain(law, 2 * np.pi / 4.4, 3.0, 16, 4, 64, method="rows").remainder(c)

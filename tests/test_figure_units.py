@@ -15,7 +15,7 @@ from saltation import get_model
 from saltation.figures import new_figure
 from saltation.lattice import animate_lattice, lattice_figure, run_lattice
 from saltation.planform import animate_planform, planform_figure, plot_stability_region, simulate_planform
-from saltation.simulation import simulate
+from saltation.simulation import Output, Resolution, simulate
 from saltation.sweeps import SweepGrid, run_sweep
 from saltation.travelling import DriftPoint, DriftResult, DriftStatus, continue_branch
 
@@ -57,7 +57,13 @@ def runs(tmp_path_factory):
     grid = SweepGrid(models=("no",), J=(4.65, 4.8), band_fractions=(0.1, 0.5, 0.9), tasks=("linear",))
     study = run_sweep(grid, tmp_path_factory.mktemp("units"), workers=1, progress=False).dataset
     return {
-        "simulation": simulate(model, 4.5, n_modes=8, t_end=1.0, snapshot_interval=0.25, max_snapshots=5),
+        "simulation": simulate(
+            model,
+            4.5,
+            t_end=1.0,
+            resolution=Resolution(n_modes=8),
+            output=Output(snapshot_interval=0.25, max_snapshots=5),
+        ),
         "branch": continue_branch(get_model("no", 4.7), start=4.45, stop=4.5, n_points=3, n_modes=10, n_mu=4),
         "planform": simulate_planform(model, (2.8, 2.0), (16, 4), seed=1, t_end=0.5, measure_defects=False),
         "lattice_1d": run_lattice(64, L0=10.5, b=2.0, q=0.1, D=0.8, steps=20, seed=1),

@@ -31,7 +31,7 @@ from saltation.limits import (
     travelling_memory,
 )
 from saltation.planform import simulate_planform
-from saltation.simulation import PaperOptions, simulate
+from saltation.simulation import Output, PaperOptions, Resolution, simulate
 from saltation.travelling import NewtonStatus, continue_branch, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, ripple_prediction
 
@@ -347,9 +347,21 @@ API_CASES = [
     (st.Symmetric, (-1.0,), {}, ValueError, "J must lie in"),
     (simulate, ("no", 4.5), {}, TypeError, "model must be a SaltationModel instance"),
     (simulate, (NO, float("nan")), {}, ValueError, "k must be finite"),
-    (simulate, (NO, 4.5), {"n_modes": 10**9}, InsufficientMemoryError, "n_modes 1000000000: the spectral simulation"),
+    (
+        simulate,
+        (NO, 4.5),
+        {"resolution": Resolution(n_modes=10**9)},
+        InsufficientMemoryError,
+        "n_modes 1000000000: the spectral simulation",
+    ),
     (simulate, (NO, 4.5), {"wavelengths": 10**9}, InsufficientMemoryError, "wavelengths 1000000000"),
-    (simulate, (NO, 4.5), {"max_modes": 10**12}, InsufficientMemoryError, "max_modes 1000000000000"),
+    (
+        simulate,
+        (NO, 4.5),
+        {"resolution": Resolution(max_modes=10**12)},
+        InsufficientMemoryError,
+        "max_modes 1000000000000",
+    ),
     (
         simulate,
         (NO, 4.5),
@@ -485,6 +497,10 @@ def test_memory_estimates_bound_the_measured_peak():
     peak = _traced_peak(lambda: travelling_ripple(NO, 4.49, n_modes=n))
     assert peak <= travelling_memory(n) <= 4 * peak, (peak, travelling_memory(n))
     n = 2**14
-    peak = _traced_peak(lambda: simulate(NO, 4.49, n_modes=n, t_end=0.02, verify=False, max_snapshots=2))
+    peak = _traced_peak(
+        lambda: simulate(
+            NO, 4.49, t_end=0.02, resolution=Resolution(n_modes=n, verify=False), output=Output(max_snapshots=2)
+        )
+    )
     estimate = spectral_memory(n, snapshots=2)
     assert peak <= estimate <= 4 * peak, (peak, estimate)

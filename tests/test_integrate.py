@@ -37,7 +37,7 @@ from saltation.integrate import (
 )
 from saltation.models import LAWS, LandingPointError, SaltationLaw
 from saltation.planform import PlanformETDRK4
-from saltation.simulation import SpectralETDRK4, initial_coefficients
+from saltation.simulation import InitialBed, Resolution, SpectralETDRK4, initial_coefficients
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "saltation"
 K_C = 4.4934
@@ -313,7 +313,7 @@ def test_critical_slope_creep_in_2d_takes_the_steps_of_1d():
     law = get_law("critical-slope-creep", 6.0, inverse_critical_slope=0.34)
     length = 1.3983
     k = 2 * np.pi / length
-    r1 = simulate(law, k, amplitude=0.3, t_end=2.0, n_modes=32)
+    r1 = simulate(law, k, t_end=2.0, init=InitialBed("sine", amplitude=0.3), resolution=Resolution(n_modes=32))
     r2 = simulate_planform(
         law, (length, 1.0), (32, 4), init="sine", k=k, amplitude=0.3, t_end=2.0, snapshot_times=(),
         measure_defects=False, fundamental=(0, 1),

@@ -17,7 +17,7 @@ import saltation.linear as lin
 from _laws import STRENGTH, at_strength
 from saltation import PeriodicProfile
 from saltation.models import LAWS, SaltationLaw
-from saltation.simulation import SpectralOptions, simulate
+from saltation.simulation import Output, Resolution, SpectralOptions, SteadyStateCriterion, simulate
 from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
 
@@ -174,8 +174,9 @@ def test_time_integration_confirms_the_mean_mode_instability(feedback):
         elif 0 < -index < size:
             c[-index] += scale * np.conj(mode[j])
     run = simulate(
-        model, ripple.k, wavelengths=n, n_modes=size, init=c, t_end=60.0, snapshot_interval=3.0,
-        verify=False, steady_tol=1e-300, check_interval=1e9, options=SpectralOptions(change_tol=1e-3),
+        model, ripple.k, wavelengths=n, init=c, t_end=60.0, options=SpectralOptions(change_tol=1e-3),
+        resolution=Resolution(n_modes=size, verify=False), output=Output(snapshot_interval=3.0),
+        steady=SteadyStateCriterion(steady_tol=1e-300, check_interval=1e9),
     )  # fmt: skip
     s = run.snapshots
     off = (np.arange(s.shape[1]) % n) != 0  # every mode that is not a harmonic of the ripple

@@ -24,7 +24,7 @@ from saltation.planform import (
     x_wavenumbers,
     y_wavenumbers,
 )
-from saltation.simulation import SpectralOptions, simulate
+from saltation.simulation import InitialBed, Resolution, SpectralOptions, simulate
 
 K_C = 4.4934
 EPS = float(np.finfo(float).eps)
@@ -33,7 +33,7 @@ EPS = float(np.finfo(float).eps)
 @pytest.mark.parametrize("name", sorted(MODELS))  # every registered law
 def test_y_independent_bed_reproduces_1d_run(name):
     model = st.get_model(name, 4.7)
-    r1 = simulate(model, K_C, t_end=4.0, n_modes=32, init="sine", amplitude=0.1)
+    r1 = simulate(model, K_C, t_end=4.0, init=InitialBed("sine", amplitude=0.1), resolution=Resolution(n_modes=32))
     r2 = simulate_planform(
         model,
         (2 * np.pi / K_C, 3.0),
@@ -288,7 +288,7 @@ def test_auto_uses_the_models_own_gain_when_it_is_not_a_plain_density():
     damped = PlanformGain(model, 9.0, 7.0, shape[1], shape[0], 128, "auto")
     assert damped.method == "rows" and "differs" in damped.reason
     # and the 2D run of that law still reproduces its 1D run
-    r1 = simulate(model, K_C, t_end=1.0, n_modes=32, init="sine", amplitude=0.1)
+    r1 = simulate(model, K_C, t_end=1.0, init=InitialBed("sine", amplitude=0.1), resolution=Resolution(n_modes=32))
     r2 = simulate_planform(
         model, (2 * np.pi / K_C, 3.0), (32, 64), init=r1.snapshots[0], t_end=r1.t_end, snapshot_times=(),
         fundamental=(0, 1), measure_defects=False,

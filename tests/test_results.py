@@ -16,7 +16,7 @@ from saltation.limits import TOL_MIN
 from saltation.linear import critical_point, linear_stability, unstable_bands
 from saltation.models import check_law, get_law, get_model
 from saltation.planform import simulate_planform, transverse_stability
-from saltation.simulation import SimulationStatus, simulate
+from saltation.simulation import Resolution, SimulationStatus, simulate
 from saltation.sweeps import SweepGrid, run_sweep
 from saltation.travelling import (
     BranchStatus,
@@ -71,7 +71,7 @@ def _sweep(tmp_path_factory):
 
 
 BUILDERS = {
-    "SimulationResult": lambda _t: simulate(get_model("no", 4.8), 4.5, n_modes=8, t_end=0.5),
+    "SimulationResult": lambda _t: simulate(get_model("no", 4.8), 4.5, t_end=0.5, resolution=Resolution(n_modes=8)),
     "TravellingRipple": lambda _t: _ripple(),
     "BlochStability": lambda _t: bloch_stability(_ripple(), n_mu=4, refine=False),
     "Branch": lambda _t: continue_branch(
@@ -102,7 +102,7 @@ BUILDERS = {
     # results that are no success: status, success and message must agree there too
     "TravellingRipple/UNRESOLVED": lambda _t: travelling_ripple(get_model("no", 4.8), 4.5, tol=TOL_MIN, max_modes=64),
     "WeaklyNonlinearPrediction/OUTSIDE_EXPANSION": lambda _t: ripple_prediction(get_model("no", 100.0), 4.49),
-    "SimulationResult/FLAT": lambda _t: simulate(get_model("no", 4.0), 4.5, n_modes=8),
+    "SimulationResult/FLAT": lambda _t: simulate(get_model("no", 4.0), 4.5, resolution=Resolution(n_modes=8)),
 }
 
 #: Words that say a computation did not deliver: never in the message of a successful result.

@@ -8,14 +8,14 @@ import pytest
 import xarray as xr
 
 from saltation import get_model
-from saltation.simulation import SimulationStatus, simulate
+from saltation.simulation import Resolution, SimulationStatus, simulate
 from saltation.travelling import BranchStatus, NewtonStatus, bloch_stability, continue_branch, travelling_ripple
 
 
 @pytest.fixture(scope="module")
 def results():
     model = get_model("no", 4.8)
-    run = simulate(model, 4.5, n_modes=64, t_end=1.0)
+    run = simulate(model, 4.5, t_end=1.0, resolution=Resolution(n_modes=64))
     ripple = travelling_ripple(model, 4.5, n_modes=12)
     return {
         "simulation": run,

@@ -35,8 +35,10 @@ from saltation.models import MODELS, SaltationModel, nufft_accuracy
 from saltation.simulation import (
     METHODS,
     VARIANTS,
+    InitialBed,
     PaperFTCS,
     PaperOptions,
+    Resolution,
     SimulationStatus,
     SpectralETDRK4,
     SpectralOptions,
@@ -192,7 +194,7 @@ def test_the_controller_is_given_the_order_the_scheme_declares(monkeypatch):
     for order in (ETD_METHODS[default].order, 2):
         monkeypatch.setitem(ETD_METHODS, default, dataclasses.replace(ETD_METHODS[default], order=order))
         seen.clear()
-        simulate(st.NishimoriOuchi(4.7), 4.49, n_modes=16, t_end=1.0)
+        simulate(st.NishimoriOuchi(4.7), 4.49, t_end=1.0, resolution=Resolution(n_modes=16))
         assert seen and set(seen) == {order}
 
 
@@ -200,7 +202,7 @@ def test_the_controller_is_given_the_order_the_scheme_declares(monkeypatch):
 def test_a_failing_stage_is_a_rejected_step_not_an_aborted_run():
     """The first experiment of a new user: ripples from noise, symmetric relation (aborted in 0.1.0)."""
     for seed in (0, 1):
-        run = simulate(st.Symmetric(4.75), critical_point(st.Symmetric(4.75)).k_c, init="noise", seed=seed)
+        run = simulate(st.Symmetric(4.75), critical_point(st.Symmetric(4.75)).k_c, init=InitialBed("noise", seed=seed))
         assert run.status == SimulationStatus.STEADY, run.message
 
 
@@ -210,14 +212,14 @@ def test_step_floor_message_names_options_that_exist():
         simulate(
             model,
             4.49,
-            n_modes=8,
             options=SpectralOptions(dt_min=1e-2, dt_initial=5e-2, rtol=1e-30, atol=1e-30, change_tol=1e-30),
+            resolution=Resolution(n_modes=8),
         )
     _assert_advice_exists(str(info.value))
 
 
 def test_large_flux_symmetric_runs_and_says_when_unresolved():
-    run = simulate(st.Symmetric(7.0), 4.4934, max_modes=64)
+    run = simulate(st.Symmetric(7.0), 4.4934, resolution=Resolution(max_modes=64))
     assert run.status in (SimulationStatus.STEADY, SimulationStatus.UNRESOLVED)
     if run.status == SimulationStatus.UNRESOLVED:
         assert "--max-modes" in run.message and run.error_estimate > 1e-8
@@ -313,7 +315,7 @@ def test_ordinary_runs_reach_the_travelling_ripple(name, J, init, wavelengths):
     model = st.get_model(name, J)
     k = critical_point(model).k_c
     amplitude = 1e-4 if init == "sine" else None
-    run = simulate(model, k, init=init, seed=7, amplitude=amplitude, wavelengths=wavelengths)
+    run = simulate(model, k, wavelengths=wavelengths, init=InitialBed(init, seed=7, amplitude=amplitude))
     assert run.status == SimulationStatus.STEADY, run.message
     d = run.diagnostics
     ripple = travelling_ripple(model, d["ripple_k"], tol=1e-10)

@@ -15,7 +15,10 @@ from saltation.cli import main
 from saltation.diagnostics import DIAGNOSTIC_KEYS
 from saltation.figures import plot_final_profile, plot_kymograph, simulation_figure
 from saltation.simulation import (
+    InitialBed,
+    Output,
     PaperOptions,
+    Resolution,
     SimulationStatus,
     SpectralETDRK4,
     SpectralOptions,
@@ -30,7 +33,7 @@ K = 4.4934
 
 @pytest.fixture(scope="module")
 def short_run():
-    return simulate(MODEL, K, n_modes=8, t_end=2.0)
+    return simulate(MODEL, K, t_end=2.0, resolution=Resolution(n_modes=8))
 
 
 bad_positive = st.one_of(st.floats(max_value=0.0), st.just(math.inf), st.just(-math.inf), st.just(math.nan))
@@ -51,13 +54,13 @@ def test_bad_t_end_is_rejected(t_end):
 @given(amplitude=bad_positive)
 def test_bad_amplitude_is_rejected(amplitude):
     with pytest.raises(ValueError, match="amplitude"):
-        simulate(MODEL, K, amplitude=amplitude)
+        simulate(MODEL, K, init=InitialBed("sine", amplitude=amplitude))
 
 
 @given(tol=bad_positive)
 def test_bad_tolerances_are_rejected(tol):
     with pytest.raises(ValueError, match="steady_tol"):
-        simulate(MODEL, K, steady_tol=tol)
+        simulate(MODEL, K, steady=SteadyStateCriterion(steady_tol=tol))
     with pytest.raises(ValueError, match="rtol"):
         SpectralOptions(rtol=tol)
     with pytest.raises(ValueError, match="dt_factor"):
@@ -67,7 +70,7 @@ def test_bad_tolerances_are_rejected(tol):
 @given(wavelengths=st.integers(1, 5), deficit=st.integers(1, 3))
 def test_too_few_modes_for_the_domain(wavelengths, deficit):
     with pytest.raises(ValueError, match="n_modes must be an integer >="):
-        simulate(MODEL, K, wavelengths=wavelengths, n_modes=4 * wavelengths - deficit)
+        simulate(MODEL, K, wavelengths=wavelengths, resolution=Resolution(n_modes=4 * wavelengths - deficit))
 
 
 def test_other_bad_arguments():
@@ -82,11 +85,58 @@ def test_other_bad_arguments():
     with pytest.raises(ValueError, match="wavelengths must be an integer >= 1"):
         simulate(MODEL, K, wavelengths=0)
     with pytest.raises(ValueError, match="init must be finite"):
-        simulate(MODEL, K, n_modes=4, init=np.array([0.0, np.nan, 0.0, 0.0, 0.0, 0.0, 0.0]))
+        simulate(MODEL, K, init=np.array([0.0, np.nan, 0.0, 0.0, 0.0, 0.0, 0.0]), resolution=Resolution(n_modes=4))
     with pytest.raises(ValueError, match="variant"):
         SpectralOptions(variant="rk4")
     with pytest.raises(ValueError, match="check_interval"):
         SteadyStateCriterion(check_interval=0.0)
+
+
+def test_simulate_takes_a_few_arguments_and_validated_option_objects():
+    import inspect
+
+    assert len(inspect.signature(simulate).parameters) <= 10
+    for name, value, cls in (("resolution", 16, "Resolution"), ("steady", {"steady_tol": 1e-9}, "SteadyStateCriterion"),
+                             ("output", 0.5, "Output")):  # fmt: skip
+        with pytest.raises(TypeError, match=f"{name} must be a {cls}"):
+            simulate(MODEL, K, **{name: value})
+    with pytest.raises(TypeError, match="unexpected keyword argument 'n_modes'"):
+        simulate(MODEL, K, n_modes=16)
+    # every field is checked where the object is made, naming it
+    for make, match in (
+        (lambda: Resolution(n_modes=0), "n_modes must be an integer >= 1"),
+        (lambda: Resolution(max_modes=2.5), "max_modes must be an integer"),
+        (lambda: Resolution(tol=-1.0), "tol must be finite and > 0"),
+        (lambda: Resolution(verify="yes"), "verify must be a bool"),
+        (lambda: Output(max_snapshots=1), "max_snapshots must be an integer >= 2"),
+        (lambda: Output(snapshot_interval=math.inf), "snapshot_interval must be finite"),
+        (lambda: Output(progress=1), "progress must be a bool"),
+        (lambda: InitialBed("square"), "init must be one of"),
+        (lambda: InitialBed("noise", seed=-1), "seed must be an integer >= 0"),
+    ):
+        with pytest.raises((ValueError, TypeError), match=match):
+            make()
+    assert InitialBed("noise").a1 == pytest.approx(1e-3) and InitialBed("sine", amplitude=0.2).a1 == 0.2
+
+
+def test_flat_keywords_become_the_option_objects():
+    from saltation.simulation import simulate_arguments
+
+    args = simulate_arguments(n_modes=8, amplitude=0.05, steady_tol=1e-9, snapshot_interval=0.5, t_end=1.0)
+    assert args == {
+        "t_end": 1.0,
+        "resolution": Resolution(n_modes=8),
+        "steady": SteadyStateCriterion(steady_tol=1e-9),
+        "output": Output(snapshot_interval=0.5),
+        "init": InitialBed("sine", amplitude=0.05),
+    }
+    flat = simulate(MODEL, K, **args)
+    objects = simulate(MODEL, K, t_end=1.0, init=InitialBed("sine", amplitude=0.05), resolution=Resolution(n_modes=8),
+                       steady=SteadyStateCriterion(steady_tol=1e-9), output=Output(snapshot_interval=0.5))  # fmt: skip
+    # the same run: identical numbers
+    assert np.array_equal(flat.final_coefficients, objects.final_coefficients) and flat.steps == objects.steps
+    with pytest.raises(TypeError, match=r"unknown simulate option.*'n_mode'"):
+        simulate_arguments(n_mode=8)
 
 
 def test_result_diagnostics_have_the_shared_keys(short_run):
@@ -142,7 +192,7 @@ def test_ctrl_c_keeps_the_partial_result(monkeypatch):
         return advance(self, t_limit)
 
     monkeypatch.setattr(SpectralETDRK4, "advance", interrupted)
-    result = simulate(MODEL, K, n_modes=8)
+    result = simulate(MODEL, K, resolution=Resolution(n_modes=8))
     assert result.status == SimulationStatus.INTERRUPTED and not result.converged
     assert result.steps == 4 and result.times[-1] == result.t_end > 0
     assert "interrupted" in result.message
@@ -156,7 +206,7 @@ def test_blow_up_names_the_time_and_the_remedy():
 
 
 def test_progress_bar_runs(capsys):
-    result = simulate(MODEL, K, n_modes=8, t_end=0.5, progress=True)
+    result = simulate(MODEL, K, t_end=0.5, resolution=Resolution(n_modes=8), output=Output(progress=True))
     assert result.t_end == pytest.approx(0.5)
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from saltation import SaltationError
 from saltation.linear import critical_point
 from saltation.models import get_model
-from saltation.simulation import simulate
+from saltation.simulation import InitialBed, Resolution, SteadyStateCriterion, simulate
 from saltation.travelling import (
     ComovingProblem,
     NewtonStatus,
@@ -215,7 +215,13 @@ def test_bad_guess_type_rejected():
 
 def _steady_state_of_simulation(model, k, n_modes):
     """Long-time simulation from the paper's sinusoid; returns a1 and v."""
-    res = simulate(model, k, n_modes=n_modes, init="sine", amplitude=0.05, steady_tol=1e-11)
+    res = simulate(
+        model,
+        k,
+        init=InitialBed("sine", amplitude=0.05),
+        resolution=Resolution(n_modes=n_modes),
+        steady=SteadyStateCriterion(steady_tol=1e-11),
+    )
     assert res.converged, res.message
     return res.diagnostics["a1"], res.diagnostics["phase_velocity"]
 

@@ -7,7 +7,7 @@ import pytest
 
 from saltation.linear import critical_point, unstable_bands
 from saltation.models import get_model
-from saltation.simulation import simulate
+from saltation.simulation import Resolution, simulate
 from saltation.travelling import (
     ComovingProblem,
     bloch_matrices,
@@ -120,7 +120,7 @@ def test_simulation_confirms_unstable_ripple_changes_wavelength(name, J, k, t_en
     assert not s.stable
     growth_at_domain_mu = np.linalg.eigvals(bloch_matrices(r, [k / n]))[0].real.max()
     assert growth_at_domain_mu > 0.1
-    res = simulate(model, k, wavelengths=n, n_modes=c.size, init=c, t_end=t_end)
+    res = simulate(model, k, wavelengths=n, t_end=t_end, init=c, resolution=Resolution(n_modes=c.size))
     f = np.abs(res.final_coefficients)
     dominant = int(np.argmax(f[1:])) + 1
     assert dominant != n
@@ -133,7 +133,7 @@ def test_simulation_confirms_stable_ripple_keeps_wavelength(name, J, k):
     n = 16
     _r, c = _perturbed_long_domain(model, k, n, 4, 1e-2)
     assert bloch_stability(travelling_ripple(model, k, n_modes=24)).stable
-    res = simulate(model, k, wavelengths=n, n_modes=c.size, init=c, t_end=10.0)
+    res = simulate(model, k, wavelengths=n, t_end=10.0, init=c, resolution=Resolution(n_modes=c.size))
     f = np.abs(res.final_coefficients)
     assert int(np.argmax(f[1:])) + 1 == n
     # The sidebands decayed from 1e-2 of the fundamental.

@@ -325,7 +325,7 @@ def test_cli_theory_text_and_errors(sym_series):
 @pytest.fixture(scope="module")
 def simulated():
     """Steady states of the simulator (saltation.simulation) from a sinusoid of the predicted amplitude."""
-    from saltation.simulation import simulate
+    from saltation.simulation import InitialBed, Resolution, simulate
 
     q0 = np.sqrt(2 / CRIT.J_c)
     out = {}
@@ -333,7 +333,7 @@ def simulated():
         m = NishimoriOuchi(J=J)
         k = CRIT.k_c + np.sqrt(J - CRIT.J_c) * frac * q0
         p = ripple_prediction(m, k)
-        res = simulate(m, k, n_modes=12, amplitude=p.a1)
+        res = simulate(m, k, init=InitialBed("sine", amplitude=p.a1), resolution=Resolution(n_modes=12))
         assert res.converged, res.message
         out[J, frac] = (res.diagnostics, p)
     return out

@@ -27,8 +27,8 @@ Examples
 --------
 >>> import saltation as st
 >>> from saltation import io
->>> from saltation.simulation import simulate
->>> run = simulate(st.get_model("no", 4.8), 4.5, n_modes=8, t_end=1.0)  # doctest: +SKIP
+>>> from saltation.simulation import Resolution, simulate
+>>> run = simulate(st.get_model("no", 4.8), 4.5, t_end=1.0, resolution=Resolution(n_modes=8))  # doctest: +SKIP
 >>> ds = io.to_physical(run.to_dataset(), "fine_sand")  # doctest: +SKIP
 >>> ds.h.attrs["units"], ds.x.attrs["units"], ds.time.attrs["units"]  # doctest: +SKIP
 ('m', 'm', 's')

@@ -7,7 +7,17 @@ from typing import Any
 import click
 
 from ..models import get_model
-from ..simulation import INITS, METHODS, PaperOptions, SpectralOptions, SteadyStateCriterion, simulate
+from ..simulation import (
+    INITS,
+    METHODS,
+    InitialBed,
+    Output,
+    PaperOptions,
+    Resolution,
+    SpectralOptions,
+    SteadyStateCriterion,
+    simulate,
+)
 from ._common import (
     animate_option,
     check_outputs,
@@ -143,11 +153,11 @@ def simulate_command(
     progress = show_progress(quiet, progress)
     if n_snapshots is None and (plot is not None or animate is not None):
         n_snapshots = DEFAULT_PICTURE_SNAPSHOTS
-    snapshots: dict = {}
+    output = Output(progress=progress)
     if n_snapshots is not None:
         # With --t-end the interval is exact; else it starts short and doubles as the run goes on.
         interval = t_end / (n_snapshots - 1) if t_end is not None and t_end > 0 else FIRST_SNAPSHOT_INTERVAL
-        snapshots = {"snapshot_interval": interval, "max_snapshots": n_snapshots}
+        output = Output(snapshot_interval=interval, max_snapshots=n_snapshots, progress=progress)
     if method == "paper" and t_end is None:
         # The explicit scheme needs ~1e6 steps per steady state [KBH Sec. V]: say so before it starts.
         note(
@@ -160,18 +170,13 @@ def simulate_command(
         m,
         k,
         wavelengths=wavelengths,
-        n_modes=n_modes,
-        method=method,
-        init=init,
-        amplitude=amplitude,
-        seed=seed,
+        init=InitialBed(init, amplitude=amplitude, seed=seed),
         t_end=t_end,
-        steady_tol=steady_tol,
-        tol=tol,
-        max_modes=max_modes,
+        method=method,
         options=options,
-        progress=progress,
-        **snapshots,
+        resolution=Resolution(n_modes=n_modes, max_modes=max_modes, tol=tol),
+        steady=SteadyStateCriterion(steady_tol=steady_tol),
+        output=output,
     )
     # Written even after Ctrl-C: simulate returns the partial result then.
     if out is not None:

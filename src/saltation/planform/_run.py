@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_integer, check_positive
+from ..integrate import SpectralOptions
 from ..limits import check_memory, planform_memory
 from ..models import SaltationModel
-from ..simulation import SpectralOptions
 from ._layout import coefficients_from_grid, mean_square, nyquist_row
 from ._measure import coarsening_rate, count_defects, fine_grid, straightness, structure_peak
 from ._result import SERIES, PlanformResult, PlanformStatus

@@ -16,6 +16,7 @@ per concern, each checked when it is made:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from .._validation import check_choice, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY
@@ -32,6 +33,7 @@ __all__ = [
     "SpectralOptions",
     "SteadyStateCriterion",
     "VARIANTS",
+    "simulate_arguments",
 ]
 
 #: Initial conditions by name (or pass an array).
@@ -219,3 +221,46 @@ class SteadyStateCriterion:
         object.__setattr__(self, "flat_tol", check_positive("flat_tol", self.flat_tol, allow_zero=True))
         object.__setattr__(self, "max_time", check_positive("max_time", self.max_time))
         object.__setattr__(self, "max_steps", check_integer("max_steps", self.max_steps))
+
+
+#: The flat keywords :func:`simulate_arguments` accepts, by the option object they belong to.
+_FLAT_KEYWORDS = {
+    "resolution": ("n_modes", "max_modes", "tol", "verify"),
+    "steady": ("steady_tol", "check_interval", "flat_tol", "max_time", "max_steps", "windows"),
+    "output": ("max_snapshots", "snapshot_interval", "progress"),
+    "init": ("amplitude", "seed"),
+    "direct": ("wavelengths", "init", "t_end", "method", "options"),
+}
+
+
+def simulate_arguments(**flat: Any) -> dict[str, Any]:
+    """The keyword arguments of :func:`~saltation.simulation.simulate` from flat ones.
+
+    For option sets stored flat (a sweep's ``options`` table, a script written
+    for the keywords ``n_modes=``, ``amplitude=``, ``steady_tol=``, ...): each
+    keyword goes into its option object (:class:`Resolution`,
+    :class:`SteadyStateCriterion`, :class:`Output`, :class:`InitialBed`), so that
+    ``simulate(model, k, **simulate_arguments(n_modes=16, amplitude=0.05))`` is
+    ``simulate(model, k, init=InitialBed("sine", amplitude=0.05),
+    resolution=Resolution(n_modes=16))``. An unknown keyword is a TypeError
+    naming it.
+    """
+    known = {name for names in _FLAT_KEYWORDS.values() for name in names}
+    unknown = sorted(set(flat) - known)
+    if unknown:
+        raise TypeError(
+            f"unknown simulate option(s) {', '.join(map(repr, unknown))}; known: {', '.join(sorted(known))}"
+        )
+    out = {name: flat[name] for name in _FLAT_KEYWORDS["direct"] if name in flat}
+    groups = {"resolution": Resolution, "steady": SteadyStateCriterion, "output": Output}
+    for group, cls in groups.items():
+        given = {name: flat[name] for name in _FLAT_KEYWORDS[group] if name in flat}
+        if given:
+            out[group] = cls(**given)
+    bed = {name: flat[name] for name in _FLAT_KEYWORDS["init"] if name in flat}
+    if bed:
+        kind = out.get("init", "sine")
+        if not isinstance(kind, str):
+            raise TypeError("amplitude and seed belong to a named init ('sine', 'noise'), not to an array")
+        out["init"] = InitialBed(kind, **bed)
+    return out

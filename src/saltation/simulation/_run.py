@@ -1,23 +1,34 @@
-"""``simulate``: integrate the ripple equation to a steady state [KBH eq. 8, Sec. V]."""
+"""``simulate``: integrate the ripple equation to a steady state [KBH eq. 8, Sec. V].
+
+The time loop (:class:`_Runner`) advances the scheme and asks the pieces of the
+run what to do: the samples and profiles it keeps (``_snapshots``), the
+steady-state test (``_steady``), the verdict at a steady state (``_verdict``,
+from the Newton check of ``_verify``), the resolution changes (``_modes``) and
+the result (``_assemble``).
+"""
 
 from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from .._fourier import from_grid
-from .._validation import check_choice, check_integer, check_positive
-from ..diagnostics import DEFAULT_ACCURACY, ripple_shape
+from .._validation import check_integer, check_positive
+from ..diagnostics import ripple_shape
 from ..limits import check_memory, paper_memory, spectral_memory
 from ..models import SaltationModel
-from ._options import SteadyStateCriterion
+from ._assemble import assemble, run_parameters
+from ._modes import doubled, one_ripple
+from ._options import DEFAULT_AMPLITUDE, INITS, InitialBed, Output, Resolution, SteadyStateCriterion
 from ._result import SimulationResult, SimulationStatus
 from ._schemes import Scheme, StepSizeError, get_method
+from ._snapshots import Series, Snapshots, spread
 from ._steady import SteadyStateDetector
-from ._verify import SteadyCheck, check_steady, dominant_mode
+from ._verdict import judge
+from ._verify import check_steady, dominant_mode
 
 __all__ = ["simulate", "initial_coefficients", "INITS", "DEFAULT_MODES_PER_WAVELENGTH"]
 
@@ -29,13 +40,6 @@ DEFAULT_MODES_PER_WAVELENGTH = 32
 ADAPTIVE_START_MODES_PER_WAVELENGTH = 32
 #: Default cap of the adaptive resolution, per wavelength.
 DEFAULT_MAX_MODES_PER_WAVELENGTH = 256
-#: A steady state is verified once its distance from the fixed point is below
-#: this fraction of ``tol`` (the distance decays exponentially: cheap to wait).
-TIME_ERROR_FRACTION = 0.1
-#: The approach to the fixed point counts as stalled when the time error did not
-#: fall below this fraction of its value at the previous check (a slow but
-#: steady exponential approach is waited for).
-STAGNATION = 0.99
 #: Another mode becomes the tracked fundamental when it exceeds the current one by this factor.
 FUNDAMENTAL_SWITCH_RATIO = 1.5
 #: Longest period (L0) on which a flight of length 1 is resolved: the round-off of x
@@ -44,12 +48,8 @@ UNRESOLVABLE_LENGTH = 1e-3 / float(np.finfo(float).eps)
 #: Fewest coefficients per wavelength: the fundamental and two harmonics must be
 #: resolved for the diagnostics.
 MIN_MODES_PER_WAVELENGTH = 4
-#: Default amplitudes a1 of the initial conditions (units of L0/b).
-DEFAULT_AMPLITUDE = {"sine": 0.1, "noise": 1e-3}
-#: Initial conditions by name (or pass an array).
-INITS = ("sine", "noise")
-#: Most stored profile snapshots; older ones are thinned by half when exceeded.
-DEFAULT_MAX_SNAPSHOTS = 400
+
+_O = TypeVar("_O")
 
 
 def initial_coefficients(
@@ -75,8 +75,8 @@ def initial_coefficients(
         Seed of ``numpy.random.default_rng`` for ``"noise"``.
     """
     if isinstance(init, str):
-        check_choice("init", init, INITS)
-        A = DEFAULT_AMPLITUDE[init] if amplitude is None else check_positive("amplitude", amplitude)
+        bed = InitialBed(init, amplitude)
+        A = bed.a1
         c = np.zeros(n_modes, dtype=complex)
         if init == "sine":
             c[wavelengths] = A / 2.0
@@ -108,37 +108,35 @@ def _validate_model(model: Any) -> SaltationModel:
     return model
 
 
+def _option(name: str, value: _O | None, cls: type[_O]) -> _O:
+    """The option object, its defaults for None; anything else is a TypeError naming the argument."""
+    if value is None:
+        return cls()
+    if not isinstance(value, cls):
+        raise TypeError(f"{name} must be a {cls.__name__} (saltation.simulation.{cls.__name__}), got {value!r}")
+    return value
+
+
 def simulate(
     model: SaltationModel,
     k: float,
     *,
     wavelengths: int = 1,
-    n_modes: int | None = None,
-    method: str | type[Scheme] = "spectral",
-    init: str | np.ndarray = "sine",
-    amplitude: float | None = None,
-    seed: int | None = None,
+    init: str | np.ndarray | InitialBed = "sine",
     t_end: float | None = None,
-    steady_tol: float = SteadyStateCriterion.steady_tol,
-    check_interval: float = SteadyStateCriterion.check_interval,
-    flat_tol: float = SteadyStateCriterion.flat_tol,
-    max_time: float = SteadyStateCriterion.max_time,
-    max_steps: int = SteadyStateCriterion.max_steps,
+    method: str | type[Scheme] = "spectral",
     options: Any = None,
-    max_snapshots: int = DEFAULT_MAX_SNAPSHOTS,
-    snapshot_interval: float | None = None,
-    tol: float = DEFAULT_ACCURACY,
-    max_modes: int | None = None,
-    verify: bool = True,
-    progress: bool = False,
+    resolution: Resolution | None = None,
+    steady: SteadyStateCriterion | None = None,
+    output: Output | None = None,
 ) -> SimulationResult:
     """Integrate :math:`h_t = h_{xx} + J(d\\xi/dx - 1)` [KBH eq. 8] on a periodic domain.
 
     The domain holds ``wavelengths`` ripples of wave number ``k`` (length
     ``wavelengths * 2 pi / k``, in units of L0). The run ends at a steady ripple
     (see :class:`SteadyStateCriterion`), at the flat bed, at ``t_end`` (or
-    ``max_time``), at ``max_steps``, or on Ctrl-C (status ``INTERRUPTED``, the
-    data so far kept).
+    ``steady.max_time``), at ``steady.max_steps``, or on Ctrl-C (status
+    ``INTERRUPTED``, the data so far kept).
 
     Parameters
     ----------
@@ -148,44 +146,25 @@ def simulate(
         Wave number of the initial ripple (1/L0), > 0.
     wavelengths : int
         Ripples per period.
-    n_modes : int, optional
-        Force this many Fourier coefficients ``c_0..c_{n_modes-1}`` (at least
-        ``4 * wavelengths``). By default the spectral scheme chooses them: it
-        starts from ``16 * wavelengths``, doubles them when the spectrum's tail
-        grows or the step size fails, and at the steady state checks the result
-        against the travelling ripple of the same modes and of twice the modes
-        (:func:`saltation.simulation.check_steady`), doubling until the error
-        estimate meets ``tol``. The paper's scheme uses ``n_sites // 2``.
+    init : {"sine", "noise"}, InitialBed or array
+        Initial condition: a name (its default amplitude), an :class:`InitialBed`
+        (name, amplitude, seed), or an array of coefficients or heights (see
+        :func:`initial_coefficients`).
+    t_end : float, optional
+        Latest time (units of L0^2/D); default ``steady.max_time``.
     method : {"spectral", "paper"} or Scheme subclass
         See :data:`saltation.simulation.METHODS`.
-    init, amplitude, seed
-        Initial condition, see :func:`initial_coefficients`.
-    t_end : float, optional
-        Latest time (units of L0^2/D); default ``max_time``.
-    steady_tol, check_interval, flat_tol, max_time, max_steps
-        Stopping rules, see :class:`SteadyStateCriterion`.
     options : SpectralOptions or PaperOptions, optional
-        Options of the scheme.
-    max_snapshots : int
-        Most profile snapshots kept (thinned evenly when exceeded).
-    snapshot_interval : float, optional
-        Store profiles at exactly t = 0, dt, 2 dt, ... (units of L0^2/D): the
-        steps are shortened to land on those times, so a kymograph is evenly
-        sampled. When more than ``max_snapshots`` accrue, every other one is
-        dropped and the interval doubled (still evenly spaced). Default: a
-        profile at every steady-state check.
-    tol : float
-        Requested relative accuracy of the steady a1 and phase velocity (see
-        :func:`saltation.diagnostics.relative_difference`); the result's
-        ``error_estimate`` is checked against it.
-    max_modes : int, optional
-        Most modes of the adaptive resolution (default ``256 * wavelengths``).
-    verify : bool
-        Check the steady state against the travelling ripple (the error
-        estimate, and the adaptive resolution, need it). ``False`` stops at the
-        steady-state criterion alone, as saltation 0.1 did: no error estimate.
-    progress : bool
-        Show a tqdm progress bar (on stderr) over simulated time.
+        Options of the scheme (the exponential integrator's variant and
+        tolerances, or the paper scheme's grid).
+    resolution : Resolution, optional
+        Forced or adaptive modes, the requested accuracy ``tol`` of the steady
+        a1 and phase velocity, and whether the steady state is verified
+        against the travelling ripple (default: adaptive, ``tol = 1e-8``, verified).
+    steady : SteadyStateCriterion, optional
+        When the run counts as steady or flat, its longest time and most steps.
+    output : Output, optional
+        Stored profiles (``max_snapshots``, ``snapshot_interval``) and the progress bar.
 
     Returns
     -------
@@ -197,27 +176,26 @@ def simulate(
         Bad input, naming the argument.
     SaltationError
         Blow-up (non-finite state), or a step size below ``dt_min`` at the most modes allowed.
+
+    Examples
+    --------
+    >>> from saltation.simulation import InitialBed, Output, Resolution, simulate
+    >>> run = simulate(get_model("no", 4.7), 4.49, init=InitialBed("noise", amplitude=1e-3, seed=1),
+    ...                resolution=Resolution(n_modes=32), output=Output(snapshot_interval=0.5))  # doctest: +SKIP
     """
     model = _validate_model(model)
     k = check_positive("k", k)
     wavelengths = check_integer("wavelengths", wavelengths)
+    resolution = _option("resolution", resolution, Resolution)
+    criterion = _option("steady", steady, SteadyStateCriterion)
+    output = _option("output", output, Output)
+    if isinstance(init, str):
+        init = InitialBed(init)
+    scheme_class = get_method(method)
+    t_stop = criterion.max_time if t_end is None else check_positive("t_end", t_end)
+    n_modes, max_modes, verify = resolution.n_modes, resolution.max_modes, resolution.verify
     # Which size the caller set, for the memory check's message.
     given = "n_modes" if n_modes is not None else "max_modes" if max_modes is not None else "wavelengths"
-    scheme_class = get_method(method)
-    criterion = SteadyStateCriterion(
-        steady_tol=steady_tol, check_interval=check_interval, flat_tol=flat_tol, max_time=max_time, max_steps=max_steps
-    )
-    t_stop = criterion.max_time if t_end is None else check_positive("t_end", t_end)
-    max_snapshots = check_integer("max_snapshots", max_snapshots, minimum=2)
-    if snapshot_interval is not None:
-        snapshot_interval = check_positive("snapshot_interval", snapshot_interval)
-    if seed is not None:
-        seed = check_integer("seed", seed, minimum=0)
-    if not isinstance(progress, bool):
-        raise TypeError(f"progress must be a bool, got {progress!r}")
-    tol = check_positive("tol", tol)
-    if not isinstance(verify, bool):
-        raise TypeError(f"verify must be a bool, got {verify!r}")
     adaptive = n_modes is None and scheme_class.spectral and verify
     if max_modes is None:
         max_modes = DEFAULT_MAX_MODES_PER_WAVELENGTH * wavelengths
@@ -231,54 +209,39 @@ def simulate(
             n_modes = min(ADAPTIVE_START_MODES_PER_WAVELENGTH * wavelengths, max_modes)
     n_modes = check_integer("n_modes", n_modes, minimum=MIN_MODES_PER_WAVELENGTH * wavelengths)
     length = wavelengths * 2.0 * np.pi / k
-    sizes = {"n_modes": n_modes, "max_modes": max_modes, "wavelengths": wavelengths, "max_snapshots": max_snapshots}
+    bed = init if isinstance(init, InitialBed) else None
+    sizes = {
+        "n_modes": n_modes,
+        "max_modes": max_modes,
+        "wavelengths": wavelengths,
+        "max_snapshots": output.max_snapshots,
+    }
     _check_memory(scheme_class, sizes, adaptive=adaptive, verify=verify, options=options, given=given,
-                  amplitude=DEFAULT_AMPLITUDE.get(str(init), 0.1) if amplitude is None else amplitude,
-                  length=length)  # fmt: skip
-    c0 = initial_coefficients(init, n_modes, wavelengths, amplitude, seed)
+                  amplitude=bed.a1 if bed is not None else DEFAULT_AMPLITUDE["sine"], length=length)  # fmt: skip
+    if bed is not None:
+        c0 = initial_coefficients(bed.kind, n_modes, wavelengths, bed.amplitude, bed.seed)
+    else:
+        c0 = initial_coefficients(init, n_modes, wavelengths)  # type: ignore[arg-type]
     with np.errstate(under="ignore"):  # kappa^2 of an unresolvably long domain underflows to 0: harmless
         scheme = scheme_class(model, length, n_modes, options, fundamental=wavelengths)
     scheme.start(c0)
-
-    parameters: dict[str, Any] = {
-        "model": model.name,
-        "law_parameters": dict(getattr(model, "parameter_values", {})),
-        "J": model.J,
-        "k": k,
-        "wavelengths": wavelengths,
-        "n_modes": n_modes,
-        "adaptive": adaptive,
-        "verify": verify,
-        "tol": tol,
-        "max_modes": max_modes,
-        "method": scheme.name,
-        "init": init if isinstance(init, str) else "array",
-        "amplitude": amplitude if amplitude is not None else DEFAULT_AMPLITUDE.get(str(init), math.nan),
-        "seed": seed,
-        "t_end_requested": t_end,
-        "steady_tol": criterion.steady_tol,
-        "check_interval": criterion.check_interval,
-        "flat_tol": criterion.flat_tol,
-        "max_time": criterion.max_time,
-        "max_steps": criterion.max_steps,
-    }
-    parameters.update(scheme.parameters())
-    for name, value in vars(model).items():
-        parameters.setdefault(f"model_{name}", value)
+    parameters = run_parameters(
+        model, k, wavelengths=wavelengths, n_modes=n_modes, adaptive=adaptive, resolution=resolution,
+        max_modes=max_modes, scheme=scheme, init=init, t_end=t_end, criterion=criterion,
+    )  # fmt: skip
     run = _Runner(
         model=model,
         scheme=scheme,
         criterion=criterion,
         length=length,
         wavelengths=wavelengths,
-        tol=tol,
+        tol=resolution.tol,
         adaptive=adaptive,
         max_modes=max_modes,
-        max_snapshots=max_snapshots,
-        snapshot_interval=snapshot_interval,
+        snapshots=Snapshots(output.max_snapshots, output.snapshot_interval),
         verify=verify,
     )
-    return run.run(t_stop, parameters, progress=progress)
+    return run.run(t_stop, parameters, progress=output.progress)
 
 
 def _check_memory(
@@ -307,7 +270,7 @@ def _check_memory(
 
 
 class _Runner:
-    """The time loop of :func:`simulate`: sampling, steady-state checks, mode doubling, snapshots."""
+    """The time loop of :func:`simulate`: advance, sample, test for a steady state, act on the verdict."""
 
     def __init__(
         self,
@@ -320,8 +283,7 @@ class _Runner:
         tol: float,
         adaptive: bool,
         max_modes: int,
-        max_snapshots: int,
-        snapshot_interval: float | None,
+        snapshots: Snapshots,
         verify: bool = True,
     ) -> None:
         self.model = model
@@ -333,20 +295,10 @@ class _Runner:
         self.tol = tol
         self.adaptive = adaptive
         self.max_modes = max_modes
-        self.max_snapshots = max_snapshots
-        self.snap_dt = snapshot_interval
         self.detector = SteadyStateDetector(criterion, 2.0 * np.pi * wavelengths / length)
         # Output series persist across detector resets (mode doubling, a new fundamental).
-        self.times: list[float] = []
-        self.amplitudes: list[float] = []
-        self.phases: list[float] = []
-        self.velocities: list[float] = []
-        self.means: list[float] = []
-        self.snap_t: list[float] = []
-        self.snaps: list[np.ndarray] = []
-        self.stride = 1
-        self.n_checks = 0
-        self.min_slope = math.inf
+        self.series = Series()
+        self.snapshots = snapshots
         self.steps_before = 0
         self.evaluations_before = 0
         self.notes: list[str] = []
@@ -365,6 +317,10 @@ class _Runner:
     def steps(self) -> int:
         return self.steps_before + self.scheme.steps
 
+    @property
+    def evaluations(self) -> int:
+        return self.evaluations_before + self.scheme.evaluations
+
     # ---------------------------------------------------------------- samples
     def sample(self) -> None:
         scheme = self.scheme
@@ -376,34 +332,9 @@ class _Runner:
             self.detector = SteadyStateDetector(self.criterion, 2.0 * np.pi * dominant / self.length)
         shape = ripple_shape(c, wavelengths=scheme.fundamental, n_harmonics=1)
         self.detector.add(scheme.t, shape.a1, scheme.phase)
-        self.times.append(scheme.t)
-        self.amplitudes.append(shape.a1)
-        self.phases.append(scheme.phase)
-        self.velocities.append(self.detector.phase_velocity)
-        self.means.append(shape.mean_height)
-        if self.snap_dt is None and self.n_checks % self.stride == 0:
-            self._store(scheme.t, c)
-        self.n_checks += 1
-        self.min_slope = min(self.min_slope, self.model.min_landing_slope(c, self.length, self.n_quad))
-
-    def _store(self, t: float, c: np.ndarray) -> None:
-        self.snap_t.append(t)
-        self.snaps.append(c)
-        if len(self.snaps) > self.max_snapshots:
-            del self.snap_t[1::2], self.snaps[1::2]
-            if self.snap_dt is None:
-                self.stride *= 2
-            else:
-                self.snap_dt *= 2.0
-
-    def next_snapshot(self) -> float:
-        return math.inf if self.snap_dt is None else len(self.snap_t) * self.snap_dt
-
-    def snapshot_if_due(self) -> None:
-        # Evenly spaced profiles (snapshot_interval): the step was capped to land on the time.
-        if self.snap_dt is None or self.scheme.t < self.next_snapshot() * (1.0 - 1e-12):
-            return
-        self._store(self.scheme.t, self.scheme.coefficients())
+        slope = self.model.min_landing_slope(c, self.length, self.n_quad)
+        self.series.add(scheme.t, shape.a1, scheme.phase, self.detector.phase_velocity, shape.mean_height, slope)
+        self.snapshots.at_sample(scheme.t, c)
 
     def flat(self) -> bool:
         c = self.scheme.coefficients()
@@ -413,19 +344,14 @@ class _Runner:
     def double_modes(self, why: str) -> bool:
         """Continue on twice the modes from the current state; False at ``max_modes``."""
         old = self.scheme
-        n = 2 * old.n_modes
-        if n > self.max_modes:
+        if 2 * old.n_modes > self.max_modes:
             return False
-        c = np.zeros(n, dtype=complex)
-        c[: old.n_modes] = old.coefficients()
-        new = type(old)(self.model, self.length, n, old.options, fundamental=old.fundamental)
-        new.restart(c, old.t, phase=old.phase, dt=old.dt)
         self.steps_before += old.steps
         self.evaluations_before += old.evaluations
-        self.scheme = new
+        self.scheme = doubled(old, self.model, self.length)
         self.detector = SteadyStateDetector(self.criterion, self.detector.k)
         self._time_error = math.inf
-        self.notes.append(f"modes {old.n_modes} -> {n} at t = {old.t:.4g} ({why})")
+        self.notes.append(f"modes {old.n_modes} -> {self.scheme.n_modes} at t = {old.t:.4g} ({why})")
         return True
 
     def verify(self) -> tuple[SimulationStatus, str] | None:
@@ -444,74 +370,42 @@ class _Runner:
             tol=self.tol,
             resolved_reference=not scheme.spectral,
         )
-        if not scheme.spectral:
-            # The paper's scheme: its whole error, measured against the resolved ripple.
-            self.error_estimate = check.error_estimate
-            return SimulationStatus.STEADY, (
-                f"steady ripple; differs from the travelling ripple resolved to {self.tol:g} by "
-                f"{check.time_error:.2g} (relative, a1 and v)"
-            )
-        if check.ripple is None and check.reason.startswith("modes off"):
-            self.detector.reset()
-            return None
-        if check.ripple is None:
-            self.error_estimate = math.nan
-            return SimulationStatus.UNRESOLVED, (
-                f"a1 and v stationary, but the error could not be estimated: {check.reason}; "
-                "try more modes (--modes) or a smaller step (--dt-max)"
-            )
-        previous, self._time_error = self._time_error, check.time_error
-        if check.time_error > TIME_ERROR_FRACTION * self.tol and check.time_error < STAGNATION * previous:
-            # Still approaching the fixed point (exponentially, however slowly): integrate on.
-            self.detector.reset()
-            return None
-        self.error_estimate = check.error_estimate
-        if check.error_estimate <= self.tol:
-            return SimulationStatus.STEADY, (
-                f"steady ripple, verified: the travelling ripple of the same {scheme.n_modes} modes is "
-                f"{check.time_error:.1e} away, estimated error {check.error_estimate:.1e} (relative, a1 and v)"
-            )
-        if check.truncation_error > check.time_error and self.adaptive:
-            if check.fundamental > 1 and 2 * scheme.n_modes <= self.max_modes:
-                return self.refine_one_ripple(check)
-            if self.double_modes(f"error estimate {check.error_estimate:.1e} > tol"):
-                return None
-        if not self.adaptive:
-            # The modes were forced: the run did reach its steady state; say how accurate it is.
-            return SimulationStatus.STEADY, (
-                f"steady ripple with the {scheme.n_modes} modes asked for; estimated error "
-                f"{check.error_estimate:.1e} > tol = {self.tol:g} (relative, a1 and v): leave the modes "
-                "to the adaptive resolution (no --modes) to meet it"
-            )
-        if check.truncation_error > check.time_error:
-            return SimulationStatus.UNRESOLVED, (
-                f"steady ripple, but NOT resolved to tol = {self.tol:g}: estimated error "
-                f"{check.error_estimate:.1e} with {scheme.n_modes} modes (the landing map "
-                f"{'folds' if self.min_slope < 0 else 'is steep'}, min dT/dxi = {self.min_slope:.3g}); "
-                "raise --max-modes or --modes, or loosen --tol"
-            )
-        return SimulationStatus.UNRESOLVED, (
-            f"steady ripple, but NOT resolved to tol = {self.tol:g}: the time integration settles "
-            f"{check.time_error:.1e} from the fixed point of its {scheme.n_modes} modes (estimated error "
-            f"{check.error_estimate:.1e}); lower --rtol or --dt-max, or loosen --tol"
+        verdict = judge(
+            check,
+            spectral=scheme.spectral,
+            tol=self.tol,
+            adaptive=self.adaptive,
+            n_modes=scheme.n_modes,
+            max_modes=self.max_modes,
+            previous_time_error=self._time_error,
+            min_slope=self.series.min_slope,
         )
+        if scheme.spectral and check.ripple is not None:
+            self._time_error = check.time_error
+        if verdict.error_estimate is not None:
+            self.error_estimate = verdict.error_estimate
+        if verdict.action == "stop":
+            assert verdict.status is not None
+            return verdict.status, verdict.message
+        if verdict.action == "one-ripple":
+            return self.refine_one_ripple(check.fundamental)
+        if verdict.action == "double":
+            self.double_modes(verdict.message)
+            return None
+        self.detector.reset()  # "wait"
+        return None
 
-    def refine_one_ripple(self, check: SteadyCheck) -> tuple[SimulationStatus, str]:
+    def refine_one_ripple(self, m: int) -> tuple[SimulationStatus, str]:
         """Go on with one wavelength of the selected ripple, at twice the modes.
 
-        The state is ``check.fundamental`` identical ripples (verified: the other
-        modes are below ``tol``), and that subspace is invariant, so the rest of
-        the run (more modes until the error estimate meets ``tol``) is the same
-        on one period ``L / m`` at a fraction of the cost; its samples continue
-        this run's and its final state is spread back over the domain.
+        The state is ``m`` identical ripples (verified: the other modes are below
+        ``tol``), and that subspace is invariant, so the rest of the run (more
+        modes until the error estimate meets ``tol``) is the same on one period
+        ``L / m`` at a fraction of the cost; its samples continue this run's and
+        its final state is spread back over the domain.
         """
-        m = check.fundamental
         old = self.scheme
-        reduced = old.coefficients()[::m]
-        c = np.zeros(2 * reduced.size, dtype=complex)
-        c[: reduced.size] = reduced
-        sub_scheme = type(old)(self.model, self.length / m, c.size, old.options, fundamental=1)
-        sub_scheme.restart(c, old.t, phase=old.phase, dt=old.dt)
+        sub_scheme = one_ripple(old, self.model, self.length, m)
         sub = _Runner(
             model=self.model,
             scheme=sub_scheme,
@@ -520,34 +414,25 @@ class _Runner:
             wavelengths=1,
             tol=self.tol,
             adaptive=True,
-            max_modes=max(self.max_modes // m, c.size),
-            max_snapshots=self.max_snapshots,
-            snapshot_interval=self.snap_dt,
+            max_modes=max(self.max_modes // m, sub_scheme.n_modes),
+            snapshots=Snapshots(self.snapshots.max_snapshots, self.snapshots.interval),
             verify=True,
         )
         self.notes.append(
-            f"{m} identical ripples from t = {old.t:.4g}: refined on one of them ({reduced.size} -> {c.size} modes)"
+            f"{m} identical ripples from t = {old.t:.4g}: refined on one of them "
+            f"({sub_scheme.n_modes // 2} -> {sub_scheme.n_modes} modes)"
         )
         try:
             return sub.loop(self.t_stop)
         finally:
             # Also after Ctrl-C: what the sub-run computed is this run's.
-            skip = 1 if sub.times and self.times and sub.times[0] <= self.times[-1] else 0
             self.steps_before += old.steps + sub.steps
-            self.evaluations_before += old.evaluations + sub.evaluations_before + sub.scheme.evaluations
-            self.min_slope = min(self.min_slope, sub.min_slope)
-            self.times += sub.times[skip:]
-            self.amplitudes += sub.amplitudes[skip:]
-            self.phases += sub.phases[skip:]
-            self.velocities += sub.velocities[skip:]
-            self.means += sub.means[skip:]
-            for t, snap in zip(sub.snap_t, sub.snaps, strict=True):
-                if not self.snap_t or t > self.snap_t[-1]:
-                    self.snap_t.append(t)
-                    self.snaps.append(_spread(snap, m))
+            self.evaluations_before += old.evaluations + sub.evaluations
+            self.series.extend(sub.series)
+            self.snapshots.extend_spread(sub.snapshots, m)
             self.notes += sub.notes
             self.error_estimate = sub.error_estimate
-            self.final = (_spread(sub.scheme.coefficients(), m), sub.scheme.t, m)
+            self.final = (spread(sub.scheme.coefficients(), m), sub.scheme.t, m)
 
     # ------------------------------------------------------------------- loop
     def advance(self, t_limit: float) -> None:
@@ -583,7 +468,7 @@ class _Runner:
         except KeyboardInterrupt:
             status = SimulationStatus.INTERRUPTED
             message = f"interrupted at t = {self.scheme.t:.6g}; the data up to then are kept"
-            if self.final is None and (not self.times or self.times[-1] < self.scheme.t):
+            if self.final is None and (not self.series.times or self.series.times[-1] < self.scheme.t):
                 try:
                     self.sample()
                 except KeyboardInterrupt:  # pragma: no cover - a second Ctrl-C
@@ -599,7 +484,7 @@ class _Runner:
         bar = self.bar
         status, message = SimulationStatus.T_END, ""
         self.sample()
-        self.snapshot_if_due()
+        self.snapshots.store_if_due(self.scheme.t, self.scheme.coefficients)
         while True:
             if self.flat():
                 status = SimulationStatus.FLAT
@@ -621,8 +506,8 @@ class _Runner:
                 )
                 break
             t_before = self.scheme.t
-            self.advance(min(t_stop, self.next_snapshot()))
-            self.snapshot_if_due()
+            self.advance(min(t_stop, self.snapshots.next_time()))
+            self.snapshots.store_if_due(self.scheme.t, self.scheme.coefficients)
             if bar is not None:
                 bar.update(self.scheme.t - t_before)
             if self.detector.due(self.scheme.t) or self.scheme.t >= t_stop:
@@ -633,50 +518,19 @@ class _Runner:
         self, status: SimulationStatus, message: str, parameters: dict[str, Any], start: float
     ) -> SimulationResult:
         scheme = self.scheme
-        final, t_final, fundamental = scheme.coefficients(), scheme.t, scheme.fundamental
-        if self.final is not None:
-            final, t_final, fundamental = self.final
-        if not self.snap_t or self.snap_t[-1] < t_final:
-            self.snap_t.append(t_final)
-            self.snaps.append(final)
-        if self.min_slope < 0:
-            message += (
-                f"; the landing map folded (min dT/dxi = {self.min_slope:.3g}): several takeoff points land at "
-                "one point, the gain is still exact but convergence in the modes is algebraic, not spectral"
-            )
-        if self.notes:
-            message += "; " + "; ".join(self.notes)
-        n = final.size
-        snapshots = np.zeros((len(self.snaps), n), dtype=complex)
-        for i, c in enumerate(self.snaps):
-            snapshots[i, : c.size] = c
-        parameters = dict(parameters, n_modes_final=n)
-        return SimulationResult(
-            status=status,
-            message=message,
-            parameters=parameters,
+        final = self.final or (scheme.coefficients(), scheme.t, scheme.fundamental)
+        return assemble(
+            status,
+            message,
+            parameters,
             length=self.length,
             wavelengths=self.wavelengths,
-            times=np.asarray(self.times),
-            a1=np.asarray(self.amplitudes),
-            phase=np.asarray(self.phases),
-            phase_velocity=np.asarray(self.velocities),
-            mean_height=np.asarray(self.means),
-            snapshot_times=np.asarray(self.snap_t),
-            snapshots=snapshots,
-            final_coefficients=final,
-            t_end=t_final,
+            series=self.series,
+            snapshots=self.snapshots,
+            final=final,
             steps=self.steps,
-            evaluations=self.evaluations_before + scheme.evaluations,
-            min_landing_slope=float(self.min_slope) if math.isfinite(self.min_slope) else math.nan,
-            wall_time=time.perf_counter() - start,
+            evaluations=self.evaluations,
+            notes=self.notes,
             error_estimate=self.error_estimate,
-            fundamental=fundamental,
+            wall_time=time.perf_counter() - start,
         )
-
-
-def _spread(reduced: np.ndarray, m: int) -> np.ndarray:
-    """Coefficients of one ripple repeated ``m`` times over the domain (c_{m j} = reduced_j)."""
-    out = np.zeros(m * (reduced.size - 1) + 1, dtype=complex)
-    out[::m] = reduced
-    return out

@@ -383,10 +383,10 @@ def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> floa
     bracket, so it converges like bisection at worst and in ~8 integrations
     instead of ~30 here.
     """
-    from ..simulation import simulate  # the simulator does not import this module: no cycle
+    from ..simulation import Resolution, simulate  # the simulator does not import this module: no cycle
 
     def v_sim(x: float) -> float:
-        run = simulate(at(x), k, n_modes=n_modes)
+        run = simulate(at(x), k, resolution=Resolution(n_modes=n_modes))
         return float(run.diagnostics["phase_velocity"])
 
     return float(optimize.brentq(v_sim, lo, hi, xtol=REVERSAL_XTOL * max(1.0, abs(lo))))

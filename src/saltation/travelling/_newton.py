@@ -300,13 +300,13 @@ def _solve_fixed(
 
 def _simulation_guess(model: SaltationModel, k: float, n_modes: int, mean_height: float):
     """(coefficients, phase velocity) of a short simulation from a sine, or None if it decays or fails."""
-    from ..simulation import simulate  # the simulator does not import this module: no cycle
+    from ..simulation import Resolution, simulate  # the simulator does not import this module: no cycle
 
     init = np.zeros(n_modes, complex)
     init[0] = mean_height
     init[1] = SIMULATION_GUESS_AMPLITUDE / 2.0
     try:
-        run = simulate(model, k, n_modes=n_modes, init=init, t_end=SIMULATION_GUESS_T_END)
+        run = simulate(model, k, t_end=SIMULATION_GUESS_T_END, init=init, resolution=Resolution(n_modes=n_modes))
     except (SaltationError, FloatingPointError):
         return None
     v = run.diagnostics["phase_velocity"]
