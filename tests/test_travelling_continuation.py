@@ -26,14 +26,17 @@ def test_branch_in_k_crosses_the_band_and_agrees_with_newton(name):
     assert k[-1] > band.k_high - 0.05 * (band.k_high - band.k_low)
     assert np.all(np.diff(k) > 0)  # no folds in k for these families
     assert max(r.residual for r in b.ripples) <= 1e-12
-    # A branch point is the Newton solution at its k.
-    i = len(b) // 2
+    # A branch point is the Newton solution at its k (the point nearest the middle of the band).
+    i = int(np.argmin(np.abs(k - 0.5 * (band.k_low + band.k_high))))
     r = travelling_ripple(model, k[i], n_modes=16)
     assert b.a1[i] == pytest.approx(r.a1, rel=1e-10)
     assert b.phase_velocity[i] == pytest.approx(r.phase_velocity, rel=1e-10)
     # Stable in the middle, unstable near both edges of the band (Eckhaus).
     st = b.stable.astype(bool)
     assert st[i] and not st[0] and not st[-1]
+    # the two stability changes, located on the branch, bound the stable points
+    low, high = sorted(e.value for e in b.stability_changes)
+    assert np.all((k[st] >= low - 1e-9) & (k[st] <= high + 1e-9)) and low < k[i] < high
     ds = b.to_dataset()
     assert isinstance(ds, xr.Dataset) and ds.sizes["point"] == len(b)
     assert {"a1", "phase_velocity", "theta2", "stable", "max_growth"} <= set(ds.data_vars)

@@ -67,7 +67,7 @@ STEP_GROW, STEP_SHRINK = 1.5, 0.5
 #: Step control by the chord's contraction (the largest ratio of successive residuals): the step
 #: grows below the first, shrinks above the second (and after a fresh Jacobian); the chord's rate is
 #: about the step times the curvature, so it measures how far the Jacobian of the last point carries.
-EASY_CONTRACTION, HARD_CONTRACTION = 0.05, 0.25
+EASY_CONTRACTION, HARD_CONTRACTION = 0.1, 0.3
 #: A corrector that moves farther than this fraction of the step from the prediction is refused (the
 #: step is halved): it may have found another solution branch (the flat bed near a bifurcation).
 MAX_CORRECTION = 0.25

@@ -121,7 +121,15 @@ def branch_figure(branch) -> Figure:
     """a1 and phase velocity along a branch (stable points filled) and profiles."""
     fig, axes = new_figure(1, 3, width=4.5)
     p = branch.parameter
-    x = branch.k if p == "k" else branch.J
+    x = branch.values  # k, J or the law parameter
+    if p == "k":
+        xlabel = "wave number k  [1/L0]"
+    elif p == "J":
+        xlabel = "flux J (dimensionless)"
+    else:  # a law parameter, in the units its law declares
+        spec = getattr(branch.ripples[0].model, "parameters", {}).get(p) if branch.ripples else None
+        units = getattr(spec, "units", "1")
+        xlabel = f"{p}  [{units}]" if units not in ("1", "") else f"{p} (dimensionless)"
     stable = branch.stable
     for ax, y, name in ((axes[0, 0], branch.a1, "a1  [L0/b]"), (axes[0, 1], branch.phase_velocity, "v  [D/L0]")):
         ax.plot(x, y, "-", color="C0")
@@ -130,7 +138,7 @@ def branch_figure(branch) -> Figure:
             ax.plot(x[st], y[st], "o", color="C0", ms=3, label="Bloch-stable")
             ax.plot(x[~st], y[~st], "o", mfc="none", color="C3", ms=3, label="unstable")
             ax.legend(fontsize="small")
-        ax.set_xlabel("wave number k  [1/L0]" if p == "k" else "flux J (dimensionless)")
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(name)
     plot_branch_profiles(branch, ax=axes[0, 2])
     fig.suptitle(f"travelling ripples, continuation in {p}: {branch.message}")

@@ -76,7 +76,8 @@ __all__ = ["Branch", "BranchEvent", "BranchStatus", "continue_branch", "PARAMETE
 #: Continuation parameters of every law (a law's own parameters may be continued too).
 PARAMETERS = ("k", "J")
 #: Events a branch can locate: folds, and sign changes of the phase velocity (drift reversals), of the
-#: leading Bloch growth rate (stability changes) and of min dT/dxi (where the landing map starts to fold).
+#: leading Bloch growth rate (stability changes; over mu^2, BlochStability.max_scaled_growth) and of
+#: min dT/dxi (where the landing map starts to fold).
 EVENTS = (FOLD, "v", "growth", "landing_slope")
 #: Start this fraction of the unstable band (in k) or of J_n (in J) inside the neutral curve.
 START_OFFSET = 0.01
@@ -705,7 +706,9 @@ def continue_branch(
             state = prob.state(pt.y, pt.p) if prob.n_modes == pt.n_modes else None
             stab = bloch_stability(ripple, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False, state=state)
             pt.data["stability"] = stab
-            return float(stab.max_growth)
+            # the growth over mu^2: the sign of the growth, finite as mu -> 0 (the phase mode grows like
+            # -D mu^2), so it changes sign sharply at the Eckhaus boundary, not at round-off
+            return float(stab.max_scaled_growth)
 
         observables["growth"] = growth
     a1_max = [first.a1]
@@ -772,7 +775,7 @@ def continue_branch(
             if got is None or pt.n_modes != r.n_modes:
                 got = bloch_stability(r, n_mu=n_mu, n_bloch_modes=n_bloch_modes, refine=False)
             stab.append(got)
-    located = [_branch_event(family, e) for e in curve.events]
+    located = [_branch_event(family, e, n_bloch_modes) for e in curve.events]
     if curve.unresolved and status.success:
         worst = max(r.error_estimate for r in ripples)
         status = BranchStatus.UNRESOLVED
@@ -842,11 +845,13 @@ EVENT_LABELS = {
 }
 
 
-def _branch_event(family: _Family, e: CurveEvent) -> BranchEvent:
+def _branch_event(family: _Family, e: CurveEvent, n_bloch_modes: int) -> BranchEvent:
     loc = e.location
     message = e.message
     if loc is not None:
         message = f"{EVENT_LABELS.get(e.kind, e.kind)} at {family.parameter} = {loc.message}"
+        if e.kind == "growth":
+            message += f" (Bloch operator at {n_bloch_modes} modes per sign: its truncation is not in the estimate)"
     ripple = None
     if e.point is not None:
         try:
