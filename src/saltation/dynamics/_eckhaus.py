@@ -14,12 +14,12 @@ phase slip (:mod:`._slips`), after which the train has a new wave number.
 The measurements:
 
 * the crest count ``N(t)`` and the phase slips;
-* the sideband growth rate before the first slip: the slope of
-  ``log ||c_{mu_r}||`` of the dominant sideband (the one largest at the end of
-  the window) by least squares over the second half of the linear regime
-  (until the sidebands reach :data:`LINEAR_FRACTION` of the ripple's
-  amplitude), compared with the leading Bloch growth rate over the domain's
-  ``mu_r`` (:func:`domain_bloch_growth`) and over the whole Brillouin zone;
+* the sideband growth rates before the first slip: the slope of
+  ``log ||c_{mu_r}||`` of each sideband by least squares over the second half of
+  the linear regime (until the sidebands reach :data:`LINEAR_FRACTION` of the
+  ripple's amplitude); that of the sideband whose Bloch rate leads on the domain
+  (:func:`domain_bloch_growth`) is compared with that rate, and the leading
+  rate over the whole Brillouin zone is given beside it;
 * the final wave number ``2 pi N(t_end) / length``, against the exact band of
   Bloch-stable ripples (:func:`~saltation.travelling.eckhaus_boundary`).
 """
@@ -76,7 +76,7 @@ DEFAULT_SAMPLE_INTERVAL = 2.0
 #: simulator's default (1e-2, enough to reach a steady ripple, which is exact at any step) integrates a
 #: sideband's growth 22 % too slowly (NO, J = 4.70, k = 4.63, 128 wavelengths: 0.145 against Bloch's
 #: 0.186); 1e-3 gives 0.1837 (1.3 %) at 1.5x the steps, 3e-4 0.1857 (0.2 %) at 2.2x.
-DYNAMICS_CHANGE_TOL = 1e-3
+DYNAMICS_CHANGE_TOL = 2e-4
 #: The sidebands are linear until their norm reaches this fraction of the ripple's amplitude a1
 #: (their quadratic interaction is then ~1e-3 of the linear growth).
 LINEAR_FRACTION = 0.03
@@ -178,7 +178,11 @@ class EckhausTest(NetCDFResult):
         ``j N``) and the ripple's amplitude ``2 |c_N|``.
     slips : list of PhaseSlip
     measured_growth, measured_mu : float
-        Growth rate of the dominant sideband before the first slip (D/L0^2) and its ``mu`` (1/L0).
+        Growth rate before the first slip (D/L0^2) of the sideband whose Bloch rate leads on the
+        domain, and its ``mu`` (1/L0).
+    dominant_growth, dominant_mu, bloch_growth_dominant : float
+        The same for the sideband largest at the end of the fit (the one the noise let lead), with
+        Bloch's rate at its ``mu``.
     fit_window : (float, float)
         The times of the growth fit.
     bloch_growth, bloch_mu : float
@@ -207,6 +211,9 @@ class EckhausTest(NetCDFResult):
     slips: list[PhaseSlip]
     measured_growth: float
     measured_mu: float
+    dominant_growth: float
+    dominant_mu: float
+    bloch_growth_dominant: float
     fit_window: tuple[float, float]
     bloch_growth: float
     bloch_mu: float
@@ -293,6 +300,9 @@ class EckhausTest(NetCDFResult):
                 "k_final_in_band": self.k_final_in_band,
                 "measured_growth": self.measured_growth,
                 "measured_mu": self.measured_mu,
+                "dominant_growth": self.dominant_growth,
+                "dominant_mu": self.dominant_mu,
+                "bloch_growth_dominant": self.bloch_growth_dominant,
                 "fit_window": list(self.fit_window),
                 "bloch_growth": self.bloch_growth,
                 "bloch_mu": self.bloch_mu,
@@ -337,7 +347,7 @@ class EckhausTest(NetCDFResult):
             "measured_growth": (
                 (),
                 self.measured_growth,
-                _rate("growth rate of the dominant sideband before the first slip"),
+                _rate("growth rate of Bloch's leading sideband before the first slip"),
             ),
             "bloch_growth": (
                 (),
@@ -379,23 +389,26 @@ def _rate(long_name: str) -> dict[str, str]:
 
 
 def _growth_fit(
-    times: np.ndarray, norms: np.ndarray, total: np.ndarray, a1: float, t_stop: float, mu: np.ndarray
-) -> tuple[float, float, tuple[float, float]]:
-    """Slope of log(norm) of the dominant sideband over the second half of the linear regime before ``t_stop``."""
+    times: np.ndarray, norms: np.ndarray, total: np.ndarray, a1: float, t_stop: float
+) -> tuple[np.ndarray, int, tuple[float, float]]:
+    """Slopes of log(norm) of every sideband over the second half of the linear regime before ``t_stop``.
+
+    Returns the slopes (NaN where a norm vanishes), the sideband largest at the window's end, and the window.
+    """
+    slopes = np.full(norms.shape[-1], math.nan)
     before = np.flatnonzero(times <= t_stop)
     if before.size < MIN_FIT_SAMPLES:
-        return math.nan, math.nan, (math.nan, math.nan)
+        return slopes, -1, (math.nan, math.nan)
     over = np.flatnonzero(total[before] > LINEAR_FRACTION * a1)
     end = int(over[0]) if over.size else int(before[-1])
     end = max(end, MIN_FIT_SAMPLES - 1)
     start = min(int(np.searchsorted(times, FIT_START * times[end])), end - MIN_FIT_SAMPLES + 1)
-    r = int(np.argmax(norms[end]))
     window = slice(start, end + 1)
-    y = norms[window, r]
-    if np.any(y <= 0):
-        return math.nan, float(mu[r]), (float(times[start]), float(times[end]))
-    slope = float(np.polyfit(times[window], np.log(y), 1)[0])
-    return slope, float(mu[r]), (float(times[start]), float(times[end]))
+    y = norms[window]
+    ok = np.all(y > 0, axis=0)
+    if np.any(ok):
+        slopes[ok] = np.polyfit(times[window], np.log(y[:, ok]), 1)[0]
+    return slopes, int(np.argmax(norms[end])), (float(times[start]), float(times[end]))
 
 
 def eckhaus_test(
@@ -524,8 +537,10 @@ def eckhaus_test(
     a1 = 2.0 * np.abs(samples[:, m0])
     mu = k * np.arange(1, wavelengths // 2 + 1) / wavelengths
     t_stop = slips[0].t_before if slips else float(run.times[-1])
-    measured, measured_mu, window = _growth_fit(run.times, norms, total, float(a1[0]), t_stop, mu)
+    slopes, dominant, window = _growth_fit(run.times, norms, total, float(a1[0]), t_stop)
     growth = domain_bloch_growth(ripple, wavelengths)
+    # Every sideband grows on its own while they are small: the one Bloch puts first is measured
+    # like for like (the noise may let a nearly as fast neighbour lead at the slip).
     r = int(np.argmax(growth))
     stability = bloch_stability(ripple)
     status = {
@@ -548,8 +563,11 @@ def eckhaus_test(
         sideband=total,
         a1=a1,
         slips=slips,
-        measured_growth=measured,
-        measured_mu=measured_mu,
+        measured_growth=float(slopes[r]),
+        measured_mu=float(mu[r]),
+        dominant_growth=float(slopes[dominant]) if dominant >= 0 else math.nan,
+        dominant_mu=float(mu[dominant]) if dominant >= 0 else math.nan,
+        bloch_growth_dominant=float(growth[dominant]) if dominant >= 0 else math.nan,
         fit_window=window,
         bloch_growth=float(growth[r]),
         bloch_mu=float(mu[r]),
@@ -567,6 +585,7 @@ def eckhaus_test(
     message = (
         f"{status.message} (t = {result.t_end:.6g}); k = {k:.6g} {where} the band [{band[0]:.6g}, {band[1]:.6g}]: "
         f"{slip_text}; final k = {result.k_final:.6g} ({'inside' if result.k_final_in_band else 'outside'}); "
-        f"sideband growth {measured:.4g} (Bloch {result.bloch_growth:.4g} on the domain's mu)"
+        f"growth of Bloch's leading sideband (mu = {result.bloch_mu:.4g}) {result.measured_growth:.4g}, "
+        f"Bloch {result.bloch_growth:.4g}"
     )
     return dataclasses.replace(result, message=message)
