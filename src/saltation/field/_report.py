@@ -312,9 +312,9 @@ def speed_figure(comparison: FieldComparison):
             ax.plot(*zip(*wnl, strict=True), "x", color=colour, label=f"{rows[0].label} (weakly nonlinear)")
         handles.append(Line2D([], [], color=colour, lw=2.5))
         labels.append(rows[0].label)
-    for style, word in (({"marker": "o", "ls": "-"}, "travelling ripple"), ({"ls": ":"}, "linear, fastest mode"),
-                        ({"marker": "x", "ls": "none"}, "weakly nonlinear")):  # fmt: skip
-        handles.append(Line2D([], [], color="0.3", **style))
+    for marker, line, word in (("o", "-", "travelling ripple"), ("", ":", "linear, fastest mode"),
+                               ("x", "none", "weakly nonlinear")):  # fmt: skip
+        handles.append(Line2D([], [], color="0.3", marker=marker, ls=line))
         labels.append(word)
     for obs, style in zip(comparison.observations, ("--", "-."), strict=False):
         ax.axhline(obs.speed, color="k", ls=style, lw=0.8, label=f"field, {obs.wavelength:g} cm ripples")
