@@ -25,6 +25,7 @@ from saltation.dynamics import (
     wavelength_selection,
     winding_number,
 )
+from saltation.dynamics._report import render_dynamics
 from saltation.dynamics._selection import _classify
 from saltation.figures import new_figure
 from saltation.linear import unstable_bands
@@ -306,3 +307,57 @@ def test_a_lattice_study_reports_in_the_continuum_units():
     (run,) = study.runs
     assert study.model is None and study.label.startswith("lattice split")
     assert study.J > 0 and study.k_fastest > 0 and run.times[-1] == pytest.approx(5.0, rel=0.01)
+
+
+# ------------------------------------------------------------------ report section
+class _Store:
+    """What render_dynamics reads, from numbers given here (the section computes nothing)."""
+
+    def __init__(self, grid, values):
+        self.tasks = ("grid",)
+        self._grid, self._values = grid, values
+        self.keys = tuple(values)
+
+    def grid(self, name):
+        assert name == "dynamics_eckhaus"
+        return self._grid
+
+    def value(self, key):
+        return self._values[key]
+
+
+def test_the_report_section_renders_from_the_store(tmp_path):
+    import xarray as xr
+
+    from saltation.dynamics import DYNAMICS_SECTION, dynamics_tasks
+    from saltation.report import ReportDocument, ReportOutput
+
+    assert DYNAMICS_SECTION.name == "dynamics" and dynamics_tasks(True) == ()
+    quick = _Store(None, {})
+    quick.tasks = ()
+    doc = ReportDocument()
+    assert DYNAMICS_SECTION.render(quick, doc, ReportOutput(tmp_path)) == {}
+    assert "saltation eckhaus-test" in doc.markdown()
+    k = np.array([4.30, 4.45, 4.63])
+    columns = {
+        "slipped": [1, 0, 1], "inside_band": [0, 1, 0], "agrees": [1, 1, 1], "first_slip_time": [28, np.nan, 50],
+        "bloch_growth": [0.31, -0.008, 0.186], "measured_growth": [0.30, -0.008, 0.184],
+        "growth_error": [0.03, np.nan, 0.01], "k_final": [4.47, 4.45, 4.49], "k_low": [BAND_NO[0]] * 3,
+        "k_high": [BAND_NO[1]] * 3,
+    }  # fmt: skip
+    grid = xr.Dataset({f"dynamics_{n}": (("k",), np.asarray(v, dtype=float)) for n, v in columns.items()}, {"k": k})
+    seeds = {
+        f"selection-no-seed={s}": {
+            "times": np.arange(0.0, 100.0, 10.0), "crests": np.full(10, 256 - s), "length": 357.0,
+            "k_final": 2 * np.pi * (256 - s) / 357.0, "t_last_change": 30.0, "status": "FROZEN",
+        }
+        for s in range(3)
+    }  # fmt: skip
+    seeds["modulation-shadowing"] = None
+    doc = ReportDocument()
+    files = render_dynamics(_Store(grid, seeds), doc, ReportOutput(tmp_path))
+    text = doc.markdown()
+    assert "3 of 3 wave numbers behave as the exact band" in text and "3.0 % at worst" in text
+    assert "3 of 3 beds froze" in text
+    assert {"dynamics_eckhaus.png", "dynamics_selection.png"} <= set(files)
+    assert all(p.is_file() for p in files.values())

@@ -12,6 +12,9 @@
 * :func:`wavelength_selection`, :func:`lattice_selection`: beds from noise over
   many seeds: the final wave numbers against the fastest mode and the exact
   band, the mean wavelength against time, frozen or coarsening (with the exponent).
+* :func:`mean_height_modulation`: the mean-height
+  modulation of a long train, its early growth against Bloch and the weakly nonlinear rates.
+* :data:`DYNAMICS_SECTION`: the report section (:class:`saltation.report.Section`).
 """
 
 from __future__ import annotations
@@ -41,6 +44,8 @@ from ._eckhaus import (
 )
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
+from ._modulation import ModulationRun, ModulationState, classify_state, mean_height_modulation
+from ._report import DYNAMICS_SECTION, dynamics_tasks, render_dynamics
 from ._selection import (
     DEFAULT_SEEDS,
     SELECTION_FLUX_RATIO,
@@ -58,6 +63,13 @@ from ._selection import (
 from ._slips import PhaseSlip, find_slips
 
 __all__ = [
+    "DYNAMICS_SECTION",
+    "ModulationRun",
+    "ModulationState",
+    "classify_state",
+    "mean_height_modulation",
+    "dynamics_tasks",
+    "render_dynamics",
     "DEFAULT_SEEDS",
     "SelectionRun",
     "SelectionStatus",

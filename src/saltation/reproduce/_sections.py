@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..dynamics import DYNAMICS_SECTION
 from ..field import FIELD_SECTION
 from ..lattice import LATTICE_SECTION
 from ..planform import PLANFORM_SECTION
@@ -10,9 +11,16 @@ from ._paper import PAPER_SECTION
 
 __all__ = ["SECTIONS", "section_names"]
 
-#: The report's sections, in order: the paper's study, the 2D model, the field speeds, the lattice model.
+#: The report's sections, in order: the paper's study, the 2D model, the field speeds, the lattice model,
+#: long beds (slips, selection).
 #: Each lists its tasks and renders them (:class:`saltation.report.Section`); none registers itself.
-SECTIONS: tuple[Section, ...] = (PAPER_SECTION, PLANFORM_SECTION, FIELD_SECTION, LATTICE_SECTION)
+SECTIONS: tuple[Section, ...] = (
+    PAPER_SECTION,
+    PLANFORM_SECTION,
+    FIELD_SECTION,
+    LATTICE_SECTION,
+    DYNAMICS_SECTION,
+)
 
 
 def section_names() -> tuple[str, ...]:
