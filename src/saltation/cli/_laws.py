@@ -17,8 +17,11 @@ def laws(as_json: bool) -> None:
         emit_json(table)
         return
     for name, entry in table.items():
-        click.echo(f"{name}: {entry['label']}")
+        package = entry.get("package", "")
+        click.echo(f"{name}: {entry['label']}" + (f"  (package {package})" if package not in ("", "saltation") else ""))
         click.echo(f"    {entry['equation']}")
+        if entry.get("implements"):
+            click.echo(f"    implements: {', '.join(entry['implements'])}")
         for key, p in entry["parameters"].items():
             click.echo(
                 f"    --param {key}=VALUE   default {p['default']:g}, range [{p['min']:g}, {p['max']:g}] {p['units']}"

@@ -23,7 +23,7 @@ After the curve, every event is located on the curve between its two points
 by Brent's method in the arclength along the first point's tangent, at the
 resolutions N, 2N and 4N, and extrapolated in N (:func:`richardson`); with an
 adaptive resolution further doublings follow while the estimate exceeds
-``tol`` (relative to max(1, |p|)) and the modes allow.
+``tol`` (times ``max(1, abs(p))``) and the modes allow.
 """
 
 from __future__ import annotations
@@ -196,7 +196,7 @@ class CurveEvent:
     point : CurvePoint or None
         The point at the event, at the first resolution.
     resolved : bool
-        Whether the error estimate meets ``tol`` (relative to max(1, |p|)).
+        Whether the error estimate meets ``tol`` (times ``max(1, abs(p))``).
     message : str
     """
 
@@ -464,14 +464,14 @@ def continue_curve(
         ``first.p`` after a fold.
     step, max_step : float, optional
         First and largest arclength step (default: those that advance p by 1/40 and 1/20 of
-        |stop - p0| along the first tangent, at most 10 times those fractions).
+        ``abs(stop - p0)`` along the first tangent, at most 10 times those fractions).
     n_points : int, optional
         Produce this many points (the first included) unless the curve ends
         first (status SUCCESS); by default follow it to its end, at most
         ``max_points`` (status MAX_POINTS if that stopped it).
     tol : float, optional
         Accuracy of every point (its error estimate, relative) and of every
-        located event (absolute, times max(1, |p|)); None: no error estimates.
+        located event (absolute, times ``max(1, abs(p))``); None: no error estimates.
     estimate_points : bool
         Estimate every point's error (a solve at twice its modes); False: only the events'.
     adaptive : bool

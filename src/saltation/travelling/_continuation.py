@@ -50,7 +50,7 @@ from ..continuation import (
     EvaluationError,
     continue_curve,
 )
-from ..limits import check_domain
+from ..limits import check_domain, check_memory, travelling_memory
 from ..models import SaltationLaw, SaltationModel, get_model
 from ._bloch import bloch_stability
 from ._comoving import (
@@ -138,7 +138,7 @@ class BranchEvent:
     direction : int
         +1 if the quantity goes from negative to positive along the branch.
     resolved : bool
-        Whether ``error_estimate`` meets ``tol`` (times max(1, |value|)).
+        Whether ``error_estimate`` meets ``tol`` (times ``max(1, abs(value))``).
     ripple : TravellingRipple or None
         The ripple at the event (at the first resolution).
     message : str
@@ -596,7 +596,7 @@ def continue_branch(
         then located at n_modes, 2 n_modes and 4 n_modes.
     tol : float
         Requested relative accuracy of a1 and v at every point, and of every
-        located event (absolute, times max(1, |value|)).
+        located event (absolute, times ``max(1, abs(value))``).
     max_modes : int
         Most modes of the adaptive resolution (of a point's error estimate, and of an event).
     mean_height : float
@@ -641,6 +641,10 @@ def continue_branch(
     chosen = _events(events, stability)
     if n_modes is not None:
         n_modes = check_integer("n_modes", n_modes, minimum=3)
+        # the points' solver first (as travelling_ripple), then the events, located at up to 4 n_modes
+        # (the adaptive case stays within max_modes, which travelling_ripple checks)
+        check_memory(travelling_memory(n_modes), label="n_modes", value=n_modes, what="the travelling-ripple solver")
+        check_memory(travelling_memory(4 * n_modes), label="n_modes", value=n_modes, what="the located events")
     n_points = None if n_points is None else check_integer("n_points", n_points, minimum=2)
     mean_height = check_finite("mean_height", mean_height)
     adaptive = n_modes is None

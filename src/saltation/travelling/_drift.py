@@ -34,7 +34,7 @@ from .._results import NetCDFResult, build_dataset, default_message, plain, scal
 from .._status import Outcome, Status
 from .._validation import check_finite, check_integer, check_positive
 from ..models import SaltationLaw, SaltationModel, get_law
-from ._continuation import BranchEvent, BranchStatus, continue_branch
+from ._continuation import BranchEvent, continue_branch
 from ._eckhaus import eckhaus_boundary
 from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, TravellingRippleError
 
@@ -310,7 +310,8 @@ def drift_reversal(
             sim_modes, sim_branch = modes[i], located[i]
             lo_v, hi_v = _bracket(branch.values, sim_branch)
             reversal_sim = _bisect_simulation(at, kk, lo_v, hi_v, sim_modes)
-    elif branch.status not in (BranchStatus.REACHED_LIMIT, BranchStatus.SUCCESS, BranchStatus.UNRESOLVED):
+    elif abs(float(branch.values[-1]) - b) > 1e-9 * max(1.0, abs(b)):
+        # the branch ended before b: the ripple vanished, or the corrector gave up
         status = DriftStatus.BRANCH_ENDED
     linear_reversal = None
     for p0, p1 in itertools.pairwise(points):
