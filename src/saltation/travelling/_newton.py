@@ -192,6 +192,7 @@ def _onset_guess(
     pts = [(0.0, J_n - J, None), (GUESS_SMALL_AMPLITUDE**2, out.z[2 * m + 1] - J, out.z)]
     for _ in range(GUESS_MAX_STEPS):
         (x0, f0, _), (x1, f1, z1) = pts[-2], pts[-1]
+        assert z1 is not None  # every point after the first holds its Newton solution
         if abs(f1) <= GUESS_FLUX_RTOL * abs(J - J_n) or f1 == 0.0:
             return z1
         if f1 == f0:
