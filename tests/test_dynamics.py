@@ -361,3 +361,16 @@ def test_the_report_section_renders_from_the_store(tmp_path):
     assert "3 of 3 beds froze" in text
     assert {"dynamics_eckhaus.png", "dynamics_selection.png"} <= set(files)
     assert all(p.is_file() for p in files.values())
+
+
+def test_a_batch_of_beds_gets_each_beds_own_right_hand_side():
+    # Ten seeds as one (batch, modes) state: the landing sums run bed by bed (on threads), each exactly
+    # as it would alone, so a batched integration is the single runs side by side.
+    from saltation.simulation import initial_coefficients
+
+    model = get_model("no", J_NO)
+    n, modes = 32, 256
+    length = n * 2 * np.pi / K_INSIDE
+    beds = np.array([initial_coefficients("noise", modes, n, 0.05, seed=s) for s in range(4)])
+    together = model.nonlinear_remainder(beds, length)
+    np.testing.assert_array_equal(together, [model.nonlinear_remainder(c, length) for c in beds])

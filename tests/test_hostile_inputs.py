@@ -164,6 +164,10 @@ CATALOGUE += [
     ([*D, "--points", BIG], 2, "'--points'"),
     ([*D, "--modes", "2"], 2, "'--modes'"),
     (["reproduce", "--workers", "0"], 2, "'--workers'"),
+    (["reproduce", "--sections", "nope"], 2, "--sections must be names among paper,"),
+    (["reproduce", "--sections", ""], 2, "--sections must be names among"),
+    (["reproduce", "--sections", "paper,,field"], 2, "--sections must be names among"),
+    ([*D, "--no-check", "--points", "1"], 2, "'--points'"),
 ]
 
 # Memory: sizes that fit in no machine are refused before any work, naming the option.

@@ -95,7 +95,8 @@ def test_report_section_from_small_runs(tmp_path):
     doc = ReportDocument()
     write_planform_section(data, doc, ReportOutput(tmp_path))
     text = doc.markdown()
-    assert "Ripples in two dimensions" in text and "Eckhaus band" in text and "D⊥" in text
+    # the body of "Ripples in two dimensions" (its heading is the render function's)
+    assert "The 2D bed" in text and "Eckhaus band" in text and "D⊥" in text
     for name in ("planform_fields", "planform_defects", "planform_stability"):
         assert (tmp_path / "figures" / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
     region = data["regions"][0]

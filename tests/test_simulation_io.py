@@ -173,7 +173,9 @@ def test_cli_json_keys_and_outputs(tmp_path, capsys):
 
 def test_cli_bad_input_exits_2(capsys):
     assert main(["simulate", "--J", "-1"]) == 2
-    assert "J must be" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    # one line naming the option, the allowed range and the value given
+    assert err.count("\n") == 1 and "'--J'" in err and "(0, " in err and "got -1.0" in err, err
 
 
 def test_cli_text_output(capsys):

@@ -72,7 +72,7 @@ def reproduce(
     status 2, naming the other run's pid); a re-run computes again the points
     whose stored chunks cannot be read and removes a killed run's temporary files.
     """
-    from ..reproduce import check_outputs, process_start, read_paper, select_sections
+    from ..reproduce import process_start, read_paper, select_sections
     from ..reproduce import reproduce as run
 
     start = _command_start(process_start)
@@ -84,15 +84,17 @@ def reproduce(
         read_paper(paper, name="--paper")  # a file without the printed expansions is bad input: refused first
     if scheduler is not None and not scheduler.strip():
         raise ValueError("--scheduler must be a Dask scheduler address such as tcp://host:8786, got ''")
-    try:
-        check_outputs(out, quick=quick, overwrite=overwrite, sections=chosen)
-    except ValueError as exc:
-        raise ValueError(str(exc).replace("out ", "--out ", 1)) from exc
     # Bars appear only on a terminal and not with --no-progress; the one-line summaries unless quiet.
-    result = run(
-        out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not quiet,
-        bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
-    )  # fmt: skip
+    try:
+        result = run(
+            out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not quiet,
+            bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
+        )  # fmt: skip
+    except ValueError as exc:
+        # the folder's checks (before any work) name the API's argument; here it is the option
+        if str(exc).startswith("out "):
+            raise ValueError("--" + str(exc)) from exc
+        raise
     figures = [path for name, path in result.files.items() if name.endswith((".png", ".pdf"))]
     for name, path in result.files.items():
         if not name.endswith((".png", ".pdf")):

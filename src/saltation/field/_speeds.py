@@ -35,6 +35,7 @@ import numpy as np
 from scipy import optimize
 
 from .._errors import SaltationError
+from .._metadata import scaled_name
 from .._results import NetCDFResult, plain, status_fields
 from .._status import Status
 from .._validation import check_integer
@@ -216,12 +217,16 @@ class FieldComparison(NetCDFResult):
         data = {}
         for key, (long_name, units, scale) in spec.items():
             arr = np.array([[getattr(index[(m, J)], key) if (m, J) in index else np.nan for J in fluxes] for m in laws])
-            attrs = {"long_name": long_name, "units": units}
+            attrs = {"long_name": scaled_name(long_name, scale), "units": units}  # the scale in the name (CF)
             if scale:
                 attrs["scale"] = scale
             data[key] = (("law", "J"), arr, attrs)
         data["status"] = self.status.variable("status of the comparison")
-        ds = xr.Dataset(data, coords={"law": laws, "J": ("J", fluxes, {"long_name": "flux", "units": "1"})})
+        coords = {
+            "law": ("law", laws, {"long_name": "saltation law", "units": "1"}),
+            "J": ("J", fluxes, {"long_name": "flux", "units": "1"}),
+        }
+        ds = xr.Dataset(data, coords=coords)
         ds.attrs["message"] = self.message
         ds.attrs.update({"Conventions": "CF-1.10", "title": "Ripple speeds of every law in physical units"})
         for key, value in self.sand.to_dict().items():

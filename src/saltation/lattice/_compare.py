@@ -104,13 +104,17 @@ def comparison_options(
 
 
 def _points(ds) -> list[dict[str, Any]]:
-    # Every grid point as a flat dict of its coordinates and values.
-    flat = ds.stack(point=list(ds[next(iter(ds.data_vars))].dims))
+    # Every grid point as a flat dict of its coordinates and values (C order of the first
+    # variable's dims), read from plain arrays: an xarray selection per point costs 100x more.
+    dims = list(ds[next(iter(ds.data_vars))].dims)
+    coords = {name: np.asarray(ds[name].values) for name in dims}
+    values = {
+        name: np.asarray(ds[name].transpose(*dims).values) for name in ds.data_vars if set(ds[name].dims) == set(dims)
+    }
     rows = []
-    for i in range(flat.sizes["point"]):
-        sel = flat.isel(point=i)
-        row = {name: sel[name].item() for name in ds[next(iter(ds.data_vars))].dims}
-        row.update({name: sel[name].item() for name in ds.data_vars if sel[name].ndim == 0})
+    for index in np.ndindex(*(ds.sizes[d] for d in dims)):
+        row = {name: coords[name][i].item() for name, i in zip(dims, index, strict=True)}
+        row.update({name: v[index].item() for name, v in values.items()})
         rows.append(row)
     return rows
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import os
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
@@ -123,6 +124,20 @@ def _unit_strengths(n: int) -> np.ndarray:
     return ones
 
 
+@functools.lru_cache(maxsize=1)
+def _batch_pool():
+    """Threads for the landing sums of a batch of beds: one per core this process may use (None if one)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    if cores < 2:
+        return None
+    from concurrent.futures import ThreadPoolExecutor
+
+    return ThreadPoolExecutor(max_workers=cores, thread_name_prefix="saltation-landing")
+
+
 @functools.lru_cache(maxsize=64)
 def _takeoff_grid(n_quad: int, length: float) -> np.ndarray:
     # The equispaced takeoff points of a period: the same at every right-hand side (read-only).
@@ -154,9 +169,15 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
     """
     landing = np.asarray(landing, dtype=float)
     if landing.ndim > 1:
-        # A batch of beds (leading axes): one density per bed, all through the same kept plan.
+        # A batch of beds (leading axes): one density per bed. finufft releases the GIL, so the beds'
+        # transforms run on the cores this process may use (each thread keeps its own plans); every
+        # bed's numbers are those it would have alone.
         rows = landing.reshape(-1, landing.shape[-1])
-        out = np.array([landing_density(row, n_modes, length) for row in rows])
+        pool = _batch_pool() if rows.shape[0] > 1 and n_modes >= NUFFT_MIN_MODES else None
+        if pool is None:
+            out = np.array([landing_density(row, n_modes, length) for row in rows])
+        else:
+            out = np.array(list(pool.map(lambda row: landing_density(row, n_modes, length), rows)))
         return out.reshape(*landing.shape[:-1], n_modes)
     n = landing.size
     if n_modes < NUFFT_MIN_MODES:

@@ -41,6 +41,22 @@ __all__ = ["FIGURE_MANIFEST", "ReportOutput", "Section", "digest", "save_figure_
 
 #: The figure folder's record of what each figure file was drawn from.
 FIGURE_MANIFEST = ".manifest.json"
+#: Global attribute of a dataset written by :meth:`ReportOutput.dataset`: the digest of what it holds.
+CONTENT_DIGEST = "saltation_content_digest"
+
+
+def _held_digest(path: Path) -> str | None:
+    """The content digest a NetCDF file carries, or None (no file, not readable, none)."""
+    try:
+        import h5netcdf
+
+        with h5netcdf.File(str(path), "r") as f:
+            value = f.attrs.get(CONTENT_DIGEST)
+    except Exception:  # missing or unreadable: written again
+        return None
+    if isinstance(value, bytes):
+        value = value.decode("ascii", "replace")
+    return None if value is None else str(value)
 
 
 @dataclass(frozen=True)
@@ -111,6 +127,9 @@ def _update(h: Any, obj: Any) -> None:
         return
     if obj is None or isinstance(obj, bool | int | str | np.integer | np.bool_):
         h.update(repr(obj.item() if isinstance(obj, np.generic) else obj).encode())
+        return
+    if isinstance(obj, bytes):
+        h.update(obj)
         return
     raise TypeError(f"a figure's inputs must be plain data, arrays or xarray objects; got {type(obj).__name__}")
 
@@ -216,11 +235,22 @@ class ReportOutput:
         return Path(path).relative_to(self.folder).as_posix()
 
     def dataset(self, name: str, ds: Any) -> Path:
-        """Write ``ds`` as ``folder/name`` (NetCDF, atomically); return its path."""
+        """Write ``ds`` as ``folder/name`` (NetCDF, atomically) unless the file holds it already; return its path.
+
+        The file carries the digest of what it holds (variables, coordinates, attributes
+        but the time stamp of its history) as ``saltation_content_digest``: a rerun
+        over the same results keeps the file as it is.
+        """
         from .._output import write_dataset
 
-        self.folder.mkdir(parents=True, exist_ok=True)
-        path = write_dataset(ds, self.folder / name)
+        attrs = {k: v for k, v in ds.attrs.items() if k != "history"}
+        stamp = digest({"data": ds, "attrs": {k: attrs[k] for k in sorted(attrs)}})
+        path = self.folder / name
+        if _held_digest(path) != stamp:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            ds = ds.copy()
+            ds.attrs[CONTENT_DIGEST] = stamp
+            write_dataset(ds, path)
         self.files[name] = path
         return path
 

@@ -9,11 +9,13 @@ nonlinear expansions, Figures 2–6 and the J–k stability diagram, the 2D mode
 the laws' drift in physical units and the lattice model, in a Markdown and an
 HTML report that sets the paper's printed values (:func:`printed_values`,
 package data) beside the program's. ``saltation reproduce`` is its command line.
+The report's building blocks (sections, documents, number formats) are in
+:mod:`saltation.report`.
 """
 
 from __future__ import annotations
 
-from ..report import DEVIATION_DIGITS, DIGITS, ReportDocument, Section, fmt, fmt_dev
+from ..report import ReportDocument
 from ._data import PrintedNumber, PrintedProvenance, PrintedValues, errata_text, printed_values
 from ._paper import PAPER_SECTION, deviation_orders, numerics, paper_tasks, render_paper
 from ._printed import PrintedExpansion, PrintedTerm, find_paper, printed_expansions, read_paper
@@ -34,8 +36,6 @@ from ._study import (
 )
 
 __all__ = [
-    "DEVIATION_DIGITS",
-    "DIGITS",
     "PAPER_FLUXES",
     "PAPER_SECTION",
     "QUICK_FLUXES",
@@ -48,14 +48,11 @@ __all__ = [
     "ReportDocument",
     "Reproduction",
     "RunStage",
-    "Section",
     "check_outputs",
     "deviation_orders",
     "eckhaus_grid",
     "errata_text",
     "find_paper",
-    "fmt",
-    "fmt_dev",
     "numerics",
     "paper_tasks",
     "points_grid",

@@ -516,27 +516,35 @@ def _comparison_tables(doc: ReportDocument, ds: xr.Dataset, models: list[str], p
         "wnl = the program's weakly nonlinear expansion, printed = the paper's printed expansion at the same "
         "(ε, q). Phases θ in radians, convention h = h0 + Σ aₙ cos(n(kx − φ) + θₙ)."
     )
+    kdim = _kdim(ds)
     for m in models:
-        sub = ds.sel(model=m)
+        sub = ds.sel(model=m).transpose("J", kdim, ...)
+        # Plain arrays (J, k) of every column: the table's cells without an xarray lookup per cell.
+        cols = {
+            str(name): np.asarray(sub[name].values, dtype=float)
+            for name in sub.data_vars
+            if sub[name].ndim == 2 and sub[name].dtype.kind in "fiu"
+        }
+        eps = np.asarray(sub.eps.values, dtype=float) if "eps" in sub.coords else None
+        qs = np.asarray(sub.q.values, dtype=float) if "q" in sub.coords else None
+        wavenumbers = np.asarray(sub.wavenumber.values, dtype=float)
+        fluxes = np.asarray(sub.J)
         for group in (ROWS[:2], ROWS[2:4], ROWS[4:]):
             header = ["J", "k", "q"]
             for _key, label, _ in group:
                 header += [f"{label} sim", f"{label} tw", f"{label} wnl", f"{label} printed"]
             rows = []
-            for J in np.asarray(sub.J):
-                pt = sub.sel(J=J)
-                for n in range(sub.sizes[_kdim(ds)]):
-                    p = pt.isel({_kdim(ds): n})
-                    eps = float(p.eps) if "eps" in p.coords else float("nan")
-                    q = float(p.q) if "q" in p.coords else float("nan")
-                    row = [fmt(J), fmt(float(p.wavenumber)), fmt(q)]
+            for j, J in enumerate(fluxes):
+                for n in range(sub.sizes[kdim]):
+                    e = float(eps[j, n]) if eps is not None else float("nan")
+                    q = float(qs[j, n]) if qs is not None else float("nan")
+                    row = [fmt(J), fmt(float(wavenumbers[j, n])), fmt(q)]
                     for key, _, _ in group:
                         row += [
-                            fmt(p[f"simulate_{key}"]) if f"simulate_{key}" in p else "—",
-                            fmt(p[f"travelling_{key}"]) if f"travelling_{key}" in p else "—",
-                            fmt(p[f"series_{key}"]) if f"series_{key}" in p else "—",
-                            fmt(_printed_value(printed, m, key, eps, q)),
+                            fmt(cols[f"{source}_{key}"][j, n]) if f"{source}_{key}" in cols else "—"
+                            for source in ("simulate", "travelling", "series")
                         ]
+                        row.append(fmt(_printed_value(printed, m, key, e, q)))
                     rows.append(row)
             doc.h(3, f"{_label(m)}: {', '.join(label for _, label, _ in group)}")
             doc.table(header, rows)

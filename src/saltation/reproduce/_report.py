@@ -3,8 +3,8 @@
 :func:`write_report` renders the sections (:data:`saltation.reproduce.SECTIONS`)
 in order from what their tasks stored under ``out/sweeps`` and writes
 ``report.md`` and ``report.html``; it computes nothing. Every number in the report
-is read from the stores (formatted with :data:`DIGITS` significant digits,
-deviations with :data:`DEVIATION_DIGITS`), so the report and the datasets beside
+is read from the stores (formatted with :data:`saltation.report.DIGITS` significant digits,
+deviations with :data:`saltation.report.DEVIATION_DIGITS`), so the report and the datasets beside
 it agree. Around the sections: a summary of what each section's tasks did in
 this run, the Run table (every stage with its wall time; the total is the
 command's wall time) and the errata. The document is a
@@ -32,22 +32,13 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from ..report import DEVIATION_DIGITS, DIGITS, ReportDocument, ReportOutput, Section, fmt, fmt_dev
+from ..report import ReportDocument, ReportOutput, Section, fmt_dev
 from ..sweeps import TaskCounts, TaskStore
 from ._data import errata_text, printed_values
 from ._paper import deviation_orders, numerics
 from ._printed import PAPER_ENV, PrintedExpansion, find_paper, read_paper
 
-__all__ = [
-    "DEVIATION_DIGITS",
-    "DIGITS",
-    "RunStage",
-    "deviation_orders",
-    "fmt",
-    "fmt_dev",
-    "numerics",
-    "write_report",
-]
+__all__ = ["RunStage", "deviation_orders", "numerics", "write_report"]
 
 #: Title of the report and of its HTML page.
 TITLE = "Surface instability in windblown sand: reproduction"
@@ -160,7 +151,7 @@ def write_report(
         If a section's stores are missing (the study was not run into ``out``).
     """
     from .._output import write_text_atomic
-    from ._sections import SECTIONS
+    from ._sections import SECTIONS, section_tasks
     from ._study import stored_quick
 
     clock = _Clock(time.perf_counter() if started is None else started, list(stages))
@@ -180,7 +171,7 @@ def write_report(
     files: dict[str, Path] = {}
     for section in chosen:
         t = time.perf_counter()
-        store = TaskStore(out / "sweeps", section.name, section.tasks(quick))
+        store = TaskStore(out / "sweeps", section.name, section_tasks(section, quick))
         files.update(section.render(store, doc, output))
         files.update(output.files)
         drawn = f"{len(output.drawn)} figures drawn" if output.drawn else ""
@@ -241,5 +232,6 @@ def _run_table(doc: ReportDocument, clock: _Clock) -> None:
         "The sections' tasks run side by side on the same workers (longest first): the time of a section's "
         "compute is when its last task finished, counted from the start of the compute stage; its worker "
         "time and worker CPU are the wall and processor seconds its tasks took on the workers, summed. The "
-        "stages without a worker time add up to the total."
+        "stages without a worker time add up to the total: the command's wall time from the start of its "
+        "process to the writing of this report (the interpreter's exit after it is not counted)."
     )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from ..dynamics import DYNAMICS_SECTION
 from ..field import FIELD_SECTION
 from ..lattice import LATTICE_SECTION
@@ -9,7 +11,7 @@ from ..planform import PLANFORM_SECTION
 from ..report import Section
 from ._paper import PAPER_SECTION
 
-__all__ = ["SECTIONS", "section_names"]
+__all__ = ["SECTIONS", "section_names", "section_tasks"]
 
 #: The report's sections, in order: the paper's study, the 2D model, the field speeds, the lattice model,
 #: long beds (slips, selection).
@@ -26,3 +28,9 @@ SECTIONS: tuple[Section, ...] = (
 def section_names() -> tuple[str, ...]:
     """The names of :data:`SECTIONS` (``saltation reproduce --sections``)."""
     return tuple(s.name for s in SECTIONS)
+
+
+@functools.lru_cache(maxsize=32)
+def section_tasks(section: Section, quick: bool) -> tuple:
+    """``section.tasks(quick)``, once per process (a grid's wave numbers are solved for when it is built)."""
+    return tuple(section.tasks(bool(quick)))

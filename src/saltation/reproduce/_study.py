@@ -14,6 +14,7 @@ A rerun over a finished folder computes nothing and redraws no figure whose data
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import time
@@ -74,11 +75,6 @@ class Reproduction:
 
     Attributes
     ----------
-    dataset : xarray.Dataset or None
-        The study's points with simulations, travelling ripples and theory (``reproduction.nc``;
-        None without the paper's section).
-    eckhaus : xarray.Dataset or None
-        Exact Eckhaus bands per (model, J).
     files : dict
         Name -> path of every file written (datasets, figures, report).
     timings : dict
@@ -86,12 +82,14 @@ class Reproduction:
     counts : dict
         Section name -> :class:`~saltation.sweeps.TaskCounts` of this run.
     status : str
-        ``"complete"`` or ``"failed"`` (some task recorded an error).
+        ``"complete"`` or ``"failed"`` (some task recorded an error, in this run or an earlier one).
     message : str
+    dataset, eckhaus : xarray.Dataset or None
+        ``reproduction.nc`` (the study's points with simulations, travelling ripples and
+        theory) and ``eckhaus.nc`` (exact Eckhaus bands per model and J), read when first
+        asked for; None without the paper's section.
     """
 
-    dataset: xr.Dataset | None
-    eckhaus: xr.Dataset | None
     files: dict[str, Path]
     timings: dict[str, float]
     counts: dict[str, TaskCounts] = field(default_factory=dict)
@@ -101,6 +99,22 @@ class Reproduction:
     @property
     def success(self) -> bool:
         return self.status == "complete"
+
+    @functools.cached_property
+    def dataset(self) -> xr.Dataset | None:
+        return self._read("reproduction.nc")
+
+    @functools.cached_property
+    def eckhaus(self) -> xr.Dataset | None:
+        return self._read("eckhaus.nc")
+
+    def _read(self, name: str) -> xr.Dataset | None:
+        from .._output import NETCDF_ENGINE
+
+        if name not in self.files:
+            return None
+        with xr.open_dataset(self.files[name], engine=NETCDF_ENGINE) as ds:
+            return ds.load()
 
 
 def process_start() -> float:
@@ -174,7 +188,7 @@ def check_outputs(
     earlier ``--quick`` run, say), unless ``overwrite``.
     """
     from .._output import LEGACY_KIND, check_output_dir, file_kind
-    from ._sections import SECTIONS
+    from ._sections import SECTIONS, section_tasks
 
     out = check_output_dir(out, option="out", contents=OUTPUT_FILES, overwrite=overwrite)
     for name in OUTPUT_FILES:
@@ -190,7 +204,7 @@ def check_outputs(
     other = "a full" if quick else "a --quick"
     for section in SECTIONS if sections is None else sections:
         # The grids: a store of another grid is another study's (jobs of other inputs are simply computed again).
-        for task in section.tasks(quick):
+        for task in section_tasks(section, quick):
             if not isinstance(task, GridJob):
                 continue
             store = out / "sweeps" / f"{task.name}.zarr"
@@ -312,9 +326,10 @@ def _reproduce(
     start: float,
 ) -> Reproduction:
     from .. import __version__
-    from .._output import NETCDF_ENGINE, write_text_atomic
+    from .._output import write_text_atomic
     from ..sweeps import ProcessExecutor, run_tasks
     from ._report import RunStage, write_report
+    from ._sections import section_tasks
 
     stages = [RunStage("start-up (interpreter, imports, checks)", time.perf_counter() - start)]
     (out / "sweeps").mkdir(parents=True, exist_ok=True)
@@ -322,7 +337,7 @@ def _reproduce(
         json.dumps({"quick": bool(quick), "saltation_version": __version__}) + "\n", out / "sweeps" / STUDY_FILE
     )
     t = time.perf_counter()
-    groups = {s.name: s.tasks(quick) for s in chosen}
+    groups = {s.name: section_tasks(s, quick) for s in chosen}
     counts = run_tasks(
         groups, out / "sweeps", executor=executor, progress=progress[0], bars=progress[1], overwrite=fresh
     )
@@ -340,35 +355,10 @@ def _reproduce(
         # (a Dask cluster's workers may not see this file system: its figures are written here)
         saver=executor if isinstance(executor, ProcessExecutor) and executor.workers > 1 else None,
     )  # fmt: skip
-    dataset = eckhaus = None
-    if (out / "reproduction.nc").is_file() and "reproduction.nc" in files:
-        with xr.open_dataset(out / "reproduction.nc", engine=NETCDF_ENGINE) as ds:
-            dataset = ds.load()
-        if "eckhaus.nc" in files:
-            with xr.open_dataset(out / "eckhaus.nc", engine=NETCDF_ENGINE) as ds:
-                eckhaus = ds.load()
-    failed = sum(c.failed for c in counts.values())
-    failed += sum(1 for s in chosen for f in _stored_failures(out, s, quick))
+    failed = sum(c.failed + c.stored_failed for c in counts.values())
     timings = {s.name: s.wall_time for s in stages}
     timings["total"] = time.perf_counter() - start
     message = "; ".join(c.summary() for c in counts.values())
     return Reproduction(
-        dataset=dataset, eckhaus=eckhaus, files=files, timings=timings, counts=counts,
-        status="failed" if failed else "complete", message=message,
-    )  # fmt: skip
-
-
-def _stored_failures(out: Path, section: Section, quick: bool) -> list[Any]:
-    """Failed units of a section in its stores: failed jobs and failed grid points."""
-    import numpy as np
-
-    from ..sweeps import FAILED, SweepStore, TaskStore
-
-    store = TaskStore(out / "sweeps", section.name, section.tasks(quick))
-    failures: list[Any] = list(store.failures())
-    for task in store.tasks:
-        if isinstance(task, GridJob):
-            path = out / "sweeps" / f"{task.name}.zarr"
-            if path.exists():
-                failures.extend(np.argwhere(SweepStore(path, task.grid).status() == FAILED).tolist())
-    return failures
+        files=files, timings=timings, counts=counts, status="failed" if failed else "complete", message=message
+    )

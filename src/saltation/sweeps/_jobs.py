@@ -196,6 +196,13 @@ class StoredJob:
         return self.error or self.status.message
 
 
+#: A cache, not state: the jobs last read in this process, by file, with the (inode, size, mtime)
+#: they were read at; a file written again has another stamp and is read again. At most
+#: _READ_KEPT entries (the oldest go first), so a long-lived process does not hold every result.
+_READ: dict[str, tuple[tuple[int, int, int], StoredJob]] = {}
+_READ_KEPT = 512
+
+
 class JobStore:
     """The folder of one group's jobs: ``<key>.nc`` or ``<key>.json`` per job.
 
@@ -218,10 +225,22 @@ class JobStore:
         nc, js = self._files(key)
         found: StoredJob | None = None
         for path in (nc, js):
-            if not path.is_file():
+            try:
+                st = path.stat()
+            except OSError:  # not stored in this format
                 continue
+            # A stored file is written once (atomically): the same file read again in this process
+            # (to decide that it is done, then to render it) is not decoded twice.
+            stamp = (st.st_ino, st.st_size, st.st_mtime_ns)
+            held = _READ.get(str(path))
+            if held is not None and held[0] == stamp:
+                found = held[1]
+                break
             try:
                 found = self._read(key, path)
+                _READ[str(path)] = (stamp, found)
+                while len(_READ) > _READ_KEPT:
+                    del _READ[next(iter(_READ))]
             except Exception as exc:  # a truncated or garbled file: computed again
                 self.notes.append(
                     f"stored task {str(path)!r} could not be read ({type(exc).__name__}); computing it again"
@@ -396,7 +415,8 @@ class TaskCounts:
     ``wall_time``: seconds from the start of the run until the group's last unit
     finished (groups run side by side); ``worker_time``: seconds its units took on
     the workers, summed; ``cpu_time``: processor seconds they took, summed (what a
-    busy machine does not inflate).
+    busy machine does not inflate); ``stored_failed``: units among the skipped ones
+    that an earlier run stored as failed.
     """
 
     group: str
@@ -408,6 +428,7 @@ class TaskCounts:
     worker_time: float
     interrupted: bool = False
     cpu_time: float = math.nan
+    stored_failed: int = 0
 
     @property
     def remaining(self) -> int:
@@ -430,7 +451,7 @@ class _Group:
         self.name = name
         self.store = TaskStore(directory, name, tasks)
         self.sweeps: dict[str, Any] = {}
-        self.total = self.skipped = self.done = self.failed = 0
+        self.total = self.skipped = self.done = self.failed = self.stored_failed = 0
         self.worker_time = 0.0
         self.cpu_time = 0.0
         self.finished = 0.0
@@ -517,6 +538,7 @@ def run_tasks(
                         todo |= status == FAILED
                     group.total += int(status.size)
                     group.skipped += int(status.size - todo.sum())
+                    group.stored_failed += int(((status == FAILED) & ~todo).sum())
                     tasks_of = task.grid.task_objects
                     for index in np.argwhere(todo):
                         uid = len(targets)
@@ -541,6 +563,7 @@ def run_tasks(
                         stored_ok.add((name, task.key))
                     if stored is not None and (stored.success or not retry_failed):
                         group.skipped += 1
+                        group.stored_failed += int(not stored.success)
                         continue
                     uid = len(targets)
                     targets[uid] = (group, "job", task)
@@ -672,6 +695,7 @@ def _counts(state: Mapping[str, _Group], *, interrupted: bool) -> dict[str, Task
             worker_time=g.worker_time,
             interrupted=interrupted and g.done + g.failed + g.skipped < g.total,
             cpu_time=g.cpu_time,
+            stored_failed=g.stored_failed,
         )
         for name, g in state.items()
     }
