@@ -196,6 +196,43 @@ def _top(op: _BlochOperator, mu: float) -> float:
     return float(op.spectrum(np.array([mu]))[0, 0].real)
 
 
+def _max_scaled(
+    op: _BlochOperator, mu: np.ndarray, growth: np.ndarray, k: float, refine: bool
+) -> tuple[float, float, bool]:
+    """Largest growth / mu^2 over the grid, refined between its neighbours: ``(mu, value, refined)``.
+
+    growth / mu^2 stays finite as mu -> 0 on the phase and mean branches, so its
+    sign decides long-wave (Eckhaus) and finite-mu sideband instability alike.
+    """
+    scaled = growth[1:] / mu[1:] ** 2
+    j = int(np.argmax(scaled)) + 1
+    mu_s, s_best = float(mu[j]), float(scaled[j - 1])
+    if not refine:
+        return mu_s, s_best, False
+    res = optimize.minimize_scalar(
+        lambda m: -_top(op, m) / m**2,
+        bounds=(mu[j - 1] if j > 1 else 0.5 * mu[1], mu[min(j + 1, mu.size - 1)]),
+        method="bounded",
+        options={"xatol": MU_XTOL * k},
+    )
+    if -res.fun > s_best:
+        return float(res.x), float(-res.fun), True
+    return mu_s, s_best, False
+
+
+def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
+    """:attr:`BlochStability.max_scaled_growth` of :func:`bloch_stability`, without the rest.
+
+    The same grid and the same refinement of growth / mu^2, so the same number; it skips
+    the refinement of the largest growth rate, which an Eckhaus edge (a root of this
+    function in k) does not need: half the eigenvalue problems of a full analysis.
+    """
+    op = _BlochOperator(ripple, ripple.n_modes - 1)
+    mu = mu_grid(ripple, n_mu)
+    growth, _ = op.growth(mu, op.spectrum(mu))
+    return _max_scaled(op, mu, growth, ripple.k, True)[1]
+
+
 def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: int | None = None) -> np.ndarray:
     """The Bloch operators B(mu), shape (len(mu), 2N+1, 2N+1), modes n = -N..N."""
     nb = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
@@ -261,21 +298,9 @@ def bloch_stability(
         if -res.fun > g_best:
             mu_best, g_best = float(res.x), float(-res.fun)
             extra_mu.append(mu_best)
-    # growth / mu^2 stays finite as mu -> 0 on the phase and mean branches, so its
-    # sign decides long-wave (Eckhaus) and finite-mu sideband instability alike.
-    scaled = growth[1:] / mu[1:] ** 2
-    j = int(np.argmax(scaled)) + 1
-    mu_s, s_best = float(mu[j]), float(scaled[j - 1])
-    if refine:
-        res = optimize.minimize_scalar(
-            lambda m: -_top(op, m) / m**2,
-            bounds=(mu[j - 1] if j > 1 else 0.5 * mu[1], mu[min(j + 1, mu.size - 1)]),
-            method="bounded",
-            options={"xatol": MU_XTOL * ripple.k},
-        )
-        if -res.fun > s_best:
-            mu_s, s_best = float(res.x), float(-res.fun)
-            extra_mu.append(mu_s)
+    mu_s, s_best, refined = _max_scaled(op, mu, growth, ripple.k, refine)
+    if refined:
+        extra_mu.append(mu_s)
     if extra_mu:
         add = np.array(sorted(set(extra_mu)))
         lam_add = op.spectrum(add)

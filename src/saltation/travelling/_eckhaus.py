@@ -20,7 +20,7 @@ from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
-from ._bloch import N_MU, bloch_stability
+from ._bloch import N_MU, bloch_stability, max_scaled_growth
 from ._newton import TravellingRippleError, travelling_ripple
 from ._result import TravellingRipple
 
@@ -183,7 +183,7 @@ def eckhaus_boundary(
     solved = [ripples[i] for i in range(n_scan)]
 
     def scaled(r: TravellingRipple) -> float:
-        return bloch_stability(r, n_mu=n_mu).max_scaled_growth
+        return max_scaled_growth(r, n_mu=n_mu)
 
     f = np.array([scaled(r) for r in solved])
     stable = np.flatnonzero(f < 0)
