@@ -16,7 +16,10 @@ WORKERS ?= 2
 
 PIP_INSTALL = $(BIN)/python -m pip install --quiet --no-cache-dir --upgrade
 # The one definition of the test command (make test, make pytest and CI's minimum-versions run).
-PYTEST = OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/pytest -n $(WORKERS) --durations=15
+# Bytecode is written even where PYTHONDONTWRITEBYTECODE is set: the suite starts about a hundred
+# interpreters, and each would compile the package and the rewritten test modules again.
+PYTEST = env -u PYTHONDONTWRITEBYTECODE OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 \
+	$(BIN)/pytest -n $(WORKERS) --durations=15
 
 .PHONY: demo test pytest lint install clean
 

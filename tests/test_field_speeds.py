@@ -30,6 +30,10 @@ from saltation.field import (
 )
 from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
 
+# The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
+# worker, so each is computed once, not once per worker.
+pytestmark = pytest.mark.xdist_group("field_speeds")
+
 positive = st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False)
 velocity = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False)
 

@@ -13,6 +13,10 @@ from _figure_checks import check_figure, clipped_texts, colour_maps_without_colo
 from saltation.figures import jk_diagram, paper_figures, save_figure, stability_diagram
 from saltation.figures._paper import theory_series
 
+# The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
+# worker, so each is computed once, not once per worker.
+pytestmark = pytest.mark.xdist_group("figures")
+
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):

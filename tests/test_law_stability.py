@@ -21,6 +21,10 @@ from saltation.simulation import Output, Resolution, SpectralOptions, SteadyStat
 from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
 
+# The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
+# worker, so each is computed once, not once per worker.
+pytestmark = pytest.mark.xdist_group("law_stability")
+
 ALL = sorted(LAWS)
 
 

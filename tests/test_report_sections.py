@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -23,6 +24,10 @@ from _small_study import SMALL
 from saltation.report import fmt
 from saltation.reproduce import reproduce
 from saltation.sweeps import TaskStore
+
+# The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
+# worker, so each is computed once, not once per worker.
+pytestmark = pytest.mark.xdist_group("report_sections")
 
 HERE = Path(__file__).parent
 
@@ -147,7 +152,7 @@ def _done(out: Path, name: str) -> int:
 
 
 @pytest.mark.parametrize("name", ["lattice", "field"])
-def test_a_run_killed_inside_a_section_resumes_and_gives_the_same_report(tmp_path, name):
+def test_a_run_killed_inside_a_section_resumes_and_gives_the_same_report(tmp_path, name, small):
     total = sum(t.grid.size if hasattr(t, "grid") else 1 for t in SMALL[name].tasks(False))
     killed = tmp_path / "killed"
     env = {**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "PYTHONPATH": str(HERE)}
@@ -170,7 +175,18 @@ def test_a_run_killed_inside_a_section_resumes_and_gives_the_same_report(tmp_pat
     resumed = _run(killed, name)
     counts = resumed.counts[name]
     assert counts.skipped >= 1 and counts.done >= 1 and counts.done + counts.skipped == total
+    # The reference: the module's uninterrupted study, its stored tasks rendered for this section alone.
+    shutil.copytree(small[0] / "sweeps", tmp_path / "reference" / "sweeps")
     reference = _run(tmp_path / "reference", name)
-    assert reference.counts[name].done == total
+    assert reference.counts[name].done == 0 and reference.counts[name].skipped == total
     mine = _without_timings((killed / "report.md").read_text(encoding="utf-8"))
     assert mine == _without_timings((tmp_path / "reference" / "report.md").read_text(encoding="utf-8"))
+
+
+def test_reproduce_help_names_every_section():
+    from saltation.cli import app
+    from saltation.reproduce import SECTIONS
+
+    (option,) = [p for p in app.commands["reproduce"].params if p.name == "sections"]
+    listed = str(option.help).split("of:")[1].split("[default")[0]
+    assert [s.strip(" .,") for s in listed.split(",")] == [s.name for s in SECTIONS]
