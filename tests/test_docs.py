@@ -38,6 +38,19 @@ def test_docs_build_without_warnings_and_the_notebook_runs(tmp_path):
     _check_cli_page(html / "cli.html")
     _check_api_pages(html / "api")
     _check_notebook(html)
+    _keep_artefacts(html)
+
+
+def _keep_artefacts(html: Path) -> None:
+    """CI keeps the executed notebook and the built pages: it sets ``SALTATION_ARTIFACTS`` to a folder."""
+    import shutil
+
+    folder = os.environ.get("SALTATION_ARTIFACTS")
+    if folder:
+        target = Path(folder)
+        target.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(html / "tutorial.ipynb", target / "tutorial.ipynb")
+        shutil.copytree(html, target / "html", dirs_exist_ok=True)
 
 
 def _check_cli_page(page: Path) -> None:

@@ -239,6 +239,9 @@ class _Corrected:
     residual: float
     refreshed: bool
     contraction: float = 0.0
+    #: The first correction and the residual it was taken from (max-norm), for step control.
+    first_step: np.ndarray | None = None
+    first_residual: float = 0.0
 
 
 class _Solver:
@@ -288,10 +291,12 @@ class _Solver:
         refreshed = False
         res_prev = math.inf
         contraction = 0.0
+        first_step: np.ndarray | None = None
+        first_residual = 0.0
         try:
             if fresh or self.jac is None or self.jac.shape[0] + 1 != u.size:
+                # a Jacobian asked for at the start: not a sign that the chord stalled
                 self.refresh(u)
-                refreshed = True
             for it in range(CORRECTOR_MAX_ITERATIONS):
                 r = np.asarray(self.problem.residual(u[:-1], float(u[-1])), dtype=float)
                 res = float(np.max(np.abs(r)))
@@ -301,7 +306,7 @@ class _Solver:
                 if math.isfinite(res_prev) and res_prev > 0:
                     contraction = max(contraction, res / res_prev)
                 if res <= self.tol and abs(arc) <= ARC_TOL * max(1.0, float(np.linalg.norm(u))):
-                    return _Corrected(u, it + 1, res, refreshed, contraction)
+                    return _Corrected(u, it + 1, res, refreshed, contraction, first_step, first_residual)
                 if res > CONTRACTION * res_prev:
                     if refreshes == CORRECTOR_REFRESHES:
                         return None
@@ -312,6 +317,8 @@ class _Solver:
                 step = linalg.lu_solve(self._factor(normal), -np.append(r, arc), check_finite=True)
                 if not np.all(np.isfinite(step)):
                     return None
+                if first_step is None:
+                    first_step, first_residual = step, res
                 u = u + step
         except (SaltationError, ArithmeticError, ValueError, np.linalg.LinAlgError):
             # ValueError: a non-finite matrix (check_finite) or a parameter the problem refused
@@ -582,18 +589,22 @@ def continue_curve(
     try:
         while len(points) < limit_points:
             u = point.u
-            # One Jacobian per step, at the accepted point: its tangent, and the chord of the corrector.
-            solver.refresh(u)
+            # One Jacobian per step, at the corrector's start: the first correction is a Newton step
+            # and the chord after it contracts fast (the start is O(ds^3) from the curve). The next
+            # tangent comes from the same Jacobian, taken that close to the accepted point.
+            if solver.jac is None or solver.jac.shape[0] + 1 != u.size:
+                solver.refresh(u)
             t = solver.tangent(u, t, direction)
             point.tangent = t
             kept = solver.keep()
+            jac_before = solver.jac
             done: _Corrected | None = None
             while ds >= ds_min:
                 u_pred = u + ds * t
                 starts = [_second_order_start(u, u_prev, t, u_pred, ds), None] if u_prev is not None else [None]
                 for start_at in starts:
                     solver.restore(kept)
-                    done = solver.correct(u_pred, t, start_at, fresh=False)
+                    done = solver.correct(u_pred, t, start_at, fresh=True)
                     if done is not None and float(np.linalg.norm(done.u - u_pred)) > MAX_CORRECTION * ds:
                         done = None  # the corrector went farther than the step: another branch, perhaps
                     if done is not None:
@@ -658,9 +669,18 @@ def continue_curve(
                 reason, message = ended
                 status = CurveStatus.STOPPED
                 break
-            if done.refreshed or done.contraction > HARD_CONTRACTION:
+            # Step control by the contraction that the chord with the Jacobian near the last point
+            # would show over this step: ||(J_start - J_last) delta|| / ||F(start)||, delta the first
+            # (Newton) correction; to first order the ratio of that chord's first two residuals.
+            contraction = done.contraction
+            if done.first_step is not None and jac_before is not None and done.first_residual > 0:
+                assert solver.jac is not None
+                if solver.jac.shape == jac_before.shape:
+                    change = (solver.jac - jac_before) @ done.first_step
+                    contraction = float(np.max(np.abs(change))) / done.first_residual
+            if done.refreshed or contraction > HARD_CONTRACTION:
                 ds = max(ds * STEP_SHRINK, ds_min)
-            elif done.contraction < EASY_CONTRACTION:
+            elif contraction < EASY_CONTRACTION:
                 ds = min(ds * STEP_GROW, ds_max)
     except KeyboardInterrupt:
         return Curve(points, [], sampled, CurveStatus.INTERRUPTED, f"interrupted after {len(points)} points",
@@ -776,6 +796,9 @@ class _Locator:
         start = start - self.t * float(self.t @ (start - u_pred))
         # the chord: every point of the segment with one Jacobian (one normal), refreshed where it stalls
         c = self.solver.correct(u_pred, self.t, start, fresh=False)
+        if c is None:
+            # far along a long bracket the chord may not contract: Newton from a Jacobian at the start
+            c = self.solver.correct(u_pred, self.t, start, fresh=True)
         if c is None:
             raise _NotFound(f"the corrector failed at s = {s:.3g} along the bracket ({self.n} modes)")
         pt = self.tracer.make_point(self.solver, c, only=self.kind)
