@@ -428,10 +428,8 @@ def test_paper_is_found_only_where_named(paper_tree, tmp_path_factory, monkeypat
     # nothing is searched by default: not the working directory, not the package's tree
     monkeypatch.chdir(paper_tree / "work")
     assert find_paper() is None
-    found = find_paper(paper_tree / "work")  # a folder handed in explicitly is searched
-    assert found is not None and found.samefile(paper_tree / "shared" / "paper" / PAPER_NAME)
+    found = paper_tree / "shared" / "paper" / PAPER_NAME
     elsewhere = tmp_path_factory.mktemp("elsewhere")
-    assert find_paper(elsewhere) is None
     monkeypatch.setenv(PAPER_ENV, str(found))
     assert find_paper() == found
     monkeypatch.setenv(PAPER_ENV, str(elsewhere / "missing.tex"))

@@ -40,9 +40,9 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from . import _output
 from ._metadata import annotate, physical_scale, scaled_name
 from ._output import KIND_ATTRIBUTE, NETCDF_ENGINE, check_output_path
-from ._output import write_dataset as _write_dataset
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -87,7 +87,7 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], *, overwrite: bo
     """
     kind = ds.attrs.get(KIND_ATTRIBUTE)
     target = check_output_path(path, option="path", overwrite=overwrite, kind=str(kind) if kind else None)
-    return _write_dataset(annotate(ds.copy()), target)
+    return _output.write_dataset(annotate(ds.copy()), target)
 
 
 def to_netcdf(

@@ -182,12 +182,8 @@ def _to_python(tex: str) -> str:
     return expression
 
 
-def find_paper(start: str | Path | None = None) -> Path | None:
-    """The paper's TeX source named by ``$SALTATION_PAPER``, or None.
-
-    Nothing else is searched unless ``start`` is given: then ``shared/paper/<name>``
-    or ``paper/<name>`` in ``start`` or one of its parents (the environment
-    variable still comes first).
+def find_paper() -> Path | None:
+    """The paper's TeX source named by ``$SALTATION_PAPER``, or None: nothing else is searched.
 
     Raises
     ------
@@ -195,19 +191,12 @@ def find_paper(start: str | Path | None = None) -> Path | None:
         If ``SALTATION_PAPER`` is set to a path that is not a file.
     """
     env = os.environ.get(PAPER_ENV)
-    if env:
-        path = Path(env)
-        if not path.is_file():
-            raise ValueError(f"{PAPER_ENV} must name the paper's TeX file; got {env!r}, which does not exist")
-        return path
-    if start is None:
+    if not env:
         return None
-    here = Path(start)
-    for d in (here, *here.resolve().parents):
-        for candidate in (d / "shared" / "paper" / PAPER_NAME, d / "paper" / PAPER_NAME):
-            if candidate.is_file():
-                return candidate
-    return None
+    path = Path(env)
+    if not path.is_file():
+        raise ValueError(f"{PAPER_ENV} must name the paper's TeX file; got {env!r}, which does not exist")
+    return path
 
 
 def _clean_tex(rhs: str) -> str:
