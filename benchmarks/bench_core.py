@@ -88,6 +88,10 @@ def main() -> None:
         try:
             revision = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                                       check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+            dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                                   check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+            if dirty:
+                revision += "+changes"
             for case in args.cases.split(","):
                 times: dict[str, list[float]] = {"now": [], "baseline": []}
                 counts = {}

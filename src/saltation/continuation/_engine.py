@@ -34,7 +34,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import optimize
+from scipy.linalg.lapack import dgetrf as _DGETRF
+from scipy.linalg.lapack import dgetrs as _DGETRS
 
 from .._errors import SaltationError
 from .._status import Status
@@ -244,6 +246,32 @@ class _Corrected:
     first_residual: float = 0.0
 
 
+def _lu_factor(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """LU factors of a square matrix by LAPACK's dgetrf, called directly.
+
+    Why not scipy.linalg.lu_factor: its argument handling costs as much as the
+    factorisation of the small (2N + 1)-square systems of a branch (tens of
+    microseconds a point). Raises ValueError for a non-finite matrix and
+    LinAlgError for a singular one, as lu_factor with check_finite does.
+    """
+    if not np.all(np.isfinite(a)):
+        raise ValueError("the corrector's matrix has non-finite entries")
+    lu, piv, info = _DGETRF(a)
+    if info < 0:
+        raise np.linalg.LinAlgError(f"dgetrf: argument {-info} is illegal")
+    if info > 0:
+        raise np.linalg.LinAlgError(f"the corrector's matrix is singular (dgetrf: U[{info - 1}, {info - 1}] = 0)")
+    return lu, piv
+
+
+def _lu_solve(factors: tuple[np.ndarray, np.ndarray], b: np.ndarray) -> np.ndarray:
+    """Solve with the factors of :func:`_lu_factor` (dgetrs)."""
+    x, info = _DGETRS(factors[0], factors[1], b)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgetrs: argument {-info} is illegal")
+    return x
+
+
 class _Solver:
     """Chord-Newton corrector and tangents of one resolution; keeps its last Jacobian."""
 
@@ -275,7 +303,7 @@ class _Solver:
     def _factor(self, normal: np.ndarray) -> tuple[Any, np.ndarray]:
         if self._lu is None or self._normal is None or not np.array_equal(normal, self._normal):
             assert self.jac is not None
-            self._lu = linalg.lu_factor(np.vstack([self.jac, normal]), check_finite=True)
+            self._lu = _lu_factor(np.vstack([self.jac, normal]))
             self._normal = normal.copy()
         return self._lu
 
@@ -314,7 +342,8 @@ class _Solver:
                     refreshed = True
                     self.refresh(u)
                 res_prev = res
-                step = linalg.lu_solve(self._factor(normal), -np.append(r, arc), check_finite=True)
+                # r is finite (checked above), the factors were checked when made; the step is checked below
+                step = _lu_solve(self._factor(normal), -np.append(r, arc))
                 if not np.all(np.isfinite(step)):
                     return None
                 if first_step is None:
@@ -336,7 +365,7 @@ class _Solver:
         else:
             rhs = np.zeros(u.size)
             rhs[-1] = 1.0
-            t = linalg.lu_solve(self._factor(orientation), rhs)
+            t = _lu_solve(self._factor(orientation), rhs)
         return t / np.linalg.norm(t)
 
 
@@ -676,7 +705,7 @@ def continue_curve(
             if done.first_step is not None and jac_before is not None and done.first_residual > 0:
                 assert solver.jac is not None
                 if solver.jac.shape == jac_before.shape:
-                    change = (solver.jac - jac_before) @ done.first_step
+                    change = solver.jac @ done.first_step - jac_before @ done.first_step
                     contraction = float(np.max(np.abs(change))) / done.first_residual
             if done.refreshed or contraction > HARD_CONTRACTION:
                 ds = max(ds * STEP_SHRINK, ds_min)

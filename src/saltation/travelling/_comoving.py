@@ -505,9 +505,12 @@ def real_rows(r: np.ndarray) -> np.ndarray:
     return np.concatenate([r[1:].real, r[1:].imag], axis=0)
 
 
+@functools.lru_cache(maxsize=64)
 def standard_free(m: int) -> np.ndarray:
-    """Re c_1..c_M, Im c_2..c_M, v (phase condition Im c_1 = 0; J fixed)."""
-    return np.concatenate([np.arange(m), np.arange(m + 1, 2 * m), [2 * m]])
+    """Re c_1..c_M, Im c_2..c_M, v (phase condition Im c_1 = 0; J fixed); read-only (cached)."""
+    out = np.concatenate([np.arange(m), np.arange(m + 1, 2 * m), [2 * m]])
+    out.flags.writeable = False
+    return out
 
 
 def amplitude_free(m: int) -> np.ndarray:

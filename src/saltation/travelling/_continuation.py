@@ -437,6 +437,7 @@ class _Resolution:
         self._last: LandingState | None = None
         self._key: tuple[bytes, float] | None = None
         self._state: LandingState | None = None
+        self._v = 0.0
 
     def comoving(self, p: float) -> ComovingProblem:
         k, _ = self.family.kJ(p)
@@ -449,24 +450,27 @@ class _Resolution:
         return got
 
     def state(self, y: np.ndarray, p: float) -> LandingState:
+        return self._state_v(y, p)[0]
+
+    def _state_v(self, y: np.ndarray, p: float) -> tuple[LandingState, float]:
+        """The landing state at (y, p) and the phase velocity in y; the last one is kept (the corrector
+        asks for the residual and the Jacobian at the same point)."""
         key = (y.tobytes(), float(p))
         if self._key == key and self._state is not None:
-            return self._state
-        c, _v = _unpack(y, self.n_modes, self.family.mean_height)
+            return self._state, self._v
+        c, v = _unpack(y, self.n_modes, self.family.mean_height)
         s = self.comoving(p).state(c, self._last)
         self._last = self._state = s
-        self._key = key
-        return s
+        self._key, self._v = key, v
+        return s, v
 
     def residual(self, y: np.ndarray, p: float) -> np.ndarray:
-        s = self.state(y, p)
-        _c, v = _unpack(y, self.n_modes, self.family.mean_height)
+        s, v = self._state_v(y, p)
         _, J = self.family.kJ(p)
         return real_rows(self.comoving(p).residual(s, v, J))
 
     def jacobian(self, y: np.ndarray, p: float) -> np.ndarray:
-        s = self.state(y, p)
-        _c, v = _unpack(y, self.n_modes, self.family.mean_height)
+        s, v = self._state_v(y, p)
         _, J = self.family.kJ(p)
         problem = self.comoving(p)
         d_c, d_v, d_J = problem.jacobian(s, v, J)
