@@ -188,5 +188,20 @@ def test_reproduce_help_names_every_section():
     from saltation.reproduce import SECTIONS
 
     (option,) = [p for p in app.commands["reproduce"].params if p.name == "sections"]
-    listed = str(option.help).split("of:")[1].split("[default")[0]
+    listed = str(option.help).split("of:")[1].split(";")[0]
     assert [s.strip(" .,") for s in listed.split(",")] == [s.name for s in SECTIONS]
+    # the default leaves out exactly the sections computed on request, and says so
+    for s in SECTIONS:
+        assert (f"all but {s.name}" in str(option.help)) == s.on_request
+
+
+def test_sections_on_request_only_by_name_or_all():
+    from saltation.reproduce import SECTIONS, select_sections
+
+    on_request = [s for s in SECTIONS if s.on_request]
+    assert on_request, "the dynamics of long beds is computed on request"
+    assert select_sections(None) == tuple(s for s in SECTIONS if not s.on_request)
+    assert select_sections("all") == SECTIONS
+    assert select_sections(on_request[0].name) == (on_request[0],)
+    with pytest.raises(ValueError, match="or all"):
+        select_sections("all,paper")

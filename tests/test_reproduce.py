@@ -31,6 +31,7 @@ from saltation.reproduce import (
     printed_values,
     read_paper,
     reproduce,
+    select_sections,
     write_report,
 )
 from saltation.reproduce._paper import MODELS, series_from
@@ -297,7 +298,7 @@ def test_run_table_is_true(reproduction):
     assert total == pytest.approx(reproduction.wall, abs=0.5 + 0.02 * reproduction.wall)
     parts = [float(r[1]) for name, r in stages.items() if not r[2] and not name.startswith("total")]
     assert sum(parts) == pytest.approx(total, abs=0.05 * total + 0.05)
-    for section in SECTIONS:
+    for section in select_sections(None):  # the default run: the sections not on request
         assert f"render: {section.name}" in stages and f"compute: {section.name}" in stages
     paper = stages["compute: paper"]
     assert paper[4].startswith(f"{len(SECTIONS[0].tasks(True)) - 2 + 4 * 3 + 4} done, 0 failed")
@@ -313,7 +314,7 @@ def test_listing_names_every_file_written(reproduction):
     on_disk = sorted(p.name for p in (out / "figures").iterdir() if not p.name.startswith("."))
     assert sorted(figures.split(": ", 1)[1].split(", ")) == on_disk and len(on_disk) == 2 * len(STEMS)
     # and one summary line per section on stderr
-    for section in SECTIONS:
+    for section in select_sections(None):
         assert re.search(rf"^{section.name}: \d+ tasks: \d+ done, 0 failed", reproduction.stderr, re.M)
 
 
@@ -365,7 +366,7 @@ def test_rerun_computes_nothing_and_gives_the_same_report(reproduction, tmp_path
     assert main(["reproduce", "--quick", "--out", str(out), "--workers", "2", "--no-progress"]) == 0
     wall = time.perf_counter() - start
     err = capsys.readouterr().err
-    for section in SECTIONS:
+    for section in select_sections(None):
         assert re.search(rf"^{section.name}: \d+ tasks: 0 done, 0 failed, \d+ skipped", err, re.M), err
     # no figure drawn again, the same report apart from the run's timings
     assert {p.name: p.stat().st_mtime_ns for p in (out / "figures").iterdir()} == figures

@@ -76,12 +76,16 @@ class Section:
         ``render(store, doc, out) -> dict`` of the files it wrote (name -> path):
         reads ``store`` (:class:`~saltation.sweeps.TaskStore`), writes into ``doc``
         (:class:`~saltation.report.ReportDocument`) and ``out`` (:class:`ReportOutput`).
+    on_request : bool
+        Computed only when asked for by name (``--sections NAME`` or ``all``), not in the
+        default report: a study whose runs take far longer than the rest.
     """
 
     name: str
     title: str
     tasks: Callable[[bool], tuple[Job | GridJob, ...]]
     render: Callable[[TaskStore, ReportDocument, ReportOutput], Mapping[str, Path]]
+    on_request: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.isidentifier():

@@ -116,7 +116,7 @@ def write_report(
     out : path
         The folder of a study (``saltation reproduce --out``) whose tasks are stored.
     sections : sequence of Section, optional
-        The sections, in order (default :data:`saltation.reproduce.SECTIONS`).
+        The sections, in order (default: those of :data:`saltation.reproduce.SECTIONS` not on request).
     quick : bool, optional
         Whether the study is the quick one (default: read from the stored grids).
     paper : path, optional
@@ -151,15 +151,15 @@ def write_report(
         If a section's stores are missing (the study was not run into ``out``).
     """
     from .._output import write_text_atomic
-    from ._sections import SECTIONS, section_tasks
-    from ._study import stored_quick
+    from ._sections import section_tasks
+    from ._study import select_sections, stored_quick
 
     clock = _Clock(time.perf_counter() if started is None else started, list(stages))
     out = Path(out)
     printed, source = _printed_values(paper)
     errata_md = _errata(errata)
     quick = stored_quick(out) if quick is None else bool(quick)
-    chosen = tuple(SECTIONS if sections is None else sections)
+    chosen = select_sections(None) if sections is None else tuple(sections)
     folder = out if target is None else Path(target)
     folder.mkdir(parents=True, exist_ok=True)
     output = ReportOutput(

@@ -137,25 +137,31 @@ def process_start() -> float:
 
 
 def select_sections(names: str | Iterable[str | Section] | None) -> tuple[Section, ...]:
-    """The sections of ``names`` (comma-separated or a sequence), in report order; None: all.
+    """The sections of ``names`` (comma-separated or a sequence), in report order.
 
-    A :class:`~saltation.report.Section` among them is taken as it is (a study of
-    one's own sections), in the order given. Raises ValueError naming the valid
+    None: every section of :data:`~saltation.reproduce.SECTIONS` but those computed
+    only on request (:attr:`~saltation.report.Section.on_request`); ``"all"``: every
+    one. A :class:`~saltation.report.Section` among them is taken as it is (a study
+    of one's own sections), in the order given. Raises ValueError naming the valid
     ones for an unknown or empty name.
     """
     from ._sections import SECTIONS
 
     if names is None:
-        return SECTIONS
+        return tuple(s for s in SECTIONS if not s.on_request)
     given = [n.strip() for n in names.split(",")] if isinstance(names, str) else list(names)
     own = [n for n in given if isinstance(n, Section)]
     asked = [str(n).strip() for n in given if not isinstance(n, Section)]
     if own and not asked:
         return tuple(own)
+    if asked == ["all"]:
+        return SECTIONS
     valid = [s.name for s in SECTIONS]
     bad = [n for n in asked if n not in valid]
     if bad or not asked or own:
-        raise ValueError(f"sections must be names among {', '.join(valid)} (comma-separated); got {','.join(asked)!r}")
+        raise ValueError(
+            f"sections must be names among {', '.join(valid)} (comma-separated), or all; got {','.join(asked)!r}"
+        )
     return tuple(s for s in SECTIONS if s.name in asked)
 
 
@@ -188,7 +194,7 @@ def check_outputs(
     earlier ``--quick`` run, say), unless ``overwrite``.
     """
     from .._output import LEGACY_KIND, check_output_dir, file_kind
-    from ._sections import SECTIONS, section_tasks
+    from ._sections import section_tasks
 
     out = check_output_dir(out, option="out", contents=OUTPUT_FILES, overwrite=overwrite)
     for name in OUTPUT_FILES:
@@ -202,7 +208,7 @@ def check_outputs(
                 )
     fresh: set[str] = set()
     other = "a full" if quick else "a --quick"
-    for section in SECTIONS if sections is None else sections:
+    for section in select_sections(None) if sections is None else sections:
         # The grids: a store of another grid is another study's (jobs of other inputs are simply computed again).
         for task in section_tasks(section, quick):
             if not isinstance(task, GridJob):
@@ -268,9 +274,10 @@ def reproduce(
     overwrite : bool
         Replace files of another kind in ``out`` and recompute stores of another study.
     sections : str or sequence, optional
-        The sections to compute and render, by name (``"paper,lattice"``); default all
-        (:data:`saltation.reproduce.SECTIONS`). :class:`~saltation.report.Section`
-        objects make a study of one's own sections.
+        The sections to compute and render, by name (``"paper,lattice"``) or ``"all"``;
+        default every section of :data:`saltation.reproduce.SECTIONS` but those on request
+        (the dynamics of long beds). :class:`~saltation.report.Section` objects make a study
+        of one's own sections.
     started : float, optional
         :func:`time.perf_counter` at the command's start (the Run table's total runs from there; default: now).
 
