@@ -9,9 +9,11 @@ one such problem (``continue_branch``, ``drift_reversal``).
 
 Each step predicts along the unit tangent t of the curve in u = (y, p) and
 corrects on the hyperplane t.(u - u_pred) = 0 by Newton's method with the
-chord (a Jacobian is computed at the predicted point and kept while the
-residual contracts), so folds in p are passed. The step grows after an easy
-corrector and halves after a failed one. At every accepted point
+chord (a Jacobian is computed at the corrector's start, the second-order
+prediction, and kept while the residual contracts; it also gives the next
+tangent), so folds in p are passed. The step grows when the chord from the last
+point would contract fast, shrinks when it would not, and halves after a failed
+corrector. At every accepted point
 
 * its error estimate is the difference to the point solved at 2N
   (:meth:`Discretisation.point_error`); where it exceeds ``tol`` the curve
