@@ -19,6 +19,9 @@ from saltation.simulation import Output, Resolution, simulate
 from saltation.sweeps import SweepGrid, run_sweep
 from saltation.travelling import DriftPoint, DriftResult, DriftStatus, continue_branch
 
+# With tests/test_figures.py on one xdist worker: the theory curves both draw are computed once there.
+pytestmark = pytest.mark.xdist_group("figures")
+
 #: A unit in square brackets, or the word that marks a pure number.
 UNIT = re.compile(r"\[[^\]]+\]|dimensionless")
 
