@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._fourier import PeriodicProfile, nufft, nufft_tolerance, to_grid
+from .._fourier import PeriodicProfile, nufft_tolerance, planned_nufft, to_grid
 from .._validation import check_choice
 from ..models import SaltationLaw, SaltationModel, landing_density
 from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
@@ -203,7 +203,8 @@ class PlanformGain:
     def _density_nufft(self, landing: np.ndarray) -> np.ndarray:
         xs = np.mod(landing.ravel() * (2.0 * np.pi / self.length_x), 2.0 * np.pi)
         ys = np.broadcast_to((2.0 * np.pi * np.arange(self.ny) / self.ny)[:, None], landing.shape).ravel()
-        full = nufft(
+        # the plan of this size is kept between right-hand sides (same numbers as a one-call transform)
+        full = planned_nufft(
             1,
             (xs, ys),
             np.ones(xs.size, dtype=complex),
