@@ -293,15 +293,6 @@ class _Solver:
         self._at = u.copy()
         self._lu = None
 
-    def keep(self) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """The kept Jacobian and where it was taken (to restore it after a failed corrector)."""
-        return self.jac, self._at
-
-    def restore(self, kept: tuple[np.ndarray | None, np.ndarray | None]) -> None:
-        if kept[0] is not self.jac:
-            self.jac, self._at = kept
-            self._lu = None
-
     def _factor(self, normal: np.ndarray) -> tuple[Any, np.ndarray]:
         if self._lu is None or self._normal is None or not np.array_equal(normal, self._normal):
             assert self.jac is not None
@@ -627,14 +618,13 @@ def continue_curve(
                 solver.refresh(u)
             t = solver.tangent(u, t, direction)
             point.tangent = t
-            kept = solver.keep()
             jac_before = solver.jac
             done: _Corrected | None = None
             while ds >= ds_min:
                 u_pred = u + ds * t
                 starts = [_second_order_start(u, u_prev, t, u_pred, ds), None] if u_prev is not None else [None]
                 for start_at in starts:
-                    solver.restore(kept)
+                    # every attempt takes its own Jacobian at its start: nothing of a failed one is kept
                     done = solver.correct(u_pred, t, start_at, fresh=True)
                     if done is not None and float(np.linalg.norm(done.u - u_pred)) > MAX_CORRECTION * ds:
                         done = None  # the corrector went farther than the step: another branch, perhaps
