@@ -98,8 +98,31 @@ def _named_click_arguments(app, ctx, lines) -> None:
     lines[:] = out
 
 
+def _remember_python_lookups(app, env) -> None:
+    """Keep each lookup of the Python domain's ``find_obj`` for the rest of the build.
+
+    Sphinx resolves each type in a parameter list ("float", "array", ...) that names
+    no documented object by a search over every documented name, again for each
+    occurrence: about 14,000 such searches over some 2,000 objects, a quarter of
+    the build. After reading, the objects no longer change, so a lookup's answer
+    is the same every time; it is computed once per set of arguments.
+    """
+    domain = env.get_domain("py")
+    find = type(domain).find_obj
+    answers: dict[tuple, list] = {}
+
+    def find_obj(env, modname, classname, name, type, searchmode=0):
+        key = (modname, classname, name, type, searchmode, len(domain.objects))
+        if key not in answers:
+            answers[key] = find(domain, env, modname, classname, name, type, searchmode)
+        return list(answers[key])
+
+    domain.find_obj = find_obj
+
+
 def setup(app):
     app.connect("build-finished", _copy_executed_notebooks)
+    app.connect("env-updated", _remember_python_lookups)
     for event in ("description", "options", "epilog"):
         app.connect(f"sphinx-click-process-{event}", _plain_click_text)
     app.connect("sphinx-click-process-arguments", _named_click_arguments)

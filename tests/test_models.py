@@ -19,6 +19,7 @@ from saltation import (
     get_model,
 )
 from saltation._fourier import from_grid, to_grid
+from saltation.models import LandingPointError
 
 K = 4.5
 LENGTH = 2 * np.pi / K
@@ -86,6 +87,32 @@ def test_symmetric_landing_points_solve_the_relation():
     slope = np.max(np.abs(1 + profile(landing, 1)))
     bound = slope * model.landing_tol * (1 + np.max(np.abs(target))) + 100 * EPS * np.max(np.abs(landing))
     assert np.max(np.abs(residual)) <= bound
+
+
+def test_symmetric_rows_of_a_2d_bed_agree_with_the_row_by_row_solver(rng):
+    """The compiled solver of many rows finds the roots of the array solver, row by row, to the tolerance."""
+    model = Symmetric(5.0)
+    rows, modes, n = 6, 12, 64
+    c = np.zeros((rows, modes), complex)
+    c[:, 1:5] = 0.03 * (rng.normal(size=(rows, 4)) + 1j * rng.normal(size=(rows, 4)))
+    c[:, 0] = rng.normal(size=rows)
+    c[-1] = ripple(modes, amplitude=0.5)  # folded: 1 + h' < 0, solved by the row-by-row fallback
+    xi = np.arange(n) * LENGTH / n
+    h = to_grid(c, n)
+    for guess in (None, xi + 1.0 + 0.01 * rng.normal(size=(rows, n))):
+        fast = model.landing_points_rows(xi, h, c, LENGTH, guess)
+        slow = np.array([
+            model.landing_points(xi, h[j], PeriodicProfile(c[j], LENGTH), None if guess is None else guess[j])
+            for j in range(rows)
+        ])  # fmt: skip
+        # Both stop within landing_tol (1 + max|target|) of the same root (the slopes 1 + h' are
+        # of order one): twice that, plus 100 ulp of the landing points.
+        target = xi + 1.0 + h
+        bound = 2 * model.landing_tol * (1 + np.abs(target).max()) + 100 * EPS * np.abs(slow).max()
+        assert np.abs(fast - slow).max() <= bound
+        assert np.array_equal(fast[-1], slow[-1])  # the folded row goes through the same solver
+    with pytest.raises(LandingPointError, match="landing_max_iterations = 1"):
+        Symmetric(5.0, landing_max_iterations=1).landing_points_rows(xi, h[:2], c[:2], LENGTH)
 
 
 def test_nishimori_ouchi_gain_equals_the_all_orders_series():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -10,6 +11,21 @@ from matplotlib.axes import Axes
 from ._common import axes_or_new
 
 __all__ = ["plot_drift"]
+
+
+@dataclass(frozen=True)
+class _Scale:
+    """Multiplication by ``factor`` (or division, ``inverse``): a secondary axis's functions that pickle.
+
+    A figure with local functions cannot be pickled, so a report would draw and
+    write it in its own process instead of handing it to a worker.
+    """
+
+    factor: float
+    inverse: bool = False
+
+    def __call__(self, v: Any) -> Any:
+        return np.asarray(v) / self.factor if self.inverse else np.asarray(v) * self.factor
 
 
 def _parameter_label(result) -> str:
@@ -36,14 +52,7 @@ def plot_drift(
     ax = axes_or_new(ax)
     if velocity_unit is not None:
         scale = float(velocity_unit)
-
-        def forward(v: Any) -> Any:
-            return np.asarray(v) * scale
-
-        def inverse(c: Any) -> Any:
-            return np.asarray(c) / scale
-
-        right = ax.secondary_yaxis("right", functions=(forward, inverse))
+        right = ax.secondary_yaxis("right", functions=(_Scale(scale), _Scale(scale, inverse=True)))
         right.set_ylabel(f"speed  [{unit_label}]  (> 0 downwind)")
     x = np.array([p.value for p in result.points])
     ax.axhline(0.0, color="0.6", lw=0.8)

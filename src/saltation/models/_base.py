@@ -281,6 +281,41 @@ class SaltationModel(ABC):
             solver from (explicit relations ignore it).
         """
 
+    def landing_points_rows(
+        self,
+        xi: np.ndarray,
+        h_xi: np.ndarray,
+        coefficients: np.ndarray,
+        length: float,
+        guess: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Landing points of many profiles on the same takeoff points: the rows of a 2D bed.
+
+        Parameters
+        ----------
+        xi : array, shape (n,)
+            Takeoff points, shared by every row.
+        h_xi : array, shape (rows, n)
+            Each row's height at ``xi``.
+        coefficients : complex array, shape (rows, M)
+            Each row's normalised real-FFT coefficients (period ``length``, units of L0).
+        length : float
+            Period of the rows (units of L0).
+        guess : array, shape (rows, n), optional
+            As in :meth:`landing_points`, per row.
+
+        Returns
+        -------
+        array, shape (rows, n)
+            Row j is :meth:`landing_points` of row j. This default solves row by row;
+            a relation with a faster way to do all rows at once overrides it.
+        """
+        out = np.empty(np.shape(h_xi), dtype=float)
+        for j in range(len(out)):
+            profile = PeriodicProfile(coefficients[j], length)
+            out[j] = self.landing_points(xi, h_xi[j], profile, guess=None if guess is None else guess[j])
+        return out
+
     @abstractmethod
     def landing_sensitivity(
         self,

@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._fourier import to_grid, wavenumbers
+from .._fourier import PeriodicProfile, to_grid, wavenumbers
 from .._validation import check_integer, check_positive
 from ._base import LandingPointError, Profile, SaltationModel
 
@@ -196,6 +196,64 @@ class Symmetric(SaltationModel):
                 raise ValueError(f"guess must have the shape of xi, {target.shape}, got {start.shape}")
         constant = _newton_constant(slope_fine, curvature_fine)
         return self._bracketed_newton(xi, target, profile, np.clip(start, lo, hi), lo, hi, constant)
+
+    def landing_points_rows(
+        self,
+        xi: np.ndarray,
+        h_xi: np.ndarray,
+        coefficients: np.ndarray,
+        length: float,
+        guess: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """:meth:`landing_points` of every row of a 2D bed, the rows whose slope bound holds in one compiled call.
+
+        Where the coefficient bounds prove :math:`1 + h' > 0` on a row (as on the
+        ripples and noisy beds of a 2D run), its roots are found by the same
+        safeguarded Newton as :meth:`landing_points`, in the same bracket and with
+        the same stopping rule, by :func:`._landing_kernels.monotone_landing_rows`,
+        which stops each point on its own (the array solver stops when all
+        have): the roots agree to the tolerance. The other rows are solved one by one.
+        """
+        from ._landing_kernels import monotone_landing_rows
+
+        xi = np.asarray(xi, dtype=float)
+        h_xi = np.asarray(h_xi, dtype=float)
+        c = np.ascontiguousarray(coefficients, dtype=complex)
+        if c.ndim != 2 or c.shape[1] < 2 or h_xi.shape != (c.shape[0], xi.size):
+            return super().landing_points_rows(xi, h_xi, coefficients, length, guess)
+        target = xi[None, :] + 1.0 + h_xi
+        magnitude = 2.0 * np.abs(c[:, 1:])
+        kappa = wavenumbers(c.shape[1], float(length))[1:]
+        h_low = c[:, 0].real - magnitude.sum(axis=1)
+        slope_low = 1.0 - magnitude @ kappa
+        curvature_max = magnitude @ (kappa * kappa)
+        monotone = slope_low > 0.0
+        out = np.empty(target.shape)
+        if monotone.any():
+            rows = np.flatnonzero(monotone)
+            t = target[rows]
+            lo = np.broadcast_to(xi, t.shape).copy()
+            hi = t - h_low[rows, None]
+            start = lo + 1.0 if guess is None else np.asarray(guess, dtype=float)[rows]
+            constant = curvature_max[rows] / (2.0 * slope_low[rows])
+            tol = self.landing_tol * (1.0 + np.abs(t).max(axis=1))
+            roots = np.empty(t.shape)
+            failed = monotone_landing_rows(
+                xi, np.ascontiguousarray(t), np.ascontiguousarray(c[rows]), float(length),
+                np.ascontiguousarray(start), lo, hi, constant, tol, int(self.landing_max_iterations), roots,
+            )  # fmt: skip
+            if failed >= 0:
+                j, i = divmod(int(failed), xi.size)
+                raise LandingPointError(
+                    f"symmetric saltation relation: the landing point from takeoff point xi = {float(xi[i]):.6g} "
+                    f"(row {int(rows[j])}) did not converge in landing_max_iterations = "
+                    f"{self.landing_max_iterations} (last step {abs(float(roots[j, i])):.3g})"
+                )
+            out[rows] = roots
+        for row in np.flatnonzero(~monotone).tolist():
+            profile = PeriodicProfile(c[row], float(length))
+            out[row] = self.landing_points(xi, h_xi[row], profile, guess=None if guess is None else guess[row])
+        return out
 
     def _complex_newton(self, xi, h_xi, profile: Profile, guess) -> np.ndarray:
         target = xi + 1.0 + h_xi

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._fourier import PeriodicProfile, nufft_tolerance, planned_nufft, to_grid
+from .._fourier import nufft_tolerance, planned_nufft, to_grid
 from .._validation import check_choice
 from ..models import SaltationLaw, SaltationModel, landing_density
 from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
@@ -182,10 +182,7 @@ class PlanformGain:
         xi = self.xi
         implicit = self.model.implicit_landing
         guess = self._guess if implicit else None
-        landing = np.empty((self.ny, self.n_quad))
-        for j in range(self.ny):
-            profile = PeriodicProfile(rows[j], self.length_x)
-            landing[j] = self.model.landing_points(xi, h_xi[j], profile, guess=None if guess is None else guess[j])
+        landing = self.model.landing_points_rows(xi, h_xi, rows, self.length_x, guess)
         if implicit and np.all(np.isfinite(landing)):
             # The stages of a step are close to each other: warm-start the next solve.
             self._guess = landing

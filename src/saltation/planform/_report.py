@@ -49,6 +49,10 @@ REGION_FLUXES = (4.62, 4.70, 4.80, 5.0)
 REPORT_MODELS = ("no", "symmetric")
 #: Seed of the runs' initial noise.
 REPORT_SEED = 1
+#: Accuracy of the runs' 2D NUFFT: finufft's low-accuracy mode, 1.2x faster for NO's 96^2 modes. The
+#: final beds move by 1e-9 of their size and the phase velocities by 4e-12 (measured against the
+#: default round-off accuracy), far below the integrator's step error and the digits the report prints.
+REPORT_NUFFT_EPS = 1e-9
 #: Estimated seconds on one core (the longest start first): a 2D run by relation, a region flux.
 COST = {"no": 30.0, "symmetric": 20.0, "region": 4.0}
 
@@ -74,7 +78,7 @@ def planform_run(
     modes = n * REPORT_MODES_PER_WAVELENGTH
     r = simulate_planform(
         m, (L, L), (modes, modes), init="noise", seed=seed, t_end=t_end, sample_interval=2.0, snapshot_times=(),
-        progress=False,
+        nufft_eps=REPORT_NUFFT_EPS, progress=False,
     )  # fmt: skip
     d = r.to_dict()
     k = 2 * math.pi / d["wavelength"]
