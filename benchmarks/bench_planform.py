@@ -9,6 +9,10 @@
 3. The headline run: 256 x 256 modes (32 k_c-wavelengths square), Nishimori–Ouchi
    J = 4.70, from noise (amplitude 1e-3) to t = 100: wall time, steps, RHS.
 4. Peak memory of a 512 x 512 run (a few steps, in a child process).
+5. ``--symmetric``: the symmetric relation's landing points of every row in one compiled
+   call (``Symmetric.landing_points_rows``) against the solver row by row (the base
+   class's loop), on the report's symmetric run (48 x 48 modes, J = 5.0, from noise to
+   t = 60), the two alternating in fresh processes.
 
 Medians of repeated timings; the machine is shared, so ratios measured in the
 same run matter more than absolute times. Run:
@@ -167,12 +171,44 @@ def memory(m: int) -> None:
     print(f"\n4. {m} x {m} modes: peak resident memory {float(mb):.0f} MB over {steps} steps ({float(wall):.1f} s)")
 
 
+SYMMETRIC_CHILD = """
+import sys, time
+from saltation.models import Symmetric
+from saltation.models._base import SaltationModel
+from saltation.planform._report import planform_run
+if sys.argv[1] == "rows":
+    Symmetric.landing_points_rows = SaltationModel.landing_points_rows
+t = time.perf_counter()
+r = planform_run("symmetric", 5.0)["result"]
+print(time.perf_counter() - t, r.steps, r.evaluations)
+"""
+
+
+def symmetric_rows(repeat: int) -> None:
+    walls: dict[str, list[float]] = {"compiled": [], "rows": []}
+    for _ in range(repeat):
+        for case in walls:
+            out = subprocess.run([sys.executable, "-c", SYMMETRIC_CHILD, case], capture_output=True, text=True,
+                                 check=True)  # fmt: skip
+            wall, steps, rhs = out.stdout.split()
+            walls[case].append(float(wall))
+    a, b = float(np.median(walls["compiled"])), float(np.median(walls["rows"]))
+    head = f"symmetric J = 5.0, 48 x 48 modes to t = 60 ({steps} steps, {rhs} right-hand sides)"
+    print(f"\n5. {head}, median of {repeat}:")
+    print(f"   landing points of all rows compiled {a:.2f} s, row by row {b:.2f} s: ratio {a / b:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="small sizes only, a short headline run")
     parser.add_argument("--threads", type=int, default=1, help="finufft threads of the headline run")
     parser.add_argument("--baseline", action="store_true", help="also the headline run at NUFFT eps 1e-14")
+    parser.add_argument("--symmetric", type=int, default=0, metavar="N",
+                        help="only case 5: the symmetric rows compiled against row by row, N alternations")  # fmt: skip
     args = parser.parse_args()
+    if args.symmetric:
+        symmetric_rows(args.symmetric)
+        return
     model = get_model("no", J)
     k_c = critical_point("no").k_c
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())

@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._fourier import PeriodicProfile, to_grid, wavenumbers
+from .._fourier import to_grid, wavenumbers
 from .._validation import check_integer, check_positive
 from ._base import LandingPointError, Profile, SaltationModel
 
@@ -250,9 +250,10 @@ class Symmetric(SaltationModel):
                     f"{self.landing_max_iterations} (last step {abs(float(roots[j, i])):.3g})"
                 )
             out[rows] = roots
-        for row in np.flatnonzero(~monotone).tolist():
-            profile = PeriodicProfile(c[row], float(length))
-            out[row] = self.landing_points(xi, h_xi[row], profile, guess=None if guess is None else guess[row])
+        folded = np.flatnonzero(~monotone)
+        if folded.size:
+            rest = None if guess is None else np.asarray(guess, dtype=float)[folded]
+            out[folded] = super().landing_points_rows(xi, h_xi[folded], c[folded], length, rest)
         return out
 
     def _complex_newton(self, xi, h_xi, profile: Profile, guess) -> np.ndarray:
