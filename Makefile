@@ -27,6 +27,7 @@ $(BIN)/.installed: pyproject.toml $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
 	$(PIP_INSTALL) pip
 	$(PIP_INSTALL) --upgrade-strategy eager $(if $(CONSTRAINTS),--constraint $(CONSTRAINTS)) -e '.[test]'
+	$(BIN)/python -m saltation._compile
 	touch $@
 
 install: $(BIN)/.installed

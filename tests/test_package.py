@@ -98,3 +98,24 @@ def test_a_wheel_in_a_fresh_environment_carries_its_data_and_runs(tmp_path):
         capture_output=True, text=True, cwd=tmp_path, env=env, check=True,
     ).stdout.split()  # fmt: skip
     assert data == [printed_values().provenance.sha256, str(len(printed_values().numbers))]
+
+
+def test_the_install_step_compiles_every_kernel_the_study_calls(monkeypatch):
+    """``make install`` runs saltation._compile: it calls the lattice kernels and the symmetric rows' kernel."""
+    from saltation import _compile
+    from saltation.lattice import _kernels
+    from saltation.models import _landing_kernels
+
+    called: list[str] = []
+    for module, name in ((_kernels, "parallel_steps"), (_kernels, "sequential_steps"),
+                         (_landing_kernels, "monotone_landing_rows")):  # fmt: skip
+        original = getattr(module, name)
+
+        def spy(*args, _original=original, _name=name, **kwargs):
+            called.append(_name)
+            return _original(*args, **kwargs)
+
+        monkeypatch.setattr(module, name, spy)
+    assert _compile.compile_kernels() > 0
+    assert set(called) == {"parallel_steps", "sequential_steps", "monotone_landing_rows"}
+    assert "saltation._compile" in (Path(__file__).resolve().parents[1] / "Makefile").read_text(encoding="utf-8")
