@@ -30,7 +30,7 @@ SEGMENT_POINTS = 25
 
 
 def draw(fig: Figure, dpi: float = SAVE_DPI) -> tuple[list[tuple[Text, Bbox]], Bbox]:
-    """Save ``fig`` as a PNG in memory; return every text drawn with its extent, and the canvas.
+    """Draw ``fig`` as it is saved (Agg, in memory); return every text drawn with its extent, and the canvas.
 
     A figure's first drawing is the one checked, as :func:`saltation.figures.save_figure`
     makes it: constrained layout settles over several drawings, and only the first is saved.
@@ -47,7 +47,7 @@ def draw(fig: Figure, dpi: float = SAVE_DPI) -> tuple[list[tuple[Text, Bbox]], B
             drawn.append((self, self.get_window_extent(renderer)))
 
     with mock.patch.object(Text, "draw", record):
-        fig.savefig(io.BytesIO(), format="png", dpi=dpi)
+        fig.savefig(io.BytesIO(), format="raw", dpi=dpi)  # as the PNG is drawn, without its compression
     setattr(fig, DRAWN, True)
     return drawn, canvas[0] if canvas else fig.bbox
 
