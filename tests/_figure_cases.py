@@ -105,7 +105,13 @@ def _field_with_sweeps(field):
 def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     """``(name, figure)`` for every figure function of the package, on ``runs`` (:func:`small_runs`)."""
     import saltation.figures as figures
-    from saltation.dynamics import dynamics_figure, measure_simulation
+    from saltation.dynamics import (
+        dynamics_figure,
+        eckhaus_figure,
+        measure_simulation,
+        modulation_figure,
+        selection_figure,
+    )
     from saltation.field import field_figure, speed_figure
     from saltation.figures._paper import theory_series
     from saltation.lattice import animate_lattice, comparison_figure, lattice_figure
@@ -147,3 +153,22 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     yield "field_speeds", speed_figure(runs["field"])
     yield "field_drift", field_figure(_field_with_sweeps(runs["field"]))
     yield "dynamics_figure", dynamics_figure(measure_simulation(runs["simulation"]), title="a short run")
+    # the report section's figures, on numbers of the size its runs give
+    k = np.linspace(4.30, 4.69, 17)
+    slipped = (k < 4.36) | (k > 4.53)
+    k_final = np.where(slipped, 4.45, k)
+    yield "dynamics_eckhaus", eckhaus_figure(k, k_final, slipped, (4.3616, 4.5284), (4.2932, 4.7003))
+    t = np.geomspace(1.0, 1000.0, 60)
+    yield (
+        "dynamics_selection",
+        selection_figure(
+            4.40 + 0.02 * np.sin(np.arange(10.0)), 4.4934, (4.3616, 4.5284), t, 1.3 + 0.1 * np.log1p(t / 100)
+        ),
+    )
+    t = np.linspace(0.0, 3000.0, 100)
+    yield (
+        "dynamics_modulation",
+        modulation_figure(
+            t, 1e-9 * np.exp(t / 500), 1e-10 * np.exp(t / 600), 0.0151 * np.arange(1, 40), 1e-6 / np.arange(1, 40) ** 2
+        ),
+    )

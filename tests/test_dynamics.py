@@ -361,6 +361,19 @@ def test_the_report_section_renders_from_the_store(tmp_path):
     assert "3 of 3 beds froze" in text
     assert {"dynamics_eckhaus.png", "dynamics_selection.png"} <= set(files)
     assert all(p.is_file() for p in files.values())
+    # the shadowing bed: its comparison table, its state and its figure, from the stored values
+    t = np.arange(0.0, 50.0, 5.0)
+    seeds["modulation-shadowing"] = {
+        "comparison": [{"r": 1, "mu": 0.0151, "measured": 0.0123, "bloch": 0.0125, "three_mode": 0.0131}],
+        "quasi_static": 0.0119, "message": "grew, then steady (variance fluctuates by 1e-3)", "times": t,
+        "mean_variance": 1e-8 * np.exp(0.02 * t), "amplitude_variance": 1e-9 * np.exp(0.02 * t),
+        "mu": np.array([0.0151, 0.0302]), "final_spectrum": np.array([2e-7, 3e-9]),
+    }  # fmt: skip
+    doc = ReportDocument()
+    files = render_dynamics(_Store(grid, seeds), doc, ReportOutput(tmp_path))
+    text = doc.markdown()
+    assert "| 1 | 0.0151 | 0.0123 | 0.0125 | 0.0131 |" in text and "State reached: steady" in text
+    assert files["dynamics_modulation.png"].is_file()
 
 
 def test_a_batch_of_beds_gets_each_beds_own_right_hand_side():

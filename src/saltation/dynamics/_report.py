@@ -25,6 +25,7 @@ __all__ = [
     "ECKHAUS_WAVENUMBERS",
     "dynamics_tasks",
     "eckhaus_figure",
+    "modulation_figure",
     "modulation_job",
     "render_dynamics",
     "selection_figure",
@@ -152,6 +153,25 @@ def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, f
     return fig
 
 
+def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
+    """The shadowing bed: variances of the mean height and of A against time, and the final modulation spectrum."""
+    from ..figures import new_figure
+
+    fig, axes = new_figure(nrows=1, ncols=2, width=4.6, height=3.6)
+    ax = axes[0, 0]
+    ax.semilogy(times, mean_variance, color="tab:blue", label="mean height")
+    ax.semilogy(times, amplitude_variance, color="tab:red", label="amplitude A")
+    ax.set_xlabel("t  [L0²/D]")
+    ax.set_ylabel("variance along the bed  [(L0/b)²]")
+    ax.legend(loc="lower right", fontsize=8)
+    ax = axes[0, 1]
+    ax.semilogy(mu, np.maximum(spectrum, np.finfo(float).tiny), "o-", ms=3, color="k", label="mean height, final")
+    ax.set_xlabel("modulation wave number μ  [1/L0]")
+    ax.set_ylabel("power  [(L0/b)²]")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
 def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
     """The dynamics section, from the store (see :data:`DYNAMICS_SECTION`)."""
     doc.h(2, "Long beds: phase slips and wavelength selection")
@@ -264,6 +284,23 @@ def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
             f"{float(mod['quasi_static']):.4g}. State reached: {mod['message'].rsplit('then ', 1)[-1]}"
         )
         doc.table(["r", "mu", "measured", "Bloch", "three-mode"], rows)
+        shown = {key: np.asarray(mod[key], dtype=float) for key in ("times", "mean_variance", "amplitude_variance")}
+        shown.update(mu=np.asarray(mod["mu"], dtype=float), spectrum=np.asarray(mod["final_spectrum"], dtype=float))
+        path = out.figure(
+            "dynamics_modulation",
+            lambda: modulation_figure(shown["times"], shown["mean_variance"], shown["amplitude_variance"],
+                                      shown["mu"], shown["spectrum"]),
+            inputs=shown,
+            dpi=120,
+        )  # fmt: skip
+        files[path.name] = path
+        doc.image(
+            "The shadowing bed's modulation",
+            path,
+            out.relative(path),
+            "Left: variance along the bed of the mean height and of the ripples' amplitude A against time. "
+            "Right: power of the mean height's modulation modes at the last sample.",
+        )
     return files
 
 
