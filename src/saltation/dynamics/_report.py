@@ -165,7 +165,7 @@ def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
     ax.set_ylabel("variance along the bed  [(L0/b)²]")
     ax.legend(loc="lower right", fontsize=8)
     ax = axes[0, 1]
-    ax.semilogy(mu, np.maximum(spectrum, np.finfo(float).tiny), "o-", ms=3, color="k", label="mean height, final")
+    ax.loglog(mu, np.maximum(spectrum, np.finfo(float).tiny), "o-", ms=3, color="k", label="mean height, final")
     ax.set_xlabel("modulation wave number μ  [1/L0]")
     ax.set_ylabel("power  [(L0/b)²]")
     ax.legend(loc="upper right", fontsize=8)
