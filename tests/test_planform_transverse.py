@@ -57,6 +57,17 @@ def test_transverse_operator_adds_the_creep_in_y(ripple):
         assert _distance(b, a - ell**2) < 1e-12 * scale
 
 
+def test_growth_at_every_ell_is_the_top_of_its_own_spectrum(ripple):
+    # transverse_stability solves B(mu) once and shifts it by -ell^2 (the y-part is a multiple of the
+    # identity); each column equals the top of B(mu, ell)'s own spectrum to the eigenvalues' round-off.
+    ts = transverse_stability(ripple)
+    nb = ts.bloch_1d.n_bloch_modes
+    scale = float(np.abs(ts.bloch_1d.spectrum).max())
+    for j, ell in enumerate(ts.ell[1:], start=1):
+        direct = transverse_spectrum(ripple, ts.mu, float(ell), nb)[:, 0].real
+        assert np.abs(ts.growth[:, j] - direct).max() < 1e-12 * scale
+
+
 def test_results_and_keys(ripple):
     ts = transverse_stability(ripple)
     d = ts.to_dict()
