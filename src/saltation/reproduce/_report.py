@@ -169,15 +169,28 @@ def write_report(
     doc.h(1, TITLE)
     summary_at = len(doc.blocks)
     files: dict[str, Path] = {}
-    for section in chosen:
+    parts: dict[str, tuple[ReportDocument, RunStage, dict[str, Path]]] = {}
+    # Each section renders into its own document, last section first: the figures are written by
+    # the workers while this process draws the next section, and the paper section's, drawn last
+    # here, are the quickest to write. The report, its Run table and the list of files keep the
+    # sections' order.
+    for section in reversed(chosen):
         t = time.perf_counter()
+        part = ReportDocument()
         store = TaskStore(out / "sweeps", section.name, section_tasks(section, quick))
-        files.update(section.render(store, doc, output))
-        files.update(output.files)
+        before = set(output.files)
+        written = dict(section.render(store, part, output))
+        written.update({name: path for name, path in output.files.items() if name not in before})
         drawn = f"{len(output.drawn)} figures drawn" if output.drawn else ""
         where = " (written by the workers, side by side)" if drawn and saver is not None else ""
-        clock.stages.append(RunStage(f"render: {section.name}", time.perf_counter() - t, drawn + where))
+        stage = RunStage(f"render: {section.name}", time.perf_counter() - t, drawn + where)
+        parts[section.name] = (part, stage, written)
         output.drawn.clear()
+    for section in chosen:
+        part, stage, written = parts[section.name]
+        doc.blocks.extend(part.blocks)
+        clock.stages.append(stage)
+        files.update(written)
     t = time.perf_counter()
     output.flush()  # every figure written (the page embeds them), and the manifest that says what they show
     if saver is not None:
