@@ -53,14 +53,15 @@ def _coefficient_bounds(profile: Profile) -> tuple[float, float, float] | None:
     coefficients = getattr(profile, "coefficients", None)
     if coefficients is None or np.ndim(coefficients) != 1 or np.size(coefficients) < 2:
         return None
-    c = np.asarray(coefficients)
-    magnitude = 2.0 * np.abs(c[1:])
-    kappa = wavenumbers(c.size, float(profile.length))[1:]
-    return (
-        float(c[0].real) - float(magnitude.sum()),
-        1.0 - float(np.dot(kappa, magnitude)),
-        float(np.dot(kappa * kappa, magnitude)),
-    )
+    h_low, slope_low, curvature_max = _bounds(np.asarray(coefficients), float(profile.length))
+    return float(h_low), float(slope_low), float(curvature_max)
+
+
+def _bounds(c: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_coefficient_bounds` of each profile along the last axis of ``c`` (one per row of a 2D bed)."""
+    magnitude = 2.0 * np.abs(c[..., 1:])
+    kappa = wavenumbers(c.shape[-1], length)[1:]
+    return c[..., 0].real - magnitude.sum(axis=-1), 1.0 - magnitude @ kappa, magnitude @ (kappa * kappa)
 
 
 def _newton_constant(slope_fine: np.ndarray, curvature_fine: np.ndarray) -> float:
@@ -222,11 +223,7 @@ class Symmetric(SaltationModel):
         if c.ndim != 2 or c.shape[1] < 2 or h_xi.shape != (c.shape[0], xi.size):
             return super().landing_points_rows(xi, h_xi, coefficients, length, guess)
         target = xi[None, :] + 1.0 + h_xi
-        magnitude = 2.0 * np.abs(c[:, 1:])
-        kappa = wavenumbers(c.shape[1], float(length))[1:]
-        h_low = c[:, 0].real - magnitude.sum(axis=1)
-        slope_low = 1.0 - magnitude @ kappa
-        curvature_max = magnitude @ (kappa * kappa)
+        h_low, slope_low, curvature_max = _bounds(c, float(length))
         monotone = slope_low > 0.0
         out = np.empty(target.shape)
         if monotone.any():

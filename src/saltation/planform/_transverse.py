@@ -228,18 +228,17 @@ def transverse_stability(
     growth = np.empty((mu.size, ells.size))
     growth[:, 0] = s1.growth
     scaled = -np.inf
-    top0: np.ndarray | None = None
+    wave = np.arange(-nb, nb + 1)[None, :] * ripple.k + mu[:, None]
+    # Largest Re(lambda) of B(mu) at ell = 0, the neutral modes included: the 1D analysis's spectrum.
+    top0 = s1.spectrum[:, 0].real
     for jj, l in enumerate(ells[1:], start=1):
-        wave = np.arange(-nb, nb + 1)[None, :] * ripple.k + mu[:, None]
         part = _transverse_part(ripple.model, wave, float(l))
         shift = complex(np.mean(part))
         # Round-off of the difference of two creep symbols, each of size K^2 + ell^2.
         roundoff = 8.0 * np.finfo(float).eps * float(np.max(wave**2) + l * l)
         if float(np.max(np.abs(part - shift))) <= roundoff:
             # The y-part is a multiple of the identity (the creep's -ell^2 of both relations): the
-            # spectrum of B(mu) - ell^2 is that of B(mu) shifted, so B(mu) is solved once for every ell.
-            if top0 is None:
-                top0 = transverse_spectrum(ripple, mu, 0.0, nb)[:, 0].real
+            # spectrum of B(mu) - ell^2 is that of B(mu) shifted, so B(mu) is not solved again per ell.
             growth[:, jj] = top0 + shift.real
         else:
             growth[:, jj] = transverse_spectrum(ripple, mu, l, nb)[:, 0].real
