@@ -11,6 +11,8 @@ from _cf import check_cf_file
 from saltation._fourier import from_grid
 from saltation.cli import main
 from saltation.dynamics import (
+    SAME_DYNAMICS_RTOL,
+    SelectionRun,
     SelectionStatus,
     coarsening_exponent,
     demodulate,
@@ -18,9 +20,13 @@ from saltation.dynamics import (
     dynamics_options,
     eckhaus_test,
     lattice_selection,
+    law_spec,
     local_measures,
     plot_crest_count,
     plot_field,
+    selection_cases,
+    selection_plan,
+    selection_table,
     sideband_norms,
     wavelength_selection,
     winding_number,
@@ -29,7 +35,7 @@ from saltation.dynamics._report import render_dynamics
 from saltation.dynamics._selection import _classify
 from saltation.figures import new_figure
 from saltation.linear import unstable_bands
-from saltation.models import get_model
+from saltation.models import SaltationLaw, get_model
 from saltation.sweeps import TASKS
 
 EPS = float(np.finfo(float).eps)
@@ -309,6 +315,54 @@ def test_a_lattice_study_reports_in_the_continuum_units():
     assert study.J > 0 and study.k_fastest > 0 and run.times[-1] == pytest.approx(5.0, rel=0.01)
 
 
+def test_the_plan_runs_each_distinct_right_hand_side_once():
+    # Every law at zero strength is NO to round-off (tests/test_laws.py), so its row takes NO's runs;
+    # the symmetric relation and a law at a typical value differ at the probe's amplitude and run.
+    plan = selection_plan()
+    assert [c.label for c in plan] == [label for label, _ in selection_cases()]
+    run_themselves = {c.label for c in plan if c.runs_of is None}
+    assert "no (defaults)" in run_themselves and "symmetric (defaults)" in run_themselves
+    for case in plan:
+        if isinstance(case.model, SaltationLaw):
+            assert (case.runs_of == "no (defaults)") == case.model.strength_is_zero, case.label
+        assert get_model(law_spec(case.model), case.model.J) == case.model  # the spec reads back exactly
+    assert SAME_DYNAMICS_RTOL < 1e-6  # far below the O(0.01) difference of two distinct laws on the probe
+
+
+def test_a_shared_row_repeats_the_runs_it_names(monkeypatch):
+    import saltation.dynamics._selection as selection
+
+    calls = []
+
+    def fake(model, *, seeds, workers, label, **kwargs):
+        calls.append(label)
+        run = SelectionRun(
+            seed=0, times=np.array([0.0, 50.0, 100.0]), crests=np.array([0, 60, 60]), length=84.0,
+            k_final=2 * np.pi * 60 / 84.0, t_formed=20.0, t_last_change=50.0, exponent=np.nan,
+            status=SelectionStatus.FROZEN,
+        )  # fmt: skip
+        return selection.selection_study(label, model, [run], J=model.J, k_fastest=4.5, band=(4.4, 4.6))
+
+    monkeypatch.setattr(selection, "wavelength_selection", fake)
+    studies = selection_table(["no", "shadowing", "symmetric"], lattice=False, seeds=1)
+    assert calls == ["no (defaults)", "symmetric (defaults)"]
+    shadow = studies[1]
+    assert shadow.label == "shadowing (defaults)" and shadow.model.name == "shadowing"
+    assert "the runs of no (defaults)" in shadow.message and shadow.runs == studies[0].runs
+
+
+def test_a_selection_run_survives_its_plain_values():
+    run = SelectionRun(
+        seed=3, times=np.array([0.0, 5.0]), crests=np.array([0, 12]), length=20.0, k_final=2 * np.pi * 12 / 20,
+        t_formed=1.0, t_last_change=5.0, exponent=np.nan, status=SelectionStatus.UNSETTLED, steps=7,
+        evaluations=98, wall_time=0.5,
+    )  # fmt: skip
+    back = SelectionRun.from_dict(run.to_dict())
+    assert back.status == run.status and back.steps == 7 and back.evaluations == 98
+    np.testing.assert_array_equal(back.crests, run.crests)
+    np.testing.assert_array_equal(back.times, run.times)
+
+
 # ------------------------------------------------------------------ report section
 class _Store:
     """What render_dynamics reads, from numbers given here (the section computes nothing)."""
@@ -346,19 +400,36 @@ def test_the_report_section_renders_from_the_store(tmp_path):
         "k_high": [BAND_NO[1]] * 3,
     }  # fmt: skip
     grid = xr.Dataset({f"dynamics_{n}": (("k",), np.asarray(v, dtype=float)) for n, v in columns.items()}, {"k": k})
-    seeds = {
-        f"selection-no-seed={s}": {
-            "times": np.arange(0.0, 100.0, 10.0), "crests": np.full(10, 256 - s), "length": 357.0,
-            "k_final": 2 * np.pi * (256 - s) / 357.0, "t_last_change": 30.0, "status": "FROZEN",
-        }
-        for s in range(3)
+
+    def run(seed, crests):
+        return SelectionRun(
+            seed=seed, times=np.arange(0.0, 100.0, 10.0), crests=np.full(10, crests), length=357.0,
+            k_final=2 * np.pi * crests / 357.0, t_formed=20.0, t_last_change=30.0, exponent=np.nan,
+            status=SelectionStatus.FROZEN,
+        ).to_dict()  # fmt: skip
+
+    cases = {
+        "cases": [
+            {"label": "no (defaults)", "spec": "no", "J": J_NO, "runs_of": None, "k_fastest": 4.5025,
+             "band": list(BAND_NO)},
+            {"label": "shadowing (defaults)", "spec": "shadowing", "J": J_NO, "runs_of": "no (defaults)"},
+        ],
+        "lattice": {"label": "lattice split", "J": 5.0, "k_fastest": 4.45, "band": [4.17, 4.49]},
     }  # fmt: skip
+    seeds = {"selection-cases": cases} | {f"selection-no-seed={s}": run(s, 256 - s) for s in range(3)}
+    seeds |= {f"selection-lattice-seed={s}": run(s, 250) for s in range(2)}
     seeds["modulation-shadowing"] = None
     doc = ReportDocument()
     files = render_dynamics(_Store(grid, seeds), doc, ReportOutput(tmp_path))
     text = doc.markdown()
     assert "3 of 3 wave numbers behave as the exact band" in text and "3.0 % at worst" in text
     assert "3 of 3 beds froze" in text
+    # the table: NO's row, the zero-strength law on NO's runs, the lattice's row
+    k = [2 * np.pi * c / 357.0 for c in (256, 255, 254)]
+    no_row = f"| no (defaults) | {J_NO:.4f} | 4.5025 | [{BAND_NO[0]:.4f}, {BAND_NO[1]:.4f}] | "
+    assert no_row + f"{np.mean(k):.4f} ± {np.std(k, ddof=1):.4f} |" in text
+    assert f"| shadowing (defaults) | {J_NO:.4f} | 4.5025 |" in text
+    assert f"| lattice split | 5.0000 | 4.4500 | [4.1700, 4.4900] | {2 * np.pi * 250 / 357:.4f} ± 0.0000 |" in text
     assert {"dynamics_eckhaus.png", "dynamics_selection.png"} <= set(files)
     assert all(p.is_file() for p in files.values())
     # the shadowing bed: its comparison table, its state and its figure, from the stored values

@@ -98,7 +98,7 @@ def plot_crest_count(measures: LocalMeasures, *, ax: Axes | None = None) -> Line
     ax = _axes(ax)
     (line,) = ax.step(measures.times, measures.crests, where="post", color="k", label="crests N(t)")
     ax.set_xlabel("t  [L0²/D]")
-    ax.set_ylabel("crests N")
+    ax.set_ylabel("crests N  [count]")
     return line
 
 

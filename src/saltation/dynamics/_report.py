@@ -19,6 +19,7 @@ import numpy as np
 
 from ..report import ReportOutput, Section
 from ..sweeps import GridJob, Job
+from ._selection import LATTICE_FLUX_RATIO, SELECTION_FLUX_RATIO, TABLE_HEADERS, WavelengthSelection, table_rows
 
 __all__ = [
     "DYNAMICS_SECTION",
@@ -28,8 +29,12 @@ __all__ = [
     "modulation_figure",
     "modulation_job",
     "render_dynamics",
+    "lattice_selection_job",
+    "selection_cases_job",
     "selection_figure",
     "selection_job",
+    "selection_key",
+    "selection_studies",
 ]
 
 #: NO at J = 4.70 on 128 wavelengths: the wave numbers of the Eckhaus test (across the band of growing
@@ -47,23 +52,55 @@ SHADOWING_ANGLE, SHADOWING_FLUX_RATIO, SHADOWING_WAVELENGTHS, SHADOWING_T_END = 
 COST = {"eckhaus": 120.0, "selection": 60.0, "modulation": 1500.0}
 
 
-def selection_job(seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
-    """One seed of NO's wavelength selection at J = 4.70: plain values for the store."""
+def selection_key(spec: str) -> str:
+    """The store key stem of a selection case (``"no"``, ``"critical-slope-creep_inverse_critical_slope=0.34"``)."""
+    return spec.replace(":", "_").replace(",", "_")
+
+
+def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> dict[str, Any]:
+    """The selection table's cases (:func:`~saltation.dynamics.selection_plan`) with the fastest mode and the
+    exact band of each one that runs, and the lattice's: plain values for the store."""
+    from .. import linear as lin
+    from ._eckhaus import exact_band
+    from ._selection import lattice_case, selection_plan
+
+    cases = []
+    for case in selection_plan(flux_ratio=flux_ratio):
+        entry: dict[str, Any] = {"label": case.label, "spec": case.spec, "J": case.model.J, "runs_of": case.runs_of}
+        if case.runs_of is None:
+            entry["k_fastest"] = float(lin.unstable_bands(case.model)[0].k_max)
+            entry["band"] = list(exact_band(case.model))
+        cases.append(entry)
+    lattice = lattice_case(wavelengths=int(wavelengths), t_end=float(t_end))
+    return {
+        "cases": cases,
+        "lattice": {
+            "label": lattice.label,
+            "J": lattice.J,
+            "k_fastest": lattice.k_fastest,
+            "band": list(lattice.band()),
+            "size": lattice.size,
+            "steps": lattice.steps,
+        },
+    }
+
+
+def selection_job(law: str, flux_ratio: float, seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
+    """One seed of one law's wavelength selection at ``flux_ratio`` times its onset: plain values for the store."""
+    from .. import linear as lin
     from ..models import get_model
     from ._selection import select_wavelength
 
-    run = select_wavelength(get_model("no", ECKHAUS_J), seed=int(seed), wavelengths=int(wavelengths), t_end=t_end)
-    return {
-        "seed": run.seed,
-        "times": run.times,
-        "crests": run.crests,
-        "length": run.length,
-        "k_final": run.k_final,
-        "t_formed": run.t_formed,
-        "t_last_change": run.t_last_change,
-        "exponent": run.exponent,
-        "status": run.status.name,
-    }
+    base = get_model(law, 1.0)
+    model = base.with_flux(float(flux_ratio) * lin.critical_point(base).J_c)
+    return select_wavelength(model, seed=int(seed), wavelengths=int(wavelengths), t_end=float(t_end)).to_dict()
+
+
+def lattice_selection_job(seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
+    """One seed of the lattice's wavelength selection (:func:`~saltation.dynamics.lattice_case`)."""
+    from ._selection import lattice_case
+
+    return lattice_case(wavelengths=int(wavelengths), t_end=float(t_end)).run(int(seed)).to_dict()
 
 
 def modulation_job(angle: float, flux_ratio: float, wavelengths: int, t_end: float) -> dict[str, Any]:
@@ -100,9 +137,18 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
         models=("no",), J=(ECKHAUS_J,), k=ECKHAUS_WAVENUMBERS, tasks=("dynamics",), options=dict(ECKHAUS_OPTIONS)
     )
     jobs: list[Job | GridJob] = [GridJob("dynamics_eckhaus", grid, cost=COST["eckhaus"])]
+    from ._selection import selection_plan
+
+    common = {"wavelengths": SELECTION_WAVELENGTHS, "t_end": SELECTION_T_END}
+    jobs.append(Job("selection-cases", selection_cases_job, {"flux_ratio": SELECTION_FLUX_RATIO, **common}, 10.0))
+    for case in selection_plan(flux_ratio=SELECTION_FLUX_RATIO):
+        if case.runs_of is None:
+            for seed in range(SELECTION_SEEDS):
+                kwargs = {"law": case.spec, "flux_ratio": SELECTION_FLUX_RATIO, "seed": seed, **common}
+                key = f"selection-{selection_key(case.spec)}-seed={seed}"
+                jobs.append(Job(key, selection_job, kwargs, COST["selection"]))
     for seed in range(SELECTION_SEEDS):
-        kwargs = {"seed": seed, "wavelengths": SELECTION_WAVELENGTHS, "t_end": SELECTION_T_END}
-        jobs.append(Job(f"selection-no-seed={seed}", selection_job, kwargs, COST["selection"]))
+        jobs.append(Job(f"selection-lattice-seed={seed}", lattice_selection_job, {"seed": seed, **common}, 10.0))
     kwargs = {
         "angle": SHADOWING_ANGLE,
         "flux_ratio": SHADOWING_FLUX_RATIO,
@@ -142,7 +188,7 @@ def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, f
     ax.hist(k_final, bins=12, color="tab:blue", label="final k")
     ax.axvline(k_fastest, color="k", ls="--", lw=1, label="fastest mode")
     ax.set_xlabel("final k  [1/L0]")
-    ax.set_ylabel("seeds")
+    ax.set_ylabel("seeds  [count]")
     ax.legend(loc="upper left", fontsize=8)
     ax = axes[0, 1]
     ax.plot(times, wavelength, color="k", label="mean over seeds")
@@ -170,6 +216,50 @@ def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
     ax.set_ylabel("power  [(L0/b)²]")
     ax.legend(loc="upper right", fontsize=8)
     return fig
+
+
+def selection_studies(store: Any) -> list[WavelengthSelection]:
+    """The selection table's studies from the stored cases and seeds (a case without stored seeds is left out)."""
+    from ..models import get_model
+    from ._selection import SelectionCase, SelectionRun, selection_study, shared_study
+
+    plan = store.value("selection-cases") if "selection-cases" in store.keys else None
+    if plan is None:
+        return []
+
+    def runs(prefix: str) -> list[SelectionRun]:
+        values = [store.value(key) for key in store.keys if key.startswith(f"{prefix}-seed=")]
+        return [SelectionRun.from_dict(v) for v in values if v is not None]
+
+    studies: dict[str, WavelengthSelection] = {}
+    for case in plan["cases"]:
+        model = get_model(case["spec"], float(case["J"]))
+        if case["runs_of"] is not None:
+            if case["runs_of"] in studies:
+                studies[case["label"]] = shared_study(
+                    SelectionCase(case["label"], model, case["runs_of"]), studies[case["runs_of"]]
+                )
+            continue
+        found = runs(f"selection-{selection_key(case['spec'])}")
+        if found:
+            studies[case["label"]] = selection_study(
+                case["label"], model, found, J=model.J, k_fastest=case["k_fastest"], band=tuple(case["band"])
+            )
+    out = list(studies.values())
+    lattice = plan["lattice"]
+    found = runs("selection-lattice")
+    if found:
+        out.append(
+            selection_study(
+                lattice["label"],
+                None,
+                found,
+                J=lattice["J"],
+                k_fastest=lattice["k_fastest"],
+                band=tuple(lattice["band"]),
+            )
+        )
+    return out
 
 
 def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
@@ -236,31 +326,22 @@ def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
         "NO at J = 4.70 on 128 wavelengths: each run's final wave number (2 pi N / length) against its initial "
         "one; shaded: the exact band of Bloch-stable ripples.",
     )
-    seeds = [store.value(key) for key in store.keys if key.startswith("selection-")]
-    seeds = [s for s in seeds if s is not None]
-    if seeds:
-        k_final = np.array([float(s["k_final"]) for s in seeds])
-        frozen = sum(s["status"] == "FROZEN" for s in seeds)
-        last = max(float(s["t_last_change"]) for s in seeds)
-        t = np.asarray(seeds[0]["times"], dtype=float)
-        lam = np.nanmean(
-            [
-                np.interp(t, np.asarray(s["times"]), float(s["length"]) / np.maximum(np.asarray(s["crests"]), 1))
-                for s in seeds
-            ],
-            axis=0,
-        )
+    studies = selection_studies(store)
+    if studies:
+        no = studies[0]
+        frozen = sum(r.status.name == "FROZEN" for r in no.runs)
+        last = max(r.t_last_change for r in no.runs)
+        t, lam = no.mean_wavelength()
         doc.p(
-            f"From noise (NO, J = {ECKHAUS_J:g}, {SELECTION_WAVELENGTHS} wavelengths of the fastest mode "
-            f"k = {growing_band.k_max:.4f}, {len(seeds)} seeds): final k = {k_final.mean():.4f} ± "
-            f"{k_final.std(ddof=1) if len(seeds) > 1 else 0.0:.4f}, "
-            f"{100 * float(np.mean((k_final >= band[0]) & (k_final <= band[1]))):.0f} % inside the band; "
-            f"{frozen} of {len(seeds)} beds froze (no crest created or lost after t = {last:.0f})."
+            f"From noise ({no.label}, J = {no.J:.4g}, {SELECTION_WAVELENGTHS} wavelengths of the fastest mode "
+            f"k = {no.k_fastest:.4f}, {len(no.runs)} seeds): final k = {no.k_mean:.4f} ± {no.k_spread:.4f}, "
+            f"{100 * no.in_band:.0f} % inside the band; {frozen} of {len(no.runs)} beds froze (no crest created "
+            f"or lost after t = {last:.0f})."
         )
         path = out.figure(
             "dynamics_selection",
-            lambda: selection_figure(k_final, float(growing_band.k_max), band, t, lam),
-            inputs={"k_final": k_final, "t": t, "lambda": lam, "band": list(band)},
+            lambda: selection_figure(no.k_final, no.k_fastest, no.band, t, lam),
+            inputs={"k_final": no.k_final, "t": t, "lambda": lam, "band": list(no.band)},
             dpi=120,
         )
         files[path.name] = path
@@ -271,6 +352,14 @@ def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
             "Left: final wave numbers of the seeds, with the fastest-growing mode (dashed) and the exact band "
             "(shaded). Right: the seed-averaged mean wavelength against time.",
         )
+        doc.p(
+            f"Every registered law at its defaults and at its typical values, at {SELECTION_FLUX_RATIO:g} times "
+            f"its onset, and the lattice (split rule, at {LATTICE_FLUX_RATIO:g} times its onset, in the continuum's "
+            "units; its band is the continuum NO band at the mapped flux), each from the same seeds. A law whose "
+            "right-hand side is an earlier row's to round-off (a law at zero strength is NO) takes that row's runs. "
+            "`saltation wavelength-selection` computes the same table."
+        )
+        doc.table(list(TABLE_HEADERS), table_rows(studies))
     mod = store.value("modulation-shadowing")
     if mod is not None:
         rows = [

@@ -13,17 +13,19 @@ half of the run *coarsens*, with the exponent ``n`` of ``lambda ~ t^n`` fitted
 there by least squares in log-log.
 
 :func:`wavelength_selection` runs the seeds of one law on a process pool and
-:func:`selection_table` the registered laws; :func:`lattice_selection` does
-the same for the lattice model (split rule) in its own units, mapped to the
-continuum's (:func:`saltation.lattice.continuum_map`).
+:func:`selection_table` the cases of :func:`selection_plan` (every registered
+law at its defaults and at its typical values); a case whose right-hand side
+is an earlier case's to round-off takes that case's runs. :func:`lattice_selection`
+does the same for the lattice model (split rule) in its own units, mapped to
+the continuum's (:func:`saltation.lattice.continuum_map`).
 """
 
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -43,16 +45,26 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_SEEDS",
+    "LatticeCase",
+    "SAME_DYNAMICS_RTOL",
+    "SELECTION_FLUX_RATIO",
+    "SelectionCase",
     "SelectionRun",
     "SelectionStatus",
+    "TABLE_HEADERS",
     "WavelengthSelection",
-    "SELECTION_FLUX_RATIO",
     "coarsening_exponent",
     "format_table",
+    "lattice_case",
     "lattice_selection",
+    "law_spec",
     "select_wavelength",
     "selection_cases",
+    "selection_plan",
+    "selection_study",
     "selection_table",
+    "shared_study",
+    "table_rows",
     "wavelength_selection",
 ]
 
@@ -155,6 +167,28 @@ class SelectionRun:
         """``lambda(t) = length / N(t)`` (L0; NaN without crests)."""
         with np.errstate(divide="ignore"):
             return np.where(self.crests > 0, self.length / np.maximum(self.crests, 1), np.nan)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (numbers, lists, the status's name), for a store; :meth:`from_dict` reads them back."""
+        return plain({name: getattr(self, name) for name in self.__dataclass_fields__} | {"status": self.status.name})
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> SelectionRun:
+        """The run from :meth:`to_dict`'s values."""
+        return cls(
+            seed=int(values["seed"]),
+            times=np.asarray(values["times"], dtype=float),
+            crests=np.asarray(values["crests"], dtype=int),
+            length=float(values["length"]),
+            k_final=float(values["k_final"]),
+            t_formed=float(values["t_formed"]),
+            t_last_change=float(values["t_last_change"]),
+            exponent=float(values["exponent"]),
+            status=SelectionStatus[str(values["status"])],
+            steps=int(values.get("steps", 0)),
+            evaluations=int(values.get("evaluations", 0)),
+            wall_time=float(values.get("wall_time", 0.0)),
+        )
 
 
 def _crests_of(c: np.ndarray) -> int:
@@ -446,6 +480,65 @@ def _pool_map(function: Any, items: list[Any], workers: int | None) -> list[Any]
             os.environ.pop(v, None)
 
 
+def selection_study(
+    label: str,
+    model: SaltationModel | None,
+    runs: Sequence[SelectionRun],
+    *,
+    J: float,
+    k_fastest: float,
+    band: tuple[float, float],
+    parameters: Mapping[str, Any] | None = None,
+    note: str = "",
+) -> WavelengthSelection:
+    """The study of one case from its runs: the verdict over the seeds and a one-line message.
+
+    Parameters
+    ----------
+    label : str
+        The case's name in the table.
+    model : SaltationModel or None
+        The law (None for the lattice).
+    runs : sequence of SelectionRun
+    J, k_fastest : float
+        Flux and fastest-growing wave number of the flat bed (1/L0).
+    band : (float, float)
+        The exact band of Bloch-stable ripples.
+    parameters : mapping, optional
+        Plain settings of the runs, kept with the result.
+    note : str
+        Said after the case in the message (the lattice's mapping, whose runs a case shares).
+    """
+    runs = list(runs)
+    if not runs:
+        raise ValueError(f"runs must not be empty for the case {label!r}")
+    band = (float(band[0]), float(band[1]))
+    result = WavelengthSelection(
+        model=model,
+        label=label,
+        J=float(J),
+        k_fastest=float(k_fastest),
+        band=band,
+        runs=runs,
+        status=_verdict(runs),
+        parameters={key: v for key, v in (parameters or {}).items() if isinstance(v, int | float | str)},
+    )
+    row = result.row()
+    message = (
+        f"{label}{note}: final k = {row['k_final_mean']:.5g} +- {row['k_final_spread']:.2g} over "
+        f"{len(runs)} seeds (fastest {row['k_fastest']:.5g}, band [{band[0]:.5g}, {band[1]:.5g}], "
+        f"{100 * row['in_band']:.0f}% inside); {result.status.name.lower()}"
+        + (f", exponent {row['exponent']:.3g}" if result.status == SelectionStatus.COARSENING else "")
+        + (f" ({row['evidence']})" if row["evidence"] else "")
+    )
+    return replace(result, message=message)
+
+
+def _label(model: SaltationModel) -> str:
+    values = getattr(model, "parameter_values", {}) or {}
+    return model.name + "".join(f" {k}={v:g}" for k, v in values.items())
+
+
 def wavelength_selection(
     model: str | SaltationModel,
     *,
@@ -482,37 +575,29 @@ def wavelength_selection(
         if J is None:
             raise TypeError("J is required when model is given by name")
         model = get_model(model, J)
-    seed_list = list(range(check_integer("seeds", seeds))) if isinstance(seeds, int) else [int(s) for s in seeds]
-    if not seed_list:
-        raise ValueError("seeds must not be empty")
+    seed_list = _seeds(seeds)
     bands = lin.unstable_bands(model)
     if not bands:
         raise ValueError(f"J = {model.J:g} must exceed J_c = {lin.critical_point(model).J_c:.6g}: no ripples exist")
     band = exact_band(model) if band is None else (float(band[0]), float(band[1]))
     runs = _pool_map(_one, [(model, s, kwargs) for s in seed_list], workers)
-    status = _verdict(runs)
-    if label is None:
-        values = getattr(model, "parameter_values", {}) or {}
-        label = model.name + "".join(f" {k}={v:g}" for k, v in values.items())
-    result = WavelengthSelection(
-        model=model,
-        label=label,
+    return selection_study(
+        label or _label(model),
+        model,
+        runs,
         J=model.J,
         k_fastest=float(bands[0].k_max),
         band=band,
-        runs=runs,
-        status=status,
-        parameters={key: v for key, v in kwargs.items() if isinstance(v, int | float | str)},
+        parameters=kwargs,
+        note=f", J = {model.J:.6g}",
     )
-    row = result.row()
-    message = (
-        f"{label}, J = {model.J:.6g}: final k = {row['k_final_mean']:.5g} +- {row['k_final_spread']:.2g} over "
-        f"{len(runs)} seeds (fastest {row['k_fastest']:.5g}, band [{band[0]:.5g}, {band[1]:.5g}], "
-        f"{100 * row['in_band']:.0f}% inside); {status.name.lower()}"
-        + (f", exponent {row['exponent']:.3g}" if status == SelectionStatus.COARSENING else "")
-        + (f" ({row['evidence']})" if row["evidence"] else "")
-    )
-    return WavelengthSelection(**{**result.__dict__, "message": message})
+
+
+def _seeds(seeds: int | Sequence[int]) -> list[int]:
+    seed_list = list(range(check_integer("seeds", seeds))) if isinstance(seeds, int) else [int(s) for s in seeds]
+    if not seed_list:
+        raise ValueError("seeds must not be empty")
+    return seed_list
 
 
 #: The lattice of the selection table: flight length, height gain and creep of the lattice
@@ -522,31 +607,114 @@ LATTICE_L0, LATTICE_B, LATTICE_D = 10.5, 2.0, 0.8
 LATTICE_FLUX_RATIO = 1.02
 
 
-def _lattice_one(args: tuple[dict[str, Any], int, int, int, float, float]) -> SelectionRun:
-    """One lattice bed; its crest counts in the continuum's units (length unit = the mean flight length)."""
-    from ..lattice import LatticeParameters, continuum_map, run_lattice
+@dataclass(frozen=True)
+class LatticeCase:
+    """The lattice bed of a selection study, in its own units and mapped to the continuum's.
 
-    params, size, steps, seed, t_formed_steps, amplitude = args
-    result = run_lattice(size, **params, steps=steps, seed=seed, amplitude=amplitude, samples=max(steps // 500, 50))
-    cmap = continuum_map(LatticeParameters(**params))
-    times = np.asarray(result.times, dtype=float) / cmap.time_unit
-    crests = np.nan_to_num(np.asarray(result.crest_count, dtype=float), nan=0.0).astype(int)
-    length = size / cmap.length_unit
-    t_formed = t_formed_steps / cmap.time_unit
-    verdict = _classify(times, crests, length, t_formed)
-    return SelectionRun(
-        seed=seed,
-        times=times,
-        crests=crests,
-        length=length,
-        k_final=2.0 * math.pi * int(crests[-1]) / length,
-        t_formed=t_formed,
-        t_last_change=verdict["t_last_change"],
-        exponent=verdict["exponent"],
-        status=verdict["status"],
-        steps=int(result.steps),
-        wall_time=float(result.wall_time),
+    Attributes
+    ----------
+    label : str
+    parameters : dict
+        The lattice's :class:`saltation.lattice.LatticeParameters` as plain values.
+    size, steps : int
+        Cells of the bed (``wavelengths`` of its fastest mode) and lattice steps (``t_end`` continuum units).
+    t_formed_steps : float
+        Steps after which the pattern counts as formed.
+    J : float
+        The continuum flux the lattice maps to (:func:`saltation.lattice.continuum_map`).
+    k_fastest : float
+        The lattice's fastest-growing wave number in the continuum's units (1/L0).
+    amplitude : float
+        Initial noise of the lattice (cells).
+    """
+
+    label: str
+    parameters: dict[str, Any]
+    size: int
+    steps: int
+    t_formed_steps: float
+    J: float
+    k_fastest: float
+    amplitude: float
+
+    def run(self, seed: int) -> SelectionRun:
+        """One seed; its crest counts in the continuum's units (length unit = the mean flight length)."""
+        from ..lattice import LatticeParameters, continuum_map, run_lattice
+
+        seed = check_integer("seed", seed, minimum=0)
+        result = run_lattice(
+            self.size,
+            **self.parameters,
+            steps=self.steps,
+            seed=seed,
+            amplitude=self.amplitude,
+            samples=max(self.steps // 500, 50),
+        )
+        cmap = continuum_map(LatticeParameters(**self.parameters))
+        times = np.asarray(result.times, dtype=float) / cmap.time_unit
+        crests = np.nan_to_num(np.asarray(result.crest_count, dtype=float), nan=0.0).astype(int)
+        length = self.size / cmap.length_unit
+        t_formed = self.t_formed_steps / cmap.time_unit
+        verdict = _classify(times, crests, length, t_formed)
+        return SelectionRun(
+            seed=seed,
+            times=times,
+            crests=crests,
+            length=length,
+            k_final=2.0 * math.pi * int(crests[-1]) / length,
+            t_formed=t_formed,
+            t_last_change=verdict["t_last_change"],
+            exponent=verdict["exponent"],
+            status=verdict["status"],
+            steps=int(result.steps),
+            wall_time=float(result.wall_time),
+        )
+
+    def band(self) -> tuple[float, float]:
+        """The exact Eckhaus band of the continuum NO model at the mapped flux."""
+        from ..models import NishimoriOuchi
+
+        return exact_band(NishimoriOuchi(self.J))
+
+
+def lattice_case(
+    *,
+    wavelengths: int = DEFAULT_SELECTION_WAVELENGTHS,
+    t_end: float = DEFAULT_SELECTION_T_END,
+    L0: float = LATTICE_L0,
+    b: float = LATTICE_B,
+    D: float = LATTICE_D,
+    flux_ratio: float = LATTICE_FLUX_RATIO,
+    amplitude: float = 0.1,
+) -> LatticeCase:
+    """The lattice bed of :func:`lattice_selection` (split rule, parallel updates): its size, steps and mapping."""
+    from ..lattice import LatticeParameters, continuum_map, lattice_critical_point, lattice_growth_rate
+
+    critical = lattice_critical_point(L0=L0, b=b, D=D)
+    q = check_positive("flux_ratio", flux_ratio) * critical.q_c
+    p = LatticeParameters(L0=L0, b=b, q=q, D=D, jump="split", update="parallel")
+    cmap = continuum_map(p)
+    k_cells = np.linspace(1e-3, np.pi, 20001)
+    growth = lattice_growth_rate(p, k_cells)
+    k_fast_cells = float(k_cells[int(np.argmax(growth))])
+    sigma = float(growth.max())
+    size = round(check_integer("wavelengths", wavelengths, minimum=4) * 2.0 * math.pi / k_fast_cells)
+    steps = math.ceil(check_positive("t_end", t_end) * cmap.time_unit)
+    return LatticeCase(
+        label=f"lattice split L0={L0:g} b={b:g} D={D:g}",
+        parameters=p.to_dict(),
+        size=size,
+        steps=steps,
+        t_formed_steps=min(FORMATION_E_FOLDS / sigma, 0.5 * steps),
+        J=float(cmap.J),
+        k_fastest=k_fast_cells * cmap.length_unit,
+        amplitude=check_positive("amplitude", amplitude),
     )
+
+
+def _lattice_one(args: tuple[LatticeCase, int]) -> SelectionRun:
+    case, seed = args
+    return case.run(seed)
 
 
 def lattice_selection(
@@ -570,49 +738,72 @@ def lattice_selection(
     is the lattice's own (upward mean crossings of the smoothed bed). The band is the exact Eckhaus
     band of the continuum NO model at the lattice's mapped flux (:func:`saltation.lattice.continuum_map`).
     """
-    from ..lattice import LatticeParameters, continuum_map, lattice_critical_point, lattice_growth_rate
-    from ..models import NishimoriOuchi
-
-    critical = lattice_critical_point(L0=L0, b=b, D=D)
-    q = check_positive("flux_ratio", flux_ratio) * critical.q_c
-    p = LatticeParameters(L0=L0, b=b, q=q, D=D, jump="split", update="parallel")
-    params: dict[str, Any] = p.to_dict()
-    cmap = continuum_map(p)
-    k_cells = np.linspace(1e-3, np.pi, 20001)
-    growth = lattice_growth_rate(p, k_cells)
-    k_fast_cells = float(k_cells[int(np.argmax(growth))])
-    sigma = float(growth.max())
-    size = round(check_integer("wavelengths", wavelengths, minimum=4) * 2.0 * math.pi / k_fast_cells)
-    steps = math.ceil(check_positive("t_end", t_end) * cmap.time_unit)
-    t_formed_steps = min(FORMATION_E_FOLDS / sigma, 0.5 * steps)
-    seed_list = list(range(check_integer("seeds", seeds))) if isinstance(seeds, int) else [int(s) for s in seeds]
-    runs = _pool_map(_lattice_one, [(params, size, steps, s, t_formed_steps, amplitude) for s in seed_list], workers)
-    status = _verdict(runs)
-    band = exact_band(NishimoriOuchi(cmap.J)) if band is None else (float(band[0]), float(band[1]))
-    label = f"lattice split L0={L0:g} b={b:g} D={D:g}"
-    result = WavelengthSelection(
-        model=None,
-        label=label,
-        J=float(cmap.J),
-        k_fastest=k_fast_cells * cmap.length_unit,
-        band=band,
-        runs=runs,
-        status=status,
-        parameters={**params, "size": size, "steps": steps, "time_unit_steps": cmap.time_unit},
+    case = lattice_case(
+        wavelengths=wavelengths, t_end=t_end, L0=L0, b=b, D=D, flux_ratio=flux_ratio, amplitude=amplitude
     )
-    row = result.row()
-    message = (
-        f"{label} at {flux_ratio:g} x onset (mapped J = {cmap.J:.5g}), {size} cells: final k = "
-        f"{row['k_final_mean']:.5g} +- {row['k_final_spread']:.2g} (fastest {row['k_fastest']:.5g}, continuum band "
-        f"[{band[0]:.5g}, {band[1]:.5g}]); {status.name.lower()}"
-        + (f", exponent {row['exponent']:.3g}" if status == SelectionStatus.COARSENING else "")
-        + (f" ({row['evidence']})" if row["evidence"] else "")
+    runs = _pool_map(_lattice_one, [(case, s) for s in _seeds(seeds)], workers)
+    return selection_study(
+        case.label,
+        None,
+        runs,
+        J=case.J,
+        k_fastest=case.k_fastest,
+        band=case.band() if band is None else band,
+        parameters={**case.parameters, "size": case.size, "steps": case.steps},
+        note=f" at {flux_ratio:g} x onset (mapped J = {case.J:.5g}), {case.size} cells",
     )
-    return WavelengthSelection(**{**result.__dict__, "message": message})
 
 
 #: Flux of the selection table, as a multiple of each law's onset: NO's J = 4.70 (the Eckhaus test's flux).
 SELECTION_FLUX_RATIO = 1.021
+#: A case whose right-hand side on a probe bed equals an earlier case's to this relative difference takes
+#: that case's runs: a general law at zero strength is the NO relation to round-off (tests/test_laws.py),
+#: and its seeds would repeat NO's digit for digit. Different laws differ there at O(probe amplitude).
+SAME_DYNAMICS_RTOL = 1e-9
+
+
+def law_spec(model: SaltationModel) -> str:
+    """``"name"`` or ``"name:key=value,..."`` with the parameters away from their defaults (exact, by repr):
+    :func:`saltation.models.get_model` reads it back."""
+    from ..models import law_parameters
+
+    values = getattr(model, "parameter_values", {}) or {}
+    specs = law_parameters(model.name) if values else {}
+    changed = {k: v for k, v in values.items() if v != specs[k].default}
+    return model.name + (":" + ",".join(f"{k}={v!r}" for k, v in changed.items()) if changed else "")
+
+
+def _probe_rhs(model: SaltationModel) -> np.ndarray:
+    """The right-hand side on a fixed smooth bed: 4 periods of k = 4.5 with two sidebands and a harmonic,
+    64 modes, slopes below 0.5 (every law's landing and creep are defined there)."""
+    c = np.zeros(64, dtype=complex)
+    c[3], c[4], c[5], c[8] = 0.01, 0.04, 0.01j, 0.01 - 0.005j
+    return np.asarray(model.rhs(c, 4 * 2.0 * math.pi / 4.5))
+
+
+@dataclass(frozen=True)
+class SelectionCase:
+    """One row of the selection table: a law at its defaults or at a typical value, at its flux.
+
+    Attributes
+    ----------
+    label : str
+        What the table calls it.
+    model : SaltationModel
+        The law at ``J = flux_ratio J_c``.
+    runs_of : str or None
+        The label of an earlier case with the same right-hand side (to :data:`SAME_DYNAMICS_RTOL`),
+        whose runs this row takes; None if the case is run itself.
+    """
+
+    label: str
+    model: SaltationModel
+    runs_of: str | None = None
+
+    @property
+    def spec(self) -> str:
+        """The law with its parameters as one string (:func:`law_spec`)."""
+        return law_spec(self.model)
 
 
 def selection_cases(laws: Sequence[str] | None = None) -> list[tuple[str, SaltationModel]]:
@@ -632,6 +823,37 @@ def selection_cases(laws: Sequence[str] | None = None) -> list[tuple[str, Saltat
     return cases
 
 
+def selection_plan(laws: Sequence[str] | None = None, flux_ratio: float = SELECTION_FLUX_RATIO) -> list[SelectionCase]:
+    """The cases of :func:`selection_cases` at ``flux_ratio`` times their onsets, each marked with the
+    earlier case whose runs it shares, if any (the same right-hand side to round-off)."""
+    from .. import linear as lin
+
+    flux_ratio = check_positive("flux_ratio", flux_ratio)
+    plan: list[SelectionCase] = []
+    probes: list[tuple[SelectionCase, np.ndarray]] = []
+    for label, law in selection_cases(laws):
+        model = law.with_flux(flux_ratio * lin.critical_point(law).J_c)
+        probe = _probe_rhs(law)
+        runs_of = None
+        for earlier, other in probes:
+            if earlier.runs_of is None and np.max(np.abs(probe - other)) <= SAME_DYNAMICS_RTOL * np.max(np.abs(other)):
+                runs_of = earlier.label
+                break
+        case = SelectionCase(label, model, runs_of)
+        plan.append(case)
+        probes.append((case, probe))
+    return plan
+
+
+def shared_study(case: SelectionCase, study: WavelengthSelection) -> WavelengthSelection:
+    """``study`` (of ``case.runs_of``) as the row of ``case``, whose right-hand side is the same to round-off."""
+    message = (
+        f"{case.label}: the runs of {study.label} (the same right-hand side to round-off); "
+        + study.message.split(": ", 1)[-1]
+    )
+    return replace(study, model=case.model, label=case.label, message=message)
+
+
 def selection_table(
     laws: Sequence[str] | None = None,
     *,
@@ -639,36 +861,40 @@ def selection_table(
     flux_ratio: float = SELECTION_FLUX_RATIO,
     seeds: int | Sequence[int] = DEFAULT_SEEDS,
     workers: int | None = None,
-    progress: Any = None,
+    progress: Callable[[WavelengthSelection], None] | None = None,
     **kwargs: Any,
 ) -> list[WavelengthSelection]:
-    """:func:`wavelength_selection` of every case of :func:`selection_cases` at ``flux_ratio`` times its onset,
-    and the lattice (:func:`lattice_selection`); ``progress(study)`` is called after each."""
-    from .. import linear as lin
+    """:func:`wavelength_selection` of every case of :func:`selection_plan` and the lattice
+    (:func:`lattice_selection`); ``progress(study)`` is called after each.
 
-    flux_ratio = check_positive("flux_ratio", flux_ratio)
-    studies = []
-    for label, law in selection_cases(laws):
-        J = flux_ratio * lin.critical_point(law).J_c
-        study = wavelength_selection(law, J=J, seeds=seeds, workers=workers, label=label, **kwargs)
-        studies.append(study)
+    A case with the same right-hand side as an earlier one (a general law at zero strength and NO) takes
+    that case's runs instead of repeating them, and says so in its message.
+    """
+    studies: dict[str, WavelengthSelection] = {}
+    for case in selection_plan(laws, flux_ratio):
+        if case.runs_of is not None:
+            study = shared_study(case, studies[case.runs_of])
+        else:
+            study = wavelength_selection(case.model, seeds=seeds, workers=workers, label=case.label, **kwargs)
+        studies[case.label] = study
         if progress is not None:
             progress(study)
+    out = list(studies.values())
     if lattice:
         keep = {k: kwargs[k] for k in ("wavelengths", "t_end") if k in kwargs}
         study = lattice_selection(seeds=seeds, workers=workers, **keep)
-        studies.append(study)
+        out.append(study)
         if progress is not None:
             progress(study)
-    return studies
+    return out
 
 
-def format_table(studies: Sequence[WavelengthSelection]) -> str:
-    """The selection table as Markdown: law, J, fastest k, band, final k (mean +- spread), exponent or frozen."""
-    lines = [
-        "| law | J | fastest k | exact band | final k (mean ± s.d.) | in band | verdict |",
-        "|---|---|---|---|---|---|---|",
-    ]
+TABLE_HEADERS = ("law", "J", "fastest k", "exact band", "final k (mean ± s.d.)", "in band", "verdict")
+
+
+def table_rows(studies: Sequence[WavelengthSelection]) -> list[list[str]]:
+    """The selection table's rows (see :data:`TABLE_HEADERS`): law, J, fastest k, band, final k, verdict."""
+    rows = []
     for s in studies:
         row = s.row()
         lo, hi = row["band"]
@@ -679,8 +905,22 @@ def format_table(studies: Sequence[WavelengthSelection]) -> str:
             verdict = f"frozen ({row['evidence']})"
         else:
             verdict = f"{row['verdict']} at t = {row['t_end']:.0f}"
-        lines.append(
-            f"| {row['law']} | {row['J']:.4f} | {row['k_fastest']:.4f} | {band} | "
-            f"{row['k_final_mean']:.4f} ± {row['k_final_spread']:.4f} | {100 * row['in_band']:.0f}% | {verdict} |"
+        rows.append(
+            [
+                str(row["law"]),
+                f"{row['J']:.4f}",
+                f"{row['k_fastest']:.4f}",
+                band,
+                f"{row['k_final_mean']:.4f} ± {row['k_final_spread']:.4f}",
+                f"{100 * row['in_band']:.0f}%",
+                verdict,
+            ]
         )
+    return rows
+
+
+def format_table(studies: Sequence[WavelengthSelection]) -> str:
+    """The selection table as Markdown (:func:`table_rows`)."""
+    lines = ["| " + " | ".join(TABLE_HEADERS) + " |", "|" + "---|" * len(TABLE_HEADERS)]
+    lines += ["| " + " | ".join(row) + " |" for row in table_rows(studies)]
     return "\n".join(lines)
