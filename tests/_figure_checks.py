@@ -140,7 +140,25 @@ def colour_maps_without_colourbar(fig: Figure) -> list[str]:
     return bad
 
 
-def check_figure(fig: Figure) -> list[str]:
-    """All three checks, on the figure's first drawing."""
-    drawing = draw(fig)
+def check_figure(fig: Figure, drawing: tuple[list[tuple[Text, Bbox]], Bbox] | None = None) -> list[str]:
+    """All three checks, on the figure's first drawing (``drawing``: :func:`draw`'s, if it was drawn)."""
+    drawing = draw(fig) if drawing is None else drawing
     return clipped_texts(fig, drawing) + legends_over_data(fig) + colour_maps_without_colourbar(fig)
+
+
+def axes_without_units(fig: Figure) -> list[str]:
+    """The axes of ``fig`` that show numbers but whose label gives no unit (it draws ``fig`` if not yet drawn)."""
+    if not getattr(fig, DRAWN, False):
+        fig.draw_without_rendering()
+    bad = []
+    for ax in [a for top in fig.axes for a in (top, *top.child_axes)]:
+        if not ax.get_visible() or not ax.axison:
+            continue
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            ticks = [t.get_text() for t in axis.get_ticklabels() if t.get_visible() and t.get_text()]
+            if not axis.get_visible() or not ticks:
+                continue  # an axis without numbers (a colour bar's short side) needs no unit
+            label = axis.get_label_text()
+            if not UNIT.search(label):
+                bad.append(f"{ax.get_title() or type(ax).__name__!s} {name}: {label!r}")
+    return bad

@@ -4,14 +4,23 @@ curve, theory only where ripples exist, full names, Type 42 fonts, and the linea
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
 from _figure_cases import every_figure, small_runs
-from _figure_checks import check_figure, clipped_texts, colour_maps_without_colourbar, legends_over_data
-from saltation.figures import jk_diagram, paper_figures, save_figure, stability_diagram
-from saltation.figures._paper import theory_series
+from _figure_checks import (
+    axes_without_units,
+    check_figure,
+    clipped_texts,
+    colour_maps_without_colourbar,
+    draw,
+    legends_over_data,
+)
+from saltation.figures import paper_figures, save_figure, stability_diagram
+from saltation.figures._paper import PAPER_FIGURES, theory_series
 
 # The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
 # worker, so each is computed once, not once per worker.
@@ -30,16 +39,31 @@ def study(runs):
     return runs["study"], theory_series(("no", "symmetric"))
 
 
-@pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
-def test_every_figure_is_laid_out_whole(runs):
+@pytest.fixture(scope="module")
+def drawn(runs):
+    """Every figure function's figure with its first drawing (as it is saved): the checks below share them."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Animation was deleted without rendering")
+        figs = [(name, fig, draw(fig)) for name, fig in every_figure(runs)]
+    yield figs
+    for _, fig, _ in figs:
+        fig.clear()
+
+
+def test_every_figure_is_laid_out_whole(drawn):
     """Every figure function, drawn as it is saved: no text outside the canvas, no legend over data,
     every colour map with a colour bar that gives its unit."""
     names, bad = [], []
-    for name, fig in every_figure(runs):
+    for name, fig, drawing in drawn:
         names.append(name)
-        bad += [f"{name}: {b}" for b in check_figure(fig)]
+        bad += [f"{name}: {b}" for b in check_figure(fig, drawing)]
     assert len(names) >= 30 and {"planform_fields", "field_speeds", "fig2_amplitude", "lattice_2d"} <= set(names)
     assert not bad, "\n".join(bad)
+
+
+def test_every_axis_of_every_figure_has_units(drawn):
+    bad = [f"{name}: {b}" for name, fig, _ in drawn for b in axes_without_units(fig)]
+    assert not bad, "axes without units:\n" + "\n".join(bad)
 
 
 def test_the_layout_checks_can_fail():
@@ -82,9 +106,9 @@ def _legends_below_the_data(fig: Figure) -> int:
     return checked
 
 
-def test_legends_are_off_the_data(study):
-    ds, series = study
-    figs = {**paper_figures(ds, series=series), "jk_diagram": jk_diagram(ds)}
+def test_legends_are_off_the_data(drawn):
+    figs = {name: fig for name, fig, _ in drawn if name in PAPER_FIGURES or name == "jk_diagram"}
+    assert set(PAPER_FIGURES) <= set(figs)
     for stem, fig in figs.items():
         # every panel with labelled data has its legend, off the data; each figure has some
         assert _legends_below_the_data(fig) >= 1, stem

@@ -98,10 +98,16 @@ def test_mean_mode_enters_where_ripples_change_the_sand_flux_and_the_hop_feels_t
     assert entering
 
 
-def test_rederived_eckhaus_status_follows_the_mean_branch(feedback):
+@pytest.fixture(scope="module")
+def rederived(feedback):
+    """The amplitude equation's Eckhaus analysis (:func:`eckhaus_rederived`) of every law at onset."""
+    return {name: eckhaus_rederived(feedback[name][0]) for name in ALL}
+
+
+def test_rederived_eckhaus_status_follows_the_mean_branch(feedback, rederived):
     for name in ALL:
-        law, _cp, fb = feedback[name]
-        er = eckhaus_rederived(law)
+        _law, _cp, fb = feedback[name]
+        er = rederived[name]
         if fb.enters and fb.mean_branch_growth > 0:
             assert er.status == 2 and er.stable_fraction == 0.0  # set, not computed: exact
             assert "mean height" in er.message and np.isfinite(er.stable_fraction_without_mean)
@@ -132,11 +138,11 @@ def test_three_mode_theory_converges_to_bloch_near_onset(name, feedback):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ALL)
-def test_exact_eckhaus_band_for_every_law(name, feedback):
+def test_exact_eckhaus_band_for_every_law(name, feedback, rederived):
     """Where the mean mode does not destabilise, the exact band (Bloch) tends to the amplitude equation's
     fraction as J -> J_c; where it does, no ripple is Bloch-stable near onset."""
     law, cp, _ = feedback[name]
-    er = eckhaus_rederived(law)
+    er = rederived[name]
     if er.status == 2:
         edges = eckhaus_boundary(law, cp.J_c * 1.01, n_modes=12, n_scan=8)
         assert edges.status == EckhausStatus.NO_BAND and not edges.stable_band

@@ -261,8 +261,8 @@ def comparison_figure(ds):
     for j in jumps:
         ax_v.plot([], [], "o", color=colours[j], label=f"lattice, {j}")
     ax_v.plot([], [], "x", color="0.3", ls="", label="floor: ripple for the mean flight L0 - 1/2")
-    ax_v.set_xlabel("continuum travelling ripple at the run's J and k (D_c/L0)")
-    ax_v.set_ylabel("lattice drift velocity (D_c/L0), < 0 upwind")
+    ax_v.set_xlabel("continuum travelling ripple at the run's J and k  [D_c/L0]")
+    ax_v.set_ylabel("lattice drift velocity, < 0 upwind  [D_c/L0]")
     ax_v.set_title("drift (open markers: small initial rms)", fontsize=9)
     ax_v.legend(fontsize=7)
     for J in sorted({r["J"] for r in points}):
@@ -271,8 +271,8 @@ def comparison_figure(ds):
     ax_l.plot([], [], color="k", lw=1.5, label="continuum, fastest linear mode")
     for L0 in L0s:
         ax_l.plot([], [], markers[L0], color="0.4", mfc="none", label=f"L0 = {L0:g}")
-    ax_l.set_xlabel("J (mapped, q b L0 / D_c)")
-    ax_l.set_ylabel("wavelength (L0)")
+    ax_l.set_xlabel("J, mapped from q b L0 / D_c  [dimensionless]")
+    ax_l.set_ylabel("wavelength  [L0]")
     ax_l.set_title("wavelength", fontsize=9)
     ax_l.legend(fontsize=7)
     return fig

@@ -220,17 +220,19 @@ def _max_scaled(
     return mu_s, s_best, False
 
 
-def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
+def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU, refine: bool = True) -> float:
     """:attr:`BlochStability.max_scaled_growth` of :func:`bloch_stability`, without the rest.
 
     The same grid and the same refinement of growth / mu^2, so the same number; it skips
     the refinement of the largest growth rate, which an Eckhaus edge (a root of this
     function in k) does not need: half the eigenvalue problems of a full analysis.
+    With ``refine=False`` it is the grid's maximum, a lower bound of the refined value
+    (the refinement only ever raises it) at a fourteenth of the eigenvalue problems.
     """
     op = _BlochOperator(ripple, ripple.n_modes - 1)
     mu = mu_grid(ripple, n_mu)
     growth, _ = op.growth(mu, op.spectrum(mu))
-    return _max_scaled(op, mu, growth, ripple.k, True)[1]
+    return _max_scaled(op, mu, growth, ripple.k, refine)[1]
 
 
 def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: int | None = None) -> np.ndarray:

@@ -185,7 +185,11 @@ def eckhaus_boundary(
     def scaled(r: TravellingRipple) -> float:
         return max_scaled_growth(r, n_mu=n_mu)
 
-    f = np.array([scaled(r) for r in solved])
+    # The grid's maximum bounds the refined one from below, so a ripple unstable on the grid is
+    # unstable: only the others need the refinement, and the result is the fully refined scan's.
+    f = np.array([max_scaled_growth(r, n_mu=n_mu, refine=False) for r in solved])
+    for j in np.flatnonzero(f < 0) if np.any(f < 0) else np.arange(n_scan):
+        f[j] = scaled(solved[int(j)])
     stable = np.flatnonzero(f < 0)
     if stable.size == 0:
         i = int(np.argmin(f))
