@@ -174,3 +174,19 @@ def test_bloch_matrices_equal_their_definition(name):
         expected[i] = gain + np.diag(model.creep_symbol(wave[i]) + 1j * r.phase_velocity * wave[i])
     got = bloch_matrices(r, mu, n_bloch_modes=nb)
     assert np.max(np.abs(got - expected)) < 1e-12 * np.max(np.abs(expected))
+
+
+def test_the_scan_sign_is_the_sign_of_the_refined_scaled_growth():
+    # An Eckhaus edge is a root of max_scaled_growth in k; the scan needs only its sign, which a
+    # growing long-wave sideband settles early. Inside the band it is the full refined number.
+    from saltation.travelling._bloch import max_scaled_growth, scaled_growth_sign
+
+    model = get_model("no", 4.7)
+    for k in (4.32, 4.45, 4.62):  # below, inside and above the band [4.3616, 4.5284]
+        ripple = travelling_ripple(model, k, n_modes=16)
+        full, sign = max_scaled_growth(ripple), scaled_growth_sign(ripple)
+        assert np.sign(sign) == np.sign(full) != 0
+        if full < 0:
+            assert sign == full
+        else:
+            assert 0 < sign <= full

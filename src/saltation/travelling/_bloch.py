@@ -220,19 +220,39 @@ def _max_scaled(
     return mu_s, s_best, False
 
 
-def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU, refine: bool = True) -> float:
+def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
     """:attr:`BlochStability.max_scaled_growth` of :func:`bloch_stability`, without the rest.
 
     The same grid and the same refinement of growth / mu^2, so the same number; it skips
     the refinement of the largest growth rate, which an Eckhaus edge (a root of this
     function in k) does not need: half the eigenvalue problems of a full analysis.
-    With ``refine=False`` it is the grid's maximum, a lower bound of the refined value
-    (the refinement only ever raises it) at a fourteenth of the eigenvalue problems.
     """
     op = _BlochOperator(ripple, ripple.n_modes - 1)
     mu = mu_grid(ripple, n_mu)
     growth, _ = op.growth(mu, op.spectrum(mu))
-    return _max_scaled(op, mu, growth, ripple.k, refine)[1]
+    return _max_scaled(op, mu, growth, ripple.k, True)[1]
+
+
+#: Bloch wave numbers per eigenvalue batch of :func:`scaled_growth_sign`, from the longest waves.
+SIGN_CHUNK = 4
+
+
+def scaled_growth_sign(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
+    """A number with the sign of :func:`max_scaled_growth`, from as few eigenvalue problems as it takes.
+
+    The grid's wave numbers mu > 0 are taken a few at a time from the longest waves, where
+    Eckhaus sidebands grow first; the first positive growth rate proves the ripple unstable
+    (the refined maximum of growth / mu^2 only exceeds the grid's) and its growth / mu^2 is
+    returned. A ripple stable on the whole grid gets the full :func:`max_scaled_growth`.
+    """
+    op = _BlochOperator(ripple, ripple.n_modes - 1)
+    mu = mu_grid(ripple, n_mu)[1:]
+    for start in range(0, mu.size, SIGN_CHUNK):
+        part = mu[start : start + SIGN_CHUNK]
+        scaled = op.spectrum(part)[:, 0].real / part**2
+        if np.any(scaled > 0):
+            return float(scaled.max())
+    return max_scaled_growth(ripple, n_mu=n_mu)
 
 
 def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: int | None = None) -> np.ndarray:

@@ -20,7 +20,7 @@ from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
-from ._bloch import N_MU, bloch_stability, max_scaled_growth
+from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
 from ._newton import TravellingRippleError, travelling_ripple
 from ._result import TravellingRipple
 
@@ -185,11 +185,11 @@ def eckhaus_boundary(
     def scaled(r: TravellingRipple) -> float:
         return max_scaled_growth(r, n_mu=n_mu)
 
-    # The grid's maximum bounds the refined one from below, so a ripple unstable on the grid is
-    # unstable: only the others need the refinement, and the result is the fully refined scan's.
-    f = np.array([max_scaled_growth(r, n_mu=n_mu, refine=False) for r in solved])
-    for j in np.flatnonzero(f < 0) if np.any(f < 0) else np.arange(n_scan):
-        f[j] = scaled(solved[int(j)])
+    # The scan needs the sign only, and the edges' values the full function: a ripple with a growing
+    # sideband on the grid is unstable whatever the refinement finds, so only the others get it.
+    f = np.array([scaled_growth_sign(r, n_mu=n_mu) for r in solved])
+    if not np.any(f < 0):  # the least unstable ripple is reported: its full value
+        f = np.array([scaled(r) for r in solved])
     stable = np.flatnonzero(f < 0)
     if stable.size == 0:
         i = int(np.argmin(f))
