@@ -428,7 +428,7 @@ def test_the_report_section_renders_from_the_store(tmp_path):
     k = [2 * np.pi * c / 357.0 for c in (256, 255, 254)]
     no_row = f"| no (defaults) | {J_NO:.4f} | 4.5025 | [{BAND_NO[0]:.4f}, {BAND_NO[1]:.4f}] | "
     assert no_row + f"{np.mean(k):.4f} ± {np.std(k, ddof=1):.4f} |" in text
-    assert f"| shadowing (defaults) | {J_NO:.4f} | 4.5025 |" in text
+    assert f"| shadowing (defaults) (the runs of no (defaults)) | {J_NO:.4f} | 4.5025 |" in text
     assert f"| lattice split | 5.0000 | 4.4500 | [4.1700, 4.4900] | {2 * np.pi * 250 / 357:.4f} ± 0.0000 |" in text
     assert {"dynamics_eckhaus.png", "dynamics_selection.png"} <= set(files)
     assert all(p.is_file() for p in files.values())

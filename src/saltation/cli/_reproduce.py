@@ -40,7 +40,7 @@ def _command_start(process_start) -> float:
 @click.option(
     "--sections", "sections", type=str, default=None, metavar="NAMES",
     help="Compute and report only these sections, comma-separated, of: paper, planform, field, lattice, dynamics; "
-    "or all [default: all but dynamics, whose 28 long runs take far longer than the rest].",
+    "or all [default: all but dynamics, whose long-bed runs take hours of worker time].",
 )  # fmt: skip
 @click.option("--no-progress", "no_progress", is_flag=True, help="No progress bars (they show only on a terminal).")
 @overwrite_option

@@ -394,7 +394,7 @@ def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
 
 
 #: Long beds beyond the stable band: the Eckhaus test by simulation, wavelength selection, mean-height modulation.
-#: On request only (``--sections dynamics`` or ``all``): its 28 long runs take far longer than the rest.
+#: On request only (``--sections dynamics`` or ``all``): its long-bed runs take hours of worker time.
 DYNAMICS_SECTION = Section(
     "dynamics",
     "long beds: phase slips, wavelength selection and mean-height modulation",

@@ -305,6 +305,8 @@ class WavelengthSelection(NetCDFResult):
         FROZEN if every run froze, COARSENING if the mean wavelength still grows, else UNSETTLED.
     message : str
     parameters : dict
+    runs_of : str or None
+        The label of the case whose runs these are (the same right-hand side to round-off), if not its own.
     """
 
     model: SaltationModel | None
@@ -316,6 +318,7 @@ class WavelengthSelection(NetCDFResult):
     status: SelectionStatus = SelectionStatus.FROZEN
     message: str = ""
     parameters: dict[str, Any] = field(default_factory=dict)
+    runs_of: str | None = None
 
     def __post_init__(self) -> None:
         if not self.message:
@@ -366,7 +369,10 @@ class WavelengthSelection(NetCDFResult):
         if frozen:
             quiet = min(r.times[-1] - r.t_last_change for r in frozen)
             last = max(r.t_last_change for r in frozen)
-            evidence = f"{len(frozen)}/{len(self.runs)} frozen: no crest change after t = {last:.0f} (>= {quiet:.0f})"
+            evidence = (
+                f"{len(frozen)}/{len(self.runs)} frozen: no crest created or lost after t = {last:.0f}, "
+                f"each then unchanged for >= {quiet:.0f}"
+            )
         return plain(
             {
                 "law": self.label,
@@ -381,6 +387,7 @@ class WavelengthSelection(NetCDFResult):
                 "evidence": evidence,
                 "t_end": max(float(r.times[-1]) for r in self.runs),
                 "seeds": len(self.runs),
+                "runs_of": self.runs_of or "",
             }
         )
 
@@ -851,7 +858,7 @@ def shared_study(case: SelectionCase, study: WavelengthSelection) -> WavelengthS
         f"{case.label}: the runs of {study.label} (the same right-hand side to round-off); "
         + study.message.split(": ", 1)[-1]
     )
-    return replace(study, model=case.model, label=case.label, message=message)
+    return replace(study, model=case.model, label=case.label, message=message, runs_of=study.label)
 
 
 def selection_table(
@@ -907,7 +914,7 @@ def table_rows(studies: Sequence[WavelengthSelection]) -> list[list[str]]:
             verdict = f"{row['verdict']} at t = {row['t_end']:.0f}"
         rows.append(
             [
-                str(row["law"]),
+                str(row["law"]) + (f" (the runs of {s.runs_of})" if s.runs_of else ""),
                 f"{row['J']:.4f}",
                 f"{row['k_fastest']:.4f}",
                 band,
