@@ -45,6 +45,7 @@ def region(label: str = "Nishimori–Ouchi") -> dict[str, Any]:
 def small_runs(directory) -> dict[str, Any]:
     """The inputs of :func:`every_figure`, computed small."""
     from saltation.field import field_comparison
+    from saltation.figures._paper import theory_series
     from saltation.lattice import compare_with_continuum, run_lattice
     from saltation.planform import simulate_planform
     from saltation.simulation import Output, Resolution, simulate
@@ -82,6 +83,8 @@ def small_runs(directory) -> dict[str, Any]:
         "lattice_comparison": compare_with_continuum(lattice_grid, workers=1),
         "study": run_sweep(grid, directory, workers=1, progress=False).dataset,
         "field": field,
+        # the weakly nonlinear curves of the paper's figures, once for every figure that draws them
+        "series": theory_series(("no", "symmetric")),
     }
 
 
@@ -113,7 +116,6 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
         selection_figure,
     )
     from saltation.field import field_figure, speed_figure
-    from saltation.figures._paper import theory_series
     from saltation.lattice import animate_lattice, comparison_figure, lattice_figure
     from saltation.planform import (
         animate_planform,
@@ -136,7 +138,7 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     yield "travelling_diagram", figures.travelling_diagram("symmetric", [4.62, 4.7], n_modes=10)
     yield "plot_drift", figures.plot_drift(drift_result(), velocity_unit=0.4).figure
     yield "figure6", figures.figure6(models)
-    yield from figures.paper_figures(ds, series=theory_series(models)).items()
+    yield from figures.paper_figures(ds, series=runs["series"]).items()
     yield "jk_diagram", figures.jk_diagram(ds)
     yield "planform_figure", planform_figure(runs["planform"])
     yield "animate_planform", animate_planform(runs["planform"])._fig

@@ -20,7 +20,7 @@ from _figure_checks import (
     legends_over_data,
 )
 from saltation.figures import paper_figures, save_figure, stability_diagram
-from saltation.figures._paper import PAPER_FIGURES, theory_series
+from saltation.figures._paper import PAPER_FIGURES
 
 # The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
 # worker, so each is computed once, not once per worker.
@@ -36,7 +36,7 @@ def runs(tmp_path_factory):
 def study(runs):
     # Both relations at J = 4.65 and 4.8, band fractions 0.03, 0.5, 0.97: near the edges, where the
     # curves' margins reach past them (a cheap "linear" task gives the grid its wave numbers).
-    return runs["study"], theory_series(("no", "symmetric"))
+    return runs["study"], runs["series"]
 
 
 @pytest.fixture(scope="module")
