@@ -4,9 +4,11 @@ Run ``python benchmarks/bench_dynamics.py`` (``--t-end 100`` for a quick look). 
 ``saltation simulate --J 4.7 --wavelengths 256 --modes 2048 --init noise --t-end 1000``
 (NO at k_c, 8 modes per wavelength): it prints
 
-* the right-hand side (``nonlinear_remainder``) at 2048 modes, median of many calls, wall and CPU;
+* the right-hand side (``nonlinear_remainder``) at 2048 modes, median of many calls, wall and CPU,
+  with the NUFFT at its size's floor and at ``--nufft-eps``;
 * one bed by that command in a fresh process (seeds 1, 2, ...): steps, right-hand sides,
-  seconds (median over ``--repeat`` seeds, wall and CPU);
+  seconds (median over ``--repeat`` seeds, wall and CPU), and the same with ``--nufft-eps``
+  (1e-9: landing sums to that accuracy instead of the size's floor), alternating with it;
 * ten seeds as one batch (a state of shape (10, 2048), one step size for all) on the
   exponential integrator of :mod:`saltation.integrate`, against the single bed of the same
   run, where that integrator takes batches (else it says so).
@@ -44,21 +46,23 @@ def _clock(fn):
     return out, time.perf_counter() - w, time.process_time() - c
 
 
-def rhs_benchmark(model, length: float, calls: int) -> tuple[float, float]:
+def rhs_benchmark(model, length: float, calls: int, nufft_eps: float = 0.0) -> tuple[float, float]:
     c = initial_coefficients("noise", MODES, WAVELENGTHS, 0.1, seed=1)
-    model.nonlinear_remainder(c, length)
+    model.nonlinear_remainder(c, length, nufft_eps=nufft_eps)
     walls, cpus = [], []
     for _ in range(calls):
-        _, w, p = _clock(lambda: model.nonlinear_remainder(c, length))
+        _, w, p = _clock(lambda: model.nonlinear_remainder(c, length, nufft_eps=nufft_eps))
         walls.append(w)
         cpus.append(p)
     return statistics.median(walls), statistics.median(cpus)
 
 
-def single_bed(t_end: float, seed: int) -> tuple[dict, float, float]:
+def single_bed(t_end: float, seed: int, nufft_eps: float | None = None) -> tuple[dict, float, float]:
     """The command itself in a fresh process: its JSON, wall seconds and CPU seconds."""
     argv = [sys.executable, "-m", "saltation", "simulate", "--J", str(J), "--wavelengths", str(WAVELENGTHS)]
     argv += ["--modes", str(MODES), "--init", "noise", "--t-end", f"{t_end:g}", "--seed", str(seed), "--json"]
+    if nufft_eps is not None:
+        argv += ["--nufft-eps", f"{nufft_eps:g}"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     w = time.perf_counter()
     proc = subprocess.run(argv, check=True, capture_output=True, text=True)
@@ -97,22 +101,33 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="seeds of the single-bed run (median)")
     parser.add_argument("--calls", type=int, default=200, help="right-hand sides timed")
     parser.add_argument("--no-batch", action="store_true")
+    parser.add_argument("--nufft-eps", type=float, default=1e-9, help="the looser NUFFT accuracy timed")
     args = parser.parse_args()
     model = get_model("no", J)
     k = critical_point(model).k_c
     length = WAVELENGTHS * 2 * np.pi / k
-    wall, cpu = rhs_benchmark(model, length, args.calls)
     print(f"NO, J = {J}, k_c = {k:.6f}, {WAVELENGTHS} wavelengths, {MODES} modes (8 per wavelength)")
-    print(f"right-hand side: {1e3 * wall:.3f} ms wall, {1e3 * cpu:.3f} ms CPU (median of {args.calls})")
-    runs = [single_bed(args.t_end, seed) for seed in range(1, args.repeat + 1)]
-    w = statistics.median(r[1] for r in runs)
-    c = statistics.median(r[2] for r in runs)
-    result = runs[0][0]
-    print(
-        f"one bed to t = {args.t_end:g} (saltation simulate, seed 1): {result['steps']} steps, "
-        f"{result['evaluations']} right-hand sides, {w:.1f} s wall, {c:.1f} s CPU "
-        f"({1e3 * c / result['evaluations']:.2f} ms CPU per right-hand side; median of {len(runs)})"
-    )
+    for eps in (0.0, args.nufft_eps):
+        wall, cpu = rhs_benchmark(model, length, args.calls, eps)
+        what = f"NUFFT eps {eps:g}" if eps else "NUFFT at its size's floor"
+        print(f"right-hand side, {what}: {1e3 * wall:.3f} ms wall, {1e3 * cpu:.3f} ms CPU (median of {args.calls})")
+    # The default and the looser NUFFT alternate seed by seed, so a change of the machine's load hits both.
+    timed: dict[float | None, list] = {None: [], args.nufft_eps: []}
+    for seed in range(1, args.repeat + 1):
+        for eps in timed:
+            timed[eps].append(single_bed(args.t_end, seed, eps))
+    w = c = 0.0
+    for eps, runs in timed.items():
+        result = runs[0][0]
+        wall_s, cpu_s = statistics.median(r[1] for r in runs), statistics.median(r[2] for r in runs)
+        if eps is None:
+            w, c = wall_s, cpu_s
+        flag = f" --nufft-eps {eps:g}" if eps is not None else ""
+        print(
+            f"one bed to t = {args.t_end:g} (saltation simulate{flag}, seed 1): {result['steps']} steps, "
+            f"{result['evaluations']} right-hand sides, {wall_s:.1f} s wall, {cpu_s:.1f} s CPU "
+            f"({1e3 * cpu_s / result['evaluations']:.2f} ms CPU per right-hand side; median of {len(runs)})"
+        )
     if args.no_batch:
         return
     batch = batch_of_seeds(model, length, args.t_end, list(range(1, 11)))

@@ -399,7 +399,7 @@ def test_no_import_cycle_among_the_integrators_and_the_solvers():
     for p in packages:
         if p not in state:
             visit(p, [])
-    # the core sits below both simulators and imports only the foundations
-    allowed = {"models", "_fourier", "_errors", "_status", "_validation"}
+    # the core sits below both simulators and imports only the foundations (limits: the parameters' domains)
+    allowed = {"models", "_fourier", "_errors", "_status", "_validation", "limits"}
     assert _module_imports("integrate") <= allowed, _module_imports("integrate")
     assert "integrate" in graph["simulation"] and "integrate" in graph["planform"]

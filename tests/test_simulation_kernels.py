@@ -116,3 +116,43 @@ def test_paper_dxi_dx_matches_a_site_by_site_search(name):
     h = 0.15 * np.cos(k * x) + 0.05 * np.sin(2 * k * x + 0.3)
     scheme.start(np.fft.rfft(h)[:8] / n_sites)
     np.testing.assert_allclose(scheme.dxi_dx(h), _dxi_dx_reference(h, length / n_sites, model.height_shift_invariant))
+
+
+@pytest.mark.parametrize("name", ["no", "symmetric", "slope-ejection:alpha=0.3"])
+def test_a_looser_nufft_is_asked_for_and_keeps_its_accuracy(name):
+    # nufft_eps reaches finufft: the landing sums move off the size's floor, by no more than asked for.
+    n_modes = 4 * NUFFT_MIN_MODES
+    rng = np.random.default_rng(7)
+    c = np.zeros(n_modes, dtype=complex)
+    c[1:40] = (rng.standard_normal(39) + 1j * rng.standard_normal(39)) * 0.02 / np.arange(1, 40)
+    model = get_model(name, 4.7)
+    exact = model.gain_coefficients(c, 30.0)  # at the size's floor, ~1e-13 (the test above)
+    scale = float(np.max(np.abs(exact)))
+    loose = np.max(np.abs(model.gain_coefficients(c, 30.0, nufft_eps=1e-9) - exact)) / scale
+    assert 1e-12 < loose <= 10 * 1e-9  # finufft's eps is a relative l2 target: 10x for the max norm
+    a, b = model.rhs(c, 30.0), model.rhs(c, 30.0, nufft_eps=1e-9)
+    assert 0 < np.max(np.abs(a - b)) <= 10 * 1e-9 * scale
+
+
+def test_the_spectral_scheme_passes_nufft_eps_to_the_landing_sums(monkeypatch):
+    import saltation.models._base as base
+    from saltation.simulation import Resolution, SpectralOptions, simulate
+
+    asked = []
+    original = base.planned_nufft
+
+    def spy(*args, requested=0.0, **kwargs):
+        asked.append(requested)
+        return original(*args, requested=requested, **kwargs)
+
+    monkeypatch.setattr(base, "planned_nufft", spy)
+    model = get_model("no", 4.7)
+    run = simulate(
+        model, 4.5, wavelengths=8, t_end=0.5, resolution=Resolution(n_modes=2 * NUFFT_MIN_MODES, verify=False),
+        options=SpectralOptions(nufft_eps=1e-9),
+    )  # fmt: skip
+    assert run.status.name == "T_END" and asked and set(asked) == {1e-9}
+    with pytest.raises(ValueError, match=r"nufft_eps must lie in \(0, 0.001\] .*, got 0.01"):
+        SpectralOptions(nufft_eps=1e-2)
+    with pytest.raises(ValueError, match="nufft_eps"):
+        SpectralOptions(nufft_eps=0.0)

@@ -32,6 +32,7 @@ OPTION_DOMAINS: dict[str, str] = {
     "steady_tol": "steady_tol",
     "dt_factor": "dt_factor",
     "dt_max": "dt_max",
+    "nufft_eps": "nufft_eps",
     "L0": "lattice_L0",
     "b": "lattice_b",
     "q": "lattice_q",

@@ -68,6 +68,14 @@ FIRST_SNAPSHOT_INTERVAL = 0.05
     help=f"Local error tolerance per step of the spectral scheme (default {SpectralOptions.rtol:g}).",
 )
 @click.option(
+    "--nufft-eps",
+    "nufft_eps",
+    type=float,
+    default=None,
+    help="Relative accuracy asked of the landing sums' non-uniform FFTs, in (0, 1e-3] (default: as accurate as "
+    "the size allows); 1e-9 makes a 2048-mode bed's right-hand side about 1.2x faster.",
+)
+@click.option(
     "--sites",
     "n_sites",
     type=click.IntRange(min=8),
@@ -118,6 +126,7 @@ def simulate_command(
     max_modes: int | None,
     dt_max: float | None,
     rtol: float | None,
+    nufft_eps: float | None,
     n_sites: int | None,
     dt_factor: float | None,
     method: str,
@@ -144,7 +153,9 @@ def simulate_command(
     require_out(physical, out)
     check_outputs(kind="simulate", overwrite=overwrite, out=out, plot=plot, animate=animate)
     m = get_model(model, J)
-    options = _scheme_options(method, dt_max=dt_max, rtol=rtol, n_sites=n_sites, dt_factor=dt_factor)
+    options = _scheme_options(
+        method, dt_max=dt_max, rtol=rtol, nufft_eps=nufft_eps, n_sites=n_sites, dt_factor=dt_factor
+    )
     _refuse_contradictions(method, n_modes=n_modes, max_modes=max_modes, t_end=t_end, n_snapshots=n_snapshots)
     if k is None:
         from ..linear import critical_point
@@ -246,7 +257,7 @@ def _refuse_contradictions(
 
 def _scheme_options(method: str, **given: Any):
     """The scheme's option object from the CLI's; an option of the other scheme is an error."""
-    spectral = {"dt_max": "--dt-max", "rtol": "--rtol"}
+    spectral = {"dt_max": "--dt-max", "rtol": "--rtol", "nufft_eps": "--nufft-eps"}
     paper = {"n_sites": "--sites", "dt_factor": "--dt-factor"}
     mine, other, cls = (spectral, paper, SpectralOptions) if method == "spectral" else (paper, spectral, PaperOptions)
     for name, flag in other.items():

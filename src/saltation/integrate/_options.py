@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .._validation import check_choice, check_integer, check_positive
+from ..limits import check_domain
 from ._steppers import METHODS
 
 __all__ = ["SpectralOptions", "VARIANTS"]
@@ -63,6 +64,15 @@ class SpectralOptions:
         damped, fast-rotating harmonics), so the default is Hochbruck–Ostermann,
         which needed 5-10x fewer right-hand sides to a steady state at J = 4.62
         (benchmarks/bench_simulation.py).
+    nufft_eps : float, optional
+        Relative accuracy to ask of the non-uniform FFTs of the landing sums, in
+        (0, 1e-3]. By default each is as accurate as its size allows (about
+        ``2 M eps_mach`` for ``M`` modes, :func:`saltation.models.nufft_accuracy`:
+        5e-13 at 2048 modes). A long bed integrated to a step tolerance far above
+        that can ask for less: 1e-9 makes the right-hand side of a 2048-mode bed
+        about 1.2x faster (benchmarks/bench_dynamics.py) and changes it by about
+        1e-9 of its size. The accuracy the transform gets is never below the
+        size's floor. Range: :data:`saltation.limits.DOMAINS` ``["nufft_eps"]``.
     """
 
     rtol: float = 1e-12
@@ -78,6 +88,7 @@ class SpectralOptions:
     co_moving: bool = True
     dt_min: float = 1e-12
     variant: str = "hochbruck-ostermann"
+    nufft_eps: float | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -105,5 +116,7 @@ class SpectralOptions:
         if not self.dt_min < self.dt_max:
             raise ValueError(f"dt_min must be < dt_max, got dt_min={self.dt_min!r}, dt_max={self.dt_max!r}")
         check_choice("variant", self.variant, VARIANTS)
+        if self.nufft_eps is not None:
+            object.__setattr__(self, "nufft_eps", check_domain("nufft_eps", self.nufft_eps))
         if not isinstance(self.co_moving, bool):
             raise TypeError(f"co_moving must be a bool, got {self.co_moving!r}")

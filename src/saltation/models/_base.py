@@ -157,7 +157,7 @@ def _cached_symbols(model: SaltationModel, n_modes: int, length: float) -> tuple
     return creep, full
 
 
-def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndarray:
+def landing_density(landing: np.ndarray, n_modes: int, length: float, eps: float = 0.0) -> np.ndarray:
     """Fourier coefficients of the landing-point density, :math:`(1/N_q)\\sum_j e^{-i\\kappa_m T_j}`.
 
     Below :data:`NUFFT_MIN_MODES` modes by powers of :math:`e^{-i\\kappa_1 T_j}`
@@ -166,6 +166,7 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
     agree with the direct sum to that (tests/test_simulation_kernels.py). The ``m = 0`` entry is
     set to exactly 1, its value for any profile, so the mean height is conserved
     to round-off by any integrator that keeps the ``m = 0`` remainder at zero.
+    ``eps`` > 0 asks finufft for that relative accuracy instead (never below the size's floor).
     """
     landing = np.asarray(landing, dtype=float)
     if landing.ndim > 1:
@@ -175,9 +176,9 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
         rows = landing.reshape(-1, landing.shape[-1])
         pool = _batch_pool() if rows.shape[0] > 1 and n_modes >= NUFFT_MIN_MODES else None
         if pool is None:
-            out = np.array([landing_density(row, n_modes, length) for row in rows])
+            out = np.array([landing_density(row, n_modes, length, eps) for row in rows])
         else:
-            out = np.array(list(pool.map(lambda row: landing_density(row, n_modes, length), rows)))
+            out = np.array(list(pool.map(lambda row: landing_density(row, n_modes, length, eps), rows)))
         return out.reshape(*landing.shape[:-1], n_modes)
     n = landing.size
     if n_modes < NUFFT_MIN_MODES:
@@ -185,7 +186,7 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float) -> np.ndar
     else:
         angles = landing * (2.0 * np.pi / length)
         np.mod(angles, 2.0 * np.pi, out=angles)
-        full = planned_nufft(1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1)
+        full = planned_nufft(1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1, requested=eps)
         out = full[n_modes - 1 :] / n
     out[0] = 1.0
     return out
@@ -372,16 +373,19 @@ class SaltationModel(ABC):
         h_xi = to_grid(coefficients, n_quad)
         return xi, self.landing_points(xi, h_xi, profile), profile
 
-    def gain_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+    def gain_coefficients(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
+    ) -> np.ndarray:
         """Fourier coefficients of the gain term :math:`J\\,d\\xi/dx` [KBH eq. 8].
 
         Computed as the density of landing points,
         :math:`G_m = (J/N_q) \\sum_j e^{-i\\kappa_m T(\\xi_j)}`, by :func:`landing_density`
-        (powers by recurrence or finufft, whichever is faster at this size);
-        :meth:`gain_coefficients_direct` is the direct-sum reference.
+        (powers by recurrence or finufft, whichever is faster at this size, at the
+        accuracy ``nufft_eps`` if > 0); :meth:`gain_coefficients_direct` is the
+        direct-sum reference.
         """
         _xi, landing, _ = self.landing_map(coefficients, length, n_quad)
-        return self.J * landing_density(landing, np.shape(coefficients)[-1], length)
+        return self.J * landing_density(landing, np.shape(coefficients)[-1], length, nufft_eps)
 
     def gain_coefficients_direct(
         self, coefficients: np.ndarray, length: float, n_quad: int | None = None
@@ -405,19 +409,32 @@ class SaltationModel(ABC):
             creep = np.asarray(self.creep_symbol(kappa), dtype=complex)
             return creep, np.asarray(self.linear_symbol(kappa), dtype=complex)
 
-    def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
-        """Time derivative of the coefficients, :math:`\\partial_t \\hat h_m` [KBH eq. 8]."""
+    def rhs(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
+    ) -> np.ndarray:
+        """Time derivative of the coefficients, :math:`\\partial_t \\hat h_m` [KBH eq. 8].
+
+        ``nufft_eps`` > 0: the accuracy asked of the landing sums' NUFFT (:meth:`gain_coefficients`).
+        """
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
-        out = creep * c + self.gain_coefficients(c, length, n_quad)
+        # Only a request is passed on: a model whose gain_coefficients predates the keyword still runs.
+        gain = (
+            self.gain_coefficients(c, length, n_quad, nufft_eps=nufft_eps)
+            if nufft_eps
+            else self.gain_coefficients(c, length, n_quad)
+        )
+        out = creep * c + gain
         out[..., 0] -= self.J
         return out
 
-    def nonlinear_remainder(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+    def nonlinear_remainder(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
+    ) -> np.ndarray:
         """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
         c = np.asarray(coefficients, dtype=complex)
         _, linear = self._symbols(c.shape[-1], length)
-        out = self.rhs(c, length, n_quad)
+        out = self.rhs(c, length, n_quad, nufft_eps=nufft_eps) if nufft_eps else self.rhs(c, length, n_quad)
         out -= linear * c
         return out
 

@@ -293,7 +293,9 @@ LAW_PARTS: dict[str, str] = {
 }
 
 
-def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float) -> np.ndarray:
+def weighted_landing_density(
+    landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float, eps: float = 0.0
+) -> np.ndarray:
     """:math:`(1/N_q)\\sum_j w_j e^{-i\\kappa_m T_j}` for m = 0..n_modes-1 (powers, or finufft at large sizes)."""
     landing = np.asarray(landing, dtype=float)
     w = np.asarray(weights, dtype=float)
@@ -301,7 +303,7 @@ def weighted_landing_density(landing: np.ndarray, weights: np.ndarray, n_modes: 
     if n_modes < NUFFT_MIN_MODES:
         return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
     angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-    full = planned_nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1)
+    full = planned_nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1, requested=eps)
     return full[n_modes - 1 :] / n
 
 
@@ -592,7 +594,9 @@ class SaltationLaw(SaltationModel):
         chi, _ = self.hop_characteristic(kappa, landing - xi)
         return self.J * np.mean(rate * np.exp(-1j * kappa * xi) * (chi - 1.0), axis=0)
 
-    def gain_coefficients(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+    def gain_coefficients(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
+    ) -> np.ndarray:
         """Fourier coefficients of the gain :math:`J\\,N\\,d\\xi/dx` (pushforward of the takeoff rate).
 
         A deterministic landing map pushes the takeoff grid forward by a NUFFT
@@ -606,7 +610,7 @@ class SaltationLaw(SaltationModel):
         takeoff points per mode 2e-14, 2e-16 and 1e-16 from that at 8. Because
         :math:`\\chi(\\kappa, L)` does not factor into a phase, the sum is a dense
         (points x modes) product: 6.9x, 4x and 14x the NO law's NUFFT right-hand side at
-        32, 64 and 128 modes (same benchmark).
+        32, 64 and 128 modes (same benchmark). ``nufft_eps`` > 0 is the accuracy asked of the NUFFT.
         """
         c = np.asarray(coefficients, dtype=complex)
         n_modes = c.shape[-1]
@@ -615,7 +619,7 @@ class SaltationLaw(SaltationModel):
         rate = None if self.uniform_takeoff else self.takeoff_rate(xi, h_xi, profile)
         if self.deterministic:
             w = np.ones(xi.size) if rate is None else rate
-            out = weighted_landing_density(landing, w, n_modes, length)
+            out = weighted_landing_density(landing, w, n_modes, length, nufft_eps)
         else:
             kappa = wavenumbers(n_modes, length)
             chi, _ = self.hop_characteristic(kappa[None, :], (landing - xi)[:, None])
@@ -638,11 +642,17 @@ class SaltationLaw(SaltationModel):
         rate = self.takeoff_rate(xi, to_grid(c, xi.size), profile)
         return self.J * np.fft.fft(rate)[:n_modes] / xi.size
 
-    def rhs(self, coefficients: np.ndarray, length: float, n_quad: int | None = None) -> np.ndarray:
+    def rhs(
+        self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
+    ) -> np.ndarray:
         """:math:`\\partial_t\\hat h_m`: creep (symbol, flux) plus gain minus takeoff; the m = 0 entry is exactly 0."""
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
-        gain = self.gain_coefficients(c, length, n_quad)
+        gain = (
+            self.gain_coefficients(c, length, n_quad, nufft_eps=nufft_eps)
+            if nufft_eps
+            else self.gain_coefficients(c, length, n_quad)
+        )
         loss = self.loss_coefficients(c, length, n_quad)
         out = creep * c + gain - loss
         if self.nonlinear_creep:

@@ -62,8 +62,8 @@ class PlanformETDRK4:
     nthreads : int
         finufft threads.
     nufft_eps : float, optional
-        Requested accuracy of the 2D NUFFT (default: the accuracy finufft accepts
-        for its size, see :class:`~saltation.planform.PlanformGain`).
+        Requested accuracy of the 2D NUFFT (default: ``options.nufft_eps``, else the
+        accuracy finufft accepts for its size, see :class:`~saltation.planform.PlanformGain`).
     """
 
     def __init__(
@@ -88,6 +88,7 @@ class PlanformETDRK4:
         self.shape = (int(n_rows), int(n_modes_x))
         self.length_x = float(length_x)
         n_quad = self.options.n_quad or quadrature_size(n_modes_x)
+        nufft_eps = self.options.nufft_eps if nufft_eps is None else nufft_eps
         self.gainer = PlanformGain(
             model, length_x, length_y, n_modes_x, n_rows, n_quad, gain_method, nthreads, nufft_eps
         )

@@ -184,9 +184,12 @@ class SpectralETDRK4(Scheme):
         self.L[0] = 0.0
         n_quad = self.options.n_quad
         stiff = isinstance(model, SaltationLaw) and model.nonlinear_creep
+        eps = self.options.nufft_eps
         problem = SemilinearProblem(
             self.L,
-            lambda d: model.nonlinear_remainder(d, self.length, n_quad),
+            (lambda d: model.nonlinear_remainder(d, self.length, n_quad, nufft_eps=eps))
+            if eps
+            else (lambda d: model.nonlinear_remainder(d, self.length, n_quad)),
             kappa=self.kappa,
             stiffness=(lambda d: model.creep_stiffness(d, self.length, n_quad)) if stiff else None,  # type: ignore[attr-defined]
         )
