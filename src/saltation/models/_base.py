@@ -63,6 +63,12 @@ QUADRATURE_POINTS_PER_MODE = 4
 #: (n_quad = 4 modes): 32 modes, direct exp 90 us, recurrence 33 us, finufft
 #: 47 us; 128 modes, 2400 / 360 / 93 us; 512 modes, 30000 / 7100 / 160 us.
 NUFFT_MIN_MODES = 64
+#: finufft's ``spread_sort`` for the landing sums: 0, no bin sort of the points. The landing points
+#: come in takeoff order, which a landing map (monotone, or folded only locally) keeps nearly sorted
+#: but for one wrap-around, so spreading them as they come is as cache-friendly as sorting them, and
+#: the sort was a sixth of the transform (8192 points: setpts 0.056 ms sorted, 0.022 ms not; execute
+#: 0.31 ms either way; finufft 2.6.0, benchmarks/bench_dynamics.py's case).
+LANDING_SORT = 0
 
 
 class LandingPointError(SaltationError):
@@ -186,7 +192,9 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float, eps: float
     else:
         angles = landing * (2.0 * np.pi / length)
         np.mod(angles, 2.0 * np.pi, out=angles)
-        full = planned_nufft(1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1, requested=eps)
+        full = planned_nufft(
+            1, (angles,), _unit_strengths(n), 2 * n_modes - 1, isign=-1, requested=eps, spread_sort=LANDING_SORT
+        )
         out = full[n_modes - 1 :] / n
     out[0] = 1.0
     return out

@@ -54,7 +54,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import PeriodicProfile, fourier_powers, from_grid, planned_nufft, to_grid, wavenumbers
 from .._validation import check_finite
-from ._base import NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
+from ._base import LANDING_SORT, NUFFT_MIN_MODES, Profile, SaltationModel, quadrature_size
 
 __all__ = [
     "BUILTIN_LAWS",
@@ -303,7 +303,9 @@ def weighted_landing_density(
     if n_modes < NUFFT_MIN_MODES:
         return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
     angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-    full = planned_nufft(1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1, requested=eps)
+    full = planned_nufft(
+        1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1, requested=eps, spread_sort=LANDING_SORT
+    )
     return full[n_modes - 1 :] / n
 
 
