@@ -19,7 +19,20 @@ import numpy as np
 
 from ..report import ReportOutput, Section
 from ..sweeps import GridJob, Job
-from ._selection import LATTICE_FLUX_RATIO, SELECTION_FLUX_RATIO, TABLE_HEADERS, WavelengthSelection, table_rows
+from ._selection import (
+    LATTICE_FLUX_RATIO,
+    SELECTION_FLUX_RATIO,
+    TABLE_HEADERS,
+    SelectionCase,
+    SelectionRun,
+    WavelengthSelection,
+    lattice_case,
+    select_wavelength,
+    selection_plan,
+    selection_study,
+    shared_study,
+    table_rows,
+)
 
 __all__ = [
     "DYNAMICS_SECTION",
@@ -62,7 +75,6 @@ def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> di
     exact band of each one that runs, and the lattice's: plain values for the store."""
     from .. import linear as lin
     from ._eckhaus import exact_band
-    from ._selection import lattice_case, selection_plan
 
     cases = []
     for case in selection_plan(flux_ratio=flux_ratio):
@@ -89,7 +101,6 @@ def selection_job(law: str, flux_ratio: float, seed: int, wavelengths: int, t_en
     """One seed of one law's wavelength selection at ``flux_ratio`` times its onset: plain values for the store."""
     from .. import linear as lin
     from ..models import get_model
-    from ._selection import select_wavelength
 
     base = get_model(law, 1.0)
     model = base.with_flux(float(flux_ratio) * lin.critical_point(base).J_c)
@@ -98,8 +109,6 @@ def selection_job(law: str, flux_ratio: float, seed: int, wavelengths: int, t_en
 
 def lattice_selection_job(seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
     """One seed of the lattice's wavelength selection (:func:`~saltation.dynamics.lattice_case`)."""
-    from ._selection import lattice_case
-
     return lattice_case(wavelengths=int(wavelengths), t_end=float(t_end)).run(int(seed)).to_dict()
 
 
@@ -137,8 +146,6 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
         models=("no",), J=(ECKHAUS_J,), k=ECKHAUS_WAVENUMBERS, tasks=("dynamics",), options=dict(ECKHAUS_OPTIONS)
     )
     jobs: list[Job | GridJob] = [GridJob("dynamics_eckhaus", grid, cost=COST["eckhaus"])]
-    from ._selection import selection_plan
-
     common = {"wavelengths": SELECTION_WAVELENGTHS, "t_end": SELECTION_T_END}
     jobs.append(Job("selection-cases", selection_cases_job, {"flux_ratio": SELECTION_FLUX_RATIO, **common}, 10.0))
     for case in selection_plan(flux_ratio=SELECTION_FLUX_RATIO):
@@ -221,7 +228,6 @@ def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
 def selection_studies(store: Any) -> list[WavelengthSelection]:
     """The selection table's studies from the stored cases and seeds (a case without stored seeds is left out)."""
     from ..models import get_model
-    from ._selection import SelectionCase, SelectionRun, selection_study, shared_study
 
     plan = store.value("selection-cases") if "selection-cases" in store.keys else None
     if plan is None:
