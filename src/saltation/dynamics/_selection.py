@@ -854,11 +854,17 @@ def selection_plan(laws: Sequence[str] | None = None, flux_ratio: float = SELECT
 
 def shared_study(case: SelectionCase, study: WavelengthSelection) -> WavelengthSelection:
     """``study`` (of ``case.runs_of``) as the row of ``case``, whose right-hand side is the same to round-off."""
-    message = (
-        f"{case.label}: the runs of {study.label} (the same right-hand side to round-off); "
-        + study.message.split(": ", 1)[-1]
+    shared = selection_study(
+        case.label,
+        case.model,
+        study.runs,
+        J=study.J,
+        k_fastest=study.k_fastest,
+        band=study.band,
+        parameters=study.parameters,
+        note=f" (the runs of {study.label}: the same right-hand side to round-off)",
     )
-    return replace(study, model=case.model, label=case.label, message=message, runs_of=study.label)
+    return replace(shared, runs_of=study.label)
 
 
 def selection_table(
