@@ -32,7 +32,7 @@ import functools
 import os
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import ClassVar, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
@@ -161,6 +161,12 @@ def _cached_symbols(model: SaltationModel, n_modes: int, length: float) -> tuple
     creep.setflags(write=False)
     full.setflags(write=False)
     return creep, full
+
+
+def _asking(method: Any, *args: Any, nufft_eps: float) -> np.ndarray:
+    """``method(*args)``, with ``nufft_eps`` only when one is asked for: a model whose
+    ``rhs``/``gain_coefficients`` predates the keyword still runs at the default accuracy."""
+    return method(*args, nufft_eps=nufft_eps) if nufft_eps else method(*args)
 
 
 def landing_density(landing: np.ndarray, n_modes: int, length: float, eps: float = 0.0) -> np.ndarray:
@@ -426,13 +432,7 @@ class SaltationModel(ABC):
         """
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
-        # Only a request is passed on: a model whose gain_coefficients predates the keyword still runs.
-        gain = (
-            self.gain_coefficients(c, length, n_quad, nufft_eps=nufft_eps)
-            if nufft_eps
-            else self.gain_coefficients(c, length, n_quad)
-        )
-        out = creep * c + gain
+        out = creep * c + _asking(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
         out[..., 0] -= self.J
         return out
 
@@ -442,7 +442,7 @@ class SaltationModel(ABC):
         """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
         c = np.asarray(coefficients, dtype=complex)
         _, linear = self._symbols(c.shape[-1], length)
-        out = self.rhs(c, length, n_quad, nufft_eps=nufft_eps) if nufft_eps else self.rhs(c, length, n_quad)
+        out = _asking(self.rhs, c, length, n_quad, nufft_eps=nufft_eps)
         out -= linear * c
         return out
 
