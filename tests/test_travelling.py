@@ -20,6 +20,7 @@ from saltation.travelling import (
     TravellingRippleError,
     travelling_ripple,
 )
+from saltation.travelling._comoving import _landing_pair_sums
 
 MODELS = ("no", "symmetric")
 EPS = float(np.finfo(float).eps)
@@ -69,6 +70,26 @@ def test_exact_jacobian_matches_central_differences(name, rng):
     assert np.max(np.abs(fd - d_c)) < 1e-8 * scale
     assert np.max(np.abs((res(c, v + h) - res(c, v - h)) / (2 * h) - d_v)) < 1e-8
     assert np.max(np.abs((res(c, v, J + h) - res(c, v, J - h)) / (2 * h) - d_J)) < 1e-8
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_fast_jacobian_sums_equal_the_dense_products(name, rng):
+    # The Jacobian's grid part is an FFT and the symmetric relation's landing part sums of
+    # pairs of powers; both equal the dense products they replace, to round-off of their size.
+    model = get_model(name, 4.8)
+    problem = ComovingProblem(model, 4.5, 40)
+    state = problem.state(_random_state(rng, 40, 0.015))
+    a, b = problem.sensitivity(state)
+    p = state.powers
+    grid = problem.xi_directions
+    dense = p.real @ (a[:, None] * grid), p.imag @ (a[:, None] * grid)
+    fast = problem._grid_product(p.real * a), problem._grid_product(p.imag * a)
+    landing = np.concatenate([2.0 * p[1:].real, -2.0 * p[1:].imag], axis=0).T
+    b = b if np.any(b) else rng.uniform(-0.5, 0.5, b.size)  # NO has b = 0: the sums on made-up weights
+    dense_b = p.real @ (b[:, None] * landing), p.imag @ (b[:, None] * landing)
+    for got, want, w in ((fast, dense, a), (_landing_pair_sums(p, b), dense_b, b)):
+        bound = 1e-13 * problem.n_quad * np.max(np.abs(w))  # sums of n_quad terms of size |w|
+        assert np.max(np.abs(got[0] - want[0])) < bound and np.max(np.abs(got[1] - want[1])) < bound
 
 
 @pytest.mark.parametrize("name", MODELS)
