@@ -80,10 +80,30 @@ class ComplexFourierProfile:
     length: float
 
     def __call__(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
-        kappa = 2.0 * np.pi * np.asarray(self.modes, dtype=float) / self.length
-        weights = self.amplitudes * (1j * kappa) ** derivative  # (B, d)
-        phase = np.exp(1j * np.asarray(x, dtype=complex)[..., None] * kappa)  # (..., B, d)
-        return np.sum(phase * weights, axis=-1)
+        modes = np.asarray(self.modes, dtype=int)
+        kappa = 2.0 * np.pi / self.length
+        weights = self.amplitudes * (1j * kappa * modes) ** derivative  # (B, d)
+        # e^{i kappa n x} as an integer power of one exponential: the landing-point Newton
+        # evaluates the profile some hundred times on (Nq, B) points, and the complex
+        # exponentials of every mode were most of its time (measured on 48 x 12^3 points:
+        # 14-17 ms -> 4.5-10 ms a call; the values agree to 1e-14 of their size up to mode 7).
+        base = np.exp(1j * kappa * np.asarray(x, dtype=complex))  # (..., B)
+        powers = {0: np.ones_like(base), 1: base}
+        out = np.zeros_like(base)
+        for j, n in enumerate(modes):
+            out += weights[:, j] * _integer_power(base, int(n), powers)
+        return out
+
+
+def _integer_power(base: np.ndarray, n: int, known: dict[int, np.ndarray]) -> np.ndarray:
+    """``base**n`` by products of the powers in ``known`` (which it extends)."""
+    if n not in known:
+        if n < 0:
+            known[n] = 1.0 / _integer_power(base, -n, known)
+        else:
+            half = _integer_power(base, n // 2, known)
+            known[n] = half * half * (base if n % 2 else 1.0)
+    return known[n]
 
 
 def interaction_coefficient(
