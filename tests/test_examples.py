@@ -1,14 +1,18 @@
 """Every Python example runs as a script: the blocks of the README and docs/, and examples/*.py.
 
-Each runs in a fresh interpreter in an empty folder, with warnings turned into
-errors, as a user would run it (``python example.py``); a script that starts
-worker processes without ``if __name__ == "__main__":`` fails here.
+Each runs in its own process in an empty folder, with warnings turned into errors,
+as a user would run it (``python example.py``); a script that starts worker
+processes without ``if __name__ == "__main__":`` fails here. The processes are
+forked from one interpreter that has imported the package (tests/_example_runner.py),
+so that each example does not spend its time on the imports.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
+import select
 import subprocess
 import sys
 from pathlib import Path
@@ -29,11 +33,41 @@ def examples() -> list[tuple[str, str]]:
     return found
 
 
-def _run(script: Path, cwd: Path) -> subprocess.CompletedProcess:
+class _Runner:
+    """The example runner of this worker: one request, one exit status."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self.proc = proc
+
+    def __call__(self, script: Path, cwd: Path) -> subprocess.CompletedProcess:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(json.dumps({"script": str(script), "cwd": str(cwd)}) + "\n")
+        self.proc.stdin.flush()
+        ready, _, _ = select.select([self.proc.stdout], [], [], TIMEOUT)
+        assert ready, f"{script.name} ran past {TIMEOUT} s"
+        code = int(self.proc.stdout.readline())
+        out, err = ((cwd / name).read_text(encoding="utf-8") for name in (".stdout", ".stderr"))
+        return subprocess.CompletedProcess([str(script)], code, out, err)
+
+
+#: Seconds an example may take.
+TIMEOUT = 300
+
+
+@pytest.fixture(scope="module")
+def _run():
     env = {**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1"}
-    return subprocess.run(
-        [sys.executable, "-W", "error", str(script)], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
-    )
+    proc = subprocess.Popen(
+        [sys.executable, "-W", "error", str(Path(__file__).with_name("_example_runner.py"))],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True,
+    )  # fmt: skip
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "ready", "the example runner did not start"
+        yield _Runner(proc)
+    finally:
+        assert proc.stdin is not None
+        proc.stdin.close()
+        proc.wait(timeout=30)
 
 
 def test_there_are_examples():
@@ -43,7 +77,7 @@ def test_there_are_examples():
 
 
 @pytest.mark.parametrize(("name", "code"), examples(), ids=[name for name, _ in examples()])
-def test_documented_example_runs_as_a_script(name, code, tmp_path):
+def test_documented_example_runs_as_a_script(name, code, tmp_path, _run):
     script = tmp_path / "example.py"
     script.write_text(code, encoding="utf-8")
     proc = _run(script, tmp_path)
@@ -51,7 +85,7 @@ def test_documented_example_runs_as_a_script(name, code, tmp_path):
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[s.name for s in SCRIPTS])
-def test_example_script_runs(script, tmp_path):
+def test_example_script_runs(script, tmp_path, _run):
     text = script.read_text(encoding="utf-8")
     assert 'if __name__ == "__main__":' in text, "examples run their work under the main guard"
     proc = _run(script, tmp_path)
