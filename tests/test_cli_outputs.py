@@ -21,8 +21,9 @@ import xarray as xr
 
 from saltation import get_model
 from saltation._output import check_output_path, provenance_attributes, write_dataset
-from saltation.cli import main
+from saltation.cli import app, main
 from saltation.simulation import Output, Resolution, SpectralETDRK4, open_simulation, simulate
+from saltation.sweeps import SCHEDULER_TIMEOUT
 
 LONG_NAME = "x" * 300
 
@@ -230,13 +231,19 @@ def test_unreachable_scheduler_is_a_one_line_connection_error_before_any_file(tm
         port = s.getsockname()[1]
     out = tmp_path / "repro"
     start = time.perf_counter()
-    code = main(["reproduce", "--quick", "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}"])
+    address = f"tcp://127.0.0.1:{port}"
+    code = main(["reproduce", "--quick", "--out", str(out), "--scheduler", address, "--scheduler-timeout", "0.5"])
     elapsed = time.perf_counter() - start
     err = capsys.readouterr().err
     assert code == 1
     assert err.startswith("saltation: connection error: no Dask scheduler answers at") and err.count("\n") == 1
-    assert "within 5 s" in err and elapsed < 20
+    assert "within 0.5 s" in err and elapsed < 15
     assert not out.exists()
+    # the default wait is SCHEDULER_TIMEOUT; a wait outside (0, 3600] s is refused before any connection
+    (option,) = [p for p in app.commands["reproduce"].params if p.name == "scheduler_timeout"]
+    assert option.default == SCHEDULER_TIMEOUT
+    assert main(["reproduce", "--quick", "--out", str(out), "--scheduler", address, "--scheduler-timeout", "-1"]) == 2
+    assert "--scheduler-timeout" in capsys.readouterr().err and not out.exists()
 
 
 # ------------------------------------------------------------------ the plot of a big run

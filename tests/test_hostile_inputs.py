@@ -92,6 +92,7 @@ FLOAT_OPTIONS: list[tuple[list[str], str, str]] = [
     (E, "--J", "1e5"),
     (E, "--t-end", "1e300"),
     (E, "--sample-interval", "0"),
+    (["reproduce", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler-timeout", "1e5"),
 ]
 
 CATALOGUE: list[tuple[list[str], int, str]] = []

@@ -121,6 +121,7 @@ DOMAINS: dict[str, Domain] = {
     "dt_factor": Domain(0.0, 0.5, why="dt / dx^2 of the explicit scheme (stable up to 1/2)"),
     "dt_max": Domain(0.0, TIME_MAX, why="a time step in L0^2/D"),
     "nufft_eps": Domain(0.0, 1e-3, why="the relative accuracy asked of the landing sums' non-uniform FFT"),
+    "scheduler_timeout": Domain(0.0, 3600.0, why="seconds to wait for a Dask scheduler to answer"),
     # The lattice's flight L0 + b h (cells) becomes an integer cell offset: it must stay far
     # inside the exactly representable integers (2^53) for any height the run reaches.
     "lattice_L0": Domain(0.0, LATTICE_LENGTH_MAX, why="a flight length in cells"),

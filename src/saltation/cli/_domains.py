@@ -33,6 +33,7 @@ OPTION_DOMAINS: dict[str, str] = {
     "dt_factor": "dt_factor",
     "dt_max": "dt_max",
     "nufft_eps": "nufft_eps",
+    "scheduler_timeout": "scheduler_timeout",
     "L0": "lattice_L0",
     "b": "lattice_b",
     "q": "lattice_q",

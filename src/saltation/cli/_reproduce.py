@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from ..sweeps import SCHEDULER_TIMEOUT
 from ._common import note, overwrite_option, quiet_option
 
 
@@ -33,6 +34,10 @@ def _command_start(process_start) -> float:
     help="Run the sweeps on this Dask distributed scheduler (e.g. tcp://host:8786) instead of a local pool.",
 )  # fmt: skip
 @click.option(
+    "--scheduler-timeout", "scheduler_timeout", type=float, default=SCHEDULER_TIMEOUT, metavar="SECONDS",
+    show_default=True, help="Seconds to wait for the --scheduler to answer.",
+)  # fmt: skip
+@click.option(
     "--paper", "paper", type=str, default=None, metavar="FILE",
     help="A TeX source of the paper to read the printed expansions of the report from "
     "[default: $SALTATION_PAPER if set, else the printed values shipped with saltation].",
@@ -50,6 +55,7 @@ def reproduce(
     quick: bool,
     workers: int | None,
     scheduler: str | None,
+    scheduler_timeout: float,
     paper: str | None,
     sections: str | None,
     no_progress: bool,
@@ -66,8 +72,8 @@ def reproduce(
     cluster; the report is then drawn from the store: OUT/reproduction.nc and the
     other datasets, OUT/figures/*.png|pdf and OUT/report.md|html. A re-run over a
     finished folder computes nothing. A --scheduler that does not
-    answer within 5 s is a connection error (exit status 1) before anything is
-    written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
+    answer within --scheduler-timeout seconds is a connection error (exit status 1)
+    before anything is written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
     A second run into an OUT that another run is using is refused at once (exit
     status 2, naming the other run's pid); a re-run computes again the points
     whose stored chunks cannot be read and removes a killed run's temporary files.
@@ -87,7 +93,8 @@ def reproduce(
     # Bars appear only on a terminal and not with --no-progress; the one-line summaries unless quiet.
     try:
         result = run(
-            out, quick=quick, workers=workers, scheduler=scheduler, paper=paper, progress=not quiet,
+            out, quick=quick, workers=workers, scheduler=scheduler, scheduler_timeout=scheduler_timeout,
+            paper=paper, progress=not quiet,
             bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
         )  # fmt: skip
     except ValueError as exc:

@@ -231,6 +231,7 @@ def reproduce(
     quick: bool = False,
     workers: int | None = None,
     scheduler: Any = None,
+    scheduler_timeout: float | None = None,
     progress: bool = True,
     figures: bool = True,
     paper: str | Path | None = None,
@@ -256,8 +257,10 @@ def reproduce(
         Local worker processes (default: the machine's cores; 1 runs in this process).
     scheduler : str or distributed.Client, optional
         Run the tasks on this Dask cluster instead (``pip install saltation[cluster]``).
-        An address that does not answer within
-        :data:`saltation.sweeps.SCHEDULER_TIMEOUT` seconds raises ConnectionError.
+        An address that does not answer within ``scheduler_timeout`` seconds raises ConnectionError.
+    scheduler_timeout : float, optional
+        Seconds to wait for ``scheduler`` to answer, in (0, 3600] (default
+        :data:`saltation.sweeps.SCHEDULER_TIMEOUT`).
     progress : bool
         Progress bars per section (only when stderr is a terminal) and summaries on stderr.
     bars : bool, optional
@@ -297,6 +300,10 @@ def reproduce(
         from .._validation import check_integer
 
         workers = check_integer("workers", workers, minimum=1)
+    if scheduler_timeout is not None:
+        from ..limits import check_domain
+
+        scheduler_timeout = check_domain("scheduler_timeout", scheduler_timeout)
     chosen = select_sections(sections)
     from ._report import _printed_values
 
@@ -305,7 +312,7 @@ def reproduce(
     out = Path(out)
     # One connection for every task, made before any file exists.
     if isinstance(scheduler, str):
-        executor = DaskExecutor(scheduler)
+        executor = DaskExecutor(scheduler, **({} if scheduler_timeout is None else {"timeout": scheduler_timeout}))
     else:
         # Persistent: the workers that computed the tasks then write the figures.
         executor = make_executor(workers, scheduler, persistent=True)

@@ -21,6 +21,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from typing import Any, ClassVar
 
 from .._validation import check_integer
+from ..limits import check_domain
 from ._tasks import Task
 
 __all__ = [
@@ -301,6 +302,7 @@ class DaskExecutor:
     name: ClassVar[str] = "dask"
 
     def __init__(self, scheduler: Any, *, timeout: float = SCHEDULER_TIMEOUT) -> None:
+        timeout = check_domain("timeout", timeout, domain="scheduler_timeout")
         try:
             from distributed import Client
         except ImportError as exc:  # the optional extra
