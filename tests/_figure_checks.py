@@ -82,8 +82,11 @@ def _data_points(ax: Axes) -> np.ndarray:
         xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
         if line.get_linestyle() not in ("None", "none", " ", "") and len(xy) > 1:
             # Segments are straight on the screen (on log and symlog axes too): interpolated there.
+            # A vertex that is not finite (a curve's pole, a gap) breaks the line, as matplotlib draws it.
+            finite = np.isfinite(xy).all(axis=1)
+            start, end = xy[:-1][finite[:-1] & finite[1:]], xy[1:][finite[:-1] & finite[1:]]
             t = np.linspace(0.0, 1.0, SEGMENT_POINTS)[:-1, None, None]
-            xy = np.concatenate([(xy[:-1] + t * (xy[1:] - xy[:-1])).reshape(-1, 2), xy[-1:]])
+            xy = np.concatenate([(start + t * (end - start)).reshape(-1, 2), xy[finite]])
         chunks.append(xy)
     for coll in ax.collections:
         if isinstance(coll, PathCollection) and coll.get_visible():
