@@ -29,15 +29,40 @@ ALL = sorted(LAWS)
 
 
 @pytest.fixture(scope="module")
-def feedback():
-    """(law at onset, critical point, mean-mode feedback) of every registered law."""
+def onsets():
+    """(law at onset, critical point) of every registered law."""
     out = {}
     for name in ALL:
         law = at_strength(name, STRENGTH)
         cp = lin.critical_point(law)
-        onset = law.with_flux(cp.J_c)
-        out[name] = (onset, cp, mean_mode_feedback(onset, cp.k_c))
+        out[name] = (law.with_flux(cp.J_c), cp)
     return out
+
+
+@pytest.fixture(scope="module")
+def rederived(onsets):
+    """The amplitude equation's Eckhaus analysis (:func:`eckhaus_rederived`) of every law at onset."""
+    return {name: eckhaus_rederived(onsets[name][0]) for name in ALL}
+
+
+@pytest.fixture(scope="module")
+def feedback(onsets, rederived):
+    """(law at onset, critical point, mean-mode feedback) of every registered law: the feedback that
+    :func:`eckhaus_rederived` computed (test_rederived_carries_the_feedback_of_its_ripple)."""
+    return {name: (*onsets[name], rederived[name].mean_mode_feedback) for name in ALL}
+
+
+def test_rederived_carries_the_feedback_of_its_ripple(onsets, rederived):
+    # The feedback the tests below read from the Eckhaus analysis is mean_mode_feedback's of the
+    # critical ripple: called alone, for the law where the mean mode enters and one where it does not.
+    entering = [n for n in ALL if rederived[n].mean_mode_feedback.enters]
+    for name in (entering[0], next(n for n in ALL if n not in entering)):
+        law, cp = onsets[name]
+        alone = mean_mode_feedback(law, cp.k_c)
+        carried = rederived[name].mean_mode_feedback
+        scale = float(np.abs(alone.coupling).max()) + alone.error
+        assert np.abs(carried.coupling - alone.coupling).max() <= 1e-9 * scale
+        assert carried.enters == alone.enters and carried.order == pytest.approx(alone.order, rel=1e-9)
 
 
 def _sand_flux(law, k: float, amplitude: float, n: int = 256) -> float:
@@ -96,12 +121,6 @@ def test_mean_mode_enters_where_ripples_change_the_sand_flux_and_the_hop_feels_t
             entering.append(name)
     # at least one registered law (shadowing between its exact limits) is of this kind
     assert entering
-
-
-@pytest.fixture(scope="module")
-def rederived(feedback):
-    """The amplitude equation's Eckhaus analysis (:func:`eckhaus_rederived`) of every law at onset."""
-    return {name: eckhaus_rederived(feedback[name][0]) for name in ALL}
 
 
 def test_rederived_eckhaus_status_follows_the_mean_branch(feedback, rederived):
