@@ -625,7 +625,11 @@ class SaltationLaw(SaltationModel):
         else:
             kappa = wavenumbers(n_modes, length)
             chi, _ = self.hop_characteristic(kappa[None, :], (landing - xi)[:, None])
-            phases = np.exp(-1j * np.multiply.outer(xi, kappa))
+            # e^{-i kappa_m xi_j} = e^{-2 pi i mj/N} on the takeoff grid: the N roots of unity,
+            # gathered at mj mod N (one exponential per point, not per point and mode).
+            n = xi.size
+            roots = np.exp(-2j * np.pi * np.arange(n) / n)
+            phases = roots[np.multiply.outer(np.arange(n), np.arange(n_modes)) % n]
             w = np.ones(xi.size) if rate is None else rate
             out = w @ (phases * chi) / xi.size
         if rate is None:
