@@ -370,8 +370,14 @@ def test_store_whose_creation_was_interrupted_is_recreated(tmp_path):
 
 
 def test_malformed_scheduler_address_names_the_argument(tmp_path):
+    import dask
+
+    before = dask.config.get("scheduler", None)
     with pytest.raises(ValueError, match=r"scheduler must be a Dask scheduler address .* got 'nonsense'"):
         run_sweep(GRID, tmp_path, scheduler="nonsense", progress=False)
+    # the failed client leaves dask's default scheduler as it was (it had made itself the default:
+    # later dask work of this process asked for a client that did not exist)
+    assert dask.config.get("scheduler", None) == before
 
 
 def test_pool_workers_run_one_thread_blas_unless_told_otherwise(tmp_path):

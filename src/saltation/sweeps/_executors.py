@@ -144,6 +144,13 @@ class SerialExecutor:
         pass
 
 
+#: Modules the fork server imports once, before it forks the workers of every pool: the
+#: tasks' modules (the study's sections, which import the solvers) and the figures'. A
+#: worker forked from it starts with them loaded instead of importing them itself
+#: (measured, a pool of two after the first: 0.87 -> 0.06 CPU seconds to start and
+#: import, 0.45 -> 0.05 s wall). A module that cannot be imported is left out.
+FORKSERVER_PRELOAD = ("saltation.sweeps._executors", "saltation.reproduce", "saltation.figures")
+
 #: Environment the local pool's workers start with, unless the user set these already.
 #: The solvers do many small dense products; with threaded BLAS on top of one process per
 #: core, each is many times slower (measured: `saltation reproduce` 46 s -> 22 s on 2 cores).
@@ -188,7 +195,7 @@ class ProcessExecutor:
     def _start(self, size: int | None = None) -> ProcessPoolExecutor:
         if self._pool is None:
             ctx = multiprocessing.get_context("forkserver")
-            ctx.set_forkserver_preload(["saltation.sweeps._executors"])
+            ctx.set_forkserver_preload(list(FORKSERVER_PRELOAD))
             self._pool = ProcessPoolExecutor(
                 max_workers=self.workers if size is None or self.persistent else min(self.workers, size),
                 mp_context=ctx,
@@ -313,8 +320,18 @@ class DaskExecutor:
         if isinstance(scheduler, Client):
             self._client, self._owned = scheduler, False
         elif isinstance(scheduler, str) and scheduler:
+            import dask
+
+            # A Client makes itself dask's default scheduler before it connects; one that fails
+            # would leave every later dask computation of this process asking for a client that
+            # does not exist ("no Client active"). The setting is put back as it was.
+            before = dask.config.get("scheduler", None)
             try:
-                self._client, self._owned = Client(scheduler, timeout=timeout), True
+                try:
+                    self._client, self._owned = Client(scheduler, timeout=timeout), True
+                except BaseException:
+                    dask.config.set(scheduler=before)
+                    raise
             except ValueError as exc:
                 raise ValueError(
                     f"scheduler must be a Dask scheduler address such as 'tcp://host:8786', got {scheduler!r} ({exc})"
