@@ -50,7 +50,15 @@ from .._fourier import (
 from .._validation import check_integer, check_positive
 from ..limits import check_domain
 
-__all__ = ["SaltationModel", "Profile", "quadrature_size", "LandingPointError", "landing_density", "nufft_accuracy"]
+__all__ = [
+    "SaltationModel",
+    "Profile",
+    "quadrature_size",
+    "LandingPointError",
+    "landing_density",
+    "nufft_accuracy",
+    "call_with_nufft_eps",
+]
 
 #: Quadrature points per retained Fourier mode. The integrand e^{-i kappa T}
 #: has a wider spectrum than h, so the trapezoid rule needs more points than
@@ -163,7 +171,7 @@ def _cached_symbols(model: SaltationModel, n_modes: int, length: float) -> tuple
     return creep, full
 
 
-def _asking(method: Any, *args: Any, nufft_eps: float) -> np.ndarray:
+def call_with_nufft_eps(method: Any, *args: Any, nufft_eps: float) -> np.ndarray:
     """``method(*args)``, with ``nufft_eps`` only when one is asked for: a model whose
     ``rhs``/``gain_coefficients`` predates the keyword still runs at the default accuracy."""
     return method(*args, nufft_eps=nufft_eps) if nufft_eps else method(*args)
@@ -432,7 +440,7 @@ class SaltationModel(ABC):
         """
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
-        out = creep * c + _asking(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
+        out = creep * c + call_with_nufft_eps(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
         out[..., 0] -= self.J
         return out
 
@@ -442,7 +450,7 @@ class SaltationModel(ABC):
         """:meth:`rhs` minus the linear symbol times the state: the part an ETD scheme integrates."""
         c = np.asarray(coefficients, dtype=complex)
         _, linear = self._symbols(c.shape[-1], length)
-        out = _asking(self.rhs, c, length, n_quad, nufft_eps=nufft_eps)
+        out = call_with_nufft_eps(self.rhs, c, length, n_quad, nufft_eps=nufft_eps)
         out -= linear * c
         return out
 

@@ -54,7 +54,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import PeriodicProfile, fourier_powers, from_grid, planned_nufft, to_grid, wavenumbers
 from .._validation import check_finite
-from ._base import LANDING_SORT, NUFFT_MIN_MODES, Profile, SaltationModel, _asking, quadrature_size
+from ._base import LANDING_SORT, NUFFT_MIN_MODES, Profile, SaltationModel, call_with_nufft_eps, quadrature_size
 
 __all__ = [
     "BUILTIN_LAWS",
@@ -654,7 +654,7 @@ class SaltationLaw(SaltationModel):
         """:math:`\\partial_t\\hat h_m`: creep (symbol, flux) plus gain minus takeoff; the m = 0 entry is exactly 0."""
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
-        gain = _asking(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
+        gain = call_with_nufft_eps(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
         loss = self.loss_coefficients(c, length, n_quad)
         out = creep * c + gain - loss
         if self.nonlinear_creep:
