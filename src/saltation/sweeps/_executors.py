@@ -13,6 +13,7 @@ import functools
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -144,12 +145,22 @@ class SerialExecutor:
         pass
 
 
-#: Modules the fork server imports once, before it forks the workers of every pool: the
-#: tasks' modules (the study's sections, which import the solvers) and the figures'. A
-#: worker forked from it starts with them loaded instead of importing them itself
-#: (measured, a pool of two after the first: 0.87 -> 0.06 CPU seconds to start and
-#: import, 0.45 -> 0.05 s wall). A module that cannot be imported is left out.
-FORKSERVER_PRELOAD = ("saltation.sweeps._executors", "saltation.reproduce", "saltation.figures")
+#: Modules the fork server imports once, before it forks the workers of every pool.
+FORKSERVER_PRELOAD = ("saltation.sweeps._executors",)
+#: ... and, in a process that runs the study (it has imported saltation.reproduce), the
+#: study's sections and the figures, which its tasks import: a worker forked from the
+#: server starts with them loaded instead of importing them itself (measured, a pool of
+#: two after the first: 0.87 -> 0.06 CPU seconds to start and import, 0.45 -> 0.05 s
+#: wall). A small sweep script does not pay for them. A module that cannot be imported
+#: is left out.
+STUDY_PRELOAD = ("saltation.reproduce", "saltation.figures")
+
+
+def _preload() -> list[str]:
+    """The modules a fork server started now imports first."""
+    study = STUDY_PRELOAD if STUDY_PRELOAD[0] in sys.modules else ()
+    return [*FORKSERVER_PRELOAD, *study]
+
 
 #: Environment the local pool's workers start with, unless the user set these already.
 #: The solvers do many small dense products; with threaded BLAS on top of one process per
@@ -195,7 +206,7 @@ class ProcessExecutor:
     def _start(self, size: int | None = None) -> ProcessPoolExecutor:
         if self._pool is None:
             ctx = multiprocessing.get_context("forkserver")
-            ctx.set_forkserver_preload(list(FORKSERVER_PRELOAD))
+            ctx.set_forkserver_preload(_preload())
             self._pool = ProcessPoolExecutor(
                 max_workers=self.workers if size is None or self.persistent else min(self.workers, size),
                 mp_context=ctx,
