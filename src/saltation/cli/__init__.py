@@ -5,11 +5,26 @@ Every subcommand lives in its own module ``_<name>.py`` and is listed in
 nothing written); 1 a numerical failure, an unreachable Dask scheduler or a
 failed write (one line); 130 after Ctrl-C (what was computed is kept), in text
 and ``--json`` mode alike. Shared options and output rules: :mod:`._common`.
+
+Standard output is part of the result. A closed stdout (``>&-``) is refused
+before any work, and one that cannot be written (``> /dev/full``, a file-size
+limit, a descriptor open for reading) is a failed write: exit status 1, one
+line on stderr, as ``cat`` does. A reader that goes away (``| head -1``) ends
+the command quietly with status 141, the status a shell reports for a program
+stopped by SIGPIPE (SIGPIPE itself stays ignored: the Dask connections are
+sockets, and a broken one is an error, not a reason to die).
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import io
+import os
 import re
+import sys
+from collections.abc import Iterator
+from typing import IO, Any
 
 import click
 
@@ -55,11 +70,167 @@ def _one_line(message: str) -> str:
     return " ".join(str(message).split())
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``saltation`` console script; returns the exit status."""
+#: Exit status after the reader of stdout went away: 128 + SIGPIPE, as a shell reports for ``cat``.
+BROKEN_PIPE_STATUS = 141
+#: The name a failed write to standard output carries (``emit_json`` names it too).
+STDOUT_NAME = "<standard output>"
+
+
+class _StandardOutput(io.FileIO):
+    """fd 1, left open when this object goes; a failed write names standard output and is kept.
+
+    The text layer above it may lose or keep a failed write's bytes, so whether
+    an error came from stdout is recorded here, where it happens, rather than
+    guessed afterwards.
+    """
+
+    error: OSError | None = None
+
+    def write(self, b: Any) -> int | None:
+        try:
+            return super().write(b)
+        except OSError as exc:
+            self.error = OSError(exc.errno, exc.strerror, STDOUT_NAME)
+            raise self.error from None
+
+
+class _StdoutFailure(Exception):
+    """Standard output could not take the result (not an OSError, so no other handler takes it)."""
+
+    def __init__(self, error: OSError, status: int = 0) -> None:
+        super().__init__(str(error))
+        self.error = error
+        #: The command's own exit status, kept when it already failed.
+        self.status = status
+
+
+def _say(line: str) -> None:
+    """One line on stderr if stderr can take it; a closed or full stderr loses the line, nothing else."""
+    with contextlib.suppress(OSError, ValueError):
+        click.echo(line, err=True)
+
+
+def _flush(stream: IO[Any] | None) -> OSError | None:
+    """Flush ``stream``; the error if it cannot take what it holds (a closed file is EBADF)."""
+    if stream is None:
+        return None
+    try:
+        stream.flush()
+    except OSError as exc:
+        return exc
+    except ValueError:  # flush of a closed file object
+        return OSError(errno.EBADF, os.strerror(errno.EBADF), STDOUT_NAME)
+    return None
+
+
+def _discard_stdout() -> None:
+    """Point fd 1 at os.devnull, so the buffered rest and the interpreter's last flush go nowhere quietly."""
+    with contextlib.suppress(OSError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.close(devnull)
+
+
+@contextlib.contextmanager
+def _watched_stdout() -> Iterator[_StandardOutput | None]:
+    """While a command runs, the process's stdout writes through :class:`_StandardOutput`.
+
+    Only the interpreter's own stdout on fd 1 is replaced (an embedding program's
+    or a test's capture is left alone); its encoding, error handler and
+    buffering are kept, and it is put back afterwards.
+    """
+    original = sys.stdout
+    try:
+        ours = original is not None and original is sys.__stdout__ and original.fileno() == 1
+    except (OSError, ValueError, AttributeError):
+        ours = False
+    if not ours or original is None:
+        yield None
+        return
+    original.flush()
+    raw = _StandardOutput(1, "w", closefd=False)
+    # python -u: no buffer between text and fd, as the interpreter sets it up (emit_json relies on it).
+    unbuffered = isinstance(getattr(original, "buffer", None), io.RawIOBase)
+    layer: Any = raw if unbuffered else io.BufferedWriter(raw)
+    stream = io.TextIOWrapper(
+        layer,
+        encoding=original.encoding,
+        errors=original.errors,
+        newline="\n",
+        line_buffering=original.line_buffering,
+        write_through=unbuffered or original.write_through,
+    )
+    sys.stdout = stream
+    try:
+        yield raw
+    finally:
+        if _flush(stream) is not None:
+            _discard_stdout()
+            _flush(stream)
+        sys.stdout = original
+        with contextlib.suppress(OSError, ValueError):
+            stream.detach()  # the text layer goes without closing fd 1
+
+
+def _is_stdout_error(exc: OSError, raw: _StandardOutput | None) -> bool:
+    """Whether ``exc`` came from standard output rather than a file or a connection."""
+    return exc.filename == STDOUT_NAME or (raw is not None and raw.error is not None)
+
+
+def _run(argv: list[str] | None, raw: _StandardOutput | None) -> Any:
+    """Run the command and flush stdout, turning a failure of stdout into :class:`_StdoutFailure`.
+
+    Every command path, text and ``--json`` alike, help and version included,
+    ends here, so what a command printed is out (or known lost) before the
+    exit status is chosen.
+    """
+    stdout = sys.stdout
     try:
         # The arguments travel with the context: files record the command line that wrote them.
         result = app.main(args=argv, prog_name="saltation", standalone_mode=False, obj={"argv": argv})
+    except SystemExit:
+        # click meets EPIPE itself: it wraps both streams to pacify their flushes and exits 1.
+        if stdout is None or getattr(sys.stdout, "wrapped", None) is not stdout:
+            raise
+        sys.stdout = stdout
+        sys.stderr = getattr(sys.stderr, "wrapped", sys.stderr)
+        pipe = BrokenPipeError(errno.EPIPE, os.strerror(errno.EPIPE))
+        if raw is not None and raw.error is not None:
+            raise _StdoutFailure(raw.error) from None
+        raise pipe from None
+    except OSError as exc:
+        if _is_stdout_error(exc, raw):
+            raise _StdoutFailure(raw.error if raw is not None and raw.error else exc) from None
+        raise
+    status = result if isinstance(result, int) else 0
+    failure = _flush(stdout)
+    if failure is not None or (raw is not None and raw.error is not None):
+        raise _StdoutFailure((raw.error if raw is not None else None) or failure or OSError(), status)
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``saltation`` console script; returns the exit status."""
+    if sys.stdout is None:
+        # fd 1 was closed when the interpreter started: the result would go nowhere, so no work.
+        _say("saltation: error: standard output is closed; redirect it to a file or to /dev/null")
+        return 1
+    with _watched_stdout() as raw:
+        return _dispatch(argv, raw)
+
+
+def _dispatch(argv: list[str] | None, raw: _StandardOutput | None) -> int:
+    """Run the command; each kind of failure is one line on stderr and its exit status."""
+    try:
+        result = _run(argv, raw)
+    except _StdoutFailure as exc:
+        _discard_stdout()
+        if exc.error.errno == errno.EPIPE:
+            # The reader took what it wanted (| head -1): quiet, as a program stopped by SIGPIPE.
+            return exc.status or BROKEN_PIPE_STATUS
+        reason = exc.error.strerror or _one_line(str(exc.error)) or "write failed"
+        _say(f"saltation: error: cannot write standard output: {reason}")
+        return exc.status or 1
     except click.exceptions.Exit as exc:
         return int(exc.exit_code)
     except click.Abort:
