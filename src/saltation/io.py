@@ -150,6 +150,41 @@ def _preset(sand: str | SandPreset) -> SandPreset:
     return sand
 
 
+def _check_model_units(ds: xr.Dataset) -> None:
+    """Refuse a dataset that saltation did not write, or one whose quantities are no longer in the model's units.
+
+    The conversion trusts the ``scale`` attributes, and :func:`annotate` gives
+    them to variables by name alone (``h``, ``x``, ``time``): on another
+    program's dataset that would rescale numbers that were never in L0, b and
+    D. So the dataset must carry the file kind that every saltation result and
+    file has, and nothing in it may be converted already (no double conversion).
+    """
+    kind = ds.attrs.get(KIND_ATTRIBUTE)
+    if not isinstance(kind, str) or not kind:
+        raise ValueError(
+            f"ds has no global attribute {KIND_ATTRIBUTE!r}: to_physical expects a dataset of saltation "
+            "(a result's to_dataset() or a file it wrote), in the model's units"
+        )
+    if PHYSICAL_ATTRIBUTE in ds.attrs:
+        raise ValueError(
+            f"ds is already in physical units ({PHYSICAL_ATTRIBUTE} = {ds.attrs[PHYSICAL_ATTRIBUTE]!r}); "
+            "to_physical expects a dataset in the model's units"
+        )
+    for name in ds.variables:
+        attrs = ds.variables[name].attrs
+        if "model_scale" in attrs:
+            raise ValueError(
+                f"ds variable {str(name)!r} is already in physical units (model_scale = {attrs['model_scale']!r}, "
+                f"units = {attrs.get('units')!r}); to_physical expects a dataset in the model's units"
+            )
+        units = attrs.get("units")
+        if isinstance(attrs.get("scale"), str) and units is not None and str(units) != "1":
+            raise ValueError(
+                f"ds variable {str(name)!r} has scale {attrs['scale']!r} but units {str(units)!r}: "
+                "to_physical expects quantities in the model's units (units = '1')"
+            )
+
+
 def to_physical(ds: xr.Dataset, sand: str | SandPreset = "fine_sand") -> xr.Dataset:
     """``ds`` with every quantity in the model's units converted to SI units.
 
@@ -179,12 +214,21 @@ def to_physical(ds: xr.Dataset, sand: str | SandPreset = "fine_sand") -> xr.Data
     Raises
     ------
     ValueError
-        If ``ds`` is already in physical units, or holds no quantity in the
-        model's units (a lattice run measures in cells and steps, not L0, b, D).
+        If ``ds`` is not a dataset of saltation (no ``saltation_file_kind``
+        global attribute: another program's numbers are not in L0, b and D
+        whatever their names), is already in physical units (wholly, or a
+        variable with ``model_scale`` or SI ``units``: nothing is converted
+        twice), or holds no quantity in the model's units (a lattice run
+        measures in cells and steps, not L0, b, D).
+    TypeError
+        If ``ds`` is not an :class:`xarray.Dataset`, or ``sand`` not a preset.
     """
+    import xarray as xr
+
+    if not isinstance(ds, xr.Dataset):
+        raise TypeError(f"ds must be an xarray.Dataset of saltation, got {type(ds).__name__}")
     sand = _preset(sand)
-    if PHYSICAL_ATTRIBUTE in ds.attrs:
-        raise ValueError(f"ds is already in physical units ({PHYSICAL_ATTRIBUTE} = {ds.attrs[PHYSICAL_ATTRIBUTE]!r})")
+    _check_model_units(ds)
     L0, b, D = sand.L0 * _M_PER_CM, sand.b, sand.D * _M2_S_PER_CM2_MIN
     out = annotate(ds.copy())
     converted: list[str] = []
