@@ -55,5 +55,5 @@ def test_a_scale_with_si_units_is_refused():
 
 
 def test_not_a_dataset_is_a_type_error():
-    with pytest.raises(TypeError, match="ds must be an xarray.Dataset"):
+    with pytest.raises(TypeError, match=r"ds must be an xarray\.Dataset"):
         io.to_physical({"h": [1.0]})  # type: ignore[arg-type]
