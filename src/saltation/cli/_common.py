@@ -55,7 +55,11 @@ class LawName(click.ParamType):
     The registry is read at run time, not when the command is defined, so a law
     that an installed package declares in the entry-point group ``saltation.laws``
     is a valid ``--law`` as soon as the package is installed. A bad name is one
-    usage error (exit status 2) listing the valid names.
+    usage error (exit status 2) listing the valid names; the name of an
+    installed package's law that cannot be loaded is one usage error naming the
+    package, its entry point and why. The registry (and so every installed
+    plug-in) is loaded only here, when a command is given a law, never for
+    ``--help`` or a command without ``--law``.
     """
 
     name = "law"
@@ -64,11 +68,14 @@ class LawName(click.ParamType):
         return "NAME"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
-        from ..models import LAWS
+        from ..models import LAWS, law_load_failure
 
         if isinstance(value, str) and value in LAWS:
             return value
         names = ", ".join(LAWS)
+        failure = law_load_failure(value) if isinstance(value, str) else None
+        if failure is not None:
+            self.fail(f"{failure}; the registered laws are {names}", param, ctx)
         self.fail(f"{value!r} is not one of the registered laws: {names} (see `saltation laws`)", param, ctx)
 
 
@@ -92,7 +99,9 @@ def _parse_params(params: tuple[str, ...]) -> dict[str, float]:
 def resolve_law(model: str, law: str | None, params: tuple[str, ...]) -> str | SaltationModel:
     """The ``--model`` name as given, or with ``--law``/``--param`` a law instance (at J = 1; commands set J).
 
-    Raises ValueError (exit 2) for a parameter the law does not have or a value out of its range.
+    Raises ValueError (exit 2) for a parameter the law does not have or a value out of its range, and
+    :class:`~saltation.models.LawOutputError` (exit 2) for a law whose methods return what no solver can use
+    (checked here, before any work, on a small ripple).
     """
     if law is None and not params:
         return model
@@ -100,7 +109,11 @@ def resolve_law(model: str, law: str | None, params: tuple[str, ...]) -> str | S
     explicit_model = ctx is not None and ctx.get_parameter_source("model") == click.core.ParameterSource.COMMANDLINE
     if law is not None and explicit_model and law != model:
         raise click.BadParameter(f"--model {model} and --law {law} disagree; give one", param_hint="--law")
-    return get_law(law if law is not None else model, 1.0, **_parse_params(params))
+    from ..models._law_output import check_law_output
+
+    instance = get_law(law if law is not None else model, 1.0, **_parse_params(params))
+    check_law_output(instance)
+    return instance
 
 
 def model_option(f: F) -> F:

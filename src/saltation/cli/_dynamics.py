@@ -17,10 +17,11 @@ from ._common import (
 
 
 def _law_option(f):
-    from ..models import LAWS
+    # LAW_NAME reads the registry when the command runs, not when the CLI is imported (plug-ins load lazily)
+    from ._common import LAW_NAME
 
     return click.option(
-        "--law", "law", type=click.Choice(sorted(LAWS)), required=True, help="The saltation law (`saltation laws`)."
+        "--law", "law", type=LAW_NAME, required=True, help="The saltation law (`saltation laws`)."
     )(f)
 
 

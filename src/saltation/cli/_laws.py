@@ -4,15 +4,21 @@ from __future__ import annotations
 
 import click
 
-from ..models import describe_laws
+from ..models import LAWS, describe_laws, law_load_failure
 from ._common import emit_json, json_option
 
 
 @click.command()
 @json_option
 def laws(as_json: bool) -> None:
-    """List the saltation laws (--law NAME) with their label, equation or source, and parameters."""
+    """List the saltation laws (--law NAME) with their label, equation or source, and parameters.
+
+    An installed package's law that cannot be loaded is left out, with one
+    warning line on stderr naming the package, its entry point and why.
+    """
     table = describe_laws()
+    for name in LAWS.errors:
+        click.echo(f"saltation: warning: {law_load_failure(name)}", err=True)
     if as_json:
         emit_json(table)
         return

@@ -24,10 +24,14 @@ from ._law import (
     LawParameter,
     LawPluginWarning,
     SaltationLaw,
+    builtin_law_names,
     discover_laws,
+    is_builtin_law,
+    law_load_failure,
     register_law,
     weighted_landing_density,
 )
+from ._law_output import LawOutputError
 from ._nishimori_ouchi import NishimoriOuchi
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
@@ -82,7 +86,17 @@ def _law_class(law: str | type[SaltationModel] | SaltationModel) -> type[Saltati
         raise TypeError(
             f"law must be a law's name, a SaltationModel class or instance; got {law!r} ({type(law).__name__})"
         )
-    return LAWS[check_choice("law", law, tuple(LAWS))]
+    return LAWS[_law_name("law", law)]
+
+
+def _law_name(argument: str, name: str) -> str:
+    """``name`` if it is a registered law; a ValueError naming ``argument`` otherwise, saying why an
+    installed package's law of that name is left out if one is."""
+    if name not in LAWS:
+        failure = law_load_failure(name)
+        if failure is not None:
+            raise ValueError(f"{argument} {name!r} cannot be used: {failure}")
+    return check_choice(argument, name, tuple(LAWS))
 
 
 def get_law(law: str | type[SaltationModel] | SaltationModel, J: float, **params: float) -> SaltationModel:
@@ -144,7 +158,7 @@ def get_model(model: str | type[SaltationModel] | SaltationModel, J: float | Non
         cls = model
     elif isinstance(model, str):
         name, params = parse_law_spec(model)
-        cls = LAWS[check_choice("model", name, tuple(LAWS))]
+        cls = LAWS[_law_name("model", name)]
     else:
         raise TypeError(
             f"model must be a law's name ({', '.join(map(repr, LAWS))}), a SaltationModel class or instance; "
@@ -172,8 +186,12 @@ __all__ = [
     "ENTRY_POINT_GROUP",
     "LAW_PARTS",
     "LAWS",
+    "LawOutputError",
     "LawPluginWarning",
+    "builtin_law_names",
     "discover_laws",
+    "is_builtin_law",
+    "law_load_failure",
     "model_at",
     "MODELS",
     "BiasedCreep",

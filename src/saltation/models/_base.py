@@ -253,6 +253,17 @@ class SaltationModel(ABC):
         """
         return 1.0
 
+    def _first_use(self) -> None:
+        """Check what this law's methods return, once per instance (:mod:`saltation.models._law_output`).
+
+        Called where the solvers first call a law's own methods; a flag on the
+        instance makes every later call one attribute look-up.
+        """
+        if not getattr(self, "_saltation_output_checked", False):
+            from ._law_output import check_law_output
+
+            check_law_output(self)
+
     def with_flux(self, J: float) -> SaltationModel:
         """The same saltation law at another flux ``J``."""
         return dataclasses.replace(self, J=J)
@@ -260,6 +271,7 @@ class SaltationModel(ABC):
     # ------------------------------------------------------------------ linear
     def creep_symbol(self, k: np.ndarray, ky: np.ndarray | float = 0.0) -> np.ndarray:
         """Fourier symbol of the creep term, :math:`-(k^2 + k_y^2)` [KBH eqs. 8, 20]."""
+        self._first_use()  # the first call of a solver that reads the law's parts itself (the comoving frame)
         k = np.asarray(k, dtype=float)
         return -(k**2) - np.asarray(ky, dtype=float) ** 2 + 0j
 
@@ -272,6 +284,7 @@ class SaltationModel(ABC):
 
         A perturbation evolves as :math:`h_k(t) \\propto e^{(\\sigma_k - i\\omega_k)t}`.
         """
+        self._first_use()
         k = np.asarray(k, dtype=float)
         return self.creep_symbol(k, ky) + self.J * self.saltation_symbol(k)
 
@@ -333,6 +346,7 @@ class SaltationModel(ABC):
             Row j is :meth:`landing_points` of row j. This default solves row by row;
             a relation with a faster way to do all rows at once overrides it.
         """
+        self._first_use()
         out = np.empty(np.shape(h_xi), dtype=float)
         for j in range(len(out)):
             profile = PeriodicProfile(coefficients[j], length)
@@ -377,6 +391,7 @@ class SaltationModel(ABC):
         length : float
             Period (L0).
         """
+        self._first_use()
         n = h.size
         profile = PeriodicProfile(from_grid(h, n // 2), length)
         xi = np.arange(n) * dx
@@ -386,6 +401,7 @@ class SaltationModel(ABC):
         self, coefficients: np.ndarray, length: float, n_quad: int | None = None
     ) -> tuple[np.ndarray, np.ndarray, PeriodicProfile]:
         """Takeoff grid, landing points and profile for the state ``coefficients``."""
+        self._first_use()
         coefficients = np.asarray(coefficients, dtype=complex)
         n_modes = coefficients.shape[-1]
         n_quad = quadrature_size(n_modes) if n_quad is None else check_integer("n_quad", n_quad, minimum=2 * n_modes)

@@ -44,6 +44,8 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import signal
+import threading
 import warnings
 from collections.abc import Iterator, Mapping, MutableMapping
 from dataclasses import dataclass
@@ -62,7 +64,10 @@ __all__ = [
     "LAWS",
     "LAW_PARTS",
     "LawPluginWarning",
+    "builtin_law_names",
     "discover_laws",
+    "is_builtin_law",
+    "law_load_failure",
     "LandingCoefficients",
     "LawNotSupportedError",
     "LawParameter",
@@ -154,13 +159,16 @@ class _LawRegistry(MutableMapping[str, type[SaltationModel]]):
         self._discovered = False
         #: Entry points that could not be registered: name -> why.
         self.errors: dict[str, str] = {}
+        #: Where each of those comes from: name -> (package, the entry point as ``name = module:attr``).
+        self.error_sources: dict[str, tuple[str, str]] = {}
         #: The distribution each law came from ("" for one registered at run time).
         self.sources: dict[str, str] = {}
 
     def _ensure(self) -> None:
+        # Quietly: a broken plug-in is named only where a law is listed or asked for (law_load_failure).
         if not self._discovered:
             self._discovered = True
-            discover_laws()
+            _discover()
 
     def __getitem__(self, name: str) -> type[SaltationModel]:
         self._ensure()
@@ -225,60 +233,171 @@ def _load(target: str) -> Any:
     return obj
 
 
+def is_builtin_law(cls: type) -> bool:
+    """True for saltation's own law classes: those :data:`BUILTIN_LAWS` names, the one definition of built-in.
+
+    A subclass of a built-in law, or a class of another package under a built-in
+    law's name, is not built-in.
+    """
+    name = getattr(cls, "name", "")
+    return isinstance(name, str) and BUILTIN_LAWS.get(name) == f"{cls.__module__}:{cls.__qualname__}"
+
+
+def builtin_law_names() -> tuple[str, ...]:
+    """The names of saltation's own laws (:data:`BUILTIN_LAWS`), in order.
+
+    The report's sections use these and no others, so that their numbers do not
+    depend on the packages installed beside saltation.
+    """
+    return tuple(BUILTIN_LAWS)
+
+
+def law_load_failure(name: str) -> str | None:
+    """One line saying why the entry point ``name`` of :data:`ENTRY_POINT_GROUP` is left out, or None.
+
+    It names the package and the entry point (``laws`` prints it as a warning,
+    ``--law NAME`` as the error). Discovers the laws if that has not happened yet.
+    """
+    LAWS._ensure()
+    why = LAWS.errors.get(name)
+    if why is None:
+        return None
+    package, entry = LAWS.error_sources.get(name, ("", ""))
+    where = ", ".join(
+        part for part in (f"package {package}" if package else "", f"entry point {entry}" if entry else "") if part
+    )
+    return " ".join(f"saltation law {name!r} left out{f' ({where})' if where else ''}: {why}".split())
+
+
 def discover_laws() -> dict[str, str]:
     """Register the laws of the entry-point group :data:`ENTRY_POINT_GROUP`; returns those that failed.
 
     saltation's own laws first (in :data:`BUILTIN_LAWS` order), then those of
-    other packages by name. An entry point that cannot be loaded, is no
-    :class:`SaltationModel` class, registers under another name than its
-    class's ``name``, or takes a name already taken, is left out with a
-    :class:`LawPluginWarning`; ``LAWS.errors`` keeps why. Called on the first
-    use of :data:`LAWS`; call it again after installing a package at run time.
+    other packages by name. An entry point that cannot be loaded (whatever its
+    module raises on import, ``SystemExit`` included; only the user's own Ctrl-C
+    goes through), is no :class:`SaltationModel` class, registers under another
+    name than its class's ``name``, or takes a name already taken, is left out
+    with a :class:`LawPluginWarning` naming its package and entry point;
+    ``LAWS.errors`` keeps why. The first use of :data:`LAWS` discovers the laws
+    quietly (a command names a broken one only where it lists the laws or is
+    asked for that law, :func:`law_load_failure`); call this again after
+    installing a package at run time.
     """
+    failed = _discover()
+    for name in failed:
+        warnings.warn(law_load_failure(name) or name, LawPluginWarning, stacklevel=2)
+    return failed
+
+
+def _discover() -> dict[str, str]:
+    """:func:`discover_laws` without the warnings."""
     from importlib.metadata import entry_points
 
     LAWS._discovered = True
-    found = list(entry_points(group=ENTRY_POINT_GROUP))
-    own = {ep.name: ep for ep in found if _distribution(ep) == "saltation"}
-    plugins = sorted((ep for ep in found if _distribution(ep) != "saltation"), key=lambda ep: ep.name)
     failed: dict[str, str] = {}
+    try:
+        found = list(entry_points(group=ENTRY_POINT_GROUP))
+    except Exception as exc:  # unreadable package metadata: saltation's own laws still load from the table
+        found = []
+        failed[ENTRY_POINT_GROUP] = f"the installed packages' entry points cannot be read ({_describe(exc)})"
+    own = {ep.name: ep for ep in found if _distribution(ep) == "saltation"}
+    plugins = sorted((ep for ep in found if _distribution(ep) != "saltation"), key=lambda ep: str(ep.name))
     # saltation's own: from its entry points, or from the table where its metadata is not installed
     for name, target in BUILTIN_LAWS.items():
         ep = own.pop(name, None)
-        _add(name, (lambda ep=ep: ep.load()) if ep is not None else (lambda t=target: _load(t)), "saltation", failed)
+        load = (lambda ep=ep: ep.load()) if ep is not None else (lambda t=target: _load(t))
+        _add(name, load, "saltation", failed, f"{name} = {target}")
     for name, ep in own.items():
-        _add(name, ep.load, "saltation", failed)
+        _add(name, ep.load, "saltation", failed, f"{name} = {ep.value}")
     for ep in plugins:
-        _add(ep.name, ep.load, _distribution(ep) or ep.value, failed)
+        _add(str(ep.name), ep.load, _distribution(ep) or str(ep.value), failed, f"{ep.name} = {ep.value}")
     LAWS.errors.update(failed)
-    for name, why in failed.items():
-        warnings.warn(f"saltation law {name!r} left out: {why}", LawPluginWarning, stacklevel=2)
     return failed
 
 
 def _distribution(ep: Any) -> str:
-    dist = getattr(ep, "dist", None)
-    return str(getattr(dist, "name", "") or "") if dist is not None else ""
+    try:
+        dist = getattr(ep, "dist", None)
+        return str(getattr(dist, "name", "") or "") if dist is not None else ""
+    except Exception:  # a distribution whose metadata cannot be read: named by its entry point instead
+        return ""
 
 
-def _add(name: str, load: Any, source: str, failed: dict[str, str]) -> None:
+def _describe(exc: BaseException) -> str:
+    """An exception in one line: its type and message (``SystemExit: 3`` for ``sys.exit(3)``)."""
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+class _CtrlC:
+    """While a plug-in loads: tells the user's Ctrl-C from a KeyboardInterrupt the plug-in raises itself.
+
+    Only the main thread receives SIGINT, and only there can its handler be
+    swapped; elsewhere (or under a handler of someone else's) every
+    KeyboardInterrupt is taken for the user's.
+    """
+
+    def __enter__(self) -> _CtrlC:
+        self.pressed = False
+        self._previous: Any = None
+        if threading.current_thread() is threading.main_thread():
+            try:
+                if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+                    self._previous = signal.signal(signal.SIGINT, self._handler)
+            except (ValueError, OSError):  # pragma: no cover - no signals here
+                self._previous = None
+        return self
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        self.pressed = True
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+
+    def users(self, exc: BaseException) -> bool:
+        """True if ``exc`` is the user's Ctrl-C (to be passed on), not the plug-in's own doing."""
+        return isinstance(exc, KeyboardInterrupt) and (self.pressed or self._previous is None)
+
+
+def _add(name: str, load: Any, source: str, failed: dict[str, str], entry: str = "") -> None:
     if name in LAWS._laws and LAWS.sources.get(name) == source:
         return  # already registered (a second discovery)
-    try:
-        cls = load()
-    except Exception as exc:  # a plugin's import error must not take the other laws down
-        failed[name] = f"its entry point does not load ({type(exc).__name__}: {exc})"
-        return
+    LAWS.error_sources[name] = (source, entry)
+    why = None
+    with _CtrlC() as ctrl_c:
+        try:
+            cls = load()
+        # Whatever a plug-in's import does (an ImportError, a SystemExit, a KeyboardInterrupt of its own) must
+        # not take the other laws, or the command, down; only the user's own Ctrl-C is passed on.
+        except BaseException as exc:
+            if ctrl_c.users(exc):
+                raise
+            why = f"its entry point does not load ({_describe(exc)})"
+    if why is None:
+        try:
+            why = _refusal(name, cls, source)
+        except Exception as exc:  # an object that cannot even be inspected
+            why = f"its entry point gives an object that cannot be inspected ({_describe(exc)})"
+    if why is not None:
+        failed[name] = why
+    else:
+        LAWS.error_sources.pop(name, None)
+        LAWS.errors.pop(name, None)
+
+
+def _refusal(name: str, cls: Any, source: str) -> str | None:
+    """Why the loaded entry point ``name`` cannot be registered (None: it is, now)."""
     if not (isinstance(cls, type) and issubclass(cls, SaltationModel)):
-        failed[name] = f"its entry point gives {cls!r}, not a SaltationModel class"
-        return
+        return f"its entry point gives {cls!r}, not a SaltationModel class"
     if getattr(cls, "name", "") != name:
-        failed[name] = f"its entry point gives {cls.__qualname__}, whose name is {getattr(cls, 'name', '')!r}"
-        return
+        return f"its entry point gives {cls.__qualname__}, whose name is {getattr(cls, 'name', '')!r}"
     try:
         _register(cls, source)
     except (TypeError, ValueError) as exc:
-        failed[name] = str(exc)
+        return str(exc)
+    return None
 
 
 #: The parts a law may implement beyond the Nishimori–Ouchi defaults, declared in one place,
@@ -482,6 +601,7 @@ class SaltationLaw(SaltationModel):
         self, coefficients: np.ndarray, length: float, n_points: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(h_x, q, dq/dh, dq/dh_x)`` on ``n_points`` equispaced points of one period (real state)."""
+        self._first_use()
         c = np.asarray(coefficients, dtype=complex)
         kappa = wavenumbers(c.shape[-1], length)
         h = to_grid(c, n_points)
@@ -539,12 +659,14 @@ class SaltationLaw(SaltationModel):
         """
         if not self.nonlinear_creep:
             return np.zeros(np.shape(h_xi)[1:], dtype=complex)
+        self._first_use()
         q, _q_h, _q_p = self.creep_flux(h_xi, profile(xi, 1))
         return -1j * kappa * np.mean(np.exp(-1j * kappa * xi) * q, axis=0)
 
     # ------------------------------------------------------------ derived
     def flat_bed_coefficients(self) -> tuple[float, LandingCoefficients, tuple[float, float]]:
         """Mean hop, landing and takeoff coefficients on the flat bed h = 0."""
+        self._first_use()
         profile = PeriodicProfile(np.zeros(2, dtype=complex), 2.0 * np.pi)
         xi = np.zeros(1)
         h = np.zeros(1)
@@ -591,6 +713,7 @@ class SaltationLaw(SaltationModel):
         ``kappa`` broadcasts against them. The weakly nonlinear engine calls this
         with complex profiles.
         """
+        self._first_use()
         landing = self.landing_points(xi, h_xi, profile)
         rate = self.takeoff_rate(xi, h_xi, profile)
         chi, _ = self.hop_characteristic(kappa, landing - xi)
