@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..models import builtin_law_names
 from ..report import ReportOutput, Section
 from ..sweeps import GridJob, Job
 from ._selection import (
@@ -77,7 +78,7 @@ def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> di
     from ._eckhaus import exact_band
 
     cases = []
-    for case in selection_plan(flux_ratio=flux_ratio):
+    for case in selection_plan(builtin_law_names(), flux_ratio=flux_ratio):
         entry: dict[str, Any] = {"label": case.label, "spec": case.spec, "J": case.model.J, "runs_of": case.runs_of}
         if case.runs_of is None:
             entry["k_fastest"] = float(lin.unstable_bands(case.model)[0].k_max)
@@ -148,7 +149,7 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
     jobs: list[Job | GridJob] = [GridJob("dynamics_eckhaus", grid, cost=COST["eckhaus"])]
     common = {"wavelengths": SELECTION_WAVELENGTHS, "t_end": SELECTION_T_END}
     jobs.append(Job("selection-cases", selection_cases_job, {"flux_ratio": SELECTION_FLUX_RATIO, **common}, 10.0))
-    for case in selection_plan(flux_ratio=SELECTION_FLUX_RATIO):
+    for case in selection_plan(builtin_law_names(), flux_ratio=SELECTION_FLUX_RATIO):
         if case.runs_of is None:
             for seed in range(SELECTION_SEEDS):
                 kwargs = {"law": case.spec, "flux_ratio": SELECTION_FLUX_RATIO, "seed": seed, **common}

@@ -65,18 +65,22 @@ COST = {"speed": 0.6, "reversal": 2.5, "sweep": 3.0, "sand": 0.1}
 def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> FieldComparison:
     """The comparison of the report, computed in this process (full: sweeps at J = 4.8 and 6.0;
     quick: at J = 6.0 with fewer steps)."""
+    from ..models import builtin_law_names
+
+    laws = builtin_law_names()  # the built-in laws, whatever else is installed
     if quick:
-        return field_comparison(sweep_fluxes=SWEEP_FLUXES[-1:], fractions=QUICK_FRACTIONS, sand=sand)
-    return field_comparison(sand=sand)
+        return field_comparison(laws, sweep_fluxes=SWEEP_FLUXES[-1:], fractions=QUICK_FRACTIONS, sand=sand)
+    return field_comparison(laws, sand=sand)
 
 
 # ----------------------------------------------------------------------- the tasks
 def _entries() -> list[tuple[str, str, dict[str, float]]]:
-    """(label, law, parameters): every law at its defaults, and at each parameter's typical value it declares."""
-    from ..models import LAWS, law_parameters
+    """(label, law, parameters): every built-in law at its defaults, and at each parameter's typical value it
+    declares (the report's numbers do not depend on the packages installed beside saltation)."""
+    from ..models import builtin_law_names, law_parameters
 
     out: list[tuple[str, str, dict[str, float]]] = []
-    for name in LAWS:
+    for name in builtin_law_names():
         out.append((name, name, {}))
         for key, spec in law_parameters(name).items():
             typical = getattr(spec, "typical", None)
@@ -153,10 +157,10 @@ def sand_job() -> dict[str, Any]:
 
 
 def _sweep_specs(quick: bool) -> list[tuple[str, float, str, float]]:
-    from ..models import LAWS, SaltationLaw, get_law, law_parameters
+    from ..models import SaltationLaw, builtin_law_names, get_law, law_parameters
 
     specs = []
-    for name in LAWS:
+    for name in builtin_law_names():
         for J in SWEEP_FLUXES[-1:] if quick else SWEEP_FLUXES:
             if not isinstance(get_law(name, J), SaltationLaw):
                 continue
