@@ -18,6 +18,7 @@ __all__ = [
     "check_integer",
     "check_choice",
     "check_positive_array",
+    "check_real_array",
 ]
 
 
@@ -57,9 +58,33 @@ def check_choice(name: str, value: object, choices: tuple[str, ...] | list[str])
     return value
 
 
+def _real_array(name: str, value: object) -> np.ndarray:
+    # A bool is no number here (True would pass as 1.0), nor is a complex, a string or an object.
+    if isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a real number or an array of them, got {value!r} (bool)")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # a ragged nesting
+        raise TypeError(f"{name} must be a real number or an array of them, got {type(value).__name__}") from exc
+    if arr.dtype.kind not in "iuf":
+        got = f"{value!r} ({type(value).__name__})" if arr.ndim == 0 else f"an array of {arr.dtype.name}"
+        raise TypeError(f"{name} must be a real number or an array of them, got {got}")
+    return arr.astype(float, copy=False)
+
+
+def check_real_array(name: str, value: object) -> np.ndarray:
+    """Return ``value`` as a float array, or raise unless every entry is a finite real number."""
+    arr = _real_array(name, value)
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        first = arr.reshape(-1)[np.flatnonzero(bad.reshape(-1))[0]]
+        raise ValueError(f"{name} must be finite everywhere, got {first!r}")
+    return arr
+
+
 def check_positive_array(name: str, value: object) -> np.ndarray:
     """Return ``value`` as a float array, or raise unless every entry is finite and > 0."""
-    arr = np.asarray(value, dtype=float)
+    arr = _real_array(name, value)
     if arr.size == 0:
         raise ValueError(f"{name} must not be empty")
     bad = ~np.isfinite(arr) | (arr <= 0)

@@ -40,13 +40,17 @@ __all__ = [
     "InsufficientMemoryError",
     "TOL_MIN",
     "available_memory",
+    "bloch_memory",
+    "check_count",
     "check_domain",
     "check_memory",
     "expansion_epsilon",
     "format_bytes",
+    "interaction_memory",
     "lattice_memory",
     "paper_memory",
     "planform_memory",
+    "scan_memory",
     "spectral_memory",
     "travelling_memory",
 ]
@@ -80,6 +84,22 @@ AMPLITUDE_MAX = 10.0
 #: next order corrects the leading-order amplitude and band by O(eps^2), 25% here;
 #: beyond it the leading-order band is no prediction (it reaches k < 0 at large J).
 EXPANSION_EPS_MAX = 0.5
+#: Most Bloch wave numbers of one stability analysis: 4096 resolve growth rates that vary on
+#: 1e-3 of the zone; each costs one eigenvalue problem of the (2N+1)^2 Bloch matrix.
+N_MU_MAX = 4096
+#: Most points of a branch, a table along one, or a continuation: each is a Newton solve
+#: (and its error estimate), ~0.01-1 s, so 1e5 points is a day's work at most.
+N_POINTS_MAX = 100_000
+#: Most points of a coarse scan of the linear symbol: 1e7 points take ~3 s and ~2 GB
+#: (SCAN_BYTES_PER_POINT); a band narrower than 1e-7 of the range is found by the refinement.
+SCAN_POINTS_MAX = 10_000_000
+#: Most ripples of an Eckhaus scan across the band: each is a Newton solve and a Bloch analysis.
+N_SCAN_MAX = 1000
+#: Most modes of check_law's random bed: the symbol check takes one rhs per mode (~n^2 log n);
+#: 1024 modes take ~10 s (4096: 150 s) and resolve any law's symbol far beyond its flight length.
+CHECK_MODES_MAX = 1024
+#: Most Newton iterations of one solve: a solve that needs more than 1000 has stalled.
+ITERATIONS_MAX = 1000
 #: Largest lattice flight length and gain per unit height (cells): 1e6 keeps the
 #: flight of a height up to 1e9 below 2^53, where cell offsets stop being exact.
 LATTICE_LENGTH_MAX = 1e6
@@ -127,6 +147,18 @@ DOMAINS: dict[str, Domain] = {
     "lattice_L0": Domain(0.0, LATTICE_LENGTH_MAX, why="a flight length in cells"),
     "lattice_b": Domain(0.0, LATTICE_LENGTH_MAX, low_open=False, why="cells of flight gained per unit height"),
     "lattice_q": Domain(0.0, 1e3, why="height sent into saltation per step"),
+    # Counts: integers, checked by check_count (the sizes in modes are answered by the memory estimates).
+    "n_mu": Domain(3, N_MU_MAX, low_open=False, why="Bloch wave numbers, one eigenvalue problem each"),
+    "n_points": Domain(2, N_POINTS_MAX, low_open=False, why="points of a branch or table, one Newton solve each"),
+    "scan_points": Domain(16, SCAN_POINTS_MAX, low_open=False, why="points of a scan of the linear symbol"),
+    "n_scan": Domain(4, N_SCAN_MAX, low_open=False, why="ripples across the band, a solve and a Bloch analysis each"),
+    "check_modes": Domain(3, CHECK_MODES_MAX, low_open=False, why="modes of the test bed, one rhs each"),
+    "max_iterations": Domain(1, ITERATIONS_MAX, low_open=False, why="Newton iterations of one solve"),
+    "max_time": Domain(0.0, TIME_MAX, why="seconds of wall-clock time a computation may take"),
+    "sideband_points": Domain(10, N_POINTS_MAX, low_open=False, why="points of a sideband scan"),
+    "sideband_wavelengths": Domain(2, N_POINTS_MAX, low_open=False, why="wavelengths N of the domain, mu = k/N"),
+    "series_nodes": Domain(4, 64, low_open=False, why="Chebyshev nodes per direction, one harmonic solve each"),
+    "n_phase": Domain(2, 4096, low_open=False, why="phases per amplitude on the Cauchy circle"),
 }
 
 
@@ -150,6 +182,24 @@ def check_domain(name: str, value: object, *, domain: str | None = None, label: 
     value = check_finite(label, value, f"finite, in {spec}")
     if not spec.contains(value):
         raise ValueError(f"{label} must lie in {spec} ({spec.why}), got {value!r}")
+    return value
+
+
+def check_count(name: str, value: object, *, domain: str | None = None, label: str | None = None) -> int:
+    """Return ``value`` as an int, or raise naming ``label`` (default ``name``) and the domain.
+
+    A count (Bloch wave numbers, points, iterations) has a closed integer domain in
+    :data:`DOMAINS`; a bool or a float is no count (TypeError).
+    """
+    from numbers import Integral
+
+    spec = DOMAINS[domain or name]
+    label = label or name
+    if isinstance(value, bool) or not isinstance(value, Integral | np.integer):
+        raise TypeError(f"{label} must be an integer in {spec}, got {value!r} ({type(value).__name__})")
+    value = int(value)
+    if not spec.contains(value):
+        raise ValueError(f"{label} must be an integer in {spec} ({spec.why}), got {value}")
     return value
 
 
@@ -262,6 +312,36 @@ PLANFORM_BYTES_PER_MODE = 4500.0
 #: with a bed per stored profile and per measurement sample, measured 4850 B per cell
 #: (200 snapshots, 400 samples: 606 beds) at 2e5 cells.
 LATTICE_ARRAYS = 20.0
+
+
+#: Bytes per point of a scan of the linear symbol (the wave numbers, the symbol and its
+#: temporaries): measured 104 B (the paper's relations) and 152 B (slope-ejection, shadowing).
+SCAN_BYTES_PER_POINT = 200.0
+#: Bytes per element of the Bloch matrices (n_mu x (2N+1)^2): the matrices, the sums they are
+#: built from and LAPACK's copy; measured 51-53 B (63 modes per sign), 93 B at 31 (the fixed
+#: parts weigh more there), so the fixed part is counted apart (travelling_memory).
+BLOCH_BYTES_PER_ELEMENT = 80.0
+
+
+def scan_memory(points: int) -> float:
+    """Peak bytes of a scan of the linear symbol at ``points`` wave numbers."""
+    return SCAN_BYTES_PER_POINT * float(points)
+
+
+def bloch_memory(n_mu: int, n_bloch_modes: int, n_modes: int) -> float:
+    """Peak bytes of ``n_mu`` Bloch matrices of ``2 n_bloch_modes + 1`` modes at once, and the landing map."""
+    size = 2.0 * float(n_bloch_modes) + 1.0
+    return BLOCH_BYTES_PER_ELEMENT * float(n_mu) * size * size + travelling_memory(n_modes) / 4.0
+
+
+#: Bytes per (quadrature point x Cauchy phase point) of an interaction coefficient: the
+#: takeoff points, the complex heights, the landing points and the gain's summands.
+INTERACTION_BYTES_PER_POINT = 100.0
+
+
+def interaction_memory(n_quad: int, phase_points: int) -> float:
+    """Peak bytes of an interaction coefficient: ``n_quad`` quadrature points at each of ``phase_points`` profiles."""
+    return INTERACTION_BYTES_PER_POINT * float(n_quad) * float(phase_points)
 
 
 def travelling_memory(n_modes: int) -> float:

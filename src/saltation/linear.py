@@ -19,7 +19,8 @@ from scipy.differentiate import derivative
 
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus, Status
-from ._validation import check_integer, check_positive, check_positive_array
+from ._validation import check_positive_array, check_real_array
+from .limits import check_count, check_domain, check_memory, scan_memory
 from .models import SaltationModel, get_model, model_at
 
 __all__ = [
@@ -88,6 +89,7 @@ def growth_rate(
     """
     model = _at_flux(model, J)
     k = check_positive_array("k", k)
+    ky = check_real_array("ky", ky)
     return _shaped(np.real(model.linear_symbol(k, ky)))
 
 
@@ -222,8 +224,8 @@ def critical_point(
         Points of the coarse scan before root polishing.
     """
     m = _model(model)
-    k_scan_max = check_positive("k_scan_max", k_scan_max)
-    scan_points = check_integer("scan_points", scan_points, minimum=16)
+    k_scan_max = check_domain("k_scan_max", k_scan_max, domain="k")
+    scan_points = _scan_points(scan_points)
     try:
         # The critical point does not depend on J: one solve per law and parameters (every
         # weakly nonlinear prediction and every field-speed row asks for it again).
@@ -296,6 +298,13 @@ class UnstableBand(NetCDFResult):
         )
 
 
+def _scan_points(scan_points: object) -> int:
+    """``scan_points`` checked against its domain and the memory the scan needs."""
+    n = check_count("scan_points", scan_points)
+    check_memory(scan_memory(n), label="scan_points", value=n, what="the scan of the linear symbol")
+    return n
+
+
 def unstable_bands(
     model: str | type[SaltationModel] | SaltationModel,
     *,
@@ -322,12 +331,17 @@ def unstable_bands(
         Points of the coarse scan.
     """
     model = _at_flux(model, J)
-    k_max = model.unstable_wavenumber_bound() if k_max is None else check_positive("k_max", k_max)
-    scan_points = check_integer("scan_points", scan_points, minimum=16)
+    bound = model.unstable_wavenumber_bound()
+    k_max = bound if k_max is None else check_domain("k_max", k_max, domain="k")
+    scan_points = _scan_points(scan_points)
+    # Above the model's bound no mode grows: the scan stops there, whatever k_max (a scan to
+    # k_max = 1e6 would refine ~1e5 local maxima of a decaying sigma, none of them a band).
+    k_top = min(k_max, bound)
     # The bands of both relations recur with period 2 pi in k up to k ~ J: keep
     # SCAN_POINTS_PER_PI points per pi so that no band falls between scan points.
-    scan_points = max(scan_points, int(np.ceil(SCAN_POINTS_PER_PI * k_max / np.pi)))
-    k = np.linspace(K_SCAN_MIN, k_max, scan_points)
+    scan_points = max(scan_points, int(np.ceil(SCAN_POINTS_PER_PI * k_top / np.pi)))
+    check_memory(scan_memory(scan_points), label="scan_points", value=scan_points, what="the scan for unstable bands")
+    k = np.linspace(K_SCAN_MIN, k_top, scan_points)
 
     def sigma(kk):
         return float(np.real(model.linear_symbol(kk)))
@@ -353,7 +367,7 @@ def unstable_bands(
         while hi < k.size and s[hi] > 0:
             hi += 1
         lo_bracket = k[lo] if lo >= 0 else 0.0
-        hi_bracket = k[hi] if hi < k.size else k_max
+        hi_bracket = k[hi] if hi < k.size else k_top
         if sigma(hi_bracket) > 0:
             raise ValueError(f"k_max = {k_max!r} lies inside an unstable band; give a larger k_max")
         k_low = optimize.brentq(sigma, lo_bracket, k_top, xtol=WAVENUMBER_XTOL) if lo_bracket > 0 else 0.0

@@ -91,7 +91,8 @@ def travelling(
     require_out(physical, out)
     check_outputs(kind="travelling", overwrite=overwrite, out=out)
     r = _solve(model, J, k, n_modes, mean_height, tol, max_modes)
-    s = bloch_stability(r)
+    # far above onset the ripple needs hundreds of modes and each Bloch matrix ~0.5 s: a progress bar
+    s = bloch_stability(r, progress=show_progress(quiet or as_json))
     if out is not None:
         write_output(ripple_dataset(r, s), out, physical=physical, overwrite=overwrite)
     result = r.to_dict()
@@ -134,10 +135,12 @@ def stability(
     as_json: bool,
 ) -> None:
     """Floquet–Bloch stability of the travelling ripple at (J, k)."""
+    from ..limits import check_count
     from ..travelling import bloch_stability
 
+    check_count("n_mu", n_mu, label="--n-mu")  # before the ripple's solve
     r = _solve(model, J, k, n_modes, 0.0, tol, max_modes)
-    s = bloch_stability(r, n_mu=n_mu)
+    s = bloch_stability(r, n_mu=n_mu, progress=show_progress(as_json))
     result = law_fields(r.model)
     result.update(J=J, k=k)
     result.update(s.to_dict())

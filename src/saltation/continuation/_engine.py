@@ -43,6 +43,7 @@ from scipy.linalg.lapack import dgetrs as _DGETRS
 from .._errors import SaltationError
 from .._status import Status
 from .._validation import check_finite, check_integer, check_positive
+from ..limits import check_count
 from ._richardson import Extrapolation, richardson
 
 __all__ = [
@@ -458,6 +459,15 @@ class _Tracer:
         return float(self.disc.point_error(point, fine)), fine
 
 
+def _checked_steps(step: object, max_step: object) -> tuple[float | None, float | None]:
+    """``step`` and ``max_step``: finite and > 0, and the first no larger than the largest."""
+    first = None if step is None else check_positive("step", step)
+    largest = None if max_step is None else check_positive("max_step", max_step)
+    if first is not None and largest is not None and first > largest:
+        raise ValueError(f"step must not exceed max_step, got step = {first!r} > max_step = {largest!r}")
+    return first, largest
+
+
 def continue_curve(
     disc: Discretisation,
     first: CurvePoint,
@@ -493,7 +503,9 @@ def continue_curve(
         ``first.p`` after a fold.
     step, max_step : float, optional
         First and largest arclength step (default: those that advance p by 1/40 and 1/20 of
-        ``abs(stop - p0)`` along the first tangent, at most 10 times those fractions).
+        ``abs(stop - p0)`` along the first tangent, at most 10 times those fractions); each
+        finite and > 0, ``step <= max_step``. A ``max_step`` longer than the whole range
+        along the first tangent is clipped to it; the smallest step tried is 1e-6 of it.
     n_points : int, optional
         Produce this many points (the first included) unless the curve ends
         first (status SUCCESS); by default follow it to its end, at most
@@ -535,9 +547,10 @@ def continue_curve(
     p0 = float(first.p)
     if stop == p0:
         raise ValueError(f"stop must differ from the first point's {parameter_name} = {p0!r}")
-    max_points = check_integer("max_points", max_points, minimum=2)
+    max_points = check_count("max_points", max_points, domain="n_points")
     requested = n_points is not None
-    limit_points = check_integer("n_points", n_points, minimum=2) if requested else max_points
+    limit_points = check_count("n_points", n_points) if requested else max_points
+    step, max_step = _checked_steps(step, max_step)
     max_modes = check_integer("max_modes", max_modes, minimum=3)
     if tol is not None:
         tol = check_positive("tol", tol)
@@ -601,8 +614,10 @@ def continue_curve(
     solver.refresh(point.u)
     t0 = solver.tangent(point.u, None, direction)
     stretch = 1.0 / max(abs(float(t0[-1])), 1.0 / MAX_STRETCH)
-    ds = stretch * span / 40.0 if step is None else check_positive("step", step)
-    ds_max = stretch * span / 20.0 if max_step is None else check_positive("max_step", max_step)
+    ds = stretch * span / 40.0 if step is None else step
+    # A step longer than the whole range along the tangent (stretch * span) would leave it at
+    # once: the largest step is clipped there, so that the smallest (1e-6 of it) stays a step.
+    ds_max = min(stretch * span / 20.0 if max_step is None else max_step, stretch * span)
     ds = min(ds, ds_max)
     ds_min = 1e-6 * ds_max
     status, message, reason = CurveStatus.SUCCESS, "", ""

@@ -10,7 +10,8 @@ import numpy as np
 from .._fourier import PeriodicProfile, wavenumbers
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
-from .._validation import check_positive
+from .._validation import check_integer, check_positive
+from ..limits import check_count, check_domain
 from ._base import SaltationModel
 from ._law import LAW_PARTS, SaltationLaw
 
@@ -125,8 +126,9 @@ def _test_profile(length: float, n_modes: int, amplitude: float, seed: int) -> n
 
 
 def check_law(
-    law: SaltationModel,
+    law: str | type[SaltationModel] | SaltationModel,
     *,
+    J: float | None = None,
     k: float = 4.5,
     n_modes: int = 12,
     amplitude: float = 0.05,
@@ -164,14 +166,33 @@ def check_law(
 
     Parameters
     ----------
-    law : SaltationModel
-        The law at its flux J.
+    law : SaltationModel, law name or class
+        The law at its flux J, or a law of :data:`saltation.LAWS` by name (or class) at ``J``.
+    J : float, optional
+        Flux: required with a law's name or class, replaces an instance's J.
     k : float
         Fundamental wave number of the test domain (1/L0).
     n_modes, amplitude, seed :
-        Size, amplitude (L0/b) and seed of the random test bed.
+        Size (3 to :data:`~saltation.limits.CHECK_MODES_MAX`: the symbol check takes one
+        :meth:`rhs` per mode), amplitude (L0/b) and seed of the random test bed.
+    symbol_tol, sensitivity_tol, mass_tol : float
+        The tolerances of the verdict, each > 0.
     """
-    k = check_positive("k", k)
+    from . import model_at  # the package's entry: it imports this module
+
+    if not isinstance(law, SaltationModel) and not isinstance(law, str | type):
+        raise TypeError(f"law must be a law's name, class or a SaltationModel instance, got {type(law).__name__}")
+    try:
+        law = model_at(law, J)
+    except (TypeError, ValueError) as exc:  # the message names this function's argument, law
+        raise type(exc)(str(exc).replace("model", "law")) from None
+    k = check_domain("k", k)
+    n_modes = check_count("n_modes", n_modes, domain="check_modes")
+    amplitude = check_domain("amplitude", amplitude)
+    seed = check_integer("seed", seed, minimum=0)
+    symbol_tol = check_positive("symbol_tol", symbol_tol)
+    sensitivity_tol = check_positive("sensitivity_tol", sensitivity_tol)
+    mass_tol = check_positive("mass_tol", mass_tol)
     length = 2.0 * np.pi / k
     kappa = wavenumbers(n_modes, length)
     # Symbol: (rhs(eps e_m) - rhs(-eps e_m)) / 2 eps, fourth order, per mode (real direction Re c_m).

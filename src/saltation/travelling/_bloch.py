@@ -24,10 +24,13 @@ analysis of the paper's Appendix [KBH eqs. A-2 to A-13] by the full problem.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from scipy import optimize
 
 from .._validation import check_integer, check_positive
+from ..limits import bloch_memory, check_count, check_memory
 from ._comoving import ComovingProblem, LandingState
 from ._result import BlochStability, TravellingRipple
 
@@ -46,6 +49,9 @@ MU_MIN_FACTOR = 1e-2
 GROWTH_TOL = 1e-9
 #: Relative tolerance in mu of the refinement of the most unstable mu.
 MU_XTOL = 1e-5
+#: Bloch matrices built and solved at once: their memory (limits.bloch_memory) is that of
+#: a few, whatever n_mu, and a progress bar or a time limit is consulted after each batch.
+SPECTRUM_BATCH = 4
 
 
 class _BlochOperator:
@@ -69,6 +75,7 @@ class _BlochOperator:
         nb = min(n_bloch_modes, problem.M)
         n = np.arange(-nb, nb + 1)
         self.nb = nb
+        self.on_batch: Callable[[int], None] | None = None
         self.model = ripple.model
         self.J = ripple.model.J
         self.v = ripple.phase_velocity
@@ -166,10 +173,20 @@ class _BlochOperator:
         return gain
 
     def spectrum(self, mu: np.ndarray) -> np.ndarray:
-        """Eigenvalues at each mu, sorted by decreasing real part."""
-        lam = np.linalg.eigvals(self.matrices(mu))
-        order = np.argsort(-lam.real, axis=-1)
-        return np.take_along_axis(lam, order, axis=-1)
+        """Eigenvalues at each mu, sorted by decreasing real part.
+
+        The matrices are built and solved :data:`SPECTRUM_BATCH` at a time (the memory of a
+        few matrices, whatever the number of mu); ``on_batch`` (if set) is called after each.
+        """
+        mu = np.atleast_1d(np.asarray(mu, dtype=float))
+        parts = []
+        for start in range(0, mu.size, SPECTRUM_BATCH):
+            lam = np.linalg.eigvals(self.matrices(mu[start : start + SPECTRUM_BATCH]))
+            order = np.argsort(-lam.real, axis=-1)
+            parts.append(np.take_along_axis(lam, order, axis=-1))
+            if self.on_batch is not None:
+                self.on_batch(lam.shape[0])
+        return np.concatenate(parts) if parts else np.zeros((0, 2 * self.nb + 1), complex)
 
     @staticmethod
     def growth(mu: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, float]:
@@ -185,7 +202,7 @@ class _BlochOperator:
 
 def mu_grid(ripple: TravellingRipple, n_mu: int = N_MU) -> np.ndarray:
     """Bloch wave numbers of :func:`bloch_stability`: 0 and a geometric grid up to k/2."""
-    n_mu = check_integer("n_mu", n_mu, minimum=3)
+    n_mu = check_count("n_mu", n_mu)
     top = 0.5 * ripple.k
     low = min(MU_MIN_FACTOR * max(ripple.a1, 1e-6) * ripple.k, 1e-2 * top)
     return np.concatenate([[0.0], np.geomspace(low, top, n_mu - 1)])
@@ -255,9 +272,25 @@ def scaled_growth_sign(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
     return max_scaled_growth(ripple, n_mu=n_mu)
 
 
+def _checked_sizes(ripple: TravellingRipple, n_mu: object, n_bloch_modes: object, mu_label: str = "n_mu") -> int:
+    """``n_bloch_modes`` (default the ripple's n_modes - 1, and capped there), its memory with ``n_mu`` checked."""
+    nb = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
+    nb = min(nb, ripple.n_modes - 1)
+    assert isinstance(n_mu, int)
+    need = bloch_memory(n_mu if mu_label == "mu" else min(n_mu, SPECTRUM_BATCH), nb, ripple.n_modes)
+    label, value = (mu_label, n_mu) if n_bloch_modes is None else ("n_bloch_modes", n_bloch_modes)
+    check_memory(need, label=label, value=value, what=f"the Bloch analysis ({n_mu} matrices of {2 * nb + 1} modes)")
+    return nb
+
+
 def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: int | None = None) -> np.ndarray:
     """The Bloch operators B(mu), shape (len(mu), 2N+1, 2N+1), modes n = -N..N."""
-    nb = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
+    if not isinstance(ripple, TravellingRipple):
+        raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
+    mu = np.atleast_1d(np.asarray(mu, dtype=float))
+    if not np.all(np.isfinite(mu)):
+        raise ValueError("mu must be finite everywhere")
+    nb = _checked_sizes(ripple, int(mu.size), n_bloch_modes, mu_label="mu")
     return _BlochOperator(ripple, nb).matrices(mu)
 
 
@@ -269,6 +302,7 @@ def bloch_stability(
     refine: bool = True,
     growth_tol: float = GROWTH_TOL,
     state: LandingState | None = None,
+    progress: bool = False,
 ) -> BlochStability:
     """Floquet–Bloch spectrum and stability of a travelling ripple.
 
@@ -294,6 +328,9 @@ def bloch_stability(
         The ripple's landing map (:meth:`ComovingProblem.state` of its
         coefficients), when the caller has it (a continuation does): saves one
         landing map. By default it is computed from the ripple.
+    progress : bool
+        Show a tqdm progress bar of the eigenvalue problems (one per mu; a ripple of
+        hundreds of modes takes ~0.5 s each).
 
     Returns
     -------
@@ -301,10 +338,28 @@ def bloch_stability(
     """
     if not isinstance(ripple, TravellingRipple):
         raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
-    n_bloch_modes = ripple.n_modes - 1 if n_bloch_modes is None else check_integer("n_bloch_modes", n_bloch_modes)
+    n_mu = check_count("n_mu", n_mu)
+    n_bloch_modes = _checked_sizes(ripple, n_mu, n_bloch_modes)  # before any matrix is built
     growth_tol = check_positive("growth_tol", growth_tol)
     op = _BlochOperator(ripple, n_bloch_modes, state)
     mu = mu_grid(ripple, n_mu)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        # the refinement's eigenvalue problems (one per trial mu) come after the grid's: no total then
+        bar = tqdm(total=None if refine else n_mu, desc=f"Bloch spectra ({2 * op.nb + 1} modes)", leave=False)
+        op.on_batch = bar.update
+    try:
+        return _stability(ripple, op, mu, refine, growth_tol)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _stability(
+    ripple: TravellingRipple, op: _BlochOperator, mu: np.ndarray, refine: bool, growth_tol: float
+) -> BlochStability:
     lam = op.spectrum(mu)
     growth, defect = op.growth(mu, lam)
     i = int(np.argmax(growth))

@@ -50,9 +50,10 @@ from ..continuation import (
     EvaluationError,
     continue_curve,
 )
-from ..limits import check_domain, check_memory, travelling_memory
+from ..continuation._engine import _checked_steps
+from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationLaw, SaltationModel, get_model
-from ._bloch import bloch_stability
+from ._bloch import SPECTRUM_BATCH, bloch_stability
 from ._comoving import (
     ComovingProblem,
     LandingState,
@@ -649,8 +650,18 @@ def continue_branch(
         # (the adaptive case stays within max_modes, which travelling_ripple checks)
         check_memory(travelling_memory(n_modes), label="n_modes", value=n_modes, what="the travelling-ripple solver")
         check_memory(travelling_memory(4 * n_modes), label="n_modes", value=n_modes, what="the located events")
-    n_points = None if n_points is None else check_integer("n_points", n_points, minimum=2)
+    n_points = None if n_points is None else check_count("n_points", n_points)
+    step, max_step = _checked_steps(step, max_step)  # before the first solve
     mean_height = check_finite("mean_height", mean_height)
+    residual_tol = check_positive("residual_tol", residual_tol)
+    if stability:
+        n_mu = check_count("n_mu", n_mu)
+        n_bloch_modes = check_integer("n_bloch_modes", n_bloch_modes)
+        # every point's Bloch matrices, at most max_modes (or 4 n_modes) per ripple
+        top = 4 * n_modes if n_modes is not None else max_modes
+        nb = min(n_bloch_modes, top)
+        check_memory(bloch_memory(min(n_mu, SPECTRUM_BATCH), nb, top), label="n_bloch_modes", value=n_bloch_modes,
+                     what="the Bloch analysis of the points")  # fmt: skip
     adaptive = n_modes is None
     solve_tol = tol if adaptive else DEFAULT_ACCURACY
 

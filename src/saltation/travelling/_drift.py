@@ -32,7 +32,8 @@ from .. import linear as lin
 from .._errors import SaltationError
 from .._results import NetCDFResult, build_dataset, default_message, plain, scalar_dataset, status_fields
 from .._status import Outcome, Status
-from .._validation import check_finite, check_integer, check_positive
+from .._validation import check_finite, check_positive
+from ..limits import check_count
 from ..models import SaltationLaw, SaltationModel, get_law
 from ._continuation import BranchEvent, continue_branch
 from ._eckhaus import eckhaus_boundary
@@ -251,7 +252,7 @@ def drift_reversal(
     a, b = (check_finite("range", v) for v in value_range)
     if a == b:
         raise ValueError(f"range must have two different ends, got {a!r} {b!r}")
-    n_points = check_integer("n_points", n_points, minimum=2)
+    n_points = check_count("n_points", n_points)
 
     def at(value: float) -> SaltationLaw:
         return base.with_parameter(vary, float(value))

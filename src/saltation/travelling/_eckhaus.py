@@ -8,6 +8,7 @@ bracketed by a scan across the unstable band and polished by Brent's method.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -19,6 +20,7 @@ from .. import linear as lin
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._status import Status
 from .._validation import check_integer, check_positive
+from ..limits import check_count, check_domain
 from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
 from ._newton import TravellingRippleError, travelling_ripple
@@ -44,6 +46,16 @@ class EckhausStatus(Status):
         "shadowing law is unstable to long-wave mean-height modulations, see eckhaus_rederived)",
         True,
     )
+    STOPPED = (
+        2,
+        "stopped at max_time before the edges were found (the edges are NaN): raise max_time, or lower n_scan, "
+        "n_modes or xtol",
+        False,
+    )
+
+
+class _Deadline(Exception):
+    """max_time has passed: the scan or the root finding stops."""
 
 
 @dataclass(frozen=True)
@@ -124,6 +136,8 @@ def eckhaus_boundary(
     n_mu: int = N_MU,
     n_scan: int = N_SCAN,
     xtol: float = K_XTOL,
+    max_time: float | None = None,
+    progress: bool = False,
 ) -> EckhausEdges:
     """The band of Bloch-stable ripples at flux ``J`` for the full model.
 
@@ -141,11 +155,17 @@ def eckhaus_boundary(
         Ripples across the unstable band used to bracket the edges.
     xtol : float
         Absolute tolerance on each edge (1/L0).
+    max_time : float, optional
+        Seconds of wall-clock time after which the scan or the root finding stops, between
+        two ripples (each takes ~0.01-1 s, more far above onset): the edges are then NaN and
+        the status ``STOPPED`` says how far it got. Default: no limit.
+    progress : bool
+        Show a tqdm progress bar of the ripples solved.
 
     Returns
     -------
     EckhausEdges
-        ``(k_low, k_high)``; both NaN, with status ``NO_STABLE_RIPPLE`` and a message
+        ``(k_low, k_high)``; both NaN, with status ``NO_BAND`` and a message
         giving the least unstable ripple's growth, if no scanned ripple is stable.
 
     Raises
@@ -162,8 +182,44 @@ def eckhaus_boundary(
     elif J is not None:
         model = model.with_flux(check_positive("J", J))
     n_modes = check_integer("n_modes", n_modes, minimum=3)
-    n_scan = check_integer("n_scan", n_scan, minimum=4)
+    n_mu = check_count("n_mu", n_mu)
+    n_scan = check_count("n_scan", n_scan)
     xtol = check_positive("xtol", xtol)
+    limit = None if max_time is None else check_domain("max_time", max_time)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=None, desc=f"Eckhaus edges at J = {model.J:.4g}", unit="ripple", leave=False)
+    start = time.monotonic()
+    solved_count = [0]
+
+    def tick() -> None:
+        # between two ripples: the progress bar, and the wall
+        solved_count[0] += 1
+        if bar is not None:
+            bar.update(1)
+        if limit is not None and time.monotonic() - start > limit:
+            raise _Deadline
+
+    try:
+        return _boundary(model, n_modes, n_mu, n_scan, xtol, tick)
+    except _Deadline:
+        elapsed = time.monotonic() - start
+        return EckhausEdges(
+            float("nan"),
+            float("nan"),
+            EckhausStatus.STOPPED,
+            f"stopped after {elapsed:.3g} s (max_time = {limit:g} s) with {solved_count[0]} ripples solved of the "
+            f"{n_scan} of the scan and the edges' root finding at J = {model.J:.6g}: raise max_time, or lower "
+            "n_scan, n_modes or xtol",
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _boundary(model: SaltationModel, n_modes: int, n_mu: int, n_scan: int, xtol: float, tick) -> EckhausEdges:
     bands = lin.unstable_bands(model)
     if not bands:
         raise ValueError(f"J = {model.J} must exceed J_c = {lin.critical_point(model).J_c:.6g}: no ripples exist")
@@ -173,6 +229,7 @@ def eckhaus_boundary(
     # Solve from the most unstable wave number outwards, each from its neighbour.
     i0 = int(np.argmin(np.abs(ks - band.k_max)))
     ripples: dict[int, TravellingRipple] = {i0: travelling_ripple(model, ks[i0], n_modes=n_modes)}
+    tick()
     for order in (range(i0 + 1, n_scan), range(i0 - 1, -1, -1)):
         prev = ripples[i0]
         for i in order:
@@ -180,6 +237,7 @@ def eckhaus_boundary(
                 prev = ripples[i] = travelling_ripple(model, ks[i], n_modes=n_modes, guess=prev)
             except TravellingRippleError:
                 prev = ripples[i] = travelling_ripple(model, ks[i], n_modes=n_modes)
+            tick()
     solved = [ripples[i] for i in range(n_scan)]
 
     def scaled(r: TravellingRipple) -> float:
@@ -206,7 +264,9 @@ def eckhaus_boundary(
 
     def f_at(k: float) -> float:
         guess = _interpolated_guess(solved, k)
-        return scaled(travelling_ripple(model, k, n_modes=n_modes, guess=guess))
+        value = scaled(travelling_ripple(model, k, n_modes=n_modes, guess=guess))
+        tick()
+        return value
 
     edges = []
     for lo_i, hi_i in ((stable[0] - 1, stable[0]), (stable[-1], stable[-1] + 1)):
@@ -235,6 +295,7 @@ def eckhaus_curve(
     returns the fluxes done so far.
     """
     J_values = np.atleast_1d(np.asarray(J_values, dtype=float))
+    check_count("J_values", J_values.size, domain="n_points")  # each flux is a whole eckhaus_boundary
     base = model if isinstance(model, SaltationModel) else get_model(model, float(J_values[0]))
     lows: list[float] = []
     highs: list[float] = []

@@ -16,7 +16,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY, relative_difference
-from ..limits import check_domain, check_memory, travelling_memory
+from ..limits import check_count, check_domain, check_memory, travelling_memory
 from ..models import LandingPointError, SaltationModel, get_model, nufft_accuracy, quadrature_size
 from ._comoving import (
     ComovingProblem,
@@ -51,6 +51,10 @@ SIMULATION_GUESS_AMPLITUDE = 0.1
 SIMULATION_GUESS_T_END = 200.0
 #: A simulated start that decayed below this fraction of GUESS_SMALL_AMPLITUDE is the flat bed, not a ripple.
 SIMULATION_GUESS_MIN_AMPLITUDE = 1e-3
+#: A converged solution whose fundamental amplitude a1 is below this is the flat bed (c = 0
+#: solves the comoving problem for every v), not a ripple: near onset a1 ~ sqrt(J - J_n), so
+#: a real ripple this small would need J within 1e-20 of J_n, below double precision.
+FLAT_AMPLITUDE = 1e-10
 #: Default Newton tolerance on the max-norm of the comoving residual.
 NEWTON_TOL = 1e-12
 #: Default cap on Newton iterations of one solve.
@@ -239,7 +243,19 @@ def _guess_vector(guess, n_modes: int, mean_height: float, J: float) -> np.ndarr
         raise TypeError(
             f"guess must be a TravellingRipple or a tuple (coefficients, phase_velocity), got {type(guess).__name__}"
         )
-    c = _normalise_phase(_resize(np.asarray(c, dtype=complex), n_modes))
+    c = np.asarray(c)
+    if c.ndim != 1 or c.size < 2 or c.dtype.kind not in "iufc":
+        raise TypeError(
+            f"guess coefficients must be a 1D array of at least 2 numbers, got shape {c.shape} of {c.dtype.name}"
+        )
+    if not np.all(np.isfinite(c)):
+        raise ValueError("guess coefficients must be finite")
+    if not np.any(np.abs(c[1:]) > 0):
+        raise ValueError(
+            "guess is the flat bed (coefficients c_1, c_2, ... all zero), which solves the comoving problem for "
+            "every phase velocity: give a ripple's coefficients (a TravellingRipple, or c_1 != 0), or no guess"
+        )
+    c = _normalise_phase(_resize(c.astype(complex), n_modes))
     c[0] = mean_height
     return pack_unknowns(c, check_finite("guess phase velocity", v), J)
 
@@ -272,7 +288,14 @@ def _solve_fixed(
         out = newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
         if out.status != NewtonStatus.CONVERGED:
             raise TravellingRippleError(_failure_message(model, k, n_modes, out, residual_tol))
-        return out.to_ripple(problem, model, mean_height, residual_tol)
+        ripple = out.to_ripple(problem, model, mean_height, residual_tol)
+        if not ripple.a1 > FLAT_AMPLITUDE:
+            raise TravellingRippleError(
+                f"travelling_ripple: Newton from the guess converged to the flat bed (a1 = {ripple.a1:.2g}) at "
+                f"J = {model.J:.6g}, k = {k:.6g}, not to a ripple: give a guess closer to the ripple (a nearby "
+                "travelling_ripple), or no guess"
+            )
+        return ripple
     onset_error: TravellingRippleError | None = None
     try:
         z0 = _onset_guess(problem, model.J, mean_height, tol=residual_tol, max_iterations=max_iterations)
@@ -334,7 +357,10 @@ def resolution_error(coarse: TravellingRipple, fine: TravellingRipple) -> float:
 
 def refine(ripple: TravellingRipple, n_modes: int | None = None) -> TravellingRipple:
     """The same ripple solved at ``n_modes`` (default twice its modes), started from it."""
+    if not isinstance(ripple, TravellingRipple):
+        raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
     n = 2 * ripple.n_modes if n_modes is None else check_integer("n_modes", n_modes, minimum=3)
+    check_memory(travelling_memory(n), label="n_modes", value=n, what="the travelling-ripple solver")
     n_quad = None if ripple.n_quad in (0, quadrature_size(ripple.n_modes)) else 2 * ripple.n_quad
     return _solve_fixed(
         ripple.model, ripple.k, n, ripple.mean_height, ripple, NEWTON_TOL, NEWTON_MAX_ITERATIONS, n_quad
@@ -411,11 +437,17 @@ def travelling_ripple(
     mean_height = check_finite("mean_height", mean_height)
     tol = check_domain("tol", tol)  # below TOL_MIN no error estimate can meet it
     residual_tol = check_positive("residual_tol", residual_tol)
-    max_iterations = check_integer("max_iterations", max_iterations)
+    max_iterations = check_count("max_iterations", max_iterations)
     max_modes = check_integer("max_modes", max_modes, minimum=2 * ADAPTIVE_START_MODES)
     if n_modes is not None:
         n_modes = check_integer("n_modes", n_modes, minimum=3)
-        check_memory(travelling_memory(n_modes), label="n_modes", value=n_modes, what="the travelling-ripple solver")
+        need = travelling_memory(n_modes)
+        if n_quad is not None:
+            # the phase matrices and the landing directions grow with the quadrature points (4 n_modes by default)
+            n_quad = check_integer("n_quad", n_quad, minimum=2 * n_modes)
+            need *= max(1.0, n_quad / quadrature_size(n_modes))
+            check_memory(need, label="n_quad", value=n_quad, what="the travelling-ripple solver")
+        check_memory(need, label="n_modes", value=n_modes, what="the travelling-ripple solver")
         return _solve_fixed(model, k, n_modes, mean_height, guess, residual_tol, max_iterations, n_quad)
     if n_quad is not None:
         raise ValueError("n_quad needs n_modes: the adaptive resolution sets the quadrature with the modes")

@@ -59,6 +59,7 @@ from scipy import optimize
 from .._results import NetCDFResult, law_fields, plain, scalar_dataset, status_fields
 from .._status import Outcome, Status
 from .._validation import check_integer, check_positive
+from ..limits import check_count
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
 from ._amplitude import existence_band, harmonic_coefficients, symbol_curvature
@@ -283,7 +284,7 @@ def mean_mode_coupling(
     k = check_positive("k", k)
     kappa, prod = [], []
     for n in wavelengths:
-        n = check_integer("wavelengths", n, minimum=2)
+        n = check_count("wavelengths", n, domain="sideband_wavelengths")
         f, _, b, _ = _sideband_interactions(model, k, n)
         kappa.append(k / n)
         prod.append(abs(f * b))
@@ -565,7 +566,7 @@ def mean_mode_sidebands(model: SaltationModel, k: float, wavelengths: int) -> Me
         N: the sideband wave number is k/N.
     """
     k = check_positive("k", k)
-    n = check_integer("wavelengths", wavelengths, minimum=2)
+    n = check_count("wavelengths", wavelengths, domain="sideband_wavelengths")
     hc = harmonic_coefficients(model, k)
     gamma = hc.gamma
     if not (hc.linear.real > 0 and gamma.real < 0):
@@ -732,7 +733,7 @@ def eckhaus_rederived(
     xtol : float
         Tolerance of the bisection for q_E/q0.
     """
-    n_points = check_integer("n_points", n_points, minimum=10)
+    n_points = check_count("n_points", n_points, domain="sideband_points")
     p_max = check_positive("p_max", p_max)
     xtol = check_positive("xtol", xtol)
     gl = ginzburg_landau(model)

@@ -32,6 +32,7 @@ import numpy as np
 from .._results import NetCDFResult, build_dataset, plain, status_fields
 from .._status import Outcome
 from .._validation import check_integer, check_positive
+from ..limits import check_count, check_memory, interaction_memory
 from ..models import SaltationLaw, SaltationModel
 
 __all__ = [
@@ -150,12 +151,16 @@ def interaction_coefficient(
     powers_a = np.asarray(powers, dtype=int)
     if modes_a.ndim != 1 or modes_a.shape != powers_a.shape or modes_a.size == 0:
         raise ValueError(f"modes and powers must be equal-length 1-D sequences, got {modes!r} and {powers!r}")
-    n_phase = check_integer("n_phase", n_phase, minimum=2)
+    n_phase = check_count("n_phase", n_phase)
     if np.any(powers_a < 0) or np.any(powers_a >= n_phase):
         raise ValueError(f"powers must lie in [0, n_phase = {n_phase}), got {powers!r}")
     radius = check_positive("radius", radius)
     n_max = int(max(np.max(np.abs(modes_a)), abs(int(out_mode)), 1))
     n_quad = INTERACTION_QUADRATURE * n_max if n_quad is None else check_integer("n_quad", n_quad, minimum=4)
+    # every phase point of the Cauchy torus is a complex profile sampled at n_quad points
+    need = interaction_memory(n_quad, n_phase**modes_a.size)
+    check_memory(need, label="n_quad" if n_quad > n_phase else "n_phase", value=max(n_quad, n_phase),
+                 what="the interaction coefficient")  # fmt: skip
     kappa = 2.0 * np.pi / length
     r = radius * model.analytic_amplitude_scale / (kappa * n_max)
     d = modes_a.size
