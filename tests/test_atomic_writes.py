@@ -22,6 +22,8 @@ import pytest
 import xarray as xr
 from matplotlib.image import imread
 
+from saltation._output import OwnedFolder
+
 #: Writer kinds: the loop body of the child, and how to read the result (version 0 or 1).
 WRITERS = {
     "netcdf": ("target.nc", "write_dataset(dataset(v), target)"),
@@ -260,6 +262,7 @@ def test_sweep_store_past_a_file_size_limit_is_one_line_exit_1(tmp_path):
     out = tmp_path / "repro"
     out.mkdir()
     old = _small_netcdf(out / "reproduction.nc", "reproduction")
+    OwnedFolder(out).claim("reproduction.nc")  # a file of an earlier run into this folder
     # The store's array metadata (~700 bytes) is the first file past the limit.
     proc = _cli_under_limit(["reproduce", "--quick", "--workers", "1", "--out", "repro"], 400, tmp_path)
     _assert_one_line_exit_1(proc, str(Path("repro", "sweeps", "points.zarr")))

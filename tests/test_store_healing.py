@@ -113,11 +113,14 @@ def _host() -> str:
 def test_stale_temporaries_are_removed_and_nothing_else(tmp_path):
     dead, host = _dead_pid(), _host()
     names = {
-        "legacy": ".fig4b_r3.png.k2j4h5g6.tmp",  # an earlier version's name: no host and pid
-        "dead": f".report.md.{host}-{dead}-abcd1234.tmp",
-        "dead_gif": f".movie.gif.{host}-{dead}-abcd1234.tmp.gif",
-        "alive": f".report.md.{host}-{os.getpid()}-abcd1234.tmp",  # a write in progress
-        "other_host": f".report.md.elsewhere-{dead}-abcd1234.tmp",
+        "dead": f".saltation-report.md.{host}-{dead}-abcd1234.tmp",
+        "dead_gif": f".saltation-movie.gif.{host}-{dead}-abcd1234.tmp.gif",
+        "alive": f".saltation-report.md.{host}-{os.getpid()}-abcd1234.tmp",  # a write in progress
+        "other_host": f".saltation-report.md.elsewhere-{dead}-abcd1234.tmp",
+        # the user's files, whatever they look like: an earlier pattern's names, no prefix, no pid
+        "legacy": ".fig4b_r3.png.k2j4h5g6.tmp",
+        "backup": ".data.backup01.tmp",
+        "unprefixed": f".report.md.{host}-{dead}-abcd1234.tmp",
         "not_ours": ".report.md.tmp",
         "visible": "notes.k2j4h5g6.tmp",
     }
@@ -135,22 +138,22 @@ def test_stale_temporaries_are_removed_and_nothing_else(tmp_path):
     assert present() == set(names) - {"dead"}
     remove_stale_temporaries(tmp_path)
     assert present() == set(names) - {"dead", "dead_gif"}
-    # With it (no other run writes there) also those of earlier versions and of other hosts.
+    # With it (no other run writes there) also those of other hosts; never the user's files.
     remove_stale_temporaries(tmp_path, locked=True)
-    assert present() == {"alive", "not_ours", "visible"}
+    assert present() == {"alive", "legacy", "backup", "unprefixed", "not_ours", "visible"}
     assert (tmp_path / "sub" / names["legacy"]).exists()
 
 
 def test_atomic_writer_removes_the_stale_temporaries_of_its_own_file(tmp_path):
     dead, host = _dead_pid(), _host()
-    mine = tmp_path / f".report.md.{host}-{dead}-abcd1234.tmp"
-    other = tmp_path / f".other.md.{host}-{dead}-abcd1234.tmp"
+    mine = tmp_path / f".saltation-report.md.{host}-{dead}-abcd1234.tmp"
+    other = tmp_path / f".saltation-other.md.{host}-{dead}-abcd1234.tmp"
     mine.touch(), other.touch()
     write_text_atomic("hello\n", tmp_path / "report.md")
     assert not mine.exists() and other.exists()
     # and its own temporary file follows the pattern it cleans
     with atomic_path(tmp_path / "x.nc") as tmp:
-        assert tmp.name.startswith(f".x.nc.{host}-{os.getpid()}-") and tmp.name.endswith(".tmp")
+        assert tmp.name.startswith(f".saltation-x.nc.{host}-{os.getpid()}-") and tmp.name.endswith(".tmp")
 
 
 def test_reproduce_removes_stale_temporaries_in_its_folders_under_its_lock(tmp_path, monkeypatch):
@@ -159,15 +162,16 @@ def test_reproduce_removes_stale_temporaries_in_its_folders_under_its_lock(tmp_p
     out = tmp_path / "repro"
     (out / "figures").mkdir(parents=True)
     run_sweep(GRID, out / "sweeps", name="points", workers=1, progress=False)
+    dead, host = _dead_pid(), _host()
     stale = [
-        out / "figures" / ".fig4b_r3.png.k2j4h5g6.tmp",  # 0 bytes: killed while a figure was written
-        out / ".report.html.q1w2e3r4.tmp",
-        out / "sweeps" / ".points.nc.a1b2c3d4.tmp",
+        out / "figures" / f".saltation-fig4b_r3.png.{host}-{dead}-0a1b2c3d.tmp",  # killed while a figure was written
+        out / f".saltation-report.html.elsewhere-{dead}-0a1b2c3d.tmp",  # another host's, under the lock
+        out / "sweeps" / f".saltation-points.nc.{host}-{dead}-a1b2c3d4.tmp",
         # zarr's own temporary chunk file
         _chunk(out / "sweeps" / "points.zarr", "values", (0, 0, 0)).with_suffix(f".{'0123456789abcdef' * 2}.partial"),
     ]
-    kept = out / "figures" / "fig4b_r3.png"
-    for path in [*stale, kept]:
+    kept = [out / "figures" / "fig4b_r3.png", out / "figures" / ".mine.abcdefgh.tmp", out / ".data.backup01.tmp"]
+    for path in [*stale, *kept]:
         path.touch()
     seen: dict[str, object] = {}
 
@@ -183,7 +187,7 @@ def test_reproduce_removes_stale_temporaries_in_its_folders_under_its_lock(tmp_p
     monkeypatch.setattr(_study, "_reproduce", fake)
     with pytest.raises(KeyboardInterrupt):
         _study.reproduce(out, quick=True, overwrite=True)  # the store there is of a small grid
-    assert seen["left"] == [] and not any(p.exists() for p in stale) and kept.exists()
+    assert seen["left"] == [] and not any(p.exists() for p in stale) and all(p.exists() for p in kept)
     with output_lock(out):  # released
         pass
 

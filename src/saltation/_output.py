@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import io
 import json
 import os
@@ -49,7 +50,6 @@ import re
 import socket
 import stat
 import sys
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -79,7 +79,14 @@ __all__ = [
     "remove_stale_temporaries",
     "remove_stale_zarr_temporaries",
     "LOCK_NAME",
+    "MANIFEST_NAME",
+    "OwnedFolder",
+    "check_owned_folder",
+    "create_exclusive",
+    "is_temporary",
+    "text_value",
     "TEMPORARY_PATTERN",
+    "TEMPORARY_PREFIX",
     "KIND_ATTRIBUTE",
     "FIGURE_SUFFIXES",
     "ANIMATION_SUFFIXES",
@@ -157,6 +164,7 @@ def check_output_path(
         raise ValueError(f"{option} must name a file, got an empty path")
     if "\0" in text:
         raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
+    _check_encodable(text, option)
     p = Path(text)  # as given: the path checked is the path written (the shell expands ~)
     if text.endswith(("/", os.sep)) or p.name in ("", ".", ".."):
         raise ValueError(f"{option} must name a file, not a folder; got {text!r}")
@@ -196,6 +204,22 @@ def check_output_path(
     if not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"{option} {text!r}: folder {str(folder)!r} is not writable")
     return p
+
+
+def _check_encodable(text: str, option: str) -> None:
+    """Refuse a path the file system cannot name (a character its encoding lacks), before any work.
+
+    A name given on the command line always can be (its bytes come back as they
+    were); one given in Python as text under a C locale may not.
+    """
+    try:
+        os.fsencode(text)
+    except UnicodeEncodeError as exc:
+        bad = text[exc.start : exc.end]
+        raise ValueError(
+            f"{option} {text_value(text)!r} cannot be named on this file system: its encoding "
+            f"({sys.getfilesystemencoding()}) has no {bad!r}; choose another name, or run under a UTF-8 locale"
+        ) from None
 
 
 def _is_kind(path: Path, suffix: str) -> bool:
@@ -254,6 +278,7 @@ def check_output_dir(
         raise ValueError(f"{option} must name a folder, got an empty path")
     if "\0" in str(text):
         raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
+    _check_encodable(str(text), option)
     p = Path(text)  # as given: the path checked is the path written (the shell expands ~)
     try:
         exists = p.exists()
@@ -290,14 +315,18 @@ def progress_enabled(quiet: bool = False, stream: Any = None) -> bool:
 #: Longest part (bytes) of a target's name kept in its temporary file's name, so that the
 #: temporary name (prefix, host, pid, random part, suffixes) stays within NAME_MAX.
 _TEMPORARY_NAME_MAX = 160
-#: Names of the temporary files of :func:`atomic_path`: ``.<name>.<host>-<pid>-<random>.tmp``,
-#: with the animation's suffix appended while its writer runs (``.tmp.gif``). Names of
-#: earlier versions (``.<name>.<random>.tmp``, no host and pid) match too.
+#: What every temporary file of :func:`atomic_path` starts with: no other program's names do.
+TEMPORARY_PREFIX = ".saltation-"
+#: Names of the temporary files of :func:`atomic_path`:
+#: ``.saltation-<name>.<host>-<pid>-<random>.tmp``, with the animation's suffix appended
+#: while its writer runs (``.tmp.gif``).
 TEMPORARY_PATTERN = re.compile(
-    r"^\.(?P<name>.+)\.(?:(?P<host>[A-Za-z0-9_]{1,16})-(?P<pid>[0-9]{1,10})-)?[a-z0-9_]{8}\.tmp(?:\.gif|\.mp4)?$"
+    r"^\.saltation-(?P<name>.+)\.(?P<host>[A-Za-z0-9_]{1,16})-(?P<pid>[0-9]{1,10})-[0-9a-f]{8}\.tmp(?:\.gif|\.mp4)?$"
 )
 #: Temporary files of zarr's own atomic chunk writes (``<chunk>.<32 hex digits>.partial``).
 ZARR_TEMPORARY_PATTERN = re.compile(r"^.*\.[0-9a-f]{32}\.partial$")
+#: Flags of every file saltation creates: a new file (never an existing one, never through a symbolic link).
+_CREATE_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
 
 
 def _host_tag() -> str:
@@ -306,9 +335,9 @@ def _host_tag() -> str:
 
 
 def _temporary_stem(name: str) -> str:
-    # Cut in bytes (what NAME_MAX counts), not inside a character.
-    raw = name.encode("utf-8", "surrogateescape")[:_TEMPORARY_NAME_MAX]
-    return raw.decode("utf-8", "ignore")
+    # Cut in the file system's bytes (what NAME_MAX counts), and given back as the file system
+    # decodes them: a name that is not UTF-8, or a C locale, gives a name the system takes.
+    return os.fsdecode(os.fsencode(name)[:_TEMPORARY_NAME_MAX])
 
 
 def _alive(pid: int) -> bool:
@@ -321,17 +350,23 @@ def _alive(pid: int) -> bool:
     return True
 
 
+def is_temporary(name: str) -> bool:
+    """Whether ``name`` is the name of one of saltation's temporary files (:data:`TEMPORARY_PATTERN`)."""
+    return TEMPORARY_PATTERN.match(name) is not None
+
+
 def remove_stale_temporaries(
     folder: str | os.PathLike[str], *, name: str | None = None, locked: bool = False
 ) -> list[Path]:
     """Remove the temporary files that killed writes left in ``folder``; return them.
 
-    Only names of :data:`TEMPORARY_PATTERN` are touched, only in ``folder``
-    itself (not below it). A temporary file carries the host and pid of the
-    process writing it: one of this host whose process is gone is stale. With
-    ``locked`` (the caller holds :func:`output_lock` on ``folder``, so no other
-    run writes there) also those of other hosts and those of earlier versions,
-    whose names carry no pid, are removed.
+    Only saltation's own names (:data:`TEMPORARY_PATTERN`: the prefix
+    ``.saltation-``, a host and a pid) are touched, only regular files, only in
+    ``folder`` itself (not below it): every other file is left alone, whatever
+    its name. A temporary file of this host is stale when its process is gone
+    (a running one, this process included, is writing it). With ``locked`` (the
+    caller holds :func:`output_lock` on ``folder``, so no other run writes
+    there) those of other hosts, whose pids cannot be checked here, are stale too.
 
     Parameters
     ----------
@@ -353,11 +388,11 @@ def remove_stale_temporaries(
         match = TEMPORARY_PATTERN.match(entry.name)
         if match is None or (name is not None and match["name"] != _temporary_stem(name)):
             continue
-        pid = match["pid"]
-        if pid is None or match["host"] != host:
+        pid = int(match["pid"])
+        if match["host"] != host:
             stale = locked
         else:
-            stale = int(pid) != os.getpid() and not _alive(int(pid))
+            stale = pid != os.getpid() and not _alive(pid)
         try:
             if stale and entry.is_file(follow_symlinks=False):
                 os.unlink(entry.path)
@@ -396,35 +431,51 @@ def _io_failure(exc: BaseException) -> OSError | None:
     return None
 
 
+def create_exclusive(path: str | os.PathLike[str], mode: int = 0o666) -> int:
+    """Create the new file ``path`` and return its descriptor (open for writing).
+
+    ``O_EXCL | O_NOFOLLOW``: an existing file, or a symbolic link (even one to a
+    missing file), is FileExistsError; nothing is ever written through a link.
+    """
+    return os.open(path, _CREATE_FLAGS, mode)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """A temporary path beside ``path``; on success it is flushed and renamed onto ``path``.
 
-    On any exception the temporary file is removed and ``path`` is untouched; a
-    failure of the file system (an OSError, also one that the writer turned
-    into another exception while cleaning up) is raised as one OSError naming
-    ``path``. After a kill the temporary file stays (a hidden
-    ``.<name>.<host>-<pid>-<random>.tmp``); the next write of ``path`` removes it
-    (:func:`remove_stale_temporaries`).
+    The temporary file is created new (``O_EXCL | O_NOFOLLOW``, with the usual
+    umask mode), never through a symbolic link. On any exception the temporary
+    file is removed and ``path`` is untouched; a failure of the file system (an
+    OSError, also one that the writer turned into another exception while
+    cleaning up) is raised as one OSError naming ``path``. After a kill the
+    temporary file stays (a hidden ``.saltation-<name>.<host>-<pid>-<random>.tmp``);
+    the next write of ``path`` removes it (:func:`remove_stale_temporaries`).
+    Renaming replaces a symbolic link at ``path`` itself, never its target.
     """
+    import secrets
+
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
     remove_stale_temporaries(folder, name=target.name)
-    prefix = f".{_temporary_stem(target.name)}.{_host_tag()}-{os.getpid()}-"
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=prefix, suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise _named(exc, target) from exc
-    os.close(fd)
-    tmp = Path(tmp_name)
+    prefix = f"{TEMPORARY_PREFIX}{_temporary_stem(target.name)}.{_host_tag()}-{os.getpid()}-"
+    for attempt in range(100):
+        tmp = folder / f"{prefix}{secrets.token_hex(4)}.tmp"
+        try:
+            os.close(create_exclusive(tmp))
+            break
+        except FileExistsError:  # a name taken (by chance, or a link planted there): draw another
+            if attempt == 99:
+                raise _named(FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST)), target) from None
+        except OSError as exc:
+            raise _named(exc, target) from exc
     try:
         yield tmp
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        # mkstemp creates the file with mode 0600; give it the usual umask mode.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        fd = os.open(tmp, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, target)
     except Exception as exc:
         with contextlib.suppress(OSError):
@@ -449,8 +500,10 @@ def _named(exc: OSError, target: Path) -> OSError:
 
 
 def _write_bytes(data: bytes | memoryview, path: Path) -> None:
-    # A buffered file retries short writes and raises on the failing one.
-    with open(path, "wb") as fh:
+    # The temporary file atomic_path created: opened again without following a link, should one
+    # have replaced it meanwhile. A buffered file retries short writes and raises on the failing one.
+    fd = os.open(path, os.O_WRONLY | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+    with open(fd, "wb") as fh:
         fh.write(data)
 
 
@@ -459,10 +512,19 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
 
     The file is built in memory (about the size of the data) and then written
     with plain file I/O, so that a failed write (full disk, file-size limit) is
-    one OSError and leaves no half-closed HDF5 file behind.
+    one OSError and leaves no half-closed HDF5 file behind. It is built by dask's
+    local (synchronous) scheduler whatever distributed Client is the default: xarray
+    would ask that cluster for a lock named after the in-memory file, which it
+    does not know.
     """
     target = Path(path)
-    data = ds.to_netcdf(engine=NETCDF_ENGINE)
+    local: Any = contextlib.nullcontext()
+    if "dask" in sys.modules:  # a write never imports dask itself
+        import dask
+
+        local = dask.config.set(scheduler="synchronous")
+    with local:
+        data = ds.to_netcdf(engine=NETCDF_ENGINE)
     with atomic_path(target) as tmp:
         _write_bytes(data, tmp)
     return target
@@ -533,6 +595,7 @@ def save_animation_atomic(animation: Any, path: str | os.PathLike[str], *, fps: 
         # The writer picks the format from the file name: give the temporary file the suffix.
         named = tmp.with_name(tmp.name + suffix)
         try:
+            os.close(create_exclusive(named))  # the writer then writes into saltation's own new file
             animation.save(str(named), writer=writer, dpi=dpi)
             os.replace(named, tmp)
         except subprocess.CalledProcessError as exc:
@@ -589,7 +652,22 @@ def output_lock(
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lock = folder / name
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+    # Never through a symbolic link (O_NOFOLLOW), never blocking on a pipe put there (O_NONBLOCK).
+    flags = os.O_RDWR | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(lock, flags, 0o666)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EMLINK) or lock.is_symlink():
+            raise ValueError(
+                f"{what} {str(folder)!r}: its lock file {name!r} is a symbolic link, not saltation's lock; "
+                "remove it, or choose another folder"
+            ) from None
+        raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise ValueError(
+            f"{what} {str(folder)!r}: its lock file {name!r} is not a regular file; remove it, or choose another folder"
+        )
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -609,15 +687,192 @@ def output_lock(
         os.close(fd)  # releases the lock
 
 
+#: Name of the record, in an output folder, of the files saltation wrote there (:class:`OwnedFolder`).
+MANIFEST_NAME = ".saltation-manifest.json"
+
+
+def _read_nofollow(path: Path) -> bytes | None:
+    """The bytes of the regular file ``path`` (not through a symbolic link), or None."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        with open(fd, "rb", closefd=False) as fh:
+            return fh.read()
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
+
+
+class OwnedFolder:
+    """What saltation owns in an output folder: the files and folders it wrote there.
+
+    The record is the hidden JSON file :data:`MANIFEST_NAME` in the folder,
+    written atomically. A name is recorded *before* its file is first written
+    (:meth:`claim`), so that a run killed during any write leaves a folder that
+    a rerun recognises as its own. A recorded folder (a *tree*, such as the
+    stores' ``sweeps``) is saltation's with everything below it.
+
+    A file is *foreign* (:meth:`foreign`) if the record does not list it: the
+    user's notes, a report of their own, a symbolic link (saltation never makes
+    one), a pipe. The lock file, the record itself and saltation's own
+    temporary files (:data:`TEMPORARY_PATTERN`) are never foreign. Files the
+    user let a run write beside (``--overwrite``) are recorded as accepted
+    (:meth:`accept_foreign`): left alone, and not asked about again.
+    """
+
+    def __init__(self, folder: str | os.PathLike[str]) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / MANIFEST_NAME
+        self.files: set[str] = set()
+        self.trees: set[str] = set()
+        self.accepted: set[str] = set()
+        self._load()
+
+    def _load(self) -> None:
+        raw = _read_nofollow(self.path)
+        try:
+            held = json.loads(raw.decode("utf-8")) if raw is not None else {}
+        except ValueError:  # a damaged record vouches for nothing: every file is foreign until --overwrite
+            held = {}
+        if not isinstance(held, dict):
+            held = {}
+        for attr in ("files", "trees", "accepted"):
+            names = held.get(attr, [])
+            if isinstance(names, list):
+                getattr(self, attr).update(str(n) for n in names if isinstance(n, str))
+
+    def owns(self, name: str) -> bool:
+        """Whether the relative path ``name`` (``/``-separated) is saltation's."""
+        parts = name.split("/")
+        return name in self.files or any("/".join(parts[:i]) in self.trees for i in range(1, len(parts) + 1))
+
+    def foreign(self, *, first: bool = True) -> list[str]:
+        """The files in the folder saltation did not write (relative paths, sorted); only the first if ``first``."""
+        found: list[str] = []
+
+        def walk(folder: Path, prefix: str) -> bool:
+            try:
+                entries = sorted(os.scandir(folder), key=lambda e: e.name)
+            except OSError:  # unreadable: nothing listed (the write there fails later, naming it)
+                return False
+            for entry in entries:
+                rel = prefix + entry.name
+                try:
+                    is_dir = entry.is_dir(follow_symlinks=False)
+                    is_file = entry.is_file(follow_symlinks=False)
+                except OSError:
+                    is_dir = is_file = False
+                if is_dir:
+                    if rel not in self.trees and walk(Path(entry.path), rel + "/"):
+                        return True
+                    continue
+                ours = is_file and (
+                    self.owns(rel)
+                    or rel in self.accepted
+                    or (not prefix and entry.name in (LOCK_NAME, MANIFEST_NAME))
+                    or is_temporary(entry.name)
+                )
+                if not ours:  # also a link or a pipe under one of saltation's names: it never makes one
+                    found.append(rel)
+                    if first:
+                        return True
+            return False
+
+        if self.folder.is_dir():
+            walk(self.folder, "")
+        return found
+
+    def _save(self) -> None:
+        # Merge with what is on disk: another OwnedFolder of the same folder in this run may have recorded more.
+        disk = OwnedFolder.__new__(OwnedFolder)
+        disk.folder, disk.path = self.folder, self.path
+        disk.files, disk.trees, disk.accepted = set(), set(), set()
+        disk._load()
+        self.files |= disk.files
+        self.trees |= disk.trees
+        self.accepted = (self.accepted | disk.accepted) - self.files
+        record = {
+            "saltation_manifest": 1,
+            "about": "the files saltation wrote into this folder; any other file here is the user's",
+            "trees": sorted(self.trees),
+            "files": sorted(self.files),
+            "accepted": sorted(self.accepted),
+        }
+        self.folder.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(json.dumps(record, indent=1) + "\n", self.path)
+
+    def claim(self, *names: str, trees: tuple[str, ...] = ()) -> None:
+        """Record ``names`` (files) and ``trees`` (folders), relative to the folder, before writing them."""
+        files = {n for n in names if not self.owns(n)}
+        new_trees = set(trees) - self.trees
+        if not files and not new_trees and self.path.is_file():
+            return
+        self.files |= files
+        self.trees |= new_trees
+        self._save()
+
+    def accept_foreign(self) -> list[str]:
+        """Record every foreign file as accepted (the user passed ``--overwrite``); return them."""
+        found = self.foreign(first=False)
+        if found or not self.path.is_file():
+            self.accepted |= set(found)
+            self._save()
+        return found
+
+
+def check_owned_folder(path: str | os.PathLike[str], *, option: str = "--out", overwrite: bool = False) -> Path:
+    """Refuse an output folder that holds a file saltation did not write (:class:`OwnedFolder`), unless ``overwrite``.
+
+    Run before any work. A missing or empty folder, or one that holds only what
+    saltation wrote (a finished run, or one killed mid-way), passes.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``option`` and the first foreign file.
+    """
+    folder = Path(path)
+    if overwrite:
+        return folder
+    found = OwnedFolder(folder).foreign()
+    if found:
+        raise ValueError(
+            f"{option} {str(folder)!r} holds {found[0]!r}, which saltation did not write there (its record "
+            f"{MANIFEST_NAME} does not list it); move it away, choose another folder, or pass --overwrite"
+        )
+    return folder
+
+
+def text_value(text: str) -> str:
+    """``text`` as a string that UTF-8 can encode (a NetCDF attribute, a JSON file, a terminal line).
+
+    A file name the system gave in bytes that are not UTF-8 (``$'\\xff.nc'``, or any
+    non-ASCII name under a C locale) reaches Python with surrogates
+    (``surrogateescape``): its bytes are decoded again as UTF-8, and the bytes that
+    are not UTF-8 are written as ``\\xff``, so the name stays readable and the write
+    does not fail.
+    """
+    if text.isascii():
+        return text
+    return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
 def attribute_value(value: Any) -> Any:
     """A NetCDF attribute value: numbers and strings as they are, the rest as JSON."""
     if value is None:
         return "none"
     if isinstance(value, bool | np.bool_):
         return int(value)
-    if isinstance(value, int | float | str | np.integer | np.floating):
+    if isinstance(value, str):
+        return text_value(value)
+    if isinstance(value, int | float | np.integer | np.floating):
         return value
-    return json.dumps(value, default=str)
+    return text_value(json.dumps(value, default=str))
 
 
 def provenance_attributes(
@@ -638,6 +893,7 @@ def provenance_attributes(
     """
     from . import __version__
 
+    command = text_value(command)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs: dict[str, Any] = {
         "Conventions": CF_CONVENTIONS,

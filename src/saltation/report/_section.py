@@ -11,8 +11,11 @@ then renders them in order.
 
 :meth:`ReportOutput.figure` draws a figure only when what it is drawn from
 changed: each figure file's digest (of its inputs, the drawing code and the
-versions of saltation and matplotlib) is kept in ``figures/.manifest.json``, so
-a rerun over a finished folder writes no figure again. Given a ``saver`` (an
+versions of saltation and matplotlib) is kept in ``figures/.manifest.json`` with
+the file's size and the SHA-256 of its bytes, so a rerun over a finished folder
+writes no figure again, and draws again one whose file changed (a damaged PNG of
+the same size, say). Every file is recorded in the folder's record of what
+saltation wrote there (:class:`saltation._output.OwnedFolder`) before it is written. Given a ``saver`` (an
 executor with ``submit``, such as the study's pool of workers), the figures are
 drawn here and written there, side by side (:func:`save_figure_files`), while
 the rest of the report is rendered.
@@ -37,7 +40,7 @@ if TYPE_CHECKING:
     from ..sweeps import GridJob, Job, TaskStore
     from ._document import ReportDocument
 
-__all__ = ["FIGURE_MANIFEST", "ReportOutput", "Section", "digest", "save_figure_files"]
+__all__ = ["FIGURE_MANIFEST", "ReportOutput", "Section", "digest", "file_sha256", "save_figure_files"]
 
 #: The figure folder's record of what each figure file was drawn from.
 FIGURE_MANIFEST = ".manifest.json"
@@ -175,9 +178,22 @@ def _drawing_code(draw: Callable[..., Any]) -> tuple[str, ...]:
     return tuple(files + ([own] if own else []))
 
 
-def save_figure_files(figure: bytes, paths: list[str], dpi: int) -> list[int]:
-    """Write a pickled figure to each of ``paths`` (format from the suffix, atomically); return the sizes.
+def file_sha256(path: str | Path) -> str | None:
+    """The SHA-256 of the bytes of the file ``path``, or None if it cannot be read."""
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return None
+    return h.hexdigest()
 
+
+def save_figure_files(figure: bytes, paths: list[str], dpi: int) -> list[tuple[int, str | None]]:
+    """Write a pickled figure to each of ``paths`` (format from the suffix, atomically).
+
+    Returns each file's size and the SHA-256 of its bytes (:func:`file_sha256`).
     A module-level function so that a worker process can run it.
     """
     import pickle
@@ -185,11 +201,11 @@ def save_figure_files(figure: bytes, paths: list[str], dpi: int) -> list[int]:
     from .._output import save_figure_atomic
 
     fig = pickle.loads(figure)
-    sizes = []
+    written = []
     for path in paths:
         save_figure_atomic(fig, path, dpi=dpi)
-        sizes.append(Path(path).stat().st_size)
-    return sizes
+        written.append((Path(path).stat().st_size, file_sha256(path)))
+    return written
 
 
 # ------------------------------------------------------------------ the output folder
@@ -228,9 +244,17 @@ class ReportOutput:
         try:
             held = json.loads(self._manifest_path.read_text(encoding="utf-8"))
             if isinstance(held, dict):
-                self._manifest = {str(k): list(v) for k, v in held.items() if isinstance(v, list) and len(v) == 2}
+                # [digest of what it shows, size, SHA-256 of the file's bytes]; an entry without the
+                # file's checksum (an earlier version's) vouches for nothing: that figure is drawn again.
+                self._manifest = {str(k): list(v) for k, v in held.items() if isinstance(v, list) and len(v) == 3}
         except (OSError, ValueError):  # none yet, or unreadable: every figure is drawn
             pass
+        from .._output import OwnedFolder
+
+        #: The folder's record of what saltation wrote there: every file is recorded before it is written.
+        self.owned = OwnedFolder(self.folder)
+        #: One line per figure drawn again because its file's bytes changed since it was written.
+        self.notes: list[str] = []
         self._dirty = False
         self._pending: list[tuple[Any, list[Path], str]] = []
 
@@ -252,6 +276,7 @@ class ReportOutput:
         path = self.folder / name
         if _held_digest(path) != stamp:
             self.folder.mkdir(parents=True, exist_ok=True)
+            self.owned.claim(name)
             ds = ds.copy()
             ds.attrs[CONTENT_DIGEST] = stamp
             write_dataset(ds, path)
@@ -292,6 +317,7 @@ class ReportOutput:
             self.kept.append(stem)
         else:
             figdir.mkdir(parents=True, exist_ok=True)
+            self.owned.claim(*(f"figures/{n}" for n in names))
             fig = draw()
             data = self._pickled(fig) if self.saver is not None else None
             if data is not None:
@@ -300,7 +326,7 @@ class ReportOutput:
             else:
                 for p in paths:
                     save_figure_atomic(fig, p, dpi=dpi)
-                    self._manifest[p.name] = [stamp, p.stat().st_size]
+                    self._manifest[p.name] = [stamp, p.stat().st_size, file_sha256(p)]
                     self._dirty = True
             self.drawn.append(stem)
         for n, p in zip(names, paths, strict=True):
@@ -318,20 +344,26 @@ class ReportOutput:
             return None
 
     def _fresh(self, path: Path, stamp: str) -> bool:
+        """Whether ``path`` was drawn from ``stamp`` and its bytes are those written then (size and SHA-256)."""
         held = self._manifest.get(path.name)
         if held is None or held[0] != stamp:
             return False
         try:
-            return path.stat().st_size == held[1] > 0
+            if not path.stat().st_size == held[1] > 0:
+                return False
         except OSError:
             return False
+        if file_sha256(path) != held[2]:
+            self.notes.append(f"figure {str(path)!r} changed since it was written (its checksum); drawing it again")
+            return False
+        return True
 
     def wait(self) -> None:
         """Wait for the figures being written by the saver (a failed write raises here)."""
         pending, self._pending = self._pending, []
         for future, paths, stamp in pending:
-            for path, size in zip(paths, future.result(), strict=True):
-                self._manifest[path.name] = [stamp, int(size)]
+            for path, (size, sha) in zip(paths, future.result(), strict=True):
+                self._manifest[path.name] = [stamp, int(size), sha]
                 self._dirty = True
 
     def flush(self) -> None:
@@ -342,6 +374,7 @@ class ReportOutput:
         if not self._dirty:
             return
         self._manifest_path.parent.mkdir(parents=True, exist_ok=True)
+        self.owned.claim(f"figures/{FIGURE_MANIFEST}")
         # Only entries of files that exist: a manifest never vouches for a missing figure.
         held = {n: v for n, v in sorted(self._manifest.items()) if (self._manifest_path.parent / n).is_file()}
         write_text_atomic(json.dumps(held, indent=0) + "\n", self._manifest_path)

@@ -25,6 +25,7 @@ writes into the document. It joins the report by being listed in
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -108,6 +109,7 @@ def write_report(
     executor: str = "",
     started: float | None = None,
     saver: Any = None,
+    progress: bool = True,
 ) -> dict[str, Path]:
     """Render ``sections`` from the stores under ``out/sweeps`` into ``report.md`` and ``report.html``.
 
@@ -136,6 +138,8 @@ def write_report(
         table's total runs from there; default: this call).
     saver : executor, optional
         Writes the figures side by side (``submit``, as the study's pool of workers); default here.
+    progress : bool
+        Print on stderr one line per figure drawn again because its file changed since it was written.
 
     Returns
     -------
@@ -150,7 +154,7 @@ def write_report(
     FileNotFoundError
         If a section's stores are missing (the study was not run into ``out``).
     """
-    from .._output import write_text_atomic
+    from .._output import OwnedFolder, write_text_atomic
     from ._sections import section_tasks
     from ._study import select_sections, stored_quick
 
@@ -191,6 +195,9 @@ def write_report(
         doc.blocks.extend(part.blocks)
         clock.stages.append(stage)
         files.update(written)
+    if progress:
+        for line in output.notes:
+            print(line, file=sys.stderr)
     t = time.perf_counter()
     output.flush()  # every figure written (the page embeds them), and the manifest that says what they show
     if saver is not None:
@@ -212,6 +219,7 @@ def write_report(
     total = time.perf_counter() - clock.start
     for token, value in ((_WRITE_TOKEN, write), (_TOTAL_TOKEN, total)):
         md, page = md.replace(token, fmt_dev(value)), page.replace(token, fmt_dev(value))
+    OwnedFolder(folder).claim("report.md", "report.html")
     files["report.md"] = write_text_atomic(md, folder / "report.md")
     files["report.html"] = write_text_atomic(page, folder / "report.html")
     return files

@@ -190,13 +190,16 @@ def check_outputs(
     """Check the output folder of :func:`reproduce` before any work; return the grids to start afresh.
 
     Raises ValueError (one line, naming ``out``) for a folder that cannot be
-    written, a file in it of another kind, or a store of another study (an
-    earlier ``--quick`` run, say), unless ``overwrite``.
+    written, a file in it that saltation did not write there (not in the
+    folder's record, :class:`saltation._output.OwnedFolder`), a file of another
+    kind, or a store of another study (an earlier ``--quick`` run, say), unless ``overwrite``.
     """
-    from .._output import LEGACY_KIND, check_output_dir, file_kind
+    from .._output import LEGACY_KIND, check_output_dir, check_owned_folder, file_kind
     from ._sections import section_tasks
 
     out = check_output_dir(out, option="out", contents=OUTPUT_FILES, overwrite=overwrite)
+    # A file saltation did not write there (the user's notes, a report of their own) is refused first.
+    check_owned_folder(out, option="out", overwrite=overwrite)
     for name in OUTPUT_FILES:
         target = out / name
         if target.is_file() and name.endswith(".nc") and not overwrite:
@@ -275,7 +278,9 @@ def reproduce(
     errata : path, optional
         An errata file in the format of the shipped one (default: that one, :func:`saltation.reproduce.errata_text`).
     overwrite : bool
-        Replace files of another kind in ``out`` and recompute stores of another study.
+        Write into an ``out`` that holds files saltation did not write there (they are
+        left alone unless named as one of its outputs), replace files of another kind
+        in ``out`` and recompute stores of another study.
     sections : str or sequence, optional
         The sections to compute and render, by name (``"paper,lattice"``) or ``"all"``;
         default every section of :data:`saltation.reproduce.SECTIONS` but those on request
@@ -292,7 +297,7 @@ def reproduce(
         that a killed run left in ``out`` and ``out/figures`` are removed, and
         damaged tasks of the stores are computed again.
     """
-    from .._output import output_lock, remove_stale_temporaries
+    from .._output import OwnedFolder, output_lock, remove_stale_temporaries
     from ..sweeps import DaskExecutor, make_executor
 
     start = time.perf_counter() if started is None else started
@@ -321,6 +326,11 @@ def reproduce(
         with output_lock(out):
             for folder in (out, out / "figures"):
                 remove_stale_temporaries(folder, locked=True)
+            owned = OwnedFolder(out)
+            if overwrite:  # the user's files that --overwrite let stay beside: not asked about again
+                owned.accept_foreign()
+            # Recorded before the first write: a run killed at any point leaves a folder that is its own.
+            owned.claim(trees=("sweeps",))
             shown = progress if bars is None else bool(bars)
             return _reproduce(out, quick, chosen, executor, (progress, shown), figures, paper, errata, fresh, start)
     finally:
@@ -365,7 +375,7 @@ def _reproduce(
     stages.append(RunStage(f"compute (all sections, {workers} workers)", compute, "", None))
     files = write_report(
         out, sections=chosen, quick=quick, paper=paper, errata=errata, figures=figures, counts=counts,
-        stages=stages, executor=executor.describe(), started=start,
+        stages=stages, executor=executor.describe(), started=start, progress=progress[0],
         # (a Dask cluster's workers may not see this file system: its figures are written here)
         saver=executor if isinstance(executor, ProcessExecutor) and executor.workers > 1 else None,
     )  # fmt: skip

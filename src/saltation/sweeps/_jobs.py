@@ -12,10 +12,14 @@ group back.
 A job's file is ``<key>.nc`` (a result that is an xarray Dataset) or
 ``<key>.json`` (a mapping of plain values), written atomically, with the job's
 status, error and wall time: in the file's attributes, or as the JSON object's
-``status``, ``error``, ``elapsed`` beside its ``value``. A job is done when its
-file exists and reads; one that cannot be read is computed again, with one line
-saying so. A job that raised is stored as failed (``<key>.json`` with its error)
-and is not retried unless asked.
+``status``, ``error``, ``elapsed`` beside its ``value``. Every file carries the
+SHA-256 of what it holds (:func:`record_checksum`: the JSON object's ``sha256``
+of its canonical JSON; the NetCDF file's ``task_sha256`` of its variables and the
+job's attributes). A job is done when its file exists, reads, passes its
+checksum and holds a value of a task's shape (a non-empty mapping, a Dataset
+with variables); any other is computed again, with one line saying why. A job
+that raised is stored as failed (``<key>.json`` with its error) and is not
+retried unless asked.
 """
 
 from __future__ import annotations
@@ -196,6 +200,32 @@ class StoredJob:
         return self.error or self.status.message
 
 
+class UnsoundTaskFile(ValueError):
+    """A stored task file that reads but cannot be trusted: its checksum fails, or its value lacks the task's shape.
+
+    The message says why in a few words (it completes "stored task FILE ...").
+    """
+
+
+def canonical_json(data: Any) -> str:
+    """``data`` (plain JSON values) as one canonical JSON text: sorted keys, no spaces, ASCII."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=True, ensure_ascii=True)
+
+
+def record_checksum(record: Mapping[str, Any]) -> str:
+    """The SHA-256 (hex) of a stored JSON task record: of its canonical JSON, without its ``sha256`` member."""
+    body = {k: v for k, v in record.items() if k != "sha256"}
+    return hashlib.sha256(canonical_json(body).encode("ascii")).hexdigest()
+
+
+def dataset_checksum(ds: Any) -> str:
+    """The SHA-256 (hex) of a stored NetCDF task: its variables (names, dims, values) and its ``task_*`` attributes."""
+    from ..report._section import digest
+
+    task = {k: ds.attrs[k] for k in sorted(ds.attrs) if str(k).startswith("task_") and k != "task_sha256"}
+    return digest({"data": ds, "task": {k: v.item() if isinstance(v, np.generic) else v for k, v in task.items()}})
+
+
 #: A cache, not state: the jobs last read in this process, by file, with the (inode, size, mtime)
 #: they were read at; a file written again has another stamp and is read again. At most
 #: _READ_KEPT entries (the oldest go first), so a long-lived process does not hold every result.
@@ -212,7 +242,9 @@ class JobStore:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self._cache: dict[str, StoredJob] = {}
-        #: One line per stored job that could not be read (it is computed again).
+        # Keys whose file could not be trusted: noted once, then not stored until put again.
+        self._unsound: set[str] = set()
+        #: One line per stored job that could not be read or trusted (it is computed again).
         self.notes: list[str] = []
 
     def _files(self, key: str) -> tuple[Path, Path]:
@@ -222,6 +254,8 @@ class JobStore:
         """The stored job, or None if it is not stored (or cannot be read: then a note says so)."""
         if key in self._cache:
             return self._cache[key]
+        if key in self._unsound:
+            return None
         nc, js = self._files(key)
         found: StoredJob | None = None
         for path in (nc, js):
@@ -241,10 +275,15 @@ class JobStore:
                 _READ[str(path)] = (stamp, found)
                 while len(_READ) > _READ_KEPT:
                     del _READ[next(iter(_READ))]
+            except UnsoundTaskFile as exc:  # it reads, but its checksum or its shape says it is not the result
+                self.notes.append(f"stored task {str(path)!r} {exc}; computing it again")
+                self._unsound.add(key)
+                found = None
             except Exception as exc:  # a truncated or garbled file: computed again
                 self.notes.append(
                     f"stored task {str(path)!r} could not be read ({type(exc).__name__}); computing it again"
                 )
+                self._unsound.add(key)
                 found = None
             break
         if found is not None:
@@ -261,7 +300,14 @@ class JobStore:
             with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:
                 value = ds.load()
             attrs = value.attrs
+            held = attrs.get("task_sha256")
+            if held is None:
+                raise UnsoundTaskFile("carries no checksum (written by an earlier version of saltation)")
+            if str(held) != dataset_checksum(value):
+                raise UnsoundTaskFile("fails its checksum (its content changed since it was written)")
             status = JobStatus[str(attrs["task_status"]).upper()]
+            if status is JobStatus.DONE and not value.data_vars:
+                raise UnsoundTaskFile("holds no variable of its task's result")
             return StoredJob(
                 key,
                 status,
@@ -273,7 +319,17 @@ class JobStore:
         data = json.loads(path.read_text(encoding="utf-8"))
         if not isinstance(data, dict) or data.get("key") != key:
             raise ValueError(f"{path.name} is not the stored task {key!r}")
+        if "sha256" not in data:
+            raise UnsoundTaskFile("carries no checksum (written by an earlier version of saltation)")
+        if data["sha256"] != record_checksum(data):
+            raise UnsoundTaskFile("fails its checksum (its content changed since it was written)")
         status = JobStatus[str(data["status"]).upper()]
+        value = data.get("value")
+        if status is JobStatus.DONE and not (isinstance(value, dict) and value):
+            what = "an empty mapping" if isinstance(value, dict) else type(value).__name__
+            raise UnsoundTaskFile(f"holds no value of its task's shape ({what}, not a mapping of results)")
+        if status is JobStatus.FAILED and not str(data.get("error", "")).strip():
+            raise UnsoundTaskFile("is marked failed but holds no error")
         return StoredJob(
             key,
             status,
@@ -299,6 +355,7 @@ class JobStore:
                 task_error="",
                 task_elapsed=float(elapsed),
             )
+            ds.attrs["task_sha256"] = dataset_checksum(ds)
             write_dataset(ds, nc)
             stale = js
         else:
@@ -311,6 +368,7 @@ class JobStore:
                 "saltation_version": _version(),
                 "value": None if error else plain_value(value),
             }
+            record["sha256"] = record_checksum(record)
             write_text_atomic(json.dumps(record, indent=1, allow_nan=True) + "\n", js)
             stale = nc
         with contextlib.suppress(FileNotFoundError):
@@ -321,6 +379,7 @@ class JobStore:
             kept = json.loads(json.dumps(plain_value(value)))
         stored = StoredJob(key, status, error, float(elapsed), kept, task_id)
         self._cache[key] = stored
+        self._unsound.discard(key)
         return stored
 
     def files(self, keys: Iterable[str]) -> list[Path]:
@@ -497,13 +556,15 @@ def run_tasks(
 
     Raises
     ------
-    KeyboardInterrupt, SaltationError
-        As :func:`saltation.sweeps.run_sweep`: every finished unit is stored first.
+    KeyboardInterrupt, SaltationError, ConnectionError
+        As :func:`saltation.sweeps.run_sweep`: every finished unit is stored first
+        (ConnectionError: the Dask scheduler stopped answering; a rerun resumes).
     """
     from concurrent.futures.process import BrokenProcessPool
 
     from .._errors import SaltationError
     from .._output import output_lock, remove_stale_temporaries, remove_stale_zarr_temporaries
+    from ._executors import SchedulerLostError
     from ._store import FAILED, PENDING, SweepStore
 
     directory = Path(directory)
@@ -610,6 +671,16 @@ def run_tasks(
             raise SaltationError(
                 f"a worker process died ({exc}); {kept} finished tasks are stored in {str(directory)!r}; "
                 "re-run the same command to resume, or use fewer workers if memory ran out"
+            ) from exc
+        except SchedulerLostError as exc:
+            executor.abort()
+            meter.close()
+            counts = _counts(state, interrupted=True)
+            _summaries(counts, progress, out)
+            kept = sum(c.done + c.failed + c.skipped for c in counts.values())
+            raise SchedulerLostError(
+                f"{exc}; the store {str(directory)!r} is kept with {kept} finished tasks: re-run the same "
+                "command, on a cluster or without --scheduler, to resume"
             ) from exc
         except BaseException:
             if hasattr(executor, "abort"):

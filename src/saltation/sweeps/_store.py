@@ -5,6 +5,7 @@ Layout of the Zarr group (one chunk per point, so one point is one write):
 * ``values``  float64 (*grid dims, variable): every diagnostic of every task, and
   the wall time of the point as the last variable;
 * ``error``   uint8 (*grid dims, byte): the point's error message, UTF-8, NUL padded;
+* ``digest``  uint8 (*grid dims, 32): the SHA-256 of the point's ``values`` and ``error`` rows;
 * ``status``  int8 (*grid dims): 0 pending, 1 done, 2 failed.
 
 ``status`` is written last and every chunk write is atomic (write to a temporary
@@ -13,13 +14,16 @@ killed at any moment loses no finished point, and a re-run computes exactly the
 pending ones.
 
 A store heals when it is opened: a point with a chunk file that cannot be read
-(truncated, overwritten, garbled: every chunk carries a checksum) is reset to
-pending, so that the run computes it again, and :attr:`SweepStore.notes` says
-so in one line; a store whose metadata cannot be read is started afresh.
+(truncated, overwritten, garbled: every chunk carries a checksum), or whose
+values and error no longer match the point's ``digest`` (a chunk file removed,
+or one of another point put in its place), is reset to pending, so that the run
+computes it again, and :attr:`SweepStore.notes` says so in one line; a store
+whose metadata cannot be read is started afresh.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -41,6 +45,15 @@ __all__ = ["PENDING", "DONE", "FAILED", "SweepStore", "write_netcdf"]
 PENDING, DONE, FAILED = 0, 1, 2
 #: Name of the per-point wall-time variable (the only run-dependent variable).
 ELAPSED = "elapsed"
+#: Bytes of a point's checksum (SHA-256).
+DIGEST_LENGTH = 32
+
+
+def point_digest(values: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """The SHA-256 of one point's ``values`` (float64) and ``error`` (uint8) rows, as 32 uint8."""
+    h = hashlib.sha256(np.ascontiguousarray(values, dtype="<f8").tobytes())
+    h.update(np.ascontiguousarray(error, dtype=np.uint8).tobytes())
+    return np.frombuffer(h.digest(), dtype=np.uint8)
 
 
 def _package_version() -> str:
@@ -83,6 +96,7 @@ class SweepStore:
         # zarr arrays (typed loosely: zarr's stubs type group members as Array | Group)
         self._values: Any
         self._error: Any
+        self._digest: Any
         self._status: Any
         #: One line per repair made on opening (damaged chunks, unreadable metadata).
         self.notes: list[str] = []
@@ -114,6 +128,7 @@ class SweepStore:
                 self._values = self._group["values"]
                 self._error = self._group["error"]
                 self._status = self._group["status"]
+                self._digest = self._group["digest"] if "digest" in self._group else None
             except Exception as exc:  # an array's metadata is damaged: its chunks cannot be decoded
                 self.notes.append(
                     f"sweep store {str(self.path)!r} could not be read ({type(exc).__name__}); starting it afresh"
@@ -154,6 +169,7 @@ class SweepStore:
             compressors=compressors,
             dimension_names=(*dims, "byte"),
         )
+        self._digest = self._create_digest(group)
         self._status = group.create_array(
             "status", shape=grid.shape, chunks=ones, dtype="i1", fill_value=PENDING, compressors=compressors,
             dimension_names=dims,
@@ -180,44 +196,84 @@ class SweepStore:
                 raise
             raise OSError(exc.errno, os.strerror(exc.errno), str(self.path)) from exc
 
-    def _heal(self) -> None:
-        """Reset to pending every point with a chunk that cannot be read; note those that held a result."""
-        try:
-            for array in (self._status, self._values, self._error):
-                array[...]
-            return
-        except Exception:  # a damaged chunk (zstd, checksum, size): find it point by point
-            pass
-        lost = []
-        for index in np.ndindex(*self.grid.shape):
-            held: int | None = PENDING
-            readable = True
-            try:
-                held = int(self._status[index])
-            except Exception:
-                held, readable = None, False
-            for array in (self._values, self._error):
-                try:
-                    array[index]
-                except Exception:
-                    readable = False
-            if readable:
-                continue
-            # Whole chunks are written without reading the old ones; status first, so that the
-            # point is pending from here on whatever its other chunks hold.
-            with self._naming_failures():
-                self._status[index] = PENDING
-                self._values[index] = np.full(len(self.variables), np.nan)
-                self._error[index] = np.zeros(ERROR_LENGTH, dtype=np.uint8)
-            if held != PENDING:
-                lost.append(tuple(int(i) for i in index))
-        self.repaired = lost
+    def _create_digest(self, group: Any) -> Any:
+        from zarr.codecs import ZstdCodec
+
+        ones = (1,) * len(self.grid.dims)
+        return group.create_array(
+            "digest", shape=(*self.grid.shape, DIGEST_LENGTH), chunks=(*ones, DIGEST_LENGTH), dtype="u1",
+            fill_value=0, compressors=ZstdCodec(level=0, checksum=True), dimension_names=(*self.grid.dims, "sha256"),
+        )  # fmt: skip
+
+    def _reset(self, index: tuple[int, ...]) -> None:
+        # Whole chunks are written without reading the old ones; status first, so that the
+        # point is pending from here on whatever its other chunks hold.
+        with self._naming_failures():
+            self._status[index] = PENDING
+            self._values[index] = np.full(len(self.variables), np.nan)
+            self._error[index] = np.zeros(ERROR_LENGTH, dtype=np.uint8)
+            self._digest[index] = np.zeros(DIGEST_LENGTH, dtype=np.uint8)
+
+    def _note(self, lost: list[tuple[int, ...]], why: str, cause: str) -> None:
         if lost:
             where = ", ".join(self._describe(i) for i in lost[:3]) + (", ..." if len(lost) > 3 else "")
             self.notes.append(
-                f"sweep store {str(self.path)!r}: {len(lost)} stored point{'s' if len(lost) > 1 else ''} could "
-                f"not be read (a damaged chunk file: {where}); computing {'them' if len(lost) > 1 else 'it'} again"
+                f"sweep store {str(self.path)!r}: {len(lost)} stored point{'s' if len(lost) > 1 else ''} {why} "
+                f"({cause}: {where}); computing {'them' if len(lost) > 1 else 'it'} again"
             )
+
+    def _heal(self) -> None:
+        """Reset to pending every point with a chunk that cannot be read, or that fails its checksum;
+        note those that held a result."""
+        adopt = self._digest is None
+        if adopt:  # a store of an earlier version: its chunks' own checksums vouch for it, once
+            with self._naming_failures():
+                self._digest = self._create_digest(self._group)
+        arrays = (self._status, self._values, self._error, *(() if adopt else (self._digest,)))
+        try:
+            for array in arrays:
+                array[...]
+        except Exception:  # a damaged chunk (zstd, checksum, size): find it point by point
+            lost = []
+            for index in np.ndindex(*self.grid.shape):
+                held: int | None = PENDING
+                readable = True
+                try:
+                    held = int(self._status[index])
+                except Exception:
+                    held, readable = None, False
+                for array in arrays[1:]:
+                    try:
+                        array[index]
+                    except Exception:
+                        readable = False
+                if readable:
+                    continue
+                self._reset(index)
+                if held != PENDING:
+                    lost.append(tuple(int(i) for i in index))
+            self.repaired = lost
+            self._note(lost, "could not be read", "a damaged chunk file")
+        self._verify(adopt)
+
+    def _verify(self, adopt: bool) -> None:
+        """Check every stored point against its digest (or, adopting an earlier store, record it)."""
+        status = np.asarray(self._status[...])
+        values = np.asarray(self._values[...])
+        error = np.asarray(self._error[...])
+        held = np.asarray(self._digest[...])
+        lost = []
+        for index in map(tuple, np.argwhere(status != PENDING)):
+            index = tuple(int(i) for i in index)
+            expected = point_digest(values[index], error[index])
+            if adopt:
+                with self._naming_failures():
+                    self._digest[index] = expected
+            elif not np.array_equal(expected, held[index]):
+                self._reset(index)
+                lost.append(index)
+        self.repaired = [*self.repaired, *lost]
+        self._note(lost, "failed the checksum", "a chunk file changed or went missing")
 
     def _describe(self, index: tuple[int, ...]) -> str:
         point = self.grid.point(index)
@@ -249,6 +305,7 @@ class SweepStore:
         with self._naming_failures():
             self._values[index] = row
             self._error[index] = buf
+            self._digest[index] = point_digest(row, buf)
             self._status[index] = status
         return status
 
