@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import logging
+from collections.abc import Iterator
+
 import click
 
 from ..sweeps import SCHEDULER_TIMEOUT
@@ -17,6 +21,25 @@ def _command_start(process_start) -> float:
 
     program = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
     return process_start() if program in ("saltation", "__main__.py") else time.perf_counter()
+
+
+@contextlib.contextmanager
+def _cluster_logs_silenced(active: bool) -> Iterator[None]:
+    """No log records while the command talks to a Dask cluster.
+
+    distributed logs a lost scheduler, or a worker's trouble, as tracebacks on stderr
+    before the client gives up; the command says what happened in its own one line
+    (saltation itself does not log).
+    """
+    if not active:
+        yield
+        return
+    before = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logging.disable(before)
 
 
 @click.command()
@@ -74,6 +97,7 @@ def reproduce(
     finished folder computes nothing. A --scheduler that does not
     answer within --scheduler-timeout seconds is a connection error (exit status 1)
     before anything is written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
+    A run in which some task failed still writes the report, then exits with status 1.
     A second run into an OUT that another run is using is refused at once (exit
     status 2, naming the other run's pid); a re-run computes again the points
     whose stored chunks cannot be read and removes a killed run's temporary files.
@@ -92,11 +116,12 @@ def reproduce(
         raise ValueError("--scheduler must be a Dask scheduler address such as tcp://host:8786, got ''")
     # Bars appear only on a terminal and not with --no-progress; the one-line summaries unless quiet.
     try:
-        result = run(
-            out, quick=quick, workers=workers, scheduler=scheduler, scheduler_timeout=scheduler_timeout,
-            paper=paper, progress=not quiet,
-            bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
-        )  # fmt: skip
+        with _cluster_logs_silenced(scheduler is not None):
+            result = run(
+                out, quick=quick, workers=workers, scheduler=scheduler, scheduler_timeout=scheduler_timeout,
+                paper=paper, progress=not quiet,
+                bars=not (quiet or no_progress), overwrite=overwrite, sections=[s.name for s in chosen], started=start,
+            )  # fmt: skip
     except ValueError as exc:
         # the folder's checks (before any work) name the API's argument; here it is the option
         if str(exc).startswith("out "):
@@ -112,4 +137,12 @@ def reproduce(
     note(f"the tasks' results are stored in {out}/sweeps (a re-run computes only what is missing)", quiet)
     note(f"reproduction {result.status} in {result.timings['total']:.1f} s", quiet)
     if result.status != "complete":
-        click.echo("some tasks failed; see the report's 'Points that failed' and each section", err=True)
+        # The report is written, but it is not the paper's study: exit status 1, one line saying where to look.
+        failed = sum(c.failed + c.stored_failed for c in result.counts.values())
+        report = result.files.get("report.md", f"{out}/report.md")
+        click.echo(
+            f"saltation: {failed} task{'s' if failed != 1 else ''} failed; their errors are in {report} "
+            f"('Points that failed' and each section) and in the store {out}/sweeps",
+            err=True,
+        )
+        raise click.exceptions.Exit(1)

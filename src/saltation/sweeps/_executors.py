@@ -18,7 +18,7 @@ import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator, Sized
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from typing import Any, ClassVar
 
 from .._validation import check_integer
@@ -298,6 +298,67 @@ class ProcessExecutor:
             proc.join(timeout=5)
 
 
+class SchedulerLostError(ConnectionError):
+    """The Dask scheduler stopped answering while points ran (every finished point is stored)."""
+
+
+class _NotAScheduler(OSError):
+    """A peer at the address took the connection but did not answer as a Dask scheduler."""
+
+
+def _probe_scheduler(address: str, timeout: float) -> None:
+    """Return once a Dask scheduler at ``address`` answers its identity within ``timeout`` seconds.
+
+    Raises ValueError for an address distributed cannot parse, TimeoutError or another
+    OSError when nothing answers, :class:`_NotAScheduler` when something else does.
+    The handshake runs on its own event loop in a thread, so a caller that runs a loop
+    of its own (a notebook) can use it too.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    connected = threading.Event()
+
+    async def identity() -> Any:
+        comm = await connect(address, timeout=timeout)
+        connected.set()
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    outcome: dict[str, Any] = {}
+
+    def probe() -> None:
+        try:
+            outcome["reply"] = asyncio.run(asyncio.wait_for(identity(), timeout))
+        except BaseException as exc:  # handed to the caller's thread below
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=probe, name="saltation-scheduler-probe", daemon=True)
+    thread.start()
+    # The loop's own wait_for ends the probe; the join's slack only covers the loop's start and stop.
+    thread.join(timeout + 5.0)
+    error = outcome.get("error")
+    if thread.is_alive() or isinstance(error, asyncio.TimeoutError | TimeoutError):
+        if connected.is_set():
+            raise _NotAScheduler("it took the connection and gave no handshake")
+        raise TimeoutError(f"no answer from {address} within {timeout:g} s")
+    if isinstance(error, ValueError | OSError):
+        if connected.is_set() and not isinstance(error, ValueError):
+            raise _NotAScheduler(f"it closed the connection: {' '.join(str(error).split())}") from error
+        raise error
+    if error is not None:  # the handshake could not be decoded: not a scheduler's
+        raise _NotAScheduler(f"{type(error).__name__}: {' '.join(str(error).split())}") from error
+    reply = outcome.get("reply")
+    if isinstance(reply, dict) and reply.get("type") != "Scheduler":
+        raise _NotAScheduler(f"it is a Dask {str(reply.get('type', 'peer')).lower()}")
+    if not isinstance(reply, dict):
+        raise _NotAScheduler(f"it answered {str(reply)[:60]!r}")
+
+
 class DaskExecutor:
     """Submit the points to a Dask distributed cluster.
 
@@ -331,21 +392,21 @@ class DaskExecutor:
         if isinstance(scheduler, Client):
             self._client, self._owned = scheduler, False
         elif isinstance(scheduler, str) and scheduler:
-            import dask
-
-            # A Client makes itself dask's default scheduler before it connects; one that fails
-            # would leave every later dask computation of this process asking for a client that
-            # does not exist ("no Client active"). The setting is put back as it was.
-            before = dask.config.get("scheduler", None)
             try:
-                try:
-                    self._client, self._owned = Client(scheduler, timeout=timeout), True
-                except BaseException:
-                    dask.config.set(scheduler=before)
-                    raise
+                # The client's own connect does not bound the scheduler's handshake: a peer that
+                # accepts the connection but never answers (an HTTP server) would hang it forever.
+                _probe_scheduler(scheduler, timeout)
+                # Not dask's default scheduler: the rest of this process (NetCDF writes, any
+                # dask computation) keeps running locally; the points go by client.submit.
+                self._client, self._owned = Client(scheduler, timeout=timeout, set_as_default=False), True
             except ValueError as exc:
                 raise ValueError(
                     f"scheduler must be a Dask scheduler address such as 'tcp://host:8786', got {scheduler!r} ({exc})"
+                ) from exc
+            except _NotAScheduler as exc:
+                raise ConnectionError(
+                    f"{scheduler!r} answers, but not as a Dask scheduler ({exc}); give the address of a "
+                    "Dask scheduler, or leave --scheduler out to run on local worker processes"
                 ) from exc
             except OSError as exc:  # TimeoutError and refused connections
                 raise ConnectionError(
@@ -354,8 +415,9 @@ class DaskExecutor:
                 ) from exc
         else:
             raise TypeError(f"scheduler must be an address string or a distributed.Client, got {scheduler!r}")
+        self.timeout = timeout
         self.address = self._client.scheduler.address
-        self._futures: list = []
+        self._futures: set = set()
         self.workers = max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
 
     def run(self, tasks: tuple[Task, ...], points: Iterable[dict]) -> Iterator[dict]:
@@ -383,8 +445,8 @@ class DaskExecutor:
 
         todo = iter(items)
         by_key: dict[Any, Any] = {}
-        self._futures = []
-        running = as_completed()
+        self._futures = set()
+        running = as_completed(loop=self._client.loop)  # not the default client: this one
         exhausted = False
 
         def fill() -> None:
@@ -399,23 +461,59 @@ class DaskExecutor:
                     return
                 fut = self._client.submit(function, item, pure=False)
                 by_key[fut.key] = item
-                self._futures.append(fut)
+                self._futures.add(fut)
                 running.add(fut)
 
         try:
             fill()
             while not running.is_empty():
-                fut = next(running)
                 try:
-                    yield fut.result()
+                    fut = next(running)
+                    result = fut.result()
                 except KilledWorker as exc:
+                    # A point that killed a worker more than distributed.scheduler.allowed-failures
+                    # times; a worker that died once (killed, out of memory) only has its points
+                    # run again elsewhere, by the scheduler.
                     if failed is None:
                         raise
-                    yield failed(by_key[fut.key], exc)
-                fill()
+                    result = failed(by_key[fut.key], exc)
+                except (CancelledError, OSError) as exc:
+                    self._raise_lost(exc)
+                    raise
+                # A finished point's result is released on the cluster once it is here.
+                self._futures.discard(fut)
+                yield result
+                try:
+                    fill()
+                except (CancelledError, OSError) as exc:
+                    self._raise_lost(exc)
+                    raise
         finally:
-            for fut in self._futures:
-                fut.cancel()
+            self._cancel()
+
+    def _raise_lost(self, exc: BaseException) -> None:
+        """Raise ConnectionError if ``exc`` means the scheduler is gone (else return).
+
+        Only :meth:`map` and :meth:`abort` cancel points, and never while waiting for one:
+        a cancelled point (distributed's FutureCancelledError is a concurrent.futures
+        CancelledError), or a connection error once the client no longer runs, is the
+        scheduler lost (the client cancels every point when its
+        reconnection times out).
+        """
+        if isinstance(exc, OSError) and self._client.status == "running":
+            return
+        # distributed's cancellations carry a short reason ("scheduler-connection-lost")
+        reason = getattr(exc, "reason", None) or " ".join(str(exc).split()) or type(exc).__name__
+        raise SchedulerLostError(
+            f"the Dask scheduler at {self.address!r} stopped answering mid-run ({reason})"
+        ) from exc
+
+    def _cancel(self) -> None:
+        """Cancel the points not yet finished; nothing to do (and nothing said) if the scheduler is gone."""
+        futures, self._futures = list(self._futures), set()
+        if futures and self._client.status == "running":
+            with contextlib.suppress(Exception):
+                self._client.cancel(futures)
 
     def submit(self, function: Callable[..., Any], *args: Any) -> Any:
         """``function(*args)`` on the cluster: a future of its result."""
@@ -423,17 +521,17 @@ class DaskExecutor:
 
     def abort(self) -> None:
         """Cancel the points not yet finished, then close an owned client."""
-        for fut in self._futures:
-            fut.cancel()
-        self._futures = []
+        self._cancel()
         self.close()
 
     def describe(self) -> str:
         return f"Dask cluster at {self.address} ({self.workers} threads)"
 
     def close(self) -> None:
+        """Close an owned client; within the timeout, and quietly if the scheduler is already gone."""
         if self._owned:
-            self._client.close()
+            with contextlib.suppress(Exception):
+                self._client.close(timeout=self.timeout)
 
 
 #: Registry of executors by name.

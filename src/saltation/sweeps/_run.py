@@ -16,7 +16,7 @@ from .._errors import SaltationError
 from .._output import output_lock, remove_stale_temporaries, remove_stale_zarr_temporaries
 from .._results import NetCDFResult, plain, status_fields
 from .._status import Status
-from ._executors import make_executor
+from ._executors import SchedulerLostError, make_executor
 from ._grid import SweepGrid
 from ._progress import SweepCounts, SweepProgress
 from ._store import FAILED, SweepStore, write_netcdf
@@ -130,8 +130,9 @@ def run_sweep(
     SaltationError
         If a worker process died; finished points are kept, re-run to resume.
     ConnectionError
-        If ``scheduler`` does not answer within :data:`SCHEDULER_TIMEOUT` seconds
-        (before any file is created).
+        If ``scheduler`` does not answer as a Dask scheduler within
+        :data:`SCHEDULER_TIMEOUT` seconds (before any file is created), or stops
+        answering mid-run (then after storing every finished point, as for Ctrl-C).
     """
     if not isinstance(grid, SweepGrid):
         raise TypeError(f"grid must be a SweepGrid, got {type(grid).__name__}")
@@ -171,6 +172,13 @@ def _run(
         raise SaltationError(
             f"a worker process of the sweep died ({exc}); {counts.done + counts.skipped} finished points are "
             f"stored in {store.path}; re-run the same sweep to resume, or use fewer workers if memory ran out"
+        ) from exc
+    except SchedulerLostError as exc:
+        _close(ex, owned, abort=True)
+        counts = _finish(store, netcdf, bar, progress, interrupted=True)
+        raise SchedulerLostError(
+            f"{exc}; the store {str(store.path)!r} is kept with {counts.done + counts.skipped} finished points: "
+            "re-run the same sweep, on a cluster or on local workers, to resume"
         ) from exc
     except BaseException as exc:
         _close(ex, owned, abort=True)
