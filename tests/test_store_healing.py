@@ -76,6 +76,37 @@ def test_point_whose_chunk_cannot_be_read_is_computed_again(tmp_path, capsys, ar
     assert third.counts.done == 0 and "could not be read" not in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("damage", ["removed", "swapped"])
+def test_point_whose_chunk_went_missing_or_was_swapped_fails_its_checksum(tmp_path, capsys, damage):
+    first = run_sweep(GRID, tmp_path, workers=1, progress=False)
+    store = tmp_path / "sweep.zarr"
+    index, other = (0, 1, 2), (1, 1, 0)
+    chunk = _chunk(store, "values", index)
+    if damage == "removed":  # it reads as the fill value (NaN): a done point with no numbers
+        chunk.unlink()
+    else:  # a valid chunk of another point: it reads, with that point's numbers
+        chunk.write_bytes(_chunk(store, "values", other).read_bytes())
+    again = run_sweep(GRID, tmp_path, workers=1, progress=True)
+    notes = [line for line in capsys.readouterr().err.splitlines() if "checksum" in line]
+    assert notes == [
+        f"sweep store {str(store)!r}: 1 stored point failed the checksum (a chunk file changed or went missing: "
+        f"no J=4.75 k={GRID.point(index)['k']:.6g}); computing it again"
+    ]
+    assert (again.counts.done, again.counts.skipped) == (1, GRID.size - 1)
+    identical(again.dataset, first.dataset)
+
+
+def test_store_of_an_earlier_version_without_checksums_is_adopted(tmp_path, capsys):
+    import shutil
+
+    first = run_sweep(GRID, tmp_path, workers=1, progress=False)
+    shutil.rmtree(tmp_path / "sweep.zarr" / "digest")  # the array the store of an earlier version lacks
+    again = run_sweep(GRID, tmp_path, workers=1, progress=True)
+    assert again.counts.skipped == GRID.size and "checksum" not in capsys.readouterr().err
+    assert (tmp_path / "sweep.zarr" / "digest").is_dir()
+    identical(again.dataset, first.dataset)
+
+
 def test_store_whose_metadata_cannot_be_read_is_started_afresh(tmp_path, capsys):
     first = run_sweep(GRID, tmp_path, workers=1, progress=False)
     (tmp_path / "sweep.zarr" / "values" / "zarr.json").write_text("{ not json")
