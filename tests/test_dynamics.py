@@ -18,10 +18,12 @@ from saltation.dynamics import (
     demodulate,
     dynamics_figure,
     dynamics_options,
+    eckhaus_memory,
     eckhaus_test,
     lattice_selection,
     law_spec,
     local_measures,
+    modes_per_wavelength_needed,
     plot_crest_count,
     plot_field,
     selection_cases,
@@ -34,6 +36,7 @@ from saltation.dynamics import (
 from saltation.dynamics._report import render_dynamics
 from saltation.dynamics._selection import _classify
 from saltation.figures import new_figure
+from saltation.limits import InsufficientMemoryError
 from saltation.linear import unstable_bands
 from saltation.models import SaltationLaw, get_model
 from saltation.sweeps import TASKS
@@ -248,6 +251,53 @@ def test_eckhaus_test_refuses_a_wave_number_without_ripples():
         eckhaus_test("no", 4.9, J=J_NO, wavelengths=8)
     with pytest.raises(ValueError, match="wavelengths"):
         eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=2)
+
+
+@pytest.mark.parametrize("band", [(4.528, 4.361), (4.45, 4.45)])
+def test_eckhaus_test_refuses_an_inverted_band(band):
+    with pytest.raises(ValueError, match=r"band must be \(k_low, k_high\) with k_low < k_high, got \(4\."):
+        eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=8, band=band)
+
+
+def test_far_above_onset_the_bed_needs_more_modes_than_it_has():
+    # At J = 50 the NO law's flat bed has eight bands of growing modes, up to k = 48.9: a bed of 8 modes per
+    # wavelength at k = 4.5 stops at 36 and would leave the fastest bands out (refused before any work).
+    model = get_model("no", 50.0)
+    bands = unstable_bands(model)
+    top = max(b.k_high for b in bands)
+    assert len(bands) > 1 and top > 8 * 4.5
+    needed = modes_per_wavelength_needed(model, 4.5)
+    assert needed * 4.5 >= 1.5 * top > (needed - 1) * 4.5  # the highest kept mode clears the top band
+    with pytest.raises(ValueError, match=rf"modes_per_wavelength = 8 .* needs modes_per_wavelength >= {needed}"):
+        eckhaus_test(model, 4.5, wavelengths=16, t_end=50.0)
+    # Near onset one band grows, well inside the default 8 modes per wavelength.
+    assert modes_per_wavelength_needed(get_model("no", J_NO), K_INSIDE) <= 8
+
+
+def test_the_cli_says_so_in_one_line_before_the_work(capsys):
+    argv = ["eckhaus-test", "--law", "no", "--J", "50", "--k", "4.5", "--wavelengths", "16", "--t-end", "50"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--modes-per-wavelength = 8" in err[0] and "--modes-per-wavelength >= " in err[0]
+
+
+def test_a_bed_that_would_not_fit_in_memory_is_refused_before_any_work():
+    # 1e9 wavelengths of 8 modes: 8e9 coefficients, beyond any machine.
+    with pytest.raises(InsufficientMemoryError, match="wavelengths 1000000000: the Eckhaus test"):
+        eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=10**9, band=BAND_NO)
+    assert eckhaus_memory(8 * 32, 21) < 1e7  # the tests' own beds: a few MB
+
+
+def test_max_time_stops_the_run_and_keeps_the_samples(capsys):
+    result = eckhaus_test(
+        "no", K_INSIDE, J=J_NO, wavelengths=8, t_end=1e4, sample_interval=2.0, band=BAND_NO, max_time=1e-9, **LOOSE
+    )
+    # The wall is checked at each sample: the first one past it ends the run, far before t_end.
+    assert result.status.name == "TIME_LIMIT" and not result.success
+    assert result.times.size == 2 and result.t_end == pytest.approx(2.0, rel=1e-12)
+    assert "max_time" in result.message
+    with pytest.raises(ValueError, match="max_time"):
+        eckhaus_test("no", K_INSIDE, J=J_NO, wavelengths=8, band=BAND_NO, max_time=-1.0)
 
 
 @pytest.mark.parametrize(

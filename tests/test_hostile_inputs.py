@@ -16,10 +16,13 @@ import time
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import saltation as st
 from saltation import linear as lin
 from saltation.cli import main
+from saltation.dynamics import eckhaus_test
+from saltation.io import to_physical
 from saltation.lattice import run_lattice
 from saltation.limits import (
     DOMAINS,
@@ -286,6 +289,17 @@ CATALOGUE += [
     (["travelling", "--J", "4.0", "--k", "4.5"], 1, "numerical failure: travelling_ripple: no ripple"),
 ]
 
+# Streams and bounded dynamics: an Eckhaus test far above onset, its wall and its sizes.
+CATALOGUE += [
+    (
+        ["eckhaus-test", "--law", "no", "--J", "50", "--k", "4.5", "--wavelengths", "16", "--t-end", "50"],
+        2,
+        "this bed needs --modes-per-wavelength >= 17",
+    ),
+    ([*E, "--max-time", "0"], 2, "--max-time"),
+    ([*E, "--wavelengths", BIG], 2, "--wavelengths 1000000000: the Eckhaus test"),
+]
+
 
 def _id(case) -> str:
     return " ".join(case[0])[:80]
@@ -399,6 +413,14 @@ API_CASES = [
     (continue_branch, (NO,), {"start": 4.5, "stop": 4.5, "n_modes": 12}, ValueError, "start and stop must differ"),
     (continue_branch, (NO,), {"tol": 0.0}, ValueError, "tol must lie in"),
     (eckhaus_boundary, (3.5, 4.7), {}, TypeError, "model must be a law's name"),
+]
+
+# Streams and bounded dynamics: to_physical on datasets saltation did not write, the Eckhaus test's band and sizes.
+API_CASES += [
+    (to_physical, (xr.Dataset({"h": ("x", np.ones(4))}),), {}, ValueError, "ds has no global attribute"),
+    (eckhaus_test, ("no", 4.45), {"J": 4.7, "band": (4.53, 4.36)}, ValueError, "k_low < k_high, got (4.53, 4.36)"),
+    (eckhaus_test, ("no", 4.5), {"J": 50.0, "wavelengths": 16}, ValueError, "modes_per_wavelength >= 17"),
+    (eckhaus_test, ("no", 4.45), {"J": 4.7, "max_time": math.nan}, ValueError, "max_time"),
 ]
 
 

@@ -13,6 +13,7 @@ from ._common import (
     overwrite_option,
     plot_option,
     quiet_option,
+    show_progress,
 )
 
 
@@ -20,9 +21,7 @@ def _law_option(f):
     # LAW_NAME reads the registry when the command runs, not when the CLI is imported (plug-ins load lazily)
     from ._common import LAW_NAME
 
-    return click.option(
-        "--law", "law", type=LAW_NAME, required=True, help="The saltation law (`saltation laws`)."
-    )(f)
+    return click.option("--law", "law", type=LAW_NAME, required=True, help="The saltation law (`saltation laws`).")(f)
 
 
 @click.command("eckhaus-test")
@@ -63,6 +62,15 @@ def _law_option(f):
     default=None,
     help="Stop once the crest count has kept its value this long after a slip (default: run to --t-end).",
 )
+@click.option(
+    "--max-time",
+    "max_time",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help="Wall-clock seconds the integration may take; then the samples so far are measured, "
+    "written, and the exit status is 1 (default: no limit).",
+)
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
 @out_option("Write the crest count, sideband norm and slips as NetCDF (.nc).")
 @plot_option("Kymographs of h, k(x, t) and A(x, t) with the crest count (PNG/PDF/SVG).")
 @overwrite_option
@@ -80,6 +88,8 @@ def eckhaus_test_command(
     modes_per_wavelength,
     sample_interval,
     settle_time,
+    max_time,
+    progress,
     out,
     plot,
     overwrite,
@@ -88,11 +98,14 @@ def eckhaus_test_command(
 ) -> None:
     """A uniform train at k plus noise: does it slip, how fast do its sidebands grow, where does k end?"""
     from ..dynamics import eckhaus_test
+    from ..dynamics._eckhaus import _check_resolution
     from ..models import get_law
     from ._common import resolve_law
 
     check_outputs(kind="eckhaus_test", overwrite=overwrite, out=out, plot=plot)
     model = get_law(resolve_law(law, law, params), J)
+    # Far above onset more bands grow than the bed's modes hold: one line naming the option, before any work.
+    _check_resolution(model, k, modes_per_wavelength, "--modes-per-wavelength")
     result = eckhaus_test(
         model,
         k,
@@ -103,6 +116,8 @@ def eckhaus_test_command(
         modes_per_wavelength=modes_per_wavelength,
         sample_interval=sample_interval,
         settle_time=settle_time,
+        max_time=max_time,
+        progress=show_progress(quiet or as_json, progress),
     )
     data = result.to_dict()
     if out is not None:
@@ -129,6 +144,13 @@ def eckhaus_test_command(
         )
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+    if result.status.name == "TIME_LIMIT":
+        click.echo(
+            f"saltation: stopped at --max-time {max_time:g} s at t = {result.t_end:.6g} of --t-end {t_end:g}; "
+            "raise --max-time, or lower --wavelengths or --t-end",
+            err=True,
+        )
+        raise click.exceptions.Exit(1)
 
 
 @click.command("wavelength-selection")

@@ -39,8 +39,10 @@ from ._eckhaus import (
     EckhausTestStatus,
     domain_bloch_growth,
     dynamics_options,
+    eckhaus_memory,
     eckhaus_test,
     exact_band,
+    modes_per_wavelength_needed,
     sideband_norms,
 )
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
@@ -124,9 +126,11 @@ __all__ = [
     "EckhausTestStatus",
     "domain_bloch_growth",
     "dynamics_options",
+    "eckhaus_memory",
     "eckhaus_test",
     "envelope",
     "exact_band",
+    "modes_per_wavelength_needed",
     "run_bed",
     "sideband_norms",
     "spread_ripple",

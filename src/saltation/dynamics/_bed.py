@@ -37,6 +37,7 @@ class BedStatus(Status):
     T_END = 0, "reached t_end", True
     STOPPED = 1, "the stop rule held (the bed had settled)", True
     INTERRUPTED = 2, "interrupted (Ctrl-C); the samples so far are kept", False
+    TIME_LIMIT = 3, "stopped at max_time (wall clock); the samples so far are kept", False
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,8 @@ def run_bed(
     options: SpectralOptions | None = None,
     stop: Callable[[float, np.ndarray], bool] | None = None,
     max_samples: int = 100_000,
+    max_time: float | None = None,
+    progress: bool = False,
 ) -> BedRun:
     """Integrate ``h_t = h_xx + J (dxi/dx - 1)`` on a domain of ``length`` and sample it every ``sample_interval``.
 
@@ -124,6 +127,12 @@ def run_bed(
         ``stop(t, c) -> bool`` at each sample: end the run early (status ``STOPPED``).
     max_samples : int
         Most samples kept (ValueError beforehand if ``t_end / sample_interval`` exceeds it).
+    max_time : float, optional
+        Wall-clock seconds the integration may take: checked at each sample, it
+        then stops with status ``TIME_LIMIT`` and keeps the samples so far
+        (default: no limit).
+    progress : bool
+        Draw a progress bar over the model time on stderr (tqdm).
 
     Returns
     -------
@@ -151,6 +160,8 @@ def run_bed(
             f"sample_interval = {sample_interval:g} gives {n_samples} samples up to t_end = {t_end:g}, "
             f"more than max_samples = {max_samples}"
         )
+    if max_time is not None:
+        max_time = check_positive("max_time", max_time)
     start = time.perf_counter()
     with np.errstate(under="ignore"):
         scheme = SpectralETDRK4(model, length, c0.size, options, fundamental=fundamental)
@@ -158,6 +169,11 @@ def run_bed(
     times = [0.0]
     samples = [c0.copy()]
     status = BedStatus.T_END
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=t_end, unit="t", desc=f"bed {model.name} J={model.J:g}, {c0.size} modes", leave=False)
     try:
         for i in range(1, n_samples):
             target = i * sample_interval
@@ -166,14 +182,22 @@ def run_bed(
             c = scheme.coefficients()
             times.append(scheme.t)
             samples.append(c)
+            if bar is not None:
+                bar.update(scheme.t - bar.n)
             dominant = 1 + int(np.argmax(np.abs(c[1:])))
             if dominant != scheme.fundamental and abs(c[dominant]) > SWITCH_RATIO * abs(c[scheme.fundamental]):
                 scheme.track_mode(dominant)
             if stop is not None and stop(scheme.t, c):
                 status = BedStatus.STOPPED
                 break
+            if max_time is not None and time.perf_counter() - start > max_time and i < n_samples - 1:
+                status = BedStatus.TIME_LIMIT
+                break
     except KeyboardInterrupt:
         status = BedStatus.INTERRUPTED
+    finally:
+        if bar is not None:
+            bar.close()
     message = f"{status.message}: t = {times[-1]:.6g}, {scheme.steps} steps, {scheme.evaluations} right-hand sides"
     return BedRun(
         times=np.asarray(times),

@@ -37,6 +37,7 @@ import numpy as np
 from .._results import NetCDFResult, build_dataset, law_fields, plain, status_fields
 from .._status import Status
 from .._validation import check_finite, check_integer, check_positive
+from ..limits import check_memory
 from ..models import SaltationModel, get_model
 from ._bed import BedRun, BedStatus, run_bed, spread_ripple
 from ._demodulation import DEFAULT_BAND, envelope, winding_number
@@ -58,8 +59,10 @@ __all__ = [
     "EckhausTestStatus",
     "domain_bloch_growth",
     "dynamics_options",
+    "eckhaus_memory",
     "eckhaus_test",
     "exact_band",
+    "modes_per_wavelength_needed",
     "sideband_norms",
 ]
 
@@ -88,6 +91,15 @@ MIN_FIT_SAMPLES = 4
 #: Measured and Bloch growth rates are compared where Bloch's exceeds this (D/L0^2): slower growth
 #: has too few e-folds before t_end to be measured against the noise's other components.
 GROWTH_COMPARISON_FLOOR = 1e-3
+#: The bed's highest mode, (modes_per_wavelength) k, must lie this far above the top of the highest
+#: band of growing modes: a growing mode the domain drops is physics the run leaves out, and the
+#: quadratic cascade of the top band reaches twice its wave number, damped beyond about 1.5 times.
+#: Near onset (NO, J = 4.70, one band up to k = 4.70) that asks for 2 modes per wavelength, the
+#: default 8 keeps harmonics to 7 k; at J = 50 eight bands grow, up to k = 48.9, and k = 4.5 needs 17.
+RESOLUTION_MARGIN = 1.5
+#: Copies of the samples (modes x samples, complex) the run and its measurements hold at once: the
+#: samples, the envelope, the sideband powers and their norms (counted from the arrays).
+SAMPLE_COPIES = 4.0
 
 
 class EckhausTestStatus(Status):
@@ -96,6 +108,7 @@ class EckhausTestStatus(Status):
     DONE = 0, "ran to t_end", True
     SETTLED = 1, "stopped once the crest count had kept its value for settle_time after a slip", True
     INTERRUPTED = 2, "interrupted (Ctrl-C): the measurements cover the samples so far", False
+    TIME_LIMIT = 3, "stopped at max_time (wall clock): the measurements cover the samples so far", False
 
 
 def dynamics_options(**overrides: Any) -> SpectralOptions:
@@ -132,6 +145,46 @@ def domain_bloch_growth(ripple: TravellingRipple, wavelengths: int) -> np.ndarra
 
     mu = ripple.k * np.arange(1, wavelengths // 2 + 1) / wavelengths
     return np.linalg.eigvals(bloch_matrices(ripple, mu)).real.max(axis=-1)
+
+
+def modes_per_wavelength_needed(model: SaltationModel, k: float) -> int:
+    """Fewest coefficients per wavelength that keep every growing mode of ``model`` in a bed at ``k``.
+
+    The domain of ``N`` wavelengths holds the wave numbers ``m k / N`` below
+    ``modes_per_wavelength * k``; every band of growing flat-bed modes
+    (:func:`saltation.linear.unstable_bands`) must lie below that, with the margin
+    :data:`RESOLUTION_MARGIN` for the cascade of the highest band.
+    """
+    from .. import linear as lin
+
+    bands = lin.unstable_bands(model)
+    if not bands:
+        return DEFAULT_MODES_PER_WAVELENGTH
+    top = max(band.k_high for band in bands)
+    return max(4, math.ceil(RESOLUTION_MARGIN * top / k))
+
+
+def eckhaus_memory(n_modes: int, n_samples: int) -> float:
+    """Peak bytes of an Eckhaus test of ``n_modes`` coefficients kept at ``n_samples`` times: scheme and samples."""
+    from ..limits import SPECTRAL_BYTES_PER_MODE
+
+    return (SPECTRAL_BYTES_PER_MODE + 16.0 * SAMPLE_COPIES * float(n_samples)) * float(n_modes)
+
+
+def _check_resolution(model: SaltationModel, k: float, per: int, label: str) -> None:
+    """Refuse, before any work, a bed whose modes stop below the growing modes of ``model``."""
+    from .. import linear as lin
+
+    needed = modes_per_wavelength_needed(model, k)
+    if per < needed:
+        bands = lin.unstable_bands(model)
+        top = max(band.k_high for band in bands)
+        raise ValueError(
+            f"{label} = {per} keeps wave numbers up to {per * k:.4g} ({per} k), but at J = {model.J:g} the "
+            f"{model.name} law has {len(bands)} band(s) of growing modes up to k = {top:.4g}: this bed needs "
+            f"{label} >= {needed} (far above onset, J_c = {lin.critical_point(model).J_c:.4g}); raise it or "
+            "lower J"
+        )
 
 
 @functools.lru_cache(maxsize=32)
@@ -425,6 +478,8 @@ def eckhaus_test(
     settle_time: float | None = None,
     options: SpectralOptions | None = None,
     band: tuple[float, float] | None = None,
+    max_time: float | None = None,
+    progress: bool = False,
 ) -> EckhausTest:
     """Integrate a uniform train at ``k`` plus noise; record slips, sideband growth and the final wave number.
 
@@ -455,7 +510,17 @@ def eckhaus_test(
     options : SpectralOptions, optional
         Scheme options; default :func:`dynamics_options`.
     band : (float, float), optional
-        The exact Eckhaus band, if known (default: :func:`~saltation.travelling.eckhaus_boundary`).
+        The exact Eckhaus band ``(k_low, k_high)``, ``k_low < k_high``, if known
+        (default: :func:`~saltation.travelling.eckhaus_boundary`).
+    max_time : float, optional
+        Wall-clock seconds the integration may take; it then stops with status
+        ``TIME_LIMIT`` and the measurements cover the samples so far (default: no limit).
+    progress : bool
+        Progress bar of the integration on stderr.
+
+    The sizes are checked before any work: ``modes_per_wavelength`` must keep
+    every growing mode of the law (:func:`modes_per_wavelength_needed`; far above
+    onset many bands grow) and the run must fit in memory (:func:`eckhaus_memory`).
 
     Returns
     -------
@@ -464,7 +529,10 @@ def eckhaus_test(
     Raises
     ------
     ValueError, TypeError
-        Bad input, naming the argument (``k`` outside the band of growing modes among them).
+        Bad input, naming the argument (``k`` outside the band of growing modes, an
+        inverted ``band``, too few ``modes_per_wavelength`` among them).
+    InsufficientMemoryError
+        The run would not fit in memory (a ValueError).
     SaltationError
         The ripple or the time integration failed.
     """
@@ -499,10 +567,27 @@ def eckhaus_test(
             f"k must lie in the band of growing modes ({growing.k_low:.6g}, {growing.k_high:.6g}) at J = "
             f"{model.J:g}, where ripples exist; got {k!r}"
         )
+    if band is not None:
+        if len(band) != 2:
+            raise ValueError(f"band must be a pair (k_low, k_high), got {band!r}")
+        band = (check_finite("band[0]", band[0]), check_finite("band[1]", band[1]))
+        if not band[0] < band[1]:
+            raise ValueError(
+                f"band must be (k_low, k_high) with k_low < k_high, got ({band[0]!r}, {band[1]!r}): "
+                "an inverted or empty band"
+            )
+    if max_time is not None:
+        max_time = check_positive("max_time", max_time)
+    _check_resolution(model, k, per, "modes_per_wavelength")
+    n_samples = math.floor(t_end / sample_interval + 1e-9) + 1
+    check_memory(
+        eckhaus_memory(per * wavelengths, n_samples),
+        label="wavelengths",
+        value=wavelengths,
+        what=f"the Eckhaus test ({per * wavelengths} modes kept at {n_samples} times)",
+    )
     if band is None:
         band = exact_band(model)
-    else:
-        band = (check_finite("band[0]", band[0]), check_finite("band[1]", band[1]))
     n_modes = per * wavelengths
     length = wavelengths * 2.0 * math.pi / k
     ripple = travelling_ripple(model, k, n_modes=per)
@@ -527,6 +612,8 @@ def eckhaus_test(
         fundamental=m0,
         options=options if options is not None else dynamics_options(),
         stop=stop,
+        max_time=max_time,
+        progress=progress,
     )
     samples = run.coefficients
     psi = envelope(samples, m0=m0, band=DEFAULT_BAND)
@@ -547,6 +634,7 @@ def eckhaus_test(
         BedStatus.T_END: EckhausTestStatus.DONE,
         BedStatus.STOPPED: EckhausTestStatus.SETTLED,
         BedStatus.INTERRUPTED: EckhausTestStatus.INTERRUPTED,
+        BedStatus.TIME_LIMIT: EckhausTestStatus.TIME_LIMIT,
     }[run.status]
     result = EckhausTest(
         model=model,
