@@ -50,6 +50,17 @@ def hostile(tmp_path_factory) -> Path:
     out = root / "repro_bad"
     out.mkdir()
     (out / "reproduction.nc").write_bytes(b"\x89PNG\r\n\x1a\n")
+    # folders of the user's files, and one whose lock is a link to a file of theirs
+    for name, file, text in [
+        ("mine", "report.md", "my notes\n"),
+        ("mine_figure", "figures/mine.png", "\x89PNG\r\n"),
+        ("mine_backup", ".data.backup01.tmp", "keep\n"),
+    ]:
+        (root / name / file).parent.mkdir(parents=True)
+        (root / name / file).write_text(text)
+    (root / "victim.txt").write_text("precious\n")
+    (root / "lk").mkdir()
+    (root / "lk" / ".saltation.lock").symlink_to("../victim.txt")
     return root
 
 
@@ -132,6 +143,12 @@ CATALOGUE: list[tuple[list[str], str]] = [
     (["linear", "--plot", "{d}/x.gif"], "--plot must end in one of .png, .pdf, .svg"),
     (["linear", "--plot", "{d}/text.png"], "exists and is not a .png file"),
     (["linear", "--J", "0"], "'--J': must lie in (0, 10000]"),
+    # output folders that are the user's: refused before any work, nothing touched
+    ([*R, "--out", "{d}/mine"], "holds 'report.md', which saltation did not write there"),
+    ([*R, "--out", "{d}/mine_figure"], "holds 'figures/mine.png', which saltation did not write there"),
+    ([*R, "--out", "{d}/mine_backup"], "holds '.data.backup01.tmp', which saltation did not write there"),
+    ([*R, "--out", "{d}/lk"], "holds '.saltation.lock', which saltation did not write there"),
+    ([*R, "--out", "{d}/lk", "--overwrite"], "its lock file '.saltation.lock' is a symbolic link"),
 ]
 
 
