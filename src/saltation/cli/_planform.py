@@ -95,7 +95,13 @@ def eckhaus_check(model, wavelength: float, length_x: float, n_modes_x: int, *, 
 @click.option("--t-end", "t_end", type=float, default=100.0, show_default=True, help="End time (L0^2/D).")
 @click.option("--sample-interval", type=float, default=1.0, show_default=True, help="Measurement interval.")
 @click.option("--snapshot", "snapshot_times", type=float, multiple=True, help="Store the bed at this time (repeat).")
-@click.option("--rtol", type=float, default=None, help="Relative step tolerance (SpectralOptions.change_tol).")
+@click.option(
+    "--rtol",
+    type=float,
+    default=None,
+    help="Relative local error per step, measured against the change of the bed over the step "
+    "(SpectralOptions.change_tol, default 0.01): it sets the step size.",
+)
 @click.option("--threads", type=int, default=1, show_default=True, help="finufft threads.")
 @click.option("--eckhaus", is_flag=True, help="Also check the dominant wave number against the exact Eckhaus band.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
@@ -174,7 +180,7 @@ def planform_command(
         save_planform_animation(result, animate)
     d = result.to_dict()
     d.update(method="spectral", converged=False, folded=False)
-    if eckhaus:
+    if eckhaus and not result.flat:
         d.update(eckhaus_check(m, d["wavelength"], size[0], modes[0]))
     for key, path in (("out", out), ("plot", plot), ("animate", animate)):
         if path is not None:
@@ -185,15 +191,25 @@ def planform_command(
         click.echo(f"{m.label} model, J = {m.J:g}, {size[0]:g} x {size[1]:g} L0, modes {modes[0]} x {modes[1]}:")
         click.echo(f"  {result.message}")
         click.echo(f"  t = {result.t_end:.6g} after {result.steps} steps ({result.wall_time:.3g} s)")
-        click.echo(
-            f"  wavelength = {d['wavelength']:.6g} (mean {d['mean_wavelength']:.6g}), orientation = "
-            f"{d['orientation']:.3g} deg, phase velocity = {d['phase_velocity']:.6g}, amplitude = {d['amplitude']:.4g}"
-        )
-        click.echo(
-            f"  defects = {d['defects']} ({d['crest_ends']} crest ends, {d['junctions']} Y-junctions), "
-            f"straightness = {d['straightness']:.4f}"
-        )
-        if eckhaus:
+        if result.flat:
+            why = "decayed" if result.status.name == "FLAT" else "below onset: every mode of the domain decays"
+            click.echo(
+                f"  the bed is flat ({why}): no ripple, no wavelength, no phase velocity; "
+                f"amplitude = {d['amplitude']:.4g}"
+            )
+            if eckhaus:
+                click.echo("  no Eckhaus check: there is no ripple")
+        else:
+            click.echo(
+                f"  wavelength = {d['wavelength']:.6g} (mean {d['mean_wavelength']:.6g}), orientation = "
+                f"{d['orientation']:.3g} deg, phase velocity = {d['phase_velocity']:.6g}, "
+                f"amplitude = {d['amplitude']:.4g}"
+            )
+            click.echo(
+                f"  defects = {d['defects']} ({d['crest_ends']} crest ends, {d['junctions']} Y-junctions), "
+                f"straightness = {d['straightness']:.4f}"
+            )
+        if eckhaus and not result.flat:
             where = "inside" if d["in_eckhaus_band"] else "outside"
             click.echo(
                 f"  dominant k = {d['dominant_k']:.6g} is {where} the exact Eckhaus band "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import click
@@ -65,7 +66,10 @@ FIRST_SNAPSHOT_INTERVAL = 0.05
     "rtol",
     type=click.FloatRange(min=0.0, min_open=True),
     default=None,
-    help=f"Local error tolerance per step of the spectral scheme (default {SpectralOptions.rtol:g}).",
+    help="Relative local error per step of the spectral scheme, measured against the change of the bed over the "
+    f"step (SpectralOptions.change_tol, default {SpectralOptions.change_tol:g}): it sets the step size and the "
+    "accuracy of a transient (a run stopped at --t-end reports its estimated error); a steady ripple is a fixed "
+    "point of the scheme and is reached exactly whatever its value.",
 )
 @click.option(
     "--nufft-eps",
@@ -224,9 +228,14 @@ def simulate_command(
             f"the bed is flat (no ripple, no phase velocity), mean height = {d['mean_height']:.3g}"
         )
     else:
+        if math.isfinite(d["error_estimate"]):
+            error = f"estimated relative error {d['error_estimate']:.2g}"
+        elif math.isfinite(d["time_error"]):
+            error = f"estimated time-discretisation error {d['time_error']:.2g} (relative, of the final bed)"
+        else:
+            error = "no error estimate"
         click.echo(
-            f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, "
-            f"estimated relative error {d['error_estimate']:.2g}"
+            f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, {error}"
         )
         click.echo(
             f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
@@ -263,7 +272,12 @@ def _scheme_options(method: str, **given: Any):
     for name, flag in other.items():
         if given.get(name) is not None:
             raise click.UsageError(f"{flag} applies to the other method, not --method {method}")
-    return cls(**{name: given[name] for name in mine if given.get(name) is not None})
+    chosen = {name: given[name] for name in mine if given.get(name) is not None}
+    if "rtol" in chosen:
+        # --rtol is the tolerance that sets the step (SpectralOptions.change_tol; SpectralOptions.rtol,
+        # against the size of the bed, binds only where the bed barely changes, at a steady ripple).
+        chosen["change_tol"] = chosen.pop("rtol")
+    return cls(**chosen)
 
 
 simulate_command.name = "simulate"

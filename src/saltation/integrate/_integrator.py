@@ -20,6 +20,10 @@ Besides the stages, the integrator does three things for every caller:
   :data:`CREEP_EXPLICIT_DIFFUSIVITY` on the current bed into the exact linear
   part, ``L - excess kappa^2``, and subtracts it from the remainder (stabilised
   ETD): ``L + N`` is unchanged, and so are the fixed points;
+* **landing on output times**: :meth:`ETDIntegrator.land` gives the state at a
+  time inside the last accepted step by a separate step of the same scheme
+  from that step's start (same frame, same shift), for output only: the run
+  goes on from its own accepted state, so output times never change its steps;
 * **rejected steps**: a step whose doubling error exceeds the tolerance, in
   which a stage fails (a landing point that does not converge, a non-finite
   value) or that ends on a bed the law cannot evaluate is rejected and retried
@@ -134,6 +138,8 @@ class ETDIntegrator:
         self._dt = self.options.dt_initial
         self._v: Any = 0.0
         self._accepted: tuple[np.ndarray, np.ndarray] | None = None
+        #: The last accepted step's start, for :meth:`land`: (t, d, X, s, N(d), symbol, shift).
+        self._last: tuple[Any, ...] | None = None
         self.evaluations = 0
         self.rejections = 0
         self.total_rejections = 0
@@ -151,6 +157,7 @@ class ETDIntegrator:
         self._state: tuple[float, int, np.ndarray, Any, Any] = (float(t0), 0, c, zero, zero)
         self._v = zero
         self._accepted = None
+        self._last = None
         self.rejections = 0
         self.total_rejections = 0
         self.last_failure = ""
@@ -227,6 +234,54 @@ class ETDIntegrator:
                 v = num / den
                 bad = (den == 0.0) | ~np.isfinite(v)
         return np.where(bad, v_old, v)
+
+    def land(self, t: float) -> np.ndarray:
+        """The state (lab frame) at time ``t`` inside the last accepted step, for output only.
+
+        One step of the scheme from the start of the last accepted step to ``t``,
+        with that step's frame and stabilising shift; the run's own state is left
+        as it is, so the steps of a run do not depend on the times it is looked at.
+        ``t`` at the end of the step gives the state itself. A stage that fails
+        (it did not in the accepted, longer step) splits the landing in two, up to
+        16 pieces.
+        """
+        t_now = self.t
+        if t >= t_now or abs(t - t_now) <= 1e-12 * max(1.0, abs(t_now)):
+            return self.coefficients()
+        last = self._last
+        if last is None or not last[0] <= t:
+            start = "no step" if last is None else f"the last step from t = {last[0]:.6g}"
+            raise ValueError(f"t = {t:.6g} is not inside the last accepted step ({start}, to t = {t_now:.6g})")
+        t0, d, X, s, Nd, Lf, shift = last
+        stepper, points, h = self.stepper, self.options.contour_points, t - t0
+        saved = self._shift
+        self._shift = shift
+        try:
+            for pieces in (1, 2, 4, 8, 16):
+                try:
+                    u, Nu = d, Nd
+                    with np.errstate(under="ignore"):
+                        weights = stepper.coefficients(Lf, h / pieces, points)
+                        for i in range(pieces):
+                            u = stepper.apply(weights, u, Nu, self._N, h / pieces)
+                            u[..., 0] = d[..., 0]
+                            if i + 1 < pieces:
+                                Nu = self._N(u)
+                except STAGE_FAILURES as exc:
+                    self.last_failure = f"{type(exc).__name__}: {exc}"
+                    continue
+                if np.all(np.isfinite(u)):
+                    break
+                self.last_failure = "a stage of the landing step became non-finite"
+            else:
+                raise SaltationError(
+                    f"{self.name}: the state at the output time t = {t:.6g} could not be evaluated "
+                    f"({self.last_failure}); use a smaller --dt-max"
+                )
+        finally:
+            self._shift = saved
+        with np.errstate(under="ignore"):
+            return u * np.exp(-1j * self.kappa * np.asarray(X + s * h)[..., None])
 
     # ------------------------------------------------------------------- steps
     def _trial(self, d: np.ndarray, Nd: np.ndarray, Lf: np.ndarray, dt: float):
@@ -307,6 +362,7 @@ class ETDIntegrator:
             if trial is not None and N_new is not None and err <= 1.0:
                 two = trial[1]
                 self._dt = max(dt * factor, self._dt) if dt < self._dt else dt * factor
+                self._last = (t, d, X, s, Nd, Lf, self._shift)
                 self._state = (t + dt, steps + 1, two, X + s * dt, s)
                 self._accepted = (two, N_new)
                 self.rejections = 0

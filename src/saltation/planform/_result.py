@@ -34,6 +34,20 @@ SERIES: dict[str, tuple[str, str]] = {
 }
 
 
+#: The measures of a ripple pattern, undefined on a flat bed (:attr:`PlanformResult.flat`).
+_RIPPLE_MEASURES = (
+    "wavelength",
+    "mean_wavelength",
+    "orientation",
+    "phase_velocity",
+    "straightness",
+    "r2",
+    "theta2",
+    "r3",
+    "theta3",
+)
+
+
 class PlanformStatus(Status):
     """How a 2D run ended."""
 
@@ -102,6 +116,17 @@ class PlanformResult(NetCDFResult):
         """``(N_y, M)``: rows and x coefficients."""
         return tuple(self.final_coefficients.shape)  # type: ignore[return-value]
 
+    @property
+    def flat(self) -> bool:
+        """Whether the run ended on a flat bed: decayed (status ``FLAT``), or below onset.
+
+        Below onset every mode of the domain decays (growth rate < 0), so no ripple
+        forms; a bed that has not yet decayed to ``flat_tol`` is still going flat.
+        A flat bed has no wavelength, orientation, phase velocity or shape:
+        :meth:`to_dict` gives them as NaN (``null`` in JSON).
+        """
+        return self.status is PlanformStatus.FLAT or bool(self.parameters.get("below_onset", False))
+
     def final(self, name: str) -> float:
         """Last value of a measurement series."""
         values = self.series[name]
@@ -131,6 +156,10 @@ class PlanformResult(NetCDFResult):
         d["J"] = p.get("J")
         d.update(self.diagnostics)
         d.update({name: self.final(name) for name in SERIES})
+        if self.flat:
+            # No ripple: the structure factor's peak and the drift of round-off are no pattern.
+            d.update({name: math.nan for name in _RIPPLE_MEASURES})
+        d["flat"] = self.flat
         for name in ("crest_ends", "junctions", "defects"):
             if math.isfinite(d[name]):
                 d[name] = int(d[name])
@@ -221,6 +250,7 @@ class PlanformResult(NetCDFResult):
             rejections=self.rejections,
             coarsening_rate=attribute_value(self.coarsening_rate),
             coarsening=int(self.coarsening),
+            flat=int(self.flat),
             wall_time=attribute_value(self.wall_time),
         )
         ds.attrs.update(glob)

@@ -150,7 +150,8 @@ def simulate_planform(
     sample_interval : float
         Measurements at the first step after every multiple of this (L0^2/D).
     snapshot_times : sequence of float, optional
-        Times of stored beds (steps end exactly there); default 21 evenly spaced
+        Times of stored beds (landed on from the last accepted step, for output only:
+        they do not change the steps of the run); default 21 evenly spaced
         over ``[0, t_end]``; pass ``()`` for the final bed only.
     measure_defects : bool
         Count crest ends and junctions at each sample (skeletonisation costs a few ms).
@@ -267,9 +268,12 @@ def simulate_planform(
         series["defects"].append(ends + junctions)
         series["straightness"].append(straightness(c, length_x, length_y, peak.wavelength))
 
-    def snapshot() -> None:
-        snap_t.append(scheme.t)
-        snaps.append(scheme.coefficients())
+    def snapshot(t: float) -> None:
+        # The bed at t from the last accepted step (a landing step, for output only): the run's
+        # steps do not depend on the snapshot times.
+        at = scheme.t if t >= scheme.t - 1e-12 * max(1.0, t_end) else t
+        snap_t.append(at)
+        snaps.append(scheme.land(at))
 
     start = time.perf_counter()
     status, message = PlanformStatus.T_END, ""
@@ -286,8 +290,7 @@ def simulate_planform(
                 sample()
                 next_sample = (math.floor(scheme.t / sample_interval + 1e-9) + 1) * sample_interval
             while pending and pending[0] <= scheme.t + 1e-12 * max(1.0, t_end):
-                pending.pop(0)
-                snapshot()
+                snapshot(pending.pop(0))
             if series["amplitude"] and series["amplitude"][-1] < FLAT_TOL:
                 status, message = PlanformStatus.FLAT, f"decayed to the flat bed (amplitude < {FLAT_TOL:g})"
                 break
@@ -299,7 +302,7 @@ def simulate_planform(
                 message = f"reached max_steps = {max_steps} at t = {scheme.t:.6g}"
                 break
             before = scheme.t
-            scheme.advance(pending[0] if pending else t_end)
+            scheme.advance(t_end)
             if bar is not None:
                 bar.update(scheme.t - before)
     except KeyboardInterrupt:
@@ -314,6 +317,9 @@ def simulate_planform(
     except KeyboardInterrupt:  # pragma: no cover - a second Ctrl-C
         pass
     final = scheme.coefficients()
+    # Every mode of the domain decays (linear growth rate < 0): no ripple can form, whatever the bed shows.
+    sigma_max = float(np.max(scheme.L.real[1:][scheme._keep[1:]], initial=-math.inf))
+    parameters["below_onset"] = bool(sigma_max < 0.0)
     if not snap_t or snap_t[-1] < scheme.t:
         snap_t.append(scheme.t)
         snaps.append(final)
@@ -322,12 +328,19 @@ def simulate_planform(
     rate = coarsening_rate(t_arr, arrays["mean_wavelength"])
     span = (t_arr[-1] - t_arr[0]) / 3.0 if t_arr.size else 0.0
     coarsening = bool(math.isfinite(rate) and rate * span > math.log1p(coarsening_tol))
-    message += (
-        f"; mean wavelength {'still grows' if coarsening else 'has stopped growing'} "
-        f"(d ln lambda/dt = {rate:.3g} over the last third)"
-        if math.isfinite(rate)
-        else ""
-    )
+    if status is PlanformStatus.FLAT or parameters["below_onset"]:
+        # No ripple: the wavelength of decaying noise is no pattern, and it does not coarsen.
+        coarsening = False
+        if status is not PlanformStatus.FLAT:
+            message += (
+                f"; below onset: every mode of the domain decays (largest growth rate {sigma_max:.3g}), "
+                "so the bed goes flat: no ripple, no wavelength, no phase velocity"
+            )
+    elif math.isfinite(rate):
+        message += (
+            f"; mean wavelength {'still grows' if coarsening else 'has stopped growing'} "
+            f"(d ln lambda/dt = {rate:.3g} over the last third)"
+        )
     return PlanformResult(
         status=status,
         message=message,

@@ -172,6 +172,11 @@ class PlanformETDRK4:
         """Phase velocity of the pattern from the instantaneous rotation of its modes (D/L0)."""
         return float(self.core.drift_velocity(d, Nd, v_old))
 
+    def land(self, t: float) -> np.ndarray:
+        """The bed (lab frame, ``(N_y, M)``) at ``t`` inside the last step, for output only (:meth:`ETDIntegrator.land`)."""
+        with np.errstate(under="ignore"):
+            return self.core.land(t).reshape(self.shape)
+
     def advance(self, t_limit: float) -> None:
         """One accepted step, not beyond ``t_limit`` (rejected trials are retried smaller)."""
         # Modes of a noisy bed decay to nothing: their underflow is harmless.

@@ -75,6 +75,7 @@ def assemble(
     notes: list[str],
     error_estimate: float,
     wall_time: float,
+    time_error: float = math.nan,
 ) -> SimulationResult:
     """The result: the message gets the landing map's fold and the resolution changes appended."""
     coefficients, t_final, fundamental = final
@@ -107,5 +108,6 @@ def assemble(
         min_landing_slope=float(min_slope) if math.isfinite(min_slope) else math.nan,
         wall_time=wall_time,
         error_estimate=error_estimate,
+        time_error=time_error,
         fundamental=fundamental,
     )

@@ -66,6 +66,17 @@ class SimulationResult(NetCDFResult):
         Time steps and right-hand-side evaluations.
     min_landing_slope : float
         Smallest ``dT/dxi`` seen (NaN if never checked); < 0 means a fold.
+    error_estimate : float
+        At a verified steady state: the estimated relative error of a1 and the
+        phase velocity (time and truncation error, :func:`check_steady`); else NaN.
+    time_error : float
+        For a run stopped before a steady state (``T_END``, ``MAX_STEPS``,
+        ``INTERRUPTED``) by the spectral scheme: the estimated time-discretisation
+        error of the final state, the sum of the local error estimates of its
+        steps relative to its largest mode (``max_m |dc_m| / max_m |c_m|``,
+        ``m >= 1``), which bounds the relative error of a1. It does not cover the
+        truncation in the modes, nor the phase velocity, a mean over the last
+        sampling window. NaN otherwise (the paper's fixed-step scheme has no estimate).
     wall_time : float
         Seconds of wall-clock time.
     """
@@ -90,6 +101,7 @@ class SimulationResult(NetCDFResult):
     wall_time: float = field(default=math.nan, compare=False)
     error_estimate: float = math.nan
     fundamental: int = 0
+    time_error: float = math.nan
 
     def __post_init__(self) -> None:
         default_message(self)
@@ -129,6 +141,7 @@ class SimulationResult(NetCDFResult):
             converged=self.converged,
             n_modes=self.n_modes,
             error_estimate=float(self.error_estimate),
+            time_error=float(self.time_error),
             ripples=int(fundamental),
             ripple_k=float(2.0 * math.pi * fundamental / self.length),
         )

@@ -9,12 +9,14 @@ the result (``_assemble``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any, TypeVar
 
 import numpy as np
 
+from .._errors import SaltationError
 from .._fourier import from_grid
 from .._validation import check_integer, check_positive
 from ..diagnostics import ripple_shape
@@ -45,6 +47,9 @@ FUNDAMENTAL_SWITCH_RATIO = 1.5
 #: Longest period (L0) on which a flight of length 1 is resolved: the round-off of x
 #: must stay below 1e-3 of it.
 UNRESOLVABLE_LENGTH = 1e-3 / float(np.finfo(float).eps)
+#: The companion run that estimates the time error of a run stopped at t_end takes
+#: tolerances this many times tighter (:meth:`_Runner.time_error`).
+TIME_ERROR_TIGHTENING = 16.0
 #: Fewest coefficients per wavelength: the fundamental and two harmonics must be
 #: resolved for the diagnostics.
 MIN_MODES_PER_WAVELENGTH = 4
@@ -241,6 +246,7 @@ def simulate(
         snapshots=Snapshots(output.max_snapshots, output.snapshot_interval),
         verify=verify,
     )
+    run.initial = c0
     return run.run(t_stop, parameters, progress=output.progress)
 
 
@@ -308,6 +314,8 @@ class _Runner:
         self.t_stop = math.inf
         #: (coefficients, time, ripples) of a run finished on one ripple (:meth:`refine_one_ripple`).
         self.final: tuple[np.ndarray, float, int] | None = None
+        #: The initial coefficients, for the companion run of :meth:`time_error`.
+        self.initial: np.ndarray | None = None
 
     @property
     def n_quad(self) -> int | None:
@@ -415,9 +423,11 @@ class _Runner:
             tol=self.tol,
             adaptive=True,
             max_modes=max(self.max_modes // m, sub_scheme.n_modes),
-            snapshots=Snapshots(self.snapshots.max_snapshots, self.snapshots.interval),
+            # The same store, spread back over the m ripples: the times stay on this run's schedule.
+            snapshots=self.snapshots,
             verify=True,
         )
+        self.snapshots.ripples *= m
         self.notes.append(
             f"{m} identical ripples from t = {old.t:.4g}: refined on one of them "
             f"({sub_scheme.n_modes // 2} -> {sub_scheme.n_modes} modes)"
@@ -429,15 +439,18 @@ class _Runner:
             self.steps_before += old.steps + sub.steps
             self.evaluations_before += old.evaluations + sub.evaluations
             self.series.extend(sub.series)
-            self.snapshots.extend_spread(sub.snapshots, m)
+            self.snapshots.ripples //= m
             self.notes += sub.notes
             self.error_estimate = sub.error_estimate
             self.final = (spread(sub.scheme.coefficients(), m), sub.scheme.t, m)
 
     # ------------------------------------------------------------------- loop
-    def advance(self, t_limit: float) -> None:
+    def advance(self, t_limit: float, output_time: float) -> None:
         try:
-            self.scheme.advance(t_limit)
+            if math.isfinite(output_time):
+                self.scheme.advance(t_limit, output_time=output_time)
+            else:  # (a scheme written for the one-argument advance runs without an interval)
+                self.scheme.advance(t_limit)
         except StepSizeError:
             if not (self.adaptive and self.double_modes("the step size fell to its floor")):
                 raise
@@ -484,7 +497,7 @@ class _Runner:
         bar = self.bar
         status, message = SimulationStatus.T_END, ""
         self.sample()
-        self.snapshots.store_if_due(self.scheme.t, self.scheme.coefficients)
+        self.snapshots.store_due(self.scheme.t, self.scheme.land)
         while True:
             if self.flat():
                 status = SimulationStatus.FLAT
@@ -506,19 +519,75 @@ class _Runner:
                 )
                 break
             t_before = self.scheme.t
-            self.advance(min(t_stop, self.snapshots.next_time()))
-            self.snapshots.store_if_due(self.scheme.t, self.scheme.coefficients)
+            # Output times are landed on from the last accepted step, never stepped to: the run's
+            # steps (and so its answer) are the same whatever is stored.
+            self.advance(t_stop, self.snapshots.next_time())
+            self.snapshots.store_due(self.scheme.t, self.scheme.land)
             if bar is not None:
                 bar.update(self.scheme.t - t_before)
             if self.detector.due(self.scheme.t) or self.scheme.t >= t_stop:
                 self.sample()
         return status, message
 
+    def time_error(self, final: np.ndarray, t_final: float) -> float:
+        """Estimated time-discretisation error of the final state, relative to its largest mode.
+
+        Twice the difference (largest over the modes ``m >= 1``) from a companion run
+        of the same scheme from the same start to the same time at a
+        :data:`TIME_ERROR_TIGHTENING` times tighter step tolerance. The sums of the
+        steps' local error estimates were no substitute: the schemes lose order on
+        this stiff problem (their doubling estimate fell 7x short) while the ripple's
+        relaxation damps most local errors (the sum overshot 500x); the companion run
+        came within 0.6-7x of the error measured against a 1e-10 run on transients of
+        the Nishimori-Ouchi model (tests/test_transients.py). NaN where the scheme has no
+        step control (the paper's), or where the companion cannot run.
+        """
+        scheme, c0 = self.scheme, self.initial
+        size = float(np.max(np.abs(final[1:]), initial=0.0))
+        if not scheme.adaptive_step or c0 is None or size == 0.0:
+            return math.nan
+        opts = scheme.options
+        tight = dataclasses.replace(
+            opts, change_tol=opts.change_tol / TIME_ERROR_TIGHTENING, rtol=opts.rtol / TIME_ERROR_TIGHTENING
+        )
+        budget = TIME_ERROR_TIGHTENING * max(self.steps, 1) + 100
+        try:
+            with np.errstate(under="ignore"):
+                twin = type(scheme)(self.model, self.length, c0.size, tight, fundamental=self.wavelengths)
+                twin.start(c0)
+                while twin.t < t_final and twin.steps < budget:
+                    twin.advance(t_final)
+        except (SaltationError, KeyboardInterrupt):
+            return math.nan  # no estimate: the run's own result stands
+        if twin.t < t_final:
+            return math.nan
+        other = twin.coefficients()
+        n = min(other.size, final.size)
+        diff = np.zeros(max(other.size, final.size), dtype=complex)
+        diff[:n] = final[:n] - other[:n]
+        diff[n : final.size] = final[n:]
+        diff[n : other.size] = -other[n:]
+        return 2.0 * float(np.max(np.abs(diff[1:]))) / size
+
     def result(
         self, status: SimulationStatus, message: str, parameters: dict[str, Any], start: float
     ) -> SimulationResult:
         scheme = self.scheme
         final = self.final or (scheme.coefficients(), scheme.t, scheme.fundamental)
+        time_error = math.nan
+        if status is SimulationStatus.T_END and self.final is None:
+            # Stopped before a steady state (whose error the Newton check measures): the error of
+            # the transient is that of its steps.
+            if self.series.min_slope < 0:
+                # A folded landing map makes the remainder non-smooth in time: a companion run
+                # fell 30x short there, so no number is given.
+                time_error = math.nan
+                message += "; no estimate of the time-discretisation error (the landing map folded)"
+            elif math.isfinite(time_error := self.time_error(final[0], final[1])):
+                message += (
+                    f"; estimated time-discretisation error {time_error:.2g} (relative to the largest mode; "
+                    "a smaller --rtol lowers it)"
+                )
         return assemble(
             status,
             message,
@@ -532,5 +601,6 @@ class _Runner:
             evaluations=self.evaluations,
             notes=self.notes,
             error_estimate=self.error_estimate,
+            time_error=time_error,
             wall_time=time.perf_counter() - start,
         )

@@ -131,8 +131,23 @@ class Scheme(ABC):
         self._phase = -float(np.angle(self.coefficients()[self.fundamental]))
 
     @abstractmethod
-    def advance(self, t_limit: float) -> None:
-        """Advance by one step (or one batch of steps), not beyond ``t_limit``."""
+    def advance(self, t_limit: float, *, output_time: float = math.inf) -> None:
+        """Advance by one step (or one batch of steps), not beyond ``t_limit``.
+
+        ``output_time``: a time at which the caller wants the state; a batch of
+        steps returns after the step that reaches it, so that :meth:`land` can
+        give the state there. It never changes the steps themselves.
+        """
+
+    def land(self, t: float) -> np.ndarray:
+        """The state (coefficients) at time ``t`` inside the last step, for output only.
+
+        The run goes on from its own state; this scheme gives only the state at
+        the end of its step, so other times are an error.
+        """
+        if abs(t - self.t) <= 1e-12 * max(1.0, abs(self.t)):
+            return self.coefficients()
+        raise ValueError(f"the {self.name} scheme gives its state only at t = {self.t:.6g}, not at {t:.6g}")
 
     @abstractmethod
     def coefficients(self) -> np.ndarray:
@@ -249,7 +264,12 @@ class SpectralETDRK4(Scheme):
         _, _, d, X, _ = self.core.state
         return d * np.exp(-1j * self.kappa * X)
 
-    def advance(self, t_limit: float) -> None:
+    def land(self, t: float) -> np.ndarray:
+        """The state at ``t`` inside the last step: a separate step of the scheme from its start (output only)."""
+        return self.core.land(t)
+
+    def advance(self, t_limit: float, *, output_time: float = math.inf) -> None:
+        # One step per call: the output time needs no stop.
         dt = self.core.advance(t_limit)
         if dt > 0:
             _, _, d, X, _ = self.core.state
@@ -291,11 +311,13 @@ class PaperFTCS(Scheme):
         self._dt = self.options.dt_factor * self.dx**2
         self._sites = np.arange(n)
         self._window_key: tuple[int, int] | None = None
+        self._last: tuple[float, float, np.ndarray] | None = None
 
     def start(self, coefficients: np.ndarray, t0: float = 0.0) -> None:
         c = np.asarray(coefficients, dtype=complex)
         h = to_grid(c, self.options.n_sites)
         self._state = (float(t0), 0, h)
+        self._last = None
         self._phase = -float(np.angle(c[self.fundamental]))
         self._set_kernel()
 
@@ -355,22 +377,43 @@ class PaperFTCS(Scheme):
             dxi = dxi * (1.0 + (np.roll(base, -1) - np.roll(base, 1)) / (2.0 * dx))
         return dxi
 
-    def advance(self, t_limit: float) -> None:
+    def land(self, t: float) -> np.ndarray:
+        """The state at ``t`` inside the last step: an Euler step of ``t - t_prev`` from its start (output only)."""
+        last = self._last
+        if last is None or t >= last[1] or abs(t - self.t) <= 1e-12 * max(1.0, abs(self.t)):
+            return self.coefficients()
+        t0, _, h0 = last
+        if t < t0:
+            raise ValueError(f"t = {t:.6g} is not inside the last step (from t = {t0:.6g} to {last[1]:.6g})")
+        J = self.model.J
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+            lap = (np.roll(h0, -1) - 2.0 * h0 + np.roll(h0, 1)) / self.dx**2
+            h = h0 + (t - t0) * (lap + J * (self.dxi_dx(h0) - 1.0))
+        self.evaluations += 1
+        return from_grid(h, self.n_modes)
+
+    def advance(self, t_limit: float, *, output_time: float = math.inf) -> None:
         t, steps, h = self._state
         dt, dx2, J = self._dt, self.dx**2, self.model.J
         n_steps = min(self.options.batch_steps, int(np.floor((t_limit - t) / dt + 0.5)))
+        taken = 0
         with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
             for _ in range(max(n_steps, 0)):
                 lap = (np.roll(h, -1) - 2.0 * h + np.roll(h, 1)) / dx2
+                # (start time, end time, start state) of the step, for land()
+                self._last = (t, t + dt, h)
                 h = h + dt * (lap + J * (self.dxi_dx(h) - 1.0))
                 steps += 1
+                taken += 1
                 t = t + dt
                 self._state = (t, steps, h)
                 if steps % PHASE_TRACK_STEPS == 0:
                     if not np.isfinite(h[0]):
                         break
                     self._track_phase(-float(np.angle(h @ self._fundamental_kernel)), 0.0)
-        self.evaluations += max(n_steps, 0)
+                if t >= output_time:
+                    break  # the output lies in this step: the caller lands on it
+        self.evaluations += taken
         if n_steps <= 0:
             # fewer than half a step left: jump to the limit so the caller's loop ends.
             self._state = (t_limit, steps, h)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -20,7 +21,10 @@ class Snapshots:
     """Profiles (coefficients) at every ``stride``-th sample, or at exact multiples of ``interval``.
 
     When more than ``max_snapshots`` accrue, every other one is dropped and the
-    stride (or the interval) doubled, so the kept ones stay evenly spaced.
+    stride (or the interval) doubled, so the kept ones stay evenly spaced. The
+    profiles at multiples of ``interval`` come from the scheme's landing on those
+    times (:meth:`Scheme.land`), not from shortened steps, so storing them does not
+    change the run.
     """
 
     def __init__(self, max_snapshots: int, interval: float | None) -> None:
@@ -30,10 +34,12 @@ class Snapshots:
         self.profiles: list[np.ndarray] = []
         self.stride = 1
         self.samples = 0
+        #: Profiles are stored spread over this many identical ripples (a run refined on one of them).
+        self.ripples = 1
 
     def store(self, t: float, c: np.ndarray) -> None:
         self.times.append(t)
-        self.profiles.append(c)
+        self.profiles.append(spread(c, self.ripples) if self.ripples > 1 else c)
         if len(self.profiles) > self.max_snapshots:
             del self.times[1::2], self.profiles[1::2]
             if self.interval is None:
@@ -48,21 +54,20 @@ class Snapshots:
         self.samples += 1
 
     def next_time(self) -> float:
-        """When the next evenly spaced profile is due (steps are shortened to land there); inf without one."""
+        """When the next evenly spaced profile is due; inf without an interval."""
         return math.inf if self.interval is None else len(self.times) * self.interval
 
-    def store_if_due(self, t: float, coefficients) -> None:
-        """Store ``coefficients()`` if the step landed on the due time (``snapshot_interval``)."""
-        if self.interval is None or t < self.next_time() * (1.0 - 1e-12):
-            return
-        self.store(t, coefficients())
+    def store_due(self, t: float, land: Callable[[float], np.ndarray]) -> None:
+        """Store the profiles due up to the scheme's time ``t``, each from ``land(time)``.
 
-    def extend_spread(self, other: Snapshots, m: int) -> None:
-        """Append the later profiles of a run on one of ``m`` identical ripples, spread over the domain."""
-        for t, snap in zip(other.times, other.profiles, strict=True):
-            if not self.times or t > self.times[-1]:
-                self.times.append(t)
-                self.profiles.append(spread(snap, m))
+        A due time within round-off of ``t`` is stored as ``t`` (the run's own state).
+        """
+        while self.interval is not None:
+            due = self.next_time()
+            if due > t * (1.0 + 1e-12):
+                return
+            at = t if due >= t * (1.0 - 1e-12) else due
+            self.store(at, land(at))
 
     def finish(self, t: float, final: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Times and profiles (zero-padded to the final modes), the final state included."""
