@@ -8,11 +8,17 @@ data file with the paper. A printed formula that does not parse (a misprint in
 the paper) is reported as such, not guessed. Nothing here is read unless a file
 is named: :func:`find_paper` looks only at ``$SALTATION_PAPER`` (or a folder it
 is handed).
+
+The formulas are read by a small iterative parser of their grammar (numbers,
+``e`` and ``q``, ``+ - *``, integer powers, brackets), bounded in the file's
+size (:data:`MAX_PAPER_BYTES`), a formula's length (:data:`MAX_TOKENS`) and its
+bracket depth (:data:`MAX_DEPTH`); every formula is evaluated once when the file
+is read, so a number that overflows (``10^{400}``) is refused before any work.
 """
 
 from __future__ import annotations
 
-import ast
+import math
 import operator
 import os
 import re
@@ -36,17 +42,20 @@ LEFT_SIDES = {
     "\\theta_3/\\pi": "theta3_over_pi",
 }
 PAPER_NAME = "surface-instability-in-windblown-sand.tex"
+#: Largest TeX file read (bytes): the paper's source is about 100 kB.
+MAX_PAPER_BYTES = 16 * 2**20
+#: Most tokens of one printed right-hand side: the longest expansion has about 60.
+MAX_TOKENS = 10_000
+#: Deepest nesting of brackets in one formula: the paper's is 2.
+MAX_DEPTH = 100
+#: Where every formula is evaluated when read: inside the expansions' range (eps <= 0.5, |q| <= 1).
+PROBE_POINTS = ((0.5, 1.0), (0.5, -1.0))
 #: Environment variable that points at the paper's TeX source, wherever it lies.
 PAPER_ENV = "SALTATION_PAPER"
 
-_OPS: dict[type, Callable] = {
-    ast.Add: operator.add,
-    ast.Sub: operator.sub,
-    ast.Mult: operator.mul,
-    ast.Pow: operator.pow,
-    ast.USub: operator.neg,
-    ast.UAdd: operator.pos,
-}
+
+class FormulaRefused(ValueError):
+    """A formula past the parser's bounds, or one whose value overflows: the file is refused, not reported."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +99,7 @@ def expression_of_terms(terms: Sequence[PrintedTerm]) -> str:
         body = " * ".join(factors)
         out.append(f"{'-' if negative else '+'} {body}" if out else f"{'-' if negative else ''}{body}")
     expression = " ".join(out)
-    ast.parse(expression, mode="eval")
+    _compile(expression)
     return expression
 
 
@@ -132,22 +141,118 @@ class PrintedExpansion:
     note: str = ""
 
     def __call__(self, eps: float, q: float) -> float:
-        """The expansion at ``(eps, q)``; NaN if it does not parse."""
+        """The expansion at ``(eps, q)``; NaN if it does not parse.
+
+        Raises
+        ------
+        ValueError
+            If the value overflows (not a finite float).
+        """
         if self.expression is None:
             return float("nan")
-        return float(_evaluate(ast.parse(self.expression, mode="eval").body, {"e": eps, "q": q}))
+        return _evaluate(_compile(self.expression), {"e": float(eps), "q": float(q)})
 
 
-def _evaluate(node: ast.AST, names: dict[str, float]) -> float:
-    if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
-        return float(node.value)
-    if isinstance(node, ast.Name) and node.id in names:
-        return names[node.id]
-    if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
-        return _OPS[type(node.op)](_evaluate(node.left, names), _evaluate(node.right, names))
-    if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
-        return _OPS[type(node.op)](_evaluate(node.operand, names))
-    raise ValueError(f"unexpected {ast.dump(node)}")
+#: Binding power and right-associativity of the binary operators; unary signs bind below ``**``.
+_BINARY: dict[str, tuple[int, bool]] = {"+": (1, False), "-": (1, False), "*": (2, False), "**": (4, True)}
+_UNARY_POWER = 3
+_BINARY_OPS: dict[str, Callable[[float, float], float]] = {
+    "+": operator.add,
+    "-": operator.sub,
+    "*": operator.mul,
+    "**": operator.pow,
+}
+
+
+def _compile(expression: str) -> list[str]:
+    """The formula in postfix order (shunting-yard), checked for shape; ValueError if it is not one.
+
+    Written by hand rather than with :mod:`ast`: Python's parser and a recursive
+    walk of its tree both recurse once per term of a sum, so a long formula ends
+    in a RecursionError; this loop holds an explicit stack, bounded by MAX_TOKENS
+    and MAX_DEPTH.
+    """
+    tokens = _TOKEN.findall(expression)
+    _check_length(len(tokens))
+    out: list[str] = []
+    stack: list[str] = []
+    depth = 0
+    expect_operand = True
+    for tok in tokens:
+        if expect_operand:
+            if tok in "+-" and len(tok) == 1:
+                stack.append("u" + tok)  # a sign
+            elif tok == "(":
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise FormulaRefused(f"brackets nested deeper than {MAX_DEPTH} (the paper's are 2 deep)")
+                stack.append(tok)
+            elif tok[0].isdigit() or tok[0] == "." or tok[0].isalpha() or tok[0] == "_":
+                out.append(tok)
+                expect_operand = False
+            else:
+                raise ValueError(f"{tok!r} where a number, e, q or a bracket belongs")
+        elif tok == ")":
+            while stack and stack[-1] != "(":
+                out.append(stack.pop())
+            if not stack:
+                raise ValueError("a closing bracket without its opening one")
+            stack.pop()
+            depth -= 1
+        elif tok in _BINARY:
+            power, right = _BINARY[tok]
+            while stack and stack[-1] != "(":
+                top = stack[-1]
+                top_power = _UNARY_POWER if top.startswith("u") else _BINARY[top][0]
+                if top_power > power or (top_power == power and not right):
+                    out.append(stack.pop())
+                else:
+                    break
+            stack.append(tok)
+            expect_operand = True
+        else:
+            raise ValueError(f"{tok!r} where an operator belongs")
+    if expect_operand:
+        raise ValueError("the formula ends where a number, e or q belongs")
+    while stack:
+        top = stack.pop()
+        if top == "(":
+            raise ValueError("an opening bracket without its closing one")
+        out.append(top)
+    return out
+
+
+def _check_length(n_tokens: int) -> None:
+    if n_tokens > MAX_TOKENS:
+        raise FormulaRefused(f"a formula of {n_tokens} tokens, more than {MAX_TOKENS} (a printed expansion has ~60)")
+
+
+def _evaluate(program: list[str], names: dict[str, float]) -> float:
+    """Value of a postfix formula of :func:`_compile`; ValueError if a number or a result is not a finite float."""
+    values: list[float] = []
+    for tok in program:
+        if tok in _BINARY_OPS:
+            right, left = values.pop(), values.pop()
+            try:
+                value = _BINARY_OPS[tok](left, right)
+            except (OverflowError, ZeroDivisionError):
+                raise FormulaRefused(f"{left:.6g} {tok} {right:.6g} overflows a float") from None
+            if isinstance(value, complex):
+                raise FormulaRefused(f"{left:.6g} {tok} {right:.6g} is not a real number")
+        elif tok == "u-":
+            value = -values.pop()
+        elif tok == "u+":
+            value = values.pop()
+        elif tok in names:
+            value = names[tok]
+        else:
+            value = float(tok)
+            if not math.isfinite(value):
+                raise FormulaRefused(f"the number {tok[:20]}{'...' if len(tok) > 20 else ''} overflows a float")
+        if not math.isfinite(value):
+            raise FormulaRefused(f"the formula overflows a float at {tok!r}")
+        values.append(value)
+    return values[0]
 
 
 _TOKEN = re.compile(r"\s*(\d+\.\d*|\d*\.\d+|\d+|[A-Za-z_]\w*|\*\*|[-+*()])")
@@ -168,6 +273,8 @@ def _to_python(tex: str) -> str:
             raise ValueError(f"cannot read {text[pos:]!r}")
         tokens.append(m.group(1))
         pos = m.end()
+        if len(tokens) > MAX_TOKENS:
+            raise FormulaRefused(f"a formula of more than {MAX_TOKENS} tokens (a printed expansion has ~60)")
     out: list[str] = []
     for tok in tokens:
         operand_start = tok == "(" or tok[0].isalnum() or tok[0] in "._"
@@ -178,7 +285,7 @@ def _to_python(tex: str) -> str:
     bad = sorted({t for t in tokens if t[0].isalpha() and t not in ("e", "q")})
     if bad:
         raise ValueError(f"unknown symbol(s) {', '.join(bad)}")
-    ast.parse(expression, mode="eval")
+    _compile(expression)
     return expression
 
 
@@ -211,7 +318,11 @@ def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion
     A relation whose expansions are not in the file has an empty mapping (see
     :func:`read_paper` for a check that the file is the paper).
     """
-    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    file = Path(path)
+    size = file.stat().st_size
+    if size > MAX_PAPER_BYTES:
+        raise FormulaRefused(f"a file of {size} bytes, more than {MAX_PAPER_BYTES} (the paper's source is ~100 kB)")
+    text = file.read_text(encoding="utf-8", errors="replace")
     blocks = text.split("$$")[1::2]
     numbered: list[tuple[int | None, str]] = []
     for block in blocks:
@@ -237,9 +348,17 @@ def printed_expansions(path: str | Path) -> dict[str, dict[str, PrintedExpansion
                 rhs = part.rsplit("=", 1)[1]
                 try:
                     expr, err = _to_python(rhs), ""
+                except FormulaRefused as exc:
+                    raise FormulaRefused(f"eq. ({number}), {lhs} = ...: {exc}") from None
                 except (ValueError, SyntaxError) as exc:
                     expr, err = None, str(exc)
-                out[model][quantity] = PrintedExpansion(model, quantity, number, _clean_tex(rhs), expr, err, lhs)
+                expansion = PrintedExpansion(model, quantity, number, _clean_tex(rhs), expr, err, lhs)
+                for eps, q in PROBE_POINTS:  # a value that overflows is known now, not after the work
+                    try:
+                        expansion(eps, q)
+                    except FormulaRefused as exc:
+                        raise FormulaRefused(f"eq. ({number}), {lhs} = ... at eps = {eps}, q = {q}: {exc}") from None
+                out[model][quantity] = expansion
     return out
 
 
@@ -256,7 +375,9 @@ def read_paper(path: str | Path, *, name: str = "paper") -> dict[str, dict[str, 
     Raises
     ------
     ValueError
-        If ``path`` is not a file, or no printed expansion [KBH eqs. 37–42, 48–53] is found in it.
+        If ``path`` is not a file, or no printed expansion [KBH eqs. 37–42, 48–53]
+        is found in it, or a formula is past the parser's bounds (file size,
+        length, bracket depth) or has a value that overflows a float.
     """
     file = Path(path)
     if not file.is_file():
@@ -265,6 +386,11 @@ def read_paper(path: str | Path, *, name: str = "paper") -> dict[str, dict[str, 
         printed = printed_expansions(file)
     except OSError as exc:
         raise ValueError(f"{name} must name a readable TeX file; got {str(path)!r}: {exc.strerror}") from exc
+    except FormulaRefused as exc:
+        raise ValueError(
+            f"{name} must name the paper's TeX source with printed expansions that a float can hold; "
+            f"got {str(path)!r}: {exc}"
+        ) from None
     if not any(printed.values()):
         raise ValueError(
             f"{name} must name the paper's TeX source with its printed expansions (eqs. 37–42, 48–53); "
