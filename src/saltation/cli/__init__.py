@@ -86,7 +86,7 @@ class _StandardOutput(io.FileIO):
 
     error: OSError | None = None
 
-    def write(self, b: Any) -> int | None:
+    def write(self, b: Any) -> int:  # type: ignore[override]  # FileIO's own signature, errors named
         try:
             return super().write(b)
         except OSError as exc:
@@ -139,12 +139,12 @@ def _watched_stdout() -> Iterator[_StandardOutput | None]:
     or a test's capture is left alone); its encoding, error handler and
     buffering are kept, and it is put back afterwards.
     """
-    original = sys.stdout
+    original: Any = sys.stdout
     try:
-        ours = original is not None and original is sys.__stdout__ and original.fileno() == 1
+        ours = original is not None and original.fileno() == 1 and original is sys.__stdout__
     except (OSError, ValueError, AttributeError):
         ours = False
-    if not ours or original is None:
+    if not ours:
         yield None
         return
     original.flush()
@@ -157,8 +157,8 @@ def _watched_stdout() -> Iterator[_StandardOutput | None]:
         encoding=original.encoding,
         errors=original.errors,
         newline="\n",
-        line_buffering=original.line_buffering,
-        write_through=unbuffered or original.write_through,
+        line_buffering=bool(original.line_buffering),
+        write_through=unbuffered or bool(getattr(original, "write_through", False)),
     )
     sys.stdout = stream
     try:
