@@ -24,9 +24,12 @@ class SpectralOptions:
         Local error per step, estimated by step doubling, must stay below
         ``atol + max(rtol * max_m |c_m|, change_tol * dt * max_m |dc_m/dt|)``
         (modes ``m >= 1``; the mean is exact; ``dc/dt`` in the co-moving frame).
-        The second term lets the transient be integrated to a relative accuracy
-        ``change_tol`` while the steady ripple, a fixed point of the scheme, is
-        still reached exactly. Set ``change_tol`` tiny to resolve transients to ``rtol``.
+        The larger term sets the step: in a transient that is the second, so
+        ``change_tol`` controls the step and the accuracy of the transient (the
+        CLI's ``--rtol``), while ``rtol`` binds only where the bed barely changes over
+        a step (near a steady ripple, which is a fixed point of the scheme and is
+        reached exactly whatever the tolerances). ``rtol`` alone changes nothing
+        in a transient unless ``change_tol`` is set below it.
     dt_initial : float
         First step (units of L0^2/D); the controller adapts it.
     dt_max : float

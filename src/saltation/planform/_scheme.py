@@ -173,7 +173,7 @@ class PlanformETDRK4:
         return float(self.core.drift_velocity(d, Nd, v_old))
 
     def land(self, t: float) -> np.ndarray:
-        """The bed (lab frame, ``(N_y, M)``) at ``t`` inside the last step, for output only (:meth:`ETDIntegrator.land`)."""
+        """The bed (lab frame, ``(N_y, M)``) at ``t`` inside the last step, for output only (``core.land``)."""
         with np.errstate(under="ignore"):
             return self.core.land(t).reshape(self.shape)
 

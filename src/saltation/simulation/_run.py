@@ -107,6 +107,15 @@ def initial_coefficients(
     return from_grid(arr.astype(float), n_modes)
 
 
+def _largest_difference(a: np.ndarray, b: np.ndarray) -> float:
+    """``max_m |a_m - b_m|`` over the modes ``m >= 1``, the shorter array zero-padded."""
+    n = max(a.size, b.size)
+    diff = np.zeros(n, dtype=complex)
+    diff[: a.size] += a
+    diff[: b.size] -= b
+    return float(np.max(np.abs(diff[1:]), initial=0.0))
+
+
 def _validate_model(model: Any) -> SaltationModel:
     if not isinstance(model, SaltationModel):
         raise TypeError(f"model must be a SaltationModel instance (e.g. saltation.get_model('no', J)), got {model!r}")
@@ -530,9 +539,10 @@ class _Runner:
         return status, message
 
     def time_error(self, final: np.ndarray, t_final: float) -> float:
-        """Estimated time-discretisation error of the final state, relative to its largest mode.
+        """Estimated time-discretisation error of the run, relative to the largest mode of its final state.
 
-        Twice the difference (largest over the modes ``m >= 1``) from a companion run
+        Twice the largest difference (over the modes ``m >= 1``, at the final state and
+        at the stored profiles) from a companion run
         of the same scheme from the same start to the same time at a
         :data:`TIME_ERROR_TIGHTENING` times tighter step tolerance. The sums of the
         steps' local error estimates were no substitute: the schemes lose order on
@@ -551,23 +561,24 @@ class _Runner:
             opts, change_tol=opts.change_tol / TIME_ERROR_TIGHTENING, rtol=opts.rtol / TIME_ERROR_TIGHTENING
         )
         budget = TIME_ERROR_TIGHTENING * max(self.steps, 1) + 100
+        # The stored profiles before t_final, compared where the companion lands on their times.
+        stored = [(t, c) for t, c in zip(self.snapshots.times, self.snapshots.profiles, strict=True) if t < t_final]
+        worst = 0.0
         try:
             with np.errstate(under="ignore"):
                 twin = type(scheme)(self.model, self.length, c0.size, tight, fundamental=self.wavelengths)
                 twin.start(c0)
                 while twin.t < t_final and twin.steps < budget:
                     twin.advance(t_final)
-        except (SaltationError, KeyboardInterrupt):
+                    while stored and stored[0][0] <= twin.t:
+                        t, c = stored.pop(0)
+                        worst = max(worst, _largest_difference(c, twin.land(t)))
+        except (SaltationError, KeyboardInterrupt, ValueError):
             return math.nan  # no estimate: the run's own result stands
         if twin.t < t_final:
             return math.nan
-        other = twin.coefficients()
-        n = min(other.size, final.size)
-        diff = np.zeros(max(other.size, final.size), dtype=complex)
-        diff[:n] = final[:n] - other[:n]
-        diff[n : final.size] = final[n:]
-        diff[n : other.size] = -other[n:]
-        return 2.0 * float(np.max(np.abs(diff[1:]))) / size
+        worst = max(worst, _largest_difference(final, twin.coefficients()))
+        return 2.0 * worst / size
 
     def result(
         self, status: SimulationStatus, message: str, parameters: dict[str, Any], start: float
