@@ -177,6 +177,8 @@ def test_a_run_killed_inside_a_section_resumes_and_gives_the_same_report(tmp_pat
     assert counts.skipped >= 1 and counts.done >= 1 and counts.done + counts.skipped == total
     # The reference: the module's uninterrupted study, its stored tasks rendered for this section alone.
     shutil.copytree(small[0] / "sweeps", tmp_path / "reference" / "sweeps")
+    # with the record that says the store is saltation's (else the folder is refused as another's)
+    shutil.copy(small[0] / ".saltation-manifest.json", tmp_path / "reference")
     reference = _run(tmp_path / "reference", name)
     assert reference.counts[name].done == 0 and reference.counts[name].skipped == total
     mine = _without_timings((killed / "report.md").read_text(encoding="utf-8"))

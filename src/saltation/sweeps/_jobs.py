@@ -324,9 +324,9 @@ class JobStore:
         if data["sha256"] != record_checksum(data):
             raise UnsoundTaskFile("fails its checksum (its content changed since it was written)")
         status = JobStatus[str(data["status"]).upper()]
-        value = data.get("value")
-        if status is JobStatus.DONE and not (isinstance(value, dict) and value):
-            what = "an empty mapping" if isinstance(value, dict) else type(value).__name__
+        held = data.get("value")
+        if status is JobStatus.DONE and not (isinstance(held, dict) and held):
+            what = "an empty mapping" if isinstance(held, dict) else type(held).__name__
             raise UnsoundTaskFile(f"holds no value of its task's shape ({what}, not a mapping of results)")
         if status is JobStatus.FAILED and not str(data.get("error", "")).strip():
             raise UnsoundTaskFile("is marked failed but holds no error")
