@@ -63,8 +63,13 @@ def _refusals(r):
         (check_law, ("no",), {}, TypeError, "J is required when law is a law's name"),
         (check_law, (3.5,), {}, TypeError, "law must be a law's name, class or a SaltationModel"),
         (check_law, ("dune",), {"J": 4.7}, ValueError, "law must be one of"),
-        (drift_reversal, ("slope-ejection", "alpha", (0.0, 0.1), 4.8), {"n_points": 10**6}, ValueError,
-         "n_points must be an integer in [2, 100000]"),  # fmt: skip
+        (
+            drift_reversal,
+            ("slope-ejection", "alpha", (0.0, 0.1), 4.8),
+            {"n_points": 10**6},
+            ValueError,
+            "n_points must be an integer in [2, 100000]",
+        ),
         (continue_branch, (NO,), {"n_points": 10**6}, ValueError, "n_points must be an integer in [2, 100000]"),
         (continue_branch, (NO,), {"n_mu": 10**7}, ValueError, "n_mu must be an integer in [3, 4096]"),
         (continue_branch, (NO,), {"step": 0.5, "max_step": 0.1}, ValueError, "step must not exceed max_step"),
@@ -250,17 +255,18 @@ def test_eckhaus_boundary_stops_at_max_time():
 
 
 def test_far_above_onset_travelling_finds_the_branchs_ripple():
-    """At J = 30 (6.5 J_c) the ripple of k = 4 is the one the branch in J from onset reaches."""
+    """At J = 30 (6.5 J_c) the ripple of k = 4 is the one the branch in J from onset reaches, found quickly."""
     model = st.get_model("no", 30.0)
-    n_modes = 32
+    n_modes = 16
     start = time.perf_counter()
     direct = travelling_ripple(model, 4.0, n_modes=n_modes)
+    assert time.perf_counter() - start <= 2.0  # a continuation in J (a short simulation took 5 s)
+    assert "continued in J from the neutral curve" in direct.message
     branch = continue_branch(model, parameter="J", k=4.0, stop=30.0, n_modes=n_modes, stability=False, events=())
-    assert time.perf_counter() - start <= 3 * CASE_SECONDS
     assert branch.values[-1] == 30.0
     end = branch.ripples[-1]
     assert direct.status.success and end.a1 > 0.1  # far from the flat bed
     # both are Newton solutions of the same equations at the same modes, to residual 1e-12
-    # (the Jacobian's conditioning at 32 modes is ~1e3): they agree far below 1e-8
+    # (the Jacobian's conditioning at 16 modes is ~1e3): they agree far below 1e-8
     assert direct.a1 == pytest.approx(end.a1, rel=1e-8)
     assert direct.phase_velocity == pytest.approx(end.phase_velocity, rel=1e-8)

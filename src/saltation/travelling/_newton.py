@@ -9,6 +9,7 @@ simulation), and the adaptive resolution of :func:`travelling_ripple`.
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 
 import numpy as np
@@ -306,6 +307,14 @@ def _solve_fixed(
         onset_error = TravellingRippleError(_failure_message(model, k, n_modes, out, residual_tol))
     except TravellingRippleError as exc:
         onset_error = exc
+    # Far above onset the amplitude continuation's secant in a1^2 misses J: the family in J at
+    # this k, followed from the neutral curve by pseudo-arclength continuation (through folds),
+    # reaches it as `saltation branch` does (J = 30: 0.06 s at 16 modes, a simulation 5 s).
+    from_branch = _branch_guess(model, k, n_modes, mean_height, residual_tol)
+    if from_branch is not None:
+        return dataclasses.replace(
+            from_branch, message=from_branch.message + " (continued in J from the neutral curve at this k)"
+        )
     # The branch from the neutral curve need not reach J (it may fold back in J, or the
     # ripple may be far from onset): a short simulation of the full model finds the ripple
     # the dynamics selects at this k, and Newton polishes it.
@@ -320,6 +329,55 @@ def _solve_fixed(
     raise TravellingRippleError(
         f"{onset_error} A short simulation at this k (t <= {SIMULATION_GUESS_T_END:g}) did not give a start either."
     )
+
+
+#: Set while a start is sought by continuation in J: the branch's own first solve (just inside
+#: the neutral curve) does not seek one the same way again.
+_IN_BRANCH_GUESS: contextvars.ContextVar[bool] = contextvars.ContextVar("in_branch_guess", default=False)
+
+
+def _branch_guess(
+    model: SaltationModel, k: float, n_modes: int, mean_height: float, residual_tol: float
+) -> TravellingRipple | None:
+    """The ripple at (J, k) at the end of its family in J from the neutral curve, or None if it does not get there."""
+    if _IN_BRANCH_GUESS.get():
+        return None
+    from .. import linear as lin
+    from ._continuation import BranchStatus, continue_branch  # it imports this module
+
+    J_n = float(np.ravel(lin.neutral_flux(model, k))[0])
+    if not (np.isfinite(J_n) and J_n * 1.01 < model.J):
+        return None
+    try:
+        # the family's first point just inside the neutral curve (continue_branch's START_OFFSET) must
+        # come from the onset continuation in ~1 ms; where the bifurcation is subcritical it does not,
+        # and the short simulation below is the quicker start
+        _onset_guess(ComovingProblem(model.with_flux(J_n * 1.01), k, n_modes), J_n * 1.01, mean_height,
+                     tol=residual_tol, max_iterations=NEWTON_MAX_ITERATIONS)  # fmt: skip
+    except (TravellingRippleError, LandingPointError, FloatingPointError, ValueError):
+        return None
+    token = _IN_BRANCH_GUESS.set(True)
+    try:
+        branch = continue_branch(
+            model, parameter="J", k=k, stop=model.J, n_modes=n_modes, mean_height=mean_height, stability=False,
+            events=(), residual_tol=residual_tol,
+        )  # fmt: skip
+    except (SaltationError, ValueError, ArithmeticError):
+        return None
+    finally:
+        _IN_BRANCH_GUESS.reset(token)
+    if branch.status != BranchStatus.REACHED_LIMIT or not branch.ripples or branch.values[-1] != model.J:
+        return None  # it folded back, returned to the flat bed, or stopped short
+    end = branch.ripples[-1]
+    if not end.a1 > FLAT_AMPLITUDE:
+        return None
+    # the branch's point carries the family's model at J: the caller's model, its message and status
+    problem = ComovingProblem(model, k, n_modes)
+    z0 = _guess_vector(end, n_modes, mean_height, model.J)
+    out = newton(problem, z0, standard_free(problem.M), mean_height, tol=residual_tol, max_iterations=20)
+    if out.status != NewtonStatus.CONVERGED:
+        return None
+    return out.to_ripple(problem, model, mean_height, residual_tol)
 
 
 def _simulation_guess(model: SaltationModel, k: float, n_modes: int, mean_height: float):

@@ -733,6 +733,7 @@ def eckhaus_rederived(
     xtol : float
         Tolerance of the bisection for q_E/q0.
     """
+    n_points = check_integer("n_points", n_points, minimum=10)
     n_points = check_count("n_points", n_points, domain="sideband_points")
     p_max = check_positive("p_max", p_max)
     xtol = check_positive("xtol", xtol)

@@ -26,7 +26,7 @@ from numpy.polynomial import chebyshev as cheb
 
 from .._results import NetCDFResult, build_dataset, status_fields
 from .._status import Outcome
-from .._validation import check_positive
+from .._validation import check_integer, check_positive
 from ..limits import check_count
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
@@ -209,7 +209,7 @@ def _series(
     model: str | type[SaltationModel] | SaltationModel, half_width: tuple[float, float], nodes: tuple[int, int]
 ) -> WeaklyNonlinearSeries:
     dJ, dk = (check_positive("half_width", w) for w in half_width)
-    nj, nk = (check_count("nodes", n, domain="series_nodes") for n in nodes)
+    nj, nk = (check_count("nodes", check_integer("nodes", n, minimum=4), domain="series_nodes") for n in nodes)
     cp = critical_point(model)
     base = model if isinstance(model, SaltationModel) else get_model(model, J=cp.J_c)
     Js = cp.J_c + dJ * _nodes(nj)
