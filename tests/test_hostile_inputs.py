@@ -423,6 +423,50 @@ API_CASES += [
     (eckhaus_test, ("no", 4.45), {"J": 4.7, "max_time": math.nan}, ValueError, "max_time"),
 ]
 
+# Plug-in laws whose landing points no solver can use (a NaN, a wrong shape, an imaginary part): refused
+# at their first use, in one line naming the law.
+import dataclasses  # noqa: E402
+from typing import ClassVar  # noqa: E402
+
+from saltation.models import LandingCoefficients as _LandingCoefficients  # noqa: E402
+from saltation.models import LawOutputError as _LawOutputError  # noqa: E402
+from saltation.models import SaltationLaw as _SaltationLaw  # noqa: E402
+
+
+@dataclasses.dataclass(frozen=True)
+class _NaNLanding(_SaltationLaw):
+    name: ClassVar[str] = "test-nan-landing"
+    label: ClassVar[str] = "test NaN landing"
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi + 1.0 + h_xi + np.nan
+
+    def landing_coefficients(self, xi, landing, profile):
+        return _LandingCoefficients(a=1.0, a1=0.0, b=0.0, b1=0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class _ShortLanding(_NaNLanding):
+    name: ClassVar[str] = "test-short-landing"
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi[1:] + 1.0 + h_xi[1:]
+
+
+@dataclasses.dataclass(frozen=True)
+class _ComplexLanding(_NaNLanding):
+    name: ClassVar[str] = "test-complex-landing"
+
+    def landing_points(self, xi, h_xi, profile, guess=None):
+        return xi + 1.0 + h_xi + 0.1j
+
+
+API_CASES += [
+    (lin.critical_point, (_NaNLanding(J=4.8),), {}, _LawOutputError, "the law 'test-nan-landing'"),
+    (travelling_ripple, (_ShortLanding(J=4.8), 4.5), {}, _LawOutputError, "of shape (15,), not (16,)"),
+    (simulate, (_ComplexLanding(J=4.8), 4.5), {"t_end": 0.1}, _LawOutputError, "complex landing points"),
+]
+
 
 @pytest.mark.parametrize(
     ("function", "args", "kwargs", "error", "fragment"),
