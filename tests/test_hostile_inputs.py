@@ -423,6 +423,33 @@ API_CASES += [
     (eckhaus_test, ("no", 4.45), {"J": 4.7, "max_time": math.nan}, ValueError, "max_time"),
 ]
 
+# Bounds of every size and count, and the misleading API answers of the linear theory, travelling
+# ripples, continuation and check_law.
+from saltation.models import check_law as _check_law  # noqa: E402
+from saltation.travelling import drift_reversal as _drift_reversal  # noqa: E402
+
+_DRIFT = ("slope-ejection", "alpha", (0.0, 0.1), 4.8)
+API_CASES += [
+    (lin.unstable_bands, (NO,), {"k_max": 1e7}, ValueError, "k_max must lie in (0, 1e+06]"),
+    (lin.unstable_bands, (NO,), {"scan_points": 10**9}, ValueError, "scan_points must be an integer in [16"),
+    (lin.critical_point, ("no",), {"scan_points": 10**9}, ValueError, "scan_points must be an integer in"),
+    (lin.growth_rate, (NO, 4.5), {"ky": float("nan")}, ValueError, "ky must be finite"),
+    (lin.growth_rate, (NO, True), {}, TypeError, "k must be a real number or an array of them, got True"),
+    (lin.growth_rate, (NO, 4.5), {"ky": True}, TypeError, "ky must be a real number"),
+    (lin.neutral_flux, ("no", False), {}, TypeError, "k must be a real number"),
+    (_check_law, ("no",), {}, TypeError, "J is required when law is a law's name"),
+    (_check_law, (3.5,), {}, TypeError, "law must be a law's name, class or a SaltationModel"),
+    (_check_law, (NO,), {"n_modes": 10**6}, ValueError, "n_modes must be an integer in [3, 1024]"),
+    (_drift_reversal, _DRIFT, {"n_points": 10**6}, ValueError, "n_points must be an integer in [2, 100000]"),
+    (travelling_ripple, (NO, 4.5), {"guess": (np.zeros(16), 0.0)}, ValueError, "guess is the flat bed"),
+    (travelling_ripple, (NO, 4.5), {"max_iterations": 10**9}, ValueError, "max_iterations must be an integer in"),
+    (continue_branch, (NO,), {"n_points": 10**6}, ValueError, "n_points must be an integer in [2, 100000]"),
+    (continue_branch, (NO,), {"step": 1.0, "max_step": 0.5}, ValueError, "step must not exceed max_step"),
+    (continue_branch, (NO,), {"n_mu": 10**7}, ValueError, "n_mu must be an integer in [3, 4096]"),
+    (eckhaus_boundary, (NO,), {"n_scan": 10**6}, ValueError, "n_scan must be an integer in [4, 1000]"),
+    (eckhaus_boundary, (NO,), {"max_time": -1.0}, ValueError, "max_time must lie in"),
+]
+
 # Plug-in laws whose landing points no solver can use (a NaN, a wrong shape, an imaginary part): refused
 # at their first use, in one line naming the law.
 import dataclasses  # noqa: E402
