@@ -321,3 +321,21 @@ def test_an_http_server_is_refused_within_the_scheduler_timeout(tmp_path, capsys
     # the timeout, and the start and end of the probe's event loop (a loaded machine gets slack)
     assert 2.0 <= wall < 2.0 + 3.0, wall
     assert not out.exists()
+
+
+def test_files_are_written_locally_whatever_client_is_the_default(running, tmp_path):
+    """A connected Client is dask's default scheduler: xarray would ask it for a lock named after
+    the in-memory file, which the scheduler of another process does not know."""
+    import numpy as np
+    from distributed import Client
+
+    from saltation._output import write_dataset
+
+    ds = xr.Dataset({"a": ("x", np.arange(4.0))}, attrs={"title": "written under a client"})
+    with Client(running.address, timeout=10) as client:
+        import dask
+
+        assert dask.base.get_scheduler() == client.get  # the default, as a user's own Client is
+        write_dataset(ds, tmp_path / "a.nc")
+    with xr.open_dataset(tmp_path / "a.nc", engine="h5netcdf") as back:
+        xr.testing.assert_identical(back.load(), ds)

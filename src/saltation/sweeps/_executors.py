@@ -317,11 +317,14 @@ def _probe_scheduler(address: str, timeout: float) -> None:
     import asyncio
 
     from distributed.comm import connect
+    from distributed.security import Security
 
     connected = threading.Event()
+    # As the Client connects: TLS settings from dask's configuration (tls:// addresses).
+    arguments = Security().get_connection_args("client")
 
     async def identity() -> Any:
-        comm = await connect(address, timeout=timeout)
+        comm = await connect(address, timeout=timeout, **arguments)
         connected.set()
         try:
             await comm.write({"op": "identity", "reply": True})
