@@ -95,8 +95,10 @@ def reproduce(
     cluster; the report is then drawn from the store: OUT/reproduction.nc and the
     other datasets, OUT/figures/*.png|pdf and OUT/report.md|html. A re-run over a
     finished folder computes nothing. A --scheduler that does not
-    answer within --scheduler-timeout seconds is a connection error (exit status 1)
-    before anything is written; Ctrl-C keeps the finished points (exit status 130; re-run to resume).
+    answer as a Dask scheduler within --scheduler-timeout seconds is a connection error
+    (exit status 1) before anything is written; one lost mid-run is a connection error
+    after every finished task is stored, and Ctrl-C keeps the finished points (exit
+    status 130): re-run, with or without --scheduler, to resume.
     A run in which some task failed still writes the report, then exits with status 1.
     A second run into an OUT that another run is using is refused at once (exit
     status 2, naming the other run's pid); a re-run computes again the points
