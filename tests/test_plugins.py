@@ -369,7 +369,7 @@ def test_a_plugin_raising_keyboardinterrupt_itself_is_left_out_but_the_users_ctr
     ("landing", "fragment"),
     [
         ("xi[:-1] + 1.0 + h_xi[:-1]", "landing points of shape (15,), not (16,)"),
-        ("xi + 1.0 + h_xi + np.nan", "landing points that are not finite (NaN"),
+        ("xi + 1.0 + h_xi + np.nan", "landing points with values that are not finite (NaN"),
         ("xi + 1.0 + h_xi + 0.1j", "complex landing points for a real bed"),
     ],
     ids=["wrong-shape", "nan", "complex"],
@@ -399,6 +399,8 @@ def test_a_law_with_unusable_landing_points_is_refused_in_one_line_naming_it(sit
         ("xi + 1.0 + h_xi + 0.1j", "complex"),
         ("xi + 1.0 + h_xi + np.where(np.abs(h_xi) > 0, np.inf, 0.0)", "infinite"),
         ("[1.0, [2.0]]", "no array"),
+        ("(xi + 1.0 + h_xi) * (1.0 + 0j)", "complex landing points for a real bed (complex128"),
+        ("__import__('sys').exit(3)", "an error (SystemExit: 3)"),
     ],
 )
 def test_the_api_refuses_an_unusable_law_instance_at_its_first_use(site, landing, fragment):

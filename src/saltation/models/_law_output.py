@@ -82,8 +82,7 @@ def _fail(model: Any, method: str, what: str) -> LawOutputError:
     name = getattr(cls, "name", "") or cls.__qualname__
     where = getattr(_WHERE, "text", "")
     return LawOutputError(
-        f"the law {name!r} ({law_origin(cls)}) cannot be used: its {method} gives {what}"
-        f"{' ' + where if where else ''}; saltation.models.check_law verifies a law"
+        f"the law {name!r} ({law_origin(cls)}) cannot be used: its {method} gives {what}{' ' + where if where else ''}"
     )
 
 
@@ -101,15 +100,17 @@ def _array(model: Any, method: str, label: str, value: Any, shape: tuple[int, ..
         fits = False
     if not fits:
         raise _fail(model, method, f"{label} of shape {arr.shape}, not {shape}")
-    if real and arr.dtype.kind == "c" and np.any(arr.imag != 0):
-        raise _fail(
-            model, method, f"complex {label} for a real bed (imaginary part up to {np.max(np.abs(arr.imag)):.3g})"
-        )
+    if real and arr.dtype.kind == "c":
+        # (even with a zero imaginary part: the solvers cast to float, which warns, or fails under -W error)
+        size = float(np.max(np.abs(arr.imag))) if arr.size else 0.0
+        raise _fail(model, method, f"complex {label} for a real bed ({arr.dtype}, imaginary part up to {size:.3g})")
     with np.errstate(all="ignore"):
         bad = ~np.isfinite(arr)
     if np.any(bad):
         kind = "NaN" if np.any(np.isnan(arr)) else "infinite"
-        raise _fail(model, method, f"{label} that are not finite ({kind} at {int(np.sum(bad))} of {arr.size} values)")
+        raise _fail(
+            model, method, f"{label} with values that are not finite ({kind} at {int(np.sum(bad))} of {arr.size})"
+        )
     return arr
 
 
@@ -127,7 +128,7 @@ def _call(model: Any, method: str, *args: Any) -> Any:
         raise  # a numerical refusal of the law's own, or a check of a law it wraps: as it is
     except NotImplementedError:
         return _NOT_IMPLEMENTED  # a part the law leaves out: a solver that needs it says so itself
-    except Exception as exc:
+    except (Exception, SystemExit) as exc:  # (a law's sys.exit() must not end the program either)
         text = " ".join(str(exc).split())
         raise _fail(model, method, f"an error ({type(exc).__name__}{': ' + text if text else ''})") from exc
 
