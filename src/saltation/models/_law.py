@@ -263,6 +263,8 @@ def law_load_failure(name: str) -> str | None:
     if why is None:
         return None
     package, entry = LAWS.error_sources.get(name, ("", ""))
+    if package and entry.endswith(f" = {package}"):
+        package = ""  # a distribution without a name: named by its entry point alone
     where = ", ".join(
         part for part in (f"package {package}" if package else "", f"entry point {entry}" if entry else "") if part
     )
