@@ -255,7 +255,8 @@ def test_json_on_a_stdout_past_a_file_size_limit_is_one_line_exit_1(tmp_path, bu
         proc = _cli_under_limit(
             [*NETCDF_COMMANDS["simulate"], "--json"], 512, tmp_path, stdout=stdout, unbuffered=not buffered
         )
-    _assert_one_line_exit_1(proc, "<standard output>")
+    assert proc.returncode == 1, proc.stderr  # not 139 (segfault) nor 120 (a failed flush at exit)
+    assert proc.stderr == "saltation: error: cannot write standard output: File too large\n"
 
 
 def test_sweep_store_past_a_file_size_limit_is_one_line_exit_1(tmp_path):

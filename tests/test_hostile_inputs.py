@@ -602,5 +602,5 @@ def test_memory_estimates_bound_the_measured_peak():
             NO, 4.49, t_end=0.02, resolution=Resolution(n_modes=n, verify=False), output=Output(max_snapshots=2)
         )
     )
-    estimate = spectral_memory(n, snapshots=2)
+    estimate = spectral_memory(n, snapshots=2, companion=True)  # stopped at t_end: with its time-error companion
     assert peak <= estimate <= 4 * peak, (peak, estimate)

@@ -204,7 +204,7 @@ def test_time_integration_confirms_the_mean_mode_instability(feedback):
             c[-index] += scale * np.conj(mode[j])
     run = simulate(
         model, ripple.k, wavelengths=n, init=c, t_end=60.0, options=SpectralOptions(change_tol=1e-3),
-        resolution=Resolution(n_modes=size, verify=False), output=Output(snapshot_interval=3.0),
+        resolution=Resolution(n_modes=size, verify=False), output=Output(snapshot_interval=3.0, time_error=False),
         steady=SteadyStateCriterion(steady_tol=1e-300, check_interval=1e9),
     )  # fmt: skip
     s = run.snapshots

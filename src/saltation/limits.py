@@ -299,6 +299,10 @@ TRAVELLING_BYTES_PER_MODE2 = 900.0
 #: stages, 4 quadrature points per mode, the NUFFT's oversampled grids: ~50
 #: complex arrays of n). Measured 780-850 B per mode (65536 and 262144 modes).
 SPECTRAL_BYTES_PER_MODE = 900.0
+#: Further bytes per mode while the companion run of a time-error estimate runs beside the
+#: finished run (its own scheme at the tighter tolerance, with the coefficients of its
+#: smaller steps): measured 1790 B per mode (16384 and 65536 modes, 2540 in all).
+SPECTRAL_COMPANION_BYTES_PER_MODE = 2000.0
 #: Bytes per element of the paper scheme's search window (sites x window): the
 #: int64 index, the float G and its gathered temporary, two boolean masks.
 #: Measured 23.5-24 B (2048-8192 sites).
@@ -349,7 +353,9 @@ def travelling_memory(n_modes: int) -> float:
     return TRAVELLING_BYTES_PER_MODE2 * float(n_modes) ** 2
 
 
-def spectral_memory(n_modes: int, *, snapshots: int, check_modes: int | None = None) -> float:
+def spectral_memory(
+    n_modes: int, *, snapshots: int, check_modes: int | None = None, companion: bool = False
+) -> float:
     """Peak bytes of a spectral simulation at ``n_modes``: the time loop, its stored profiles, its steady check.
 
     Parameters
@@ -361,8 +367,12 @@ def spectral_memory(n_modes: int, *, snapshots: int, check_modes: int | None = N
     check_modes : int, optional
         Modes of the travelling ripple the steady state is checked against (one
         wavelength, twice the modes), None if unchecked.
+    companion : bool
+        The run may also hold the companion run that estimates its time error
+        (a second scheme of the same size beside the first).
     """
-    need = (SPECTRAL_BYTES_PER_MODE + 16.0 * snapshots) * float(n_modes)
+    per_mode = SPECTRAL_BYTES_PER_MODE + (SPECTRAL_COMPANION_BYTES_PER_MODE if companion else 0.0)
+    need = (per_mode + 16.0 * snapshots) * float(n_modes)
     if check_modes is not None:
         need = max(need, travelling_memory(check_modes))
     return need

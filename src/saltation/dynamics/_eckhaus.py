@@ -483,6 +483,10 @@ def eckhaus_test(
 ) -> EckhausTest:
     """Integrate a uniform train at ``k`` plus noise; record slips, sideband growth and the final wave number.
 
+    The sizes are checked before any work: ``modes_per_wavelength`` must keep
+    every growing mode of the law (:func:`modes_per_wavelength_needed`; far above
+    onset many bands grow) and the run must fit in memory (:func:`eckhaus_memory`).
+
     Parameters
     ----------
     model : SaltationModel or law name
@@ -517,10 +521,6 @@ def eckhaus_test(
         ``TIME_LIMIT`` and the measurements cover the samples so far (default: no limit).
     progress : bool
         Progress bar of the integration on stderr.
-
-    The sizes are checked before any work: ``modes_per_wavelength`` must keep
-    every growing mode of the law (:func:`modes_per_wavelength_needed`; far above
-    onset many bands grow) and the run must fit in memory (:func:`eckhaus_memory`).
 
     Returns
     -------

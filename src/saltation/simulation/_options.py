@@ -131,24 +131,32 @@ class Output:
     max_snapshots : int
         Most profile snapshots kept (>= 2; thinned evenly when exceeded).
     snapshot_interval : float, optional
-        Store profiles at exactly t = 0, dt, 2 dt, ... (units of L0^2/D): the
-        steps are shortened to land on those times, so a kymograph is evenly
-        sampled. When more than ``max_snapshots`` accrue, every other one is
-        dropped and the interval doubled (still evenly spaced). Default: a
-        profile at every steady-state check.
+        Store profiles at exactly t = 0, dt, 2 dt, ... (units of L0^2/D), each
+        computed by a separate step from the last accepted state, so that the
+        run's own steps, and its answer, are the same whatever is stored. When
+        more than ``max_snapshots`` accrue, every other one is dropped and the
+        interval doubled (still evenly spaced). Default: a profile at every
+        steady-state check.
     progress : bool
         Show a tqdm progress bar (on stderr) over simulated time.
+    time_error : bool
+        Estimate the time-discretisation error of a run that stops at ``t_end``
+        before a steady state, by a companion run at 16 times tighter step
+        tolerances (it costs one to several times the run itself). False leaves
+        ``time_error`` NaN, for runs whose accuracy the caller checks otherwise.
     """
 
     max_snapshots: int = DEFAULT_MAX_SNAPSHOTS
     snapshot_interval: float | None = None
     progress: bool = False
+    time_error: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "max_snapshots", check_integer("max_snapshots", self.max_snapshots, minimum=2))
         if self.snapshot_interval is not None:
             object.__setattr__(self, "snapshot_interval", check_positive("snapshot_interval", self.snapshot_interval))
         _check_bool("progress", self.progress)
+        _check_bool("time_error", self.time_error)
 
 
 @dataclass(frozen=True)

@@ -230,8 +230,11 @@ def simulate(
         "wavelengths": wavelengths,
         "max_snapshots": output.max_snapshots,
     }
-    _check_memory(scheme_class, sizes, adaptive=adaptive, verify=verify, options=options, given=given,
-                  amplitude=bed.a1 if bed is not None else DEFAULT_AMPLITUDE["sine"], length=length)  # fmt: skip
+    _check_memory(
+        scheme_class, sizes, adaptive=adaptive, verify=verify, options=options, given=given,
+        companion=output.time_error and t_end is not None,
+        amplitude=bed.a1 if bed is not None else DEFAULT_AMPLITUDE["sine"], length=length,
+    )  # fmt: skip
     if bed is not None:
         c0 = initial_coefficients(bed.kind, n_modes, wavelengths, bed.amplitude, bed.seed)
     else:
@@ -255,7 +258,7 @@ def simulate(
         snapshots=Snapshots(output.max_snapshots, output.snapshot_interval),
         verify=verify,
     )
-    run.initial = c0
+    run.initial = c0 if output.time_error else None
     return run.run(t_stop, parameters, progress=output.progress)
 
 
@@ -269,6 +272,7 @@ def _check_memory(
     given: str,
     amplitude: float,
     length: float,
+    companion: bool = False,
 ) -> None:
     """Refuse, before any allocation, a run whose peak memory (saltation.limits) exceeds what is available."""
     n_modes, max_modes, wavelengths, max_snapshots = (sizes[key] for key in sizes)
@@ -280,7 +284,8 @@ def _check_memory(
     # The run may double its modes up to max_modes; its steady check solves one wavelength at twice the modes.
     top = max(n_modes, max_modes) if adaptive else n_modes
     check = 2 * max(top // wavelengths, 1) if verify else None
-    need = spectral_memory(top, snapshots=max_snapshots, check_modes=check)
+    # A run stopped at t_end also holds the companion run of its time-error estimate.
+    need = spectral_memory(top, snapshots=max_snapshots, check_modes=check, companion=companion)
     check_memory(need, label=given, value=sizes[given], what=f"the spectral simulation ({top} modes)")
 
 
