@@ -123,9 +123,7 @@ def test_every_command_path_reports_a_stdout_that_fails(tmp_path):
     cases.append(["bad input, full", "/dev/full", ["linear", "--J", "-1"]])
     results_file = tmp_path / "results.json"
     env = {**ENV, "STREAMS_RESULTS": str(results_file)}
-    done = subprocess.run(
-        [sys.executable, "-c", DRIVER, json.dumps(cases)], env=env, capture_output=True, timeout=120
-    )
+    done = subprocess.run([sys.executable, "-c", DRIVER, json.dumps(cases)], env=env, capture_output=True, timeout=120)
     assert done.returncode == 0, done.stderr.decode()
     assert "Traceback" not in done.stderr.decode()
     results = {label: (status, stderr) for label, status, stderr in json.loads(results_file.read_text())}

@@ -353,9 +353,7 @@ def travelling_memory(n_modes: int) -> float:
     return TRAVELLING_BYTES_PER_MODE2 * float(n_modes) ** 2
 
 
-def spectral_memory(
-    n_modes: int, *, snapshots: int, check_modes: int | None = None, companion: bool = False
-) -> float:
+def spectral_memory(n_modes: int, *, snapshots: int, check_modes: int | None = None, companion: bool = False) -> float:
     """Peak bytes of a spectral simulation at ``n_modes``: the time loop, its stored profiles, its steady check.
 
     Parameters
