@@ -504,7 +504,13 @@ class DaskExecutor:
         reconnection times out).
         """
         if isinstance(exc, OSError) and self._client.status == "running":
-            return
+            # A result's transfer that broke as the scheduler went away comes a moment before
+            # the client sees its own connection closed: give it the timeout to see it.
+            deadline = time.monotonic() + self.timeout
+            while self._client.status == "running" and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if self._client.status == "running":
+                return
         # distributed's cancellations carry a short reason ("scheduler-connection-lost")
         reason = getattr(exc, "reason", None) or " ".join(str(exc).split()) or type(exc).__name__
         raise SchedulerLostError(
