@@ -20,10 +20,13 @@ from scipy.differentiate import derivative
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus, Status
 from ._validation import check_positive_array, check_real_array
-from .limits import check_count, check_domain, check_memory, scan_memory
+from .limits import J_MAX, check_count, check_domain, check_memory, scan_memory
 from .models import SaltationModel, get_model, model_at
 
 __all__ = [
+    "OnsetError",
+    "NoOnsetError",
+    "LongWaveOnsetError",
     "CriticalPoint",
     "UnstableBand",
     "LinearStability",
@@ -48,6 +51,64 @@ WAVENUMBER_XTOL = 1e-13
 SCAN_POINTS_PER_PI = 16
 #: Lower end of wave-number scans (k = 0 is the neutral mean mode).
 K_SCAN_MIN = 1e-6
+#: A saltation symbol's real part counts as destabilising only above this many ulps of its modulus:
+#: a law whose real part vanishes identically (slope ejection at alpha = 1) leaves rounding noise
+#: of about one ulp, which would otherwise read as a neutral flux of ~1e16.
+SALTATION_ROUNDING_ULPS = 16.0
+#: Step of the Richardson extrapolation of the neutral flux to k -> 0 (a long-wave onset); J_n is even
+#: in k, so the extrapolation from h and 2h is exact to O(h^4).
+LONG_WAVE_STEP = 1e-3
+
+
+class OnsetError(ValueError):
+    """The flat bed has no critical point (k_c > 0, J_c) [KBH eq. 15]: a property of the law, not a failure.
+
+    ``model`` and ``law_parameters`` name the law. The CLI prints the message
+    as one line (exit 2) in the commands that need an onset; ``saltation
+    linear`` reports it as its answer.
+    """
+
+    def __init__(self, message: str, model: str = "", law_parameters: dict[str, float] | None = None) -> None:
+        super().__init__(message)
+        self.model = model
+        self.law_parameters = dict(law_parameters or {})
+
+    def __reduce__(self):  # picklable with its attributes (a Dask worker sends it back)
+        return type(self), (str(self), self.model, self.law_parameters)
+
+
+class NoOnsetError(OnsetError):
+    """The flat bed is stable at every flux J: saltation destabilises no wave number.
+
+    Where the real part of the saltation symbol is <= 0 at every wave number up
+    to the law's bound on growing modes at the largest flux
+    (:meth:`SaltationModel.unstable_wavenumber_bound` at ``J_MAX``), creep alone
+    decides and no J makes a mode grow. Also raised where the neutral curve's
+    lowest flux lies beyond the flux range ``J <= J_MAX``.
+    """
+
+
+class LongWaveOnsetError(OnsetError):
+    """The onset is long-wave: the neutral curve's infimum ``J_c`` is its limit at k -> 0.
+
+    Above ``J_c`` the unstable band reaches down to k = 0 (a band ``0 < k <
+    k_high``), and no finite critical wave number exists, so the weakly nonlinear
+    theory about a finite k_c does not apply. ``J_c`` is the limit, extrapolated
+    from the neutral flux at small k.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        model: str = "",
+        law_parameters: dict[str, float] | None = None,
+        J_c: float = float("nan"),
+    ) -> None:
+        super().__init__(message, model, law_parameters)
+        self.J_c = float(J_c)
+
+    def __reduce__(self):
+        return type(self), (str(self), self.model, self.law_parameters, self.J_c)
 
 
 def _shaped(values) -> np.ndarray:
@@ -129,16 +190,28 @@ def neutral_flux(model: str | type[SaltationModel] | SaltationModel, k: np.ndarr
     """Flux :math:`J_n(k)` on the neutral curve :math:`\\sigma(k; J_n) = 0`.
 
     The symbol is creep plus J times saltation, so :math:`J_n = -\\mathrm{Re}\\,C(k) /
-    \\mathrm{Re}\\,S(k)`; it is ``inf`` where saltation does not destabilise.
+    \\mathrm{Re}\\,S(k)`; it is ``inf`` where saltation does not destabilise
+    (:math:`\\mathrm{Re}\\,S \\le 0`, rounding noise of a real part that vanishes
+    identically included).
     """
     m = _model(model)
     k = check_positive_array("k", k)
-    salt_symbol = m.saltation_symbol(k)
-    # the J-independent part of the symbol: creep, and a creep flux's linearisation if the law has one
-    creep = np.real(m.linear_symbol(k) - m.J * salt_symbol)
-    salt = np.real(salt_symbol)
+    return _neutral_flux(m, k)
+
+
+def _symbol_parts(m: SaltationModel, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The J-independent part of the symbol (creep, and a creep flux's linearisation) and saltation per unit J."""
+    salt = np.asarray(m.saltation_symbol(k))
+    return np.asarray(m.linear_symbol(k)) - m.J * salt, salt
+
+
+def _neutral_flux(m: SaltationModel, k: np.ndarray) -> np.ndarray:
+    # neutral_flux without the check of k (the derivative's stencil stays at k > 0 by its step)
+    creep_symbol, salt_symbol = _symbol_parts(m, k)
+    creep, salt = np.real(creep_symbol), np.real(salt_symbol)
+    grows = salt > SALTATION_ROUNDING_ULPS * np.finfo(float).eps * np.abs(salt_symbol)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(salt > 0, -creep / np.where(salt > 0, salt, 1.0), np.inf)
+        return np.where(grows, -creep / np.where(grows, salt, 1.0), np.inf)
 
 
 #: CF metadata of the linear results' scalars (the model's units; the long name states the scale).
@@ -219,9 +292,22 @@ def critical_point(
     model : name, class or instance
         The saltation relation (an instance's J is ignored).
     k_scan_max : float
-        Wave numbers up to this are scanned for the minimum of :func:`neutral_flux`.
+        Wave numbers up to this are scanned for the minimum of :func:`neutral_flux`;
+        the scan goes on up to the law's bound on growing modes at the lowest
+        neutral flux found (:meth:`SaltationModel.unstable_wavenumber_bound`), so
+        the minimum is the neutral curve's, wherever it lies.
     scan_points : int
         Points of the coarse scan before root polishing.
+
+    Raises
+    ------
+    NoOnsetError
+        The flat bed is stable at every flux (the saltation symbol's real part
+        is <= 0 at every wave number that could grow), or at every flux of the
+        range ``J <= J_MAX``.
+    LongWaveOnsetError
+        The neutral curve's infimum is its limit at k -> 0 (``J_c`` attribute):
+        above it the unstable band reaches k = 0, and there is no finite k_c.
     """
     m = _model(model)
     k_scan_max = check_domain("k_scan_max", k_scan_max, domain="k")
@@ -240,19 +326,109 @@ def _critical_point_cached(m: SaltationModel, k_scan_max: float, scan_points: in
     return _critical_point(m, k_scan_max, scan_points)
 
 
+def _law_phrase(m: SaltationModel) -> str:
+    """``the slope-ejection law (alpha = 1)``: the law and its parameters, for messages."""
+    params = dict(getattr(m, "parameter_values", {}) or {})
+    values = ", ".join(f"{name} = {value:g}" for name, value in params.items())
+    return f"the {m.name} law" + (f" ({values})" if values else "")
+
+
+def _growth_bound(m: SaltationModel, J: float) -> float:
+    """The law's wave number above which no mode grows at flux ``J`` (at most ``J_MAX``, the flux range)."""
+    return float(m.with_flux(min(float(J), J_MAX)).unstable_wavenumber_bound())
+
+
+def _scan_grid(k_top: float, scan_points: int) -> np.ndarray:
+    """Wave numbers from K_SCAN_MIN to ``k_top``, at least SCAN_POINTS_PER_PI per pi (the bands recur ~2 pi)."""
+    n = max(scan_points, int(np.ceil(SCAN_POINTS_PER_PI * k_top / np.pi)))
+    check_memory(scan_memory(n), label="scan_points", value=n, what="the scan of the neutral curve")
+    return np.linspace(K_SCAN_MIN, k_top, n)
+
+
 def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> CriticalPoint:
-    k = np.linspace(K_SCAN_MIN, k_scan_max, scan_points)
-    jn = neutral_flux(m, k)
+    k = _scan_grid(k_scan_max, scan_points)
+    creep = np.real(_symbol_parts(m, k)[0])
+    if np.any(creep > 0):
+        i = int(np.argmax(creep))
+        raise ValueError(
+            f"the flat bed of {_law_phrase(m)} is unstable at every flux J, J -> 0 included: its creep symbol "
+            f"has a positive real part ({creep[i]:.3g} at k = {k[i]:.4g}), so no onset exists"
+        )
+    jn = _neutral_flux(m, k)
     if not np.any(np.isfinite(jn)):
-        raise ValueError(f"model {m.name!r} has no unstable wave number below k_scan_max = {k_scan_max}")
+        # Saltation may destabilise beyond the first scan: look up to the law's bound on growing
+        # modes at the largest flux, beyond which no mode grows at any J <= J_MAX.
+        far = max(k_scan_max, _growth_bound(m, J_MAX))
+        k = _scan_grid(far, scan_points)
+        jn = _neutral_flux(m, k)
+        if not np.any(np.isfinite(jn)):
+            raise NoOnsetError(
+                f"the flat bed of {_law_phrase(m)} is stable at every flux J: the real part of its saltation "
+                f"symbol is <= 0 at every wave number up to k = {far:.6g} (no mode grows above that at any "
+                f"J <= {J_MAX:g}), so saltation destabilises no mode and there is no onset and no ripple",
+                m.name,
+                dict(getattr(m, "parameter_values", {})),
+            )
+    # The scan must reach the law's bound on growing modes at the lowest neutral flux found: beyond
+    # it J_n exceeds that flux, so the minimum of the scan is the neutral curve's. (The bound at a
+    # lower flux is lower, so one extension suffices.)
+    top = _growth_bound(m, float(np.min(jn)))
+    if top > k[-1]:
+        k = _scan_grid(top, scan_points)
+        jn = _neutral_flux(m, k)
     i = int(np.argmin(jn))
-    lo, hi = k[max(i - 1, 0)], k[min(i + 1, k.size - 1)]
+    if jn[i] > J_MAX:
+        raise NoOnsetError(
+            f"the flat bed of {_law_phrase(m)} is stable at every flux J <= {J_MAX:g} (the program's range): "
+            f"its neutral curve's lowest flux is J = {jn[i]:.4g}, at k = {k[i]:.4g}",
+            m.name,
+            dict(getattr(m, "parameter_values", {})),
+        )
+    if i == k.size - 1:
+        raise ValueError(
+            f"the neutral curve of {_law_phrase(m)} still falls at k = {k[-1]:.6g}, the end of its scan "
+            "(the law's unstable_wavenumber_bound is too low): give a larger k_scan_max"
+        )
+    if i == 0:
+        # The lowest flux at the first scan point: below it, J_n is even and analytic in k. A finer,
+        # geometric look below the second point tells a minimum at small k > 0 from an infimum at k -> 0.
+        fine = np.geomspace(K_SCAN_MIN, k[1], 64)
+        jf = _neutral_flux(m, fine)
+        j = int(np.argmin(jf))
+        if j == 0:
+            h = LONG_WAVE_STEP
+            j1, j2 = _neutral_flux(m, np.array([h, 2.0 * h]))
+            J_c = float((4.0 * j1 - j2) / 3.0)  # Richardson: J_n = J_0 + J_2 k^2 + O(k^4)
+            raise LongWaveOnsetError(
+                f"the onset of {_law_phrase(m)} is long-wave: the neutral flux J_n(k) falls to its infimum "
+                f"J_c = {J_c:.6g} as k -> 0, so above J_c every long wave grows (a band 0 < k < k_high) and "
+                "there is no finite critical wave number k_c",
+                m.name,
+                dict(getattr(m, "parameter_values", {})),
+                J_c,
+            )
+        lo, hi = fine[j - 1], fine[min(j + 1, fine.size - 1)]
+    else:
+        lo, hi = k[i - 1], k[i + 1]
 
     def slope(kk):
-        return derivative(lambda x: neutral_flux(m, x), np.atleast_1d(kk)).df[0]
+        # Steps of at most a quarter of k keep the stencil at k > 0 (J_n is not defined at k <= 0).
+        x = np.atleast_1d(kk)
+        return derivative(lambda xx: _neutral_flux(m, xx), x, initial_step=np.minimum(0.5, 0.25 * x)).df[0]
 
-    k_c = optimize.brentq(slope, lo, hi, xtol=WAVENUMBER_XTOL, rtol=4 * np.finfo(float).eps)
-    J_c = float(neutral_flux(m, np.atleast_1d(k_c))[0])
+    try:
+        k_c = optimize.brentq(slope, lo, hi, xtol=WAVENUMBER_XTOL, rtol=4 * np.finfo(float).eps)
+    except ValueError:
+        # No sign change of the slope across the bracket (a kink, or an edge of a band where J_n is
+        # inf on one side): bounded minimisation of J_n itself.
+        res = optimize.minimize_scalar(
+            lambda kk: float(_neutral_flux(m, np.atleast_1d(kk))[0]),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": WAVENUMBER_XTOL},
+        )
+        k_c = float(res.x)
+    J_c = float(_neutral_flux(m, np.atleast_1d(k_c))[0])
     mc = m.with_flux(J_c)
     return CriticalPoint(
         model=m.name,
@@ -376,6 +552,34 @@ def unstable_bands(
     return bands
 
 
+#: The critical point's fields, null where the flat bed has no finite-wavelength onset.
+_CRITICAL_FIELDS = ("k_c", "J_c", "wavelength_c", "frequency_c", "phase_velocity_c", "group_velocity_c")
+
+#: Values of :attr:`LinearStability.onset`.
+ONSET_KINDS = ("finite-wavelength", "long-wave", None)
+
+
+def onset_fields(model: SaltationModel, error: OnsetError | None, critical: CriticalPoint | None) -> dict[str, Any]:
+    """The critical point's fields with ``onset``: its kind, ``"long-wave"`` or None (no onset).
+
+    A long-wave onset has ``k_c`` 0 (its limit) and ``J_c`` the limit of the
+    neutral flux; no onset has every field null. ``onset_message`` says which.
+    """
+    if critical is not None:
+        return {**critical.to_dict(), "onset": "finite-wavelength", "onset_message": critical.message}
+    d: dict[str, Any] = {
+        "model": model.name,
+        "law_parameters": dict(getattr(model, "parameter_values", {})),
+        **dict.fromkeys(_CRITICAL_FIELDS),
+        "onset": None,
+        "onset_message": str(error),
+        **status_fields(Outcome.COMPUTED, str(error)),
+    }
+    if isinstance(error, LongWaveOnsetError):
+        d.update(onset="long-wave", k_c=0.0, J_c=error.J_c)
+    return d
+
+
 @dataclass(frozen=True)
 class LinearStability(NetCDFResult):
     """Linear stability of the flat bed at one flux.
@@ -386,25 +590,41 @@ class LinearStability(NetCDFResult):
         Name of the saltation relation.
     J : float
         Flux.
-    critical : CriticalPoint
-        The critical point of the relation.
+    critical : CriticalPoint or None
+        The critical point of the relation; None where it has none (``onset``
+        says why).
     bands : list of UnstableBand
         Unstable bands (empty below J_c).
     k_max, sigma_max : float
         Fastest-growing mode and its rate (over all bands); NaN if stable.
     phase_velocity, group_velocity : float
         At the fastest-growing mode; NaN if stable.
+    onset : str or None
+        ``"finite-wavelength"`` (a critical point), ``"long-wave"`` (the onset is
+        at k -> 0, ``J_c`` its flux) or None (the flat bed is stable at every flux).
+    onset_message : str
+        The critical point's message, or why there is none.
     """
 
     model: str
     J: float
-    critical: CriticalPoint
+    critical: CriticalPoint | None
     bands: list[UnstableBand]
     k_max: float
     sigma_max: float
     phase_velocity: float
     group_velocity: float
     law_parameters: dict[str, float] = field(default_factory=dict)
+    onset: str | None = "finite-wavelength"
+    onset_message: str = ""
+    long_wave_J_c: float = float("nan")
+
+    @property
+    def J_c(self) -> float | None:
+        """The onset flux: the critical point's, the long-wave limit, or None without onset."""
+        if self.critical is not None:
+            return self.critical.J_c
+        return self.long_wave_J_c if self.onset == "long-wave" else None
 
     @property
     def stable(self) -> bool:
@@ -417,12 +637,24 @@ class LinearStability(NetCDFResult):
     @property
     def message(self) -> str:
         if self.stable:
-            return f"the flat bed is linearly stable at J = {self.J:g} (J_c = {self.critical.J_c:.6g})"
+            if self.onset is None:
+                return f"the flat bed is linearly stable at J = {self.J:g}: {self.onset_message}"
+            return f"the flat bed is linearly stable at J = {self.J:g} (J_c = {self.J_c:.6g}, {self.onset} onset)"
         bands = ", ".join(f"{b.k_low:.6g} < k < {b.k_high:.6g}" for b in self.bands)
         return f"the flat bed is unstable at J = {self.J:g} for {bands}; fastest k = {self.k_max:.6g}"
 
     def to_dict(self) -> dict[str, Any]:
-        d = self.critical.to_dict()
+        if self.critical is not None:
+            d = {**self.critical.to_dict(), "onset": "finite-wavelength", "onset_message": self.critical.message}
+        else:
+            d = {
+                "model": self.model,
+                **dict.fromkeys(_CRITICAL_FIELDS),
+                "onset": self.onset,
+                "onset_message": self.onset_message,
+            }
+            if self.onset == "long-wave":
+                d.update(k_c=0.0, J_c=self.long_wave_J_c)
         d.update(
             law_parameters=dict(self.law_parameters),
             J=self.J,
@@ -439,8 +671,12 @@ class LinearStability(NetCDFResult):
         """Linear stability as a CF :class:`xarray.Dataset`: scalars, and the band edges over ``band``."""
         import xarray as xr
 
+        record = self.to_dict()
+        # netCDF has no null: a missing critical value is NaN, a missing onset the string "none"
+        record.update({key: float("nan") for key in _CRITICAL_FIELDS if record[key] is None})
+        record["onset"] = record["onset"] or "none"
         ds = scalar_dataset(
-            self.to_dict(),
+            record,
             LINEAR_METADATA,
             command="saltation.linear_stability",
             kind="linear",
@@ -457,10 +693,19 @@ class LinearStability(NetCDFResult):
 
 
 def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: float | None = None) -> LinearStability:
-    """Bands, fastest mode and velocities of the flat bed at the model's flux (or at ``J`` for a law's name)."""
+    """Bands, fastest mode and velocities of the flat bed at the model's flux (or at ``J`` for a law's name).
+
+    A law without a critical point (stable at every flux, or a long-wave onset)
+    has ``critical`` None and ``onset`` saying which; its bands are computed
+    all the same.
+    """
     model = _at_flux(model, J)
     bands = unstable_bands(model)
-    crit = critical_point(model)
+    crit: CriticalPoint | None
+    try:
+        crit, error = critical_point(model), None
+    except OnsetError as exc:
+        crit, error = None, exc
     if bands:
         best = max(bands, key=lambda b: b.sigma_max)
         k_top, s_top = best.k_max, best.sigma_max
@@ -468,6 +713,7 @@ def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: f
         vg = float(np.ravel(group_velocity(model, k_top))[0])
     else:
         k_top = s_top = vp = vg = float("nan")
+    onset = onset_fields(model, error, crit)
     return LinearStability(
         model=model.name,
         J=model.J,
@@ -478,6 +724,9 @@ def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: f
         phase_velocity=vp,
         group_velocity=vg,
         law_parameters=dict(getattr(model, "parameter_values", {})),
+        onset=onset["onset"],
+        onset_message=onset["onset_message"],
+        long_wave_J_c=error.J_c if isinstance(error, LongWaveOnsetError) else float("nan"),
     )
 
 

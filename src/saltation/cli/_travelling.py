@@ -46,11 +46,22 @@ def _refuse_modes_with_max_modes(n_modes: int | None, max_modes: int) -> None:
         )
 
 
+def _refuse_without_onset(model: Any) -> None:
+    """One line (exit 2), before any work, for a law whose flat bed is stable at every flux: no ripple bifurcates."""
+    import contextlib
+
+    from ..linear import LongWaveOnsetError, critical_point
+
+    with contextlib.suppress(LongWaveOnsetError):  # a long-wave onset has ripples at finite k all the same
+        critical_point(model)
+
+
 def _solve(model: str, J: float, k: float, n_modes: int | None, mean_height: float, tol: float, max_modes: int):
     from ..limits import check_memory, travelling_memory
     from ..travelling import travelling_ripple
 
     _refuse_modes_with_max_modes(n_modes, max_modes)
+    _refuse_without_onset(model)
     if n_modes is not None:
         # The commands report the error estimate: a second solve at twice the modes.
         check_memory(travelling_memory(2 * n_modes), label="--modes", value=n_modes, what="the error estimate's solve")
@@ -251,6 +262,7 @@ def branch(
     if vary not in ("k", "J") and stop is None:
         raise click.UsageError(f"--vary {vary} needs --range A B (the values of the law parameter)")
     law = get_model(model, J if J is not None else 1.0)
+    _refuse_without_onset(law)
     b = continue_branch(
         law,
         parameter=vary,

@@ -522,6 +522,12 @@ def _start_value(model, parameter, fixed, start, stop) -> tuple[float, float]:
         if not bands:
             raise ValueError(f"J = {fixed} is below J_c: the flat bed is stable, no ripple family exists")
         band = bands[0]
+        if band.k_low == 0.0 and start is None:
+            # A long-wave band has no neutral lower edge for the family to bifurcate from.
+            raise ValueError(
+                f"at J = {fixed} the unstable band 0 < k < {band.k_high:.6g} reaches k = 0 (a long-wave onset): "
+                "there is no neutral lower edge to start the family from; give start and stop (--range A B) inside it"
+            )
         width = band.k_high - band.k_low
         p0 = band.k_low + START_OFFSET * width if start is None else check_positive("start", start)
         p_stop = band.k_high if stop is None else check_positive("stop", stop)
