@@ -300,6 +300,25 @@ CATALOGUE += [
     ([*E, "--wavelengths", BIG], 2, "--wavelengths 1000000000: the Eckhaus test"),
 ]
 
+# Law parameters inside their ranges with no finite-wavelength onset: the flat bed stable at every flux
+# (slope ejection at alpha = 1, gamma hops of spread >= 1) or a long-wave onset (slope ejection at
+# alpha > 1). The commands that need an onset say so in one line; `linear` answers (tests/test_linear_onset.py).
+_NO_ONSET = "is stable at every flux J: the real part of its saltation symbol is <= 0"
+CATALOGUE += [
+    (["theory", "--law", "slope-ejection", "--param", "alpha=1"], 2, _NO_ONSET),
+    (["theory", "--J", "6", "--law", "gamma-hops", "--param", "spread=2"], 2, _NO_ONSET),
+    (["eckhaus", "--J", "6", "--law", "gamma-hops", "--param", "spread=1"], 2, _NO_ONSET),
+    (["travelling", "--J", "6", "--k", "2", "--law", "slope-ejection", "--param", "alpha=1"], 2, _NO_ONSET),
+    (["stability", "--J", "6", "--k", "2", "--law", "gamma-hops", "--param", "spread=2"], 2, _NO_ONSET),
+    (["branch", "--J", "6", "--law", "gamma-hops", "--param", "spread=1"], 2, _NO_ONSET),
+    (["simulate", "--J", "6", "--t-end", "1", "--law", "slope-ejection", "--param", "alpha=1"], 2, _NO_ONSET),
+    (["linear", "--law", "slope-ejection", "--param", "alpha=1", "--plot", "d.png"], 2, "no J-k diagram to draw"),
+    (["theory", "--J", "6", "--law", "slope-ejection", "--param", "alpha=2"], 2, "is long-wave: the neutral flux"),
+    (["eckhaus", "--J", "6", "--law", "slope-ejection", "--param", "alpha=4"], 2, "J_c = 0.333333 as k -> 0"),
+    (["branch", "--J", "6", "--law", "slope-ejection", "--param", "alpha=2"], 2, "reaches k = 0 (a long-wave onset)"),
+    (["theory", "--law", "gamma-hops", "--param", "spread=0.9"], 2, "stable at every flux J <= 10000"),
+]
+
 
 def _id(case) -> str:
     return " ".join(case[0])[:80]
