@@ -289,6 +289,12 @@ CATALOGUE += [
     (["travelling", "--J", "4.0", "--k", "4.5"], 1, "numerical failure: travelling_ripple: no ripple"),
 ]
 
+# A folder that no file can be created in, whatever its permission bits say (root, /proc).
+CATALOGUE += [
+    (["linear", "--plot", "/proc/x.png"], 2, "--plot '/proc/x.png': folder '/proc' is not writable"),
+    (["reproduce", "--out", "/proc/r"], 2, "--out '/proc/r': folder '/proc' is not writable"),
+]
+
 # Streams and bounded dynamics: an Eckhaus test far above onset, its wall and its sizes.
 CATALOGUE += [
     (

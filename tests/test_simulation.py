@@ -208,6 +208,21 @@ def test_outside_the_band_the_bed_flattens():
     assert result.status == SimulationStatus.FLAT and result.converged
 
 
+def test_a_start_below_flat_tol_grows_where_a_mode_of_the_domain_grows():
+    """Flat is an end state only where the flat bed is stable on the domain: a sine of amplitude 1e-12
+    (below flat_tol = 1e-10) at J = 4.7 grows to the travelling ripple, at J = 4.5 it is flat at once,
+    and an exactly flat bed is a fixed point at either J."""
+    tiny = InitialBed("sine", amplitude=1e-12)
+    grown = simulate(get_model("no", 4.7), K_C, init=tiny, resolution=Resolution(n_modes=16))
+    reference = simulate(get_model("no", 4.7), K_C, resolution=Resolution(n_modes=16))
+    assert grown.status == SimulationStatus.STEADY, grown.message
+    assert grown.diagnostics["a1"] == pytest.approx(reference.diagnostics["a1"], rel=1e-8)
+    below = simulate(get_model("no", 4.5), K_C, init=tiny, resolution=Resolution(n_modes=16))
+    assert below.status == SimulationStatus.FLAT and below.steps == 0
+    still = simulate(get_model("no", 4.7), K_C, init=np.zeros(16, complex), resolution=Resolution(n_modes=16))
+    assert still.status == SimulationStatus.FLAT and "fixed point" in still.message
+
+
 def test_noise_start_is_reproducible_for_a_seed():
     model = get_model("no", 4.7)
     a = simulate(model, K_C, t_end=1.0, init=InitialBed("noise", seed=11), resolution=Resolution(n_modes=8))

@@ -50,6 +50,7 @@ import re
 import socket
 import stat
 import sys
+import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -201,9 +202,25 @@ def check_output_path(
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         raise ValueError(f"{option} {text!r}: folder {str(folder)!r} does not exist; create it first")
-    if not os.access(folder, os.W_OK | os.X_OK):
+    if not _can_create_in(folder):
         raise ValueError(f"{option} {text!r}: folder {str(folder)!r} is not writable")
     return p
+
+
+def _can_create_in(folder: Path) -> bool:
+    """Whether a file can be created in ``folder``: the permission bits, and for root (whom
+    ``os.access`` always lets write) or a read-only or virtual file system (``/proc``), a real
+    exclusive creation of a probe file, removed at once."""
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:
+        fd, name = tempfile.mkstemp(prefix=".saltation-probe.", dir=folder)
+    except OSError:
+        return False
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
+    return True
 
 
 def _check_encodable(text: str, option: str) -> None:
@@ -287,7 +304,7 @@ def check_output_dir(
     if exists:
         if not p.is_dir():
             raise ValueError(f"{option} {text!r} exists and is not a folder")
-        if not os.access(p, os.W_OK | os.X_OK):
+        if not _can_create_in(p):
             raise ValueError(f"{option} folder {text!r} is not writable")
         for name in contents:
             target = p / name
@@ -298,7 +315,7 @@ def check_output_dir(
     parent = p.parent
     if not parent.is_dir():
         raise ValueError(f"{option} {text!r}: folder {str(parent)!r} does not exist; create it first")
-    if not os.access(parent, os.W_OK | os.X_OK):
+    if not _can_create_in(parent):
         raise ValueError(f"{option} {text!r}: folder {str(parent)!r} is not writable")
     return p
 

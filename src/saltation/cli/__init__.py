@@ -22,6 +22,7 @@ import errno
 import io
 import os
 import re
+import signal
 import sys
 from collections.abc import Iterator
 from typing import IO, Any
@@ -209,14 +210,54 @@ def _run(argv: list[str] | None, raw: _StandardOutput | None) -> Any:
     return result
 
 
+#: Signals that end a command as Ctrl-C does: what was computed is written, pools are shut down
+#: (no leaked semaphores), and the exit status is 128 + the signal's number.
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+@contextlib.contextmanager
+def _stop_signals_interrupt(received: list[int]) -> Iterator[None]:
+    """SIGTERM and SIGHUP raise KeyboardInterrupt in this process while a command runs.
+
+    Only where their handler is the default (a program embedding ``main`` keeps its own), and
+    only in this process: a forked child that inherits the handler takes the default action.
+    """
+    owner = os.getpid()
+
+    def handler(signum: int, _frame: Any) -> None:
+        if os.getpid() != owner:
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    saved = {}
+    try:
+        for sig in STOP_SIGNALS:
+            if signal.getsignal(sig) is signal.SIG_DFL:
+                saved[sig] = signal.signal(sig, handler)
+    except ValueError:  # not the main thread: signals stay as they are
+        pass
+    try:
+        yield
+    finally:
+        for sig, previous in saved.items():
+            signal.signal(sig, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``saltation`` console script; returns the exit status."""
     if sys.stdout is None:
         # fd 1 was closed when the interpreter started: the result would go nowhere, so no work.
         _say("saltation: error: standard output is closed; redirect it to a file or to /dev/null")
         return 1
-    with _watched_stdout() as raw:
-        return _dispatch(argv, raw)
+    received: list[int] = []
+    with _stop_signals_interrupt(received), _watched_stdout() as raw:
+        status = _dispatch(argv, raw)
+    if status == 130 and received:
+        return 128 + int(received[0])
+    return status
 
 
 def _dispatch(argv: list[str] | None, raw: _StandardOutput | None) -> int:
@@ -232,7 +273,7 @@ def _dispatch(argv: list[str] | None, raw: _StandardOutput | None) -> int:
         _say(f"saltation: error: cannot write standard output: {reason}")
         return exc.status or 1
     except click.exceptions.Exit as exc:
-        return int(exc.exit_code)
+        return _said_if_interrupted(int(exc.exit_code))
     except click.Abort:
         click.echo("saltation: interrupted", err=True)
         return 130
@@ -269,4 +310,12 @@ def _dispatch(argv: list[str] | None, raw: _StandardOutput | None) -> int:
     except KeyboardInterrupt:
         click.echo("saltation: interrupted", err=True)
         return 130
-    return result if isinstance(result, int) else 0
+    return _said_if_interrupted(result if isinstance(result, int) else 0)
+
+
+def _said_if_interrupted(status: int) -> int:
+    """A command that stopped on Ctrl-C (status 130) wrote what it had computed and printed its
+    result; one line on stderr says why it stopped."""
+    if status == 130:
+        _say("saltation: interrupted; what was computed up to then is written and printed above")
+    return status

@@ -330,6 +330,8 @@ class _Runner:
         self.final: tuple[np.ndarray, float, int] | None = None
         #: The initial coefficients, for the companion run of :meth:`time_error`.
         self.initial: np.ndarray | None = None
+        #: (modes, whether some mode of the domain grows on the flat bed), for :meth:`flat`.
+        self._grows: tuple[int, bool] | None = None
 
     @property
     def n_quad(self) -> int | None:
@@ -359,8 +361,24 @@ class _Runner:
         self.snapshots.at_sample(scheme.t, c)
 
     def flat(self) -> bool:
+        """Whether the bed has gone flat for good: below ``flat_tol`` where every mode of the domain
+        decays, or exactly flat (a fixed point). Where some mode grows, a bed below ``flat_tol``
+        (a small start) is no end state: it grows."""
         c = self.scheme.coefficients()
-        return bool(2.0 * float(np.max(np.abs(c[1:]), initial=0.0)) < self.criterion.flat_tol)
+        amplitude = 2.0 * float(np.max(np.abs(c[1:]), initial=0.0))
+        if not amplitude < self.criterion.flat_tol:
+            return False
+        return amplitude == 0.0 or not self.domain_grows(c.size)
+
+    def domain_grows(self, n_modes: int) -> bool:
+        """Whether some mode of the domain (wave numbers 2 pi m / length, 1 <= m < n_modes) grows
+        on the flat bed: the real part of the law's linear symbol [KBH eq. 20] is positive."""
+        if self._grows is None or self._grows[0] != n_modes:
+            kappa = 2.0 * np.pi * np.arange(1, max(n_modes, 2)) / self.length
+            with np.errstate(all="ignore"):
+                sigma = np.asarray(self.model.linear_symbol(kappa)).real
+            self._grows = (n_modes, bool(np.any(sigma > 0.0)))
+        return self._grows[1]
 
     # ------------------------------------------------------------- resolution
     def double_modes(self, why: str) -> bool:
@@ -515,7 +533,10 @@ class _Runner:
         while True:
             if self.flat():
                 status = SimulationStatus.FLAT
-                message = f"decayed to the flat bed (amplitude < {self.criterion.flat_tol:g})"
+                if self.domain_grows(self.scheme.coefficients().size):
+                    message = "the bed is exactly flat: a fixed point, with no perturbation to grow"
+                else:
+                    message = f"decayed to the flat bed (amplitude < {self.criterion.flat_tol:g})"
                 break
             if self.detector.steady:
                 verdict = self.verify()

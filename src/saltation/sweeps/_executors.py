@@ -147,6 +147,33 @@ class SerialExecutor:
 
 #: Modules the fork server imports once, before it forks the workers of every pool.
 FORKSERVER_PRELOAD = ("saltation.sweeps._executors",)
+
+
+def _late_start_is_quiet(exc_type: type[BaseException], exc: BaseException, tb: Any) -> None:
+    """The fork server's hook for a worker that fails before it runs anything.
+
+    A run stopped while its pool starts (Ctrl-C, SIGTERM) releases the pool's semaphores and
+    pipes; a worker the server forks a moment later cannot open them (FileNotFoundError,
+    EOFError, a broken pipe) and has nothing to do. That is no error of the user's run: it
+    ends without a traceback. Anything else is printed as Python would.
+    """
+    if issubclass(exc_type, FileNotFoundError | EOFError | BrokenPipeError | ConnectionResetError):
+        return
+    sys.__excepthook__(exc_type, exc, tb)
+
+
+def _in_fork_server() -> bool:
+    """Whether this module is being imported by multiprocessing's fork server (its preload)."""
+    frame = sys._getframe()
+    while frame is not None:
+        if frame.f_code.co_name == "main" and frame.f_code.co_filename.endswith("forkserver.py"):
+            return True
+        frame = frame.f_back  # type: ignore[assignment]
+    return False
+
+
+if _in_fork_server():
+    sys.excepthook = _late_start_is_quiet
 #: ... and, in a process that runs the study (it has imported saltation.reproduce), the
 #: study's sections and the figures, which its tasks import: a worker forked from the
 #: server starts with them loaded instead of importing them itself (measured, a pool of
