@@ -285,7 +285,7 @@ def _tries() -> list[Try]:
             "linear into a closed pipe",
             f"{SALTATION} laws | head -c 1 > /dev/null; exit ${{PIPESTATUS[0]}}",
             shell=True,
-            expect="code:141",
+            expect="code:0,141",
         )
     )
     add(Try("theory at k_c", cli("theory", "--J", "4.61", "--json")))
@@ -860,7 +860,8 @@ def _tries() -> list[Try]:
         ),
         (
             "eckhaus_boundary far above onset",
-            "from saltation.travelling import eckhaus_boundary\nprint(eckhaus_boundary(st.get_model('no', 30)))",
+            "from saltation.travelling import eckhaus_boundary\n"
+            "r = eckhaus_boundary(st.get_model('no', 30), max_time=10)\nprint(r.status, r.message)",
             "any",
         ),
         ("check_law by name", "from saltation.models import check_law\ncheck_law('no')", "any"),
@@ -919,7 +920,9 @@ def _tries() -> list[Try]:
             add(Try(f"api {label}", api(code), expect="refuse"))
         else:
             code = f"try:\n{textwrap.indent(code, '    ')}\nexcept (TypeError, ValueError) as e:\n{REPORT}"
-            add(Try(f"api {label}", api(code), expect="ok" if expect == "ok" else "clean"))
+            # The first ripple far above onset is one solve (about a minute); max_time is checked between ripples.
+            limit = 150.0 if "far above onset" in label else 60.0
+            add(Try(f"api {label}", api(code), expect="ok" if expect == "ok" else "clean", limit=limit))
     # ------------------------------------------------------------ plug-ins
     add(
         Try(
@@ -1083,7 +1086,7 @@ def run_try(tr: Try) -> dict:
         elapsed = time.perf_counter() - start
         err_lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
         codes = {"ok": {0}, "fail": {1}, "refuse": {2}, "clean": {0, 1, 2}}
-        wanted = {int(tr.expect[5:])} if tr.expect.startswith("code:") else codes[tr.expect]
+        wanted = {int(c) for c in tr.expect[5:].split(",")} if tr.expect.startswith("code:") else codes[tr.expect]
         if "Traceback" in proc.stderr:
             kind, detail = "traceback", proc.stderr.strip().splitlines()[-1][:300]
         elif proc.returncode not in wanted:

@@ -289,8 +289,11 @@ CATALOGUE += [
     (["travelling", "--J", "4.0", "--k", "4.5"], 1, "numerical failure: travelling_ripple: no ripple"),
 ]
 
-# A folder that no file can be created in, whatever its permission bits say (root, /proc).
+# A folder that no file can be created in, whatever its permission bits say (root, /proc); an initial
+# amplitude below the round-off of the landing points.
 CATALOGUE += [
+    ([*S, "--amplitude", "1e-300"], 2, "'--amplitude': must lie in [1e-12, 10]"),
+    ([*P, "--amplitude", "1e-13"], 2, "'--amplitude': must lie in [1e-12, 10]"),
     (["linear", "--plot", "/proc/x.png"], 2, "--plot '/proc/x.png': folder '/proc' is not writable"),
     (["reproduce", "--out", "/proc/r"], 2, "--out '/proc/r': folder '/proc' is not writable"),
 ]

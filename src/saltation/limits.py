@@ -80,6 +80,11 @@ TIME_MAX = 1e9
 #: Largest ripple amplitude a1 (L0/b): steady ripples of the paper have a1 < 1;
 #: at 10 the slope k a1 ~ 45 folds the landing map over many periods.
 AMPLITUDE_MAX = 10.0
+#: Smallest initial amplitude of a bed (L0/b): the heights enter the landing points
+#: x = xi + 1 + h(xi), whose round-off is 1e-16 of the hop length, so a bed of 1e-12 starts
+#: with a relative error of 1e-4 in its saltation term and a smaller one with none of its own
+#: (measured: 1e-16 gives a time-error estimate of 1.2, 1e-200 a non-finite stage).
+AMPLITUDE_MIN = 1e-12
 #: Largest weakly nonlinear expansion parameter eps = sqrt((J - J_c)/J_c): the
 #: next order corrects the leading-order amplitude and band by O(eps^2), 25% here;
 #: beyond it the leading-order band is no prediction (it reaches k < 0 at large J).
@@ -132,7 +137,9 @@ DOMAINS: dict[str, Domain] = {
     "k": Domain(0.0, K_MAX, why="a wave number in 1/L0"),
     "length": Domain(0.0, LENGTH_MAX, why="a domain length in L0"),
     "time": Domain(0.0, TIME_MAX, why="a time in L0^2/D"),
-    "amplitude": Domain(0.0, AMPLITUDE_MAX, why="an amplitude in L0/b"),
+    "amplitude": Domain(
+        AMPLITUDE_MIN, AMPLITUDE_MAX, low_open=False, why="an amplitude in L0/b; below 1e-12 heights drown in round-off"
+    ),
     "mean_height": Domain(-1e6, 1e6, low_open=False, why="a height in L0/b"),
     "tol": Domain(TOL_MIN, 0.1, low_open=False, why="a relative accuracy: 100 eps is round-off, 0.1 no accuracy"),
     "rtol": Domain(0.0, 0.1, why="a local error tolerance per step"),

@@ -21,6 +21,7 @@ from typing import Any
 from .._validation import check_choice, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY
 from ..integrate import VARIANTS, SpectralOptions
+from ..limits import check_domain
 
 __all__ = [
     "DEFAULT_AMPLITUDE",
@@ -73,7 +74,7 @@ class InitialBed:
     def __post_init__(self) -> None:
         check_choice("init", self.kind, INITS)
         if self.amplitude is not None:
-            object.__setattr__(self, "amplitude", check_positive("amplitude", self.amplitude))
+            object.__setattr__(self, "amplitude", check_domain("amplitude", self.amplitude))
         if self.seed is not None:
             object.__setattr__(self, "seed", check_integer("seed", self.seed, minimum=0))
 
