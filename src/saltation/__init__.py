@@ -4,6 +4,12 @@ The models of the paper (Nishimori–Ouchi and symmetric saltation relations) as
 one abstraction, :class:`SaltationModel`, that linear theory, the weakly
 nonlinear theory, the simulator and the travelling-ripple solver all consume.
 
+Every name and subpackage loads on first use (scientific-Python SPEC 1, with
+lazy_loader): ``import saltation`` costs little more than NumPy, and
+``saltation.simulation`` or ``saltation.critical_point`` imports what it needs
+when it is first touched. The names are listed in ``__init__.pyi``, which mypy
+and the API docs read.
+
 References
 ----------
 [KBH] D. A. Kurtze, J. A. Both and D. C. Hong, *Surface instability in windblown
@@ -12,78 +18,55 @@ sand*. Equation numbers in docstrings refer to this paper.
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
-from ._errors import SaltationError
-from ._fourier import PeriodicProfile
-from ._status import Status
-from .linear import (
-    CriticalPoint,
-    LinearStability,
-    LongWaveOnsetError,
-    NoOnsetError,
-    OnsetError,
-    UnstableBand,
-    critical_point,
-    frequency,
-    group_velocity,
-    growth_rate,
-    linear_stability,
-    neutral_flux,
-    phase_velocity,
-    unstable_bands,
-)
-from .models import (
-    LAWS,
-    MODELS,
-    FlatBedRescaling,
-    LandingPointError,
-    NishimoriOuchi,
-    PhysicalParameters,
-    SaltationLaw,
-    SaltationModel,
-    Symmetric,
-    check_law,
-    flat_bed_rescaling,
-    get_law,
-    get_model,
+import lazy_loader as _lazy
+
+_lazy_getattr, _lazy_dir, _names = _lazy.attach_stub(__name__, __file__)
+
+#: The subpackages also load on first use (``saltation.simulation``), but stay out of ``__all__``:
+#: a star import binds the functions, without loading every subpackage or shadowing ``io``.
+_SUBMODULES = frozenset(
+    {
+        "continuation",
+        "diagnostics",
+        "dynamics",
+        "field",
+        "figures",
+        "integrate",
+        "io",
+        "lattice",
+        "limits",
+        "linear",
+        "models",
+        "planform",
+        "report",
+        "reproduce",
+        "simulation",
+        "sweeps",
+        "travelling",
+        "weakly_nonlinear",
+    }
 )
 
-try:
-    __version__ = version("saltation")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0+unknown"
+__all__ = [name for name in _names if name not in _SUBMODULES] + ["__version__"]
 
-__all__ = [
-    "LAWS",
-    "MODELS",
-    "SaltationLaw",
-    "check_law",
-    "get_law",
-    "CriticalPoint",
-    "FlatBedRescaling",
-    "LandingPointError",
-    "LinearStability",
-    "LongWaveOnsetError",
-    "NishimoriOuchi",
-    "NoOnsetError",
-    "OnsetError",
-    "PeriodicProfile",
-    "Status",
-    "PhysicalParameters",
-    "SaltationError",
-    "SaltationModel",
-    "Symmetric",
-    "UnstableBand",
-    "__version__",
-    "critical_point",
-    "flat_bed_rescaling",
-    "frequency",
-    "get_model",
-    "group_velocity",
-    "growth_rate",
-    "linear_stability",
-    "neutral_flux",
-    "phase_velocity",
-    "unstable_bands",
-]
+
+def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        # The installed metadata is read when first asked for (importlib.metadata costs ~50 ms).
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("saltation")
+        except PackageNotFoundError:  # pragma: no cover - running from a source tree
+            value = "0+unknown"
+        globals()["__version__"] = value
+        return value
+    if name in _names:
+        return _lazy_getattr(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*_lazy_dir(), "__version__"})

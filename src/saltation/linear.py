@@ -14,8 +14,6 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize
-from scipy.differentiate import derivative
 
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus, Status
@@ -180,6 +178,9 @@ def group_velocity(
     The derivative is taken numerically (adaptive finite differences), so it
     holds for any model's symbol.
     """
+    # scipy loads on first use: ``import saltation`` stays quick (tests/test_startup.py).
+    from scipy.differentiate import derivative
+
     model = _at_flux(model, J)
     k = check_positive_array("k", k)
     res = derivative(lambda kk: -np.imag(model.linear_symbol(kk)), k)
@@ -346,6 +347,9 @@ def _scan_grid(k_top: float, scan_points: int) -> np.ndarray:
 
 
 def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> CriticalPoint:
+    from scipy import optimize
+    from scipy.differentiate import derivative
+
     k = _scan_grid(k_scan_max, scan_points)
     creep = np.real(_symbol_parts(m, k)[0])
     if np.any(creep > 0):
@@ -506,6 +510,8 @@ def unstable_bands(
     scan_points : int
         Points of the coarse scan.
     """
+    from scipy import optimize
+
     model = _at_flux(model, J)
     bound = model.unstable_wavenumber_bound()
     k_max = bound if k_max is None else check_domain("k_max", k_max, domain="k")

@@ -1,10 +1,11 @@
 """Command-line interface: parses arguments and calls the public API, nothing more.
 
-Every subcommand lives in its own module ``_<name>.py`` and is listed in
-:data:`COMMANDS`. Exit status: 0 success; 2 bad input (one line on stderr,
-nothing written); 1 a numerical failure, an unreachable Dask scheduler or a
-failed write (one line); 130 after Ctrl-C (what was computed is kept), in text
-and ``--json`` mode alike. Shared options and output rules: :mod:`._common`.
+Every subcommand lives in its own module ``_<name>.py``, listed in
+:data:`COMMAND_TABLE` and imported when the command runs, so that ``saltation
+--help`` starts at once. Exit status: 0 success; 2 bad input (one line on
+stderr, nothing written); 1 a numerical failure, an unreachable Dask scheduler
+or a failed write (one line); 130 after Ctrl-C (what was computed is kept), in
+text and ``--json`` mode alike. Shared options and output rules: :mod:`._common`.
 
 Standard output is part of the result. A closed stdout (``>&-``) is refused
 before any work, and one that cannot be written (``> /dev/full``, a file-size
@@ -19,52 +20,195 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
+import importlib
 import io
 import os
 import re
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, MutableMapping
 from typing import IO, Any
 
 import click
 
 from .._errors import SaltationError
-from ..limits import InsufficientMemoryError
 from ._domains import apply_domains, option_names
-from ._drift import drift
-from ._dynamics import eckhaus_test_command, wavelength_selection_command
-from ._lattice import lattice
-from ._laws import laws
-from ._linear import linear
-from ._reproduce import reproduce
-from ._simulate import simulate_command
-from ._theory import eckhaus, theory
-from ._travelling import branch, stability, travelling
 
-COMMANDS: list[click.Command] = [linear, theory, eckhaus, reproduce, simulate_command]
-COMMANDS += [travelling, branch, stability]
-COMMANDS += [lattice]
-COMMANDS += [laws, drift]
-COMMANDS += [eckhaus_test_command, wavelength_selection_command]
+#: Every command, in the order of the documentation: name -> (module, attribute, summary). The
+#: module loads when the command runs (or its help is asked for); ``saltation --help`` lists the
+#: commands with the summary, the first sentence of the command's help (tests/test_startup.py
+#: checks that each summary is what click would print), so that listing loads no command.
+COMMAND_TABLE: dict[str, tuple[str, str, str]] = {
+    "linear": ("._linear", "linear", "Linear stability of the flat bed: critical point, bands, velocities."),
+    "theory": (
+        "._theory",
+        "theory",
+        "Weakly nonlinear coefficients [KBH eqs 37-42, 48-53], or the predicted ripple at (J, k).",
+    ),
+    "eckhaus": (
+        "._theory",
+        "eckhaus",
+        "Eckhaus boundary: the Appendix as printed (the paper's relations) and the program's own sideband analysis.",
+    ),
+    "reproduce": (
+        "._reproduce",
+        "reproduce",
+        "Rerun the paper's numerical study: sweeps, theory, Figures 2–6, report.",
+    ),
+    "simulate": ("._simulate", "simulate_command", "Simulate h_t = h_xx + J(dxi/dx - 1) until the ripple is steady."),
+    "travelling": (
+        "._travelling",
+        "travelling",
+        "Solve for the travelling ripple H(x - vt) at (J, k) by Newton's method.",
+    ),
+    "branch": (
+        "._travelling",
+        "branch",
+        "Follow a ripple family by pseudo-arclength continuation in k, J or a law parameter.",
+    ),
+    "stability": ("._travelling", "stability", "Floquet–Bloch stability of the travelling ripple at (J, k)."),
+    "lattice": ("._lattice", "lattice", "Run the Nishimori–Ouchi lattice model and measure its ripples."),
+    "laws": (
+        "._laws",
+        "laws",
+        "List the saltation laws (--law NAME) with their label, equation or source, and parameters.",
+    ),
+    "drift": (
+        "._drift",
+        "drift",
+        "Continue the ripple of wave number k (default: fastest-growing) in a law parameter; locate drift reversal.",
+    ),
+    "eckhaus-test": (
+        "._dynamics",
+        "eckhaus_test_command",
+        "A uniform train at k plus noise: does it slip, how fast do its sidebands grow, where does k end?",
+    ),
+    "wavelength-selection": (
+        "._dynamics",
+        "wavelength_selection_command",
+        "Beds from noise: final k of every law (mean +- spread over seeds) against its fastest mode and band.",
+    ),
+}
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Commands(MutableMapping[str, click.Command]):
+    """The commands of :data:`app` by name; a command's module is imported when it is first looked up.
+
+    Listing the names (``sorted(app.commands)``, ``name in app.commands``) imports nothing;
+    looking one up (``app.commands["simulate"]``, ``.values()``) imports its module and checks
+    every number option against its domain (cli/_domains.py).
+    """
+
+    def __init__(self, table: dict[str, tuple[str, str, str]]) -> None:
+        self._table = table
+        self._loaded: dict[str, click.Command] = {}
+
+    def __getitem__(self, name: str) -> click.Command:
+        if name not in self._loaded:
+            if name not in self._table:
+                raise KeyError(name)
+            module, attribute, _summary = self._table[name]
+            command = getattr(importlib.import_module(module, __name__), attribute)
+            apply_domains(command)
+            self._loaded[name] = command
+        return self._loaded[name]
+
+    def __setitem__(self, name: str, command: click.Command) -> None:
+        self._loaded[name] = command
+
+    def __delitem__(self, name: str) -> None:
+        if name not in self:
+            raise KeyError(name)
+        self._loaded.pop(name, None)
+        self._table = {key: value for key, value in self._table.items() if key != name}
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._table or name in self._loaded
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(dict.fromkeys([*self._table, *self._loaded]))
+
+    def __len__(self) -> int:
+        return len(dict.fromkeys([*self._table, *self._loaded]))
+
+    def loaded(self, name: str) -> click.Command | None:
+        """The command if its module is loaded already, else None (nothing is imported)."""
+        return self._loaded.get(name)
+
+    def summary(self, name: str) -> str:
+        """The first sentence of the command's help, from the table (nothing is imported)."""
+        return self._table[name][2]
+
+
+class _LazyGroup(click.Group):
+    """A click group whose commands load on demand (:class:`_Commands`).
+
+    Only the listing of ``--help`` differs from click's: it reads each summary from
+    :data:`COMMAND_TABLE` rather than loading every command for its first sentence.
+    """
+
+    commands: _Commands
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = []
+        for name in self.list_commands(ctx):
+            # A stand-in with the summary as its help: click shortens it as it would the command's help.
+            command = self.commands.loaded(name) or click.Command(name, help=self.commands.summary(name))
+            if not command.hidden:
+                rows.append((name, command))
+        if rows:
+            # click's own layout: three times the default spacing.
+            limit = formatter.width - 6 - max(len(name) for name, _command in rows)
+            with formatter.section("Commands"):
+                formatter.write_dl([(name, command.get_short_help_str(limit)) for name, command in rows])
+
+
+@click.group(
+    cls=_LazyGroup, commands=_Commands(COMMAND_TABLE), context_settings={"help_option_names": ["-h", "--help"]}
+)
 @click.version_option(package_name="saltation")
 def app() -> None:
     """saltation: windblown-sand ripples after Kurtze, Both & Hong."""
 
 
-for _command in COMMANDS:
-    app.add_command(_command)
+def load_commands() -> dict[str, click.Command]:
+    """Every command of :data:`app` by name, each module imported (for documentation and checks)."""
+    return {name: app.commands[name] for name in app.commands}
 
-# Every number option is checked against its domain of validity when parsed (cli/_domains.py).
-from ._planform import planform_command  # noqa: E402
 
-apply_domains(app)
-apply_domains(planform_command)
-#: API argument -> CLI option, for the messages of the checks that run in the API (memory).
-_OPTIONS = {**option_names(planform_command), **option_names(app)}
+#: The attributes this module had when it imported every command: they load on first use.
+_COMMAND_ATTRIBUTES = {attribute: name for name, (_module, attribute, _summary) in COMMAND_TABLE.items()}
+
+
+def __getattr__(name: str) -> Any:
+    if name == "COMMANDS":
+        return list(load_commands().values())
+    if name == "planform_command":
+        from ._planform import planform_command
+
+        return planform_command
+    if name in _COMMAND_ATTRIBUTES:
+        return app.commands[_COMMAND_ATTRIBUTES[name]]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@functools.cache
+def _option_names() -> dict[str, str]:
+    """API argument -> CLI option, for the messages of the checks that run in the API (memory)."""
+    from ._planform import planform_command
+
+    return {**option_names(planform_command), **option_names(app)}
+
+
+def _memory_refusal(exc: BaseException) -> bool:
+    """Whether ``exc`` is a refusal of :mod:`saltation.limits` for lack of memory.
+
+    Looked up in ``sys.modules`` so that the command line starts without NumPy: no such
+    error can exist before a command has imported :mod:`saltation.limits`.
+    """
+    limits = sys.modules.get("saltation.limits")
+    return limits is not None and isinstance(exc, limits.InsufficientMemoryError)
 
 
 def _one_line(message: str) -> str:
@@ -280,15 +424,16 @@ def _dispatch(argv: list[str] | None, raw: _StandardOutput | None) -> int:
     except click.ClickException as exc:
         click.echo(f"saltation: error: {_one_line(exc.format_message())}", err=True)
         return 2
-    except InsufficientMemoryError as exc:
-        # Refused before any work: the message names the API argument, the user gave its option.
-        message = _one_line(str(exc))
-        name = exc.argument
-        if name in _OPTIONS:
-            message = re.sub(rf"(?<![\w-]){re.escape(name)}(?!\w)", _OPTIONS[name], message)
-        click.echo(f"saltation: error: {message}", err=True)
-        return 2
     except (ValueError, TypeError) as exc:
+        if _memory_refusal(exc):
+            # Refused before any work: the message names the API argument, the user gave its option.
+            message = _one_line(str(exc))
+            name = getattr(exc, "argument", "")
+            options = _option_names()
+            if name in options:
+                message = re.sub(rf"(?<![\w-]){re.escape(name)}(?!\w)", options[name], message)
+            click.echo(f"saltation: error: {message}", err=True)
+            return 2
         click.echo(f"saltation: error: {_one_line(str(exc))}", err=True)
         return 2
     except MemoryError as exc:

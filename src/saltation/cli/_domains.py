@@ -13,8 +13,6 @@ from typing import Any
 
 import click
 
-from ..limits import check_domain
-
 __all__ = ["INTEGER_BOUNDS", "OPTION_DOMAINS", "apply_domains", "option_names"]
 
 #: Domain key of :data:`saltation.limits.DOMAINS` by option destination (every other float is only finite).
@@ -71,6 +69,9 @@ class _Checked(click.ParamType):
             return self.inner.get_metavar(param)  # type: ignore[call-arg, unused-ignore]
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        # Imported here, when a value is parsed: listing the commands needs no NumPy.
+        from ..limits import check_domain
+
         # The domain speaks first (one message style); a FloatRange/IntRange then still applies.
         plain = click.FLOAT if self.kind == "float" else click.INT
         value = plain.convert(value, param, ctx)

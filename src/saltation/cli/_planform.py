@@ -28,6 +28,7 @@ from ._common import (
     show_progress,
     wavenumber_option,
 )
+from ._domains import apply_domains
 from ._physical import physical_option, require_out, write_output
 
 __all__ = ["SizeDispatch", "planform_command", "transverse_report", "eckhaus_check"]
@@ -221,6 +222,10 @@ def planform_command(
                 note(f"wrote {path}", quiet)
     if result.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+
+
+# Every number option is checked against its domain of validity when parsed (cli/_domains.py).
+apply_domains(planform_command)
 
 
 class SizeDispatch(click.Command):

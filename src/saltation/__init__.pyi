@@ -1,0 +1,93 @@
+# The public names of ``saltation``: what ``__init__.py`` loads on first use (lazy_loader reads this
+# file), and what mypy and the API docs see.
+
+from . import (
+    continuation,
+    diagnostics,
+    dynamics,
+    field,
+    figures,
+    integrate,
+    io,
+    lattice,
+    limits,
+    linear,
+    models,
+    planform,
+    report,
+    reproduce,
+    simulation,
+    sweeps,
+    travelling,
+    weakly_nonlinear,
+)
+from ._errors import SaltationError
+from ._fourier import PeriodicProfile
+from ._status import Status
+from .linear import (
+    CriticalPoint,
+    LinearStability,
+    LongWaveOnsetError,
+    NoOnsetError,
+    OnsetError,
+    UnstableBand,
+    critical_point,
+    frequency,
+    group_velocity,
+    growth_rate,
+    linear_stability,
+    neutral_flux,
+    phase_velocity,
+    unstable_bands,
+)
+from .models import (
+    LAWS,
+    MODELS,
+    FlatBedRescaling,
+    LandingPointError,
+    NishimoriOuchi,
+    PhysicalParameters,
+    SaltationLaw,
+    SaltationModel,
+    Symmetric,
+    check_law,
+    flat_bed_rescaling,
+    get_law,
+    get_model,
+)
+
+__version__: str
+
+__all__ = [
+    "LAWS",
+    "MODELS",
+    "SaltationLaw",
+    "check_law",
+    "get_law",
+    "CriticalPoint",
+    "FlatBedRescaling",
+    "LandingPointError",
+    "LinearStability",
+    "LongWaveOnsetError",
+    "NishimoriOuchi",
+    "NoOnsetError",
+    "OnsetError",
+    "PeriodicProfile",
+    "Status",
+    "PhysicalParameters",
+    "SaltationError",
+    "SaltationModel",
+    "Symmetric",
+    "UnstableBand",
+    "__version__",
+    "critical_point",
+    "flat_bed_rescaling",
+    "frequency",
+    "get_model",
+    "group_velocity",
+    "growth_rate",
+    "linear_stability",
+    "neutral_flux",
+    "phase_velocity",
+    "unstable_bands",
+]
