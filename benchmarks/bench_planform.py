@@ -175,7 +175,7 @@ SYMMETRIC_CHILD = """
 import sys, time
 from saltation.models import Symmetric
 from saltation.models._base import SaltationModel
-from saltation.planform._report import planform_run
+from saltation.reproduce.sections.planform import planform_run
 if sys.argv[1] == "rows":
     Symmetric.landing_points_rows = SaltationModel.landing_points_rows
 t = time.perf_counter()

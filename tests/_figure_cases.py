@@ -46,10 +46,10 @@ def small_runs(directory) -> dict[str, Any]:
     """The inputs of :func:`every_figure`, computed small."""
     from saltation.field import field_comparison
     from saltation.figures._paper import theory_series
-    from saltation.lattice import compare_with_continuum, run_lattice
+    from saltation.lattice import run_lattice
     from saltation.planform import simulate_planform
     from saltation.simulation import Output, Resolution, simulate
-    from saltation.sweeps import SweepGrid, run_sweep
+    from saltation.sweeps import SweepGrid, compare_with_continuum, run_sweep
     from saltation.travelling import continue_branch
 
     model = get_model("no", 4.8)
@@ -108,14 +108,7 @@ def _field_with_sweeps(field):
 def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     """``(name, figure)`` for every figure function of the package, on ``runs`` (:func:`small_runs`)."""
     import saltation.figures as figures
-    from saltation.dynamics import (
-        dynamics_figure,
-        eckhaus_figure,
-        measure_simulation,
-        modulation_figure,
-        selection_figure,
-    )
-    from saltation.field import field_figure, speed_figure
+    from saltation.dynamics import dynamics_figure, measure_simulation
     from saltation.lattice import animate_lattice, comparison_figure, lattice_figure
     from saltation.planform import (
         animate_planform,
@@ -127,6 +120,8 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
         stability_region_figure,
         wavelength_figure,
     )
+    from saltation.reproduce.sections.dynamics import eckhaus_figure, modulation_figure, selection_figure
+    from saltation.reproduce.sections.field import field_figure, speed_figure
 
     ds = runs["study"]
     models = tuple(str(m) for m in ds.model.values)

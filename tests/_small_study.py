@@ -9,16 +9,19 @@ from __future__ import annotations
 
 import sys
 
-from saltation.field import FIELD_SECTION
-from saltation.field._report import QUICK_FRACTIONS, reversal_job, sand_job, speed_job, sweep_job
-from saltation.lattice import LATTICE_SECTION
 from saltation.lattice._compare import comparison_options
-from saltation.lattice._report import convergence_job
-from saltation.lattice._sweep import lattice_grid
-from saltation.planform import PLANFORM_SECTION
-from saltation.planform._report import planform_region, run_job
 from saltation.report import Section
-from saltation.sweeps import GridJob, Job
+from saltation.reproduce.sections.field import (
+    FIELD_SECTION,
+    QUICK_FRACTIONS,
+    reversal_job,
+    sand_job,
+    speed_job,
+    sweep_job,
+)
+from saltation.reproduce.sections.lattice import LATTICE_SECTION, convergence_job
+from saltation.reproduce.sections.planform import PLANFORM_SECTION, planform_region, run_job
+from saltation.sweeps import GridJob, Job, lattice_grid
 
 #: Three lattice runs of 4000 steps (split and floor rules; two flight lengths) and one convergence run.
 LATTICE_GRID = {"L0": (10.5, 20.5), "flux": (6.5,), "jump": ("split", "floor"), "amplitude": (1.0,), "steps": 4000}

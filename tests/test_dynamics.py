@@ -33,12 +33,12 @@ from saltation.dynamics import (
     wavelength_selection,
     winding_number,
 )
-from saltation.dynamics._report import render_dynamics
 from saltation.dynamics._selection import _classify
 from saltation.figures import new_figure
 from saltation.limits import InsufficientMemoryError
 from saltation.linear import unstable_bands
-from saltation.models import SaltationLaw, get_model
+from saltation.models import get_model
+from saltation.reproduce.sections.dynamics import render_dynamics
 from saltation.sweeps import TASKS
 
 EPS = float(np.finfo(float).eps)
@@ -373,7 +373,7 @@ def test_the_plan_runs_each_distinct_right_hand_side_once():
     run_themselves = {c.label for c in plan if c.runs_of is None}
     assert "no (defaults)" in run_themselves and "symmetric (defaults)" in run_themselves
     for case in plan:
-        if isinstance(case.model, SaltationLaw):
+        if case.model.parameters:
             assert (case.runs_of == "no (defaults)") == case.model.strength_is_zero, case.label
         assert get_model(law_spec(case.model), case.model.J) == case.model  # the spec reads back exactly
     assert SAME_DYNAMICS_RTOL < 1e-6  # far below the O(0.01) difference of two distinct laws on the probe
@@ -433,8 +433,8 @@ class _Store:
 def test_the_report_section_renders_from_the_store(tmp_path):
     import xarray as xr
 
-    from saltation.dynamics import DYNAMICS_SECTION, dynamics_tasks
     from saltation.report import ReportDocument, ReportOutput
+    from saltation.reproduce.sections.dynamics import DYNAMICS_SECTION, dynamics_tasks
 
     assert DYNAMICS_SECTION.name == "dynamics" and dynamics_tasks(True) == ()
     quick = _Store(None, {})

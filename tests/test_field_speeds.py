@@ -26,9 +26,9 @@ from saltation.field import (
     speed_cm_per_min,
     time_min,
     wavelength_cm,
-    write_field_section,
 )
 from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
+from saltation.reproduce.sections.field import write_field_section
 
 # The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
 # worker, so each is computed once, not once per worker.
@@ -217,7 +217,7 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
 
 
 def test_plot_drift_physical_axis(small_comparison):
-    from saltation.field import field_figure
+    from saltation.reproduce.sections.field import field_figure
 
     fig = field_figure(small_comparison)
     try:
@@ -238,9 +238,8 @@ def test_cli_drift_physical_json(capsys):
     import json
 
     from saltation.cli import main
-    from saltation.models import SaltationLaw
 
-    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and c.parameters)
+    name = next(n for n, c in LAWS.items() if c.parameters)
     (key, spec) = next(iter(LAWS[name].parameters.items()))
     other = spec.default + 0.001 * (spec.max - spec.min) * (1 if spec.default < spec.max else -1)
     code = main(

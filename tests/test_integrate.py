@@ -7,17 +7,15 @@
 * a y-independent 2D bed takes the same steps as the 1D run, for every registered law
   at its typical value and at full strength (the stiff-creep shift and the domain
   check are the 1D ones);
-* importing the simulator does not load the travelling-ripple solver, and the
-  module-level imports of simulation, travelling, planform and integrate form no cycle.
+* importing the simulator does not load the travelling-ripple solver (the package's layers,
+  imports inside functions included, are tests/test_layers.py's).
 """
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,11 +33,10 @@ from saltation.integrate import (
     SpectralOptions,
     StepSizeError,
 )
-from saltation.models import LAWS, LandingPointError, SaltationLaw
+from saltation.models import LAWS, LandingPointError
 from saltation.planform import PlanformETDRK4
 from saltation.simulation import InitialBed, Resolution, SpectralETDRK4, initial_coefficients
 
-SRC = Path(__file__).resolve().parents[1] / "src" / "saltation"
 K_C = 4.4934
 STEPPERS = sorted(METHODS)
 
@@ -256,7 +253,7 @@ def _law_at(name: str, typical: bool):
     of every range); near onset where it has an unstable band, else at J = 4.8 and k = 4.4934."""
     cls = LAWS[name]
     law = at_strength(name, 1.0)
-    if typical and issubclass(cls, SaltationLaw):
+    if typical:
         values = {
             k: (p.typical if p.typical is not None else law.parameter_values[k]) for k, p in cls.parameters.items()
         }
@@ -273,7 +270,7 @@ def _cases():
     for name in sorted(LAWS):
         cls = LAWS[name]
         out.append(pytest.param(name, False, id=f"{name}-full"))
-        if issubclass(cls, SaltationLaw) and any(p.typical is not None for p in cls.parameters.values()):
+        if any(p.typical is not None for p in cls.parameters.values()):
             out.append(pytest.param(name, True, id=f"{name}-typical"))
     return out
 
@@ -364,42 +361,3 @@ def test_importing_the_simulator_does_not_load_the_travelling_solver():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
-
-
-def _module_imports(package: str) -> set[str]:
-    """Modules of saltation that subpackage ``package`` imports at module level (not in functions,
-    not under ``if TYPE_CHECKING``): ``from ..x import`` and ``from .. import x`` name ``x``."""
-    found: set[str] = set()
-    for path in (SRC / package).glob("*.py"):
-        for node in ast.parse(path.read_text()).body:
-            if isinstance(node, ast.ImportFrom) and node.level == 2:
-                found.update([node.module.split(".")[0]] if node.module else [a.name for a in node.names])
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("saltation."):
-                found.add((node.module or "").split(".")[1])
-            elif isinstance(node, ast.Import):
-                found.update(a.name.split(".")[1] for a in node.names if a.name.startswith("saltation."))
-    found.discard(package)
-    return found
-
-
-def test_no_import_cycle_among_the_integrators_and_the_solvers():
-    packages = ("simulation", "travelling", "planform", "integrate")
-    graph = {p: _module_imports(p) & set(packages) for p in packages}
-    # depth-first search for a cycle
-    state: dict[str, int] = {}
-
-    def visit(node: str, path: list[str]) -> None:
-        state[node] = 1
-        for nxt in graph[node]:
-            assert state.get(nxt) != 1, f"import cycle: {' -> '.join([*path, node, nxt])}"
-            if nxt not in state:
-                visit(nxt, [*path, node])
-        state[node] = 2
-
-    for p in packages:
-        if p not in state:
-            visit(p, [])
-    # the core sits below both simulators and imports only the foundations (limits: the parameters' domains)
-    allowed = {"models", "_fourier", "_errors", "_status", "_validation", "limits"}
-    assert _module_imports("integrate") <= allowed, _module_imports("integrate")
-    assert "integrate" in graph["simulation"] and "integrate" in graph["planform"]

@@ -5,13 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from saltation.lattice import (
-    compare_with_continuum,
-    comparison_figure,
-    comparison_table,
-    lattice_sweep,
-    travelling_convergence,
-)
+from saltation.lattice import comparison_figure, comparison_table, travelling_convergence
+from saltation.sweeps import compare_with_continuum, lattice_sweep
 
 SMALL = {"size": 512, "steps": 4000, "b": 2.0, "D": 0.8, "seed": 1}
 
@@ -69,8 +64,8 @@ def test_lattice_ripple_converges_to_the_kbh_travelling_ripple_at_second_order()
 def test_report_section(tmp_path, comparison):
     import xarray as xr
 
-    from saltation.lattice import write_lattice_section
     from saltation.report import ReportDocument, ReportOutput
+    from saltation.reproduce.sections.lattice import write_lattice_section
 
     data = {
         "comparison": comparison,

@@ -87,8 +87,8 @@ def test_stability_transverse_json(name, capsys):
 
 @pytest.mark.slow
 def test_report_section_from_small_runs(tmp_path):
-    from saltation.planform import PLANFORM_SECTION, planform_report_data, write_planform_section
     from saltation.report import ReportDocument, ReportOutput
+    from saltation.reproduce.sections.planform import PLANFORM_SECTION, planform_report_data, write_planform_section
     from saltation.sweeps import TaskStore
 
     data = planform_report_data(("no",), (4.8,), t_end=8.0, wavelengths={"no": 4}, region_fluxes=(4.7,))
@@ -110,8 +110,7 @@ def test_report_section_from_small_runs(tmp_path):
 
 
 def test_planform_sweep_task_in_a_grid(tmp_path):
-    from saltation.planform import PLANFORM_TASK
-    from saltation.sweeps import SweepGrid, run_sweep
+    from saltation.sweeps import PLANFORM_TASK, SweepGrid, run_sweep
 
     grid = SweepGrid(
         models=("no",),

@@ -20,7 +20,6 @@ import pytest
 import saltation.linear as lin
 from saltation.cli import main
 from saltation.models import (
-    BUILTIN_LAWS,
     ENTRY_POINT_GROUP,
     LAW_PARTS,
     LAWS,
@@ -33,12 +32,19 @@ from saltation.travelling import travelling_ripple
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "plugin_law"
+#: saltation's own laws as pyproject.toml declares them (name = "module:Class"), in its order.
+BUILTIN_LAWS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"][
+    "entry-points"
+][ENTRY_POINT_GROUP]
 
 
 def test_the_package_declares_its_own_laws_in_the_entry_point_group():
-    table = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
-    declared = table["project"]["entry-points"][ENTRY_POINT_GROUP]
-    assert declared == BUILTIN_LAWS  # the stand-in for a tree without metadata is the same table
+    from saltation.models import builtin_law_names, is_builtin_law
+
+    declared = BUILTIN_LAWS
+    # built-in: the law classes of the package, in the order of its table (the metadata sorts them by name)
+    assert builtin_law_names() == tuple(declared) == tuple(LAWS)[: len(declared)]
+    assert all(is_builtin_law(LAWS[name]) for name in declared)
     for name, target in declared.items():
         module, _, attr = target.partition(":")
         assert LAWS[name].__module__ == module and LAWS[name].__qualname__ == attr
@@ -452,9 +458,9 @@ def test_a_good_law_is_probed_once_per_instance_not_at_every_right_hand_side():
 
 
 def test_the_report_sections_use_the_built_in_laws_whatever_is_installed(site):
-    from saltation.dynamics._report import dynamics_tasks
-    from saltation.field._report import _entries, field_tasks
     from saltation.models import builtin_law_names
+    from saltation.reproduce.sections.dynamics import dynamics_tasks
+    from saltation.reproduce.sections.field import _entries, field_tasks
 
     def keys() -> tuple[list[str], list[str], list[str]]:
         dynamics = [getattr(t, "key", getattr(t, "name", "")) for t in dynamics_tasks(False)]

@@ -103,8 +103,6 @@ PAPER_REFERENCE = (
 NETCDF_ENGINE: Literal["h5netcdf"] = "h5netcdf"
 #: Global attribute naming the kind of a NetCDF file (the command that wrote it).
 KIND_ATTRIBUTE = "saltation_file_kind"
-#: Kind of a NetCDF file written by a saltation before file kinds existed: replaced without --overwrite.
-LEGACY_KIND = "saltation (earlier version)"
 #: Figure formats (matplotlib backends that need nothing beyond matplotlib).
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 #: Animation formats: GIF via pillow, MP4 via ffmpeg (imageio-ffmpeg ships one).
@@ -193,7 +191,7 @@ def check_output_path(
             )
         if not overwrite and kind is not None and suffix == ".nc":
             held = file_kind(p)
-            if held != kind and held != LEGACY_KIND:
+            if held != kind:
                 what = f"a {held!r} file" if held else "a NetCDF file not written by this version of saltation"
                 raise ValueError(
                     f"{option} {text!r} exists and is {what}, not a {kind!r} file; "
@@ -252,18 +250,14 @@ def _is_kind(path: Path, suffix: str) -> bool:
 
 
 def file_kind(path: str | os.PathLike[str]) -> str | None:
-    """The ``saltation_file_kind`` of a NetCDF file, :data:`LEGACY_KIND` for a file of an earlier
-    saltation (a ``saltation_version`` but no kind), or None (not NetCDF-4, unreadable, not saltation's)."""
+    """The ``saltation_file_kind`` of a NetCDF file, or None (not NetCDF-4, unreadable, not saltation's)."""
     try:
         import h5netcdf
 
         with h5netcdf.File(os.fspath(path), "r") as f:
             value = f.attrs.get(KIND_ATTRIBUTE)
-            legacy = value is None and "saltation_version" in f.attrs
     except Exception:  # any unreadable file is "not of this kind"
         return None
-    if legacy:
-        return LEGACY_KIND
     if isinstance(value, bytes):
         value = value.decode("utf-8", "replace")
     return None if value is None else str(value)
@@ -892,6 +886,16 @@ def attribute_value(value: Any) -> Any:
     return text_value(json.dumps(value, default=str))
 
 
+def _package_version() -> str:
+    """The installed version of saltation, read from its metadata (not from the package, which sits above)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("saltation")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"
+
+
 def provenance_attributes(
     command: str, parameters: dict[str, Any] | None = None, *, kind: str | None = None
 ) -> dict[str, Any]:
@@ -908,8 +912,7 @@ def provenance_attributes(
         The file kind (``saltation_file_kind``), checked by :func:`check_output_path`
         before the file is overwritten.
     """
-    from . import __version__
-
+    __version__ = _package_version()
     command = text_value(command)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs: dict[str, Any] = {

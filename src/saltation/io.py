@@ -47,7 +47,7 @@ from ._output import KIND_ATTRIBUTE, NETCDF_ENGINE, check_output_path
 if TYPE_CHECKING:
     import xarray as xr
 
-    from .field import SandPreset
+    from ._sand import SandPreset
 
 __all__ = [
     "PHYSICAL_ATTRIBUTE",
@@ -141,7 +141,7 @@ def open_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
 
 
 def _preset(sand: str | SandPreset) -> SandPreset:
-    from .field import SandPreset, get_sand_preset
+    from ._sand import SandPreset, get_sand_preset
 
     if isinstance(sand, str):
         return get_sand_preset(sand)

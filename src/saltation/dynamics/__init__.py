@@ -14,8 +14,6 @@
   band, the mean wavelength against time, frozen or coarsening (with the exponent).
 * :func:`mean_height_modulation`: the mean-height
   modulation of a long train, its early growth against Bloch and the weakly nonlinear rates.
-* :data:`DYNAMICS_SECTION`: the report section (:class:`saltation.report.Section`), and its
-  figures :func:`eckhaus_figure`, :func:`selection_figure`, :func:`modulation_figure`.
 """
 
 from __future__ import annotations
@@ -48,14 +46,6 @@ from ._eckhaus import (
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
 from ._modulation import ModulationRun, ModulationState, classify_state, mean_height_modulation
-from ._report import (
-    DYNAMICS_SECTION,
-    dynamics_tasks,
-    eckhaus_figure,
-    modulation_figure,
-    render_dynamics,
-    selection_figure,
-)
 from ._selection import (
     DEFAULT_SEEDS,
     SAME_DYNAMICS_RTOL,
@@ -83,16 +73,10 @@ from ._selection import (
 from ._slips import PhaseSlip, find_slips
 
 __all__ = [
-    "DYNAMICS_SECTION",
     "ModulationRun",
     "ModulationState",
     "classify_state",
     "mean_height_modulation",
-    "dynamics_tasks",
-    "eckhaus_figure",
-    "modulation_figure",
-    "render_dynamics",
-    "selection_figure",
     "DEFAULT_SEEDS",
     "SelectionRun",
     "SelectionStatus",

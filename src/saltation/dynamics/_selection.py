@@ -466,11 +466,17 @@ def _one(args: tuple[SaltationModel, int, dict[str, Any]]) -> SelectionRun:
     return select_wavelength(model, seed=seed, **kwargs)
 
 
+def _cpu_count() -> int:
+    # The cores this process may use, as the sweep engine counts them (the engine sits above this package).
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
 def _pool_map(function: Any, items: list[Any], workers: int | None) -> list[Any]:
     """``function`` over ``items`` on a local process pool (fork server, one-thread BLAS), in order."""
-    from ..sweeps import default_workers
-
-    n = min(default_workers() if workers is None else check_integer("workers", workers), len(items))
+    n = min(_cpu_count() if workers is None else check_integer("workers", workers), len(items))
     if n <= 1:
         return [function(item) for item in items]
     import multiprocessing

@@ -4,24 +4,13 @@
 documented, sourced inputs into KBH's units L0, b, D; the conversion functions
 take dimensionless results to cm, cm/min and minutes (:func:`saltation.io.to_physical`
 converts a whole dataset to SI units with a preset of :data:`SAND_PRESETS`); :func:`field_comparison`
-computes the speed of every registered law and where its drift reverses; the
-report section "Drift in physical units" (:data:`FIELD_SECTION`: its tasks and
-its renderer) is one of the sections of ``saltation reproduce``.
+computes the speed of every registered law and where its drift reverses (the report
+section "Drift in physical units" of ``saltation reproduce`` shows them).
 """
 
 from __future__ import annotations
 
-from ._report import (
-    FIELD_SECTION,
-    comparison_from_store,
-    field_figure,
-    field_report_data,
-    field_tasks,
-    render_field,
-    speed_figure,
-    write_field_section,
-)
-from ._sand import (
+from .._sand import (
     FIELD_SPEEDS,
     FINE_SAND,
     SAND_PRESETS,
@@ -59,20 +48,12 @@ __all__ = [
     "ParameterSweep",
     "SandPreset",
     "field_comparison",
-    "field_figure",
-    "FIELD_SECTION",
-    "comparison_from_store",
-    "field_report_data",
-    "field_tasks",
-    "render_field",
-    "write_field_section",
     "get_sand_preset",
     "growth_time_min",
     "height_cm",
     "length_cm",
     "physical_drift",
     "speed_cm_per_min",
-    "speed_figure",
     "time_min",
     "wavelength_cm",
 ]

@@ -37,10 +37,10 @@ from scipy import optimize
 from .._errors import SaltationError
 from .._metadata import scaled_name
 from .._results import NetCDFResult, plain, status_fields
+from .._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
 from .._status import Status
 from .._validation import check_integer
-from ..models import LAWS, SaltationLaw, SaltationModel, get_law, law_parameters
-from ._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
+from ..models import LAWS, SaltationModel, get_law, law_parameters
 
 __all__ = [
     "FIELD_FLUXES",
@@ -332,7 +332,7 @@ def _grid(default: float, target: float, fractions: Sequence[float], span: float
     return [v for v in values if (v - target) * sign < 0] + [target]
 
 
-def _stability_edge(base: SaltationLaw, key: str, unstable: float, stable: float, steps: int = 40) -> float:
+def _stability_edge(base: SaltationModel, key: str, unstable: float, stable: float, steps: int = 40) -> float:
     """Bisection for the parameter value where the flat bed turns linearly stable (no unstable band)."""
     for _ in range(steps):
         mid = 0.5 * (unstable + stable)
@@ -344,7 +344,7 @@ def _stability_edge(base: SaltationLaw, key: str, unstable: float, stable: float
 
 
 def _sweep(
-    base: SaltationLaw, key: str, target: float, fractions: Sequence[float], n_modes: int
+    base: SaltationModel, key: str, target: float, fractions: Sequence[float], n_modes: int
 ) -> ParameterSweep | None:
     from ..travelling import BranchStatus, DriftPoint, continue_branch
 
@@ -484,8 +484,6 @@ def field_comparison(
             )
         for J in sweep_fluxes:
             base = get_law(name, J)
-            if not isinstance(base, SaltationLaw):
-                continue
             for key, spec in law_parameters(name).items():
                 for target in (spec.min, spec.max):
                     try:

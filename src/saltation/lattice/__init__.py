@@ -10,8 +10,10 @@
 * :func:`run_lattice` — a run with its measurements (structure factor,
   wavelength, drift by cross-correlation, rms, crests, 2D orientation and
   defects) as time series, :class:`LatticeResult` with ``to_dataset()``.
-* :func:`compare_with_continuum` — lattice onset, wavelength and drift beside
-  linear theory and the travelling ripple at the mapped J.
+* :func:`comparison_statement`, :func:`comparison_table`, :func:`comparison_figure` — lattice
+  onset, wavelength and drift beside linear theory and the travelling ripple at the mapped J,
+  from the dataset of :func:`saltation.sweeps.compare_with_continuum` (the lattice as a sweep
+  task: :data:`saltation.sweeps.LATTICE_TASK`, :func:`saltation.sweeps.lattice_sweep`).
 
 Conventions: ``h`` is indexed ``[y, x]`` in 2D, the wind blows along +x (the
 last axis), velocities are positive downwind.
@@ -52,12 +54,11 @@ from ._reference import reference_advance
 from ._result import DIRECTIONS, LatticeResult, LatticeStatus
 from ._run import initial_bed, run_lattice
 
-#: Names from modules that load numba, matplotlib or the sweep engine, imported on first use,
+#: Names from modules that load numba or matplotlib, imported on first use,
 #: so that ``import saltation.lattice`` (and every ``saltation`` command) stays quick.
 _LAZY = {
     "DEFAULT_COMPARISON": "_compare",
     "QUICK_COMPARISON": "_compare",
-    "compare_with_continuum": "_compare",
     "comparison_figure": "_compare",
     "comparison_options": "_compare",
     "comparison_statement": "_compare",
@@ -73,24 +74,12 @@ _LAZY = {
     "result_to_dataset": "_io",
     "write_result": "_io",
     "set_threads": "_kernels",
-    "LATTICE_SECTION": "_report",
-    "lattice_report_data": "_report",
-    "lattice_tasks": "_report",
-    "render_lattice": "_report",
-    "write_lattice_section": "_report",
-    "lattice_dataset": "_sweep",
-    "lattice_grid": "_sweep",
-    "LATTICE_KEYS": "_sweep",
-    "LATTICE_TASK": "_sweep",
-    "lattice_sweep": "_sweep",
-    "lattice_task": "_sweep",
 }
 
 if TYPE_CHECKING:
     from ._compare import (
         DEFAULT_COMPARISON,
         QUICK_COMPARISON,
-        compare_with_continuum,
         comparison_figure,
         comparison_options,
         comparison_statement,
@@ -107,8 +96,6 @@ if TYPE_CHECKING:
     )
     from ._io import FILE_KIND, result_to_dataset, write_result
     from ._kernels import set_threads
-    from ._report import LATTICE_SECTION, lattice_report_data, lattice_tasks, render_lattice, write_lattice_section
-    from ._sweep import LATTICE_KEYS, LATTICE_TASK, lattice_dataset, lattice_grid, lattice_sweep, lattice_task
 
 
 def __getattr__(name: str) -> Any:
@@ -126,8 +113,6 @@ def __dir__() -> list[str]:
 __all__ = [
     "DEFAULT_COMPARISON",
     "DIRECTIONS",
-    "LATTICE_KEYS",
-    "LATTICE_TASK",
     "QUICK_COMPARISON",
     "FILE_KIND",
     "JUMPS",
@@ -139,21 +124,11 @@ __all__ = [
     "LatticeStatus",
     "Topology",
     "advance",
-    "compare_with_continuum",
     "comparison_figure",
     "comparison_statement",
     "comparison_table",
-    "LATTICE_SECTION",
     "comparison_options",
-    "lattice_dataset",
-    "lattice_grid",
-    "lattice_report_data",
-    "lattice_sweep",
-    "lattice_tasks",
-    "render_lattice",
-    "write_lattice_section",
     "travelling_convergence",
-    "lattice_task",
     "animate_lattice",
     "lattice_figure",
     "plot_lattice_kymograph",

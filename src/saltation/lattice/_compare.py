@@ -2,7 +2,7 @@
 
 KBH predict that Nishimori–Ouchi ripples drift *upwind* and remark that no
 earlier Monte Carlo study of the lattice model had looked for this drift
-[KBH Sec. VI]. :func:`compare_with_continuum` runs the lattice
+[KBH Sec. VI]. :func:`saltation.sweeps.compare_with_continuum` runs the lattice
 over a grid of (L0, J, jump rule, initial amplitude) through the sweep engine
 and sets beside every run the continuum predictions at its mapped J: linear
 theory [KBH eqs. 13–17] and the travelling ripple at the measured wave number
@@ -14,17 +14,13 @@ question from those numbers; :func:`comparison_table` and
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._sweep import lattice_sweep
-
 __all__ = [
     "DEFAULT_COMPARISON",
     "QUICK_COMPARISON",
-    "compare_with_continuum",
     "comparison_options",
     "comparison_statement",
     "comparison_table",
@@ -46,60 +42,11 @@ QUICK_COMPARISON: dict[str, Any] = {"L0": (10.5,), "flux": (6.5,), "jump": ("spl
                                     "amplitude": (1.0,)}  # fmt: skip
 
 
-def compare_with_continuum(
-    grid: dict[str, Any] | None = None,
-    *,
-    b: float = 2.0,
-    D: float = 0.8,
-    seed: int = 1,
-    directory: str | Path | None = None,
-    workers: int | None = None,
-    scheduler: Any = None,
-    progress: bool = False,
-    overwrite: bool = False,
-):
-    """The lattice's onset, wavelength and drift beside the continuum predictions, as a dataset.
-
-    Parameters
-    ----------
-    grid : dict, optional
-        Lattice options to sweep (see :func:`saltation.lattice.lattice_sweep`);
-        ``flux`` is the mapped J, :math:`q = J D_c / (b L_0)`. Default
-        :data:`DEFAULT_COMPARISON`.
-    b, D, seed
-        Fixed lattice parameters of every run.
-    directory, workers, scheduler, progress, overwrite
-        As for :func:`saltation.lattice.lattice_sweep` (a directory makes it resumable).
-
-    Returns
-    -------
-    xarray.Dataset
-        Dims: the swept options; the lattice's measurements (``wavelength_L0``,
-        ``drift_velocity_continuum`` with its error, ``direction``, ``rippled``)
-        beside ``lattice_J_c``, ``continuum_J_c``, ``linear_*`` and
-        ``travelling_phase_velocity`` (and ``_matched``); the attribute
-        ``statement`` holds :func:`comparison_statement`.
-    """
-    options = comparison_options(grid, b=b, D=D, seed=seed)
-    ds = lattice_sweep(
-        options,
-        directory=directory,
-        name="lattice_comparison",
-        workers=workers,
-        scheduler=scheduler,
-        progress=progress,
-        overwrite=overwrite,
-    )
-    ds.attrs["title"] = "saltation: the lattice model beside the continuum model"
-    ds.attrs["statement"] = comparison_statement(ds)
-    return ds
-
-
 def comparison_options(
     grid: dict[str, Any] | None = None, *, b: float = 2.0, D: float = 0.8, seed: int = 1
 ) -> dict[str, Any]:
-    """The lattice options of :func:`compare_with_continuum` (its sweep grid is
-    :func:`saltation.lattice.lattice_grid` of these)."""
+    """The lattice options of :func:`saltation.sweeps.compare_with_continuum` (its sweep grid is
+    :func:`saltation.sweeps.lattice_grid` of these)."""
     return {**(DEFAULT_COMPARISON if grid is None else grid), "b": b, "D": D, "seed": seed, "continuum": True}
 
 

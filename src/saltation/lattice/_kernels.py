@@ -27,7 +27,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ._model import FLOOR, ROUND, SPLIT
+from ._rules import FLOOR, ROUND, SPLIT
 
 __all__ = ["FLOOR", "ROUND", "SPLIT", "parallel_steps", "sequential_steps", "set_threads"]
 

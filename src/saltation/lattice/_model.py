@@ -30,10 +30,9 @@ import numpy as np
 
 from .._validation import check_choice, check_integer, check_positive
 from ..limits import check_domain
+from ._rules import FLOOR, ROUND, SPLIT
 
-# Jump-rule codes of the compiled kernels (kept here so that importing the package does not
-# load numba; the kernels are imported on the first step).
-FLOOR, ROUND, SPLIT = 0, 1, 2
+# The kernels are imported on the first step, so that importing the package does not load numba.
 
 __all__ = ["JUMPS", "UPDATES", "LatticeParameters", "advance", "bed_steps", "check_bed", "make_rng"]
 

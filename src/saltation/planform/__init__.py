@@ -35,7 +35,6 @@ from ._layout import (
     y_wavenumbers,
 )
 from ._measure import StructurePeak, coarsening_rate, count_defects, crest_skeleton, straightness, structure_peak
-from ._report import PLANFORM_SECTION, planform_report_data, planform_tasks, render_planform, write_planform_section
 from ._result import FILE_KIND, SERIES, PlanformResult, PlanformStatus
 from ._run import DEFAULT_T_END, PLANFORM_INITS, planform_initial, simulate_planform
 from ._scheme import PlanformETDRK4, PlanformStepError
@@ -55,11 +54,6 @@ __all__ = [
     "defects_figure",
     "fields_figure",
     "planform_figure",
-    "PLANFORM_SECTION",
-    "planform_report_data",
-    "planform_tasks",
-    "render_planform",
-    "write_planform_section",
     "plot_series",
     "plot_stability_region",
     "plot_top_view",
@@ -70,9 +64,6 @@ __all__ = [
     "wavelength_figure",
     "GAIN_METHODS",
     "PLANFORM_INITS",
-    "PLANFORM_KEYS",
-    "PLANFORM_TASK",
-    "planform_task",
     "SERIES",
     "PlanformETDRK4",
     "PlanformGain",
@@ -100,12 +91,3 @@ __all__ = [
     "x_wavenumbers",
     "y_wavenumbers",
 ]
-
-
-def __getattr__(name: str):
-    # The sweep task pulls in saltation.sweeps (Dask, Zarr): loaded only when asked for.
-    if name in ("PLANFORM_KEYS", "PLANFORM_TASK", "planform_task"):
-        from . import _task
-
-        return getattr(_task, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -384,6 +384,6 @@ class ReportOutput:
 def _versions() -> list[str]:
     import matplotlib
 
-    from .. import __version__
+    from .._output import _package_version
 
-    return [__version__, matplotlib.__version__]
+    return [_package_version(), matplotlib.__version__]

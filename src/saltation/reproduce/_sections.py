@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import functools
 
-from ..dynamics import DYNAMICS_SECTION
-from ..field import FIELD_SECTION
-from ..lattice import LATTICE_SECTION
-from ..planform import PLANFORM_SECTION
 from ..report import Section
 from ._paper import PAPER_SECTION
+from .sections.dynamics import DYNAMICS_SECTION
+from .sections.field import FIELD_SECTION
+from .sections.lattice import LATTICE_SECTION
+from .sections.planform import PLANFORM_SECTION
 
 __all__ = ["SECTIONS", "section_names", "section_tasks"]
 

@@ -194,7 +194,7 @@ def check_outputs(
     folder's record, :class:`saltation._output.OwnedFolder`), a file of another
     kind, or a store of another study (an earlier ``--quick`` run, say), unless ``overwrite``.
     """
-    from .._output import LEGACY_KIND, check_output_dir, check_owned_folder, file_kind
+    from .._output import check_output_dir, check_owned_folder, file_kind
     from ._sections import section_tasks
 
     out = check_output_dir(out, option="out", contents=OUTPUT_FILES, overwrite=overwrite)
@@ -204,7 +204,7 @@ def check_outputs(
         target = out / name
         if target.is_file() and name.endswith(".nc") and not overwrite:
             held = file_kind(target)
-            if held not in (FILE_KIND, "sweep", "lattice", "field_speeds", LEGACY_KIND):
+            if held not in (FILE_KIND, "sweep", "lattice", "field_speeds"):
                 raise ValueError(
                     f"out {str(target)!r} exists and is {'a ' + repr(held) if held else 'not a reproduction'} file; "
                     "choose another folder or pass --overwrite"
@@ -349,7 +349,9 @@ def _reproduce(
     fresh: set[str],
     start: float,
 ) -> Reproduction:
-    from .. import __version__
+    from .._output import _package_version
+
+    __version__ = _package_version()
     from .._output import write_text_atomic
     from ..sweeps import ProcessExecutor, run_tasks
     from ._report import RunStage, write_report

@@ -6,7 +6,9 @@ turned into independent tasks (:data:`TASKS`), run by an executor
 stored point by point in a resumable Zarr store; the result is one xarray
 Dataset with dims ``(model, J, k)``, also written as NetCDF. Work that is not a
 grid (:class:`Job`: one call, one stored file per key) runs beside grids
-(:class:`GridJob`) on the same executor with :func:`run_tasks`.
+(:class:`GridJob`) on the same executor with :func:`run_tasks`. Beside the 1D tasks, the 2D model
+(:data:`PLANFORM_TASK`) and the lattice (:data:`LATTICE_TASK`, :func:`lattice_sweep`,
+:func:`compare_with_continuum`) run as tasks of the same engine.
 
 Example
 -------
@@ -29,6 +31,16 @@ from ._executors import (
 )
 from ._grid import PointSpec, SweepGrid
 from ._jobs import GridJob, Job, JobStatus, JobStore, StoredJob, TaskCounts, TaskStore, evaluate_unit, run_tasks
+from ._lattice import (
+    LATTICE_KEYS,
+    LATTICE_TASK,
+    compare_with_continuum,
+    lattice_dataset,
+    lattice_grid,
+    lattice_sweep,
+    lattice_task,
+)
+from ._planform import PLANFORM_KEYS, PLANFORM_TASK, planform_task
 from ._progress import SweepCounts, SweepProgress
 from ._run import SweepResult, SweepStatus, run_sweep
 from ._store import DONE, FAILED, PENDING, SweepStore, write_netcdf
@@ -42,6 +54,10 @@ __all__ = [
     "Job",
     "JobStatus",
     "JobStore",
+    "LATTICE_KEYS",
+    "LATTICE_TASK",
+    "PLANFORM_KEYS",
+    "PLANFORM_TASK",
     "PENDING",
     "SCHEDULER_TIMEOUT",
     "TASKS",
@@ -59,11 +75,17 @@ __all__ = [
     "Task",
     "TaskCounts",
     "TaskStore",
+    "compare_with_continuum",
     "default_workers",
     "evaluate_point",
     "evaluate_unit",
     "get_task",
+    "lattice_dataset",
+    "lattice_grid",
+    "lattice_sweep",
+    "lattice_task",
     "make_executor",
+    "planform_task",
     "run_sweep",
     "run_tasks",
     "write_netcdf",

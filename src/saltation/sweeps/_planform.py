@@ -12,7 +12,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from ..sweeps import Task
+from ._tasks import Task
 
 __all__ = ["PLANFORM_KEYS", "PLANFORM_TASK", "planform_task"]
 
@@ -34,7 +34,7 @@ PLANFORM_KEYS = (
 def planform_task(point: Mapping[str, Any]) -> dict[str, float]:
     """A 2D run from noise at the point's (model, J) on a domain of ripples of its k."""
     from ..models import get_model
-    from ._run import simulate_planform
+    from ..planform._run import simulate_planform
 
     options = {key: value for key, value in point["options"].items() if value is not None}
     k = float(point["k"])

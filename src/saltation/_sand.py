@@ -7,20 +7,22 @@ KBH measure horizontal lengths in the flight length :math:`L_0`, heights in
 source or are marked as a choice, with a documented range, so that a
 dimensionless phase velocity can be set beside ripples measured in the field
 (:data:`FIELD_SPEEDS`). Lengths are in cm, times in minutes, speeds in cm/min.
+
+The presets sit with the core, below the science and the files, so that
+:func:`saltation.io.to_physical` needs nothing above them; :mod:`saltation.field` exports them.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-from .._validation import check_positive
-from ..models import PhysicalParameters
+from ._validation import check_positive
+from .models._units import PhysicalParameters
 
 __all__ = [
     "FIELD_SPEEDS",
@@ -72,13 +74,16 @@ FIELD_SPEEDS: tuple[FieldObservation, ...] = (
 )
 
 
-@functools.cache
-def _critical_wavelength() -> float:
-    """KBH's critical wavelength in units of L0 (2 pi / k_c of the Nishimori–Ouchi relation), computed."""
-    from ..linear import critical_point  # linear imports models; imported late to keep this module light
-    from ..models import NishimoriOuchi
+#: KBH's critical wavelength of the Nishimori–Ouchi relation in units of L0, 2 pi / k_c, with k_c
+#: = 4.4934... the first positive root of tan x = x, as :func:`saltation.linear.critical_point` finds
+#: it. Held here as a number so that the sand presets (and :func:`saltation.io.to_physical`) sit
+#: below linear theory; tests/test_layers.py checks it against critical_point and that root.
+NO_CRITICAL_WAVELENGTH = 1.3983113192857475
 
-    return float(critical_point(NishimoriOuchi(J=1.0)).wavelength_c)
+
+def _critical_wavelength() -> float:
+    """KBH's critical wavelength in units of L0 (2 pi / k_c of the Nishimori–Ouchi relation)."""
+    return NO_CRITICAL_WAVELENGTH
 
 
 #: Documented ranges of the inputs of :data:`FINE_SAND` (low, high), for the sensitivity table.

@@ -1,5 +1,8 @@
 """Lattice runs as a task of the sweep engine: grids over (L0, b, q or J, D, jump, ...), resumable.
 
+:func:`compare_with_continuum` runs the lattice beside the continuum predictions over such a grid
+(its statement, table and figure are :mod:`saltation.lattice`'s).
+
 The sweep engine's grid is (model, J, k) x swept options, built for the
 continuum solvers. A lattice point is set by its own options (L0, b, q, D, ...),
 so :func:`lattice_sweep` runs the engine on one placeholder (model, J, k) point
@@ -19,17 +22,20 @@ from typing import Any
 
 import numpy as np
 
-from ..sweeps import SweepGrid, Task, run_sweep
-from ._linear import (
+from ..lattice._linear import (
     continuum_map,
     creep_diffusivity,
     lattice_critical_point,
     lattice_growth_rate,
     lattice_phase_velocity,
 )
-from ._model import LatticeParameters
+from ..lattice._model import LatticeParameters
+from ._grid import SweepGrid
+from ._run import run_sweep
+from ._tasks import Task
 
 __all__ = [
+    "compare_with_continuum",
     "LATTICE_TASK",
     "LATTICE_KEYS",
     "lattice_task",
@@ -142,9 +148,8 @@ def lattice_task(point: Mapping[str, Any]) -> dict[str, float]:
     ``seed``, ``amplitude``, and ``continuum`` (also compute linear theory and
     the travelling ripple at the measured wave number).
     """
-    import saltation as st
-
-    from ._run import run_lattice
+    from .. import linear as st
+    from ..lattice._run import run_lattice
 
     o = {**LATTICE_OPTIONS, **point["options"]}
     L0, b, D = float(o["L0"]), float(o["b"]), float(o["D"])
@@ -226,11 +231,11 @@ def lattice_task(point: Mapping[str, Any]) -> dict[str, float]:
 
 
 def _travelling(J: float, K: float):
-    import saltation as st
-    from saltation.travelling import travelling_ripple
+    from ..models import NishimoriOuchi
+    from ..travelling import travelling_ripple
 
     try:
-        return travelling_ripple(st.NishimoriOuchi(J), K, tol=TRAVELLING_TOL)
+        return travelling_ripple(NishimoriOuchi(J), K, tol=TRAVELLING_TOL)
     except Exception:  # no travelling ripple at this (J, k): left NaN, the lattice value stands alone
         return None
 
@@ -256,9 +261,9 @@ LATTICE_TASK = Task("lattice", lattice_task, LATTICE_KEYS, LATTICE_OPTIONS, "1D 
 
 def _placeholder() -> tuple[float, float]:
     # The engine's grid needs one continuum (J, k) inside an unstable band: just above onset, at k_c.
-    import saltation as st
+    from ..linear import critical_point
 
-    crit = st.critical_point("no")
+    crit = critical_point("no")
     return 1.1 * crit.J_c, crit.k_c
 
 
@@ -333,3 +338,54 @@ def lattice_dataset(ds):
 
 def _as_tuple(values: float | Sequence[float]) -> tuple:
     return tuple(values) if isinstance(values, list | tuple | np.ndarray) else (values,)
+
+
+def compare_with_continuum(
+    grid: dict[str, Any] | None = None,
+    *,
+    b: float = 2.0,
+    D: float = 0.8,
+    seed: int = 1,
+    directory: str | Path | None = None,
+    workers: int | None = None,
+    scheduler: Any = None,
+    progress: bool = False,
+    overwrite: bool = False,
+):
+    """The lattice's onset, wavelength and drift beside the continuum predictions, as a dataset.
+
+    Parameters
+    ----------
+    grid : dict, optional
+        Lattice options to sweep (see :func:`saltation.sweeps.lattice_sweep`);
+        ``flux`` is the mapped J, :math:`q = J D_c / (b L_0)`. Default
+        :data:`saltation.lattice.DEFAULT_COMPARISON`.
+    b, D, seed
+        Fixed lattice parameters of every run.
+    directory, workers, scheduler, progress, overwrite
+        As for :func:`saltation.sweeps.lattice_sweep` (a directory makes it resumable).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims: the swept options; the lattice's measurements (``wavelength_L0``,
+        ``drift_velocity_continuum`` with its error, ``direction``, ``rippled``)
+        beside ``lattice_J_c``, ``continuum_J_c``, ``linear_*`` and
+        ``travelling_phase_velocity`` (and ``_matched``); the attribute
+        ``statement`` holds :func:`saltation.lattice.comparison_statement`.
+    """
+    from ..lattice._compare import comparison_options, comparison_statement
+
+    options = comparison_options(grid, b=b, D=D, seed=seed)
+    ds = lattice_sweep(
+        options,
+        directory=directory,
+        name="lattice_comparison",
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        overwrite=overwrite,
+    )
+    ds.attrs["title"] = "saltation: the lattice model beside the continuum model"
+    ds.attrs["statement"] = comparison_statement(ds)
+    return ds

@@ -16,8 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..report import ReportOutput, Section
-from ..sweeps import GridJob, Job
+from ...report import ReportOutput, Section
+from ...sweeps import GridJob, Job
 
 __all__ = [
     "LATTICE_SECTION",
@@ -35,7 +35,8 @@ COST = {"run": 4.0, "convergence_per_L0": 1.0}
 
 def lattice_report_data(*, quick: bool = False, workers: int | None = None) -> dict[str, Any]:
     """The comparison dataset and the single-k convergence dataset of the report, computed here."""
-    from ._compare import DEFAULT_COMPARISON, QUICK_COMPARISON, compare_with_continuum, travelling_convergence
+    from ...lattice._compare import DEFAULT_COMPARISON, QUICK_COMPARISON, travelling_convergence
+    from ...sweeps._lattice import compare_with_continuum
 
     comparison = compare_with_continuum(QUICK_COMPARISON if quick else DEFAULT_COMPARISON, workers=workers)
     convergence = travelling_convergence(L0=CONVERGENCE_L0[quick])
@@ -44,7 +45,7 @@ def lattice_report_data(*, quick: bool = False, workers: int | None = None) -> d
 
 def convergence_job(L0: float) -> Any:
     """One flight length of :func:`saltation.lattice.travelling_convergence` (a dataset of dim ``L0``)."""
-    from ._compare import travelling_convergence
+    from ...lattice._compare import travelling_convergence
 
     return travelling_convergence(L0=(float(L0),))
 
@@ -53,8 +54,8 @@ def lattice_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
     """The comparison's lattice runs (a grid) and one convergence run per flight length; none with ``--quick``."""
     if quick:
         return ()
-    from ._compare import comparison_options
-    from ._sweep import lattice_grid
+    from ...lattice._compare import comparison_options
+    from ...sweeps._lattice import lattice_grid
 
     grid = GridJob("lattice_comparison", lattice_grid(comparison_options()), cost=COST["run"])
     runs = [
@@ -72,8 +73,8 @@ def render_lattice(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
     """The lattice section, from the store (see :data:`LATTICE_SECTION`)."""
     import xarray as xr
 
-    from ._compare import comparison_statement
-    from ._sweep import lattice_dataset
+    from ...lattice._compare import comparison_statement
+    from ...sweeps._lattice import lattice_dataset
 
     if not store.tasks:
         doc.h(2, "Lattice model")
@@ -96,9 +97,9 @@ def render_lattice(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
 
 def write_lattice_section(data: dict[str, Any], doc: Any, out: ReportOutput) -> dict[str, Path]:
     """Write the section from ``data`` (as :func:`lattice_report_data` returns it) into ``doc`` and ``out``."""
-    from .._output import provenance_attributes
-    from ._compare import comparison_figure, comparison_table
-    from ._io import FILE_KIND
+    from ..._output import provenance_attributes
+    from ...lattice._compare import comparison_figure, comparison_table
+    from ...lattice._io import FILE_KIND
 
     cmp_ds, conv = data["comparison"], data["convergence"]
     files: dict[str, Path] = {}

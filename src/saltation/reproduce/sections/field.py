@@ -26,10 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from ..report import ReportOutput, Section, fmt
-from ..sweeps import Job
-from ._sand import FIELD_SPEEDS, FINE_SAND, SandPreset
-from ._speeds import (
+from ..._sand import FIELD_SPEEDS, FINE_SAND, SandPreset
+from ...field._speeds import (
     FIELD_FLUXES,
     FLUX_REVERSAL_MODES,
     ORDER_FACTOR,
@@ -44,6 +42,8 @@ from ._speeds import (
     field_comparison,
     same_speeds,
 )
+from ...report import ReportOutput, Section, fmt
+from ...sweeps import Job
 
 __all__ = [
     "FIELD_SECTION",
@@ -65,7 +65,7 @@ COST = {"speed": 0.6, "reversal": 2.5, "sweep": 3.0, "sand": 0.1}
 def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> FieldComparison:
     """The comparison of the report, computed in this process (full: sweeps at J = 4.8 and 6.0;
     quick: at J = 6.0 with fewer steps)."""
-    from ..models import builtin_law_names
+    from ...models import builtin_law_names
 
     laws = builtin_law_names()  # the built-in laws, whatever else is installed
     if quick:
@@ -77,7 +77,7 @@ def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> F
 def _entries() -> list[tuple[str, str, dict[str, float]]]:
     """(label, law, parameters): every built-in law at its defaults, and at each parameter's typical value it
     declares (the report's numbers do not depend on the packages installed beside saltation)."""
-    from ..models import builtin_law_names, law_parameters
+    from ...models import builtin_law_names, law_parameters
 
     out: list[tuple[str, str, dict[str, float]]] = []
     for name in builtin_law_names():
@@ -100,9 +100,9 @@ def _table_fluxes(sand: SandPreset = FINE_SAND) -> list[float]:
 
 def speed_job(label: str, law: str, parameters: dict[str, float], J: float) -> dict[str, Any]:
     """One row of the speed table: ``law`` at ``parameters`` and flux ``J``, the fastest mode (a :class:`LawSpeed`)."""
-    from ..linear import critical_point
-    from ..models import NishimoriOuchi, get_law
-    from ._speeds import _onset, _speed_row
+    from ...field._speeds import _onset, _speed_row
+    from ...linear import critical_point
+    from ...models import NishimoriOuchi, get_law
 
     J_c = float(critical_point(NishimoriOuchi(J=1.0)).J_c)
     model = get_law(law, float(J), **parameters)
@@ -118,7 +118,7 @@ def _rows(values: Sequence[Mapping[str, Any]]) -> list[LawSpeed]:
 def reversal_job(label: str, law: str, parameters: dict[str, float], speeds: list[list[str]], needs: dict) -> dict:
     """Where the drift of ``label`` changes sign with J (Brent on v(J) of the fastest mode), or the earlier law it
     equals (``speeds``: the keys of each entry's rows up to this one, in order; ``needs``: their stored rows)."""
-    from ._speeds import _flux_reversal, _law_at
+    from ...field._speeds import _flux_reversal, _law_at
 
     by_entry = [_rows([needs[k] for k in keys]) for keys in speeds]
     rows = by_entry[-1]
@@ -132,8 +132,8 @@ def reversal_job(label: str, law: str, parameters: dict[str, float], speeds: lis
 
 def sweep_job(law: str, J: float, parameter: str, target: float, fractions: list[float], n_modes: int) -> dict:
     """One parameter of ``law`` continued from its default towards ``target`` at flux ``J`` (a ParameterSweep)."""
-    from ..models import SaltationLaw, get_law
-    from ._speeds import _FAILURES, _sweep
+    from ...field._speeds import _FAILURES, _sweep
+    from ...models import SaltationLaw, get_law
 
     base = get_law(law, float(J))
     if not isinstance(base, SaltationLaw):
@@ -147,8 +147,8 @@ def sweep_job(law: str, J: float, parameter: str, target: float, fractions: list
 
 def sand_job() -> dict[str, Any]:
     """The preset's sensitivity (each input across its range) and the onset flux of the Nishimori–Ouchi relation."""
-    from ..linear import critical_point
-    from ..models import NishimoriOuchi
+    from ...linear import critical_point
+    from ...models import NishimoriOuchi
 
     return {
         "sensitivity": FINE_SAND.sensitivity(),
@@ -157,7 +157,7 @@ def sand_job() -> dict[str, Any]:
 
 
 def _sweep_specs(quick: bool) -> list[tuple[str, float, str, float]]:
-    from ..models import SaltationLaw, builtin_law_names, get_law, law_parameters
+    from ...models import SaltationLaw, builtin_law_names, get_law, law_parameters
 
     specs = []
     for name in builtin_law_names():
@@ -204,7 +204,7 @@ def field_tasks(quick: bool) -> tuple[Job, ...]:
 
 
 def _sweep_from(d: Mapping[str, Any]) -> ParameterSweep:
-    from ..travelling import DriftPoint
+    from ...travelling import DriftPoint
 
     names = {f.name for f in dataclasses.fields(DriftPoint)}
     points = tuple(DriftPoint(**{k: v for k, v in p.items() if k in names}) for p in d["points"])
@@ -251,7 +251,7 @@ def comparison_from_store(store: Any, quick: bool) -> tuple[FieldComparison, dic
 
 def _drift_result(sweeps: Sequence[ParameterSweep]):
     """One :class:`saltation.travelling.DriftResult` from the sweeps of one law parameter at one J (both sides)."""
-    from ..travelling import DriftResult, DriftStatus
+    from ...travelling import DriftResult, DriftStatus
 
     s0 = sweeps[0]
     points = sorted({p.value: p for s in sweeps for p in s.points}.values(), key=lambda p: p.value)
@@ -273,7 +273,7 @@ def _groups(comparison: FieldComparison) -> dict[tuple[str, str, float], list[Pa
 
 def field_figure(comparison: FieldComparison):
     """v against each law parameter at each sweep flux: finite amplitude (points) and onset (line), cm/min axis."""
-    from ..figures import new_figure, plot_drift
+    from ...figures import new_figure, plot_drift
 
     groups = _groups(comparison)
     fluxes = sorted({key[2] for key in groups})
@@ -300,7 +300,7 @@ def speed_figure(comparison: FieldComparison):
     """
     from matplotlib.lines import Line2D
 
-    from ..figures import new_figure
+    from ...figures import new_figure
 
     fig, axes = new_figure(1, 1, width=6.0, height=5.2)
     ax = axes[0, 0]
@@ -379,7 +379,7 @@ def write_field_section(
 
     ``stored``: the sand job's value (the preset's sensitivity and the onset J_c); computed here if not given.
     """
-    from .._output import provenance_attributes
+    from ..._output import provenance_attributes
 
     stored = dict(stored) if stored else sand_job()
     quick = out.quick

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from ..report import ReportOutput, Section, fmt
-from ..sweeps import Job
+from ...report import ReportOutput, Section, fmt
+from ...sweeps import Job
 
 __all__ = [
     "PLANFORM_SECTION",
@@ -30,15 +30,17 @@ __all__ = [
     "planform_run",
     "planform_tasks",
     "render_planform",
+    "report_wavelengths",
     "run_from_dataset",
     "write_planform_section",
 ]
 
 #: Fluxes of the 2D runs of the report.
 REPORT_FLUXES = (4.70, 5.0)
-#: Critical wavelengths per side of the report's domains, by relation (the symmetric
-#: relation's landing points are an implicit solve per row, hence the smaller domain).
-REPORT_WAVELENGTHS = {"no": 12, "symmetric": 6}
+#: Critical wavelengths per side of the report's domain for a relation as cheap as Nishimori–Ouchi's; a
+#: dearer relation (its ``relative_cost``, e.g. the symmetric relation's implicit landing solve per row)
+#: gets a domain whose area shrinks as its cost grows (:func:`report_wavelengths`).
+BASE_WAVELENGTHS = 12
 #: x modes (and rows) per critical wavelength.
 REPORT_MODES_PER_WAVELENGTH = 8
 #: End time of the report's runs (L0^2/D).
@@ -53,8 +55,29 @@ REPORT_SEED = 1
 #: final beds move by 1e-9 of their size and the phase velocities by 4e-12 (measured against the
 #: default round-off accuracy), far below the integrator's step error and the digits the report prints.
 REPORT_NUFFT_EPS = 1e-9
-#: Estimated seconds on one core (the longest start first): a 2D run by relation, a region flux.
-COST = {"no": 30.0, "symmetric": 20.0, "region": 4.0}
+#: Estimated seconds on one core (the longest start first): a 2D run of Nishimori–Ouchi's relation on
+#: BASE_WAVELENGTHS per side, a region flux.
+COST = {"run": 30.0, "region": 4.0}
+
+
+def report_wavelengths(model: str) -> int:
+    """Critical wavelengths per side of the report's 2D domain for ``model``, from the cost its law declares.
+
+    ``BASE_WAVELENGTHS / sqrt(relative_cost)``, rounded (at least 4): a run's cost per step grows
+    with the domain's area times the cost of one right-hand side.
+    """
+    from ...models import get_model
+
+    cost = float(getattr(get_model(model, 5.0), "relative_cost", 1.0))
+    return max(4, round(BASE_WAVELENGTHS / math.sqrt(max(cost, 1.0))))
+
+
+def _run_cost(model: str) -> float:
+    # The estimate scales as the area of the domain times the cost of one right-hand side.
+    from ...models import get_model
+
+    n = report_wavelengths(model)
+    return COST["run"] * (n / BASE_WAVELENGTHS) ** 2 * float(getattr(get_model(model, 5.0), "relative_cost", 1.0))
 
 
 def planform_run(
@@ -66,12 +89,12 @@ def planform_run(
     ``eckhaus`` (low, high), ``inside``, ``allowed_in_band``, ``v_1d`` (32 modes),
     ``v_1d_same_resolution``, ``a1_1d``, ``size``, ``modes``, ``label``.
     """
-    from ..linear import critical_point, unstable_bands
-    from ..models import get_model
-    from ..travelling import eckhaus_boundary, travelling_ripple
-    from ._run import simulate_planform
+    from ...linear import critical_point, unstable_bands
+    from ...models import get_model
+    from ...planform._run import simulate_planform
+    from ...travelling import eckhaus_boundary, travelling_ripple
 
-    n = REPORT_WAVELENGTHS[model] if wavelengths is None else int(wavelengths)
+    n = report_wavelengths(model) if wavelengths is None else int(wavelengths)
     m = get_model(model, float(J))
     k_c = critical_point(m).k_c
     L = n * 2 * math.pi / k_c
@@ -119,7 +142,7 @@ _RUN_FACTS = ("model", "label", "J", "size", "modes", "k", "k_max", "inside", "v
 
 def run_job(model: str, J: float, t_end: float, wavelengths: int, seed: int) -> Any:
     """:func:`planform_run` as a stored dataset: the run's CF dataset with the 1D comparison as attributes."""
-    from .._results import plain
+    from ..._results import plain
 
     run = planform_run(model, J, t_end=t_end, wavelengths=wavelengths, seed=seed)
     r = run["result"]
@@ -139,7 +162,7 @@ def run_job(model: str, J: float, t_end: float, wavelengths: int, seed: int) -> 
 
 def run_from_dataset(ds: Any) -> dict[str, Any]:
     """The run of a stored :func:`run_job` dataset, as :func:`planform_run` returns it."""
-    from ._result import SERIES, PlanformResult, PlanformStatus
+    from ...planform._result import SERIES, PlanformResult, PlanformStatus
 
     a = ds.attrs
     final = np.asarray(ds.final_real.values) + 1j * np.asarray(ds.final_imag.values)
@@ -175,7 +198,7 @@ def run_from_dataset(ds: Any) -> dict[str, Any]:
 
 def planform_region(model: str, J: float) -> dict[str, Any]:
     """One flux of the stability region of straight ripples (:func:`saltation.planform.stability_region`)."""
-    from ._transverse import stability_region
+    from ...planform._transverse import stability_region
 
     region = stability_region(model, (float(J),))
     return {key: np.asarray(v) if isinstance(v, np.ndarray) else v for key, v in region.items()}
@@ -195,8 +218,8 @@ def planform_tasks(quick: bool) -> tuple[Job, ...]:
         return ()
     runs = [
         Job(f"run-{m}-J{J:g}", run_job,
-            {"model": m, "J": float(J), "t_end": REPORT_T_END, "wavelengths": REPORT_WAVELENGTHS[m],
-             "seed": REPORT_SEED}, COST[m])
+            {"model": m, "J": float(J), "t_end": REPORT_T_END, "wavelengths": report_wavelengths(m),
+             "seed": REPORT_SEED}, _run_cost(m))
         for m in REPORT_MODELS for J in REPORT_FLUXES
     ]  # fmt: skip
     regions = [
@@ -222,9 +245,9 @@ def planform_report_data(
     With the defaults this takes a few minutes on one core: four 2D integrations to
     t = 60 and the transverse stability at four fluxes.
     """
-    from ._transverse import stability_region
+    from ...planform._transverse import stability_region
 
-    sizes = dict(REPORT_WAVELENGTHS, **(wavelengths or {}))
+    sizes = {m: report_wavelengths(m) for m in models} | dict(wavelengths or {})
     runs = [planform_run(m, J, t_end=t_end, wavelengths=sizes[m], seed=seed) for m in models for J in fluxes]
     regions = [stability_region(m, region_fluxes, progress=progress) for m in models] if region_fluxes else []
     return {"runs": runs, "regions": regions, "t_end": t_end}
@@ -277,7 +300,7 @@ def render_planform(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
 
 def write_planform_section(data: dict[str, Any], doc: Any, out: ReportOutput) -> dict[str, Path]:
     """Write the section's text, table and figures from ``data`` (as :func:`planform_report_data` returns it)."""
-    from ._figures import defects_figure, fields_figure, stability_region_figure, wavelength_figure
+    from ...planform._figures import defects_figure, fields_figure, stability_region_figure, wavelength_figure
 
     runs = data["runs"]
     doc.p(

@@ -17,10 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..models import builtin_law_names
-from ..report import ReportOutput, Section
-from ..sweeps import GridJob, Job
-from ._selection import (
+from ...dynamics._selection import (
     LATTICE_FLUX_RATIO,
     SELECTION_FLUX_RATIO,
     TABLE_HEADERS,
@@ -34,6 +31,9 @@ from ._selection import (
     shared_study,
     table_rows,
 )
+from ...models import builtin_law_names
+from ...report import ReportOutput, Section
+from ...sweeps import GridJob, Job
 
 __all__ = [
     "DYNAMICS_SECTION",
@@ -74,8 +74,8 @@ def selection_key(spec: str) -> str:
 def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> dict[str, Any]:
     """The selection table's cases (:func:`~saltation.dynamics.selection_plan`) with the fastest mode and the
     exact band of each one that runs, and the lattice's: plain values for the store."""
-    from .. import linear as lin
-    from ._eckhaus import exact_band
+    from ... import linear as lin
+    from ...dynamics._eckhaus import exact_band
 
     cases = []
     for case in selection_plan(builtin_law_names(), flux_ratio=flux_ratio):
@@ -100,8 +100,8 @@ def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> di
 
 def selection_job(law: str, flux_ratio: float, seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
     """One seed of one law's wavelength selection at ``flux_ratio`` times its onset: plain values for the store."""
-    from .. import linear as lin
-    from ..models import get_model
+    from ... import linear as lin
+    from ...models import get_model
 
     base = get_model(law, 1.0)
     model = base.with_flux(float(flux_ratio) * lin.critical_point(base).J_c)
@@ -115,10 +115,10 @@ def lattice_selection_job(seed: int, wavelengths: int, t_end: float) -> dict[str
 
 def modulation_job(angle: float, flux_ratio: float, wavelengths: int, t_end: float) -> dict[str, Any]:
     """The shadowing law's mean-height modulation (:func:`mean_height_modulation`): plain values for the store."""
-    from .. import linear as lin
-    from ..models import get_law
-    from ._eckhaus import dynamics_options
-    from ._modulation import mean_height_modulation
+    from ... import linear as lin
+    from ...dynamics._eckhaus import dynamics_options
+    from ...dynamics._modulation import mean_height_modulation
+    from ...models import get_law
 
     base = get_law("shadowing", 1.0, impact_angle=float(angle))
     cp = lin.critical_point(base)
@@ -141,7 +141,7 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
     """The Eckhaus grid, NO's selection seeds and the shadowing run; none with ``quick``."""
     if quick:
         return ()
-    from ..sweeps import SweepGrid
+    from ...sweeps import SweepGrid
 
     grid = SweepGrid(
         models=("no",), J=(ECKHAUS_J,), k=ECKHAUS_WAVENUMBERS, tasks=("dynamics",), options=dict(ECKHAUS_OPTIONS)
@@ -169,7 +169,7 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
 
 def eckhaus_figure(k: np.ndarray, k_final: np.ndarray, slipped: np.ndarray, band: tuple[float, float], growing):
     """Final against initial wave number, the exact band shaded; slipped runs filled."""
-    from ..figures import new_figure
+    from ...figures import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=1, width=5.5, height=4.2)
     ax = axes[0, 0]
@@ -188,7 +188,7 @@ def eckhaus_figure(k: np.ndarray, k_final: np.ndarray, slipped: np.ndarray, band
 
 def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, float], times, wavelength):
     """Histogram of the final wave numbers (fastest mode and band marked) and the mean wavelength against time."""
-    from ..figures import new_figure
+    from ...figures import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=2, width=4.6, height=3.6)
     ax = axes[0, 0]
@@ -209,7 +209,7 @@ def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, f
 
 def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
     """The shadowing bed: variances of the mean height and of A against time, and the final modulation spectrum."""
-    from ..figures import new_figure
+    from ...figures import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=2, width=4.6, height=3.6)
     ax = axes[0, 0]
@@ -228,7 +228,7 @@ def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
 
 def selection_studies(store: Any) -> list[WavelengthSelection]:
     """The selection table's studies from the stored cases and seeds (a case without stored seeds is left out)."""
-    from ..models import get_model
+    from ...models import get_model
 
     plan = store.value("selection-cases") if "selection-cases" in store.keys else None
     if plan is None:
@@ -288,8 +288,8 @@ def render_dynamics(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
 
     slipped, inside = var("slipped") > 0, var("inside_band") > 0
     band = (float(np.nanmax(var("k_low"))), float(np.nanmax(var("k_high"))))
-    from .. import linear as lin
-    from ..models import get_model
+    from ... import linear as lin
+    from ...models import get_model
 
     growing_band = lin.unstable_bands(get_model("no", ECKHAUS_J))[0]
     agree = int(np.count_nonzero(var("agrees") > 0))
