@@ -9,11 +9,12 @@ of load touches all of them alike),
   optimisers and the critical point; target: at most 0.7 s of CPU),
 
 against ``python -c "import numpy"``, the floor of any scientific Python
-command. Each process's CPU time (user + system, its threads included) comes
-from ``resource.getrusage(RUSAGE_CHILDREN)`` around it; the wall time is the
-parent's clock. Prints medians and their ratio to ``import numpy``, and with
-``--json FILE`` writes every sample. Exit status 1 with ``--check`` when a
-target is missed.
+command, and ``python -c "import scipy.optimize"``, the floor of ``linear``
+(SciPy's root finders). Each process's CPU time (user + system, its threads
+included) comes from ``resource.getrusage(RUSAGE_CHILDREN)`` around it; the
+wall time is the parent's clock. Prints medians and their ratio to ``import
+numpy``, and with ``--json FILE`` writes every sample. Exit status 1 with
+``--check`` when a target is missed.
 
 Run: ``.venv/bin/python benchmarks/bench_startup.py [--repeat 15] [--json startup.json]``.
 """
@@ -33,7 +34,7 @@ import time
 from pathlib import Path
 
 #: Target CPU seconds by case (None: measured, no target).
-TARGETS = {"help": 0.3, "version": None, "linear": 0.7, "import numpy": None}
+TARGETS = {"help": 0.3, "version": None, "linear": 0.7, "import numpy": None, "import scipy.optimize": None}
 
 
 def saltation_command() -> list[str]:
@@ -52,6 +53,8 @@ def cases() -> dict[str, list[str]]:
         "version": [*program, "--version"],
         "linear": [*program, "linear", "--model", "no", "--json"],
         "import numpy": [sys.executable, "-c", "import numpy"],
+        # What ``linear`` cannot go below while SciPy finds its roots (brentq, minimize_scalar).
+        "import scipy.optimize": [sys.executable, "-c", "import scipy.optimize"],
     }
 
 
@@ -104,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         f"machine: {info['processor']}, {info['cpus']} CPUs, {info['python']}, load {info['load_average']}; "
         f"medians of {args.repeat} fresh processes, alternating"
     )
-    print(f"{'case':<14} {'CPU s':>7} {'wall s':>7} {'CPU / numpy':>12} {'target':>8}")
+    print(f"{'case':<22} {'CPU s':>7} {'wall s':>7} {'CPU / numpy':>12} {'target':>8}")
     medians: dict[str, dict[str, float | bool | None]] = {}
     missed = []
     for name in table:
@@ -123,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
             "met": met,
         }
         mark = "" if target is None else f"<= {target:g}" + (" ok" if met else " MISSED")
-        print(f"{name:<14} {cpu:7.3f} {wall:7.3f} {cpu / floor:12.2f} {mark:>8}")
+        print(f"{name:<22} {cpu:7.3f} {wall:7.3f} {cpu / floor:12.2f} {mark:>8}")
     if args.json:
         record = {"machine": info, "repeat": args.repeat, "commands": table, "samples": samples, "medians": medians}
         Path(args.json).write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")

@@ -34,7 +34,6 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 
-from .._output import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, check_output_path, progress_enabled
 from ..models import MODELS, SaltationModel, get_law
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -202,6 +201,11 @@ def check_outputs(
     Raises a one-line ValueError (exit status 2) for a bad path or an existing
     file of another kind (unless ``overwrite``).
     """
+    if out is None and plot is None and animate is None:
+        return
+    # Imported when a path is given: a command that writes no file starts without it.
+    from .._output import ANIMATION_SUFFIXES, FIGURE_SUFFIXES, check_output_path
+
     if out is not None:
         check_output_path(out, option="--out", suffixes=(".nc",), overwrite=overwrite, kind=kind)
     if plot is not None:
@@ -219,6 +223,8 @@ def show_progress(quiet: bool, requested: bool | None = None) -> bool:
     """Progress bar: as ``requested`` (``--progress/--no-progress``), else when stderr is a terminal; never if quiet."""
     if quiet:
         return False
+    from .._output import progress_enabled
+
     return progress_enabled() if requested is None else bool(requested)
 
 
