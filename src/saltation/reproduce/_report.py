@@ -156,7 +156,7 @@ def write_report(
     """
     from .._output import OwnedFolder, write_text_atomic
     from ._sections import section_tasks
-    from ._study import select_sections, stored_quick
+    from ._selection import select_sections, stored_quick
 
     clock = _Clock(time.perf_counter() if started is None else started, list(stages))
     out = Path(out)

@@ -37,6 +37,7 @@ from ._paper import (
     points_grid,
     theory_at_points,
 )
+from ._selection import STUDY_FILE, held_grid, select_sections, stored_quick
 
 __all__ = [
     "COMPARED",
@@ -65,8 +66,6 @@ OUTPUT_FILES = (
     "report.md",
     "report.html",
 )
-#: What the study's store folder says about the run that made it.
-STUDY_FILE = "study.json"
 
 
 @dataclass(frozen=True)
@@ -136,54 +135,6 @@ def process_start() -> float:
     return now - age if 0.0 <= age < 86400.0 else now
 
 
-def select_sections(names: str | Iterable[str | Section] | None) -> tuple[Section, ...]:
-    """The sections of ``names`` (comma-separated or a sequence), in report order.
-
-    None: every section of :data:`~saltation.reproduce.SECTIONS` but those computed
-    only on request (:attr:`~saltation.report.Section.on_request`); ``"all"``: every
-    one. A :class:`~saltation.report.Section` among them is taken as it is (a study
-    of one's own sections), in the order given. Raises ValueError naming the valid
-    ones for an unknown or empty name.
-    """
-    from ._sections import SECTIONS
-
-    if names is None:
-        return tuple(s for s in SECTIONS if not s.on_request)
-    given = [n.strip() for n in names.split(",")] if isinstance(names, str) else list(names)
-    own = [n for n in given if isinstance(n, Section)]
-    asked = [str(n).strip() for n in given if not isinstance(n, Section)]
-    if own and not asked:
-        return tuple(own)
-    if asked == ["all"]:
-        return SECTIONS
-    valid = [s.name for s in SECTIONS]
-    bad = [n for n in asked if n not in valid]
-    if bad or not asked or own:
-        raise ValueError(
-            f"sections must be names among {', '.join(valid)} (comma-separated), or all; got {','.join(asked)!r}"
-        )
-    return tuple(s for s in SECTIONS if s.name in asked)
-
-
-def _held_grid(path: Path) -> str | None:
-    """The grid id of the Zarr store at ``path``, or None if there is no complete store."""
-    import zarr
-
-    try:
-        held = zarr.open_group(str(path), mode="r").attrs.get("grid_id")
-    except Exception:  # a missing or half-created store holds no grid
-        return None
-    return None if held is None else str(held)
-
-
-def stored_quick(out: str | Path) -> bool:
-    """Whether the study stored in ``out`` is a ``--quick`` one (False if it says nothing)."""
-    try:
-        return bool(json.loads((Path(out) / "sweeps" / STUDY_FILE).read_text(encoding="utf-8"))["quick"])
-    except (OSError, ValueError, KeyError, TypeError):
-        return _held_grid(Path(out) / "sweeps" / "points.zarr") == points_grid(quick=True).grid_id
-
-
 def check_outputs(
     out: str | Path, *, quick: bool = False, overwrite: bool = False, sections: Sequence[Section] | None = None
 ) -> set[str]:
@@ -217,7 +168,7 @@ def check_outputs(
             if not isinstance(task, GridJob):
                 continue
             store = out / "sweeps" / f"{task.name}.zarr"
-            held = _held_grid(store) if store.exists() else None
+            held = held_grid(store) if store.exists() else None
             if held is not None and held != task.grid.grid_id:
                 if not overwrite:
                     raise ValueError(
