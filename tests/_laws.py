@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from saltation.models import LAWS, SaltationLaw, get_law
+from saltation.models import LAWS, get_law
 
 #: The usual test strength: a tenth of the way from each default towards the far end of its range.
 STRENGTH = 0.1
@@ -12,8 +12,7 @@ def at_strength(name: str, fraction: float = STRENGTH, J: float = 4.8):
     """The law with every parameter ``fraction`` of the way from its default towards the far end of its range."""
     cls = LAWS[name]
     params = {}
-    if issubclass(cls, SaltationLaw):
-        for key, p in cls.parameters.items():
-            far = p.max if p.max - p.default >= p.default - p.min else p.min
-            params[key] = p.default + fraction * (far - p.default)
+    for key, p in cls.parameters.items():
+        far = p.max if p.max - p.default >= p.default - p.min else p.min
+        params[key] = p.default + fraction * (far - p.default)
     return get_law(name, J, **params)

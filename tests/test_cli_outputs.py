@@ -299,11 +299,16 @@ def test_animation_is_written(tmp_path, capsys):
     capsys.readouterr()
 
 
-def test_a_file_of_an_earlier_saltation_is_replaced_without_overwrite(tmp_path, capsys):
-    # files written before saltation_file_kind existed carry saltation_version only
+def test_a_netcdf_file_without_a_kind_is_replaced_only_with_overwrite(tmp_path, capsys):
+    # a saltation_version but no saltation_file_kind: not a file of this command, whoever wrote it
     old = xr.Dataset({"v": ("n", np.arange(2.0))}, attrs={"saltation_version": "0.1.0"})
     target = tmp_path / "old.nc"
     old.to_netcdf(target, engine="h5netcdf")
-    assert main([*S, "--out", str(target), "-q"]) == 0
+    assert main([*S, "--out", str(target), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--overwrite" in err and "not written by this version" in err
+    with xr.open_dataset(target, engine="h5netcdf") as held:
+        assert "saltation_file_kind" not in held.attrs  # left alone
+    assert main([*S, "--out", str(target), "--overwrite", "-q"]) == 0
     assert open_simulation(target).attrs["saltation_file_kind"] == "simulate"
     capsys.readouterr()

@@ -53,7 +53,7 @@ class _SlopeFlux(_NOLanding, SaltationLaw):
     alpha: float = 0.0
     name: ClassVar[str] = "test-slope-flux"
     label: ClassVar[str] = "test slope flux"
-    nonlinear_creep: ClassVar[bool] = True
+    implements: ClassVar[frozenset[str]] = frozenset({"creep_flux"})
 
     def creep_flux(self, h, h_x):
         q = -self.alpha * np.asarray(h_x)
@@ -68,7 +68,7 @@ class _HeightFlux(_NOLanding, SaltationLaw):
     gamma: float = 0.0
     name: ClassVar[str] = "test-height-flux"
     label: ClassVar[str] = "test height flux"
-    nonlinear_creep: ClassVar[bool] = True
+    implements: ClassVar[frozenset[str]] = frozenset({"creep_flux"})
 
     def creep_flux(self, h, h_x):
         h = np.asarray(h)
@@ -87,7 +87,7 @@ def test_registered_and_zero_strength_costs_nothing():
     assert LAWS["critical-slope-creep"] is CriticalSlopeCreep
     assert CriticalSlopeCreep.nonlinear_creep and not NishimoriOuchi.__dict__.get("nonlinear_creep", False)
     # laws without a flux carry no creep terms anywhere
-    other = next(c for c in LAWS.values() if issubclass(c, SaltationLaw) and not c.nonlinear_creep)
+    other = next(c for c in LAWS.values() if c.parameters and not c.nonlinear_creep)
     problem = ComovingProblem(other(J=4.8), 4.4, 8)
     assert not problem.creep_flux and problem.state(bed(8, 0.1, 0)).creep is None
     assert not np.any(other(J=4.8).creep_flux_coefficients(bed(8, 0.1, 0), 1.4))

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from saltation.cli import main
-from saltation.models import LAWS, NishimoriOuchi, SaltationLaw
+from saltation.models import LAWS, NishimoriOuchi
 from saltation.travelling import DriftStatus, drift_reversal, travelling_ripple
 
-CREEP = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and "creep_symbol" in c.implements)
+CREEP = next(n for n, c in LAWS.items() if "creep_symbol" in c.implements)
 (CREEP_PARAM,) = LAWS[CREEP].parameters
 
 
@@ -33,7 +33,7 @@ def test_creep_bias_reversal_two_methods_and_galilean_identity():
 
 
 def test_no_reversal_reports_null_and_direction():
-    name = next(n for n, c in LAWS.items() if issubclass(c, SaltationLaw) and "hop_distribution" in c.implements)
+    name = next(n for n, c in LAWS.items() if "hop_distribution" in c.implements)
     (key,) = LAWS[name].parameters
     result = drift_reversal(name, key, (0.0, 0.004), 4.8, n_points=3, eckhaus=False, simulation_check=False)
     assert result.status == DriftStatus.NO_REVERSAL and result.reversal is None
@@ -75,7 +75,7 @@ def test_cli_drift_plot_and_text(capsys, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if issubclass(c, SaltationLaw)))
+@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if c.parameters))
 def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
     # At J = 6.0 the NO ripple of the fastest mode drifts downwind (v = +0.149); within 2 % of its
     # range around zero strength each law of the Discussion reverses it, and the branch and the time

@@ -16,7 +16,7 @@ import pytest
 import saltation.linear as lin
 from _laws import STRENGTH, at_strength
 from saltation import PeriodicProfile
-from saltation.models import LAWS, SaltationLaw
+from saltation.models import LAWS
 from saltation.simulation import Output, Resolution, SpectralOptions, SteadyStateCriterion, simulate
 from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
@@ -74,9 +74,9 @@ def _sand_flux(law, k: float, amplitude: float, n: int = 256) -> float:
     xi = np.arange(n) * (length / n)
     h = profile(xi)
     landing = law.landing_points(xi, h, profile)
-    rate = law.takeoff_rate(xi, h, profile) if isinstance(law, SaltationLaw) else np.ones(n)
+    rate = law.takeoff_rate(xi, h, profile)
     flux = law.J * float(np.mean(rate * (landing - xi)))
-    if isinstance(law, SaltationLaw) and getattr(law, "nonlinear_creep", False):
+    if law.nonlinear_creep:
         flux += float(np.mean(law.creep_flux(h, profile(xi, 1))[0]))
     return flux
 
@@ -233,7 +233,7 @@ def test_eckhaus_edges_unpack_and_report(feedback):
     assert d["status"] == "BAND" and d["k_low"] == lo
 
 
-@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if issubclass(c, SaltationLaw)))
+@pytest.mark.parametrize("name", sorted(n for n, c in LAWS.items() if not c.printed_appendix))
 def test_the_papers_appendix_refuses_a_general_law(name):
     from saltation.weakly_nonlinear import eckhaus_printed
 
@@ -271,7 +271,7 @@ def test_cli_eckhaus_for_a_general_law_has_no_printed_part(capsys):
 
     from saltation.cli import main
 
-    name = next(n for n, c in sorted(LAWS.items()) if issubclass(c, SaltationLaw))
+    name = next(n for n, c in sorted(LAWS.items()) if c.parameters)
     ((key, p),) = list(LAWS[name].parameters.items())[:1]
     value = p.default + STRENGTH * ((p.max if p.max - p.default >= p.default - p.min else p.min) - p.default)
     code = main(["eckhaus", "--law", name, "--param", f"{key}={value!r}", "--json"])

@@ -29,7 +29,7 @@ from saltation.models import (
 from saltation.simulation import InitialBed, PaperOptions, Resolution, simulate
 from saltation.travelling import ComovingProblem, bloch_stability, pack_unknowns, travelling_ripple, unpack_unknowns
 
-GENERAL = sorted(name for name, cls in LAWS.items() if issubclass(cls, SaltationLaw))
+GENERAL = sorted(name for name, cls in LAWS.items() if cls.parameters)
 ALL = sorted(LAWS)
 EPS = float(np.finfo(float).eps)
 
@@ -152,7 +152,7 @@ def test_bloch_runs_for_every_law_with_two_neutral_modes(name):
 @pytest.mark.parametrize("name", ALL)
 def test_paper_scheme_runs_or_refuses_explicitly(name):
     law, k = near_onset(strong(name))
-    refusal = law.paper_scheme_refusal if isinstance(law, SaltationLaw) else None
+    refusal = law.paper_scheme_refusal
     if refusal is None:
         run = simulate(
             law, k, method="paper", t_end=0.02, options=PaperOptions(n_sites=32), resolution=Resolution(n_modes=8)

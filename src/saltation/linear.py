@@ -329,7 +329,7 @@ def _critical_point_cached(m: SaltationModel, k_scan_max: float, scan_points: in
 
 def _law_phrase(m: SaltationModel) -> str:
     """``the slope-ejection law (alpha = 1)``: the law and its parameters, for messages."""
-    params = dict(getattr(m, "parameter_values", {}) or {})
+    params = dict(m.parameter_values)
     values = ", ".join(f"{name} = {value:g}" for name, value in params.items())
     return f"the {m.name} law" + (f" ({values})" if values else "")
 
@@ -371,7 +371,7 @@ def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> C
                 f"symbol is <= 0 at every wave number up to k = {far:.6g} (no mode grows above that at any "
                 f"J <= {J_MAX:g}), so saltation destabilises no mode and there is no onset and no ripple",
                 m.name,
-                dict(getattr(m, "parameter_values", {})),
+                dict(m.parameter_values),
             )
     # The scan must reach the law's bound on growing modes at the lowest neutral flux found: beyond
     # it J_n exceeds that flux, so the minimum of the scan is the neutral curve's. (The bound at a
@@ -386,7 +386,7 @@ def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> C
             f"the flat bed of {_law_phrase(m)} is stable at every flux J <= {J_MAX:g} (the program's range): "
             f"its neutral curve's lowest flux is J = {jn[i]:.4g}, at k = {k[i]:.4g}",
             m.name,
-            dict(getattr(m, "parameter_values", {})),
+            dict(m.parameter_values),
         )
     if i == k.size - 1:
         raise ValueError(
@@ -408,7 +408,7 @@ def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> C
                 f"J_c = {J_c:.6g} as k -> 0, so above J_c every long wave grows (a band 0 < k < k_high) and "
                 "there is no finite critical wave number k_c",
                 m.name,
-                dict(getattr(m, "parameter_values", {})),
+                dict(m.parameter_values),
                 J_c,
             )
         lo, hi = fine[j - 1], fine[min(j + 1, fine.size - 1)]
@@ -442,7 +442,7 @@ def _critical_point(m: SaltationModel, k_scan_max: float, scan_points: int) -> C
         frequency_c=float(np.ravel(frequency(mc, k_c))[0]),
         phase_velocity_c=float(np.ravel(phase_velocity(mc, k_c))[0]),
         group_velocity_c=float(np.ravel(group_velocity(mc, k_c))[0]),
-        law_parameters=dict(getattr(m, "parameter_values", {})),
+        law_parameters=dict(m.parameter_values),
     )
 
 
@@ -575,7 +575,7 @@ def onset_fields(model: SaltationModel, error: OnsetError | None, critical: Crit
         return {**critical.to_dict(), "onset": "finite-wavelength", "onset_message": critical.message}
     d: dict[str, Any] = {
         "model": model.name,
-        "law_parameters": dict(getattr(model, "parameter_values", {})),
+        "law_parameters": dict(model.parameter_values),
         **dict.fromkeys(_CRITICAL_FIELDS),
         "onset": None,
         "onset_message": str(error),
@@ -729,7 +729,7 @@ def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: f
         sigma_max=s_top,
         phase_velocity=vp,
         group_velocity=vg,
-        law_parameters=dict(getattr(model, "parameter_values", {})),
+        law_parameters=dict(model.parameter_values),
         onset=onset["onset"],
         onset_message=onset["onset_message"],
         long_wave_J_c=error.J_c if isinstance(error, LongWaveOnsetError) else float("nan"),

@@ -548,7 +548,7 @@ def selection_study(
 
 
 def _label(model: SaltationModel) -> str:
-    values = getattr(model, "parameter_values", {}) or {}
+    values = model.parameter_values
     return model.name + "".join(f" {k}={v:g}" for k, v in values.items())
 
 
@@ -780,7 +780,7 @@ def law_spec(model: SaltationModel) -> str:
     :func:`saltation.models.get_model` reads it back."""
     from ..models import law_parameters
 
-    values = getattr(model, "parameter_values", {}) or {}
+    values = model.parameter_values
     specs = law_parameters(model.name) if values else {}
     changed = {k: v for k, v in values.items() if v != specs[k].default}
     return model.name + (":" + ",".join(f"{k}={v!r}" for k, v in changed.items()) if changed else "")

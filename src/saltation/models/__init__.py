@@ -15,7 +15,6 @@ from ._base import (
     quadrature_size,
 )
 from ._law import (
-    BUILTIN_LAWS,
     ENTRY_POINT_GROUP,
     LAW_PARTS,
     LAWS,
@@ -45,20 +44,18 @@ MODELS: dict[str, type[SaltationModel]] = {
 # Every law, the paper's two included, is registered in LAWS through the entry-point group
 # "saltation.laws" (pyproject.toml; other packages add theirs the same way), on the first use of LAWS.
 from ._check import LawCheck, check_law  # noqa: E402
-from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
-from ._laws import BiasedCreep, GammaHops, Shadowing, SlopeEjection  # noqa: E402
 
-#: Equation references of the paper's relations (the general laws carry their own ``equation``).
-_PAPER_EQUATIONS = {
-    NishimoriOuchi.name: "x = xi + 1 + h(xi) [KBH eq. 7]",
-    Symmetric.name: "x = xi + 1 + h(xi) - h(x) [KBH eq. 9]",
-}
+# The law classes are defined in the order of the entry-point table, which builtin_law_names gives
+# (the definition order; tests/test_plugins.py checks it): the other laws, then the creep law.
+# isort: off
+from ._laws import BiasedCreep, GammaHops, Shadowing, SlopeEjection  # noqa: E402
+from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
+# isort: on
 
 
 def law_parameters(law: str | type[SaltationModel] | SaltationModel) -> dict[str, LawParameter]:
     """The physical parameters of a law (none for the paper's relations)."""
-    cls = _law_class(law)
-    return dict(cls.parameters) if issubclass(cls, SaltationLaw) else {}
+    return dict(_law_class(law).parameters)
 
 
 def describe_laws() -> dict[str, dict]:
@@ -66,12 +63,11 @@ def describe_laws() -> dict[str, dict]:
     what it implements beyond the Nishimori–Ouchi law, and the package it comes from."""
     out = {}
     for name, cls in LAWS.items():
-        equation = cls.equation if issubclass(cls, SaltationLaw) else _PAPER_EQUATIONS.get(name, "")
         out[name] = {
             "label": cls.label,
-            "equation": equation,
+            "equation": cls.equation,
             "parameters": {key: p.to_dict() for key, p in law_parameters(cls).items()},
-            "implements": sorted(cls.implements) if issubclass(cls, SaltationLaw) else [],
+            "implements": sorted(cls.implements),
             "package": LAWS.sources.get(name, ""),
         }
     return out
@@ -182,7 +178,6 @@ def model_at(model: str | type[SaltationModel] | SaltationModel, J: float | None
 
 
 __all__ = [
-    "BUILTIN_LAWS",
     "ENTRY_POINT_GROUP",
     "LAW_PARTS",
     "LAWS",

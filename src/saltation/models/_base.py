@@ -31,6 +31,7 @@ import dataclasses
 import functools
 import os
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
@@ -237,6 +238,29 @@ class SaltationModel(ABC):
     series_equations: ClassVar[dict[str, str]] = {}
     #: True if the landing points solve an equation (then a ``guess`` warm-starts it).
     implicit_landing: ClassVar[bool] = False
+    # What the solvers ask of every model, declared here with the values of a plain landing map
+    # (uniform takeoff, one landing point per grain, h_xx creep); a SaltationLaw derives them from
+    # what it implements, so that no solver has to test a model's type or name.
+    #: Equation reference or source of the relation.
+    equation: ClassVar[str] = ""
+    #: What the relation implements beyond the Nishimori–Ouchi defaults (see :data:`~saltation.models.LAW_PARTS`).
+    implements: ClassVar[frozenset[str]] = frozenset()
+    #: Physical parameters by field name (a SaltationLaw's :class:`~saltation.models.LawParameter`).
+    parameters: ClassVar[Mapping[str, Any]] = {}
+    #: True if the takeoff rate is 1 for every bed (the loss term is J).
+    uniform_takeoff: ClassVar[bool] = True
+    #: True if every grain lands at its landing point (no distribution of hop lengths).
+    deterministic: ClassVar[bool] = True
+    #: True if the relation depends on slopes h' (the solvers then take the general Jacobian).
+    slope_dependent: ClassVar[bool] = False
+    #: True if the relation has a nonlinear creep flux (a SaltationLaw's ``creep_flux``).
+    nonlinear_creep: ClassVar[bool] = False
+    #: True where the paper's Appendix [KBH eqs. A-1 to A-16] derives this relation's Eckhaus
+    #: boundary: its two relations only.
+    printed_appendix: ClassVar[bool] = False
+    #: Cost of one right-hand side relative to the Nishimori–Ouchi relation's at the same size
+    #: (benchmarks/bench_laws.py), for sizing the work a law is given.
+    relative_cost: ClassVar[float] = 1.0
 
     def __post_init__(self) -> None:
         # The flux's domain of validity is declared with the other parameters' (saltation.limits).
@@ -267,6 +291,17 @@ class SaltationModel(ABC):
     def with_flux(self, J: float) -> SaltationModel:
         """The same saltation law at another flux ``J``."""
         return dataclasses.replace(self, J=J)
+
+    @property
+    def parameter_values(self) -> dict[str, float]:
+        """The law's physical parameters and their values (empty for a relation without any)."""
+        return {key: float(getattr(self, key)) for key in self.parameters}
+
+    def with_parameter(self, name: str, value: float) -> SaltationModel:
+        """The same law with one parameter (or ``J``) changed, validated by the law."""
+        if name not in self.parameters and name != "J":
+            raise ValueError(f"name must be one of {', '.join(['J', *self.parameters])}, got {name!r}")
+        return dataclasses.replace(self, **{name: value})
 
     # ------------------------------------------------------------------ linear
     def creep_symbol(self, k: np.ndarray, ky: np.ndarray | float = 0.0) -> np.ndarray:

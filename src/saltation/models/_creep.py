@@ -84,6 +84,8 @@ class CriticalSlopeCreep(SaltationLaw):
     inverse_critical_slope: float = 0.0
 
     name: ClassVar[str] = "critical-slope-creep"
+    #: A right-hand side over NO's (benchmarks/bench_laws.py, 32 to 128 modes).
+    relative_cost: ClassVar[float] = 1.4
     label: ClassVar[str] = "slope-limited (critical-slope) creep"
     equation: ClassVar[str] = (
         "q = -h_x / (1 - (s h_x)^2), x = xi + 1 + h(xi); Roering, Kirchner & Dietrich, WRR 35, 853 (1999)"

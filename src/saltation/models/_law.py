@@ -16,7 +16,7 @@ takes a law. It is built from three pieces [KBH eq. 8 and its Discussion]:
 * a **creep law**: its Fourier symbol (:meth:`SaltationModel.creep_symbol`,
   default :math:`-k^2`) and optionally a nonlinear local creep flux
   :math:`q_{nl}(h, h_x)` beyond it (:meth:`SaltationLaw.creep_flux`, with
-  ``nonlinear_creep = True``), which adds :math:`-\\partial_x q_{nl}` to
+  declares ``"creep_flux"`` in ``implements``), which adds :math:`-\\partial_x q_{nl}` to
   :math:`h_t` (:meth:`SaltationLaw.creep_flux_coefficients`).
 
 The saltation term is the pushforward of the takeoff rate minus the takeoff
@@ -42,8 +42,7 @@ every law you write.
 
 from __future__ import annotations
 
-import dataclasses
-import importlib
+import itertools
 import signal
 import threading
 import warnings
@@ -59,7 +58,6 @@ from .._validation import check_finite
 from ._base import LANDING_SORT, NUFFT_MIN_MODES, Profile, SaltationModel, call_with_nufft_eps, quadrature_size
 
 __all__ = [
-    "BUILTIN_LAWS",
     "ENTRY_POINT_GROUP",
     "LAWS",
     "LAW_PARTS",
@@ -133,18 +131,13 @@ class LandingCoefficients:
 #: declares one in its ``[project.entry-points."saltation.laws"]`` table adds its law to :data:`LAWS`
 #: (and to every command's ``--law``) when it is installed; saltation's own laws are declared the same way.
 ENTRY_POINT_GROUP = "saltation.laws"
-#: saltation's own laws as its pyproject.toml declares them in :data:`ENTRY_POINT_GROUP`. They are
-#: loaded from the entry points; this table stands in only where the package's metadata is not
-#: installed (a source tree on ``sys.path``), and tests/test_plugins.py checks that the two agree.
-BUILTIN_LAWS: dict[str, str] = {
-    "no": "saltation.models._nishimori_ouchi:NishimoriOuchi",
-    "symmetric": "saltation.models._symmetric:Symmetric",
-    "shadowing": "saltation.models._laws:Shadowing",
-    "slope-ejection": "saltation.models._laws:SlopeEjection",
-    "gamma-hops": "saltation.models._laws:GammaHops",
-    "biased-creep": "saltation.models._laws:BiasedCreep",
-    "critical-slope-creep": "saltation.models._creep:CriticalSlopeCreep",
-}
+#: The package whose law classes are saltation's own (built-in): those defined in its modules.
+_PACKAGE = __name__.partition(".")[0]
+
+#: Definition order of the law classes, for :func:`builtin_law_names`: the package's modules define
+#: its laws in the order of its entry-point table (the paper's relations first), and tests/test_plugins.py
+#: checks that the two agree.
+_DEFINITION_ORDER = itertools.count()
 
 
 class LawPluginWarning(UserWarning):
@@ -225,31 +218,30 @@ def register_law(cls: _C) -> _C:
     return cls
 
 
-def _load(target: str) -> Any:
-    module, _, attr = target.partition(":")
-    obj: Any = importlib.import_module(module)
-    for part in attr.split("."):
-        obj = getattr(obj, part)
-    return obj
-
-
 def is_builtin_law(cls: type) -> bool:
-    """True for saltation's own law classes: those :data:`BUILTIN_LAWS` names, the one definition of built-in.
+    """True for saltation's own law classes: the law classes defined in the saltation package.
 
-    A subclass of a built-in law, or a class of another package under a built-in
-    law's name, is not built-in.
+    A subclass of a built-in law defined elsewhere, or a class of another package
+    under a built-in law's name, is not built-in.
     """
-    name = getattr(cls, "name", "")
-    return isinstance(name, str) and BUILTIN_LAWS.get(name) == f"{cls.__module__}:{cls.__qualname__}"
+    module = str(getattr(cls, "__module__", "") or "")
+    return isinstance(cls, type) and issubclass(cls, SaltationModel) and module.partition(".")[0] == _PACKAGE
+
+
+def _builtin_rank(name: str, cls: type) -> tuple[int, int]:
+    if LAWS.sources.get(name) == "saltation" and is_builtin_law(cls):
+        return 0, int(getattr(cls, "_definition_index", 0))
+    return 1, 0
 
 
 def builtin_law_names() -> tuple[str, ...]:
-    """The names of saltation's own laws (:data:`BUILTIN_LAWS`), in order.
+    """The names of saltation's own laws, in the order of its entry-point table (the paper's relations first).
 
     The report's sections use these and no others, so that their numbers do not
     depend on the packages installed beside saltation.
     """
-    return tuple(BUILTIN_LAWS)
+    ranks = {name: _builtin_rank(name, cls) for name, cls in LAWS.items()}
+    return tuple(sorted((name for name, rank in ranks.items() if rank[0] == 0), key=ranks.__getitem__))
 
 
 def law_load_failure(name: str) -> str | None:
@@ -274,12 +266,12 @@ def law_load_failure(name: str) -> str | None:
 def discover_laws() -> dict[str, str]:
     """Register the laws of the entry-point group :data:`ENTRY_POINT_GROUP`; returns those that failed.
 
-    saltation's own laws first (in :data:`BUILTIN_LAWS` order), then those of
-    other packages by name. An entry point that cannot be loaded (whatever its
-    module raises on import, ``SystemExit`` included; only the user's own Ctrl-C
-    goes through), is no :class:`SaltationModel` class, registers under another
-    name than its class's ``name``, or takes a name already taken, is left out
-    with a :class:`LawPluginWarning` naming its package and entry point;
+    saltation's own laws first, then those of other packages, each by name. An
+    entry point that cannot be loaded (whatever its module raises on import,
+    ``SystemExit`` included; only the user's own Ctrl-C goes through), is no
+    :class:`SaltationModel` class, registers under another name than its
+    class's ``name``, or takes a name already taken, is left out with a
+    :class:`LawPluginWarning` naming its package and entry point;
     ``LAWS.errors`` keeps why. The first use of :data:`LAWS` discovers the laws
     quietly (a command names a broken one only where it lists the laws or is
     asked for that law, :func:`law_load_failure`); call this again after
@@ -299,18 +291,17 @@ def _discover() -> dict[str, str]:
     failed: dict[str, str] = {}
     try:
         found = list(entry_points(group=ENTRY_POINT_GROUP))
-    except Exception as exc:  # unreadable package metadata: saltation's own laws still load from the table
+    except Exception as exc:  # unreadable package metadata: no law can be found
         found = []
         failed[ENTRY_POINT_GROUP] = f"the installed packages' entry points cannot be read ({_describe(exc)})"
-    own = {ep.name: ep for ep in found if _distribution(ep) == "saltation"}
+    own = sorted((ep for ep in found if _distribution(ep) == "saltation"), key=lambda ep: str(ep.name))
     plugins = sorted((ep for ep in found if _distribution(ep) != "saltation"), key=lambda ep: str(ep.name))
-    # saltation's own: from its entry points, or from the table where its metadata is not installed
-    for name, target in BUILTIN_LAWS.items():
-        ep = own.pop(name, None)
-        load = (lambda ep=ep: ep.load()) if ep is not None else (lambda t=target: _load(t))
-        _add(name, load, "saltation", failed, f"{name} = {target}")
-    for name, ep in own.items():
-        _add(name, ep.load, "saltation", failed, f"{name} = {ep.value}")
+    # saltation's own first: a plug-in cannot take one of their names
+    for ep in own:
+        _add(str(ep.name), ep.load, "saltation", failed, f"{ep.name} = {ep.value}")
+    # The metadata sorts the entry points by name; LAWS lists saltation's own in their table's order
+    # (the order the package defines them in), the others after them as they came.
+    LAWS._laws = dict(sorted(LAWS._laws.items(), key=lambda item: _builtin_rank(item[0], item[1])))
     for ep in plugins:
         _add(str(ep.name), ep.load, _distribution(ep) or str(ep.value), failed, f"{ep.name} = {ep.value}")
     LAWS.errors.update(failed)
@@ -450,41 +441,26 @@ class SaltationLaw(SaltationModel):
     #: the one place a law declares what it can do (``frozenset({"takeoff_rate"})``).
     #: :func:`~saltation.models.check_law` checks it against the methods.
     implements: ClassVar[frozenset[str]] = frozenset()
-    # Derived from ``implements`` for every subclass (__init_subclass__); never set by hand.
-    #: True if the takeoff rate is 1 for every bed (the loss term is J): no ``"takeoff_rate"``.
-    uniform_takeoff: ClassVar[bool] = True
-    #: True if every grain lands at T: no ``"hop_distribution"``.
-    deterministic: ClassVar[bool] = True
-    #: True if the law depends on slopes h' (``"slope_landing"`` or ``"takeoff_rate"``): the solvers
-    #: then take the general Jacobian, with the slope terms.
-    slope_dependent: ClassVar[bool] = False
-    #: True if the law has a nonlinear creep flux (``"creep_flux"``); False costs nothing anywhere.
-    nonlinear_creep: ClassVar[bool] = False
-
-    #: The flags of earlier versions, read as the parts they stand for (a law that sets one still works).
-    _FLAG_PARTS: ClassVar[dict[str, tuple[object, str]]] = {
-        "uniform_takeoff": (False, "takeoff_rate"),
-        "deterministic": (False, "hop_distribution"),
-        "slope_dependent": (True, "slope_landing"),
-        "nonlinear_creep": (True, "creep_flux"),
-        "implicit_landing": (True, "implicit_landing"),
-    }
+    # Derived from ``implements`` for every subclass (__init_subclass__), never set by hand:
+    # ``uniform_takeoff`` (no ``"takeoff_rate"``), ``deterministic`` (no ``"hop_distribution"``),
+    # ``slope_dependent`` (``"slope_landing"`` or ``"takeoff_rate"``: the solvers then take the general
+    # Jacobian, with the slope terms), ``nonlinear_creep`` (``"creep_flux"``) and ``implicit_landing``.
+    # A law that declares none of takeoff_rate, hop_distribution, creep_flux is a pushforward of a uniform
+    # takeoff by a landing map: its right-hand side is SaltationModel's landing density (the fast path).
+    #: True if the right-hand side is the landing density of a uniform takeoff (derived, as above).
+    pushforward: ClassVar[bool] = True
+    # The position of the class among the package's law classes (builtin_law_names orders by it).
+    _definition_index: ClassVar[int] = 0
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
+        cls._definition_index = next(_DEFINITION_ORDER)
         declared = set(cls.implements)
         unknown = sorted(str(p) for p in declared - set(LAW_PARTS))
         if unknown:
             raise TypeError(
                 f"{cls.__qualname__}.implements: unknown part {unknown[0]!r}; the parts are {', '.join(LAW_PARTS)}"
             )
-        for flag, (value, part) in cls._FLAG_PARTS.items():
-            if (
-                flag in cls.__dict__
-                and cls.__dict__[flag] == value
-                and not (part == "slope_landing" and "takeoff_rate" in declared)
-            ):
-                declared.add(part)
         parts = frozenset(declared)
         cls.implements = parts
         cls.uniform_takeoff = "takeoff_rate" not in parts
@@ -492,6 +468,7 @@ class SaltationLaw(SaltationModel):
         cls.slope_dependent = bool(parts & {"slope_landing", "takeoff_rate"})
         cls.nonlinear_creep = "creep_flux" in parts
         cls.implicit_landing = "implicit_landing" in parts
+        cls.pushforward = not parts & {"takeoff_rate", "hop_distribution", "creep_flux"}
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -514,11 +491,6 @@ class SaltationLaw(SaltationModel):
                 f"allowed: {', '.join(cls.parameters) or 'none'}"
             )
         return cls(J=J, **params)
-
-    @property
-    def parameter_values(self) -> dict[str, float]:
-        """The law's physical parameters and their values."""
-        return {key: float(getattr(self, key)) for key in self.parameters}
 
     @property
     def strength_is_zero(self) -> bool:
@@ -573,7 +545,7 @@ class SaltationLaw(SaltationModel):
         .. math:: h_t = \\mathcal{C}[h] - \\partial_x q_{nl}(h, h_x) + \\text{saltation},
 
         with :math:`\\mathcal{C}` the creep symbol's operator. A law with a flux
-        sets ``nonlinear_creep = True`` and overrides this method; it must accept
+        declares ``"creep_flux"`` in ``implements`` and overrides this method; it must accept
         complex ``h`` and ``h_x`` (the weakly nonlinear engine evaluates it off the
         real axis), so write it with analytic functions. Its linearisation at the
         flat bed, if any, enters :meth:`linear_symbol` automatically
@@ -739,6 +711,8 @@ class SaltationLaw(SaltationModel):
         (points x modes) product: 6.9x, 4x and 14x the NO law's NUFFT right-hand side at
         32, 64 and 128 modes (same benchmark). ``nufft_eps`` > 0 is the accuracy asked of the NUFFT.
         """
+        if self.pushforward:
+            return SaltationModel.gain_coefficients(self, coefficients, length, n_quad, nufft_eps=nufft_eps)
         c = np.asarray(coefficients, dtype=complex)
         n_modes = c.shape[-1]
         xi, landing, profile = self.landing_map(c, length, n_quad)
@@ -777,6 +751,9 @@ class SaltationLaw(SaltationModel):
         self, coefficients: np.ndarray, length: float, n_quad: int | None = None, *, nufft_eps: float = 0.0
     ) -> np.ndarray:
         """:math:`\\partial_t\\hat h_m`: creep (symbol, flux) plus gain minus takeoff; the m = 0 entry is exactly 0."""
+        if self.pushforward:
+            # the gain's m = 0 entry is exactly J, the takeoff's: SaltationModel's subtraction leaves exactly 0
+            return SaltationModel.rhs(self, coefficients, length, n_quad, nufft_eps=nufft_eps)
         c = np.asarray(coefficients, dtype=complex)
         creep, _ = self._symbols(c.shape[-1], length)
         gain = call_with_nufft_eps(self.gain_coefficients, c, length, n_quad, nufft_eps=nufft_eps)
@@ -820,9 +797,3 @@ class SaltationLaw(SaltationModel):
         if base is None:  # pragma: no cover - the scheme asks for the rule only where the base class has it
             raise SaltationError(self.paper_scheme_refusal or "the paper's scheme has no site rule")
         return base(h, dx, length)
-
-    def with_parameter(self, name: str, value: float) -> SaltationLaw:
-        """The same law with one parameter changed (validated)."""
-        if name not in self.parameters and name != "J":
-            raise ValueError(f"name must be one of {', '.join(['J', *self.parameters])}, got {name!r}")
-        return dataclasses.replace(self, **{name: value})

@@ -70,6 +70,8 @@ class Shadowing(SaltationLaw):
     impact_angle: float = 90.0
 
     name: ClassVar[str] = "shadowing"
+    #: A right-hand side over NO's (benchmarks/bench_laws.py, 32 to 128 modes).
+    relative_cost: ClassVar[float] = 5.0
     label: ClassVar[str] = "shadowing (impact rays)"
     equation: ClassVar[str] = "T + cot(theta) h(T) = xi + 1 + h(xi); Anderson, Sedimentology 34, 943 (1987)"
     parameters: ClassVar = {
@@ -134,6 +136,8 @@ class SlopeEjection(SaltationLaw):
     alpha: float = 0.0
 
     name: ClassVar[str] = "slope-ejection"
+    #: A right-hand side over NO's (benchmarks/bench_laws.py, 32 to 128 modes).
+    relative_cost: ClassVar[float] = 2.0
     label: ClassVar[str] = "slope-dependent ejection"
     equation: ClassVar[str] = "N = 1 + alpha h'(xi), x = xi + 1 + h(xi); Anderson & Haff, Science 241, 820 (1988)"
     parameters: ClassVar = {
@@ -180,6 +184,8 @@ class GammaHops(SaltationLaw):
     spread: float = 0.0
 
     name: ClassVar[str] = "gamma-hops"
+    #: A right-hand side over NO's (benchmarks/bench_laws.py, 32 to 128 modes).
+    relative_cost: ClassVar[float] = 7.0
     label: ClassVar[str] = "gamma hop lengths"
     equation: ClassVar[str] = "E[exp(-i kappa l)] = (1 + i kappa spread L)^(-1/spread), L = 1 + h(xi); Andreotti (2004)"
     parameters: ClassVar = {
@@ -240,6 +246,8 @@ class BiasedCreep(SaltationLaw):
     bias: float = 0.0
 
     name: ClassVar[str] = "biased-creep"
+    #: A right-hand side over NO's (benchmarks/bench_laws.py, 32 to 128 modes).
+    relative_cost: ClassVar[float] = 1.1
     label: ClassVar[str] = "downwind-biased creep"
     equation: ClassVar[str] = "h_t = h_xx - bias h_x + J (dxi/dx - 1); Bagnold (1941)"
     parameters: ClassVar = {

@@ -9,7 +9,8 @@ import numpy as np
 
 from .._fourier import to_grid, wavenumbers
 from .._validation import check_integer, check_positive
-from ._base import LandingPointError, Profile, SaltationModel
+from ._base import LandingPointError, Profile
+from ._law import LandingCoefficients, SaltationLaw
 
 __all__ = ["Symmetric"]
 
@@ -77,7 +78,7 @@ def _newton_constant(slope_fine: np.ndarray, curvature_fine: np.ndarray) -> floa
 
 
 @dataclass(frozen=True)
-class Symmetric(SaltationModel):
+class Symmetric(SaltationLaw):
     r"""Symmetric model: flight length set by the height difference.
 
     .. math::
@@ -114,6 +115,12 @@ class Symmetric(SaltationModel):
 
     name: ClassVar[str] = "symmetric"
     label: ClassVar[str] = "symmetric"
+    equation: ClassVar[str] = "x = xi + 1 + h(xi) - h(x) [KBH eq. 9]"
+    #: The landing point solves x + h(x) = xi + 1 + h(xi), warm-started from a guess.
+    implements: ClassVar[frozenset[str]] = frozenset({"implicit_landing"})
+    printed_appendix: ClassVar[bool] = True
+    #: A continuation point over NO's (benchmarks/bench_travelling.py --ratio symmetric).
+    relative_cost: ClassVar[float] = 1.7
     height_shift_invariant: ClassVar[bool] = True
     series_equations: ClassVar[dict[str, str]] = {
         "a1": "49",
@@ -123,7 +130,6 @@ class Symmetric(SaltationModel):
         "r3": "53",
         "theta3": "53",
     }
-    implicit_landing: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -352,6 +358,15 @@ class Symmetric(SaltationModel):
         # The printed rule [KBH Sec. V]: the sign change of xi + 1 + h(xi) - h(x) - x, with
         # dxi/dx = (1 + h'(x)) / (1 + h'(xi)) from differentiating x + h(x) = xi + 1 + h(xi).
         return 1.0 + h, h
+
+    def landing_coefficients(self, xi, landing, profile):
+        # Differentiate T + h(T) = xi + 1 + h(xi): (1 + h'(T)) dT = dh(xi) - dh(T).
+        inverse = 1.0 / (1.0 + profile(landing, 1))
+        return LandingCoefficients(a=inverse, a1=0.0, b=-inverse, b1=0.0)
+
+    def unstable_wavenumber_bound(self) -> float:
+        # |Re S(k)| = k |sin k| <= k, as for NO: no mode grows beyond k = J
+        return max(self.J, 2.0 * np.pi) + 2.0 * np.pi
 
     def landing_sensitivity(self, xi, landing, profile, dh_xi, dh_landing):
         # Differentiate T + h(T) = xi + 1 + h(xi): (1 + h'(T)) dT = dh(xi) - dh(T).

@@ -33,6 +33,8 @@ when that check passes.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from .._fourier import nufft_tolerance, planned_nufft, to_grid
@@ -168,10 +170,11 @@ class PlanformGain:
         kappa = 2.0 * np.pi * np.arange(self.M) / self.length_x
         out = self.model.creep_symbol(kappa)[None, :] * c + self.model.J * self._density_nufft(self.landing(c))
         out[0, 0] -= self.model.J
-        if isinstance(self.model, SaltationLaw) and self.model.nonlinear_creep:
-            # a nonlinear creep flux acts along x within each row, as the saltation does
+        if self.model.nonlinear_creep:
+            # a nonlinear creep flux acts along x within each row, as the saltation does (only a law declares one)
+            law = cast(SaltationLaw, self.model)
             rows = rows_from_coefficients(c)
-            flux = [self.model.creep_flux_coefficients(rows[j], self.length_x, self.n_quad) for j in range(self.ny)]
+            flux = [law.creep_flux_coefficients(rows[j], self.length_x, self.n_quad) for j in range(self.ny)]
             out += coefficients_from_rows(np.array(flux))
         return out - np.asarray(self.model.linear_symbol(kappa))[None, :] * c
 

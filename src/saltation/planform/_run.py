@@ -216,7 +216,7 @@ def simulate_planform(
     scheme.start(c0)
     parameters: dict[str, Any] = {
         "model": model.name,
-        "law_parameters": dict(getattr(model, "parameter_values", {})),
+        "law_parameters": dict(model.parameter_values),
         "J": model.J,
         "length_x": length_x,
         "length_y": length_y,

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..integrate import ETDIntegrator, SemilinearProblem, SpectralOptions, StepSizeError
-from ..models import SaltationLaw, SaltationModel
+from ..models import SaltationModel
 from ._gain import PlanformGain
 from ._layout import nyquist_row, rows_from_coefficients, x_wavenumbers, y_wavenumbers
 
@@ -105,7 +105,7 @@ class PlanformETDRK4:
             keep[ny] = False
         self._keep = keep.ravel()
         self.fundamental = None if fundamental is None else int(fundamental[0]) * self.shape[1] + int(fundamental[1])
-        stiff = isinstance(model, SaltationLaw) and model.nonlinear_creep
+        stiff = model.nonlinear_creep
         problem = SemilinearProblem(
             self.L, self._remainder, kappa=self.kappa, stiffness=self._stiffness if stiff else None
         )

@@ -34,7 +34,7 @@ def run_parameters(
     bed = init if isinstance(init, InitialBed) else None
     parameters: dict[str, Any] = {
         "model": model.name,
-        "law_parameters": dict(getattr(model, "parameter_values", {})),
+        "law_parameters": dict(model.parameter_values),
         "J": model.J,
         "k": k,
         "wavelengths": wavelengths,

@@ -35,7 +35,7 @@ from ..integrate import (
     phi_functions,
     step_factor,
 )
-from ..models import SaltationLaw, SaltationModel
+from ..models import SaltationModel
 from ._options import PaperOptions
 
 __all__ = [
@@ -198,7 +198,7 @@ class SpectralETDRK4(Scheme):
         self.L = np.asarray(model.linear_symbol(self.kappa), dtype=complex)
         self.L[0] = 0.0
         n_quad = self.options.n_quad
-        stiff = isinstance(model, SaltationLaw) and model.nonlinear_creep
+        stiff = model.nonlinear_creep
         eps = self.options.nufft_eps
         problem = SemilinearProblem(
             self.L,

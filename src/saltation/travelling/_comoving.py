@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -231,11 +232,9 @@ class ComovingProblem:
         self._warm = model.implicit_landing
         # A general law that needs more than the pushforward of a uniform takeoff by a
         # landing map with (a, b) response takes the generic Jacobian (general_jacobian).
-        self.general = isinstance(model, SaltationLaw) and not (
-            model.uniform_takeoff and model.deterministic and not model.slope_dependent
-        )
+        self.general = not (model.uniform_takeoff and model.deterministic and not model.slope_dependent)
         #: Whether the law has a nonlinear creep flux (then every state carries its CreepTerms).
-        self.creep_flux = isinstance(model, SaltationLaw) and model.nonlinear_creep
+        self.creep_flux = model.nonlinear_creep
 
     @property
     def M(self) -> int:
@@ -274,8 +273,7 @@ class ComovingProblem:
 
     def _creep_terms(self, s: LandingState) -> CreepTerms:
         """The law's creep flux at the state ``s``, on the takeoff grid (see :class:`CreepTerms`)."""
-        model = self.model
-        assert isinstance(model, SaltationLaw)
+        model = cast(SaltationLaw, self.model)  # only a law declares a creep flux
         h_x = (s.profile.weights(1) @ self.xi_powers).real
         q, q_h, q_p = (np.broadcast_to(np.asarray(v, float), h_x.shape) for v in model.creep_flux(s.h_xi, h_x))
         # -d/dx q: the trapezoid rule on the grid, exact up to aliasing (SaltationLaw.creep_flux_coefficients)
@@ -311,8 +309,7 @@ class ComovingProblem:
 
     def _law_terms(self, s: LandingState) -> LawTerms:
         """The general law's pieces at the state ``s`` (see :class:`LawTerms`)."""
-        model = self.model
-        assert isinstance(model, SaltationLaw)
+        model = cast(SaltationLaw, self.model)  # only a law declares the parts that make it general
         n = self.n_quad
         ones = np.ones(n)
         co = model.landing_coefficients(self.xi, s.landing, s.profile)

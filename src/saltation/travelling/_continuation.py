@@ -52,7 +52,7 @@ from ..continuation import (
 )
 from ..continuation._engine import _checked_steps
 from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
-from ..models import SaltationLaw, SaltationModel, get_model
+from ..models import SaltationModel, get_model
 from ._bloch import SPECTRUM_BATCH, bloch_stability
 from ._comoving import (
     ComovingProblem,
@@ -370,7 +370,6 @@ class _Family:
                 if self.parameter == "J":
                     got = self.base.with_flux(p)
                 else:
-                    assert isinstance(self.base, SaltationLaw)
                     got = self.base.with_parameter(self.parameter, p)
             except ValueError as exc:
                 raise EvaluationError(str(exc)) from exc
@@ -692,12 +691,10 @@ def continue_branch(
     else:
         if stop is None:
             raise TypeError(f"stop is required for the law parameter {parameter!r}")
-        assert isinstance(model, SaltationLaw)
         fixed_J = model.J if J is None else check_positive("J", J)
         p0 = float(getattr(model, parameter)) if start is None else check_finite("start", start)
         p_stop = check_finite("stop", stop)
         base = model.with_flux(fixed_J)
-        assert isinstance(base, SaltationLaw)
         at_start = base.with_parameter(parameter, p0)
         base.with_parameter(parameter, p_stop)  # both ends validated before any work
         if k is None:

@@ -34,7 +34,7 @@ from .._results import NetCDFResult, build_dataset, default_message, plain, scal
 from .._status import Outcome, Status
 from .._validation import check_finite, check_positive
 from ..limits import check_count
-from ..models import SaltationLaw, SaltationModel, get_law
+from ..models import SaltationModel, get_law
 from ._continuation import BranchEvent, continue_branch
 from ._eckhaus import eckhaus_boundary
 from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, TravellingRippleError
@@ -246,15 +246,15 @@ def drift_reversal(
         A progress bar of the branch.
     """
     base = get_law(law, check_positive("J", J)) if isinstance(law, str) else law.with_flux(J)
-    if not isinstance(base, SaltationLaw) or vary not in base.parameters:
-        allowed = ", ".join(base.parameters) if isinstance(base, SaltationLaw) else "none"
+    if vary not in base.parameters:
+        allowed = ", ".join(base.parameters) or "none"
         raise ValueError(f"vary must be a parameter of the {base.name!r} law ({allowed}), got {vary!r}")
     a, b = (check_finite("range", v) for v in value_range)
     if a == b:
         raise ValueError(f"range must have two different ends, got {a!r} {b!r}")
     n_points = check_count("n_points", n_points)
 
-    def at(value: float) -> SaltationLaw:
+    def at(value: float) -> SaltationModel:
         return base.with_parameter(vary, float(value))
 
     at(a), at(b)  # both ends validated before any work

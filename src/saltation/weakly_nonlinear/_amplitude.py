@@ -365,7 +365,7 @@ def ripple_prediction(
     slope = float(np.ravel(linear_group_velocity(model, k))[0])
     vg = slope + (_frequency_shift_slope(model, k) * a1_sq if exists else 0.0)
     return WeaklyNonlinearPrediction(
-        law_parameters=dict(getattr(model, "parameter_values", {})),
+        law_parameters=dict(model.parameter_values),
         model=model.name,
         J=model.J,
         k=k,

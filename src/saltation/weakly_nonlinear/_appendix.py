@@ -29,7 +29,7 @@ from .._results import NetCDFResult, default_message, plain, scalar_dataset, sta
 from .._status import Status
 from .._validation import check_positive
 from ..linear import critical_point
-from ..models import SaltationLaw, SaltationModel, get_model
+from ..models import SaltationModel, get_model
 from ._amplitude import existence_band, harmonic_coefficients, symbol_curvature
 
 __all__ = [
@@ -253,8 +253,7 @@ class EckhausPrinted(NetCDFResult):
 def appendix_applies(model: str | type[SaltationModel] | SaltationModel) -> bool:
     """Whether the paper's Appendix [KBH eqs. A-1 to A-16] covers ``model``: its two relations, not a general law."""
     probe = get_model(model, 1.0) if isinstance(model, str) else model
-    general = isinstance(probe, SaltationLaw) or (isinstance(probe, type) and issubclass(probe, SaltationLaw))
-    return not general
+    return bool(probe.printed_appendix)
 
 
 def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max: float = A13_Q_MAX) -> EckhausPrinted:

@@ -25,7 +25,7 @@ evaluated on the same complex profiles and adds its own Taylor coefficients).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -170,15 +170,17 @@ def interaction_coefficient(
     profile = ComplexFourierProfile(amplitudes=z, modes=modes_a, length=length)
     xi = np.arange(n_quad)[:, None] * (length / n_quad) + np.zeros(z.shape[0])  # (Nq, B)
     h_xi = profile(xi)
-    if isinstance(model, SaltationLaw):
-        # A general law: takeoff rate, hop distribution and loss term, from the law itself.
-        gain = model.saltation_sum(xi, h_xi, profile, kappa * out_mode)
-        if model.nonlinear_creep:
-            # a nonlinear creep flux, analytic in (h, h'), evaluated on the same complex profiles
-            gain = gain + model.creep_flux_sum(xi, h_xi, profile, kappa * out_mode)
-    else:
+    if model.uniform_takeoff and model.deterministic and not model.nonlinear_creep:
+        # A uniform takeoff pushed forward by the landing map (the paper's relations): the landing density.
         landing = model.landing_points(xi, h_xi, profile)
         gain = model.J * np.mean(np.exp(-1j * kappa * out_mode * landing), axis=0)  # (B,)
+    else:
+        # A general law (only a law declares these parts): takeoff rate, hop distribution and loss term.
+        law = cast(SaltationLaw, model)
+        gain = law.saltation_sum(xi, h_xi, profile, kappa * out_mode)
+        if law.nonlinear_creep:
+            # a nonlinear creep flux, analytic in (h, h'), evaluated on the same complex profiles
+            gain = gain + law.creep_flux_sum(xi, h_xi, profile, kappa * out_mode)
     spectrum = np.fft.fftn(gain.reshape((n_phase,) * d)) / n_phase**d
     return complex(spectrum[tuple(powers_a)] / r ** int(powers_a.sum()))
 
@@ -255,7 +257,7 @@ def ripple_interactions(model: SaltationModel, k: float) -> RippleInteractions:
     linear = np.asarray(model.linear_symbol(k * np.arange(1, 4)), dtype=complex)
     return RippleInteractions(
         model=model.name,
-        law_parameters=dict(getattr(model, "parameter_values", {})),
+        law_parameters=dict(model.parameter_values),
         k=k,
         linear=linear,
         q11=interaction_coefficient(model, length, (1,), (2,), 2),

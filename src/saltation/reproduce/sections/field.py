@@ -133,10 +133,10 @@ def reversal_job(label: str, law: str, parameters: dict[str, float], speeds: lis
 def sweep_job(law: str, J: float, parameter: str, target: float, fractions: list[float], n_modes: int) -> dict:
     """One parameter of ``law`` continued from its default towards ``target`` at flux ``J`` (a ParameterSweep)."""
     from ...field._speeds import _FAILURES, _sweep
-    from ...models import SaltationLaw, get_law
+    from ...models import get_law
 
     base = get_law(law, float(J))
-    if not isinstance(base, SaltationLaw):
+    if not base.parameters:
         raise TypeError(f"law must be a law with parameters to sweep; {law!r} has none")
     try:
         sweep = _sweep(base, parameter, float(target), [float(f) for f in fractions], int(n_modes))
@@ -157,13 +157,11 @@ def sand_job() -> dict[str, Any]:
 
 
 def _sweep_specs(quick: bool) -> list[tuple[str, float, str, float]]:
-    from ...models import SaltationLaw, builtin_law_names, get_law, law_parameters
+    from ...models import builtin_law_names, law_parameters
 
     specs = []
     for name in builtin_law_names():
         for J in SWEEP_FLUXES[-1:] if quick else SWEEP_FLUXES:
-            if not isinstance(get_law(name, J), SaltationLaw):
-                continue
             for key, spec in law_parameters(name).items():
                 for target in (spec.min, spec.max):
                     specs.append((name, float(J), key, float(target)))
