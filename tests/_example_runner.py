@@ -53,7 +53,9 @@ def main() -> None:
     import matplotlib.pyplot  # noqa: F401
     import xarray  # noqa: F401
 
-    import saltation.cli  # noqa: F401  (imports every subpackage)
+    import saltation.cli
+
+    saltation.cli.load_commands()  # every command's module, and with them every subpackage
 
     print("ready", flush=True)
     for line in sys.stdin:
