@@ -33,7 +33,7 @@ from saltation.travelling import travelling_ripple
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "plugin_law"
 #: saltation's own laws as pyproject.toml declares them (name = "module:Class"), in its order.
-BUILTIN_LAWS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"][
+DECLARED_LAWS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"][
     "entry-points"
 ][ENTRY_POINT_GROUP]
 
@@ -41,7 +41,7 @@ BUILTIN_LAWS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text
 def test_the_package_declares_its_own_laws_in_the_entry_point_group():
     from saltation.models import builtin_law_names, is_builtin_law
 
-    declared = BUILTIN_LAWS
+    declared = DECLARED_LAWS
     # built-in: the law classes of the package, in the order of its table (the metadata sorts them by name)
     assert builtin_law_names() == tuple(declared) == tuple(LAWS)[: len(declared)]
     assert all(is_builtin_law(LAWS[name]) for name in declared)
@@ -80,7 +80,7 @@ def test_an_installed_law_package_is_listed_and_runs(plugin_site):
     proc = _saltation(plugin_site, "laws", "--json")
     assert proc.returncode == 0, proc.stderr
     table = json.loads(proc.stdout)
-    assert set(BUILTIN_LAWS) < set(table)
+    assert set(DECLARED_LAWS) < set(table)
     entry = table["longer-hops"]
     assert entry["package"] == "saltation-longer-hops" and entry["implements"] == ["slope_landing"]
     assert entry["parameters"]["s"]["max"] == 0.5
@@ -105,7 +105,7 @@ def test_without_the_package_its_law_is_a_bad_name_listing_the_valid_ones(capsys
     code = main(["travelling", "--law", "longer-hops", "--J", "4.8", "--k", "5.0"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "longer-hops" in err
-    assert all(name in err for name in BUILTIN_LAWS)
+    assert all(name in err for name in DECLARED_LAWS)
 
 
 def test_a_broken_entry_point_is_left_out_with_a_warning(tmp_path):
@@ -118,7 +118,7 @@ def test_a_broken_entry_point_is_left_out_with_a_warning(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "saltation", "laws", "--json"], capture_output=True, text=True,
                           env=env, timeout=120)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert set(json.loads(proc.stdout)) == set(BUILTIN_LAWS)
+    assert set(json.loads(proc.stdout)) == set(DECLARED_LAWS)
     assert "'broken' left out" in proc.stderr and "no_such_module" in proc.stderr
 
 
@@ -313,7 +313,7 @@ def test_a_plugin_that_exits_on_import_leaves_every_command_alone(site, capsys):
     assert code == 0 and err == "" and "--t-end" in out
     # `laws` lists the others and warns in one line naming the package, the entry point and what it did
     code, out, err = _run(capsys, "laws", "--json")
-    assert code == 0 and set(json.loads(out)) == set(BUILTIN_LAWS)
+    assert code == 0 and set(json.loads(out)) == set(DECLARED_LAWS)
     line = _one_line(err)
     assert line.startswith("saltation: warning:") and package in line
     assert f"exiting = {_PLUGIN_PREFIX}exiting:Law" in line and "SystemExit: this plug-in ends the program" in line
@@ -453,7 +453,7 @@ def test_a_good_law_is_probed_once_per_instance_not_at_every_right_hand_side():
     # saltation's own laws are checked by this suite, not probed; a subclass of one is not built-in
     from saltation.models import NishimoriOuchi, is_builtin_law
 
-    assert is_builtin_law(NishimoriOuchi) and all(is_builtin_law(LAWS[n]) for n in BUILTIN_LAWS)
+    assert is_builtin_law(NishimoriOuchi) and all(is_builtin_law(LAWS[n]) for n in DECLARED_LAWS)
     assert not is_builtin_law(Counted) and not is_builtin_law(_Declared)
 
 
@@ -467,7 +467,7 @@ def test_the_report_sections_use_the_built_in_laws_whatever_is_installed(site):
         return [e[1] for e in _entries()], [t.key for t in field_tasks(True)], dynamics
 
     before = keys()
-    assert set(before[0]) == set(BUILTIN_LAWS) == set(builtin_law_names())
+    assert set(before[0]) == set(DECLARED_LAWS) == set(builtin_law_names())
     _plugin(site, "longer-hops", (EXAMPLE / "saltation_longer_hops.py").read_text(encoding="utf-8").replace(
         "class LongerHops", "class Law"))  # fmt: skip
     LAWS._discovered = False
