@@ -1,26 +1,25 @@
 # The public names of ``saltation``: what ``__init__.py`` loads on first use (lazy_loader reads this
 # file), and what mypy and the API docs see.
 
-from . import (
-    continuation,
-    diagnostics,
-    dynamics,
-    field,
-    figures,
-    integrate,
-    io,
-    lattice,
-    limits,
-    linear,
-    models,
-    planform,
-    report,
-    reproduce,
-    simulation,
-    sweeps,
-    travelling,
-    weakly_nonlinear,
-)
+# The subpackages (``as`` re-exports them: they are public, but not in ``__all__``).
+from . import continuation as continuation
+from . import diagnostics as diagnostics
+from . import dynamics as dynamics
+from . import field as field
+from . import figures as figures
+from . import integrate as integrate
+from . import io as io
+from . import lattice as lattice
+from . import limits as limits
+from . import linear as linear
+from . import models as models
+from . import planform as planform
+from . import report as report
+from . import reproduce as reproduce
+from . import simulation as simulation
+from . import sweeps as sweeps
+from . import travelling as travelling
+from . import weakly_nonlinear as weakly_nonlinear
 from ._errors import SaltationError
 from ._fourier import PeriodicProfile
 from ._status import Status
