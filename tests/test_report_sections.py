@@ -207,3 +207,16 @@ def test_sections_on_request_only_by_name_or_all():
     assert select_sections(on_request[0].name) == (on_request[0],)
     with pytest.raises(ValueError, match="or all"):
         select_sections("all,paper")
+
+
+def test_the_2d_domains_come_from_the_laws_declared_cost():
+    """A law as cheap as NO's gets 12 critical wavelengths a side; one at least twice as dear half that,
+    whatever it is called: the paper relations keep the 12 and 6 of the report."""
+    from saltation.models import get_law
+    from saltation.reproduce.sections.planform import BASE_WAVELENGTHS, report_wavelengths
+
+    assert report_wavelengths("no") == BASE_WAVELENGTHS == 12
+    assert report_wavelengths("symmetric") == 6
+    for name in ("slope-ejection", "shadowing"):
+        cost = get_law(name, 5.0).relative_cost
+        assert report_wavelengths(name) == (12 if cost < 2.0 else 6)

@@ -119,8 +119,10 @@ class Symmetric(SaltationLaw):
     #: The landing point solves x + h(x) = xi + 1 + h(xi), warm-started from a guess.
     implements: ClassVar[frozenset[str]] = frozenset({"implicit_landing"})
     printed_appendix: ClassVar[bool] = True
-    #: A continuation point over NO's (benchmarks/bench_travelling.py --ratio symmetric).
-    relative_cost: ClassVar[float] = 1.7
+    #: A right-hand side over NO's: 1.7 for a 1D continuation point (benchmarks/bench_travelling.py
+    #: --ratio symmetric), 2.6 for a step of the 2D bed at 48^2 modes (an implicit landing solve per
+    #: row; 0.79 against 0.31 CPU s for 5 steps); the dearer one is declared, as the 2D work is sized by it.
+    relative_cost: ClassVar[float] = 2.6
     height_shift_invariant: ClassVar[bool] = True
     series_equations: ClassVar[dict[str, str]] = {
         "a1": "49",

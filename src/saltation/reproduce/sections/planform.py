@@ -63,13 +63,16 @@ COST = {"run": 30.0, "region": 4.0}
 def report_wavelengths(model: str) -> int:
     """Critical wavelengths per side of the report's 2D domain for ``model``, from the cost its law declares.
 
-    ``BASE_WAVELENGTHS / sqrt(relative_cost)``, rounded (at least 4): a run's cost per step grows
-    with the domain's area times the cost of one right-hand side.
+    ``BASE_WAVELENGTHS`` halved once for every factor of 4 in ``relative_cost`` (rounded): the run's
+    cost per step grows with the domain's area times the cost of one right-hand side, so halving the
+    side keeps a law four times as dear within the cost of the cheapest, and the sides stay powers of
+    two times the base (96 and 48 modes at 8 per wavelength: sizes the FFTs like). At least 4.
     """
     from ...models import get_model
 
-    cost = float(getattr(get_model(model, 5.0), "relative_cost", 1.0))
-    return max(4, round(BASE_WAVELENGTHS / math.sqrt(max(cost, 1.0))))
+    cost = max(float(getattr(get_model(model, 5.0), "relative_cost", 1.0)), 1.0)
+    halvings = math.floor((math.log2(cost) + 1.0) / 2.0)  # log4(cost) rounded half up: 2x as dear halves
+    return max(4, BASE_WAVELENGTHS // 2**halvings)
 
 
 def _run_cost(model: str) -> float:
