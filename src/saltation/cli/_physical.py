@@ -24,7 +24,8 @@ __all__ = ["command_line", "physical_option", "write_output"]
 
 
 def _preset_names() -> list[str]:
-    from ..field import SAND_PRESETS
+    # The presets' own module (saltation.field re-exports them): a command's --help needs no physics.
+    from .._sand import SAND_PRESETS
 
     return sorted(SAND_PRESETS)
 
