@@ -115,7 +115,7 @@ CATALOGUE: list[tuple[list[str], str]] = [
     (["simulate", "--J", "4.7", "--modes", "2"], "'--modes': 2 is not in the range"),
     (["simulate", "--J", "4.7", "--method", "euler"], "'euler' is not one of"),
     (["simulate", "--J", "4.7", "--init", "square"], "'square' is not one of"),
-    (["simulate", "--J", "4.7", "--amplitude", "0"], "'--amplitude': must lie in (0, 10]"),
+    (["simulate", "--J", "4.7", "--amplitude", "0"], "'--amplitude': must lie in [1e-12, 10]"),
     (["simulate", "--J", "4.7", "--seed", "-1"], "seed must be an integer >= 0"),
     (["simulate", "--J", "4.7", "--t-end", "0"], "'--t-end': must lie in (0, 1e+09]"),
     (["simulate", "--J", "4.7", "--steady-tol", "-1"], "'--steady-tol': must lie in (0, 1)"),

@@ -207,17 +207,21 @@ def check_output_path(
 
 def _can_create_in(folder: Path) -> bool:
     """Whether a file can be created in ``folder``: the permission bits, and for root (whom
-    ``os.access`` always lets write) or a read-only or virtual file system (``/proc``), a real
-    exclusive creation of a probe file, removed at once."""
+    ``os.access`` always lets write) or a virtual file system (``/proc``), a real exclusive
+    creation of a probe file, removed at once; the folder's times are put back, so the check
+    leaves it as it was."""
     if not os.access(folder, os.W_OK | os.X_OK):
         return False
     try:
+        before = os.stat(folder)
         fd, name = tempfile.mkstemp(prefix=".saltation-probe.", dir=folder)
     except OSError:
         return False
     os.close(fd)
     with contextlib.suppress(OSError):
         os.unlink(name)
+    with contextlib.suppress(OSError):
+        os.utime(folder, ns=(before.st_atime_ns, before.st_mtime_ns))
     return True
 
 
