@@ -53,7 +53,7 @@ def test_import_saltation_loads_no_heavy_dependency():
 
 
 def test_cli_import_and_help_load_no_heavy_dependency_and_no_command():
-    """``saltation --help`` through ``main``, in-process: click and the command table only."""
+    """``saltation --help`` and ``--version`` through ``main``, in-process: click and the command table only."""
     found = _fresh(
         f"""
         import contextlib, io, json, sys
@@ -62,6 +62,8 @@ def test_cli_import_and_help_load_no_heavy_dependency_and_no_command():
         lazy = io.StringIO()
         with contextlib.redirect_stdout(lazy):
             status = cli.main(["--help"])
+        with contextlib.redirect_stdout(io.StringIO()) as version:
+            version_status = cli.main(["--version"])
         heavy = [m for m in {HEAVY!r} if m in sys.modules]
         commands = sorted(m for m in sys.modules if m.startswith("saltation.cli._") and m != "saltation.cli._domains")
         numpy = "numpy" in sys.modules
@@ -69,11 +71,13 @@ def test_cli_import_and_help_load_no_heavy_dependency_and_no_command():
         eager = io.StringIO()
         with contextlib.redirect_stdout(eager):
             cli.main(["--help"])
-        print(json.dumps({{"status": status, "imported": imported, "heavy": heavy, "commands": commands,
-                          "numpy": numpy, "lazy": lazy.getvalue(), "eager": eager.getvalue()}}))
+        version = [version_status, version.getvalue()]
+        print(json.dumps({{"status": status, "version": version, "imported": imported, "heavy": heavy,
+                          "commands": commands, "numpy": numpy, "lazy": lazy.getvalue(), "eager": eager.getvalue()}}))
         """
     )
     assert found["status"] == 0
+    assert found["version"] == [0, f"saltation, version {saltation.__version__}\n"]
     assert found["imported"] == [] and found["heavy"] == []
     assert found["commands"] == [], "listing the commands loads none of them"
     assert not found["numpy"]
