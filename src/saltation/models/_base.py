@@ -277,6 +277,19 @@ class SaltationModel(ABC):
         """
         return 1.0
 
+    @classmethod
+    def origin(cls) -> str:
+        """Where this class comes from, for messages: ``"package NAME, module.Class"``, or its module
+        and class (the package read from the installed distributions' metadata)."""
+        import importlib.metadata
+
+        where = f"{cls.__module__}.{cls.__qualname__}"
+        try:
+            found = importlib.metadata.packages_distributions().get(cls.__module__.partition(".")[0]) or []
+        except Exception:  # unreadable metadata: named by its class alone
+            found = []
+        return f"package {found[0]}, {where}" if found else where
+
     def _first_use(self) -> None:
         """Check what this law's methods return, once per instance (:mod:`saltation.models._law_output`).
 

@@ -178,7 +178,7 @@ def check_law(
     symbol_tol, sensitivity_tol, mass_tol : float
         The tolerances of the verdict, each > 0.
     """
-    from . import model_at  # the package's entry: it imports this module
+    from ._lookup import model_at
 
     if not isinstance(law, SaltationModel) and not isinstance(law, str | type):
         raise TypeError(f"law must be a law's name, class or a SaltationModel instance, got {type(law).__name__}")

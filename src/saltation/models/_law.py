@@ -55,7 +55,15 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import PeriodicProfile, fourier_powers, from_grid, planned_nufft, to_grid, wavenumbers
 from .._validation import check_finite
-from ._base import LANDING_SORT, NUFFT_MIN_MODES, Profile, SaltationModel, call_with_nufft_eps, quadrature_size
+from ._base import (
+    LANDING_SORT,
+    NUFFT_MIN_MODES,
+    Profile,
+    SaltationModel,
+    call_with_nufft_eps,
+    quadrature_size,
+)
+from ._builtin import is_builtin_law
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -216,16 +224,6 @@ def register_law(cls: _C) -> _C:
     LAWS._ensure()
     _register(cls, "")
     return cls
-
-
-def is_builtin_law(cls: type) -> bool:
-    """True for saltation's own law classes: the law classes defined in the saltation package.
-
-    A subclass of a built-in law defined elsewhere, or a class of another package
-    under a built-in law's name, is not built-in.
-    """
-    module = str(getattr(cls, "__module__", "") or "")
-    return isinstance(cls, type) and issubclass(cls, SaltationModel) and module.partition(".")[0] == _PACKAGE
 
 
 def _builtin_rank(name: str, cls: type) -> tuple[int, int]:
@@ -480,6 +478,14 @@ class SaltationLaw(SaltationModel):
                     f"got {value!r}"
                 )
             object.__setattr__(self, key, float(value))
+
+    @classmethod
+    def origin(cls) -> str:
+        """Where this law comes from: the package whose entry point registered it, else as the base says."""
+        name = getattr(cls, "name", "")
+        LAWS._ensure()  # (only on the way to an error message: the entry points name their packages)
+        package = LAWS.sources.get(name, "") if LAWS._laws.get(name) is cls else ""
+        return f"package {package}, {cls.__module__}.{cls.__qualname__}" if package else super().origin()
 
     @classmethod
     def from_parameters(cls, J: float, **params: float) -> SaltationLaw:

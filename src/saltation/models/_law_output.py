@@ -20,7 +20,6 @@ steppers' and Newton solvers' hot paths are unchanged.
 
 from __future__ import annotations
 
-import importlib.metadata
 import threading
 import weakref
 from typing import Any
@@ -56,21 +55,13 @@ class LawOutputError(TypeError):
 
 
 def law_origin(cls: type) -> str:
-    """Where a law class comes from, for messages: ``"package NAME"``, or its module and class."""
-    from ._law import LAWS
+    """Where a law class comes from, for messages: ``"package NAME, module.Class"``, or its module and class.
 
-    name = getattr(cls, "name", "")
-    LAWS._ensure()  # (only on the way to an error message: the entry points name their packages)
-    package = LAWS.sources.get(name, "") if LAWS._laws.get(name) is cls else ""
-    if not package:
-        top = cls.__module__.partition(".")[0]
-        try:
-            found = importlib.metadata.packages_distributions().get(top) or []
-        except Exception:  # unreadable metadata: named by its class below
-            found = []
-        package = found[0] if found else ""
-    where = f"{cls.__module__}.{cls.__qualname__}"
-    return f"package {package}, {where}" if package else where
+    The class says (:meth:`SaltationModel.origin`): a registered law knows the package that
+    registered it, so this module needs no registry.
+    """
+    origin = getattr(cls, "origin", None)
+    return str(origin()) if callable(origin) else f"{cls.__module__}.{cls.__qualname__}"
 
 
 #: What the probe is evaluating the law on, for the message (set by _probe as it goes).
@@ -148,13 +139,13 @@ def _check(
 
 
 def _probe(model: Any) -> None:
-    from ._law import SaltationLaw
-
     n, length = PROBE_POINTS, PROBE_LENGTH
     xi = np.arange(n) * (length / n)
     kappa = wavenumbers(PROBE_MODES, length)
     shape = (n,)
-    law = isinstance(model, SaltationLaw)
+    # A law of the general kind (SaltationLaw) gives its landing coefficients; a bare model its symbol and
+    # sensitivity (asked by the method, so that this module needs nothing of the registry's).
+    law = callable(getattr(type(model), "landing_coefficients", None))
     _WHERE.text = f"at the wave numbers 0 to {kappa[-1]:g}"
     _check(model, "creep_symbol", (kappa,), "a creep symbol", kappa.shape, real=False)
     if not law:
@@ -203,7 +194,7 @@ def check_law_output(model: Any) -> None:
         return
     builtin = _BUILTIN.get(cls)
     if builtin is None:
-        from ._law import is_builtin_law
+        from ._builtin import is_builtin_law
 
         builtin = _BUILTIN[cls] = is_builtin_law(cls)
     if not builtin:
