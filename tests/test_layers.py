@@ -28,21 +28,35 @@ def _inside(module: str, packages: tuple[str, ...]) -> bool:
     return any(module == p or module.startswith(p + ".") for p in packages)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cycles still closed inside functions: models._base/_law/_law_output, models/_check, "
-    "simulation._verify <-> travelling (_newton, _drift), reproduce._study <-> _report",
-)
-def test_no_import_cycle_among_the_modules(graph):
+def _cycles(graph) -> tuple[list[list[str]], list[str]]:
+    """The strongly connected components of more than one module, and one closing path of each."""
     g = nx.DiGraph()
     for module in graph.modules:
         g.add_node(module)
         g.add_edges_from((module, imported) for imported in graph.find_modules_directly_imported_by(module))
     cycles = [sorted(c) for c in nx.strongly_connected_components(g) if len(c) > 1]
-    # One cycle per component, as a path, says which imports close it.
     found = [nx.find_cycle(g.subgraph(c)) for c in cycles]
-    paths = [" -> ".join([*(edge[0] for edge in cycle), cycle[-1][1]]) for cycle in found]
+    return cycles, [" -> ".join([*(edge[0] for edge in cycle), cycle[-1][1]]) for cycle in found]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="one cycle is still closed inside functions: travelling_ripple's simulated start and drift_reversal's "
+    "second location by time integration call simulate, whose steady check solves travelling_ripple",
+)
+def test_no_import_cycle_among_the_modules(graph):
+    cycles, paths = _cycles(graph)
     assert not cycles, "import cycles:\n" + "\n".join(paths)
+
+
+def test_the_one_cycle_left_is_between_the_simulator_and_the_travelling_ripples(graph):
+    """Until the time runs share one driver below both, simulation and travelling call each other (inside
+    functions); every other module is outside any cycle, and this fails on a new one."""
+    cycles, paths = _cycles(graph)
+    allowed = ("saltation.simulation", "saltation.travelling")
+    stray = [p for c, p in zip(cycles, paths, strict=True) if not all(_inside(m, allowed) for m in c)]
+    assert not stray, "import cycles beyond simulation <-> travelling:\n" + "\n".join(stray)
+    assert len(cycles) <= 1
 
 
 def test_only_the_study_and_the_command_line_use_the_sweep_engine_and_the_report(graph):
