@@ -87,7 +87,8 @@ def test_the_sand_presets_critical_wavelength_is_linear_theorys():
     from saltation.linear import critical_point
     from saltation.models import NishimoriOuchi
 
-    assert NO_CRITICAL_WAVELENGTH == critical_point(NishimoriOuchi(J=1.0)).wavelength_c
+    # critical_point minimises the neutral flux to its own tolerance (1e-10 of k here)
+    assert math.isclose(NO_CRITICAL_WAVELENGTH, critical_point(NishimoriOuchi(J=1.0)).wavelength_c, rel_tol=1e-10)
     # k_c is the first positive root of tan x = x: 2 pi / k_c to the solver's accuracy (1e-10 here).
     root = brentq(lambda x: math.sin(x) - x * math.cos(x), 4.0, 4.7, xtol=1e-14)
-    assert math.isclose(NO_CRITICAL_WAVELENGTH, 2 * math.pi / root, rel_tol=1e-10)
+    assert math.isclose(NO_CRITICAL_WAVELENGTH, 2 * math.pi / root, rel_tol=1e-14)

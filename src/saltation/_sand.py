@@ -74,11 +74,26 @@ FIELD_SPEEDS: tuple[FieldObservation, ...] = (
 )
 
 
-#: KBH's critical wavelength of the Nishimori–Ouchi relation in units of L0, 2 pi / k_c, with k_c
-#: = 4.4934... the first positive root of tan x = x, as :func:`saltation.linear.critical_point` finds
-#: it. Held here as a number so that the sand presets (and :func:`saltation.io.to_physical`) sit
-#: below linear theory; tests/test_layers.py checks it against critical_point and that root.
-NO_CRITICAL_WAVELENGTH = 1.3983113192857475
+def _tan_root() -> float:
+    """The first positive root of tan x = x: the critical wave number k_c of the Nishimori–Ouchi
+    relation [KBH Sec. III].
+
+    Newton's method on x cos x - sin x (derivative -x sin x) from 3 pi / 2 + 1/4, the root's side
+    of its pole: four steps reach round-off. Computed here, not taken from linear theory, so that
+    the sand presets (and :func:`saltation.io.to_physical`) sit below it; tests/test_layers.py
+    checks it against :func:`saltation.linear.critical_point`.
+    """
+    x = 1.5 * math.pi - 0.25
+    for _ in range(50):
+        step = (x * math.cos(x) - math.sin(x)) / (-x * math.sin(x))
+        x -= step
+        if abs(step) <= 4.0 * math.ulp(x):
+            break
+    return x
+
+
+#: KBH's critical wavelength of the Nishimori–Ouchi relation in units of L0, 2 pi / k_c.
+NO_CRITICAL_WAVELENGTH = 2.0 * math.pi / _tan_root()
 
 
 def _critical_wavelength() -> float:
