@@ -459,7 +459,7 @@ class _Tracer:
         return float(self.disc.point_error(point, fine)), fine
 
 
-def _checked_steps(step: object, max_step: object) -> tuple[float | None, float | None]:
+def checked_steps(step: object, max_step: object) -> tuple[float | None, float | None]:
     """``step`` and ``max_step``: finite and > 0, and the first no larger than the largest."""
     first = None if step is None else check_positive("step", step)
     largest = None if max_step is None else check_positive("max_step", max_step)
@@ -550,7 +550,7 @@ def continue_curve(
     max_points = check_count("max_points", max_points, domain="n_points")
     requested = n_points is not None
     limit_points = check_count("n_points", n_points) if requested else max_points
-    step, max_step = _checked_steps(step, max_step)
+    step, max_step = checked_steps(step, max_step)
     max_modes = check_integer("max_modes", max_modes, minimum=3)
     if tol is not None:
         tol = check_positive("tol", tol)

@@ -662,22 +662,13 @@ def run_tasks(
                 group.finished = time.perf_counter() - start
                 meter.update(group.name, failed)
         except BrokenProcessPool as exc:
-            if hasattr(executor, "abort"):
-                executor.abort()
-            meter.close()
-            counts = _counts(state, interrupted=True)
-            _summaries(counts, progress, out)
-            kept = sum(c.done + c.failed + c.skipped for c in counts.values())
+            kept = _stop(executor, meter, state, progress, out)
             raise SaltationError(
                 f"a worker process died ({exc}); {kept} finished tasks are stored in {str(directory)!r}; "
                 "re-run the same command to resume, or use fewer workers if memory ran out"
             ) from exc
         except SchedulerLostError as exc:
-            executor.abort()
-            meter.close()
-            counts = _counts(state, interrupted=True)
-            _summaries(counts, progress, out)
-            kept = sum(c.done + c.failed + c.skipped for c in counts.values())
+            kept = _stop(executor, meter, state, progress, out)
             raise SchedulerLostError(
                 f"{exc}; the store {str(directory)!r} is kept with {kept} finished tasks: re-run the same "
                 "command, on a cluster or without --scheduler, to resume"
@@ -744,6 +735,16 @@ class _Feed:
         if not self.waiting:
             raise StopIteration
         return None
+
+
+def _stop(executor: Any, meter: Any, state: Mapping[str, _Group], progress: bool, out: Any) -> int:
+    """End a run that cannot go on: the workers stopped, the bars closed, the counts said; the tasks kept."""
+    if hasattr(executor, "abort"):
+        executor.abort()
+    meter.close()
+    counts = _counts(state, interrupted=True)
+    _summaries(counts, progress, out)
+    return sum(c.done + c.failed + c.skipped for c in counts.values())
 
 
 def _lost_unit(unit: Mapping[str, Any], exc: BaseException) -> dict[str, Any]:

@@ -50,7 +50,7 @@ from ..continuation import (
     EvaluationError,
     continue_curve,
 )
-from ..continuation._engine import _checked_steps
+from ..continuation._engine import checked_steps
 from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationModel, get_model
 from ._bloch import SPECTRUM_BATCH, bloch_stability
@@ -656,7 +656,7 @@ def continue_branch(
         check_memory(travelling_memory(n_modes), label="n_modes", value=n_modes, what="the travelling-ripple solver")
         check_memory(travelling_memory(4 * n_modes), label="n_modes", value=n_modes, what="the located events")
     n_points = None if n_points is None else check_count("n_points", n_points)
-    step, max_step = _checked_steps(step, max_step)  # before the first solve
+    step, max_step = checked_steps(step, max_step)  # before the first solve
     mean_height = check_finite("mean_height", mean_height)
     residual_tol = check_positive("residual_tol", residual_tol)
     if stability:

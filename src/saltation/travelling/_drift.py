@@ -49,7 +49,7 @@ MIN_AMPLITUDE = 1e-6
 ECKHAUS_MODES = 16
 #: The time integrations of the check run at the reversal's resolution nearest to this: the simulator's
 #: discretisation differs from Newton's beyond the truncation (at J = 6: 1.6e-6 apart at 32 modes,
-#: 1e-9 at 64), and 8 integrations at 64 modes take 17 s (128: 60 s) on the 2-core development machine.
+#: 1e-9 at 64), and 8 integrations at 64 modes take 17 s (128: 60 s) on one of 2 shared cores.
 SIMULATION_MODES = 64
 
 
