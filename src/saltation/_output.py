@@ -51,6 +51,7 @@ import socket
 import stat
 import sys
 import tempfile
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -538,7 +539,9 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
         import dask
 
         local = dask.config.set(scheduler="synchronous")
-    with local:
+    with local, warnings.catch_warnings():
+        # Older dask warns that a local scheduler runs beside an active Client: here that is the point.
+        warnings.filterwarnings("ignore", message="Running on a single-machine scheduler", category=UserWarning)
         data = ds.to_netcdf(engine=NETCDF_ENGINE)
     with atomic_path(target) as tmp:
         _write_bytes(data, tmp)
