@@ -37,7 +37,7 @@ from .._results import NetCDFResult, default_message, scalar_dataset, status_fie
 from .._status import StabilityStatus
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
-from ..travelling import TravellingRipple, bloch_matrices, bloch_stability, travelling_ripple
+from ..travelling import TravellingRipple, TravellingRippleError, bloch_matrices, bloch_stability, travelling_ripple
 
 __all__ = [
     "TransverseStability",
@@ -315,7 +315,12 @@ def transverse_boundary(
 
     def ripple_at(k: float) -> TravellingRipple:
         near = min(cache.values(), key=lambda r: abs(r.k - k)) if cache else None
-        r = travelling_ripple(model, k, n_modes=n_modes, guess=near)
+        try:
+            r = travelling_ripple(model, k, n_modes=n_modes, guess=near)
+        except TravellingRippleError:
+            # Near the existence band's edge a neighbour's ripple can lead Newton to the flat bed:
+            # solve afresh from the small-amplitude branch instead.
+            r = travelling_ripple(model, k, n_modes=n_modes)
         cache[k] = r
         return r
 
