@@ -45,7 +45,7 @@ def _cluster_logs_silenced(active: bool) -> Iterator[None]:
 @click.command()
 @click.option(
     "--out", "out", type=str, default="reproduction", metavar="DIR", show_default=True,
-    help="Output directory (datasets, figures, report, the tasks' store); re-running computes only what is missing.",
+    help="Output directory (datasets, figures, report, the tasks' store); re-running computes only what is missing or failed.",
 )  # fmt: skip
 @click.option("--quick", is_flag=True, help="Small grid (2 fluxes x 3 wave numbers) for smoke tests.")
 @click.option(
@@ -136,7 +136,7 @@ def reproduce(
     if figures:
         folder = figures[0].parent
         note(f"figures in {folder} ({len(figures)} files): {', '.join(p.name for p in figures)}", quiet)
-    note(f"the tasks' results are stored in {out}/sweeps (a re-run computes only what is missing)", quiet)
+    note(f"the tasks' results are stored in {out}/sweeps (a re-run computes only what is missing or failed)", quiet)
     note(f"reproduction {result.status} in {result.timings['total']:.1f} s", quiet)
     if result.status != "complete":
         # The report is written, but it is not the paper's study: exit status 1, one line saying where to look.

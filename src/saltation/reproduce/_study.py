@@ -315,8 +315,15 @@ def _reproduce(
     )
     t = time.perf_counter()
     groups = {s.name: section_tasks(s, quick) for s in chosen}
+    # A rerun computes what is missing and what failed (a failure may have been the machine's, or fixed since).
     counts = run_tasks(
-        groups, out / "sweeps", executor=executor, progress=progress[0], bars=progress[1], overwrite=fresh
+        groups,
+        out / "sweeps",
+        executor=executor,
+        progress=progress[0],
+        bars=progress[1],
+        overwrite=fresh,
+        retry_failed=True,
     )
     compute = time.perf_counter() - t
     for name, c in counts.items():
