@@ -45,7 +45,8 @@ def _cluster_logs_silenced(active: bool) -> Iterator[None]:
 @click.command()
 @click.option(
     "--out", "out", type=str, default="reproduction", metavar="DIR", show_default=True,
-    help="Output directory (datasets, figures, report, the tasks' store); re-running computes only what is missing or failed.",
+    help="Output directory (datasets, figures, report, the tasks' store); "
+    "re-running computes only what is missing or failed.",
 )  # fmt: skip
 @click.option("--quick", is_flag=True, help="Small grid (2 fluxes x 3 wave numbers) for smoke tests.")
 @click.option(
