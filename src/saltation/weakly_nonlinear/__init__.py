@@ -31,24 +31,21 @@ from ._appendix import (
     appendix_constants,
     eckhaus_printed,
 )
-from ._eckhaus import (
-    EckhausRederived,
-    GinzburgLandau,
-    MeanModeFeedback,
-    MeanModeSidebands,
-    eckhaus_rederived,
-    ginzburg_landau,
-    mean_mode_coupling,
-    mean_mode_feedback,
-    mean_mode_sidebands,
-    sideband_growth,
-)
+from ._eckhaus import EckhausRederived, eckhaus_rederived
+from ._ginzburg_landau import GinzburgLandau, ginzburg_landau, sideband_growth
 from ._interactions import (
     CAUCHY_RADIUS,
     ComplexFourierProfile,
     RippleInteractions,
     interaction_coefficient,
     ripple_interactions,
+)
+from ._mean_mode import (
+    MeanModeFeedback,
+    MeanModeSidebands,
+    mean_mode_coupling,
+    mean_mode_feedback,
+    mean_mode_sidebands,
 )
 from ._series import Series, WeaklyNonlinearSeries, series
 
