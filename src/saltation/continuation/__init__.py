@@ -13,7 +13,9 @@ travelling ripples of :mod:`saltation.travelling` are one such problem
 
 from __future__ import annotations
 
-from ._engine import (
+from ._loop import continue_curve
+from ._richardson import Extrapolation, richardson
+from ._types import (
     FOLD,
     ContinuationProblem,
     Curve,
@@ -23,9 +25,7 @@ from ._engine import (
     Discretisation,
     EvaluationError,
     Observable,
-    continue_curve,
 )
-from ._richardson import Extrapolation, richardson
 
 __all__ = [
     "FOLD",

@@ -50,7 +50,7 @@ from ..continuation import (
     EvaluationError,
     continue_curve,
 )
-from ..continuation._engine import checked_steps
+from ..continuation._loop import checked_steps
 from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationModel, get_model
 from ._bloch import SPECTRUM_BATCH, bloch_stability
