@@ -32,7 +32,7 @@ from saltation._output import (
 from saltation.cli import main
 from saltation.report import ReportOutput
 from saltation.sweeps import Job, SerialExecutor, run_tasks
-from saltation.sweeps._jobs import JobStore, record_checksum
+from saltation.sweeps._jobstore import JobStore, record_checksum
 
 QUICK = ["reproduce", "--quick", "--sections", "paper", "--workers", "1", "--no-progress"]
 

@@ -30,7 +30,8 @@ from ._executors import (
     make_executor,
 )
 from ._grid import PointSpec, SweepGrid
-from ._jobs import GridJob, Job, JobStatus, JobStore, StoredJob, TaskCounts, TaskStore, evaluate_unit, run_tasks
+from ._job import GridJob, Job, JobStatus, evaluate_unit
+from ._jobstore import JobStore, StoredJob, TaskStore
 from ._lattice import (
     LATTICE_KEYS,
     LATTICE_TASK,
@@ -41,8 +42,9 @@ from ._lattice import (
     lattice_task,
 )
 from ._planform import PLANFORM_KEYS, PLANFORM_TASK, planform_task
-from ._progress import SweepCounts, SweepProgress
+from ._progress import SweepCounts, SweepProgress, TaskCounts
 from ._run import SweepResult, SweepStatus, run_sweep
+from ._schedule import run_tasks
 from ._store import DONE, FAILED, PENDING, SweepStore, write_netcdf
 from ._tasks import TASKS, Task, get_task
 
