@@ -61,7 +61,7 @@ from ._owned import MANIFEST_NAME, OwnedFolder, check_owned_folder
 from ._paths import check_output_dir, check_output_path, file_kind
 from ._progress import progress_enabled
 from ._provenance import CF_CONVENTIONS, attribute_value, provenance_attributes, text_value
-from ._provenance import _package_version as _package_version  # the report's and the study's version line
+from ._provenance import package_version as package_version  # the report's and the study's version line
 from ._temporaries import (
     TEMPORARY_PATTERN,
     TEMPORARY_PREFIX,

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ._formats import ANIMATION_SUFFIXES, NETCDF_ENGINE
-from ._temporaries import TEMPORARY_PREFIX, _host_tag, _temporary_stem, create_exclusive, remove_stale_temporaries
+from ._temporaries import TEMPORARY_PREFIX, create_exclusive, host_tag, remove_stale_temporaries, temporary_stem
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -69,7 +69,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
     remove_stale_temporaries(folder, name=target.name)
-    prefix = f"{TEMPORARY_PREFIX}{_temporary_stem(target.name)}.{_host_tag()}-{os.getpid()}-"
+    prefix = f"{TEMPORARY_PREFIX}{temporary_stem(target.name)}.{host_tag()}-{os.getpid()}-"
     for attempt in range(100):
         tmp = folder / f"{prefix}{secrets.token_hex(4)}.tmp"
         try:

@@ -17,7 +17,7 @@ ANIMATION_SUFFIXES = (".gif", ".mp4")
 #: Longest file name most file systems take (bytes).
 NAME_MAX = 255
 #: What a file of each suffix starts with, to recognise "a file of another kind".
-_SIGNATURES: dict[str, tuple[bytes, ...]] = {
+SIGNATURES: dict[str, tuple[bytes, ...]] = {
     ".nc": (b"\x89HDF\r\n\x1a\n", b"CDF\x01", b"CDF\x02"),
     ".png": (b"\x89PNG",),
     ".pdf": (b"%PDF",),

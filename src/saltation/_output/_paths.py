@@ -14,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ._formats import _SIGNATURES, KIND_ATTRIBUTE, NAME_MAX
+from ._formats import KIND_ATTRIBUTE, NAME_MAX, SIGNATURES
 from ._provenance import text_value
 
 __all__ = ["check_output_path", "check_output_dir", "file_kind"]
@@ -148,7 +148,7 @@ def _check_encodable(text: str, option: str) -> None:
 
 
 def _is_kind(path: Path, suffix: str) -> bool:
-    signatures = _SIGNATURES.get(suffix)
+    signatures = SIGNATURES.get(suffix)
     if signatures is None:
         return True
     try:

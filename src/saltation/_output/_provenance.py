@@ -53,7 +53,7 @@ def attribute_value(value: Any) -> Any:
     return text_value(json.dumps(value, default=str))
 
 
-def _package_version() -> str:
+def package_version() -> str:
     """The installed version of saltation, read from its metadata (not from the package, which sits above)."""
     from importlib.metadata import PackageNotFoundError, version
 
@@ -79,7 +79,7 @@ def provenance_attributes(
         The file kind (``saltation_file_kind``), checked by :func:`check_output_path`
         before the file is overwritten.
     """
-    __version__ = _package_version()
+    __version__ = package_version()
     command = text_value(command)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs: dict[str, Any] = {

@@ -36,12 +36,12 @@ ZARR_TEMPORARY_PATTERN = re.compile(r"^.*\.[0-9a-f]{32}\.partial$")
 _CREATE_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
 
 
-def _host_tag() -> str:
+def host_tag() -> str:
     host = re.sub(r"[^A-Za-z0-9]", "_", socket.gethostname())[:16]
     return host or "host"
 
 
-def _temporary_stem(name: str) -> str:
+def temporary_stem(name: str) -> str:
     # Cut in the file system's bytes (what NAME_MAX counts), and given back as the file system
     # decodes them: a name that is not UTF-8, or a C locale, gives a name the system takes.
     return os.fsdecode(os.fsencode(name)[:_TEMPORARY_NAME_MAX])
@@ -89,11 +89,11 @@ def remove_stale_temporaries(
         entries = list(os.scandir(folder))
     except OSError:  # missing, or unreadable: nothing to clean
         return []
-    host = _host_tag()
+    host = host_tag()
     removed = []
     for entry in entries:
         match = TEMPORARY_PATTERN.match(entry.name)
-        if match is None or (name is not None and match["name"] != _temporary_stem(name)):
+        if match is None or (name is not None and match["name"] != temporary_stem(name)):
             continue
         pid = int(match["pid"])
         if match["host"] != host:

@@ -384,6 +384,6 @@ class ReportOutput:
 def _versions() -> list[str]:
     import matplotlib
 
-    from .._output import _package_version
+    from .._output import package_version
 
-    return [_package_version(), matplotlib.__version__]
+    return [package_version(), matplotlib.__version__]

@@ -228,9 +228,9 @@ def write_report(
 def _summary(
     doc: ReportDocument, quick: bool, sections: Sequence[Section], counts: Mapping[str, TaskCounts], executor: str
 ) -> None:
-    from .._output import _package_version
+    from .._output import package_version
 
-    __version__ = _package_version()
+    __version__ = package_version()
 
     doc.p(
         f"saltation {__version__}, written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC{' (quick grid)' if quick else ''}. "

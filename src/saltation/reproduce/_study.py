@@ -300,9 +300,9 @@ def _reproduce(
     fresh: set[str],
     start: float,
 ) -> Reproduction:
-    from .._output import _package_version
+    from .._output import package_version
 
-    __version__ = _package_version()
+    __version__ = package_version()
     from .._output import write_text_atomic
     from ..sweeps import ProcessExecutor, run_tasks
     from ._report import RunStage, write_report

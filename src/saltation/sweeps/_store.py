@@ -56,7 +56,7 @@ def point_digest(values: np.ndarray, error: np.ndarray) -> np.ndarray:
     return np.frombuffer(h.digest(), dtype=np.uint8)
 
 
-def _package_version() -> str:
+def package_version() -> str:
     from .. import __version__
 
     return __version__
@@ -180,7 +180,7 @@ class SweepStore:
                 "grid": grid.spec(),
                 "variables": list(self.variables),
                 "wavenumbers": grid.wavenumbers.tolist(),
-                "saltation_version": _package_version(),
+                "saltation_version": package_version(),
                 "grid_id": grid.grid_id,
             }
         )
