@@ -33,8 +33,8 @@ from saltation.dynamics import (
     wavelength_selection,
     winding_number,
 )
-from saltation.dynamics._selection import _classify
-from saltation.figures import new_figure
+from saltation.dynamics._selection_run import classify
+from saltation.figures._common import new_figure
 from saltation.limits import InsufficientMemoryError
 from saltation.linear import unstable_bands
 from saltation.models import get_model
@@ -332,11 +332,11 @@ def test_coarsening_exponent_and_the_verdicts_on_known_series():
     length = 100.0
     # Crests that halve as t^(-1/3) keep coarsening; a count that stops is frozen, with when.
     coarsening = np.rint(length / (2.0 * t ** (1.0 / 3.0))).astype(int)
-    verdict = _classify(t, coarsening, length, t_formed=1.0)
+    verdict = classify(t, coarsening, length, t_formed=1.0)
     assert verdict["status"] == SelectionStatus.COARSENING
     assert verdict["exponent"] == pytest.approx(1.0 / 3.0, rel=0.05)  # the count is rounded to integers
     frozen = np.where(t < 40.0, 60, 50)
-    verdict = _classify(t, frozen, length, t_formed=1.0)
+    verdict = classify(t, frozen, length, t_formed=1.0)
     assert verdict["status"] == SelectionStatus.FROZEN
     assert 40.0 <= verdict["t_last_change"] <= 41.0
 
@@ -380,7 +380,7 @@ def test_the_plan_runs_each_distinct_right_hand_side_once():
 
 
 def test_a_shared_row_repeats_the_runs_it_names(monkeypatch):
-    import saltation.dynamics._selection as selection
+    import saltation.dynamics._selection_plan as selection
 
     calls = []
 

@@ -44,32 +44,29 @@ from ._eckhaus import (
     sideband_norms,
 )
 from ._figures import KYMOGRAPH_FIELDS, dynamics_figure, plot_crest_count, plot_field, plot_slips
+from ._lattice_case import LatticeCase, lattice_case, lattice_selection
 from ._measures import LocalMeasures, MeasureStatus, local_measures, measure_simulation
 from ._modulation import ModulationRun, ModulationState, classify_state, mean_height_modulation
-from ._selection import (
-    DEFAULT_SEEDS,
+from ._selection_plan import (
     SAME_DYNAMICS_RTOL,
     SELECTION_FLUX_RATIO,
-    TABLE_HEADERS,
-    LatticeCase,
     SelectionCase,
+    law_spec,
+    selection_cases,
+    selection_plan,
+    selection_table,
+    shared_study,
+    wavelength_selection,
+)
+from ._selection_result import (
     SelectionRun,
     SelectionStatus,
     WavelengthSelection,
     coarsening_exponent,
-    format_table,
-    lattice_case,
-    lattice_selection,
-    law_spec,
-    select_wavelength,
-    selection_cases,
-    selection_plan,
     selection_study,
-    selection_table,
-    shared_study,
-    table_rows,
-    wavelength_selection,
 )
+from ._selection_run import DEFAULT_SEEDS, select_wavelength
+from ._selection_table import TABLE_HEADERS, format_table, table_rows
 from ._slips import PhaseSlip, find_slips
 
 __all__ = [

@@ -17,20 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from ...dynamics._selection import (
-    LATTICE_FLUX_RATIO,
-    SELECTION_FLUX_RATIO,
-    TABLE_HEADERS,
-    SelectionCase,
-    SelectionRun,
-    WavelengthSelection,
-    lattice_case,
-    select_wavelength,
-    selection_plan,
-    selection_study,
-    shared_study,
-    table_rows,
-)
+from ...dynamics._lattice_case import LATTICE_FLUX_RATIO, lattice_case
+from ...dynamics._selection_plan import SELECTION_FLUX_RATIO, SelectionCase, selection_plan, shared_study
+from ...dynamics._selection_result import SelectionRun, WavelengthSelection, selection_study
+from ...dynamics._selection_run import select_wavelength
+from ...dynamics._selection_table import TABLE_HEADERS, table_rows
 from ...models import builtin_law_names
 from ...report import ReportOutput, Section
 from ...sweeps import GridJob, Job
@@ -169,7 +160,7 @@ def dynamics_tasks(quick: bool) -> tuple[Job | GridJob, ...]:
 
 def eckhaus_figure(k: np.ndarray, k_final: np.ndarray, slipped: np.ndarray, band: tuple[float, float], growing):
     """Final against initial wave number, the exact band shaded; slipped runs filled."""
-    from ...figures import new_figure
+    from ...figures._common import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=1, width=5.5, height=4.2)
     ax = axes[0, 0]
@@ -188,7 +179,7 @@ def eckhaus_figure(k: np.ndarray, k_final: np.ndarray, slipped: np.ndarray, band
 
 def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, float], times, wavelength):
     """Histogram of the final wave numbers (fastest mode and band marked) and the mean wavelength against time."""
-    from ...figures import new_figure
+    from ...figures._common import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=2, width=4.6, height=3.6)
     ax = axes[0, 0]
@@ -209,7 +200,7 @@ def selection_figure(k_final: np.ndarray, k_fastest: float, band: tuple[float, f
 
 def modulation_figure(times, mean_variance, amplitude_variance, mu, spectrum):
     """The shadowing bed: variances of the mean height and of A against time, and the final modulation spectrum."""
-    from ...figures import new_figure
+    from ...figures._common import new_figure
 
     fig, axes = new_figure(nrows=1, ncols=2, width=4.6, height=3.6)
     ax = axes[0, 0]
