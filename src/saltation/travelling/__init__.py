@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ._bloch import bloch_matrices, bloch_stability
+from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus, branch_to_dataset
 from ._comoving import (
     ComovingProblem,
     LandingState,
@@ -12,7 +13,7 @@ from ._comoving import (
     real_rows,
     unpack_unknowns,
 )
-from ._continuation import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus, continue_branch
+from ._continuation import continue_branch
 from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
 from ._eckhaus import EckhausEdges, EckhausStatus, eckhaus_boundary, eckhaus_curve
 from ._newton import (
@@ -23,7 +24,7 @@ from ._newton import (
     resolution_error,
     travelling_ripple,
 )
-from ._result import BlochStability, NewtonStatus, TravellingRipple, branch_to_dataset, ripple_dataset
+from ._result import BlochStability, NewtonStatus, TravellingRipple, ripple_dataset
 
 __all__ = [
     "ripple_dataset",

@@ -35,7 +35,8 @@ from .._status import Outcome, Status
 from .._validation import check_finite, check_positive
 from ..limits import check_count
 from ..models import SaltationModel, get_law
-from ._continuation import BranchEvent, continue_branch
+from ._branch import BranchEvent
+from ._continuation import continue_branch
 from ._eckhaus import eckhaus_boundary
 from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, TravellingRippleError
 

@@ -343,7 +343,8 @@ def _branch_guess(
     if _IN_BRANCH_GUESS.get():
         return None
     from .. import linear as lin
-    from ._continuation import BranchStatus, continue_branch  # it imports this module
+    from ._branch import BranchStatus
+    from ._continuation import continue_branch  # it imports this module
 
     J_n = float(np.ravel(lin.neutral_flux(model, k))[0])
     if not (np.isfinite(J_n) and J_n * 1.01 < model.J):

@@ -13,7 +13,7 @@ from .._status import StabilityStatus, Status
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
-__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "branch_to_dataset", "ripple_dataset"]
+__all__ = ["BlochStability", "NewtonStatus", "TravellingRipple", "ripple_dataset"]
 
 #: ``saltation_file_kind`` of the files of branches (and of Bloch spectra).
 FILE_KIND = "branch"
@@ -323,57 +323,6 @@ def _short(value: object) -> str:
     if isinstance(value, float | np.floating):
         return f"{float(value):.6g}"
     return str(value)
-
-
-def branch_to_dataset(branch) -> object:
-    """A :class:`~saltation.travelling.Branch` as a CF-style :class:`xarray.Dataset`.
-
-    Dimension ``point`` (continuation order) with coordinates ``k`` and ``J`` along
-    it, the diagnostics per point, flags as integers (``stable``: -1 not computed,
-    0 unstable, 1 stable) and the Fourier coefficients over ``point`` x ``mode``.
-    """
-    d = branch.diagnostics()
-    coords: dict[str, object] = {
-        "point": np.arange(len(branch)),
-        "k": ("point", d.pop("k")),
-        "J": ("point", d.pop("J")),
-    }
-    law = branch.parameter not in ("k", "J")
-    value = d.pop(branch.parameter) if law else None
-    data: dict[str, object] = {key: ("point", val) for key, val in d.items()}
-    model = branch.ripples[0].model if branch.ripples else None
-    if law:
-        # the continued law parameter, in the units its law declares
-        spec = getattr(model, "parameters", {}).get(branch.parameter)
-        units = getattr(spec, "units", "1") or "1"
-        coords[branch.parameter] = ("point", value, {"long_name": f"law parameter {branch.parameter}", "units": units})
-    data["n_modes"] = ("point", np.array([r.n_modes for r in branch.ripples], dtype=np.int32),
-                       {"long_name": "Fourier modes of the point", "units": "1"})  # fmt: skip
-    n = max((r.n_modes for r in branch.ripples), default=0)
-    coeffs = np.zeros((len(branch), n), complex)
-    for i, r in enumerate(branch.ripples):
-        coeffs[i, : r.n_modes] = r.coefficients
-    data["coefficients_real"] = (("point", "mode"), coeffs.real)
-    data["coefficients_imag"] = (("point", "mode"), coeffs.imag)
-    coords["mode"] = np.arange(n)
-    parameters = {
-        "parameter": branch.parameter,
-        "status_name": branch.status.name,
-        **(law_fields(model) if model is not None else {"model": ""}),
-        "convention": "h = c0 + 2 Re sum c_m exp(i 2 pi m x / l), l = 2 pi / k",
-    }
-    ds = build_dataset(
-        data,
-        coords,
-        command="saltation.travelling.continue_branch",
-        kind=FILE_KIND,
-        status=branch.status,
-        message=branch.message,
-        parameters=parameters,
-        title=f"saltation: branch of travelling ripples, continuation in {branch.parameter}",
-    )
-    ds["status"].attrs["long_name"] = "why the continuation stopped"
-    return ds
 
 
 def ripple_dataset(ripple: TravellingRipple, stability: BlochStability | None = None) -> object:
