@@ -10,25 +10,16 @@ from ._base import (
     min_landing_slope,
     nufft_accuracy,
     quadrature_size,
-)
-from ._law import (
-    ENTRY_POINT_GROUP,
-    LAW_PARTS,
-    LAWS,
-    LandingCoefficients,
-    LawNotSupportedError,
-    LawParameter,
-    LawPluginWarning,
-    SaltationLaw,
-    builtin_law_names,
-    discover_laws,
-    is_builtin_law,
-    law_load_failure,
-    register_law,
     weighted_landing_density,
 )
+from ._builtin import is_builtin_law
+from ._law import LandingCoefficients, LawNotSupportedError, SaltationLaw
 from ._law_output import LawOutputError
 from ._nishimori_ouchi import NishimoriOuchi
+from ._parameters import LawParameter
+from ._parts import LAW_PARTS
+from ._plugins import ENTRY_POINT_GROUP, LawPluginWarning
+from ._registry import LAWS, builtin_law_names, discover_laws, law_load_failure, register_law
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
 

@@ -215,6 +215,22 @@ def landing_density(landing: np.ndarray, n_modes: int, length: float, eps: float
     return out
 
 
+def weighted_landing_density(
+    landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float, eps: float = 0.0
+) -> np.ndarray:
+    """:math:`(1/N_q)\\sum_j w_j e^{-i\\kappa_m T_j}` for m = 0..n_modes-1 (powers, or finufft at large sizes)."""
+    landing = np.asarray(landing, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    n = landing.size
+    if n_modes < NUFFT_MIN_MODES:
+        return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
+    angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
+    full = planned_nufft(
+        1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1, requested=eps, spread_sort=LANDING_SORT
+    )
+    return full[n_modes - 1 :] / n
+
+
 @dataclass(frozen=True)
 class SaltationModel(ABC):
     """Base class of the ripple models.

@@ -13,7 +13,8 @@ from .._status import Status
 from .._validation import check_integer, check_positive
 from ..limits import check_count, check_domain
 from ._base import SaltationModel
-from ._law import LAW_PARTS, SaltationLaw
+from ._law import SaltationLaw
+from ._parts import LAW_PARTS
 
 __all__ = ["LawCheck", "check_law"]
 
@@ -195,23 +196,8 @@ def check_law(
     mass_tol = check_positive("mass_tol", mass_tol)
     length = 2.0 * np.pi / k
     kappa = wavenumbers(n_modes, length)
-    # Symbol: (rhs(eps e_m) - rhs(-eps e_m)) / 2 eps, fourth order, per mode (real direction Re c_m).
-    # Step 1e-4 / kappa_m: the perturbation's slope stays ~1e-4 whatever the mode, so the truncation
-    # (slope x law's slope factor)^4 stays below 1e-10 even for strongly slope-sensitive laws
-    # (shadowing at 5 degrees), and the round-off ~1e-16 kappa_m |f| / 1e-4 below 1e-10.
-    symbol_err = 0.0
     lin = np.asarray(law.linear_symbol(kappa[1:]))
-    scale = float(np.max(np.abs(lin)))
-    for m in range(1, n_modes):
-        eps = 1e-4 / kappa[m]
-
-        def f(t: float, m: int = m) -> complex:
-            c = np.zeros(n_modes, complex)
-            c[m] = t
-            return complex(law.rhs(c, length)[m])
-
-        d = (8 * (f(eps) - f(-eps)) - (f(2 * eps) - f(-2 * eps))) / (12 * eps)
-        symbol_err = max(symbol_err, abs(d - lin[m - 1]) / scale)
+    symbol_err = _symbol_error(law, lin, kappa, length)
     # The bed's amplitude over the law's slope factor max |S(k)|/k, so that no landing map folds
     # (shadowing at 5 degrees has 1 + cot(theta) h' -> 0 on a bed 12 times gentler than NO's).
     slope_factor = 1.0 + float(np.max(np.abs(lin) / kappa[1:]))
@@ -232,6 +218,30 @@ def check_law(
         tolerances={"symbol": symbol_tol, "sensitivity": sensitivity_tol, "mass": mass_tol},
         declaration_errors=declaration,
     )
+
+
+def _symbol_error(law: SaltationModel, lin: np.ndarray, kappa: np.ndarray, length: float) -> float:
+    """Largest distance of the Fréchet derivative of ``rhs`` at the flat bed from ``lin``, relative to its largest.
+
+    Per mode, (rhs(eps e_m) - rhs(-eps e_m)) / 2 eps to fourth order (real direction Re c_m). Step
+    1e-4 / kappa_m: the perturbation's slope stays ~1e-4 whatever the mode, so the truncation
+    (slope x law's slope factor)^4 stays below 1e-10 even for strongly slope-sensitive laws
+    (shadowing at 5 degrees), and the round-off ~1e-16 kappa_m |f| / 1e-4 below 1e-10.
+    """
+    n_modes = kappa.size
+    symbol_err = 0.0
+    scale = float(np.max(np.abs(lin)))
+    for m in range(1, n_modes):
+        eps = 1e-4 / kappa[m]
+
+        def f(t: float, m: int = m) -> complex:
+            c = np.zeros(n_modes, complex)
+            c[m] = t
+            return complex(law.rhs(c, length)[m])
+
+        d = (8 * (f(eps) - f(-eps)) - (f(2 * eps) - f(-2 * eps))) / (12 * eps)
+        symbol_err = max(symbol_err, abs(d - lin[m - 1]) / scale)
+    return symbol_err
 
 
 class _TiltedProfile:

@@ -16,7 +16,8 @@ from typing import ClassVar
 import numpy as np
 
 from ._base import LandingPointError
-from ._law import LandingCoefficients, LawParameter, SaltationLaw
+from ._law import LandingCoefficients, SaltationLaw
+from ._parameters import LawParameter
 
 __all__ = ["CriticalSlopeCreep", "CriticalSlopeError"]
 

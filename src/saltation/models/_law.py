@@ -43,43 +43,30 @@ every law you write.
 from __future__ import annotations
 
 import itertools
-import signal
-import threading
-import warnings
-from collections.abc import Iterator, Mapping, MutableMapping
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from .._errors import SaltationError
-from .._fourier import PeriodicProfile, fourier_powers, from_grid, planned_nufft, to_grid, wavenumbers
+from .._fourier import PeriodicProfile, from_grid, to_grid, wavenumbers
 from .._validation import check_finite
 from ._base import (
-    LANDING_SORT,
-    NUFFT_MIN_MODES,
     Profile,
     SaltationModel,
     call_with_nufft_eps,
     quadrature_size,
+    weighted_landing_density,
 )
-from ._builtin import is_builtin_law
+from ._parameters import LawParameter
+from ._parts import declared_parts, fast_paths
+from ._registry import LAWS
 
 __all__ = [
-    "ENTRY_POINT_GROUP",
-    "LAWS",
-    "LAW_PARTS",
-    "LawPluginWarning",
-    "builtin_law_names",
-    "discover_laws",
-    "is_builtin_law",
-    "law_load_failure",
     "LandingCoefficients",
     "LawNotSupportedError",
-    "LawParameter",
     "SaltationLaw",
-    "register_law",
-    "weighted_landing_density",
 ]
 
 
@@ -89,35 +76,6 @@ class LawNotSupportedError(SaltationError, ValueError):
 
 #: Largest wave number (1/L0) sampled by :meth:`SaltationLaw.unstable_wavenumber_bound`.
 BOUND_SAMPLE_KMAX = 200.0
-
-
-@dataclass(frozen=True)
-class LawParameter:
-    """One physical parameter of a law: default, allowed range and units.
-
-    ``units`` is a UDUNITS string ("1" for dimensionless, "degree" for angles);
-    ``scale`` names the unit a dimensionless value is measured in; ``typical``,
-    if given, is a physically typical value (its derivation in the law's
-    docstring), inside the range.
-    """
-
-    default: float
-    min: float
-    max: float
-    units: str = "1"
-    scale: str = ""
-    description: str = ""
-    typical: float | None = None
-
-    def __post_init__(self) -> None:
-        if self.typical is not None and not self.min <= self.typical <= self.max:
-            raise ValueError(f"typical must lie in [{self.min:g}, {self.max:g}], got {self.typical!r}")
-
-    def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"default": self.default, "min": self.min, "max": self.max, "units": self.units}
-        if self.typical is not None:
-            out["typical"] = self.typical
-        return out
 
 
 @dataclass(frozen=True)
@@ -135,288 +93,10 @@ class LandingCoefficients:
     b1: np.ndarray | float
 
 
-#: The entry-point group of saltation laws: ``name = "module:Class"``, one per law. A package that
-#: declares one in its ``[project.entry-points."saltation.laws"]`` table adds its law to :data:`LAWS`
-#: (and to every command's ``--law``) when it is installed; saltation's own laws are declared the same way.
-ENTRY_POINT_GROUP = "saltation.laws"
-#: The package whose law classes are saltation's own (built-in): those defined in its modules.
-_PACKAGE = __name__.partition(".")[0]
-
 #: Definition order of the law classes, for :func:`builtin_law_names`: the package's modules define
 #: its laws in the order of its entry-point table (the paper's relations first), and tests/test_plugins.py
 #: checks that the two agree.
 _DEFINITION_ORDER = itertools.count()
-
-
-class LawPluginWarning(UserWarning):
-    """A law of the entry-point group could not be registered (it is left out; the message says why)."""
-
-
-class _LawRegistry(MutableMapping[str, type[SaltationModel]]):
-    """The laws by name; the first look discovers the entry points of :data:`ENTRY_POINT_GROUP`."""
-
-    def __init__(self) -> None:
-        self._laws: dict[str, type[SaltationModel]] = {}
-        self._discovered = False
-        #: Entry points that could not be registered: name -> why.
-        self.errors: dict[str, str] = {}
-        #: Where each of those comes from: name -> (package, the entry point as ``name = module:attr``).
-        self.error_sources: dict[str, tuple[str, str]] = {}
-        #: The distribution each law came from ("" for one registered at run time).
-        self.sources: dict[str, str] = {}
-
-    def _ensure(self) -> None:
-        # Quietly: a broken plug-in is named only where a law is listed or asked for (law_load_failure).
-        if not self._discovered:
-            self._discovered = True
-            _discover()
-
-    def __getitem__(self, name: str) -> type[SaltationModel]:
-        self._ensure()
-        return self._laws[name]
-
-    def __setitem__(self, name: str, cls: type[SaltationModel]) -> None:
-        self._laws[name] = cls
-
-    def __delitem__(self, name: str) -> None:
-        self._ensure()
-        del self._laws[name]
-        self.sources.pop(name, None)
-
-    def __iter__(self) -> Iterator[str]:
-        self._ensure()
-        return iter(list(self._laws))
-
-    def __len__(self) -> int:
-        self._ensure()
-        return len(self._laws)
-
-    def __contains__(self, name: object) -> bool:
-        self._ensure()
-        return name in self._laws
-
-    def __repr__(self) -> str:
-        return f"LAWS({', '.join(self)})"
-
-
-#: Every registered saltation law by name, the two paper relations included: the laws of the
-#: entry-point group :data:`ENTRY_POINT_GROUP` (saltation's own and those of any installed package),
-#: discovered on first use, and any registered at run time by :func:`register_law`.
-LAWS: _LawRegistry = _LawRegistry()
-
-_C = TypeVar("_C", bound=type[SaltationModel])
-
-
-def _register(cls: type[SaltationModel], source: str) -> None:
-    name = getattr(cls, "name", "")
-    if not name:
-        raise TypeError(f"register_law: {cls.__name__} has no name")
-    taken = LAWS._laws.get(name)
-    if taken is not None and taken is not cls:
-        raise ValueError(f"register_law: the name {name!r} is taken by {taken.__module__}.{taken.__qualname__}")
-    LAWS._laws[name] = cls
-    LAWS.sources.setdefault(name, source)
-
-
-def register_law(cls: _C) -> _C:
-    """Register a law class under its ``name`` at run time (a law of an installed package needs none:
-    its entry point registers it, see :data:`ENTRY_POINT_GROUP`)."""
-    LAWS._ensure()
-    _register(cls, "")
-    return cls
-
-
-def _builtin_rank(name: str, cls: type) -> tuple[int, int]:
-    if LAWS.sources.get(name) == "saltation" and is_builtin_law(cls):
-        return 0, int(getattr(cls, "_definition_index", 0))
-    return 1, 0
-
-
-def builtin_law_names() -> tuple[str, ...]:
-    """The names of saltation's own laws, in the order of its entry-point table (the paper's relations first).
-
-    The report's sections use these and no others, so that their numbers do not
-    depend on the packages installed beside saltation.
-    """
-    ranks = {name: _builtin_rank(name, cls) for name, cls in LAWS.items()}
-    return tuple(sorted((name for name, rank in ranks.items() if rank[0] == 0), key=ranks.__getitem__))
-
-
-def law_load_failure(name: str) -> str | None:
-    """One line saying why the entry point ``name`` of :data:`ENTRY_POINT_GROUP` is left out, or None.
-
-    It names the package and the entry point (``laws`` prints it as a warning,
-    ``--law NAME`` as the error). Discovers the laws if that has not happened yet.
-    """
-    LAWS._ensure()
-    why = LAWS.errors.get(name)
-    if why is None:
-        return None
-    package, entry = LAWS.error_sources.get(name, ("", ""))
-    if package and entry.endswith(f" = {package}"):
-        package = ""  # a distribution without a name: named by its entry point alone
-    where = ", ".join(
-        part for part in (f"package {package}" if package else "", f"entry point {entry}" if entry else "") if part
-    )
-    return " ".join(f"saltation law {name!r} left out{f' ({where})' if where else ''}: {why}".split())
-
-
-def discover_laws() -> dict[str, str]:
-    """Register the laws of the entry-point group :data:`ENTRY_POINT_GROUP`; returns those that failed.
-
-    saltation's own laws first, then those of other packages, each by name. An
-    entry point that cannot be loaded (whatever its module raises on import,
-    ``SystemExit`` included; only the user's own Ctrl-C goes through), is no
-    :class:`SaltationModel` class, registers under another name than its
-    class's ``name``, or takes a name already taken, is left out with a
-    :class:`LawPluginWarning` naming its package and entry point;
-    ``LAWS.errors`` keeps why. The first use of :data:`LAWS` discovers the laws
-    quietly (a command names a broken one only where it lists the laws or is
-    asked for that law, :func:`law_load_failure`); call this again after
-    installing a package at run time.
-    """
-    failed = _discover()
-    for name in failed:
-        warnings.warn(law_load_failure(name) or name, LawPluginWarning, stacklevel=2)
-    return failed
-
-
-def _discover() -> dict[str, str]:
-    """:func:`discover_laws` without the warnings."""
-    from importlib.metadata import entry_points
-
-    LAWS._discovered = True
-    failed: dict[str, str] = {}
-    try:
-        found = list(entry_points(group=ENTRY_POINT_GROUP))
-    except Exception as exc:  # unreadable package metadata: no law can be found
-        found = []
-        failed[ENTRY_POINT_GROUP] = f"the installed packages' entry points cannot be read ({_describe(exc)})"
-    own = sorted((ep for ep in found if _distribution(ep) == "saltation"), key=lambda ep: str(ep.name))
-    plugins = sorted((ep for ep in found if _distribution(ep) != "saltation"), key=lambda ep: str(ep.name))
-    # saltation's own first: a plug-in cannot take one of their names
-    for ep in own:
-        _add(str(ep.name), ep.load, "saltation", failed, f"{ep.name} = {ep.value}")
-    # The metadata sorts the entry points by name; LAWS lists saltation's own in their table's order
-    # (the order the package defines them in), the others after them as they came.
-    LAWS._laws = dict(sorted(LAWS._laws.items(), key=lambda item: _builtin_rank(item[0], item[1])))
-    for ep in plugins:
-        _add(str(ep.name), ep.load, _distribution(ep) or str(ep.value), failed, f"{ep.name} = {ep.value}")
-    LAWS.errors.update(failed)
-    return failed
-
-
-def _distribution(ep: Any) -> str:
-    try:
-        dist = getattr(ep, "dist", None)
-        return str(getattr(dist, "name", "") or "") if dist is not None else ""
-    except Exception:  # a distribution whose metadata cannot be read: named by its entry point instead
-        return ""
-
-
-def _describe(exc: BaseException) -> str:
-    """An exception in one line: its type and message (``SystemExit: 3`` for ``sys.exit(3)``)."""
-    text = " ".join(str(exc).split())
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
-class _CtrlC:
-    """While a plug-in loads: tells the user's Ctrl-C from a KeyboardInterrupt the plug-in raises itself.
-
-    Only the main thread receives SIGINT, and only there can its handler be
-    swapped; elsewhere (or under a handler of someone else's) every
-    KeyboardInterrupt is taken for the user's.
-    """
-
-    def __enter__(self) -> _CtrlC:
-        self.pressed = False
-        self._previous: Any = None
-        if threading.current_thread() is threading.main_thread():
-            try:
-                if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-                    self._previous = signal.signal(signal.SIGINT, self._handler)
-            except (ValueError, OSError):  # pragma: no cover - no signals here
-                self._previous = None
-        return self
-
-    def _handler(self, signum: int, frame: Any) -> None:
-        self.pressed = True
-        raise KeyboardInterrupt
-
-    def __exit__(self, *exc: object) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-
-    def users(self, exc: BaseException) -> bool:
-        """True if ``exc`` is the user's Ctrl-C (to be passed on), not the plug-in's own doing."""
-        return isinstance(exc, KeyboardInterrupt) and (self.pressed or self._previous is None)
-
-
-def _add(name: str, load: Any, source: str, failed: dict[str, str], entry: str = "") -> None:
-    if name in LAWS._laws and LAWS.sources.get(name) == source:
-        return  # already registered (a second discovery)
-    LAWS.error_sources[name] = (source, entry)
-    why = None
-    with _CtrlC() as ctrl_c:
-        try:
-            cls = load()
-        # Whatever a plug-in's import does (an ImportError, a SystemExit, a KeyboardInterrupt of its own) must
-        # not take the other laws, or the command, down; only the user's own Ctrl-C is passed on.
-        except BaseException as exc:
-            if ctrl_c.users(exc):
-                raise
-            why = f"its entry point does not load ({_describe(exc)})"
-    if why is None:
-        try:
-            why = _refusal(name, cls, source)
-        except Exception as exc:  # an object that cannot even be inspected
-            why = f"its entry point gives an object that cannot be inspected ({_describe(exc)})"
-    if why is not None:
-        failed[name] = why
-    else:
-        LAWS.error_sources.pop(name, None)
-        LAWS.errors.pop(name, None)
-
-
-def _refusal(name: str, cls: Any, source: str) -> str | None:
-    """Why the loaded entry point ``name`` cannot be registered (None: it is, now)."""
-    if not (isinstance(cls, type) and issubclass(cls, SaltationModel)):
-        return f"its entry point gives {cls!r}, not a SaltationModel class"
-    if getattr(cls, "name", "") != name:
-        return f"its entry point gives {cls.__qualname__}, whose name is {getattr(cls, 'name', '')!r}"
-    try:
-        _register(cls, source)
-    except (TypeError, ValueError) as exc:
-        return str(exc)
-    return None
-
-
-#: The parts a law may implement beyond the Nishimori–Ouchi defaults, declared in one place,
-#: :attr:`SaltationLaw.implements`; each names what the solvers then use (and check_law checks).
-LAW_PARTS: dict[str, str] = {
-    "takeoff_rate": "a takeoff rate N[h] other than 1 (takeoff_rate, takeoff_coefficients)",
-    "slope_landing": "a landing point that depends on the slope h' (landing_coefficients with a1 or b1)",
-    "hop_distribution": "a distribution of hop lengths (hop_characteristic)",
-    "creep_symbol": "a linear creep other than h_xx (creep_symbol)",
-    "creep_flux": "a nonlinear creep flux (creep_flux)",
-    "implicit_landing": "landing points solved by iteration, warm-started from a guess (landing_points)",
-}
-
-
-def weighted_landing_density(
-    landing: np.ndarray, weights: np.ndarray, n_modes: int, length: float, eps: float = 0.0
-) -> np.ndarray:
-    """:math:`(1/N_q)\\sum_j w_j e^{-i\\kappa_m T_j}` for m = 0..n_modes-1 (powers, or finufft at large sizes)."""
-    landing = np.asarray(landing, dtype=float)
-    w = np.asarray(weights, dtype=float)
-    n = landing.size
-    if n_modes < NUFFT_MIN_MODES:
-        return w @ fourier_powers(landing, n_modes, length, sign=-1) / n
-    angles = np.mod(landing * (2.0 * np.pi / length), 2.0 * np.pi)
-    full = planned_nufft(
-        1, (angles,), w.astype(complex), 2 * n_modes - 1, isign=-1, requested=eps, spread_sort=LANDING_SORT
-    )
-    return full[n_modes - 1 :] / n
 
 
 @dataclass(frozen=True)
@@ -439,12 +119,9 @@ class SaltationLaw(SaltationModel):
     #: the one place a law declares what it can do (``frozenset({"takeoff_rate"})``).
     #: :func:`~saltation.models.check_law` checks it against the methods.
     implements: ClassVar[frozenset[str]] = frozenset()
-    # Derived from ``implements`` for every subclass (__init_subclass__), never set by hand:
-    # ``uniform_takeoff`` (no ``"takeoff_rate"``), ``deterministic`` (no ``"hop_distribution"``),
-    # ``slope_dependent`` (``"slope_landing"`` or ``"takeoff_rate"``: the solvers then take the general
-    # Jacobian, with the slope terms), ``nonlinear_creep`` (``"creep_flux"``) and ``implicit_landing``.
-    # A law that declares none of takeoff_rate, hop_distribution, creep_flux is a pushforward of a uniform
-    # takeoff by a landing map: its right-hand side is SaltationModel's landing density (the fast path).
+    # Derived from ``implements`` for every subclass (__init_subclass__), never set by hand: the flags
+    # of saltation.models._parts.fast_paths (uniform_takeoff, deterministic, slope_dependent,
+    # nonlinear_creep, implicit_landing and pushforward, the fast path).
     #: True if the right-hand side is the landing density of a uniform takeoff (derived, as above).
     pushforward: ClassVar[bool] = True
     # The position of the class among the package's law classes (builtin_law_names orders by it).
@@ -453,20 +130,9 @@ class SaltationLaw(SaltationModel):
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         cls._definition_index = next(_DEFINITION_ORDER)
-        declared = set(cls.implements)
-        unknown = sorted(str(p) for p in declared - set(LAW_PARTS))
-        if unknown:
-            raise TypeError(
-                f"{cls.__qualname__}.implements: unknown part {unknown[0]!r}; the parts are {', '.join(LAW_PARTS)}"
-            )
-        parts = frozenset(declared)
-        cls.implements = parts
-        cls.uniform_takeoff = "takeoff_rate" not in parts
-        cls.deterministic = "hop_distribution" not in parts
-        cls.slope_dependent = bool(parts & {"slope_landing", "takeoff_rate"})
-        cls.nonlinear_creep = "creep_flux" in parts
-        cls.implicit_landing = "implicit_landing" in parts
-        cls.pushforward = not parts & {"takeoff_rate", "hop_distribution", "creep_flux"}
+        cls.implements = declared_parts(cls.__qualname__, cls.implements)
+        for flag, value in fast_paths(cls.implements).items():
+            setattr(cls, flag, value)
 
     def __post_init__(self) -> None:
         super().__post_init__()

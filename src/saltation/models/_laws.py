@@ -17,7 +17,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._law import LandingCoefficients, LawParameter, SaltationLaw
+from ._law import LandingCoefficients, SaltationLaw
+from ._parameters import LawParameter
 from ._symmetric import Symmetric
 
 __all__ = ["BiasedCreep", "GammaHops", "Shadowing", "SlopeEjection"]

@@ -6,7 +6,8 @@ import dataclasses
 
 from .._validation import check_choice
 from ._base import SaltationModel
-from ._law import LAWS, LawParameter, law_load_failure
+from ._parameters import LawParameter
+from ._registry import LAWS, law_load_failure
 
 
 def law_parameters(law: str | type[SaltationModel] | SaltationModel) -> dict[str, LawParameter]:
