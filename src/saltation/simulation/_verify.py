@@ -17,9 +17,11 @@ costs a one-wavelength Newton solve whatever the domain.
 
 The Newton solve is a function handed in (``solve``); by default it is
 :func:`saltation.travelling.travelling_ripple`, imported when a check first runs,
-so importing the simulator does not load the travelling-ripple solver (which
-itself runs short simulations for its starting guesses: the two packages use
-each other only inside functions, and their imports form no cycle).
+so importing the simulator does not load the travelling-ripple solver. That
+solver runs simulations in turn (a last-resort starting guess, and the second
+location of a drift reversal), so the two packages import each other inside
+functions: an import cycle, though no call cycle (the check always hands
+Newton a guess, and a solve from a guess never simulates).
 """
 
 from __future__ import annotations

@@ -386,7 +386,8 @@ def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> floa
     bracket, so it converges like bisection at worst and in ~8 integrations
     instead of ~30 here.
     """
-    from ..simulation import Resolution, simulate  # the simulator does not import this module: no cycle
+    # inside the function: the simulator imports travelling_ripple for its steady check (from a guess)
+    from ..simulation import Resolution, simulate
 
     def v_sim(x: float) -> float:
         run = simulate(at(x), k, resolution=Resolution(n_modes=n_modes))

@@ -383,7 +383,8 @@ def _branch_guess(
 
 def _simulation_guess(model: SaltationModel, k: float, n_modes: int, mean_height: float):
     """(coefficients, phase velocity) of a short simulation from a sine, or None if it decays or fails."""
-    from ..simulation import Resolution, simulate  # the simulator does not import this module: no cycle
+    # inside the function: the simulator imports travelling_ripple for its steady check (from a guess)
+    from ..simulation import Resolution, simulate
 
     init = np.zeros(n_modes, complex)
     init[0] = mean_height
