@@ -33,8 +33,9 @@ import numpy as np
 
 from saltation import get_model
 from saltation.linear import critical_point
-from saltation.planform import PlanformGain, planform_initial, simulate_planform
+from saltation.planform import PlanformGain, simulate_planform
 from saltation.planform._layout import rows_from_coefficients
+from saltation.planform._run import planform_initial
 
 J = 4.70
 

@@ -110,16 +110,8 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     import saltation.figures as figures
     from saltation.dynamics import dynamics_figure, measure_simulation
     from saltation.lattice import animate_lattice, comparison_figure, lattice_figure
-    from saltation.planform import (
-        animate_planform,
-        defects_figure,
-        fields_figure,
-        planform_figure,
-        plot_stability_region,
-        plot_top_view,
-        stability_region_figure,
-        wavelength_figure,
-    )
+    from saltation.planform import animate_planform, planform_figure, plot_top_view, stability_region_figure
+    from saltation.planform._figures import defects_figure, fields_figure, plot_stability_region, wavelength_figure
     from saltation.reproduce.sections.dynamics import eckhaus_figure, modulation_figure, selection_figure
     from saltation.reproduce.sections.field import field_figure, speed_figure
 

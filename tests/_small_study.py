@@ -21,7 +21,8 @@ from saltation.reproduce.sections.field import (
 )
 from saltation.reproduce.sections.lattice import LATTICE_SECTION, convergence_job
 from saltation.reproduce.sections.planform import PLANFORM_SECTION, planform_region, run_job
-from saltation.sweeps import GridJob, Job, lattice_grid
+from saltation.sweeps import GridJob, Job
+from saltation.sweeps._lattice import lattice_grid
 
 #: Three lattice runs of 4000 steps (split and floor rules; two flight lengths) and one convergence run.
 LATTICE_GRID = {"L0": (10.5, 20.5), "flux": (6.5,), "jump": ("split", "floor"), "amplitude": (1.0,), "steps": 4000}

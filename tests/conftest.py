@@ -61,7 +61,7 @@ class Reproduction:
     def store(self, section: str):
         """The task store of one section (what its renderer reads)."""
         from saltation.reproduce import SECTIONS
-        from saltation.sweeps import TaskStore
+        from saltation.sweeps._jobstore import TaskStore
 
         (s,) = [s for s in SECTIONS if s.name == section]
         return TaskStore(self.out / "sweeps", s.name, s.tasks(True))

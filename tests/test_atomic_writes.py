@@ -329,7 +329,9 @@ def test_every_writer_past_a_file_size_limit_raises_one_oserror_and_keeps_the_ol
 
 
 def test_store_write_past_a_file_size_limit_keeps_the_point_pending(tmp_path):
-    from saltation.sweeps import PENDING, SweepGrid, SweepStore, evaluate_point
+    from saltation.sweeps import SweepGrid, SweepStore
+    from saltation.sweeps._executors import evaluate_point
+    from saltation.sweeps._store import PENDING
 
     grid = SweepGrid(models=("no",), J=(4.7,), band_fractions=(0.3, 0.6), tasks=("linear",))
     store = SweepStore(tmp_path / "s.zarr", grid)

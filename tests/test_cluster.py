@@ -33,7 +33,7 @@ from _cluster_tasks import COUNT_ENV, HOLD_ENV, LOG_ENV, NAP_ENV, expected, naps
 from _small_study import SMALL
 from saltation.cli import main
 from saltation.reproduce import reproduce
-from saltation.sweeps import TaskStore
+from saltation.sweeps._jobstore import TaskStore
 
 pytest.importorskip("distributed")
 

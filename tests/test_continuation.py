@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from saltation.cli import main
-from saltation.continuation import FOLD, CurvePoint, CurveStatus, continue_curve, richardson
+from saltation.continuation import FOLD, CurvePoint, CurveStatus, continue_curve
+from saltation.continuation._richardson import richardson
 from saltation.models import get_law
 from saltation.travelling import travelling_ripple
 

@@ -19,16 +19,15 @@ from saltation.linear import critical_point
 from saltation.models import get_model
 from saltation.weakly_nonlinear import (
     GinzburgLandau,
-    appendix_a4,
-    appendix_a11_sides,
     appendix_constants,
     eckhaus_printed,
     eckhaus_rederived,
-    mean_mode_coupling,
     ripple_prediction,
     sideband_growth,
 )
+from saltation.weakly_nonlinear._appendix import appendix_a4, appendix_a11_sides
 from saltation.weakly_nonlinear._eckhaus import SIDEBAND_POINTS
+from saltation.weakly_nonlinear._mean_mode import mean_mode_coupling
 
 CRIT = critical_point("no")
 Q0 = np.sqrt(2 / CRIT.J_c)
@@ -150,7 +149,8 @@ def test_mean_height_does_not_enter_at_this_order(name):
 def test_corrected_a4_in_the_papers_own_a12_gives_the_rederived_fraction(rederived):
     """Cause of the disagreement: (A-4)'s M^2 terms. With Sigma = -lambda M^2 + ..., Omega = 2 mu M^2 + ...
     the paper's own decay condition (A-12) yields the program's fraction."""
-    from saltation.weakly_nonlinear import appendix_a12_stable, harmonic_coefficients
+    from saltation.weakly_nonlinear import harmonic_coefficients
+    from saltation.weakly_nonlinear._appendix import appendix_a12_stable
 
     c = appendix_constants("no")
     mu = harmonic_coefficients(get_model("no", c.J_c), c.k_c).landau.imag

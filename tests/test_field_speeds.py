@@ -14,19 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from saltation import linear as lin
-from saltation.field import (
-    FIELD_SPEEDS,
-    FINE_SAND,
-    FieldStatus,
-    SandPreset,
-    field_comparison,
-    growth_time_min,
-    height_cm,
-    length_cm,
-    speed_cm_per_min,
-    time_min,
-    wavelength_cm,
-)
+from saltation.field import FIELD_SPEEDS, FINE_SAND, FieldStatus, SandPreset, field_comparison
+from saltation.field._presets import growth_time_min, height_cm, length_cm, speed_cm_per_min, time_min, wavelength_cm
 from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
 from saltation.reproduce.sections.field import write_field_section
 

@@ -11,8 +11,8 @@ from matplotlib.axes import Axes
 import saltation.figures as figures
 from _figure_checks import axes_without_units
 from saltation import get_model
-from saltation.figures import new_figure
-from saltation.planform import plot_stability_region
+from saltation.figures._common import new_figure
+from saltation.planform._figures import plot_stability_region
 from saltation.simulation import Output, Resolution, simulate
 from saltation.travelling import DriftPoint, DriftResult, DriftStatus, continue_branch
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from saltation.lattice import comparison_figure, comparison_table, travelling_convergence
+from saltation.lattice import comparison_figure, comparison_table
+from saltation.lattice._compare import travelling_convergence
 from saltation.sweeps import compare_with_continuum, lattice_sweep
 
 SMALL = {"size": 512, "steps": 4000, "b": 2.0, "D": 0.8, "seed": 1}

@@ -11,11 +11,10 @@ from saltation.lattice import (
     advance,
     continuum_map,
     lattice_critical_point,
-    lattice_dispersion_continuum_units,
     lattice_growth_rate,
-    lattice_neutral_q,
     lattice_symbol,
 )
+from saltation.lattice._linear import lattice_dispersion_continuum_units, lattice_neutral_q
 
 EPS = float(np.finfo(float).eps)
 

@@ -13,7 +13,6 @@ import saltation.lattice._run as run_module
 from saltation.lattice import (
     LatticeParameters,
     LatticeStatus,
-    coarsening_time,
     crest_count,
     crest_orientation,
     crest_topology,
@@ -24,6 +23,7 @@ from saltation.lattice import (
     run_lattice,
     structure_factor,
 )
+from saltation.lattice._measure import coarsening_time
 
 
 def _shifted(h: np.ndarray, s: float) -> np.ndarray:

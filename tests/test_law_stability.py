@@ -248,7 +248,7 @@ def test_cauchy_integrals_stay_inside_the_laws_analytic_radius(name):
     """The weakly nonlinear coefficients do not change when the Cauchy circle is halved: the circle lies
     where the law's landing map is analytic (at 20 deg the shadowing law once gave a wrong cubic term),
     from the test strength to the far end of each range wherever the bed has an onset."""
-    from saltation.weakly_nonlinear import CAUCHY_RADIUS, interaction_coefficient
+    from saltation.weakly_nonlinear._interactions import CAUCHY_RADIUS, interaction_coefficient
 
     checked = 0
     for fraction in (STRENGTH, 0.3, 1.0):

@@ -12,15 +12,17 @@ from saltation.models import MODELS, LandingPointError
 from saltation.planform import (
     PlanformGain,
     PlanformStatus,
-    coefficients_from_grid,
-    coefficients_from_rows,
     count_defects,
-    grid_from_coefficients,
-    mean_square,
-    rows_from_coefficients,
     simulate_planform,
     straightness,
     structure_peak,
+)
+from saltation.planform._layout import (
+    coefficients_from_grid,
+    coefficients_from_rows,
+    grid_from_coefficients,
+    mean_square,
+    rows_from_coefficients,
     x_wavenumbers,
     y_wavenumbers,
 )

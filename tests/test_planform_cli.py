@@ -89,7 +89,7 @@ def test_stability_transverse_json(name, capsys):
 def test_report_section_from_small_runs(tmp_path):
     from saltation.report import ReportDocument, ReportOutput
     from saltation.reproduce.sections.planform import PLANFORM_SECTION, planform_report_data, write_planform_section
-    from saltation.sweeps import TaskStore
+    from saltation.sweeps._jobstore import TaskStore
 
     data = planform_report_data(("no",), (4.8,), t_end=8.0, wavelengths={"no": 4}, region_fluxes=(4.7,))
     doc = ReportDocument()

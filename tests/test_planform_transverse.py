@@ -8,13 +8,8 @@ import numpy as np
 import pytest
 
 import saltation as st
-from saltation.planform import (
-    coefficients_from_rows,
-    rows_from_coefficients,
-    simulate_planform,
-    transverse_spectrum,
-    transverse_stability,
-)
+from saltation.planform import simulate_planform, transverse_spectrum, transverse_stability
+from saltation.planform._layout import coefficients_from_rows, rows_from_coefficients
 from saltation.simulation import SpectralOptions
 from saltation.travelling import bloch_stability, travelling_ripple
 

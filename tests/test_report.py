@@ -10,7 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from saltation.report import ReportDocument, code, escape, markdown_parser, render_markdown, shift_headings, slugify
+from saltation.report import ReportDocument, render_markdown
+from saltation.report._document import code, escape
+from saltation.report._html import markdown_parser, shift_headings, slugify
 from saltation.reproduce import errata_text
 
 VOID = {"img", "br", "hr", "meta", "link", "input"}

@@ -23,7 +23,7 @@ import zarr
 from _small_study import SMALL
 from saltation.report import fmt
 from saltation.reproduce import reproduce
-from saltation.sweeps import TaskStore
+from saltation.sweeps._jobstore import TaskStore
 
 # The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
 # worker, so each is computed once, not once per worker.

@@ -104,6 +104,25 @@ def test_a_command_loads_its_own_module_only():
     )
 
 
+def test_every_command_help_loads_no_heavy_dependency():
+    """``saltation <command> --help`` for every command: the options only, none of the science's libraries."""
+    found = _fresh(
+        f"""
+        import contextlib, io, json, sys
+        import saltation.cli as cli
+        heavy = {{}}
+        names = list(cli.app.list_commands(None))
+        for name in names:
+            with contextlib.redirect_stdout(io.StringIO()):
+                cli.main([name, "--help"])
+            heavy[name] = [m for m in {HEAVY!r} + ("scipy",) if m in sys.modules]
+        print(json.dumps({{"names": names, "heavy": heavy}}))
+        """
+    )
+    assert len(found["names"]) >= 13
+    assert found["heavy"] == {name: [] for name in found["names"]}
+
+
 def _stubs() -> list[Path]:
     return sorted(PACKAGE.rglob("__init__.pyi"))
 
@@ -140,7 +159,7 @@ def test_every_name_of_a_stub_resolves_to_what_it_names(stub):
     for name in package.__all__:
         assert name in names or name in submodules or name == "__version__", f"{name} is not in {stub.name}"
         assert getattr(package, name) is not None
-    assert set(names) <= set(dir(package))
+    assert set(package.__all__) <= set(dir(package))
 
 
 def test_the_package_exports_the_stub_names_without_its_subpackages():

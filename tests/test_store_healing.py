@@ -23,7 +23,8 @@ from saltation._output import (
     remove_stale_temporaries,
     write_text_atomic,
 )
-from saltation.sweeps import DONE, PENDING, SweepGrid, SweepStore, run_sweep
+from saltation.sweeps import SweepGrid, SweepStore, run_sweep
+from saltation.sweeps._store import DONE, PENDING
 
 GRID = SweepGrid(models=("no", "symmetric"), J=(4.62, 4.75), band_fractions=(0.2, 0.5, 0.8), tasks=("linear",))
 

@@ -23,19 +23,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from saltation import SaltationError, get_model, linear, unstable_bands
-from saltation.sweeps import (
-    DONE,
-    FAILED,
-    PENDING,
-    TASKS,
-    SerialExecutor,
-    SweepGrid,
-    SweepProgress,
-    SweepStatus,
-    SweepStore,
-    Task,
-    run_sweep,
-)
+from saltation.sweeps import TASKS, SerialExecutor, SweepGrid, SweepStatus, SweepStore, Task, run_sweep
+from saltation.sweeps._progress import SweepProgress
+from saltation.sweeps._store import DONE, FAILED, PENDING
 from saltation.sweeps._tasks import linear_task
 
 HERE = Path(__file__).resolve().parent

@@ -16,14 +16,9 @@ from _printed import agrees
 from saltation.cli import app
 from saltation.linear import critical_point
 from saltation.models import NishimoriOuchi, SaltationModel, Symmetric, get_model
-from saltation.weakly_nonlinear import (
-    harmonic_coefficients,
-    interaction_coefficient,
-    landau_constant,
-    ripple_interactions,
-    ripple_prediction,
-    series,
-)
+from saltation.weakly_nonlinear import harmonic_coefficients, ripple_interactions, ripple_prediction, series
+from saltation.weakly_nonlinear._amplitude import landau_constant
+from saltation.weakly_nonlinear._interactions import interaction_coefficient
 
 CRIT = critical_point("no")
 

@@ -101,7 +101,8 @@ def drift(
         write_output(result, out, physical=physical, overwrite=overwrite)
         data["out"] = out
     if plot is not None:
-        from ..figures import new_figure, plot_drift, save_figure
+        from ..figures import plot_drift, save_figure
+        from ..figures._common import new_figure
 
         fig, axes = new_figure()
         plot_drift(result, ax=axes[0, 0])

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import click
 
-from ..lattice import FILE_KIND, JUMPS, UPDATES, run_lattice
+from ..lattice import JUMPS, UPDATES
+from ..lattice._io import FILE_KIND
 from ._common import (
     animate_option,
     check_outputs,
@@ -89,6 +90,8 @@ def lattice(
         from ..lattice import set_threads
 
         set_threads(threads)
+    from ..lattice import run_lattice  # the run loads scipy; --help does not need it
+
     result = run_lattice(
         shape,
         L0=L0,
@@ -113,7 +116,7 @@ def lattice(
 
         save_figure_atomic(lattice_figure(result), plot, dpi=150)
     if animate is not None:
-        from ..lattice import save_lattice_animation
+        from ..lattice._figures import save_lattice_animation
 
         save_lattice_animation(result, animate)
     d = result.to_dict()

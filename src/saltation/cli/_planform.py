@@ -139,7 +139,8 @@ def planform_command(
 ) -> None:
     """Simulate the 2D bed h_t = lap h + J(dxi/dx - 1) on an LX x LY periodic domain."""
     from ..linear import critical_point
-    from ..planform import FILE_KIND, simulate_planform
+    from ..planform import simulate_planform
+    from ..planform._result import FILE_KIND
     from ..simulation import SpectralOptions
 
     require_out(physical, out)
@@ -176,7 +177,7 @@ def planform_command(
 
         save_figure(planform_figure(result), plot)
     if animate is not None:
-        from ..planform import save_planform_animation
+        from ..planform._figures import save_planform_animation
 
         save_planform_animation(result, animate)
     d = result.to_dict()

@@ -201,7 +201,7 @@ def simulate_command(
 
         save_figure(simulation_figure(result), plot)
     if animate is not None:
-        from ..figures import save_simulation_animation
+        from ..figures._simulation import save_simulation_animation
 
         save_simulation_animation(result, animate)
     d = result.diagnostics

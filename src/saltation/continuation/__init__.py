@@ -11,33 +11,7 @@ travelling ripples of :mod:`saltation.travelling` are one such problem
 :func:`~saltation.travelling.drift_reversal`); this package knows nothing of them.
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from ._loop import continue_curve
-from ._richardson import Extrapolation, richardson
-from ._types import (
-    FOLD,
-    ContinuationProblem,
-    Curve,
-    CurveEvent,
-    CurvePoint,
-    CurveStatus,
-    Discretisation,
-    EvaluationError,
-    Observable,
-)
-
-__all__ = [
-    "FOLD",
-    "ContinuationProblem",
-    "Curve",
-    "CurveEvent",
-    "CurvePoint",
-    "CurveStatus",
-    "Discretisation",
-    "EvaluationError",
-    "Extrapolation",
-    "Observable",
-    "continue_curve",
-    "richardson",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

@@ -35,7 +35,7 @@ KYMOGRAPH_FIELDS: dict[str, tuple[str, str, str]] = {
 def _axes(ax: Axes | None) -> Axes:
     if ax is not None:
         return ax
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     _, axes = new_figure(nrows=1, ncols=1)
     return axes[0, 0]
@@ -104,7 +104,7 @@ def plot_crest_count(measures: LocalMeasures, *, ax: Axes | None = None) -> Line
 
 def dynamics_figure(measures: LocalMeasures, *, title: str | None = None) -> Figure:
     """Three kymographs side by side (h, k(x, t), A(x, t)) and the crest count below."""
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(nrows=2, ncols=3, width=4.2, height=3.6)
     for ax, name in zip(axes[0], ("h", "wavenumber", "amplitude"), strict=True):

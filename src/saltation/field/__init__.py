@@ -8,52 +8,7 @@ computes the speed of every registered law and where its drift reverses (the rep
 section "Drift in physical units" of ``saltation reproduce`` shows them).
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from .._sand import (
-    FIELD_SPEEDS,
-    FINE_SAND,
-    SAND_PRESETS,
-    FieldObservation,
-    SandPreset,
-    get_sand_preset,
-    growth_time_min,
-    height_cm,
-    length_cm,
-    speed_cm_per_min,
-    time_min,
-    wavelength_cm,
-)
-from ._speeds import (
-    FIELD_FLUXES,
-    SWEEP_FLUXES,
-    FieldComparison,
-    FieldStatus,
-    LawSpeed,
-    ParameterSweep,
-    field_comparison,
-    physical_drift,
-)
-
-__all__ = [
-    "FIELD_FLUXES",
-    "FIELD_SPEEDS",
-    "FINE_SAND",
-    "SAND_PRESETS",
-    "SWEEP_FLUXES",
-    "FieldComparison",
-    "FieldObservation",
-    "FieldStatus",
-    "LawSpeed",
-    "ParameterSweep",
-    "SandPreset",
-    "field_comparison",
-    "get_sand_preset",
-    "growth_time_min",
-    "height_cm",
-    "length_cm",
-    "physical_drift",
-    "speed_cm_per_min",
-    "time_min",
-    "wavelength_cm",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

@@ -354,7 +354,8 @@ def a11_sides(model: str, *, q_fraction: float = A11_Q, qprime_fraction: float =
     amplitude :math:`M^2 = M^2(0)(1 - q^2/q_0^2)`; the sideband has
     :math:`q' = ` ``qprime_fraction`` :math:`q_0`.
     """
-    from ..weakly_nonlinear import appendix_a4, appendix_a11_sides, appendix_constants
+    from ..weakly_nonlinear import appendix_constants
+    from ..weakly_nonlinear._appendix import appendix_a4, appendix_a11_sides
 
     c = appendix_constants(model)
     q, qp = q_fraction * c.q0, qprime_fraction * c.q0

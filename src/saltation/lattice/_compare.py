@@ -46,7 +46,7 @@ def comparison_options(
     grid: dict[str, Any] | None = None, *, b: float = 2.0, D: float = 0.8, seed: int = 1
 ) -> dict[str, Any]:
     """The lattice options of :func:`saltation.sweeps.compare_with_continuum` (its sweep grid is
-    :func:`saltation.sweeps.lattice_grid` of these)."""
+    ``lattice_grid`` of these)."""
     return {**(DEFAULT_COMPARISON if grid is None else grid), "b": b, "D": D, "seed": seed, "continuum": True}
 
 

@@ -31,7 +31,7 @@ CMAP = "cividis"
 
 
 def _axes(ax):
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     if ax is not None:
         return ax
@@ -105,7 +105,7 @@ def plot_series(result: PlanformResult, names=("wavelength", "mean_wavelength"),
 
 def planform_figure(result: PlanformResult):
     """Top view with crest lines, the profile along the wind, wavelength and defects against time."""
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(2, 2, width=5.5, height=4.0)
     plot_top_view(result, ax=axes[0, 0])
@@ -124,7 +124,7 @@ def fields_figure(runs) -> Any:
     The panels keep the beds' aspect ratio: the "compressed" layout packs such
     panels without cutting off their titles and labels, which constrained layout did.
     """
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(1, max(len(runs), 1), width=3.6, height=3.6)
     fig.set_layout_engine("compressed")
@@ -136,7 +136,7 @@ def fields_figure(runs) -> Any:
 
 def defects_figure(runs) -> Any:
     """Defects (crest ends + Y-junctions) of several runs against time (``runs`` as :func:`fields_figure`)."""
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(1, 1, width=6.0, height=4.0)
     ax = axes[0, 0]
@@ -152,7 +152,7 @@ def defects_figure(runs) -> Any:
 
 def wavelength_figure(runs) -> Any:
     """Mean wavelength of several runs against time (``runs`` as :func:`fields_figure`)."""
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(1, 1, width=6.0, height=4.0)
     ax = axes[0, 0]
@@ -169,7 +169,7 @@ def animate_planform(result: PlanformResult, *, interval_ms: int = 120):
     """A matplotlib animation of the stored beds (top view): the pattern's drift and coarsening."""
     from matplotlib import animation
 
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(1, 1, width=6.0, height=6.0 * result.length_y / max(result.length_x, 1e-12) + 0.8)
     ax = axes[0, 0]
@@ -230,7 +230,7 @@ def plot_stability_region(region: dict[str, Any], *, ax=None):
 
 def stability_region_figure(regions: list[dict[str, Any]]):
     """:func:`plot_stability_region` for each relation, side by side."""
-    from ..figures import new_figure
+    from ..figures._common import new_figure
 
     fig, axes = new_figure(1, len(regions), width=5.0, height=4.2)
     for ax, region in zip(axes[0], regions, strict=True):

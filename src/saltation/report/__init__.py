@@ -28,30 +28,7 @@ Example
 <BLANKLINE>
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from ._document import Figure, ReportDocument, code, escape
-from ._format import DEVIATION_DIGITS, DIGITS, fmt, fmt_dev
-from ._html import markdown_parser, render_markdown, render_page, shift_headings, slugify, table_of_contents
-from ._section import FIGURE_MANIFEST, ReportOutput, Section, digest
-
-__all__ = [
-    "DEVIATION_DIGITS",
-    "DIGITS",
-    "FIGURE_MANIFEST",
-    "Figure",
-    "ReportDocument",
-    "ReportOutput",
-    "Section",
-    "code",
-    "digest",
-    "escape",
-    "fmt",
-    "fmt_dev",
-    "markdown_parser",
-    "render_markdown",
-    "render_page",
-    "shift_headings",
-    "slugify",
-    "table_of_contents",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

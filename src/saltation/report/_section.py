@@ -37,7 +37,8 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure as MplFigure
 
-    from ..sweeps import GridJob, Job, TaskStore
+    from ..sweeps import GridJob, Job
+    from ..sweeps._jobstore import TaskStore
     from ._document import ReportDocument
 
 __all__ = ["FIGURE_MANIFEST", "ReportOutput", "Section", "digest", "file_sha256", "save_figure_files"]

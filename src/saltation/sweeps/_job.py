@@ -4,7 +4,7 @@ A study (``saltation reproduce``) is a few named groups of independent units of
 work. A group holds :class:`GridJob` s (a :class:`~saltation.sweeps.SweepGrid`
 whose points are the units, kept in a resumable Zarr store ``<name>.zarr``) and
 :class:`Job` s (one function call with plain keyword arguments, kept as one file
-per key under ``<group>/``, see :class:`~saltation.sweeps.JobStore`).
+per key under ``<group>/``, see ``JobStore`` (``sweeps._jobstore``)).
 :func:`evaluate_unit` runs one unit in a worker; :func:`plain_value` turns a
 job's value into the JSON-able data it is stored as.
 """
@@ -115,7 +115,7 @@ def evaluate_unit(unit: Mapping[str, Any]) -> dict[str, Any]:
     """Run one unit in a worker: a grid point (``kind == "point"``) or a job (``"job"``).
 
     Returns the unit's ``id`` and ``cpu`` (processor seconds it took) with, for a point,
-    :func:`~saltation.sweeps.evaluate_point`'s result; for a job, ``{"value", "error",
+    ``evaluate_point``'s result; for a job, ``{"value", "error",
     "elapsed"}`` (value None when it raised).
     """
     cpu = time.process_time()

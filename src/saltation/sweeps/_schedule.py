@@ -4,7 +4,7 @@
 yet stored, its jobs not yet stored), runs them all together on one executor
 (longest first, so the workers stay busy to the end; a job that needs others
 starts once they are stored) and stores each as it finishes: a grid point in its
-Zarr store, a job in its group's :class:`~saltation.sweeps.JobStore`.
+Zarr store, a job in its group's ``JobStore`` (``sweeps._jobstore``).
 """
 
 from __future__ import annotations
