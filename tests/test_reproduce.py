@@ -34,7 +34,7 @@ from saltation.reproduce import (
     select_sections,
     write_report,
 )
-from saltation.reproduce._paper import MODELS, series_from
+from saltation.reproduce.sections.paper import MODELS, series_from
 from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
 from saltation.weakly_nonlinear import appendix_constants
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from ..report import ReportDocument
 from ._data import PrintedNumber, PrintedProvenance, PrintedValues, errata_text, printed_values
-from ._paper import PAPER_SECTION, deviation_orders, numerics, paper_tasks, render_paper
 from ._printed import PrintedExpansion, PrintedTerm, find_paper, printed_expansions, read_paper
 from ._report import RunStage, write_report
 from ._sections import SECTIONS, section_names
@@ -34,6 +33,7 @@ from ._study import (
     stored_quick,
     theory_at_points,
 )
+from .sections.paper import PAPER_SECTION, deviation_orders, numerics, paper_tasks, render_paper
 
 __all__ = [
     "PAPER_FLUXES",

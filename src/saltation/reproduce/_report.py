@@ -36,8 +36,8 @@ from typing import Any
 from ..report import ReportDocument, ReportOutput, Section, fmt_dev
 from ..sweeps import TaskCounts, TaskStore
 from ._data import errata_text, printed_values
-from ._paper import deviation_orders, numerics
 from ._printed import PAPER_ENV, PrintedExpansion, find_paper, read_paper
+from .sections._paper_analysis import deviation_orders, numerics
 
 __all__ = ["RunStage", "deviation_orders", "numerics", "write_report"]
 

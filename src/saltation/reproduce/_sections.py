@@ -5,10 +5,10 @@ from __future__ import annotations
 import functools
 
 from ..report import Section
-from ._paper import PAPER_SECTION
 from .sections.dynamics import DYNAMICS_SECTION
 from .sections.field import FIELD_SECTION
 from .sections.lattice import LATTICE_SECTION
+from .sections.paper import PAPER_SECTION
 from .sections.planform import PLANFORM_SECTION
 
 __all__ = ["SECTIONS", "section_names", "section_tasks"]

@@ -11,7 +11,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from ..report import Section
-from ._paper import points_grid
+from .sections._paper_tasks import points_grid
 
 #: The study's record in ``out/sweeps``: whether it is a ``--quick`` one.
 STUDY_FILE = "study.json"

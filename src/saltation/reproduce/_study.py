@@ -27,7 +27,8 @@ import xarray as xr
 
 from ..report import Section
 from ..sweeps import GridJob, TaskCounts
-from ._paper import (
+from ._selection import STUDY_FILE, held_grid, select_sections, stored_quick
+from .sections.paper import (
     COMPARED,
     FILE_KIND,
     MODELS,
@@ -37,7 +38,6 @@ from ._paper import (
     points_grid,
     theory_at_points,
 )
-from ._selection import STUDY_FILE, held_grid, select_sections, stored_quick
 
 __all__ = [
     "COMPARED",
