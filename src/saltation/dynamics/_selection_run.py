@@ -111,6 +111,8 @@ def select_wavelength(
     options : SpectralOptions, optional
         Default :func:`dynamics_options`.
     """
+    # Over 80 lines only through its parameters' docstring: the body checks the arguments, sizes the
+    # bed from the fastest mode, runs it with a stop on a settled crest count and classifies the run.
     from .. import linear as lin
     from ..simulation import initial_coefficients
 
