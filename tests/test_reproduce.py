@@ -20,8 +20,9 @@ import xarray as xr
 
 from _cf import check_cf_file
 from saltation.cli import main
-from saltation.figures import FIGURE_CAPTIONS, figure6, jk_diagram, paper_figures
-from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES
+from saltation.figures import figure6, paper_figures
+from saltation.figures._captions import FIGURE_CAPTIONS
+from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES, jk_diagram
 from saltation.report import fmt, fmt_dev
 from saltation.reproduce import (
     SECTIONS,
@@ -34,8 +35,8 @@ from saltation.reproduce import (
     select_sections,
     write_report,
 )
-from saltation.reproduce.sections.paper import MODELS, series_from
 from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
+from saltation.reproduce.sections.paper import MODELS, series_from
 from saltation.weakly_nonlinear import appendix_constants
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")

@@ -34,7 +34,8 @@ from pathlib import Path
 from typing import Any
 
 from ..report import ReportDocument, ReportOutput, Section, fmt_dev
-from ..sweeps import TaskCounts, TaskStore
+from ..sweeps._jobstore import TaskStore
+from ..sweeps._progress import TaskCounts
 from ._data import errata_text, printed_values
 from ._printed import PAPER_ENV, PrintedExpansion, find_paper, read_paper
 from .sections._paper_analysis import deviation_orders, numerics

@@ -26,7 +26,8 @@ from typing import Any
 import xarray as xr
 
 from ..report import Section
-from ..sweeps import GridJob, TaskCounts
+from ..sweeps import GridJob
+from ..sweeps._progress import TaskCounts
 from ._selection import STUDY_FILE, held_grid, select_sections, stored_quick
 from .sections.paper import (
     COMPARED,

@@ -271,7 +271,8 @@ def _groups(comparison: FieldComparison) -> dict[tuple[str, str, float], list[Pa
 
 def field_figure(comparison: FieldComparison):
     """v against each law parameter at each sweep flux: finite amplitude (points) and onset (line), cm/min axis."""
-    from ...figures import new_figure, plot_drift
+    from ...figures import plot_drift
+    from ...figures._common import new_figure
 
     groups = _groups(comparison)
     fluxes = sorted({key[2] for key in groups})
@@ -298,7 +299,7 @@ def speed_figure(comparison: FieldComparison):
     """
     from matplotlib.lines import Line2D
 
-    from ...figures import new_figure
+    from ...figures._common import new_figure
 
     fig, axes = new_figure(1, 1, width=6.0, height=5.2)
     ax = axes[0, 0]
