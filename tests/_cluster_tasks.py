@@ -106,7 +106,7 @@ def points_section():
     """A report section of the paper's quick grid with its theory tasks only (linear and weakly
     nonlinear: a second of work); it writes the grid as ``points.nc`` and a table of amplitudes."""
     from saltation.report import Section
-    from saltation.reproduce import points_grid
+    from saltation.reproduce._study import points_grid
     from saltation.sweeps import GridJob
 
     def tasks(quick: bool) -> tuple:

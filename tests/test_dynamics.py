@@ -11,28 +11,22 @@ from _cf import check_cf_file
 from saltation._fourier import from_grid
 from saltation.cli import main
 from saltation.dynamics import (
-    SAME_DYNAMICS_RTOL,
     SelectionRun,
     SelectionStatus,
     coarsening_exponent,
     demodulate,
     dynamics_figure,
-    dynamics_options,
-    eckhaus_memory,
     eckhaus_test,
     lattice_selection,
-    law_spec,
     local_measures,
-    modes_per_wavelength_needed,
     plot_crest_count,
     plot_field,
-    selection_cases,
-    selection_plan,
     selection_table,
-    sideband_norms,
     wavelength_selection,
     winding_number,
 )
+from saltation.dynamics._eckhaus import dynamics_options, eckhaus_memory, modes_per_wavelength_needed, sideband_norms
+from saltation.dynamics._selection_plan import SAME_DYNAMICS_RTOL, law_spec, selection_cases, selection_plan
 from saltation.dynamics._selection_run import classify
 from saltation.figures._common import new_figure
 from saltation.limits import InsufficientMemoryError

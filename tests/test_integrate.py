@@ -20,7 +20,6 @@ import sys
 import numpy as np
 import pytest
 
-import saltation.integrate as integrate
 import saltation.integrate._integrator as integrator_module
 import saltation.linear as lin
 from _laws import at_strength
@@ -33,6 +32,7 @@ from saltation.integrate import (
     SpectralOptions,
     StepSizeError,
 )
+from saltation.integrate._options import VARIANTS
 from saltation.models import LAWS, LandingPointError
 from saltation.planform import PlanformETDRK4
 from saltation.simulation import InitialBed, Resolution, SpectralETDRK4, initial_coefficients
@@ -347,7 +347,7 @@ def test_the_controller_is_given_the_order_each_scheme_declares(monkeypatch):
 
 
 def test_every_stepper_is_documented_and_offered():
-    assert set(integrate.VARIANTS) == set(METHODS)
+    assert set(VARIANTS) == set(METHODS)
     for name, stepper in METHODS.items():
         assert stepper.name == name and stepper.order >= 1 and stepper.stages >= 2 and stepper.reference
         assert f'"{name}"' in SpectralOptions.__doc__

@@ -18,7 +18,7 @@ import pytest
 from saltation import SaltationError, _fourier
 from saltation._fourier import NufftAccuracyError, nufft, nufft_tolerance, planned_nufft
 from saltation.cli import main
-from saltation.models import nufft_accuracy
+from saltation.models._base import nufft_accuracy
 
 EPS = float(np.finfo(float).eps)
 #: finufft's accuracy statement is for the relative l2 error of the output vector

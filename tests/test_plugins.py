@@ -19,15 +19,8 @@ import pytest
 
 import saltation.linear as lin
 from saltation.cli import main
-from saltation.models import (
-    ENTRY_POINT_GROUP,
-    LAW_PARTS,
-    LAWS,
-    LandingCoefficients,
-    SaltationLaw,
-    check_law,
-    get_law,
-)
+from saltation.models import ENTRY_POINT_GROUP, LAWS, LandingCoefficients, SaltationLaw, check_law, get_law
+from saltation.models._parts import LAW_PARTS
 from saltation.travelling import travelling_ripple
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +32,8 @@ DECLARED_LAWS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_tex
 
 
 def test_the_package_declares_its_own_laws_in_the_entry_point_group():
-    from saltation.models import builtin_law_names, is_builtin_law
+    from saltation.models._builtin import is_builtin_law
+    from saltation.models._registry import builtin_law_names
 
     declared = DECLARED_LAWS
     # built-in: the law classes of the package, in the order of its table (the metadata sorts them by name)
@@ -451,14 +445,15 @@ def test_a_good_law_is_probed_once_per_instance_not_at_every_right_hand_side():
     law.with_flux(5.0).rhs(c, 1.4)
     assert probes() == 4  # a new instance is probed once
     # saltation's own laws are checked by this suite, not probed; a subclass of one is not built-in
-    from saltation.models import NishimoriOuchi, is_builtin_law
+    from saltation.models import NishimoriOuchi
+    from saltation.models._builtin import is_builtin_law
 
     assert is_builtin_law(NishimoriOuchi) and all(is_builtin_law(LAWS[n]) for n in DECLARED_LAWS)
     assert not is_builtin_law(Counted) and not is_builtin_law(_Declared)
 
 
 def test_the_report_sections_use_the_built_in_laws_whatever_is_installed(site):
-    from saltation.models import builtin_law_names
+    from saltation.models._registry import builtin_law_names
     from saltation.reproduce.sections.dynamics import dynamics_tasks
     from saltation.reproduce.sections.field import _entries, field_tasks
 

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from saltation.reproduce import PrintedTerm, printed_expansions, printed_values
+from saltation.reproduce import printed_values
 from saltation.reproduce._data import RELATIONS
-from saltation.reproduce._printed import EQUATIONS, PAPER_ENV, PAPER_NAME
+from saltation.reproduce._printed import EQUATIONS, PAPER_ENV, PAPER_NAME, PrintedTerm, printed_expansions
 
 #: Where a checkout's paper lies: shared/paper/ beside the repository.
 BESIDE = Path(__file__).resolve().parents[2] / "shared" / "paper" / PAPER_NAME

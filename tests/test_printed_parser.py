@@ -7,8 +7,8 @@ import math
 import pytest
 
 from saltation.cli import main
-from saltation.reproduce import PrintedExpansion, printed_expansions, read_paper
-from saltation.reproduce._printed import MAX_DEPTH, MAX_TOKENS
+from saltation.reproduce import read_paper
+from saltation.reproduce._printed import MAX_DEPTH, MAX_TOKENS, PrintedExpansion, printed_expansions
 
 
 def _paper(tmp_path, rhs: str, equation: int = 38, lhs: str = "M^2"):

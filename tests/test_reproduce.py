@@ -24,19 +24,10 @@ from saltation.figures import figure6, paper_figures
 from saltation.figures._captions import FIGURE_CAPTIONS
 from saltation.figures._paper import CURVE_POINTS, PAPER_FIGURES, jk_diagram
 from saltation.report import fmt, fmt_dev
-from saltation.reproduce import (
-    SECTIONS,
-    deviation_orders,
-    find_paper,
-    printed_expansions,
-    printed_values,
-    read_paper,
-    reproduce,
-    select_sections,
-    write_report,
-)
-from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME
-from saltation.reproduce.sections.paper import MODELS, series_from
+from saltation.reproduce import SECTIONS, find_paper, printed_values, read_paper, reproduce, select_sections
+from saltation.reproduce._printed import PAPER_ENV, PAPER_NAME, printed_expansions
+from saltation.reproduce._report import write_report
+from saltation.reproduce.sections.paper import MODELS, deviation_orders, series_from
 from saltation.weakly_nonlinear import appendix_constants
 
 STEMS = (*PAPER_FIGURES, "fig6_a11", "stability_jk")

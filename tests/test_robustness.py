@@ -31,7 +31,8 @@ from saltation.cli import app, main
 from saltation.diagnostics import relative_difference, ripple_shape
 from saltation.integrate import METHODS as ETD_METHODS
 from saltation.linear import critical_point, linear_stability, unstable_bands
-from saltation.models import MODELS, SaltationModel, nufft_accuracy
+from saltation.models import MODELS, SaltationModel
+from saltation.models._base import nufft_accuracy
 from saltation.simulation import (
     METHODS,
     VARIANTS,

@@ -22,11 +22,6 @@ from ._validation import check_integer
 __all__ = [
     "RippleShape",
     "ripple_shape",
-    "wrap_phase",
-    "relative_difference",
-    "DEFAULT_ACCURACY",
-    "DIAGNOSTIC_KEYS",
-    "SHAPE_RATIO_FLOOR",
 ]
 
 #: Default requested accuracy of a1 and v in the metric of :func:`relative_difference`: the

@@ -50,7 +50,6 @@ if TYPE_CHECKING:
     from ._sand import SandPreset
 
 __all__ = [
-    "PHYSICAL_ATTRIBUTE",
     "annotate",
     "open_dataset",
     "to_netcdf",

@@ -36,23 +36,10 @@ import numpy as np
 __all__ = [
     "DOMAINS",
     "Domain",
-    "EXPANSION_EPS_MAX",
     "InsufficientMemoryError",
-    "TOL_MIN",
     "available_memory",
-    "bloch_memory",
-    "check_count",
     "check_domain",
     "check_memory",
-    "expansion_epsilon",
-    "format_bytes",
-    "interaction_memory",
-    "lattice_memory",
-    "paper_memory",
-    "planform_memory",
-    "scan_memory",
-    "spectral_memory",
-    "travelling_memory",
 ]
 
 _EPS = float(np.finfo(float).eps)

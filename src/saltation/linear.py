@@ -19,7 +19,8 @@ from ._results import NetCDFResult, plain, scalar_dataset, status_fields
 from ._status import Outcome, StabilityStatus, Status
 from ._validation import check_positive_array, check_real_array
 from .limits import J_MAX, check_count, check_domain, check_memory, scan_memory
-from .models import SaltationModel, get_model, model_at
+from .models import SaltationModel, get_model
+from .models._lookup import model_at
 
 __all__ = [
     "OnsetError",

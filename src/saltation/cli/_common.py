@@ -67,7 +67,8 @@ class LawName(click.ParamType):
         return "NAME"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
-        from ..models import LAWS, law_load_failure
+        from ..models import LAWS
+        from ..models._registry import law_load_failure
 
         if isinstance(value, str) and value in LAWS:
             return value

@@ -183,7 +183,8 @@ def eckhaus_test_command(
 @quiet_option
 def wavelength_selection_command(laws, lattice, flux_ratio, seeds, wavelengths, t_end, workers, as_json, quiet):
     """Beds from noise: final k of every law (mean +- spread over seeds) against its fastest mode and band."""
-    from ..dynamics import format_table, selection_table
+    from ..dynamics import selection_table
+    from ..dynamics._selection_table import format_table
 
     def progress(study) -> None:
         note(study.message, quiet or as_json, err=True)

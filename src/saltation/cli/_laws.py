@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import click
 
-from ..models import LAWS, describe_laws, law_load_failure
+from ..models import LAWS, describe_laws
+from ..models._registry import law_load_failure
 from ._common import emit_json, json_option
 
 

@@ -105,8 +105,9 @@ def reproduce(
     status 2, naming the other run's pid); a re-run computes again the points
     whose stored chunks cannot be read and removes a killed run's temporary files.
     """
-    from ..reproduce import process_start, read_paper, select_sections
+    from ..reproduce import read_paper, select_sections
     from ..reproduce import reproduce as run
+    from ..reproduce._study import process_start
 
     start = _command_start(process_start)
     try:

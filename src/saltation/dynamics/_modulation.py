@@ -7,7 +7,7 @@ height. :func:`mean_height_modulation` starts ``N`` exact ripples at ``k``
 plus seeded noise and integrates them (:func:`~saltation.dynamics.run_bed`);
 the mean height's modes are the domain's modes ``r = 1..N/2`` (wave numbers
 ``mu_r = r k / N``), each belonging to the Bloch component ``mu_r`` of the
-ripple (:func:`~saltation.dynamics.sideband_norms`). It measures
+ripple (``sideband_norms``). It measures
 
 * the early growth of each mean-height mode ``|c_r|`` (least squares of
   ``log |c_r|`` over the second half of the linear regime, until the

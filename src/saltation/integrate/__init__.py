@@ -20,27 +20,7 @@ nonlinear remainder ``N`` integrated:
 :func:`saltation.planform.simulate_planform` (2D) both run on it.
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from ._control import StepSizeError, doubling_error, step_factor
-from ._integrator import CREEP_EXPLICIT_DIFFUSIVITY, STAGE_FAILURES, ETDIntegrator, SemilinearProblem
-from ._options import VARIANTS, SpectralOptions
-from ._phi import etdrk4_coefficients, phi_functions
-from ._steppers import METHODS, Stepper, get_stepper
-
-__all__ = [
-    "CREEP_EXPLICIT_DIFFUSIVITY",
-    "METHODS",
-    "STAGE_FAILURES",
-    "VARIANTS",
-    "ETDIntegrator",
-    "SemilinearProblem",
-    "SpectralOptions",
-    "StepSizeError",
-    "Stepper",
-    "doubling_error",
-    "etdrk4_coefficients",
-    "get_stepper",
-    "phi_functions",
-    "step_factor",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

@@ -2,24 +2,13 @@
 
 from __future__ import annotations
 
-from ._base import (
-    LandingPointError,
-    Profile,
-    SaltationModel,
-    landing_density,
-    min_landing_slope,
-    nufft_accuracy,
-    quadrature_size,
-    weighted_landing_density,
-)
-from ._builtin import is_builtin_law
+from ._base import LandingPointError, SaltationModel
 from ._law import LandingCoefficients, LawNotSupportedError, SaltationLaw
 from ._law_output import LawOutputError
 from ._nishimori_ouchi import NishimoriOuchi
 from ._parameters import LawParameter
-from ._parts import LAW_PARTS
 from ._plugins import ENTRY_POINT_GROUP, LawPluginWarning
-from ._registry import LAWS, builtin_law_names, discover_laws, law_load_failure, register_law
+from ._registry import LAWS, discover_laws, register_law
 from ._symmetric import Symmetric
 from ._units import FlatBedRescaling, PhysicalParameters, flat_bed_rescaling
 
@@ -41,19 +30,30 @@ from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
 # isort: on
 
 
-from ._lookup import describe_laws, get_law, get_model, law_parameters, model_at, parse_law_spec  # noqa: E402
+from ._lookup import describe_laws, get_law, get_model, law_parameters, parse_law_spec  # noqa: E402
+
+# isort: off
+# Not public (out of __all__); importable from here while code beside the package moves on.
+from ._base import (  # noqa: E402, F401
+    Profile,
+    landing_density,
+    min_landing_slope,
+    nufft_accuracy,
+    quadrature_size,
+    weighted_landing_density,
+)
+from ._builtin import is_builtin_law  # noqa: E402, F401
+from ._lookup import model_at  # noqa: E402, F401
+from ._parts import LAW_PARTS  # noqa: E402, F401
+from ._registry import builtin_law_names, law_load_failure  # noqa: E402, F401
+# isort: on
 
 __all__ = [
     "ENTRY_POINT_GROUP",
-    "LAW_PARTS",
     "LAWS",
     "LawOutputError",
     "LawPluginWarning",
-    "builtin_law_names",
     "discover_laws",
-    "is_builtin_law",
-    "law_load_failure",
-    "model_at",
     "MODELS",
     "BiasedCreep",
     "CriticalSlopeCreep",
@@ -72,18 +72,12 @@ __all__ = [
     "law_parameters",
     "parse_law_spec",
     "register_law",
-    "weighted_landing_density",
     "FlatBedRescaling",
     "LandingPointError",
     "NishimoriOuchi",
     "PhysicalParameters",
-    "Profile",
     "SaltationModel",
     "Symmetric",
     "flat_bed_rescaling",
     "get_model",
-    "landing_density",
-    "min_landing_slope",
-    "nufft_accuracy",
-    "quadrature_size",
 ]

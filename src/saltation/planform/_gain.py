@@ -39,7 +39,8 @@ import numpy as np
 
 from .._fourier import nufft_tolerance, planned_nufft, to_grid
 from .._validation import check_choice
-from ..models import SaltationLaw, SaltationModel, landing_density
+from ..models import SaltationLaw, SaltationModel
+from ..models._base import landing_density
 from ._layout import coefficients_from_rows, nyquist_row, rows_from_coefficients
 
 __all__ = ["GAIN_METHODS", "NUFFT2D_MIN_POINTS", "PlanformGain"]

@@ -79,7 +79,7 @@ class PlanformETDRK4:
         nthreads: int = 1,
         nufft_eps: float | None = None,
     ) -> None:
-        from ..models import quadrature_size
+        from ..models._base import quadrature_size
 
         self.model = model
         self.options = DEFAULT_OPTIONS if options is None else options

@@ -13,58 +13,7 @@ The report's building blocks (sections, documents, number formats) are in
 :mod:`saltation.report`.
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from ..report import ReportDocument
-from ._data import PrintedNumber, PrintedProvenance, PrintedValues, errata_text, printed_values
-from ._printed import PrintedExpansion, PrintedTerm, find_paper, printed_expansions, read_paper
-from ._report import RunStage, write_report
-from ._sections import SECTIONS, section_names
-from ._study import (
-    PAPER_FLUXES,
-    QUICK_FLUXES,
-    Reproduction,
-    check_outputs,
-    eckhaus_grid,
-    points_grid,
-    process_start,
-    reproduce,
-    select_sections,
-    stored_quick,
-    theory_at_points,
-)
-from .sections.paper import PAPER_SECTION, deviation_orders, numerics, paper_tasks, render_paper
-
-__all__ = [
-    "PAPER_FLUXES",
-    "PAPER_SECTION",
-    "QUICK_FLUXES",
-    "SECTIONS",
-    "PrintedExpansion",
-    "PrintedNumber",
-    "PrintedProvenance",
-    "PrintedTerm",
-    "PrintedValues",
-    "ReportDocument",
-    "Reproduction",
-    "RunStage",
-    "check_outputs",
-    "deviation_orders",
-    "eckhaus_grid",
-    "errata_text",
-    "find_paper",
-    "numerics",
-    "paper_tasks",
-    "points_grid",
-    "printed_expansions",
-    "printed_values",
-    "process_start",
-    "read_paper",
-    "render_paper",
-    "reproduce",
-    "section_names",
-    "select_sections",
-    "stored_quick",
-    "theory_at_points",
-    "write_report",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

@@ -6,7 +6,7 @@
    that are not stored yet, all on one executor (a local pool or Dask), longest first;
    each result is stored as it finishes (``out/sweeps``), so a killed run loses only
    the tasks that were running.
-3. Render: :func:`~saltation.reproduce.write_report` draws the report from the
+3. Render: ``write_report`` draws the report from the
    store (datasets, figures, ``report.md``, ``report.html``); it computes nothing.
 
 A rerun over a finished folder computes nothing and redraws no figure whose data did not change.

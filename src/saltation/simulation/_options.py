@@ -20,7 +20,8 @@ from typing import Any
 
 from .._validation import check_choice, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY
-from ..integrate import VARIANTS, SpectralOptions
+from ..integrate import SpectralOptions
+from ..integrate._options import VARIANTS
 from ..limits import check_domain
 
 __all__ = [

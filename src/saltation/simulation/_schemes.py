@@ -30,11 +30,10 @@ from ..integrate import (
     SemilinearProblem,
     SpectralOptions,
     StepSizeError,
-    doubling_error,
     etdrk4_coefficients,
     phi_functions,
-    step_factor,
 )
+from ..integrate._control import doubling_error, step_factor
 from ..models import SaltationModel
 from ._options import PaperOptions
 

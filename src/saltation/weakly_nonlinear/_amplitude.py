@@ -39,7 +39,8 @@ from ..diagnostics import wrap_phase
 from ..limits import EXPANSION_EPS_MAX, expansion_epsilon
 from ..linear import critical_point
 from ..linear import group_velocity as linear_group_velocity
-from ..models import SaltationModel, model_at
+from ..models import SaltationModel
+from ..models._lookup import model_at
 from ._interactions import RippleInteractions, ripple_interactions
 
 __all__ = [

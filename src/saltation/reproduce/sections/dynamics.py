@@ -22,7 +22,7 @@ from ...dynamics._selection_plan import SELECTION_FLUX_RATIO, SelectionCase, sel
 from ...dynamics._selection_result import SelectionRun, WavelengthSelection, selection_study
 from ...dynamics._selection_run import select_wavelength
 from ...dynamics._selection_table import TABLE_HEADERS, table_rows
-from ...models import builtin_law_names
+from ...models._registry import builtin_law_names
 from ...report import ReportOutput, Section
 from ...sweeps import GridJob, Job
 
@@ -63,7 +63,7 @@ def selection_key(spec: str) -> str:
 
 
 def selection_cases_job(flux_ratio: float, wavelengths: int, t_end: float) -> dict[str, Any]:
-    """The selection table's cases (:func:`~saltation.dynamics.selection_plan`) with the fastest mode and the
+    """The selection table's cases (``selection_plan``) with the fastest mode and the
     exact band of each one that runs, and the lattice's: plain values for the store."""
     from ... import linear as lin
     from ...dynamics._eckhaus import exact_band
@@ -100,7 +100,7 @@ def selection_job(law: str, flux_ratio: float, seed: int, wavelengths: int, t_en
 
 
 def lattice_selection_job(seed: int, wavelengths: int, t_end: float) -> dict[str, Any]:
-    """One seed of the lattice's wavelength selection (:func:`~saltation.dynamics.lattice_case`)."""
+    """One seed of the lattice's wavelength selection (``lattice_case``)."""
     return lattice_case(wavelengths=int(wavelengths), t_end=float(t_end)).run(int(seed)).to_dict()
 
 

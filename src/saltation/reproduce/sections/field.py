@@ -65,7 +65,7 @@ COST = {"speed": 0.6, "reversal": 2.5, "sweep": 3.0, "sand": 0.1}
 def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> FieldComparison:
     """The comparison of the report, computed in this process (full: sweeps at J = 4.8 and 6.0;
     quick: at J = 6.0 with fewer steps)."""
-    from ...models import builtin_law_names
+    from ...models._registry import builtin_law_names
 
     laws = builtin_law_names()  # the built-in laws, whatever else is installed
     if quick:
@@ -77,7 +77,8 @@ def field_report_data(*, quick: bool = False, sand: SandPreset = FINE_SAND) -> F
 def _entries() -> list[tuple[str, str, dict[str, float]]]:
     """(label, law, parameters): every built-in law at its defaults, and at each parameter's typical value it
     declares (the report's numbers do not depend on the packages installed beside saltation)."""
-    from ...models import builtin_law_names, law_parameters
+    from ...models import law_parameters
+    from ...models._registry import builtin_law_names
 
     out: list[tuple[str, str, dict[str, float]]] = []
     for name in builtin_law_names():
@@ -157,7 +158,8 @@ def sand_job() -> dict[str, Any]:
 
 
 def _sweep_specs(quick: bool) -> list[tuple[str, float, str, float]]:
-    from ...models import builtin_law_names, law_parameters
+    from ...models import law_parameters
+    from ...models._registry import builtin_law_names
 
     specs = []
     for name in builtin_law_names():
