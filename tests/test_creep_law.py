@@ -18,6 +18,7 @@ import pytest
 import saltation.linear as lin
 from saltation import SaltationError
 from saltation._fourier import to_grid, wavenumbers
+from saltation._ripple._comoving import ComovingProblem, pack_unknowns, unpack_unknowns
 from saltation.models import (
     LAWS,
     CriticalSlopeCreep,
@@ -30,7 +31,6 @@ from saltation.models import (
 from saltation.simulation import Resolution, simulate
 from saltation.travelling import bloch_stability, travelling_ripple
 from saltation.travelling._bloch import bloch_matrices
-from saltation.travelling._comoving import ComovingProblem, pack_unknowns, unpack_unknowns
 
 TYPICAL = CriticalSlopeCreep.parameters["inverse_critical_slope"].typical
 EPS = float(np.finfo(float).eps)

@@ -1,6 +1,6 @@
 """The package's layers, imports inside functions included (grimp, the graph under import-linter).
 
-* no import cycle among the modules of saltation;
+* no import cycle among the modules of saltation, imports inside functions included;
 * only the study (saltation.reproduce) and the command line use the sweep engine and the
   report (the sweep engine and the report use each other's pieces too);
 * the integrators import only the foundations;
@@ -39,24 +39,12 @@ def _cycles(graph) -> tuple[list[list[str]], list[str]]:
     return cycles, [" -> ".join([*(edge[0] for edge in cycle), cycle[-1][1]]) for cycle in found]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="one cycle is still closed inside functions: travelling_ripple's simulated start and drift_reversal's "
-    "second location by time integration call simulate, whose steady check solves travelling_ripple",
-)
 def test_no_import_cycle_among_the_modules(graph):
+    """Every import points down, inside functions too: the simulator's steady check solves the ripple from
+    the simulated state with saltation._ripple, below it, and only saltation.travelling, above it, simulates
+    (for a start without a guess, and the second location of a drift reversal)."""
     cycles, paths = _cycles(graph)
     assert not cycles, "import cycles:\n" + "\n".join(paths)
-
-
-def test_the_one_cycle_left_is_between_the_simulator_and_the_travelling_ripples(graph):
-    """Until the time runs share one driver below both, simulation and travelling call each other (inside
-    functions); every other module is outside any cycle, and this fails on a new one."""
-    cycles, paths = _cycles(graph)
-    allowed = ("saltation.simulation", "saltation.travelling")
-    stray = [p for c, p in zip(cycles, paths, strict=True) if not all(_inside(m, allowed) for m in c)]
-    assert not stray, "import cycles beyond simulation <-> travelling:\n" + "\n".join(stray)
-    assert len(cycles) <= 1
 
 
 def test_only_the_study_and_the_command_line_use_the_sweep_engine_and_the_report(graph):

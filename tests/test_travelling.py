@@ -10,6 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from saltation import SaltationError
+from saltation._ripple._comoving import _landing_pair_sums
 from saltation.linear import critical_point
 from saltation.models import get_model
 from saltation.simulation import InitialBed, Resolution, SteadyStateCriterion, simulate
@@ -20,7 +21,6 @@ from saltation.travelling import (
     TravellingRippleError,
     travelling_ripple,
 )
-from saltation.travelling._comoving import _landing_pair_sums
 
 MODELS = ("no", "symmetric")
 EPS = float(np.finfo(float).eps)

@@ -15,13 +15,12 @@ A state with several ripples per period is reduced to one ripple of the
 dominant wave number first (coefficients ``c_0, c_m, c_2m, ...``), so the check
 costs a one-wavelength Newton solve whatever the domain.
 
-The Newton solve is a function handed in (``solve``); by default it is
-:func:`saltation.travelling.travelling_ripple`, imported when a check first runs,
-so importing the simulator does not load the travelling-ripple solver. That
-solver runs simulations in turn (a last-resort starting guess, and the second
-location of a drift reversal), so the two packages import each other inside
-functions: an import cycle, though no call cycle (the check always hands
-Newton a guess, and a solve from a guess never simulates).
+The Newton solve is a function handed in (``solve``); by default it is the
+travelling-ripple solver from a given start (``saltation._ripple.solve_ripple``,
+what :func:`saltation.travelling.travelling_ripple` calls once it has a start).
+That solver sits below the simulator and never simulates: the check always hands
+it the simulated state as the start. The search for a start without one, which may
+simulate, stays in :mod:`saltation.travelling`, above the simulator.
 """
 
 from __future__ import annotations
@@ -29,16 +28,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from .._errors import SaltationError
+from .._ripple import TravellingRipple, solve_ripple
 from ..diagnostics import relative_difference
 from ..models import SaltationModel
-
-if TYPE_CHECKING:
-    from ..travelling import TravellingRipple
 
 #: ``solve(model, k, **keywords)``: a travelling ripple with ``a1``, ``phase_velocity`` and
 #: ``error_estimate``; the keywords are those of :func:`saltation.travelling.travelling_ripple`.
@@ -141,7 +138,8 @@ def check_steady(
         The fixed-point solver, called as
         ``solve(model, k, guess=..., mean_height=..., tol=...)`` (resolved reference) or
         ``solve(model, k, n_modes=..., guess=..., n_quad=..., mean_height=...)``; default
-        :func:`saltation.travelling.travelling_ripple`.
+        the travelling-ripple solver from that guess (what
+        :func:`saltation.travelling.travelling_ripple` runs with a guess).
     """
     c = np.asarray(coefficients, dtype=complex)
     m = dominant_mode(c)
@@ -156,9 +154,7 @@ def check_steady(
     guess = (reduced, float(phase_velocity))
     h0 = float(reduced[0].real)
     if solve is None:
-        from ..travelling import travelling_ripple
-
-        solve = travelling_ripple
+        solve = solve_ripple
     try:
         if resolved_reference:
             ripple = solve(model, k, guess=guess, tol=tol, mean_height=h0)

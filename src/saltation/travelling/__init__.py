@@ -2,29 +2,29 @@
 
 from __future__ import annotations
 
-from ._bloch import bloch_matrices, bloch_stability
-from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus, branch_to_dataset
-from ._comoving import (
+from .._ripple import (
+    ERROR_FLOOR,
     ComovingProblem,
     LandingState,
     NewtonOutcome,
+    NewtonStatus,
+    TravellingRipple,
+    TravellingRippleError,
     landing_sensitivity_coefficients,
     pack_unknowns,
     real_rows,
+    refine,
+    resolution_error,
     unpack_unknowns,
 )
+from ..diagnostics import DEFAULT_ACCURACY
+from ._bloch import bloch_matrices, bloch_stability
+from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus, branch_to_dataset
 from ._continuation import continue_branch
 from ._drift import DriftPoint, DriftResult, DriftStatus, drift_reversal
 from ._eckhaus import EckhausEdges, EckhausStatus, eckhaus_boundary, eckhaus_curve
-from ._newton import (
-    DEFAULT_ACCURACY,
-    ERROR_FLOOR,
-    TravellingRippleError,
-    refine,
-    resolution_error,
-    travelling_ripple,
-)
-from ._result import BlochStability, NewtonStatus, TravellingRipple, ripple_dataset
+from ._result import BlochStability, ripple_dataset
+from ._solve import travelling_ripple
 
 __all__ = [
     "ripple_dataset",

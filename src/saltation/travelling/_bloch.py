@@ -29,10 +29,10 @@ from collections.abc import Callable
 import numpy as np
 from scipy import optimize
 
+from .._ripple import ComovingProblem, LandingState, TravellingRipple
 from .._validation import check_integer, check_positive
 from ..limits import bloch_memory, check_count, check_memory
-from ._comoving import ComovingProblem, LandingState
-from ._result import BlochStability, TravellingRipple
+from ._result import BlochStability
 
 __all__ = ["bloch_matrices", "bloch_stability", "mu_grid"]
 

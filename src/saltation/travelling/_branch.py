@@ -14,9 +14,10 @@ from typing import Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, default_message, law_fields, plain, status_fields
+from .._ripple import TravellingRipple
 from .._status import Status
 from ..continuation import FOLD
-from ._result import FILE_KIND, BlochStability, TravellingRipple
+from ._result import FILE_KIND, BlochStability
 
 __all__ = ["Branch", "BranchEvent", "BranchStatus", "branch_to_dataset", "parameter_value", "PARAMETERS", "EVENTS"]
 

@@ -1,6 +1,6 @@
 """A family of travelling ripples as a problem of the continuation engine.
 
-The comoving problem of a travelling ripple (``_comoving.py``) is handed to
+The comoving problem of a travelling ripple (``saltation._ripple``) is handed to
 :func:`saltation.continuation.continue_curve` as a problem at every number of
 modes (:class:`BranchFamily`, the engine's Discretisation) and, at one number of
 modes, as F(y, p) with its Jacobian (:class:`BranchResolution`, the engine's
@@ -15,21 +15,23 @@ import math
 
 import numpy as np
 
+from .._ripple import (
+    NEWTON_TOL,
+    ComovingProblem,
+    LandingState,
+    NewtonOutcome,
+    NewtonStatus,
+    TravellingRipple,
+    pack_unknowns,
+    real_rows,
+    resolution_error,
+    standard_free,
+    unpack_unknowns,
+)
 from .._validation import check_integer
 from ..continuation import CurvePoint, EvaluationError
 from ..models import SaltationModel
 from ._branch import PARAMETERS
-from ._comoving import (
-    ComovingProblem,
-    LandingState,
-    NewtonOutcome,
-    pack_unknowns,
-    real_rows,
-    standard_free,
-    unpack_unknowns,
-)
-from ._newton import NEWTON_TOL, resolution_error
-from ._result import NewtonStatus, TravellingRipple
 
 __all__ = ["BranchFamily", "BranchResolution", "LAW_STEP", "pack_point", "unpack_point"]
 

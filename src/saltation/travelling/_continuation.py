@@ -1,6 +1,6 @@
 """Families of travelling ripples: continuation in k, in J, or in any parameter of a law.
 
-The comoving problem of a travelling ripple (``_comoving.py``) is handed to the
+The comoving problem of a travelling ripple (``saltation._ripple``) is handed to the
 continuation engine (:func:`saltation.continuation.continue_curve`) as a
 problem at every number of modes: unknowns y = (Re C_1..C_M, Im C_2..C_M, v)
 (the phase fixed by Im C_1 = 0), parameter p = k (J fixed), J (k fixed) or a
@@ -31,6 +31,7 @@ early, with where it stopped and where the range ends).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -38,16 +39,19 @@ from typing import Any
 import numpy as np
 
 from .. import linear as lin
+from .._ripple import ADAPTIVE_MAX_MODES, NEWTON_TOL, TravellingRipple, solve_ripple
+from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
-from ..continuation import FOLD, Curve, CurveEvent, CurvePoint, CurveStatus, continue_curve
+from ..continuation import FOLD, Curve, CurveEvent, CurvePoint, continue_curve
 from ..continuation._loop import checked_steps
+from ..diagnostics import DEFAULT_ACCURACY
 from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationModel, get_model
 from ._bloch import SPECTRUM_BATCH, bloch_stability
 from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus
 from ._branch_problem import BranchFamily, BranchResolution, pack_point
-from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, NEWTON_TOL, travelling_ripple
-from ._result import BlochStability, TravellingRipple
+from ._result import BlochStability
+from ._start import solve_without_guess
 
 __all__ = ["continue_branch", "START_OFFSET", "FLAT_FRACTION", "MAX_BRANCH_POINTS"]
 
@@ -200,10 +204,13 @@ def continue_branch(
     adaptive = n_modes is None
     solve_tol = tol if adaptive else DEFAULT_ACCURACY
 
+    # as travelling_ripple: without a guess the first point may start from the family in J, followed by this function
+    without_guess = functools.partial(solve_without_guess, follow=continue_branch)
+
     def solve(m: SaltationModel, kk: float) -> TravellingRipple:
-        return travelling_ripple(
+        return solve_ripple(
             m, kk, n_modes=n_modes, tol=solve_tol, max_modes=max_modes, mean_height=mean_height,
-            residual_tol=residual_tol,
+            residual_tol=residual_tol, start=without_guess,
         )  # fmt: skip
 
     family, p0, p_stop, first = _first_point(model, parameter, J, k, start, stop, mean_height, solve)
@@ -467,15 +474,15 @@ def _finished(family: BranchFamily, pt: CurvePoint, tol: float) -> TravellingRip
 
 def _status(curve, parameter: str, p_stop: float, n_points: int | None) -> tuple[BranchStatus, str]:
     message = curve.message
-    if curve.status == CurveStatus.STOPPED:
+    if curve.status == Outcome.STOPPED:
         return BranchStatus[curve.reason], message
-    if curve.status == CurveStatus.MAX_POINTS:
+    if curve.status == Outcome.MAX_POINTS:
         last = curve.points[-1].p
         return BranchStatus.MAX_POINTS, (
             f"stopped at the most points ({len(curve.points)}) at {parameter} = {last:.6g} before the end of the "
             f"family (the range goes on to {parameter} = {p_stop:.6g}): give --n-points (n_points) to go further"
         )
-    if curve.status == CurveStatus.STEP_TOO_SMALL:
+    if curve.status == Outcome.STEP_TOO_SMALL:
         message += "; raise --modes (n_modes) or lower max_step (API)"
     return BranchStatus[curve.status.name], message
 

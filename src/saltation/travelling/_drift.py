@@ -31,14 +31,15 @@ from scipy import optimize
 from .. import linear as lin
 from .._errors import SaltationError
 from .._results import NetCDFResult, build_dataset, default_message, plain, scalar_dataset, status_fields
+from .._ripple import ADAPTIVE_MAX_MODES, TravellingRippleError
 from .._status import Outcome, Status
 from .._validation import check_finite, check_positive
+from ..diagnostics import DEFAULT_ACCURACY
 from ..limits import check_count
 from ..models import SaltationModel, get_law
 from ._branch import BranchEvent
 from ._continuation import continue_branch
 from ._eckhaus import eckhaus_boundary
-from ._newton import ADAPTIVE_MAX_MODES, DEFAULT_ACCURACY, TravellingRippleError
 
 __all__ = ["DriftPoint", "DriftResult", "DriftStatus", "drift_reversal"]
 
@@ -386,7 +387,7 @@ def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> floa
     bracket, so it converges like bisection at worst and in ~8 integrations
     instead of ~30 here.
     """
-    # inside the function: the simulator imports travelling_ripple for its steady check (from a guess)
+    # loaded on first use: only this second location of the reversal runs the simulator
     from ..simulation import Resolution, simulate
 
     def v_sim(x: float) -> float:

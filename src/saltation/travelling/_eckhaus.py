@@ -18,13 +18,13 @@ from scipy import optimize
 
 from .. import linear as lin
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
+from .._ripple import TravellingRipple, TravellingRippleError
 from .._status import Status
 from .._validation import check_integer, check_positive
 from ..limits import check_count, check_domain
 from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
-from ._newton import TravellingRippleError, travelling_ripple
-from ._result import TravellingRipple
+from ._solve import travelling_ripple
 
 __all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "EckhausStatus", "eckhaus_boundary", "eckhaus_curve"]
 

@@ -27,9 +27,9 @@ The landing points come from the model's own :meth:`SaltationModel.landing_point
 on a :class:`~saltation.PeriodicProfile` (whose phases at the landing points the
 state keeps), and an implicit relation (``model.implicit_landing``) is
 warm-started from the previous iterate's landing points
-(:meth:`ComovingProblem.state`). The Newton solver (``_newton.py``), the
-continuation (``_continuation.py``) and the Floquet-Bloch operator
-(``_bloch.py``) all consume this module. ``tests/test_travelling.py`` checks that
+(:meth:`ComovingProblem.state`). The Newton solver (``_newton.py`` here), and in
+:mod:`saltation.travelling` the continuation and the Floquet-Bloch operator, all
+consume this module. ``tests/test_travelling.py`` checks that
 :meth:`ComovingProblem.residual` equals ``model.rhs + i kappa v C`` and that warm
 and cold landing maps agree.
 """
@@ -44,7 +44,8 @@ import numpy as np
 
 from .._fourier import PeriodicProfile, wavenumbers
 from .._validation import check_integer, check_positive
-from ..models import LandingPointError, SaltationLaw, SaltationModel, min_landing_slope, quadrature_size
+from ..models import LandingPointError, SaltationLaw, SaltationModel
+from ..models._base import min_landing_slope, quadrature_size
 from ._result import NewtonStatus, TravellingRipple
 
 __all__ = [
