@@ -35,7 +35,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from saltation import critical_point, get_model  # noqa: E402
-from saltation.simulation import initial_coefficients  # noqa: E402
+from saltation.simulation._run import initial_coefficients  # noqa: E402
 
 WAVELENGTHS, MODES, J = 256, 2048, 4.70
 

@@ -19,14 +19,8 @@ import numpy as np
 
 from saltation import get_model
 from saltation.linear import critical_point
-from saltation.simulation import (
-    PaperOptions,
-    Resolution,
-    SpectralOptions,
-    SteadyStateCriterion,
-    simulate,
-    simulate_arguments,
-)
+from saltation.simulation import PaperOptions, Resolution, SpectralOptions, SteadyStateCriterion, simulate
+from saltation.simulation._options import simulate_arguments
 
 J = 4.70
 

@@ -17,11 +17,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from saltation import get_model
+from saltation._status import Outcome
 
 
 def drift_result(law: str = "slope-ejection", J: float = 4.8):
     """A drift result of two points around a reversal, as :func:`saltation.travelling.drift_reversal` returns."""
-    from saltation.travelling import DriftPoint, DriftResult, DriftStatus
+    from saltation.travelling import DriftPoint, DriftResult
 
     points = tuple(
         DriftPoint(value=a, a1=0.2, phase_velocity=v, linear_phase_velocity=v + 0.1, k_fastest=4.5)
@@ -29,7 +30,7 @@ def drift_result(law: str = "slope-ejection", J: float = 4.8):
     )
     return DriftResult(
         law=law, parameter="alpha", J=J, k=4.5, reversal=0.07, reversal_simulation=None, linear_reversal=0.05,
-        points=points, status=DriftStatus.REVERSAL, message="",
+        points=points, status=Outcome.REVERSAL, message="",
     )  # fmt: skip
 
 

@@ -15,6 +15,7 @@ import pytest
 
 import saltation as st
 from saltation import linear as lin
+from saltation._status import Outcome
 from saltation.limits import (
     DOMAINS,
     InsufficientMemoryError,
@@ -24,9 +25,7 @@ from saltation.limits import (
 )
 from saltation.models import check_law
 from saltation.travelling import (
-    EckhausStatus,
     TravellingRippleError,
-    bloch_matrices,
     bloch_stability,
     continue_branch,
     drift_reversal,
@@ -34,6 +33,7 @@ from saltation.travelling import (
     refine,
     travelling_ripple,
 )
+from saltation.travelling._bloch import bloch_matrices
 from saltation.weakly_nonlinear import eckhaus_rederived
 
 CASE_SECONDS = 10.0
@@ -247,7 +247,7 @@ def test_eckhaus_boundary_stops_at_max_time():
     start = time.perf_counter()
     edges = eckhaus_boundary(NO, max_time=1e-6)
     elapsed = time.perf_counter() - start
-    assert edges.status == EckhausStatus.STOPPED
+    assert edges.status == Outcome.TIME_LIMIT
     assert not edges.status.success
     assert np.isnan(edges.k_low) and np.isnan(edges.k_high)
     assert "max_time = 1e-06 s" in edges.message

@@ -81,7 +81,7 @@ def test_simulation_file(tmp_path, capsys):
     assert ds.x.attrs["scale"] == "L0" and ds.time.attrs["scale"] == "L0^2/D"
     assert ds.h.cf["X"].name == "x" and ds.h.cf["T"].name == "snapshot_time" and ds.a1.cf["T"].name == "time"
     np.testing.assert_allclose(np.diff(ds.snapshot_time.values[:-1]), 0.2, rtol=1e-9)
-    assert bool(ds.status.cf == "t_end") and ds.attrs["J"] == 4.7 and ds.attrs["n_modes"] == 8
+    assert bool(ds.status.cf == "not_steady") and ds.attrs["J"] == 4.7 and ds.attrs["n_modes"] == 8
     assert ds.attrs["model"] == "no" and ds.attrs["law_parameters"] == "{}"
     assert ds.attrs["source"].endswith(" ".join(["saltation", *SIMULATE, "--out", str(tmp_path / "out.nc")]))
     assert "standard_name" not in ds.time.attrs  # a time in units of L0^2/D is not CF's time

@@ -7,14 +7,10 @@ import pytest
 
 from saltation import PeriodicProfile
 from saltation._fourier import PROFILE_NUFFT_MIN_MODES, mode_powers
-from saltation.models import get_model, min_landing_slope
-from saltation.travelling import (
-    ComovingProblem,
-    bloch_stability,
-    pack_unknowns,
-    travelling_ripple,
-    unpack_unknowns,
-)
+from saltation.models import get_model
+from saltation.models._base import min_landing_slope
+from saltation.travelling import ComovingProblem, bloch_stability, travelling_ripple
+from saltation.travelling._fixed_point import pack_unknowns, unpack_unknowns
 
 
 @pytest.mark.parametrize("n_modes", [5, 32, PROFILE_NUFFT_MIN_MODES + 8])

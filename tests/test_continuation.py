@@ -15,8 +15,9 @@ import math
 import numpy as np
 import pytest
 
+from saltation._status import Outcome
 from saltation.cli import main
-from saltation.continuation import FOLD, CurvePoint, CurveStatus, continue_curve
+from saltation.continuation import FOLD, CurvePoint, continue_curve
 from saltation.continuation._richardson import richardson
 from saltation.models import get_law
 from saltation.travelling import travelling_ripple
@@ -66,7 +67,7 @@ def test_passes_the_fold_and_locates_it_and_the_sign_change_by_richardson():
     curve = continue_curve(_Disc(), _first(8), 3.0, tol=1e-12, adaptive=False, observables=OBSERVABLES,
                            locate=(FOLD, "b"), samples=(0.25, 0.75))  # fmt: skip
     # beyond the fold the branch comes back to the start value: the end of the range on that side
-    assert curve.status == CurveStatus.REACHED_LIMIT and "after a fold" in curve.message
+    assert curve.status == Outcome.REACHED_LIMIT and "after a fold" in curve.message
     p = np.array([pt.p for pt in curve.points])
     assert 0.95 < p.max() < 1.0 + E / 64 and p[-1] == pytest.approx(0.0, abs=1e-12)
     folds = [e for e in curve.events if e.kind == FOLD]
@@ -90,7 +91,7 @@ def test_passes_the_fold_and_locates_it_and_the_sign_change_by_richardson():
 def test_adaptive_modes_meet_tol_at_every_point():
     disc = _Disc()
     curve = continue_curve(disc, _first(2), 0.9, tol=1e-4, max_modes=64, observables=OBSERVABLES, locate=("b",))
-    assert curve.status == CurveStatus.REACHED_LIMIT and not curve.unresolved
+    assert curve.status == Outcome.REACHED_LIMIT and not curve.unresolved
     assert all(pt.error_estimate is not None and pt.error_estimate <= 1e-4 for pt in curve.points)
     # a point's estimate at N is 4 x (e_N - e_2N) = 3 E / N^2 at least: 1.2e-4 at 16 modes, so 32
     assert {pt.n_modes for pt in curve.points} == {32} and 16 in disc.estimates
@@ -103,12 +104,12 @@ def test_adaptive_modes_meet_tol_at_every_point():
 
 def test_points_cap_and_stop_rule():
     ok = continue_curve(_Disc(), _first(8), 0.9, n_points=3, adaptive=False)
-    assert ok.status == CurveStatus.SUCCESS and len(ok.points) == 3 and "requested 3 points" in ok.message
+    assert ok.status == Outcome.SUCCESS and len(ok.points) == 3 and "requested 3 points" in ok.message
     cap = continue_curve(_Disc(), _first(8), 0.9, max_points=3, adaptive=False)
-    assert cap.status == CurveStatus.MAX_POINTS and not cap.status.success
+    assert cap.status == Outcome.MAX_POINTS and not cap.status.success
     stopped = continue_curve(_Disc(), _first(8), 0.9, adaptive=False,
                              stop_rule=lambda pt, _pts: ("HALF", "past 0.3") if pt.p > 0.3 else None)  # fmt: skip
-    assert stopped.status == CurveStatus.STOPPED and stopped.reason == "HALF" and 0.3 < stopped.points[-1].p < 0.5
+    assert stopped.status == Outcome.STOPPED and stopped.reason == "HALF" and 0.3 < stopped.points[-1].p < 0.5
     with pytest.raises(ValueError, match="stop must differ"):
         continue_curve(_Disc(), _first(8), 0.0)
     with pytest.raises(ValueError, match="locate"):

@@ -134,7 +134,7 @@ def test_a_bed_at_the_critical_slope_raises_naming_options():
     law = CriticalSlopeCreep(J=4.8, inverse_critical_slope=1.0)
     c = np.zeros(4, complex)
     c[1] = 1.2 / (2 * 4.4)  # slope amplitude 1.2 > S_c = 1
-    with pytest.raises(CriticalSlopeError, match="--amplitude") as info:
+    with pytest.raises(CriticalSlopeError, match="`amplitude`") as info:
         law.rhs(c, 2 * np.pi / 4.4)
     assert isinstance(info.value, SaltationError)
 
@@ -328,8 +328,10 @@ def test_paper_scheme_refuses_and_planform_fast_path_keeps_the_flux():
     from saltation.planform._layout import coefficients_from_rows
 
     law = CriticalSlopeCreep(J=4.8, inverse_critical_slope=TYPICAL)
-    assert "nonlinear creep flux" in law.paper_scheme_refusal and "--method spectral" in law.paper_scheme_refusal
-    with pytest.raises(ValueError, match="--method spectral"):
+    assert (
+        "nonlinear creep flux" in law.paper_scheme_refusal and "spectral method (`method`)" in law.paper_scheme_refusal
+    )
+    with pytest.raises(ValueError, match=r"spectral method \(`method`\)"):
         simulate(law, 4.4, method="paper", t_end=0.01, resolution=Resolution(n_modes=8))
     rows = np.stack([bed(16, 0.05, 10 + j) for j in range(4)])
     c = coefficients_from_rows(rows)

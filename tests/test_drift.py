@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from saltation._status import Outcome
 from saltation.cli import main
 from saltation.models import LAWS, NishimoriOuchi
-from saltation.travelling import DriftStatus, drift_reversal, travelling_ripple
+from saltation.travelling import drift_reversal, travelling_ripple
 
 CREEP = next(n for n, c in LAWS.items() if "creep_symbol" in c.implements)
 (CREEP_PARAM,) = LAWS[CREEP].parameters
@@ -18,7 +19,7 @@ CREEP = next(n for n, c in LAWS.items() if "creep_symbol" in c.implements)
 @pytest.mark.slow
 def test_creep_bias_reversal_two_methods_and_galilean_identity():
     result = drift_reversal(CREEP, CREEP_PARAM, (0.0, 1.5), 4.8, n_points=4, eckhaus=False)
-    assert result.status == DriftStatus.REVERSAL
+    assert result.status == Outcome.REVERSAL
     # branch continuation and bisection-safeguarded root finding on time integration, at the same modes
     assert result.simulation_modes in result.reversal_modes
     assert abs(result.reversal_at_simulation_modes - result.reversal_simulation) <= 1e-6
@@ -36,12 +37,12 @@ def test_no_reversal_reports_null_and_direction():
     name = next(n for n, c in LAWS.items() if "hop_distribution" in c.implements)
     (key,) = LAWS[name].parameters
     result = drift_reversal(name, key, (0.0, 0.004), 4.8, n_points=3, eckhaus=False, simulation_check=False)
-    assert result.status == DriftStatus.NO_REVERSAL and result.reversal is None
+    assert result.status == Outcome.NO_REVERSAL and result.reversal is None
     assert all(p.phase_velocity < 0 for p in result.points)
     assert "upwind" in result.message
     # the hop spread raises the onset: the branch ends where the ripple vanishes
     ended = drift_reversal(name, key, (0.0, 0.05), 4.8, n_points=8, eckhaus=False, simulation_check=False)
-    assert ended.status == DriftStatus.BRANCH_ENDED and ended.reversal is None and len(ended.points) < 8
+    assert ended.status == Outcome.BRANCH_ENDED and ended.reversal is None and len(ended.points) < 8
 
 
 def test_cli_drift_json(capsys):
@@ -90,7 +91,7 @@ def test_every_law_reverses_the_downwind_ripple_at_j6_two_methods_agree(name):
     # 30 % above onset the landing map folds and the ripple converges only algebraically in the modes:
     # the reversal is located at 32, 64 and 128 modes and extrapolated, with its error estimate
     result = drift_reversal(name, key, (lo, hi), 6.0, n_points=3, eckhaus=False, max_modes=128)
-    assert result.status == DriftStatus.REVERSAL, result.message
+    assert result.status == Outcome.REVERSAL, result.message
     assert result.reversal_modes == (32, 64, 128)
     assert 0 < result.reversal_error <= 1e-3 * max(1.0, abs(result.reversal))
     # the time integrations at 64 modes against the branch at 64 modes (the same discretisation's error)

@@ -9,10 +9,10 @@ from matplotlib.lines import Line2D
 
 from _cf import check_cf_file
 from saltation._fourier import from_grid
+from saltation._status import Outcome
 from saltation.cli import main
 from saltation.dynamics import (
     SelectionRun,
-    SelectionStatus,
     coarsening_exponent,
     demodulate,
     dynamics_figure,
@@ -327,11 +327,11 @@ def test_coarsening_exponent_and_the_verdicts_on_known_series():
     # Crests that halve as t^(-1/3) keep coarsening; a count that stops is frozen, with when.
     coarsening = np.rint(length / (2.0 * t ** (1.0 / 3.0))).astype(int)
     verdict = classify(t, coarsening, length, t_formed=1.0)
-    assert verdict["status"] == SelectionStatus.COARSENING
+    assert verdict["status"] == Outcome.COARSENING
     assert verdict["exponent"] == pytest.approx(1.0 / 3.0, rel=0.05)  # the count is rounded to integers
     frozen = np.where(t < 40.0, 60, 50)
     verdict = classify(t, frozen, length, t_formed=1.0)
-    assert verdict["status"] == SelectionStatus.FROZEN
+    assert verdict["status"] == Outcome.FROZEN
     assert 40.0 <= verdict["t_last_change"] <= 41.0
 
 
@@ -383,7 +383,7 @@ def test_a_shared_row_repeats_the_runs_it_names(monkeypatch):
         run = SelectionRun(
             seed=0, times=np.array([0.0, 50.0, 100.0]), crests=np.array([0, 60, 60]), length=84.0,
             k_final=2 * np.pi * 60 / 84.0, t_formed=20.0, t_last_change=50.0, exponent=np.nan,
-            status=SelectionStatus.FROZEN,
+            status=Outcome.FROZEN,
         )  # fmt: skip
         return selection.selection_study(label, model, [run], J=model.J, k_fastest=4.5, band=(4.4, 4.6))
 
@@ -398,7 +398,7 @@ def test_a_shared_row_repeats_the_runs_it_names(monkeypatch):
 def test_a_selection_run_survives_its_plain_values():
     run = SelectionRun(
         seed=3, times=np.array([0.0, 5.0]), crests=np.array([0, 12]), length=20.0, k_final=2 * np.pi * 12 / 20,
-        t_formed=1.0, t_last_change=5.0, exponent=np.nan, status=SelectionStatus.UNSETTLED, steps=7,
+        t_formed=1.0, t_last_change=5.0, exponent=np.nan, status=Outcome.UNSETTLED, steps=7,
         evaluations=98, wall_time=0.5,
     )  # fmt: skip
     back = SelectionRun.from_dict(run.to_dict())
@@ -449,7 +449,7 @@ def test_the_report_section_renders_from_the_store(tmp_path):
         return SelectionRun(
             seed=seed, times=np.arange(0.0, 100.0, 10.0), crests=np.full(10, crests), length=357.0,
             k_final=2 * np.pi * crests / 357.0, t_formed=20.0, t_last_change=30.0, exponent=np.nan,
-            status=SelectionStatus.FROZEN,
+            status=Outcome.FROZEN,
         ).to_dict()  # fmt: skip
 
     cases = {
@@ -494,7 +494,7 @@ def test_the_report_section_renders_from_the_store(tmp_path):
 def test_a_batch_of_beds_gets_each_beds_own_right_hand_side():
     # Ten seeds as one (batch, modes) state: the landing sums run bed by bed (on threads), each exactly
     # as it would alone, so a batched integration is the single runs side by side.
-    from saltation.simulation import initial_coefficients
+    from saltation.simulation._run import initial_coefficients
 
     model = get_model("no", J_NO)
     n, modes = 32, 256

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from _independent import steady_ripple_by_scipy
 from _printed import agrees
+from saltation._status import Outcome
 from saltation.cli import app
 from saltation.linear import critical_point
 from saltation.models import get_model
@@ -53,7 +54,7 @@ def test_appendix_constants_agree_with_print(printed_no):
 
 
 def test_appendix_a13_results_agree_with_print(printed_no):
-    assert printed_no.status == 0
+    assert printed_no.status is Outcome.DEFINED
     assert agrees(printed_no.a13_max, "0.04484")
     assert agrees(printed_no.stable_fraction, "0.9095")
     assert agrees(printed_no.edge_amplitude_ratio, "0.4157")
@@ -65,7 +66,7 @@ def test_appendix_a13_results_agree_with_print(printed_no):
 def test_symmetric_printed_appendix_is_not_reproducible_from_its_formulas():
     """(A-4) is Nishimori–Ouchi-specific: with the symmetric alpha0 and beta, (A-13) changes sign."""
     p = eckhaus_printed("symmetric")
-    assert p.status == 1 and np.isnan(p.stable_fraction)
+    assert p.status is Outcome.UNDEFINED and np.isnan(p.stable_fraction)
 
 
 def _rounding_interval(printed: str) -> tuple[float, float]:

@@ -14,7 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from saltation import linear as lin
-from saltation.field import FIELD_SPEEDS, FINE_SAND, FieldStatus, SandPreset, field_comparison
+from saltation._status import Outcome
+from saltation.field import FIELD_SPEEDS, FINE_SAND, SandPreset, field_comparison
 from saltation.field._presets import growth_time_min, height_cm, length_cm, speed_cm_per_min, time_min, wavelength_cm
 from saltation.models import LAWS, NishimoriOuchi, PhysicalParameters
 from saltation.reproduce.sections.field import write_field_section
@@ -139,7 +140,7 @@ def small_comparison():
 @pytest.mark.slow
 def test_every_law_has_speeds_with_the_sign_of_v(small_comparison):
     fc = small_comparison
-    assert fc.status == FieldStatus.COMPLETE, fc.message
+    assert fc.status == Outcome.COMPLETE, fc.message
     assert {s.law.partition(":")[0] for s in fc.speeds} == set(LAWS)
     unit = UREG.Quantity(fc.sand.D, "cm**2/min") / UREG.Quantity(fc.sand.L0, "cm")  # v is in units of D/L0
     for name in LAWS:  # every law has ripples at some flux of the table
@@ -196,7 +197,7 @@ def test_report_section_renders_every_law(small_comparison, tmp_path):
     assert ds.attrs["Conventions"] == "CF-1.10"
     for var in ds.data_vars.values():
         assert var.attrs["units"] and var.attrs["long_name"]
-    assert int(ds.status) == int(FieldStatus.COMPLETE)
+    assert int(ds.status) == int(Outcome.COMPLETE)
     assert {str(n).partition(":")[0] for n in ds.law.values} == set(LAWS)
     ds.close()
     # the quick report keeps the tables and leaves the figures to the full one

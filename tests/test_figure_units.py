@@ -11,10 +11,11 @@ from matplotlib.axes import Axes
 import saltation.figures as figures
 from _figure_checks import axes_without_units
 from saltation import get_model
+from saltation._status import Outcome
 from saltation.figures._common import new_figure
 from saltation.planform._figures import plot_stability_region
 from saltation.simulation import Output, Resolution, simulate
-from saltation.travelling import DriftPoint, DriftResult, DriftStatus, continue_branch
+from saltation.travelling import DriftPoint, DriftResult, continue_branch
 
 
 def _drift_result():
@@ -24,7 +25,7 @@ def _drift_result():
     )
     return DriftResult(
         law="slope-ejection", parameter="alpha", J=4.8, k=4.5, reversal=0.07, reversal_simulation=None,
-        linear_reversal=0.05, points=points, status=DriftStatus.REVERSAL, message="",
+        linear_reversal=0.05, points=points, status=Outcome.REVERSAL, message="",
     )  # fmt: skip
 
 

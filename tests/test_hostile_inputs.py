@@ -20,6 +20,7 @@ import xarray as xr
 
 import saltation as st
 from saltation import linear as lin
+from saltation._status import Outcome
 from saltation.cli import main
 from saltation.dynamics import eckhaus_test
 from saltation.io import to_physical
@@ -35,7 +36,7 @@ from saltation.limits import (
 )
 from saltation.planform import simulate_planform
 from saltation.simulation import Output, PaperOptions, Resolution, simulate
-from saltation.travelling import NewtonStatus, continue_branch, eckhaus_boundary, travelling_ripple
+from saltation.travelling import continue_branch, eckhaus_boundary, travelling_ripple
 from saltation.weakly_nonlinear import eckhaus_rederived, ripple_prediction
 
 #: Longest any one case may take (s).
@@ -548,7 +549,7 @@ def test_an_unreachable_tolerance_is_refused_and_a_missed_one_is_no_success(caps
     assert main([*T, "--tol", "1e-300", "--json"]) == 2
     assert "100 eps is round-off" in capsys.readouterr().err
     ripple = travelling_ripple(st.NishimoriOuchi(4.8), 4.5, tol=TOL_MIN, max_modes=64)
-    assert ripple.status == NewtonStatus.UNRESOLVED and not ripple.status.success
+    assert ripple.status == Outcome.UNRESOLVED and not ripple.status.success
     d = ripple.to_dict()
     assert d["status"] == "UNRESOLVED" and d["success"] is False and "NOT resolved" in d["message"]
 

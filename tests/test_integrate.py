@@ -35,7 +35,8 @@ from saltation.integrate import (
 from saltation.integrate._options import VARIANTS
 from saltation.models import LAWS, LandingPointError
 from saltation.planform import PlanformETDRK4
-from saltation.simulation import InitialBed, Resolution, SpectralETDRK4, initial_coefficients
+from saltation.simulation import InitialBed, Resolution, SpectralETDRK4
+from saltation.simulation._run import initial_coefficients
 
 K_C = 4.4934
 STEPPERS = sorted(METHODS)
@@ -244,7 +245,7 @@ def test_a_step_below_its_floor_says_where_and_what_to_change():
     message = str(info.value)
     assert isinstance(info.value, SaltationError)
     assert message.startswith("spectral scheme: the step size fell below dt_min = 1e-06 at t = 0 ")
-    assert "no solution" in message and "--modes" in message and "--rtol" in message
+    assert "no solution" in message and "`n_modes`" in message and "`rtol`" in message
 
 
 # ------------------------------------------------------------ 1D and 2D agree

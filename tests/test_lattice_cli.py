@@ -59,7 +59,7 @@ def test_outputs_checked_before_any_work(tmp_path, monkeypatch, capsys):
     def fail(*args, **kwargs):
         raise AssertionError("the run started before the outputs were checked")
 
-    monkeypatch.setattr("saltation.cli._lattice.run_lattice", fail)
+    monkeypatch.setattr("saltation.lattice.run_lattice", fail)
     (tmp_path / "x.nc").write_text("not netcdf")
     assert main([*BASE, "--size", "64", "--steps", "10", "--out", str(tmp_path / "x.nc")]) == 2
     assert "--out" in capsys.readouterr().err

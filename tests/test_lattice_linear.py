@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import saltation as st
+from saltation._status import Outcome
 from saltation.lattice import (
     LatticeParameters,
     advance,
@@ -150,12 +151,12 @@ def test_continuum_map_units():
 
 
 def test_exact_onset_separates_flat_from_rippled_runs():
-    from saltation.lattice import LatticeStatus, run_lattice
+    from saltation.lattice import run_lattice
 
     c = lattice_critical_point(L0=10.5, b=2.0, D=0.8)
     below = run_lattice(1024, L0=10.5, b=2.0, q=0.9 * c.q_c, D=0.8, steps=6000, seed=2, amplitude=0.01)
     above = run_lattice(1024, L0=10.5, b=2.0, q=1.15 * c.q_c, D=0.8, steps=6000, seed=2, amplitude=0.01)
-    assert below.status == LatticeStatus.FLATTENED and above.status == LatticeStatus.RIPPLED
+    assert below.status == Outcome.FLAT and above.status == Outcome.RIPPLED
     # Just above onset the pattern has the critical wavelength and drifts upwind [KBH Sec. III].
     assert above.wavelength[-1] == pytest.approx(c.wavelength_c, rel=0.08)
     assert above.direction == "upwind"

@@ -10,9 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import saltation.lattice._run as run_module
+from saltation._status import Outcome
 from saltation.lattice import (
     LatticeParameters,
-    LatticeStatus,
     crest_count,
     crest_orientation,
     crest_topology,
@@ -109,7 +109,7 @@ def test_drift_of_a_small_mode_is_the_exact_lattice_phase_velocity():
 
 def test_a_1d_run_forms_upwind_drifting_ripples_and_records_everything():
     r = run_lattice(1024, L0=10.5, b=2.0, q=0.1, D=0.8, steps=6000, seed=3)
-    assert r.status == LatticeStatus.RIPPLED
+    assert r.status == Outcome.RIPPLED
     d = r.to_dict()
     assert set(d) >= {"wavelength", "drift_velocity", "rms", "steps", "mass_drift", "direction"}
     assert d["direction"] == "upwind" and d["drift_velocity"] < 0
@@ -125,14 +125,14 @@ def test_a_1d_run_forms_upwind_drifting_ripples_and_records_everything():
 
 def test_floor_rule_flattens_a_small_noise_bed():
     r = run_lattice(512, L0=10.5, b=2.0, q=0.1, D=0.8, jump="floor", steps=2000, seed=1, amplitude=0.02)
-    assert r.status == LatticeStatus.FLATTENED
+    assert r.status == Outcome.FLAT
     assert r.direction == "undetermined"
-    assert "raise --amplitude" in r.message
+    assert "raise `amplitude`" in r.message
 
 
 def test_a_2d_run_measures_orientation_and_defects():
     r = run_lattice((96, 64), L0=6.5, b=2.0, q=0.15, D=0.8, steps=1500, seed=2, samples=10)
-    assert r.status == LatticeStatus.RIPPLED
+    assert r.status == Outcome.RIPPLED
     assert r.final.shape == (64, 96)
     assert np.all(np.isfinite(r.orientation[1:])) and np.all(r.y_junctions[1:] >= 0)
     assert abs(r.orientation[-1]) < 0.3  # crests mostly across the wind [KBH Sec. III, 2D]
@@ -153,7 +153,7 @@ def test_ctrl_c_keeps_the_samples(monkeypatch):
 
     monkeypatch.setattr(run_module, "bed_steps", interrupting)
     r = run_lattice(256, L0=10.5, b=2.0, q=0.1, D=0.8, steps=5000, seed=1, samples=50)
-    assert r.status == LatticeStatus.INTERRUPTED
+    assert r.status == Outcome.INTERRUPTED
     assert 0 < r.steps < 5000 and r.times[-1] == r.steps
     assert r.snapshot_times[-1] == r.steps
     assert "interrupted" in r.message

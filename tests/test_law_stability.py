@@ -16,9 +16,11 @@ import pytest
 import saltation.linear as lin
 from _laws import STRENGTH, at_strength
 from saltation import PeriodicProfile
+from saltation._status import Outcome
 from saltation.models import LAWS
 from saltation.simulation import Output, Resolution, SpectralOptions, SteadyStateCriterion, simulate
-from saltation.travelling import ComovingProblem, EckhausStatus, bloch_matrices, eckhaus_boundary, travelling_ripple
+from saltation.travelling import ComovingProblem, eckhaus_boundary, travelling_ripple
+from saltation.travelling._bloch import bloch_matrices
 from saltation.weakly_nonlinear import eckhaus_rederived, mean_mode_feedback, mean_mode_sidebands
 
 # The module's fixtures are shared by its tests: under xdist (--dist loadgroup) they run on one
@@ -128,10 +130,10 @@ def test_rederived_eckhaus_status_follows_the_mean_branch(feedback, rederived):
         _law, _cp, fb = feedback[name]
         er = rederived[name]
         if fb.enters and fb.mean_branch_growth > 0:
-            assert er.status == 2 and er.stable_fraction == 0.0  # set, not computed: exact
+            assert er.status is Outcome.UNSTABLE_AT_ONSET and er.stable_fraction == 0.0  # set, not computed: exact
             assert "mean height" in er.message and np.isfinite(er.stable_fraction_without_mean)
         else:
-            assert er.status == 0 and 0 < er.stable_fraction < 1
+            assert er.status is Outcome.BAND and 0 < er.stable_fraction < 1
             # without the mean mode the fraction is the same number, not a recomputation: exact
             assert er.stable_fraction == er.stable_fraction_without_mean or fb.enters
 
@@ -162,9 +164,9 @@ def test_exact_eckhaus_band_for_every_law(name, feedback, rederived):
     fraction as J -> J_c; where it does, no ripple is Bloch-stable near onset."""
     law, cp, _ = feedback[name]
     er = rederived[name]
-    if er.status == 2:
+    if er.status is Outcome.UNSTABLE_AT_ONSET:
         edges = eckhaus_boundary(law, cp.J_c * 1.01, n_modes=12, n_scan=8)
-        assert edges.status == EckhausStatus.NO_BAND and not edges.stable_band
+        assert edges.status == Outcome.NO_BAND and not edges.stable_band
         assert np.isnan(edges.k_low) and edges.max_scaled_growth > 0 and "grows at" in edges.message
         return
     fractions = []
@@ -239,7 +241,7 @@ def test_the_papers_appendix_refuses_a_general_law(name):
 
     with pytest.raises(ValueError, match="eckhaus_rederived"):
         eckhaus_printed(at_strength(name, STRENGTH))
-    with pytest.raises(ValueError, match="--model"):
+    with pytest.raises(ValueError, match="no and symmetric"):
         eckhaus_printed(name)
 
 

@@ -27,7 +27,8 @@ from saltation.models import (
     get_law,
 )
 from saltation.simulation import InitialBed, PaperOptions, Resolution, simulate
-from saltation.travelling import ComovingProblem, bloch_stability, pack_unknowns, travelling_ripple, unpack_unknowns
+from saltation.travelling import ComovingProblem, bloch_stability, travelling_ripple
+from saltation.travelling._fixed_point import pack_unknowns, unpack_unknowns
 
 GENERAL = sorted(name for name, cls in LAWS.items() if cls.parameters)
 ALL = sorted(LAWS)
@@ -159,7 +160,7 @@ def test_paper_scheme_runs_or_refuses_explicitly(name):
         )
         assert np.isfinite(run.diagnostics["a1"])
     else:
-        with pytest.raises(SaltationError, match="--method spectral") as info:
+        with pytest.raises(SaltationError, match=r"spectral method \(`method`\)") as info:
             simulate(
                 law, k, method="paper", t_end=0.02, options=PaperOptions(n_sites=32), resolution=Resolution(n_modes=8)
             )
@@ -170,7 +171,7 @@ def test_cli_paper_scheme_refusal_exits_2(capsys):
     name = next(n for n in GENERAL if "hop_distribution" in LAWS[n].implements)
     code = main(["simulate", "--law", name, "--J", "6", "--k", "4.4", "--method", "paper", "--t-end", "0.01"])
     _, err = capsys.readouterr()
-    assert code == 2 and "--method spectral" in err
+    assert code == 2 and "spectral method (--method)" in err
 
 
 def test_slope_ejection_is_a_rescaled_nishimori_ouchi_law_drifting_downwind():

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import saltation as st
+from saltation._status import Outcome
 from saltation.models import MODELS, LandingPointError
 from saltation.planform import (
     PlanformGain,
-    PlanformStatus,
     count_defects,
     simulate_planform,
     straightness,
@@ -99,7 +99,7 @@ def test_mass_is_conserved_to_round_off(name, rng):
         snapshot_times=(0.0, 5.0, 10.0),
         measure_defects=False,
     )
-    assert r.status is PlanformStatus.T_END
+    assert r.status is Outcome.T_END
     means = [grid_from_coefficients(s).mean() for s in r.snapshots]
     assert abs(means[0] - h0.mean()) < 1e-14
     assert max(abs(m - means[0]) for m in means) < 1e-12
@@ -145,7 +145,7 @@ def test_failing_landing_point_rejects_and_shrinks(monkeypatch):
     r = simulate_planform(
         model, (8.0, 6.0), (16, 8), init="noise", seed=1, t_end=2.0, snapshot_times=(), measure_defects=False
     )
-    assert r.status is PlanformStatus.T_END
+    assert r.status is Outcome.T_END
     assert r.rejections >= 1
 
 
@@ -166,7 +166,7 @@ def test_step_floor_raises_saltation_error(monkeypatch):
         simulate_planform(
             model, (8.0, 6.0), (16, 8), init="noise", seed=1, t_end=2.0, snapshot_times=(), measure_defects=False
         )
-    assert "--modes" in str(info.value)
+    assert "`n_modes`" in str(info.value)
 
 
 def test_interrupt_keeps_partial_result(monkeypatch):
@@ -184,7 +184,7 @@ def test_interrupt_keeps_partial_result(monkeypatch):
 
     monkeypatch.setattr(_scheme.PlanformETDRK4, "advance", advance)
     r = simulate_planform(model, (8.0, 6.0), (16, 8), init="noise", seed=1, t_end=50.0, measure_defects=False)
-    assert r.status is PlanformStatus.INTERRUPTED
+    assert r.status is Outcome.INTERRUPTED
     assert r.steps == 3 and r.t_end > 0 and r.times[-1] == r.t_end
     assert r.snapshot_times[-1] == r.t_end
 

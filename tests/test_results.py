@@ -8,23 +8,19 @@ import re
 
 import pytest
 
-from saltation import Status
-from saltation._status import Outcome, StabilityStatus
+from saltation import Outcome
 from saltation.cli import main
 from saltation.lattice import lattice_critical_point, run_lattice
 from saltation.limits import TOL_MIN
 from saltation.linear import critical_point, linear_stability, unstable_bands
 from saltation.models import check_law, get_law, get_model
 from saltation.planform import simulate_planform, transverse_stability
-from saltation.simulation import Resolution, SimulationStatus, simulate
+from saltation.simulation import Resolution, simulate
 from saltation.sweeps import SweepGrid, run_sweep
 from saltation.travelling import (
-    BranchStatus,
     DriftPoint,
     DriftResult,
-    DriftStatus,
     EckhausEdges,
-    NewtonStatus,
     bloch_stability,
     continue_branch,
     travelling_ripple,
@@ -39,9 +35,6 @@ from saltation.weakly_nonlinear import (
     ripple_prediction,
     series,
 )
-
-#: Every status enum derives from the base and carries a message.
-STATUS_ENUMS = [SimulationStatus, NewtonStatus, BranchStatus, DriftStatus, Outcome, StabilityStatus]
 
 
 def _ripple():
@@ -59,7 +52,7 @@ def _drift_result():
         reversal_simulation=None,
         linear_reversal=0.3,
         points=(point, point),
-        status=DriftStatus.NO_REVERSAL,
+        status=Outcome.NO_REVERSAL,
         message="",
         law_parameters={"alpha": 0.1},
     )
@@ -128,26 +121,78 @@ def results(tmp_path_factory):
     return {name: build(tmp_path_factory) for name, build in BUILDERS.items()}
 
 
-@pytest.mark.parametrize("status_enum", STATUS_ENUMS)
-def test_every_status_enum_derives_from_the_base_and_has_messages(status_enum):
-    assert issubclass(status_enum, Status)
-    for member in status_enum:
+def test_every_outcome_carries_its_message_and_success():
+    values = [int(member) for member in Outcome]
+    assert len(values) == len(set(values)) == len(Outcome.__members__)  # no value aliases another name
+    for member in Outcome:
         assert isinstance(member, int) and isinstance(member.message, str) and member.message
         assert isinstance(member.success, bool) and str(member) == member.name
-    assert next(iter(status_enum)).success  # the successful outcome first, as diffrax's RESULTS
+    assert next(iter(Outcome)) is Outcome.COMPUTED and Outcome.COMPUTED.success
+    assert not Outcome.INTERRUPTED.success and Outcome.STEADY.success and not Outcome.NOT_STEADY.success
 
 
-def test_member_values_and_names_are_kept():
-    names = [(s.name, int(s)) for s in NewtonStatus]
-    assert names[:3] == [("CONVERGED", 0), ("MAX_ITERATIONS", 1), ("DIVERGED", 2)]  # new members only append
-    assert SimulationStatus.UNRESOLVED == 5 and SimulationStatus(2) is SimulationStatus.T_END
-    assert BranchStatus.INTERRUPTED == 5 and DriftStatus.BRANCH_ENDED == 2
+def test_files_name_every_outcome_they_can_hold():
+    """A file stores the member's int; its flag attributes list every member, so a reader decodes by name."""
+    attrs = Outcome.flag_attributes("outcome")
+    meanings = attrs["flag_meanings"].split()
+    assert len(meanings) == len(attrs["flag_values"]) == len(Outcome)
+    for value, meaning in zip(attrs["flag_values"], meanings, strict=True):
+        assert Outcome(int(value)) is Outcome[meaning.upper()]
+    # The values are part of the file format: these stay what files written before hold.
+    assert (Outcome.COMPUTED, Outcome.T_END, Outcome.CONVERGED, Outcome.REACHED_LIMIT, Outcome.STABLE) == (
+        0, 10, 30, 40, 50,
+    )  # fmt: skip
+
+
+def _public_arguments() -> set[str]:
+    """Every parameter of every public function and class of the package (and of the option classes)."""
+    import dataclasses
+    import importlib
+    import inspect
+
+    import saltation
+
+    names: set[str] = set()
+    for package in ["saltation", *(f"saltation.{m}" for m in saltation._SUBMODULES)]:
+        module = importlib.import_module(package)
+        for attr in getattr(module, "__all__", []):
+            obj = getattr(module, attr)
+            if dataclasses.is_dataclass(obj):
+                names |= {f.name for f in dataclasses.fields(obj)}
+            if callable(obj):
+                try:
+                    names |= set(inspect.signature(obj).parameters)
+                except (TypeError, ValueError):
+                    pass
+    return names
+
+
+def test_outcome_messages_name_arguments_of_the_api():
+    import re
+
+    named = {name for member in Outcome for name in re.findall(r"`(\w+)`", member.message)}
+    assert {"t_end", "n_modes", "max_modes", "tol", "n_points"} <= named
+    assert named <= _public_arguments(), named - _public_arguments()
+
+
+def test_the_command_line_says_an_argument_as_its_option():
+    import click
+
+    from saltation.cli import app
+    from saltation.cli._common import cli_text
+
+    simulate = app.get_command(click.Context(app), "simulate")
+    text = cli_text(Outcome.MAX_STEPS.message, simulate)
+    assert text == "reached the step limit max_steps (API) before --t-end: raise --dt-max or max_steps (API)"
+    branch = app.get_command(click.Context(app), "branch")
+    assert cli_text(Outcome.STEP_TOO_SMALL.message, branch).endswith("(--modes)")
+    assert cli_text("no argument named here", branch) == "no argument named here"
 
 
 @pytest.mark.parametrize("name", sorted(BUILDERS))
 def test_result_status_message_dict_and_dataset(results, name):
     result = results[name]
-    assert isinstance(result.status, Status), name
+    assert isinstance(result.status, Outcome), name
     message = result.message or result.status.message  # an empty message defaults to the status's
     assert isinstance(result.message, str) and message, name
     d = result.to_dict()
@@ -180,17 +225,17 @@ def test_status_success_and_message_agree(results, name):
 
 def test_the_failing_builders_fail(results):
     """The builders of failing results do fail (the invariant test could not pass vacuously)."""
-    assert results["TravellingRipple/UNRESOLVED"].status == NewtonStatus.UNRESOLVED
+    assert results["TravellingRipple/UNRESOLVED"].status == Outcome.UNRESOLVED
     assert results["TravellingRipple/UNRESOLVED"].converged  # Newton did converge
     assert "NOT resolved" in results["TravellingRipple/UNRESOLVED"].message
     assert results["WeaklyNonlinearPrediction/OUTSIDE_EXPANSION"].status.name == "OUTSIDE_EXPANSION"
-    assert results["SimulationResult/FLAT"].status == SimulationStatus.FLAT
+    assert results["SimulationResult/FLAT"].status == Outcome.FLAT
 
 
 def test_an_empty_message_defaults_to_the_status_message(results):
     drift = results["DriftResult"]  # built with message=""
-    assert drift.message == DriftStatus.NO_REVERSAL.message
-    assert "--range" in drift.message  # actionable: names the option to change
+    assert drift.message == Outcome.NO_REVERSAL.message
+    assert "`value_range`" in drift.message  # actionable: names the argument to change
 
 
 def test_results_with_a_law_carry_its_parameters(results):
@@ -229,7 +274,7 @@ def test_every_law_command_json_carries_the_param_values(command, capsys):
     assert data["model"] == "slope-ejection" and data["law_parameters"] == {"alpha": -0.2}
 
 
-def test_every_status_enum_of_the_package_derives_from_the_base():
+def test_outcome_is_the_one_status_enumeration_of_the_package():
     import enum
     import importlib
     import pkgutil
@@ -244,7 +289,5 @@ def test_every_status_enum_of_the_package_derives_from_the_base():
         for obj in vars(module).values():
             if isinstance(obj, type) and issubclass(obj, enum.Enum) and obj.__module__.startswith("saltation"):
                 found.add(obj)
-    assert len(found) >= 10  # the scan finds them (it could not pass vacuously)
-    for cls in found:
-        assert issubclass(cls, Status), f"{cls.__module__}.{cls.__name__} does not derive from saltation.Status"
-        assert all(member.message for member in cls), cls
+    assert Outcome in found  # the scan sees the package's enums (it could not pass vacuously)
+    assert found == {Outcome}, sorted(f"{c.__module__}.{c.__name__}" for c in found - {Outcome})

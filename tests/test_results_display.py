@@ -8,8 +8,9 @@ import pytest
 import xarray as xr
 
 from saltation import get_model
-from saltation.simulation import Resolution, SimulationStatus, simulate
-from saltation.travelling import BranchStatus, NewtonStatus, bloch_stability, continue_branch, travelling_ripple
+from saltation._status import Outcome
+from saltation.simulation import Resolution, simulate
+from saltation.travelling import bloch_stability, continue_branch, travelling_ripple
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +26,7 @@ def results():
     }
 
 
-@pytest.mark.parametrize("enum", [SimulationStatus, NewtonStatus, BranchStatus])
+@pytest.mark.parametrize("enum", [Outcome, Outcome, Outcome])
 def test_a_status_read_back_from_its_cf_flags_is_the_member_written(enum):
     """Files hold a status as an integer with CF flag_values / flag_meanings: decoding by that table
     gives back every member, and the codes are distinct (files store them, code compares with ints)."""

@@ -27,6 +27,7 @@ import pytest
 import saltation as st
 import saltation.integrate._integrator as integrator_module
 from saltation._fourier import wavenumbers
+from saltation._status import Outcome
 from saltation.cli import app, main
 from saltation.diagnostics import relative_difference, ripple_shape
 from saltation.integrate import METHODS as ETD_METHODS
@@ -35,19 +36,18 @@ from saltation.models import MODELS, SaltationModel
 from saltation.models._base import nufft_accuracy
 from saltation.simulation import (
     METHODS,
-    VARIANTS,
     InitialBed,
     PaperFTCS,
     PaperOptions,
     Resolution,
-    SimulationStatus,
     SpectralETDRK4,
     SpectralOptions,
-    StepSizeError,
     simulate,
-    step_factor,
 )
-from saltation.travelling import ERROR_FLOOR, travelling_ripple
+from saltation.simulation._options import VARIANTS
+from saltation.simulation._schemes import StepSizeError, step_factor
+from saltation.travelling import travelling_ripple
+from saltation.travelling._fixed_point import ERROR_FLOOR
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "saltation"
 
@@ -204,7 +204,7 @@ def test_a_failing_stage_is_a_rejected_step_not_an_aborted_run():
     """The first experiment of a new user: ripples from noise, symmetric relation (aborted in 0.1.0)."""
     for seed in (0, 1):
         run = simulate(st.Symmetric(4.75), critical_point(st.Symmetric(4.75)).k_c, init=InitialBed("noise", seed=seed))
-        assert run.status == SimulationStatus.STEADY, run.message
+        assert run.status == Outcome.STEADY, run.message
 
 
 def test_step_floor_message_names_options_that_exist():
@@ -221,9 +221,9 @@ def test_step_floor_message_names_options_that_exist():
 
 def test_large_flux_symmetric_runs_and_says_when_unresolved():
     run = simulate(st.Symmetric(7.0), 4.4934, resolution=Resolution(max_modes=64))
-    assert run.status in (SimulationStatus.STEADY, SimulationStatus.UNRESOLVED)
-    if run.status == SimulationStatus.UNRESOLVED:
-        assert "--max-modes" in run.message and run.error_estimate > 1e-8
+    assert run.status in (Outcome.STEADY, Outcome.UNRESOLVED)
+    if run.status == Outcome.UNRESOLVED:
+        assert "`max_modes`" in run.message and run.error_estimate > 1e-8
 
 
 # --------------------------------------------------------------- domains
@@ -244,10 +244,10 @@ def test_linear_theory_for_any_finite_flux(J):
 
 def test_unresolvable_wavenumber_and_flat_bed_give_nan_shapes():
     tiny = simulate(st.NishimoriOuchi(4.7), 1e-300)
-    assert tiny.status == SimulationStatus.UNRESOLVED and "cannot be resolved" in tiny.message
+    assert tiny.status == Outcome.UNRESOLVED and "cannot be resolved" in tiny.message
     assert all(math.isnan(tiny.diagnostics[key]) for key in ("r2", "r3", "phase_velocity"))
     flat = simulate(st.NishimoriOuchi(4.7), 3.0)
-    assert flat.status == SimulationStatus.FLAT
+    assert flat.status == Outcome.FLAT
     assert math.isnan(flat.diagnostics["r2"]) and math.isnan(flat.diagnostics["r3"])
     assert math.isnan(ripple_shape(np.array([0, 1e-12, 1e-20, 1e-30])).ratio(3))
 
@@ -291,7 +291,7 @@ def test_simulation_error_estimate_is_honest_and_matches_the_travelling_ripple(n
     model = st.get_model(name, J)
     k = critical_point(model).k_c
     run = simulate(model, k)
-    assert run.status == SimulationStatus.STEADY, run.message
+    assert run.status == Outcome.STEADY, run.message
     d = run.diagnostics
     # the 4x-resolution answer: the fixed point of 4x the modes (Newton, no time error of its own)
     fine = travelling_ripple(model, k, n_modes=4 * run.n_modes, guess=(run.final_coefficients, d["phase_velocity"]))
@@ -317,7 +317,7 @@ def test_ordinary_runs_reach_the_travelling_ripple(name, J, init, wavelengths):
     k = critical_point(model).k_c
     amplitude = 1e-4 if init == "sine" else None
     run = simulate(model, k, wavelengths=wavelengths, init=InitialBed(init, seed=7, amplitude=amplitude))
-    assert run.status == SimulationStatus.STEADY, run.message
+    assert run.status == Outcome.STEADY, run.message
     d = run.diagnostics
     ripple = travelling_ripple(model, d["ripple_k"], tol=1e-10)
     assert relative_difference(d["a1"], d["phase_velocity"], ripple.a1, ripple.phase_velocity) <= 1e-8

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from saltation import get_model
+from saltation._status import Outcome
 from saltation.linear import critical_point
 from saltation.simulation import (
     METHODS,
     InitialBed,
     PaperOptions,
     Resolution,
-    SimulationStatus,
     SpectralOptions,
     SteadyStateCriterion,
     simulate,
@@ -160,7 +160,7 @@ def test_nishimori_ouchi_steady_ripple_matches_eq38_near_onset():
     J = 4.62
     result = simulate(get_model("no", J), K_C)
     d = result.diagnostics
-    assert result.status == SimulationStatus.STEADY and d["converged"] and not d["folded"]
+    assert result.status == Outcome.STEADY and d["converged"] and not d["folded"]
     eps2 = J - 4.603  # [KBH eq. 38]: a1^2 = 0.25946 eps^2, J_c = 4.603
     assert d["a1"] ** 2 == pytest.approx(0.25946 * eps2, rel=0.06)
     assert d["a1"] ** 2 == pytest.approx(0.25946 * (J - J_C), rel=0.05)
@@ -169,7 +169,7 @@ def test_nishimori_ouchi_steady_ripple_matches_eq38_near_onset():
 
 def test_symmetric_steady_ripple_phase_velocity_near_onset():
     result = simulate(get_model("symmetric", 4.62), K_C)
-    assert result.status == SimulationStatus.STEADY
+    assert result.status == Outcome.STEADY
     assert result.diagnostics["phase_velocity"] == pytest.approx(-5.6, abs=0.06)
 
 
@@ -205,7 +205,7 @@ def test_cox_matthews_variant_reaches_the_same_steady_state():
 
 def test_outside_the_band_the_bed_flattens():
     result = simulate(get_model("no", 4.62), 3.5, resolution=Resolution(n_modes=8))
-    assert result.status == SimulationStatus.FLAT and result.converged
+    assert result.status == Outcome.FLAT and result.converged
 
 
 def test_a_start_below_flat_tol_grows_where_a_mode_of_the_domain_grows():
@@ -215,12 +215,12 @@ def test_a_start_below_flat_tol_grows_where_a_mode_of_the_domain_grows():
     tiny = InitialBed("sine", amplitude=1e-12)
     grown = simulate(get_model("no", 4.7), K_C, init=tiny, resolution=Resolution(n_modes=16))
     reference = simulate(get_model("no", 4.7), K_C, resolution=Resolution(n_modes=16))
-    assert grown.status == SimulationStatus.STEADY, grown.message
+    assert grown.status == Outcome.STEADY, grown.message
     assert grown.diagnostics["a1"] == pytest.approx(reference.diagnostics["a1"], rel=1e-8)
     below = simulate(get_model("no", 4.5), K_C, init=tiny, resolution=Resolution(n_modes=16))
-    assert below.status == SimulationStatus.FLAT and below.steps == 0
+    assert below.status == Outcome.FLAT and below.steps == 0
     still = simulate(get_model("no", 4.7), K_C, init=np.zeros(16, complex), resolution=Resolution(n_modes=16))
-    assert still.status == SimulationStatus.FLAT and "fixed point" in still.message
+    assert still.status == Outcome.FLAT and "fixed point" in still.message
 
 
 def test_noise_start_is_reproducible_for_a_seed():

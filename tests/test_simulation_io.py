@@ -11,6 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from saltation import SaltationError, get_model
+from saltation._status import Outcome
 from saltation.cli import main
 from saltation.diagnostics import DIAGNOSTIC_KEYS
 from saltation.figures import plot_final_profile, plot_kymograph, simulation_figure
@@ -19,7 +20,6 @@ from saltation.simulation import (
     Output,
     PaperOptions,
     Resolution,
-    SimulationStatus,
     SpectralETDRK4,
     SpectralOptions,
     SteadyStateCriterion,
@@ -120,7 +120,7 @@ def test_simulate_takes_a_few_arguments_and_validated_option_objects():
 
 
 def test_flat_keywords_become_the_option_objects():
-    from saltation.simulation import simulate_arguments
+    from saltation.simulation._options import simulate_arguments
 
     args = simulate_arguments(n_modes=8, amplitude=0.05, steady_tol=1e-9, snapshot_interval=0.5, t_end=1.0)
     assert args == {
@@ -142,7 +142,7 @@ def test_flat_keywords_become_the_option_objects():
 def test_result_diagnostics_have_the_shared_keys(short_run):
     d = short_run.diagnostics
     assert set(DIAGNOSTIC_KEYS) | {"t_end", "steps", "folded", "converged"} <= set(d)
-    assert short_run.status == SimulationStatus.T_END and not short_run.converged
+    assert short_run.status == Outcome.NOT_STEADY and not short_run.converged
     assert d["t_end"] == pytest.approx(2.0)
     assert -np.pi < d["theta2"] <= np.pi
     assert short_run.length == pytest.approx(2 * np.pi / K)
@@ -156,7 +156,7 @@ def test_netcdf_round_trip(tmp_path, short_run):
     np.testing.assert_array_equal(ds["final_real"].values + 1j * ds["final_imag"].values, short_run.final_coefficients)
     assert ds["h"].shape == (short_run.snapshot_times.size, 16)
     assert ds.attrs["J"] == 4.7 and ds.attrs["model"] == "no" and ds.attrs["method"] == "spectral"
-    assert ds.attrs["status"] == "t_end"
+    assert ds.attrs["status"] == "not_steady"
     assert ds.attrs["diag_a1"] == short_run.diagnostics["a1"]
 
 
@@ -195,7 +195,7 @@ def test_ctrl_c_keeps_the_partial_result(monkeypatch):
 
     monkeypatch.setattr(SpectralETDRK4, "advance", interrupted)
     result = simulate(MODEL, K, resolution=Resolution(n_modes=8))
-    assert result.status == SimulationStatus.INTERRUPTED and not result.converged
+    assert result.status == Outcome.INTERRUPTED and not result.converged
     assert result.steps == 4 and result.times[-1] == result.t_end > 0
     assert "interrupted" in result.message
     assert np.all(np.isfinite(result.final_coefficients))
@@ -203,7 +203,7 @@ def test_ctrl_c_keeps_the_partial_result(monkeypatch):
 
 def test_blow_up_names_the_time_and_the_remedy():
     # dt = dx^2 is beyond forward Euler's diffusion limit dt <= dx^2 / 2.
-    with pytest.raises(SaltationError, match=r"non-finite at t = .*smaller --dt-factor"):
+    with pytest.raises(SaltationError, match=r"non-finite at t = .*smaller `dt_factor`"):
         simulate(MODEL, K, method="paper", options=PaperOptions(n_sites=16, dt_factor=1.0), t_end=10.0)
 
 

@@ -11,8 +11,8 @@ import pytest
 from saltation import get_model
 from saltation._fourier import PeriodicProfile
 from saltation.models._base import NUFFT_MIN_MODES
-from saltation.simulation import PaperFTCS, PaperOptions, etdrk4_coefficients
-from saltation.simulation._schemes import phi_functions
+from saltation.simulation import PaperFTCS, PaperOptions
+from saltation.simulation._schemes import etdrk4_coefficients, phi_functions
 
 EPS = float(np.finfo(float).eps)
 
@@ -151,7 +151,7 @@ def test_the_spectral_scheme_passes_nufft_eps_to_the_landing_sums(monkeypatch):
         model, 4.5, wavelengths=8, t_end=0.5, resolution=Resolution(n_modes=2 * NUFFT_MIN_MODES, verify=False),
         options=SpectralOptions(nufft_eps=1e-9),
     )  # fmt: skip
-    assert run.status.name == "T_END" and asked and set(asked) == {1e-9}
+    assert run.status.name == "NOT_STEADY" and asked and set(asked) == {1e-9}
     with pytest.raises(ValueError, match=r"nufft_eps must lie in \(0, 0.001\] .*, got 0.01"):
         SpectralOptions(nufft_eps=1e-2)
     with pytest.raises(ValueError, match="nufft_eps"):

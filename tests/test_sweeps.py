@@ -23,7 +23,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from saltation import SaltationError, get_model, linear, unstable_bands
-from saltation.sweeps import TASKS, SerialExecutor, SweepGrid, SweepStatus, SweepStore, Task, run_sweep
+from saltation._status import Outcome
+from saltation.sweeps import TASKS, SerialExecutor, SweepGrid, SweepStore, Task, run_sweep
 from saltation.sweeps._progress import SweepProgress
 from saltation.sweeps._store import DONE, FAILED, PENDING
 from saltation.sweeps._tasks import linear_task
@@ -86,7 +87,7 @@ def test_linear_sweep_matches_linear_theory(tmp_path):
     ds = res.dataset
     assert ds.sizes == {"model": 2, "J": 2, "band_fraction": 3}
     assert (ds.status == DONE).all() and (ds.error == "").all()
-    assert res.counts.done == 12 and res.counts.skipped == 0 and res.status == SweepStatus.COMPLETE
+    assert res.counts.done == 12 and res.counts.skipped == 0 and res.status == Outcome.COMPLETE
     for name in GRID.models:
         for J in GRID.J:
             model = get_model(name, J)
@@ -165,7 +166,7 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert (ds.error.where(good, "") == "").all()
     reference = run_sweep(GRID, tmp_path / "ref", workers=1, progress=False).dataset
     np.testing.assert_array_equal(ds.probe_sigma.where(good), reference.linear_sigma.where(good))
-    assert res.status == SweepStatus.FAILED
+    assert res.status == Outcome.PARTIAL
     # A re-run keeps the failure (no recompute) unless asked to retry it.
     CALLS.clear()
     again = run_sweep(

@@ -11,12 +11,12 @@ from hypothesis import strategies as st
 
 from saltation import SaltationError
 from saltation._ripple._comoving import _landing_pair_sums
+from saltation._status import Outcome
 from saltation.linear import critical_point
 from saltation.models import get_model
 from saltation.simulation import InitialBed, Resolution, SteadyStateCriterion, simulate
 from saltation.travelling import (
     ComovingProblem,
-    NewtonStatus,
     TravellingRipple,
     TravellingRippleError,
     travelling_ripple,
@@ -155,7 +155,7 @@ def test_symmetric_landing_guess():
 def test_newton_converges_quadratically_from_onset_guess(name, dk):
     k = critical_point(name).k_c + dk
     r = travelling_ripple(name, k, J=4.8, n_modes=32)
-    assert r.converged and r.status == NewtonStatus.CONVERGED
+    assert r.converged and r.status == Outcome.CONVERGED
     assert r.residual <= 1e-12
     assert r.iterations <= 5
     hist = np.array(r.residual_history)

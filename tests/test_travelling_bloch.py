@@ -8,14 +8,9 @@ import pytest
 from saltation.linear import critical_point, unstable_bands
 from saltation.models import get_model
 from saltation.simulation import Resolution, simulate
-from saltation.travelling import (
-    ComovingProblem,
-    bloch_matrices,
-    bloch_stability,
-    eckhaus_boundary,
-    real_rows,
-    travelling_ripple,
-)
+from saltation.travelling import ComovingProblem, bloch_stability, eckhaus_boundary, travelling_ripple
+from saltation.travelling._bloch import bloch_matrices
+from saltation.travelling._fixed_point import real_rows
 
 MODELS = ("no", "symmetric")
 

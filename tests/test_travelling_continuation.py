@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from saltation._status import Outcome
 from saltation.cli import main
 from saltation.figures import branch_figure, plot_eckhaus_diagram, save_figure, travelling_diagram
 from saltation.linear import unstable_bands
 from saltation.models import get_model
-from saltation.travelling import BranchStatus, continue_branch, travelling_ripple
+from saltation.travelling import continue_branch, travelling_ripple
 
 
 @pytest.mark.parametrize("name", ["no", "symmetric"])
@@ -20,7 +21,7 @@ def test_branch_in_k_crosses_the_band_and_agrees_with_newton(name):
     model = get_model(name, 4.7)
     band = unstable_bands(model)[0]
     b = continue_branch(model, n_modes=16, stability=True, n_points=400)
-    assert b.status in (BranchStatus.REACHED_LIMIT, BranchStatus.FLAT_BED), b.message
+    assert b.status in (Outcome.REACHED_LIMIT, Outcome.FLAT), b.message
     k = b.k
     assert k[0] == pytest.approx(band.k_low, abs=0.02 * (band.k_high - band.k_low))
     assert k[-1] > band.k_high - 0.05 * (band.k_high - band.k_low)
@@ -46,7 +47,7 @@ def test_branch_in_J_stops_before_the_landing_fold_when_asked():
     b = continue_branch(
         "no", parameter="J", J=4.7, k=4.5, stop=7.0, n_modes=24, stability=False, stop_at_landing_fold=True
     )
-    assert b.status == BranchStatus.LANDING_FOLD, b.message
+    assert b.status == Outcome.LANDING_FOLD, b.message
     assert all(r.min_landing_slope >= 0 for r in b.ripples)
     assert np.all(np.diff(b.a1) > 0)
     nxt = travelling_ripple("no", 4.5, J=b.J[-1] + 0.1, n_modes=24, guess=b.ripples[-1])
@@ -58,7 +59,7 @@ def test_branch_in_J_passes_the_onset_of_folding_and_meets_a_converged_ripple():
     # convergence in the modes turns algebraic; the adaptive resolution follows it, the ripple is not lost.
     b = continue_branch("no", parameter="J", k=4.4, stop=7.0, tol=1e-5, max_modes=128, stability=False,
                         events=("fold", "landing_slope"))  # fmt: skip
-    assert b.status == BranchStatus.REACHED_LIMIT, b.message
+    assert b.status == Outcome.REACHED_LIMIT, b.message
     assert b.J[-1] == pytest.approx(7.0, abs=1e-12) and b.J[0] < 4.7
     slopes = np.array([r.min_landing_slope for r in b.ripples])
     assert slopes[0] > 0.3 and slopes[-1] < -0.5
@@ -80,7 +81,7 @@ def test_branch_in_J_passes_the_onset_of_folding_and_meets_a_converged_ripple():
 
 def test_branch_in_J_reaches_user_limit_symmetric():
     b = continue_branch("symmetric", parameter="J", J=4.7, k=4.5, stop=5.5, n_modes=16, stability=False)
-    assert b.status == BranchStatus.REACHED_LIMIT
+    assert b.status == Outcome.REACHED_LIMIT
     assert b.J[-1] == pytest.approx(5.5, abs=1e-12)
     assert b.ripples[-1].residual <= 1e-12
 

@@ -22,7 +22,7 @@ from . import travelling as travelling
 from . import weakly_nonlinear as weakly_nonlinear
 from ._errors import SaltationError
 from ._fourier import PeriodicProfile
-from ._status import Status
+from ._status import Outcome
 from .linear import (
     CriticalPoint,
     LinearStability,
@@ -72,7 +72,7 @@ __all__ = [
     "NoOnsetError",
     "OnsetError",
     "PeriodicProfile",
-    "Status",
+    "Outcome",
     "PhysicalParameters",
     "SaltationError",
     "SaltationModel",

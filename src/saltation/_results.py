@@ -2,7 +2,7 @@
 
 Every result of saltation (simulation, travelling ripple, branch, Bloch,
 drift, planform, lattice, linear, weakly nonlinear, law check, sweep) has a
-``status`` (a :class:`saltation.Status` member), a ``message``, ``to_dict()``
+``status`` (a :class:`saltation.Outcome` member), a ``message``, ``to_dict()``
 (JSON-serialisable: numpy scalars and arrays become Python numbers and lists,
 enums their names, laws their registry names) and ``to_dataset()`` (an
 :class:`xarray.Dataset` whose every variable has ``long_name`` and UDUNITS
@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._status import Status
+from ._status import Outcome
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -105,7 +105,7 @@ def law_fields(model: Any) -> dict[str, Any]:
     return {"model": str(model.name), "law_parameters": {k: float(v) for k, v in values.items()}}
 
 
-def status_fields(status: Status, message: str | None) -> dict[str, Any]:
+def status_fields(status: Outcome, message: str | None) -> dict[str, Any]:
     """``{"status": NAME, "success": bool, "message": ...}``; the message defaults to the status's."""
     return {"status": status.name, "success": bool(status.success), "message": message or status.message}
 
@@ -116,7 +116,7 @@ def build_dataset(
     *,
     command: str,
     kind: str,
-    status: Status,
+    status: Outcome,
     message: str,
     parameters: dict[str, Any] | None = None,
     title: str | None = None,
@@ -134,7 +134,7 @@ def build_dataset(
     from ._output import provenance_attributes
 
     ds = xr.Dataset(data_vars, coords=coords or {})
-    ds["status"] = status.variable(f"status of the result ({type(status).__name__})")
+    ds["status"] = status.variable("outcome of the computation")
     annotate(ds)
     missing = [str(n) for n in ds.variables if not {"long_name", "units"} <= set(ds[n].attrs)]
     if missing:
@@ -153,7 +153,7 @@ def scalar_dataset(
     *,
     command: str,
     kind: str,
-    status: Status,
+    status: Outcome,
     message: str,
     title: str | None = None,
 ) -> xr.Dataset:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ._results import NetCDFResult, plain, scalar_dataset, status_fields
-from ._status import Outcome, StabilityStatus, Status
+from ._status import Outcome
 from ._validation import check_positive_array, check_real_array
 from .limits import J_MAX, check_count, check_domain, check_memory, scan_memory
 from .models import SaltationModel, get_model
@@ -38,7 +38,6 @@ __all__ = [
     "unstable_bands",
     "linear_stability",
     "FastestMode",
-    "FastestStatus",
     "fastest_mode",
 ]
 
@@ -638,8 +637,8 @@ class LinearStability(NetCDFResult):
         return not self.bands
 
     @property
-    def status(self) -> StabilityStatus:
-        return StabilityStatus.STABLE if self.stable else StabilityStatus.UNSTABLE
+    def status(self) -> Outcome:
+        return Outcome.STABLE if self.stable else Outcome.UNSTABLE
 
     @property
     def message(self) -> str:
@@ -737,17 +736,6 @@ def linear_stability(model: str | type[SaltationModel] | SaltationModel, *, J: f
     )
 
 
-class FastestStatus(Status):
-    """Outcome of :func:`fastest_mode`."""
-
-    FOUND = 0, "the fastest-growing mode of the flat bed", True
-    STABLE = (
-        1,
-        "the flat bed is linearly stable: no mode grows, so there is no fastest-growing mode (raise J)",
-        False,
-    )
-
-
 @dataclass(frozen=True)
 class FastestMode:
     """The fastest-growing mode of the flat bed, or none (``k`` None) where no mode grows.
@@ -760,14 +748,14 @@ class FastestMode:
         Its growth rate (D/L0^2).
     phase_velocity : float or None
         Its linear phase velocity [KBH eq. 14] (D/L0).
-    status : FastestStatus
+    status : Outcome
     message : str
     """
 
     k: float | None
     sigma: float | None
     phase_velocity: float | None
-    status: FastestStatus
+    status: Outcome
     message: str
 
     @property
@@ -792,11 +780,15 @@ def fastest_mode(model: str | type[SaltationModel] | SaltationModel, *, J: float
     bands = unstable_bands(model)
     if not bands:
         return FastestMode(
-            None, None, None, FastestStatus.STABLE, f"the flat bed is linearly stable at J = {model.J:g}: no mode grows"
+            None,
+            None,
+            None,
+            Outcome.NO_GROWING_MODE,
+            f"the flat bed is linearly stable at J = {model.J:g}: no mode grows",
         )
     band = max(bands, key=lambda b: b.sigma_max)
     k = float(band.k_max)
     v = float(np.ravel(phase_velocity(model, k))[0])
     return FastestMode(
-        k, float(band.sigma_max), v, FastestStatus.FOUND, f"fastest-growing mode k = {k:.10g}, linear v = {v:.6g}"
+        k, float(band.sigma_max), v, Outcome.COMPUTED, f"fastest-growing mode k = {k:.10g}, linear v = {v:.6g}"
     )

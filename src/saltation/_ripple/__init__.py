@@ -40,7 +40,7 @@ from ._resolution import (
     resolution_error,
     solve_ripple,
 )
-from ._result import NewtonStatus, TravellingRipple, html_table
+from ._result import TravellingRipple, html_table
 
 __all__ = [
     "ADAPTIVE_MAX_MODES",
@@ -52,7 +52,6 @@ __all__ = [
     "ComovingProblem",
     "LandingState",
     "NewtonOutcome",
-    "NewtonStatus",
     "RippleStart",
     "TravellingRipple",
     "TravellingRippleError",

@@ -43,10 +43,11 @@ from typing import cast
 import numpy as np
 
 from .._fourier import PeriodicProfile, wavenumbers
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import LandingPointError, SaltationLaw, SaltationModel
 from ..models._base import min_landing_slope, quadrature_size
-from ._result import NewtonStatus, TravellingRipple
+from ._result import TravellingRipple
 
 __all__ = [
     "ComovingProblem",
@@ -563,7 +564,7 @@ class NewtonOutcome:
         The real unknowns (:func:`pack_unknowns`) at the last iterate.
     history : list of float
         Max-norm of the residual at each iterate.
-    status : NewtonStatus
+    status : Outcome
     state : LandingState or None
         The landing map at ``z`` (None when the landing map failed).
     iterations : int
@@ -571,7 +572,7 @@ class NewtonOutcome:
 
     z: np.ndarray
     history: list[float]
-    status: NewtonStatus
+    status: Outcome
     state: LandingState | None
     iterations: int
 
@@ -582,7 +583,7 @@ class NewtonOutcome:
         c, v, _ = unpack_unknowns(self.z, mean_height)
         slope = self.state.min_landing_slope if self.state is not None else float("nan")
         res = self.history[-1] if self.history else float("inf")
-        if self.status == NewtonStatus.CONVERGED:
+        if self.status == Outcome.CONVERGED:
             msg = f"converged in {self.iterations} Newton iterations to residual {res:.2e}"
         else:
             msg = f"Newton {self.status.name.lower().replace('_', ' ')}: residual {res:.2e} > tol {tol:.1e}"

@@ -13,10 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 from .._errors import SaltationError
+from .._status import Outcome
 from .._validation import check_finite
 from ..models import LandingPointError, SaltationModel
 from ._comoving import ComovingProblem, NewtonOutcome, pack_unknowns, real_rows, standard_free, unpack_unknowns
-from ._result import NewtonStatus, TravellingRipple
+from ._result import TravellingRipple
 
 __all__ = ["TravellingRippleError", "failure_message", "guess_vector", "newton", "solve_from_guess"]
 
@@ -57,14 +58,14 @@ def newton(
     try:
         s, r = evaluate(z)
     except (LandingPointError, FloatingPointError):
-        return NewtonOutcome(z, [float("inf")], NewtonStatus.DIVERGED, None, 0)
+        return NewtonOutcome(z, [float("inf")], Outcome.DIVERGED, None, 0)
     res = float(np.max(np.abs(r)))
     for it in range(max_iterations + 1):
         history.append(res)
         if not np.isfinite(res):
-            return NewtonOutcome(z, history, NewtonStatus.DIVERGED, None, it)
+            return NewtonOutcome(z, history, Outcome.DIVERGED, None, it)
         if res <= tol:
-            return NewtonOutcome(z, history, NewtonStatus.CONVERGED, s, it)
+            return NewtonOutcome(z, history, Outcome.CONVERGED, s, it)
         if it == max_iterations:
             break
         _c, v, J = unpack_unknowns(z, mean_height)
@@ -73,9 +74,9 @@ def newton(
         try:
             step = np.linalg.solve(jac, -r)
         except np.linalg.LinAlgError:
-            return NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+            return NewtonOutcome(z, history, Outcome.DIVERGED, s, it)
         if not np.all(np.isfinite(step)):
-            return NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+            return NewtonOutcome(z, history, Outcome.DIVERGED, s, it)
         # Backtrack only when the full step fails; near the root it is always taken.
         scale = 1.0
         for _ in range(NEWTON_BACKTRACKS + 1):
@@ -90,9 +91,9 @@ def newton(
                 break
             scale *= 0.5
         else:
-            return NewtonOutcome(z, history, NewtonStatus.DIVERGED, s, it)
+            return NewtonOutcome(z, history, Outcome.DIVERGED, s, it)
         z, s, r, res = trial, s_new, r_new, res_new
-    return NewtonOutcome(z, history, NewtonStatus.MAX_ITERATIONS, s, max_iterations)
+    return NewtonOutcome(z, history, Outcome.MAX_ITERATIONS, s, max_iterations)
 
 
 def _normalise_phase(c: np.ndarray) -> np.ndarray:
@@ -145,7 +146,7 @@ def failure_message(model: SaltationModel, k: float, n_modes: int, out: NewtonOu
     return (
         f"travelling_ripple: Newton for the {model.label} ripple at J = {model.J:.6g}, k = {k:.6g} "
         f"with n_modes = {n_modes} did not reach residual {tol:.1e} ({out.status.name.lower()}; "
-        f"residual history {hist}). Move --J closer to onset, raise --modes, give a guess "
+        f"residual history {hist}). Move `J` closer to onset, raise `n_modes`, give a `guess` "
         "(a nearby travelling_ripple), or follow the family with continue_branch."
     )
 
@@ -165,7 +166,7 @@ def solve_from_guess(
     free = standard_free(problem.M)
     z0 = guess_vector(guess, n_modes, mean_height, model.J)
     out = newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
-    if out.status != NewtonStatus.CONVERGED:
+    if out.status != Outcome.CONVERGED:
         raise TravellingRippleError(failure_message(model, k, n_modes, out, residual_tol))
     ripple = out.to_ripple(problem, model, mean_height, residual_tol)
     if not ripple.a1 > FLAT_AMPLITUDE:

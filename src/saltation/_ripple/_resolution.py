@@ -15,13 +15,14 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY, relative_difference
 from ..limits import check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationModel, get_model
 from ..models._base import nufft_accuracy, quadrature_size
 from ._newton import NEWTON_MAX_ITERATIONS, NEWTON_TOL, solve_from_guess
-from ._result import NewtonStatus, TravellingRipple, set_error_estimator
+from ._result import TravellingRipple, set_error_estimator
 
 __all__ = ["RippleStart", "refine", "resolution_error", "solve_ripple"]
 
@@ -144,11 +145,11 @@ def solve_ripple(
     else:
         note = (
             f"; NOT resolved to tol {tol:.1e}: estimated relative error {err:.1e} with {n} modes "
-            f"(the most that max_modes = {max_modes} allows with its check at {2 * n}); raise --max-modes "
-            "or loosen --tol"
+            f"(the most that max_modes = {max_modes} allows with its check at {2 * n}); raise `max_modes` "
+            "or loosen `tol`"
         )
     # A solve that misses tol is no success, whatever Newton did: status, success and message agree.
-    status = coarse.status if err <= tol or coarse.status != NewtonStatus.CONVERGED else NewtonStatus.UNRESOLVED
+    status = coarse.status if err <= tol or coarse.status != Outcome.CONVERGED else Outcome.UNRESOLVED
     return dataclasses.replace(coarse, status=status, message=coarse.message + note, estimate=err, tol=tol)
 
 

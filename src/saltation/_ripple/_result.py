@@ -10,11 +10,11 @@ from typing import Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, default_message, law_fields, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
-__all__ = ["NewtonStatus", "TravellingRipple", "html_table", "set_error_estimator"]
+__all__ = ["Outcome", "TravellingRipple", "html_table", "set_error_estimator"]
 
 #: ``saltation_file_kind`` of the file of one travelling ripple (``saltation travelling --out``).
 RIPPLE_FILE_KIND = "travelling"
@@ -29,27 +29,6 @@ _ERROR_ESTIMATOR: list[Callable[[TravellingRipple], float]] = []
 def set_error_estimator(estimate: Callable[[TravellingRipple], float]) -> None:
     """Make ``estimate`` the error estimate of the ripples solved at a forced size."""
     _ERROR_ESTIMATOR[:] = [estimate]
-
-
-class NewtonStatus(Status):
-    """Outcome of a Newton solve (``str()`` gives the name)."""
-
-    CONVERGED = 0, "Newton converged", True
-    MAX_ITERATIONS = (
-        1,
-        "Newton reached its iteration cap before the residual tolerance: move --J closer to onset or raise --modes",
-        False,
-    )
-    DIVERGED = (
-        2,
-        "Newton diverged (the landing map failed or the residual grew): move --J closer to onset or raise --modes",
-        False,
-    )
-    UNRESOLVED = (
-        3,
-        "Newton converged, but the error estimate misses the requested tolerance: raise --max-modes or loosen --tol",
-        False,
-    )
 
 
 @dataclass(frozen=True)
@@ -70,7 +49,7 @@ class TravellingRipple(NetCDFResult):
         Max-norm of ``rhs(C) + i kappa v C`` at the solution.
     iterations : int
         Newton iterations used by the final solve.
-    status : NewtonStatus
+    status : Outcome
     message : str
     residual_history : tuple of float
         Residual before each Newton step and at the end.
@@ -90,7 +69,7 @@ class TravellingRipple(NetCDFResult):
     phase_velocity: float
     residual: float
     iterations: int
-    status: NewtonStatus
+    status: Outcome
     message: str
     residual_history: tuple[float, ...] = ()
     min_landing_slope: float = float("nan")
@@ -133,7 +112,7 @@ class TravellingRipple(NetCDFResult):
     @property
     def converged(self) -> bool:
         """Whether Newton converged (also when the adaptive resolution missed ``tol``: status UNRESOLVED)."""
-        return self.status in (NewtonStatus.CONVERGED, NewtonStatus.UNRESOLVED)
+        return self.status in (Outcome.CONVERGED, Outcome.UNRESOLVED)
 
     @property
     def mean_height(self) -> float:

@@ -212,7 +212,12 @@ def _memory_refusal(exc: BaseException) -> bool:
 
 
 def _one_line(message: str) -> str:
-    return " ".join(str(message).split())
+    """The message on one line, the API arguments it names (```t_end```) as the options that set them."""
+    text = " ".join(str(message).split())
+    if "`" in text:
+        options = _option_names()
+        text = re.sub(r"`([A-Za-z_]\w*)`", lambda m: options.get(m.group(1), f"{m.group(1)} (API)"), text)
+    return text
 
 
 #: Exit status after the reader of stdout went away: 128 + SIGPIPE, as a shell reports for ``cat``.

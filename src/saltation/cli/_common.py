@@ -27,6 +27,7 @@ import io
 import json
 import math
 import os
+import re
 import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -35,6 +36,7 @@ import click
 import numpy as np
 
 from ..models import MODELS, SaltationModel, get_law
+from ._domains import option_names
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -235,7 +237,35 @@ def note(message: str, quiet: bool, *, err: bool = False) -> None:
         click.echo(message, err=err)
 
 
+#: An API argument named in a library message: ```t_end```.
+_ARGUMENT = re.compile(r"`([A-Za-z_][A-Za-z0-9_]*)`")
+
+
+def cli_text(message: str, command: click.Command | None = None) -> str:
+    """A library message as the command line says it: each ```argument``` becomes the command's option.
+
+    The library's messages (a result's ``message``, an outcome's) name the API's
+    arguments in backquotes; here each becomes the option of ``command`` (the running
+    one by default) that sets it (``n_modes`` -> ``--modes``), and an argument the
+    command has no option for reads ``name (API)``.
+    """
+    if "`" not in message:
+        return message
+    if command is None:
+        ctx = click.get_current_context(silent=True)
+        command = ctx.command if ctx is not None else None
+    options = option_names(command) if command is not None else {}
+
+    def option(match: re.Match[str]) -> str:
+        name = match.group(1)
+        return options.get(name, f"{name} (API)")
+
+    return _ARGUMENT.sub(option, message)
+
+
 def _plain(value: Any) -> Any:
+    if isinstance(value, str):
+        return cli_text(value)
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):

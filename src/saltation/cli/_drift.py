@@ -7,6 +7,7 @@ import click
 from ._common import (
     LAW_NAME,
     check_outputs,
+    cli_text,
     emit_json,
     json_option,
     max_modes_option,
@@ -114,7 +115,7 @@ def drift(
     for path in (out, plot):
         if path is not None:
             note(f"wrote {path}", quiet)
-    click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {result.message}")
+    click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {cli_text(result.message)}")
     if result.linear_reversal is not None:
         click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")
     click.echo(f"  {vary:>12s} {'a1':>10s} {'v':>11s} {'v_linear':>11s} {'Eckhaus band':>21s}")

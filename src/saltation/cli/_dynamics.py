@@ -6,6 +6,7 @@ import click
 
 from ._common import (
     check_outputs,
+    cli_text,
     emit_json,
     json_option,
     note,
@@ -136,7 +137,7 @@ def eckhaus_test_command(
         for path in (out, plot):
             if path is not None:
                 note(f"wrote {path}", quiet)
-        click.echo(result.message)
+        click.echo(cli_text(result.message))
         click.echo(
             f"  band [{result.band[0]:.6g}, {result.band[1]:.6g}]; measured growth {result.measured_growth:.5g} "
             f"at mu = {result.measured_mu:.4g}; Bloch {result.bloch_growth:.5g} at mu = {result.bloch_mu:.4g} "
@@ -187,7 +188,7 @@ def wavelength_selection_command(laws, lattice, flux_ratio, seeds, wavelengths, 
     from ..dynamics._selection_table import format_table
 
     def progress(study) -> None:
-        note(study.message, quiet or as_json, err=True)
+        note(cli_text(study.message), quiet or as_json, err=True)
 
     studies = selection_table(
         laws or None,

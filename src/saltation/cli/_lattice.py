@@ -9,6 +9,7 @@ from ..lattice._io import FILE_KIND
 from ._common import (
     animate_option,
     check_outputs,
+    cli_text,
     emit_json,
     json_option,
     note,
@@ -128,7 +129,7 @@ def lattice(
         emit_json(d)
     else:
         click.echo(f"lattice {'x'.join(map(str, shape))} ({jump}/{update}, J = {d.get('J', float('nan')):.4g}): "
-                   f"{result.message}")  # fmt: skip
+                   f"{cli_text(result.message)}")  # fmt: skip
         click.echo(
             f"wavelength = {d['wavelength']:.6g} cells, drift_velocity = {d['drift_velocity']:+.6g} "
             f"± {d['drift_velocity_error']:.2g} cells/step ({d['direction']}), rms = {d['rms']:.6g}, "

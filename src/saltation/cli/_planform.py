@@ -16,6 +16,7 @@ from ..models import get_model
 from ._common import (
     animate_option,
     check_outputs,
+    cli_text,
     emit_json,
     flux_option,
     json_option,
@@ -191,7 +192,7 @@ def planform_command(
         emit_json(d)
     else:
         click.echo(f"{m.label} model, J = {m.J:g}, {size[0]:g} x {size[1]:g} L0, modes {modes[0]} x {modes[1]}:")
-        click.echo(f"  {result.message}")
+        click.echo(f"  {cli_text(result.message)}")
         click.echo(f"  t = {result.t_end:.6g} after {result.steps} steps ({result.wall_time:.3g} s)")
         if result.flat:
             why = "decayed" if result.status.name == "FLAT" else "below onset: every mode of the domain decays"

@@ -22,6 +22,7 @@ from ..simulation import (
 from ._common import (
     animate_option,
     check_outputs,
+    cli_text,
     emit_json,
     flux_option,
     json_option,
@@ -221,7 +222,7 @@ def simulate_command(
         if result.status.name == "INTERRUPTED":
             raise click.exceptions.Exit(130)
         return
-    click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {result.message}")
+    click.echo(f"{m.label} model, J = {m.J:g}, k = {k:.6g}, method {method}: {cli_text(result.message)}")
     if flat:
         click.echo(
             f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes; "

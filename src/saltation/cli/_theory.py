@@ -8,7 +8,7 @@ from .. import weakly_nonlinear as wn
 from .._results import law_fields
 from ..linear import critical_point
 from ..models import get_model
-from ._common import emit_json, flux_option, json_option, model_option, wavenumber_option
+from ._common import cli_text, emit_json, flux_option, json_option, model_option, wavenumber_option
 
 _PREDICTION_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "group_velocity", "landau")
 
@@ -33,7 +33,7 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
         result.update(prediction.to_dict())
         if not prediction.status.success:
             # Outside the expansion's range: the values come with a warning, not as a prediction.
-            click.echo(f"saltation: warning: {prediction.message}", err=True)
+            click.echo(f"saltation: warning: {cli_text(prediction.message)}", err=True)
     if as_json:
         emit_json(result)
         return
@@ -50,7 +50,9 @@ def theory(model: str, J: float | None, k: float | None, as_json: bool) -> None:
         click.echo(f"  {name:18s} = " + " ".join(parts))
     if prediction is not None:
         p = prediction
-        click.echo(f"prediction at J = {p.J}, k = {p.k:.6f}: {p.status.name.lower().replace('_', ' ')}: {p.message}")
+        click.echo(
+            f"prediction at J = {p.J}, k = {p.k:.6f}: {p.status.name.lower().replace('_', ' ')}: {cli_text(p.message)}"
+        )
         click.echo(
             f"  a1 = {p.a1:.6g}, r2 = {p.r2:.6g}, theta2 = {p.theta2:.6g}, r3 = {p.r3:.6g}, theta3 = {p.theta3:.6g}"
         )
@@ -83,7 +85,9 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
         result["J"] = J
         result["bands"] = {
             "existence": list(rederived.existence_band(J)),
-            "eckhaus_printed": list(printed.eckhaus_band(J)) if printed is not None and printed.status == 0 else None,
+            "eckhaus_printed": list(printed.eckhaus_band(J))
+            if printed is not None and printed.status.success
+            else None,
             "eckhaus_rederived": list(rederived.eckhaus_band(J)) if rederived.stable_fraction > 0 else None,
         }
     if as_json:
@@ -96,21 +100,21 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
             f"as printed (A-4)/(A-13): alpha0 = {c.alpha0:.6f} ({c.alpha0_without_second_harmonic:.6f} without "
             f"2nd harmonic), beta = {c.beta:.6f}"
         )
-        if printed.status == 0:
+        if printed.status.success:
             click.echo(
                 f"  max of (A-13) = {printed.a13_max:.6f}, stable |q| < {printed.stable_fraction:.6f} q0, "
                 f"edge amplitude ratio {printed.edge_amplitude_ratio:.6f}, "
                 f"band coefficient {printed.band_coefficient:.6f}"
             )
         else:
-            click.echo(f"  {printed.message}")
+            click.echo(f"  {cli_text(printed.message)}")
     click.echo(
         f"rederived (CGLE sidebands, b = {gl.b:.6f}, c = {gl.c:.6f}): stable |q| < "
         f"{rederived.stable_fraction:.6f} q0, edge amplitude ratio {rederived.edge_amplitude_ratio:.6f}, "
         f"band coefficient {rederived.band_coefficient:.6f}; mean-mode feedback ~ kappa^{rederived.mean_mode_order:.2f}"
     )
     if rederived.status != 0:
-        click.echo(f"  {rederived.message}")
+        click.echo(f"  {cli_text(rederived.message)}")
     if J is not None:
         for name, band in result["bands"].items():
             if band is not None:

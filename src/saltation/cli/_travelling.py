@@ -10,6 +10,7 @@ from .._results import law_fields
 from ..models import get_model
 from ._common import (
     check_outputs,
+    cli_text,
     emit_json,
     flux_option,
     json_option,
@@ -97,7 +98,8 @@ def travelling(
     quiet: bool,
 ) -> None:
     """Solve for the travelling ripple H(x - vt) at (J, k) by Newton's method."""
-    from ..travelling import bloch_stability, ripple_dataset
+    from ..travelling import bloch_stability
+    from ..travelling._result import ripple_dataset
 
     require_out(physical, out)
     check_outputs(kind="travelling", overwrite=overwrite, out=out)
@@ -114,14 +116,14 @@ def travelling(
     if as_json:
         emit_json(result)
         return
-    click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: {r.message}")
+    click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: {cli_text(r.message)}")
     click.echo(
         f"a1 = {r.a1:.10g}, phase velocity = {r.phase_velocity:.10g}, r2 = {result.get('r2', float('nan')):.6g}, "
         f"theta2 = {result.get('theta2', float('nan')):.6g}, r3 = {result.get('r3', float('nan')):.6g}, "
         f"theta3 = {result.get('theta3', float('nan')):.6g}"
     )
     click.echo(f"{r.n_modes} modes, estimated relative error of a1 and v {r.error_estimate:.2g}")
-    click.echo(f"Bloch: {s.message}")
+    click.echo(f"Bloch: {cli_text(s.message)}")
     if out is not None:
         note(f"wrote {out}", quiet)
 
@@ -165,9 +167,9 @@ def stability(
         emit_json(result)
         return
     click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {r.a1:.6g}, v = {r.phase_velocity:.6g}")
-    click.echo(f"Bloch: {s.message}")
+    click.echo(f"Bloch: {cli_text(s.message)}")
     if transverse:
-        click.echo(f"2D (mu, l): {result['transverse']['message']}")
+        click.echo(f"2D (mu, l): {cli_text(result['transverse']['message'])}")
     for mu, g in zip(s.mu, s.growth, strict=True):
         click.echo(f"  mu = {mu:10.5g}   growth = {g: .6e}")
 
@@ -294,7 +296,7 @@ def branch(
         if b.status.name == "INTERRUPTED":
             raise click.exceptions.Exit(130)
         return
-    click.echo(f"{len(b)} points; {b.status.name}: {b.message}")
+    click.echo(f"{len(b)} points; {b.status.name}: {cli_text(b.message)}")
     stable = b.stable if b.stability is not None else None
     for i, r in enumerate(b.ripples):
         flag = "" if stable is None else ("  stable" if stable[i] else "  unstable")

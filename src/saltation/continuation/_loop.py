@@ -23,13 +23,14 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from .._errors import SaltationError
+from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
 from ..limits import check_count
 from ._corrector import Solver
 from ._events import locate_events
 from ._step import StepControl, predictor_corrector
 from ._tracer import Tracer
-from ._types import FOLD, Curve, CurvePoint, CurveStatus, Discretisation, Observable
+from ._types import FOLD, Curve, CurvePoint, Discretisation, Observable
 
 __all__ = ["checked_steps", "continue_curve"]
 
@@ -149,7 +150,7 @@ def continue_curve(
     try:
         status, message, reason = run.follow(point, solver, control, limit_points)
     except KeyboardInterrupt:
-        return Curve(run.points, [], run.sampled, CurveStatus.INTERRUPTED, f"interrupted after {len(run.points)} "
+        return Curve(run.points, [], run.sampled, Outcome.INTERRUPTED, f"interrupted after {len(run.points)} "
                      "points", unresolved=run.unresolved)  # fmt: skip
     return run.finish(status, message, reason, requested=requested, limit_points=limit_points, locate=locate)
 
@@ -211,7 +212,7 @@ class _Run:
 
     def follow(
         self, point: CurvePoint, solver: Solver, control: StepControl, limit_points: int
-    ) -> tuple[CurveStatus, str, str]:
+    ) -> tuple[Outcome, str, str]:
         """Step from ``point`` until the curve ends or has ``limit_points`` points: (status, message, reason)."""
         tracer = self.tracer
         t: np.ndarray | None = None
@@ -232,7 +233,7 @@ class _Run:
                     f"the corrector failed with arclength steps below {control.ds_min:.2e} at {self.name} = "
                     f"{point.p:.6g} ({point.n_modes} modes)"
                 )
-                return CurveStatus.STEP_TOO_SMALL, message, ""
+                return Outcome.STEP_TOO_SMALL, message, ""
             p_new = float(done.u[-1])
             trial: CurvePoint | None = None
             if self.admissible is not None and self.lo <= p_new <= self.hi:
@@ -240,7 +241,7 @@ class _Run:
                 if not self.admissible(point, trial):
                     if not control.refused():
                         message = f"no admissible step above {control.ds_min:.2e} at {self.name} = {point.p:.6g}"
-                        return CurveStatus.STEP_TOO_SMALL, message, ""
+                        return Outcome.STEP_TOO_SMALL, message, ""
                     continue
             if p_new > self.hi or p_new < self.lo:
                 return self._end_of_range(point, solver, u, done.u, p_new)
@@ -260,13 +261,13 @@ class _Run:
             ended = self.stop_rule(new, self.points) if self.stop_rule is not None else None
             if ended is not None:
                 reason, message = ended
-                return CurveStatus.STOPPED, message, reason
+                return Outcome.STOPPED, message, reason
             control.adapt(done, solver, jac_before)
-        return CurveStatus.SUCCESS, "", ""
+        return Outcome.SUCCESS, "", ""
 
     def _end_of_range(
         self, point: CurvePoint, solver: Solver, u: np.ndarray, u_new: np.ndarray, p_new: float
-    ) -> tuple[CurveStatus, str, str]:
+    ) -> tuple[Outcome, str, str]:
         """A step from ``point`` past an end of the range to ``u_new``: the point exactly on that end, then stop."""
         tracer = self.tracer
         bound = self.hi if p_new > self.hi else self.lo
@@ -283,21 +284,21 @@ class _Run:
         message = f"reached {end}, {self.name} = {bound:.6g}"
         if c is None:
             message += f" (the point exactly there did not converge; the last is at {point.p:.6g})"
-        return CurveStatus.REACHED_LIMIT, message, ""
+        return Outcome.REACHED_LIMIT, message, ""
 
     def finish(
-        self, status: CurveStatus, message: str, reason: str, *, requested: bool, limit_points: int,
+        self, status: Outcome, message: str, reason: str, *, requested: bool, limit_points: int,
         locate: Sequence[str],
     ) -> Curve:  # fmt: skip
         """The curve: the message of a curve that ran out of points, the last tangent, the located events."""
         points = self.points
-        if status == CurveStatus.SUCCESS:
+        if status == Outcome.SUCCESS:
             where = f"{self.name} = {points[0].p:.6g} .. {points[-1].p:.6g}"
             end = f"the range goes on to {self.name} = {self.stop:.6g}"
             if requested:
                 message = f"produced the requested {limit_points} points, {where} ({end})"
             else:
-                status = CurveStatus.MAX_POINTS
+                status = Outcome.MAX_POINTS
                 message = f"stopped at the most points ({limit_points}) at {self.name} = {points[-1].p:.6g} ({end})"
         # the last point's tangent, for a fold in the last interval
         last = points[-1]

@@ -10,7 +10,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from .._errors import SaltationError
-from .._status import Status
+from .._status import Outcome
 from ._richardson import Extrapolation
 
 __all__ = [
@@ -19,7 +19,6 @@ __all__ = [
     "Curve",
     "CurveEvent",
     "CurvePoint",
-    "CurveStatus",
     "Discretisation",
     "EvaluationError",
     "Observable",
@@ -34,17 +33,6 @@ class EvaluationError(SaltationError):
 
     The continuation treats it as a failed corrector (the step is shortened).
     """
-
-
-class CurveStatus(Status):
-    """Why a continuation stopped."""
-
-    REACHED_LIMIT = 0, "reached the end of the parameter range", True
-    SUCCESS = 1, "produced the requested number of points", True
-    STOPPED = 2, "the problem's own end rule stopped the curve", True
-    MAX_POINTS = 3, "stopped at the most points before the end of the curve: ask for more points", False
-    STEP_TOO_SMALL = 4, "the corrector failed with the smallest step: raise the resolution", False
-    INTERRUPTED = 5, "interrupted: the points found so far are kept", False
 
 
 class ContinuationProblem(Protocol):
@@ -169,7 +157,7 @@ class Curve:
     points: list[CurvePoint]
     events: list[CurveEvent]
     samples: list[CurvePoint]
-    status: CurveStatus
+    status: Outcome
     message: str
     #: The name the stop rule gave (status STOPPED), else "".
     reason: str = ""

@@ -20,24 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel
 from ..simulation import SpectralETDRK4, SpectralOptions
 
-__all__ = ["BedRun", "BedStatus", "run_bed", "spread_ripple"]
+__all__ = ["BedRun", "run_bed", "spread_ripple"]
 
 #: Another mode becomes the one the frame follows when it exceeds the current one by this factor.
 SWITCH_RATIO = 1.5
-
-
-class BedStatus(Status):
-    """How a bed run ended."""
-
-    T_END = 0, "reached t_end", True
-    STOPPED = 1, "the stop rule held (the bed had settled)", True
-    INTERRUPTED = 2, "interrupted (Ctrl-C); the samples so far are kept", False
-    TIME_LIMIT = 3, "stopped at max_time (wall clock); the samples so far are kept", False
 
 
 @dataclass(frozen=True)
@@ -55,7 +46,7 @@ class BedRun:
         Accepted steps and right-hand sides of the scheme.
     wall_time : float
         Seconds.
-    status : BedStatus
+    status : Outcome
     message : str
     """
 
@@ -65,7 +56,7 @@ class BedRun:
     steps: int
     evaluations: int
     wall_time: float
-    status: BedStatus = BedStatus.T_END
+    status: Outcome = Outcome.T_END
     message: str = ""
     parameters: dict[str, Any] = field(default_factory=dict)
 
@@ -141,7 +132,7 @@ def run_bed(
     Raises
     ------
     SaltationError
-        A blow-up or a step size below the floor (:class:`~saltation.simulation.StepSizeError`).
+        A blow-up or a step size below the floor (``StepSizeError``).
     """
     if not isinstance(model, SaltationModel):
         raise TypeError(f"model must be a SaltationModel, got {type(model).__name__}")
@@ -168,7 +159,7 @@ def run_bed(
     scheme.start(c0)
     times = [0.0]
     samples = [c0.copy()]
-    status = BedStatus.T_END
+    status = Outcome.T_END
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -188,13 +179,13 @@ def run_bed(
             if dominant != scheme.fundamental and abs(c[dominant]) > SWITCH_RATIO * abs(c[scheme.fundamental]):
                 scheme.track_mode(dominant)
             if stop is not None and stop(scheme.t, c):
-                status = BedStatus.STOPPED
+                status = Outcome.STOPPED
                 break
             if max_time is not None and time.perf_counter() - start > max_time and i < n_samples - 1:
-                status = BedStatus.TIME_LIMIT
+                status = Outcome.TIME_LIMIT
                 break
     except KeyboardInterrupt:
-        status = BedStatus.INTERRUPTED
+        status = Outcome.INTERRUPTED
     finally:
         if bar is not None:
             bar.close()

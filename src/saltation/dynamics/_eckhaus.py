@@ -35,11 +35,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, law_fields, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_finite, check_integer, check_positive
 from ..limits import check_memory
 from ..models import SaltationModel, get_model
-from ._bed import BedRun, BedStatus, run_bed, spread_ripple
+from ._bed import BedRun, run_bed, spread_ripple
 from ._demodulation import DEFAULT_BAND, envelope, winding_number
 from ._measures import LocalMeasures, local_measures
 from ._slips import PhaseSlip, find_slips
@@ -56,7 +56,6 @@ __all__ = [
     "DEFAULT_WAVELENGTHS",
     "DYNAMICS_CHANGE_TOL",
     "EckhausTest",
-    "EckhausTestStatus",
     "domain_bloch_growth",
     "dynamics_options",
     "eckhaus_memory",
@@ -102,15 +101,6 @@ RESOLUTION_MARGIN = 1.5
 SAMPLE_COPIES = 4.0
 
 
-class EckhausTestStatus(Status):
-    """How an Eckhaus test ended."""
-
-    DONE = 0, "ran to t_end", True
-    SETTLED = 1, "stopped once the crest count had kept its value for settle_time after a slip", True
-    INTERRUPTED = 2, "interrupted (Ctrl-C): the measurements cover the samples so far", False
-    TIME_LIMIT = 3, "stopped at max_time (wall clock): the measurements cover the samples so far", False
-
-
 def dynamics_options(**overrides: Any) -> SpectralOptions:
     """The scheme options of the dynamics runs: the simulator's, with ``change_tol = DYNAMICS_CHANGE_TOL``."""
     from ..simulation import SpectralOptions
@@ -141,7 +131,7 @@ def sideband_norms(coefficients: np.ndarray, wavelengths: int) -> np.ndarray:
 
 def domain_bloch_growth(ripple: TravellingRipple, wavelengths: int) -> np.ndarray:
     """Leading Floquet–Bloch growth rate at each ``mu_r = r k / N``, ``r = 1..N/2``: the domain's sidebands."""
-    from ..travelling import bloch_matrices
+    from ..travelling._bloch import bloch_matrices
 
     mu = ripple.k * np.arange(1, wavelengths // 2 + 1) / wavelengths
     return np.linalg.eigvals(bloch_matrices(ripple, mu)).real.max(axis=-1)
@@ -244,7 +234,7 @@ class EckhausTest(NetCDFResult):
         The same over the whole Brillouin zone (:func:`~saltation.travelling.bloch_stability`).
     run : BedRun
         The samples (for :meth:`measures`); not in :meth:`to_dict`.
-    status : EckhausTestStatus
+    status : Outcome
     message : str
     """
 
@@ -273,7 +263,7 @@ class EckhausTest(NetCDFResult):
     bloch_growth_continuum: float
     bloch_mu_continuum: float
     run: BedRun = field(repr=False)
-    status: EckhausTestStatus = EckhausTestStatus.DONE
+    status: Outcome = Outcome.T_END
     message: str = ""
 
     def __post_init__(self) -> None:
@@ -501,7 +491,7 @@ def eckhaus_test(
         Last time (L0^2/D).
     noise : float
         Amplitude of the seeded noise (its r.m.s. is ``noise / sqrt 2``, see
-        :func:`saltation.simulation.initial_coefficients`), L0/b.
+        ``initial_coefficients``), L0/b.
     seed : int
         Seed of the noise.
     modes_per_wavelength : int
@@ -537,7 +527,7 @@ def eckhaus_test(
         The ripple or the time integration failed.
     """
     from .. import linear as lin
-    from ..simulation import initial_coefficients
+    from ..simulation._run import initial_coefficients
     from ..travelling import bloch_stability, travelling_ripple
 
     if isinstance(model, SaltationModel):
@@ -631,10 +621,10 @@ def eckhaus_test(
     r = int(np.argmax(growth))
     stability = bloch_stability(ripple)
     status = {
-        BedStatus.T_END: EckhausTestStatus.DONE,
-        BedStatus.STOPPED: EckhausTestStatus.SETTLED,
-        BedStatus.INTERRUPTED: EckhausTestStatus.INTERRUPTED,
-        BedStatus.TIME_LIMIT: EckhausTestStatus.TIME_LIMIT,
+        Outcome.T_END: Outcome.T_END,
+        Outcome.STOPPED: Outcome.SETTLED,
+        Outcome.INTERRUPTED: Outcome.INTERRUPTED,
+        Outcome.TIME_LIMIT: Outcome.TIME_LIMIT,
     }[run.status]
     result = EckhausTest(
         model=model,

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_positive
 from ._demodulation import DEFAULT_BAND, demodulate, dominant_index
 from ._slips import PhaseSlip, find_slips
@@ -22,14 +22,7 @@ from ._slips import PhaseSlip, find_slips
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["LocalMeasures", "MeasureStatus", "local_measures", "measure_simulation"]
-
-
-class MeasureStatus(Status):
-    """Whether a bed could be demodulated."""
-
-    MEASURED = 0, "local measures of the bed", True
-    NO_RIPPLES = 1, "the bed carries no ripple band (flat to round-off): no envelope to measure", False
+__all__ = ["LocalMeasures", "local_measures", "measure_simulation"]
 
 
 #: Envelope amplitudes below this fraction of the largest coefficient's round-off count as a flat bed.
@@ -61,7 +54,7 @@ class LocalMeasures(NetCDFResult):
     slips : list of PhaseSlip
     parameters : dict
         What produced the bed (law, J, run parameters), for the file's attributes.
-    status : MeasureStatus
+    status : Outcome
     message : str
     """
 
@@ -78,7 +71,7 @@ class LocalMeasures(NetCDFResult):
     crests: np.ndarray
     slips: list[PhaseSlip]
     parameters: dict[str, Any] = field(default_factory=dict)
-    status: MeasureStatus = MeasureStatus.MEASURED
+    status: Outcome = Outcome.COMPUTED
     message: str = ""
 
     def __post_init__(self) -> None:
@@ -283,9 +276,9 @@ def local_measures(
         m0 = dominant_index(c)
     demod = demodulate(c, length, m0=m0, band=band, n_points=n_points)
     scale = float(np.max(np.abs(c[:, 1:]), initial=0.0))
-    status = MeasureStatus.MEASURED
+    status = Outcome.COMPUTED
     if not float(demod.amplitude.max(initial=0.0)) > _FLAT_FACTOR * np.finfo(float).eps * max(scale, 1e-300):
-        status = MeasureStatus.NO_RIPPLES
+        status = Outcome.NO_RIPPLES
     slips = find_slips(t, demod.amplitude, demod.crests, length, demod.m0)
     n_net = int(demod.crests[-1] - demod.crests[0]) if t.size else 0
     message = (

@@ -32,10 +32,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, law_fields, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel
-from ._bed import BedRun, BedStatus, run_bed, spread_ripple
+from ._bed import BedRun, run_bed, spread_ripple
 from ._demodulation import envelope, winding_number
 from ._eckhaus import FIT_START, LINEAR_FRACTION, MIN_FIT_SAMPLES, domain_bloch_growth, dynamics_options
 
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
 
     from ..simulation import SpectralOptions
 
-__all__ = ["ModulationRun", "ModulationState", "classify_state", "mean_height_modulation"]
+__all__ = ["ModulationRun", "classify_state", "mean_height_modulation"]
 
 #: Mean-height modes whose early growth is compared (r = 1..COMPARED_MODES).
 COMPARED_MODES = 6
@@ -54,20 +54,9 @@ LATE_FRACTION = 0.25
 STEADY_RTOL = 1e-3
 
 
-class ModulationState(Status):
-    """The state the modulated bed reaches (judged over the run's last quarter)."""
-
-    UNIFORM = 0, "the modulation decayed: a uniform train", True
-    STEADY = 1, "a steady modulation: variances and modulation pattern constant", True
-    TRAVELLING = 2, "a travelling modulation: constant variances, the pattern drifts", True
-    IRREGULAR = 3, "an irregular modulation: the variances keep fluctuating", True
-    GROWING = 4, "still growing at t_end: no final state yet", True
-    INTERRUPTED = 5, "interrupted (Ctrl-C): the samples so far are kept", False
-
-
 def classify_state(
     times: np.ndarray, mean_variance: np.ndarray, phase: np.ndarray, *, initial_variance: float
-) -> tuple[ModulationState, dict[str, float]]:
+) -> tuple[Outcome, dict[str, float]]:
     """Verdict on the late state from the mean-height variance and the phase of its dominant mode.
 
     Uniform: the variance fell below its initial value. Growing: it still grows
@@ -88,13 +77,13 @@ def classify_state(
         "phase_drift": float(abs(phase[late][-1] - phase[late][0])),
     }
     if vl.mean() < initial_variance:
-        return ModulationState.UNIFORM, evidence
+        return Outcome.UNIFORM, evidence
     if evidence["variance_trend"] * (tl[-1] - tl[0]) > 0.5:
-        return ModulationState.GROWING, evidence
+        return Outcome.GROWING, evidence
     if evidence["variance_fluctuation"] < STEADY_RTOL:
-        state = ModulationState.TRAVELLING if evidence["phase_drift"] > 1.0 else ModulationState.STEADY
+        state = Outcome.TRAVELLING if evidence["phase_drift"] > 1.0 else Outcome.STEADY
         return state, evidence
-    return ModulationState.IRREGULAR, evidence
+    return Outcome.IRREGULAR, evidence
 
 
 @dataclass(frozen=True)
@@ -121,7 +110,7 @@ class ModulationRun(NetCDFResult):
     quasi_static : float
         ``mean_branch_growth |A|^2``: the leading-order quasi-static rate (NaN if the mean mode does not enter).
     fit_window : (float, float)
-    state : ModulationState
+    state : Outcome
     evidence : dict
     run : BedRun
     message : str
@@ -143,13 +132,13 @@ class ModulationRun(NetCDFResult):
     three_mode: np.ndarray
     quasi_static: float
     fit_window: tuple[float, float]
-    state: ModulationState
+    state: Outcome
     evidence: dict[str, float]
     run: BedRun = field(repr=False)
     message: str = ""
 
     @property
-    def status(self) -> ModulationState:
+    def status(self) -> Outcome:
         return self.state
 
     @property
@@ -271,7 +260,7 @@ def mean_height_modulation(
     wavelengths, t_end, noise, seed, modes_per_wavelength, sample_interval, options
         As for :func:`~saltation.dynamics.eckhaus_test`.
     """
-    from ..simulation import initial_coefficients
+    from ..simulation._run import initial_coefficients
     from ..travelling import travelling_ripple
     from ..weakly_nonlinear import harmonic_coefficients, mean_mode_feedback, mean_mode_sidebands
 
@@ -313,8 +302,8 @@ def mean_height_modulation(
     dominant = int(np.argmax(mean_modes[-1]))
     phase = np.unwrap(np.angle(c[:, 1 + dominant]))
     state, evidence = classify_state(run.times, mean_variance, phase, initial_variance=float(mean_variance[0]))
-    if run.status == BedStatus.INTERRUPTED:
-        state = ModulationState.INTERRUPTED
+    if run.status == Outcome.INTERRUPTED:
+        state = Outcome.INTERRUPTED
     rel = np.abs(measured - bloch) / np.abs(bloch)
     message = (
         f"{model.name} J = {model.J:.6g}, k = {k:.6g}, {n} wavelengths: mean-height modes r = 1..{COMPARED_MODES} "

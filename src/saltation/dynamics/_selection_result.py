@@ -3,7 +3,7 @@
 :class:`SelectionRun` is one bed (its crest count over time and the wave number it ends on);
 :class:`WavelengthSelection` gathers the runs of one case (a law, or the lattice) against the fastest
 mode and the exact band, with the verdict over the seeds (:func:`selection_study`);
-:class:`SelectionStatus` says how either ended. :func:`coarsening_exponent` fits the exponent ``n``
+:class:`Outcome` says how either ended. :func:`coarsening_exponent` fits the exponent ``n``
 of ``lambda ~ t^n`` that both report.
 """
 
@@ -17,22 +17,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import NetCDFResult, build_dataset, law_fields, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ..models import SaltationModel
 
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["SelectionRun", "SelectionStatus", "WavelengthSelection", "coarsening_exponent", "selection_study"]
-
-
-class SelectionStatus(Status):
-    """How a selection run or study ended."""
-
-    FROZEN = 0, "the crest count stopped changing (frozen)", True
-    COARSENING = 1, "the mean wavelength still grows at t_end (coarsening)", True
-    UNSETTLED = 2, "the crest count still changes at t_end without a growing wavelength", True
-    INTERRUPTED = 3, "interrupted (Ctrl-C): the samples so far are kept", False
+__all__ = ["SelectionRun", "WavelengthSelection", "coarsening_exponent", "selection_study"]
 
 
 def coarsening_exponent(times: np.ndarray, wavelength: np.ndarray) -> float:
@@ -64,7 +55,7 @@ class SelectionRun:
         Last change of the crest count.
     exponent : float
         ``n`` of ``lambda ~ t^n`` over the last half (NaN if too few samples).
-    status : SelectionStatus
+    status : Outcome
     steps, evaluations : int
     wall_time : float
     """
@@ -77,7 +68,7 @@ class SelectionRun:
     t_formed: float
     t_last_change: float
     exponent: float
-    status: SelectionStatus
+    status: Outcome
     steps: int = 0
     evaluations: int = 0
     wall_time: float = 0.0
@@ -104,7 +95,7 @@ class SelectionRun:
             t_formed=float(values["t_formed"]),
             t_last_change=float(values["t_last_change"]),
             exponent=float(values["exponent"]),
-            status=SelectionStatus[str(values["status"])],
+            status=Outcome[str(values["status"])],
             steps=int(values.get("steps", 0)),
             evaluations=int(values.get("evaluations", 0)),
             wall_time=float(values.get("wall_time", 0.0)),
@@ -127,7 +118,7 @@ class WavelengthSelection(NetCDFResult):
     band : (float, float)
         Exact band of Bloch-stable ripples (NaN, NaN where none).
     runs : list of SelectionRun
-    status : SelectionStatus
+    status : Outcome
         FROZEN if every run froze, COARSENING if the mean wavelength still grows, else UNSETTLED.
     message : str
     parameters : dict
@@ -141,7 +132,7 @@ class WavelengthSelection(NetCDFResult):
     k_fastest: float
     band: tuple[float, float]
     runs: list[SelectionRun]
-    status: SelectionStatus = SelectionStatus.FROZEN
+    status: Outcome = Outcome.FROZEN
     message: str = ""
     parameters: dict[str, Any] = field(default_factory=dict)
     runs_of: str | None = None
@@ -176,7 +167,7 @@ class WavelengthSelection(NetCDFResult):
     @property
     def exponent(self) -> float:
         """Coarsening exponent of the seed-averaged wavelength (NaN unless COARSENING)."""
-        if self.status != SelectionStatus.COARSENING:
+        if self.status != Outcome.COARSENING:
             return math.nan
         t, lam = self.mean_wavelength()
         return coarsening_exponent(t, lam)
@@ -190,7 +181,7 @@ class WavelengthSelection(NetCDFResult):
 
     def row(self) -> dict[str, Any]:
         """The table's row: law, J, fastest k, band, mean and spread of the final k, exponent or frozen."""
-        frozen = [r for r in self.runs if r.status == SelectionStatus.FROZEN]
+        frozen = [r for r in self.runs if r.status == Outcome.FROZEN]
         evidence = ""
         if frozen:
             quiet = min(r.times[-1] - r.t_last_change for r in frozen)
@@ -277,14 +268,14 @@ class WavelengthSelection(NetCDFResult):
         )
 
 
-def _verdict(runs: Sequence[SelectionRun]) -> SelectionStatus:
-    if any(r.status == SelectionStatus.INTERRUPTED for r in runs):
-        return SelectionStatus.INTERRUPTED
-    if all(r.status == SelectionStatus.FROZEN for r in runs):
-        return SelectionStatus.FROZEN
-    if sum(r.status == SelectionStatus.COARSENING for r in runs) * 2 >= len(runs):
-        return SelectionStatus.COARSENING
-    return SelectionStatus.UNSETTLED
+def _verdict(runs: Sequence[SelectionRun]) -> Outcome:
+    if any(r.status == Outcome.INTERRUPTED for r in runs):
+        return Outcome.INTERRUPTED
+    if all(r.status == Outcome.FROZEN for r in runs):
+        return Outcome.FROZEN
+    if sum(r.status == Outcome.COARSENING for r in runs) * 2 >= len(runs):
+        return Outcome.COARSENING
+    return Outcome.UNSETTLED
 
 
 def selection_study(
@@ -335,7 +326,7 @@ def selection_study(
         f"{label}{note}: final k = {row['k_final_mean']:.5g} +- {row['k_final_spread']:.2g} over "
         f"{len(runs)} seeds (fastest {row['k_fastest']:.5g}, band [{band[0]:.5g}, {band[1]:.5g}], "
         f"{100 * row['in_band']:.0f}% inside); {result.status.name.lower()}"
-        + (f", exponent {row['exponent']:.3g}" if result.status == SelectionStatus.COARSENING else "")
+        + (f", exponent {row['exponent']:.3g}" if result.status == Outcome.COARSENING else "")
         + (f" ({row['evidence']})" if row["evidence"] else "")
     )
     return replace(result, message=message)

@@ -20,12 +20,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel
-from ._bed import BedStatus, run_bed
+from ._bed import run_bed
 from ._demodulation import DEFAULT_BAND, envelope, winding_number
 from ._eckhaus import dynamics_options
-from ._selection_result import SelectionRun, SelectionStatus, coarsening_exponent
+from ._selection_result import SelectionRun, coarsening_exponent
 
 if TYPE_CHECKING:
     from ..simulation import SpectralOptions
@@ -53,7 +54,7 @@ def classify(times: np.ndarray, crests: np.ndarray, length: float, t_formed: flo
     after = t >= t_formed
     tt, nn = t[after], n[after]
     if tt.size < 2:
-        return {"status": SelectionStatus.UNSETTLED, "t_last_change": math.nan, "exponent": math.nan}
+        return {"status": Outcome.UNSETTLED, "t_last_change": math.nan, "exponent": math.nan}
     changes = np.flatnonzero(np.diff(nn) != 0)
     t_last = float(tt[changes[-1] + 1]) if changes.size else float(tt[0])
     span = float(tt[-1] - tt[0])
@@ -62,11 +63,11 @@ def classify(times: np.ndarray, crests: np.ndarray, length: float, t_formed: flo
     half = tt >= 0.5 * (tt[0] + tt[-1])
     growth = lam[half][-1] / lam[half][0] - 1.0 if np.count_nonzero(half) > 1 else 0.0
     if tt[-1] - t_last >= FROZEN_FRACTION * span:
-        status = SelectionStatus.FROZEN
+        status = Outcome.FROZEN
     elif growth >= COARSENING_GROWTH:
-        status = SelectionStatus.COARSENING
+        status = Outcome.COARSENING
     else:
-        status = SelectionStatus.UNSETTLED
+        status = Outcome.UNSETTLED
     return {"status": status, "t_last_change": t_last, "exponent": exponent}
 
 
@@ -100,7 +101,7 @@ def select_wavelength(
     t_end : float
         Last time (L0^2/D).
     noise : float
-        Amplitude of the initial noise (L0/b), see :func:`saltation.simulation.initial_coefficients`.
+        Amplitude of the initial noise (L0/b), see ``initial_coefficients``.
     modes_per_wavelength : int
         Fourier coefficients per fastest-mode wavelength.
     sample_interval : float
@@ -114,7 +115,7 @@ def select_wavelength(
     # Over 80 lines only through its parameters' docstring: the body checks the arguments, sizes the
     # bed from the fastest mode, runs it with a stop on a settled crest count and classifies the run.
     from .. import linear as lin
-    from ..simulation import initial_coefficients
+    from ..simulation._run import initial_coefficients
 
     seed = check_integer("seed", seed, minimum=0)
     wavelengths = check_integer("wavelengths", wavelengths, minimum=4)
@@ -149,7 +150,7 @@ def select_wavelength(
     )
     crests = np.array([_crests_of(c) for c in run.coefficients])
     verdict = classify(run.times, crests, length, t_formed)
-    status = SelectionStatus.INTERRUPTED if run.status == BedStatus.INTERRUPTED else verdict["status"]
+    status = Outcome.INTERRUPTED if run.status == Outcome.INTERRUPTED else verdict["status"]
     return SelectionRun(
         seed=seed,
         times=run.times,

@@ -38,7 +38,7 @@ from .._errors import SaltationError
 from .._metadata import scaled_name
 from .._results import NetCDFResult, plain, status_fields
 from .._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer
 from ..models import LAWS, SaltationModel, get_law, law_parameters
 
@@ -49,7 +49,6 @@ __all__ = [
     "STEP_FRACTIONS",
     "WEAKLY_NONLINEAR_MAX_EPS",
     "FieldComparison",
-    "FieldStatus",
     "LawSpeed",
     "ParameterSweep",
     "field_comparison",
@@ -78,15 +77,6 @@ MIN_AMPLITUDE = 1e-6
 ORDER_FACTOR = 3.0
 
 _FAILURES = (SaltationError, ArithmeticError, ValueError, np.linalg.LinAlgError)
-
-
-class FieldStatus(Status):
-    """Outcome of :func:`field_comparison`."""
-
-    #: every row and sweep computed
-    COMPLETE = 0, "every row and sweep computed", True
-    #: some rows failed (their message says why)
-    PARTIAL = 1, "some rows failed (their message says why)", False
 
 
 @dataclass(frozen=True)
@@ -168,7 +158,7 @@ class FieldComparison(NetCDFResult):
     speeds: tuple[LawSpeed, ...]
     flux_reversals: dict[str, float | None]
     sweeps: tuple[ParameterSweep, ...]
-    status: FieldStatus
+    status: Outcome
     message: str
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -346,7 +336,7 @@ def _stability_edge(base: SaltationModel, key: str, unstable: float, stable: flo
 def _sweep(
     base: SaltationModel, key: str, target: float, fractions: Sequence[float], n_modes: int
 ) -> ParameterSweep | None:
-    from ..travelling import BranchStatus, DriftPoint, continue_branch
+    from ..travelling import DriftPoint, continue_branch
 
     spec = base.parameters[key]
     default = float(getattr(base, key))
@@ -373,7 +363,7 @@ def _sweep(
         base, parameter=key, k=k, start=default, stop=stop, n_modes=n_modes, stability=False,
         events=("v",), samples=(default, *values),
     )  # fmt: skip
-    if branch.status not in (BranchStatus.REACHED_LIMIT, BranchStatus.SUCCESS):
+    if branch.status not in (Outcome.REACHED_LIMIT, Outcome.SUCCESS):
         last = float(branch.values[-1])
         end = f"the branch ended near {key} = {last:.6g} ({branch.status.name.lower().replace('_', ' ')})"
     samples = [r for r in branch.samples if r.a1 >= MIN_AMPLITUDE]
@@ -493,7 +483,7 @@ def field_comparison(
                         continue
                     if sweep is not None:
                         sweeps.append(sweep)
-    status = FieldStatus.PARTIAL if failures else FieldStatus.COMPLETE
+    status = Outcome.PARTIAL if failures else Outcome.COMPLETE
     extra = {"n_modes": n_modes, "fractions": tuple(fr), "flux_reversal_modes": FLUX_REVERSAL_MODES}
     message = "; ".join(failures) if failures else f"{len(speeds)} speeds, {len(sweeps)} parameter sweeps"
     return FieldComparison(

@@ -276,7 +276,7 @@ class ETDIntegrator:
             else:
                 raise SaltationError(
                     f"{self.name}: the state at the output time t = {t:.6g} could not be evaluated "
-                    f"({self.last_failure}); use a smaller --dt-max"
+                    f"({self.last_failure}); use a smaller `dt_max`"
                 )
         finally:
             self._shift = saved
@@ -336,8 +336,8 @@ class ETDIntegrator:
         Nd = self._N_state(d)
         if not np.all(np.isfinite(Nd)):
             raise SaltationError(
-                f"{self.name}: the state became non-finite at t = {t:.6g}; use a smaller --rtol or --dt-max, "
-                "or a lower --amplitude"
+                f"{self.name}: the state became non-finite at t = {t:.6g}; use a smaller `rtol` or `dt_max`, "
+                "or a lower `amplitude`"
             )
         v = self.drift_velocity(d, Nd, self._v)
         self._v = v
@@ -379,5 +379,5 @@ class ETDIntegrator:
                 raise StepSizeError(
                     f"{self.name}: the step size fell below dt_min = {opts.dt_min:g} at t = {t:.6g} after "
                     f"{self.rejections} rejected steps ({cause}); the state is too rough for the modes: "
-                    "use more modes (--modes), a looser --rtol, or a lower --amplitude"
+                    "use more modes (`n_modes`), a looser `rtol`, or a lower `amplitude`"
                 )

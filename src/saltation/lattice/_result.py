@@ -11,27 +11,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import NetCDFResult, default_message, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ._model import LatticeParameters
 
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["LatticeStatus", "LatticeResult", "DIRECTIONS"]
+__all__ = ["LatticeResult", "DIRECTIONS"]
 
 #: Words for the sign of the drift velocity (positive downwind).
 DIRECTIONS = ("upwind", "downwind", "undetermined")
-
-
-class LatticeStatus(Status):
-    """How a lattice run ended."""
-
-    #: Every step was taken and a ripple pattern stands (rms well above creep alone).
-    RIPPLED = 0, "every step taken; a ripple pattern stands", True
-    #: Every step was taken and the bed relaxed as under creep alone (no instability acted).
-    FLATTENED = 1, "every step taken; the bed relaxed as under creep alone (raise --q above onset)", True
-    #: Ctrl-C: the run stopped early; the samples taken so far are kept.
-    INTERRUPTED = 2, "interrupted (Ctrl-C): the samples taken so far are kept", False
 
 
 @dataclass(frozen=True)
@@ -40,7 +29,7 @@ class LatticeResult(NetCDFResult):
 
     Attributes
     ----------
-    status : LatticeStatus
+    status : Outcome
         How it ended; ``message`` says it in words.
     message : str
     parameters : LatticeParameters
@@ -75,7 +64,7 @@ class LatticeResult(NetCDFResult):
         Seconds.
     """
 
-    status: LatticeStatus
+    status: Outcome
     message: str
     parameters: LatticeParameters
     shape: tuple[int, ...]
@@ -136,7 +125,7 @@ class LatticeResult(NetCDFResult):
         """``"upwind"`` or ``"downwind"`` when the mean drift is more than twice its error
         away from zero and ripples stand, else ``"undetermined"``."""
         v, err = self.mean_drift_velocity
-        if self.status == LatticeStatus.FLATTENED or not math.isfinite(v) or not (abs(v) > 2.0 * err):
+        if self.status == Outcome.FLAT or not math.isfinite(v) or not (abs(v) > 2.0 * err):
             return "undetermined"
         return "downwind" if v > 0 else "upwind"
 
@@ -153,9 +142,7 @@ class LatticeResult(NetCDFResult):
         out: dict[str, Any] = {
             # A flattened bed has no ripples: the wavelength of its remnant noise would mislead.
             "wavelength": (
-                float(self.wavelength[-1])
-                if self.wavelength.size and self.status != LatticeStatus.FLATTENED
-                else math.nan
+                float(self.wavelength[-1]) if self.wavelength.size and self.status != Outcome.FLAT else math.nan
             ),
             "drift_velocity": v,
             "drift_velocity_error": err,

@@ -9,12 +9,13 @@ from typing import Any
 import numpy as np
 
 from .._errors import SaltationError
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..limits import check_memory, lattice_memory
 from ._linear import creep_diffusivity, creep_only_rms
 from ._measure import measure_bed, rms_height, structure_factor
 from ._model import LatticeParameters, bed_steps, check_bed, make_rng
-from ._result import LatticeResult, LatticeStatus
+from ._result import LatticeResult
 
 __all__ = ["run_lattice", "initial_bed", "DEFAULT_SAMPLES", "DEFAULT_SNAPSHOTS", "DEFAULT_AMPLITUDE"]
 
@@ -199,7 +200,7 @@ def run_lattice(
             if bar is not None:
                 bar.update(chunk)
     except KeyboardInterrupt:
-        status = LatticeStatus.INTERRUPTED
+        status = Outcome.INTERRUPTED
     finally:
         if bar is not None:
             bar.close()
@@ -209,7 +210,7 @@ def run_lattice(
     if status is None:
         # Saltation built a pattern if the bed is well above what creep alone would have left.
         rippled = rms[-1] > RIPPLE_FACTOR * creep_rms
-        status = LatticeStatus.RIPPLED if rippled else LatticeStatus.FLATTENED
+        status = Outcome.RIPPLED if rippled else Outcome.FLAT
     if not snap_t or snap_t[-1] != t:
         snap_t.append(t)
         snaps.append(h.astype(np.float32))
@@ -251,13 +252,13 @@ def _with_message(r: LatticeResult) -> LatticeResult:
 
     v, err = r.mean_drift_velocity
     lam = r.wavelength[-1]
-    if r.status == LatticeStatus.INTERRUPTED:
+    if r.status == Outcome.INTERRUPTED:
         head = f"interrupted after {r.steps} of {r.steps_requested} steps"
     else:
         head = f"{r.steps} steps"
-    if r.status == LatticeStatus.FLATTENED:
+    if r.status == Outcome.FLAT:
         text = f"{head}: the bed flattened (rms {r.rms[0]:.3g} -> {r.rms[-1]:.3g}); no ripples at these parameters" + (
-            " (the floor/round rules ignore perturbations too small to move a grain by one cell: raise --amplitude)"
+            " (the floor/round rules ignore perturbations too small to move a grain by one cell: raise `amplitude`)"
             if r.parameters.jump != "split"
             else ""
         )

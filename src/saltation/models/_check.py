@@ -9,7 +9,7 @@ import numpy as np
 
 from .._fourier import PeriodicProfile, wavenumbers
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..limits import check_count, check_domain
 from ._base import SaltationModel
@@ -35,17 +35,6 @@ SLOPE_TOL = 1e-6
 DECLARATION_TOL = 1e-8
 
 
-class CheckStatus(Status):
-    """Verdict of :func:`check_law`."""
-
-    PASSED = 0, "the law passes: symbol, sensitivities, mass conservation and its declaration agree", True
-    FAILED = (
-        1,
-        "the law FAILS a check: fix its sensitivities, symbol or declaration (see the errors beside their tolerances)",
-        False,
-    )
-
-
 @dataclass(frozen=True)
 class LawCheck(NetCDFResult):
     """Result of :func:`check_law`: each error beside its tolerance, and whether all pass."""
@@ -68,8 +57,8 @@ class LawCheck(NetCDFResult):
         )
 
     @property
-    def status(self) -> CheckStatus:
-        return CheckStatus.PASSED if self.passed else CheckStatus.FAILED
+    def status(self) -> Outcome:
+        return Outcome.PASSED if self.passed else Outcome.FAILED
 
     def to_dataset(self):
         """The errors and their tolerances as a CF :class:`xarray.Dataset` of scalars."""

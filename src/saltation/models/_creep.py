@@ -112,7 +112,7 @@ class CriticalSlopeCreep(SaltationLaw):
             raise CriticalSlopeError(
                 f"{self.label}: the bed's slope {float(np.max(np.abs(h_x))):.4g} reached the critical slope "
                 f"S_c = {1.0 / self.inverse_critical_slope:.4g}, where the creep flux diverges; use a lower "
-                "--amplitude or a smaller --param inverse_critical_slope"
+                "`amplitude` or a smaller inverse_critical_slope (a law parameter)"
             )
         denominator = 1.0 - u
         q = -s2 * h_x**3 / denominator

@@ -457,7 +457,7 @@ class SaltationLaw(SaltationModel):
             return None
         return (
             f"the paper's FTCS scheme cannot run the {self.label} law ({', '.join(reasons)}: the scheme has "
-            "uniform takeoff, one landing point and h_xx creep built in); use --method spectral"
+            "uniform takeoff, one landing point and h_xx creep built in); use the spectral method (`method`)"
         )
 
     def paper_takeoff_rule(self, h: np.ndarray, dx: float, length: float) -> tuple[np.ndarray, np.ndarray | float]:

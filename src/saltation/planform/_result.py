@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 
 from .._results import NetCDFResult, default_message, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ._layout import grid_from_coefficients, y_wavenumbers
 
-__all__ = ["PlanformStatus", "PlanformResult", "SERIES", "FILE_KIND"]
+__all__ = ["PlanformResult", "SERIES", "FILE_KIND"]
 
 #: The ``saltation_file_kind`` of the NetCDF files of 2D runs.
 FILE_KIND = "planform"
@@ -48,26 +48,13 @@ _RIPPLE_MEASURES = (
 )
 
 
-class PlanformStatus(Status):
-    """How a 2D run ended."""
-
-    #: ``t_end`` was reached.
-    T_END = 0, "reached --t-end", True
-    #: The bed decayed to flat (amplitude below ``flat_tol``).
-    FLAT = 1, "the bed decayed to flat", True
-    #: ``max_steps`` was reached first.
-    MAX_STEPS = 2, "reached the step limit (max_steps) before --t-end: raise --dt-max or max_steps (API)", False
-    #: Ctrl-C: the run stopped early; the data up to then are kept.
-    INTERRUPTED = 3, "interrupted (Ctrl-C): the data up to then are kept", False
-
-
 @dataclass(frozen=True)
 class PlanformResult(NetCDFResult):
     """A simulated 2D ripple field: measurement time series, snapshots, final state.
 
     Attributes
     ----------
-    status : PlanformStatus
+    status : Outcome
     message : str
     parameters : dict
         Every parameter of the run.
@@ -90,7 +77,7 @@ class PlanformResult(NetCDFResult):
         Seconds.
     """
 
-    status: PlanformStatus
+    status: Outcome
     message: str
     parameters: dict[str, Any]
     length_x: float
@@ -125,7 +112,7 @@ class PlanformResult(NetCDFResult):
         A flat bed has no wavelength, orientation, phase velocity or shape:
         :meth:`to_dict` gives them as NaN (``null`` in JSON).
         """
-        return self.status is PlanformStatus.FLAT or bool(self.parameters.get("below_onset", False))
+        return self.status is Outcome.FLAT or bool(self.parameters.get("below_onset", False))
 
     def final(self, name: str) -> float:
         """Last value of a measurement series."""

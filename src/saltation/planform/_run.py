@@ -20,13 +20,14 @@ from typing import Any
 
 import numpy as np
 
+from .._status import Outcome
 from .._validation import check_choice, check_integer, check_positive
 from ..integrate import SpectralOptions
 from ..limits import check_memory, planform_memory
 from ..models import SaltationModel
 from ._layout import coefficients_from_grid, mean_square, nyquist_row
 from ._measure import coarsening_rate, count_defects, fine_grid, straightness, structure_peak
-from ._result import SERIES, PlanformResult, PlanformStatus
+from ._result import SERIES, PlanformResult
 from ._scheme import PlanformETDRK4
 
 __all__ = ["simulate_planform", "planform_initial", "PLANFORM_INITS", "DEFAULT_T_END"]
@@ -276,7 +277,7 @@ def simulate_planform(
         snaps.append(scheme.land(at))
 
     start = time.perf_counter()
-    status, message = PlanformStatus.T_END, ""
+    status, message = Outcome.T_END, ""
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -292,13 +293,13 @@ def simulate_planform(
             while pending and pending[0] <= scheme.t + 1e-12 * max(1.0, t_end):
                 snapshot(pending.pop(0))
             if series["amplitude"] and series["amplitude"][-1] < FLAT_TOL:
-                status, message = PlanformStatus.FLAT, f"decayed to the flat bed (amplitude < {FLAT_TOL:g})"
+                status, message = Outcome.FLAT, f"decayed to the flat bed (amplitude < {FLAT_TOL:g})"
                 break
             if scheme.t >= t_end:
-                status, message = PlanformStatus.T_END, f"reached t = {scheme.t:.6g}"
+                status, message = Outcome.T_END, f"reached t = {scheme.t:.6g}"
                 break
             if scheme.steps >= max_steps:
-                status = PlanformStatus.MAX_STEPS
+                status = Outcome.MAX_STEPS
                 message = f"reached max_steps = {max_steps} at t = {scheme.t:.6g}"
                 break
             before = scheme.t
@@ -306,7 +307,7 @@ def simulate_planform(
             if bar is not None:
                 bar.update(scheme.t - before)
     except KeyboardInterrupt:
-        status = PlanformStatus.INTERRUPTED
+        status = Outcome.INTERRUPTED
         message = f"interrupted at t = {scheme.t:.6g}; the data up to then are kept"
     finally:
         if bar is not None:
@@ -328,10 +329,10 @@ def simulate_planform(
     rate = coarsening_rate(t_arr, arrays["mean_wavelength"])
     span = (t_arr[-1] - t_arr[0]) / 3.0 if t_arr.size else 0.0
     coarsening = bool(math.isfinite(rate) and rate * span > math.log1p(coarsening_tol))
-    if status is PlanformStatus.FLAT or parameters["below_onset"]:
+    if status is Outcome.FLAT or parameters["below_onset"]:
         # No ripple: the wavelength of decaying noise is no pattern, and it does not coarsen.
         coarsening = False
-        if status is not PlanformStatus.FLAT:
+        if status is not Outcome.FLAT:
             message += (
                 f"; below onset: every mode of the domain decays (largest growth rate {sigma_max:.3g}), "
                 "so the bed goes flat: no ripple, no wavelength, no phase velocity"

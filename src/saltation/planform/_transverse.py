@@ -5,7 +5,7 @@ A straight ripple :math:`h = H(x - vt)` of the 2D model is perturbed by
 period. Grains hop along x within each row, so within a row the perturbation is
 the 1D one times the constant :math:`e^{i\\ell y}`, and the linearised gain acts on
 it as in 1D. The Bloch operator is the 1D one
-(:func:`saltation.travelling.bloch_matrices`) plus the y-part of the model's
+(``bloch_matrices``) plus the y-part of the model's
 linear operator on the diagonal:
 
 .. math:: B(\\mu, \\ell) = B(\\mu) + \\mathrm{diag}\\,[C(K_n, \\ell) - C(K_n, 0)],
@@ -34,10 +34,11 @@ import numpy as np
 from scipy import optimize
 
 from .._results import NetCDFResult, default_message, scalar_dataset, status_fields
-from .._status import StabilityStatus
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..models import SaltationModel, get_model
-from ..travelling import TravellingRipple, TravellingRippleError, bloch_matrices, bloch_stability, travelling_ripple
+from ..travelling import TravellingRipple, TravellingRippleError, bloch_stability, travelling_ripple
+from ..travelling._bloch import bloch_matrices
 
 __all__ = [
     "TransverseStability",
@@ -114,9 +115,9 @@ class TransverseStability(NetCDFResult):
         default_message(self)
 
     @property
-    def status(self) -> StabilityStatus:
+    def status(self) -> Outcome:
         """STABLE when the ripple is stable in 1D and to every transverse perturbation."""
-        return StabilityStatus.STABLE if self.stable and self.transverse_stable else StabilityStatus.UNSTABLE
+        return Outcome.STABLE if self.stable and self.transverse_stable else Outcome.UNSTABLE
 
     def to_dataset(self):
         """The growth over (mu, ell) as a CF :class:`xarray.Dataset`, the scalars as 0-d variables."""

@@ -159,7 +159,7 @@ def check_outputs(
             if held not in (FILE_KIND, "sweep", "lattice", "field_speeds"):
                 raise ValueError(
                     f"out {str(target)!r} exists and is {'a ' + repr(held) if held else 'not a reproduction'} file; "
-                    "choose another folder or pass --overwrite"
+                    "choose another folder or pass `overwrite`"
                 )
     fresh: set[str] = set()
     other = "a full" if quick else "a --quick"
@@ -174,7 +174,7 @@ def check_outputs(
                 if not overwrite:
                     raise ValueError(
                         f"out {str(out)!r} holds a {task.name} sweep of another grid ({other} run?); "
-                        "choose another folder, or pass --overwrite to recompute it"
+                        "choose another folder, or pass `overwrite` to recompute it"
                     )
                 fresh.add(task.name)
     return fresh

@@ -12,66 +12,7 @@ arguments and frozen option objects (:class:`InitialBed`, :class:`Resolution`,
   nearest-upwind-sign-change rule for ``dxi/dx``.
 """
 
-from __future__ import annotations
+from .._lazy import attach as _attach
 
-from ._io import open_simulation, result_to_dataset, write_netcdf
-from ._options import (
-    VARIANTS,
-    InitialBed,
-    Output,
-    PaperOptions,
-    Resolution,
-    SpectralOptions,
-    SteadyStateCriterion,
-    simulate_arguments,
-)
-from ._result import SimulationResult, SimulationStatus
-from ._run import DEFAULT_MODES_PER_WAVELENGTH, INITS, initial_coefficients, simulate
-from ._schemes import (
-    METHODS,
-    PaperFTCS,
-    Scheme,
-    SpectralETDRK4,
-    StepSizeError,
-    doubling_error,
-    etdrk4_coefficients,
-    get_method,
-    phi_functions,
-    step_factor,
-)
-from ._steady import SteadyStateDetector
-from ._verify import SteadyCheck, check_steady, dominant_mode
-
-__all__ = [
-    "VARIANTS",
-    "DEFAULT_MODES_PER_WAVELENGTH",
-    "INITS",
-    "InitialBed",
-    "Output",
-    "Resolution",
-    "simulate_arguments",
-    "METHODS",
-    "PaperFTCS",
-    "PaperOptions",
-    "Scheme",
-    "SimulationResult",
-    "SimulationStatus",
-    "SpectralETDRK4",
-    "SpectralOptions",
-    "SteadyStateCriterion",
-    "SteadyStateDetector",
-    "StepSizeError",
-    "SteadyCheck",
-    "check_steady",
-    "dominant_mode",
-    "doubling_error",
-    "step_factor",
-    "etdrk4_coefficients",
-    "get_method",
-    "initial_coefficients",
-    "open_simulation",
-    "phi_functions",
-    "result_to_dataset",
-    "simulate",
-    "write_netcdf",
-]
+# The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
+__getattr__, __dir__, __all__ = _attach(__name__, __file__)

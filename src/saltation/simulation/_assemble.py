@@ -7,9 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from .._status import Outcome
 from ..models import SaltationModel
 from ._options import InitialBed, Resolution, SteadyStateCriterion
-from ._result import SimulationResult, SimulationStatus
+from ._result import SimulationResult
 from ._schemes import Scheme
 from ._snapshots import Series, Snapshots
 
@@ -61,7 +62,7 @@ def run_parameters(
 
 
 def assemble(
-    status: SimulationStatus,
+    status: Outcome,
     message: str,
     parameters: dict[str, Any],
     *,

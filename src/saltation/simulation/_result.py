@@ -12,30 +12,10 @@ import numpy as np
 
 from .._fourier import to_grid
 from .._results import NetCDFResult, default_message, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ..diagnostics import ripple_shape
 
-__all__ = ["SimulationStatus", "SimulationResult"]
-
-
-class SimulationStatus(Status):
-    """How a run ended."""
-
-    #: The fundamental's amplitude and phase velocity became stationary.
-    STEADY = 0, "reached a steady travelling ripple", True
-    #: The profile decayed to the flat bed (amplitude below ``flat_tol``).
-    FLAT = 1, "decayed to the flat bed", True
-    #: ``t_end`` (or ``max_time``) was reached before a steady state.
-    T_END = 2, "reached --t-end before a steady state: raise --t-end", False
-    #: ``max_steps`` was reached before a steady state.
-    MAX_STEPS = 3, "reached the step limit (max_steps) before a steady state: raise --dt-max or max_steps (API)", False
-    #: Ctrl-C: the run stopped early; the data up to then are kept.
-    INTERRUPTED = 4, "interrupted (Ctrl-C): the data up to then are kept", False
-
-    #: A steady state whose error estimate exceeds ``tol`` at the most modes allowed,
-    #: or that could not be estimated, or a ripple that cannot be resolved at all;
-    #: the message says which and what to change.
-    UNRESOLVED = 5, "steady, but not resolved to --tol: raise --max-modes or loosen --tol", False
+__all__ = ["Outcome", "SimulationResult"]
 
 
 @dataclass(frozen=True)
@@ -44,7 +24,7 @@ class SimulationResult(NetCDFResult):
 
     Attributes
     ----------
-    status : SimulationStatus
+    status : Outcome
         How the run ended; ``message`` says it in words.
     message : str
     parameters : dict
@@ -81,7 +61,7 @@ class SimulationResult(NetCDFResult):
         Seconds of wall-clock time.
     """
 
-    status: SimulationStatus
+    status: Outcome
     message: str
     parameters: dict[str, Any]
     length: float
@@ -114,7 +94,7 @@ class SimulationResult(NetCDFResult):
     @property
     def converged(self) -> bool:
         """True if the run reached a steady ripple or the flat bed."""
-        return self.status in (SimulationStatus.STEADY, SimulationStatus.FLAT)
+        return self.status in (Outcome.STEADY, Outcome.FLAT)
 
     @property
     def folded(self) -> bool:

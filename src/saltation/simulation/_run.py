@@ -18,6 +18,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from .._fourier import from_grid
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..diagnostics import ripple_shape
 from ..limits import check_memory, paper_memory, spectral_memory
@@ -25,7 +26,7 @@ from ..models import SaltationModel
 from ._assemble import assemble, run_parameters
 from ._modes import doubled, one_ripple
 from ._options import DEFAULT_AMPLITUDE, INITS, InitialBed, Output, Resolution, SteadyStateCriterion
-from ._result import SimulationResult, SimulationStatus
+from ._result import SimulationResult
 from ._schemes import Scheme, StepSizeError, get_method
 from ._snapshots import Series, Snapshots, spread
 from ._steady import SteadyStateDetector
@@ -394,11 +395,11 @@ class _Runner:
         self.notes.append(f"modes {old.n_modes} -> {self.scheme.n_modes} at t = {old.t:.4g} ({why})")
         return True
 
-    def verify(self) -> tuple[SimulationStatus, str] | None:
+    def verify(self) -> tuple[Outcome, str] | None:
         """At a steady state by the criterion: the verdict, or None to keep integrating."""
         scheme = self.scheme
         if not self.verify_steady:
-            return SimulationStatus.STEADY, (
+            return Outcome.STEADY, (
                 f"steady ripple: a1 and phase velocity stationary to {self.criterion.steady_tol:g} (not verified)"
             )
         check = check_steady(
@@ -435,7 +436,7 @@ class _Runner:
         self.detector.reset()  # "wait"
         return None
 
-    def refine_one_ripple(self, m: int) -> tuple[SimulationStatus, str]:
+    def refine_one_ripple(self, m: int) -> tuple[Outcome, str]:
         """Go on with one wavelength of the selected ripple, at twice the modes.
 
         The state is ``m`` identical ripples (verified: the other modes are below
@@ -489,10 +490,10 @@ class _Runner:
 
     def run(self, t_stop: float, parameters: dict[str, Any], *, progress: bool) -> SimulationResult:
         start = time.perf_counter()
-        status, message = SimulationStatus.T_END, ""
+        status, message = Outcome.NOT_STEADY, ""
         parameters["resolvable"] = bool(self.length <= UNRESOLVABLE_LENGTH)
         if not parameters["resolvable"]:
-            status = SimulationStatus.UNRESOLVED
+            status = Outcome.UNRESOLVED
             message = (
                 f"k = {parameters['k']:.3g} cannot be resolved: a period of {self.length:.3g} L0 leaves the "
                 "flight length below the round-off of x; choose k > "
@@ -511,7 +512,7 @@ class _Runner:
         try:
             status, message = self.loop(t_stop)
         except KeyboardInterrupt:
-            status = SimulationStatus.INTERRUPTED
+            status = Outcome.INTERRUPTED
             message = f"interrupted at t = {self.scheme.t:.6g}; the data up to then are kept"
             if self.final is None and (not self.series.times or self.series.times[-1] < self.scheme.t):
                 try:
@@ -523,16 +524,16 @@ class _Runner:
                 bar.close()
         return self.result(status, message, parameters, start)
 
-    def loop(self, t_stop: float) -> tuple[SimulationStatus, str]:
+    def loop(self, t_stop: float) -> tuple[Outcome, str]:
         """Integrate until a stopping rule holds; the status and message."""
         self.t_stop = t_stop
         bar = self.bar
-        status, message = SimulationStatus.T_END, ""
+        status, message = Outcome.NOT_STEADY, ""
         self.sample()
         self.snapshots.store_due(self.scheme.t, self.scheme.land)
         while True:
             if self.flat():
-                status = SimulationStatus.FLAT
+                status = Outcome.FLAT
                 if self.domain_grows(self.scheme.coefficients().size):
                     message = "the bed is exactly flat: a fixed point, with no perturbation to grow"
                 else:
@@ -544,11 +545,11 @@ class _Runner:
                     status, message = verdict
                     break
             if self.scheme.t >= t_stop:
-                status = SimulationStatus.T_END
+                status = Outcome.NOT_STEADY
                 message = f"reached t = {self.scheme.t:.6g} before a steady state"
                 break
             if self.steps >= self.criterion.max_steps:
-                status = SimulationStatus.MAX_STEPS
+                status = Outcome.MAX_STEPS
                 message = (
                     f"reached max_steps = {self.criterion.max_steps} at t = {self.scheme.t:.6g} before a steady state"
                 )
@@ -606,13 +607,11 @@ class _Runner:
         worst = max(worst, _largest_difference(final, twin.coefficients()))
         return 2.0 * worst / size
 
-    def result(
-        self, status: SimulationStatus, message: str, parameters: dict[str, Any], start: float
-    ) -> SimulationResult:
+    def result(self, status: Outcome, message: str, parameters: dict[str, Any], start: float) -> SimulationResult:
         scheme = self.scheme
         final = self.final or (scheme.coefficients(), scheme.t, scheme.fundamental)
         time_error = math.nan
-        if status is SimulationStatus.T_END and self.final is None:
+        if status is Outcome.NOT_STEADY and self.final is None:
             # Stopped before a steady state (whose error the Newton check measures): the error of
             # the transient is that of its steps.
             if self.series.min_slope < 0:
@@ -623,7 +622,7 @@ class _Runner:
             elif math.isfinite(time_error := self.time_error(final[0], final[1])):
                 message += (
                     f"; estimated time-discretisation error {time_error:.2g} (relative to the largest mode; "
-                    "a smaller --rtol lowers it)"
+                    "a smaller `rtol` lowers it)"
                 )
         return assemble(
             status,

@@ -368,7 +368,7 @@ class PaperFTCS(Scheme):
         if not np.all(change[self._sites, first]):
             raise SaltationError(
                 f"paper scheme: no upwind takeoff point at t = {self.t:.6g}; the profile is too "
-                "steep for the grid: use more --sites or a lower --amplitude"
+                "steep for the grid: use more `n_sites` or a lower `amplitude`"
             )
         gap = f[self._sites, first] - f[self._sites, first + 1]
         dxi = dx / gap
@@ -422,9 +422,9 @@ class PaperFTCS(Scheme):
 
 
 def _blow_up(t: float, method: str) -> SaltationError:
-    remedy = "a smaller --dt-factor or more --sites" if method == "paper" else "a smaller --rtol or --dt-max"
+    remedy = "a smaller `dt_factor` or more `n_sites`" if method == "paper" else "a smaller `rtol` or `dt_max`"
     return SaltationError(
-        f"{method} scheme: the state became non-finite at t = {t:.6g}; use {remedy}, or a lower --amplitude"
+        f"{method} scheme: the state became non-finite at t = {t:.6g}; use {remedy}, or a lower `amplitude`"
     )
 
 

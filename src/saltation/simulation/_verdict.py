@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ._result import SimulationStatus
+from .._status import Outcome
 from ._verify import SteadyCheck
 
 __all__ = ["STAGNATION", "TIME_ERROR_FRACTION", "Verdict", "judge"]
@@ -36,7 +36,7 @@ class Verdict:
     """The decision at a steady state; ``error_estimate`` None leaves the run's estimate as it was."""
 
     action: str
-    status: SimulationStatus | None = None
+    status: Outcome | None = None
     message: str = ""
     error_estimate: float | None = None
 
@@ -57,7 +57,7 @@ def judge(
         # The paper's scheme: its whole error, measured against the resolved ripple.
         return Verdict(
             "stop",
-            SimulationStatus.STEADY,
+            Outcome.STEADY,
             f"steady ripple; differs from the travelling ripple resolved to {tol:g} by "
             f"{check.time_error:.2g} (relative, a1 and v)",
             check.error_estimate,
@@ -67,9 +67,9 @@ def judge(
     if check.ripple is None:
         return Verdict(
             "stop",
-            SimulationStatus.UNRESOLVED,
+            Outcome.UNRESOLVED,
             f"a1 and v stationary, but the error could not be estimated: {check.reason}; "
-            "try more modes (--modes) or a smaller step (--dt-max)",
+            "try more modes (`n_modes`) or a smaller step (`dt_max`)",
             math.nan,
         )
     if check.time_error > TIME_ERROR_FRACTION * tol and check.time_error < STAGNATION * previous_time_error:
@@ -79,7 +79,7 @@ def judge(
     if estimate <= tol:
         return Verdict(
             "stop",
-            SimulationStatus.STEADY,
+            Outcome.STEADY,
             f"steady ripple, verified: the travelling ripple of the same {n_modes} modes is "
             f"{check.time_error:.1e} away, estimated error {estimate:.1e} (relative, a1 and v)",
             estimate,
@@ -91,27 +91,27 @@ def judge(
         # The modes were forced: the run did reach its steady state; say how accurate it is.
         return Verdict(
             "stop",
-            SimulationStatus.STEADY,
+            Outcome.STEADY,
             f"steady ripple with the {n_modes} modes asked for; estimated error "
             f"{estimate:.1e} > tol = {tol:g} (relative, a1 and v): leave the modes "
-            "to the adaptive resolution (no --modes) to meet it",
+            "to the adaptive resolution (no `n_modes`) to meet it",
             estimate,
         )
     if check.truncation_error > check.time_error:
         return Verdict(
             "stop",
-            SimulationStatus.UNRESOLVED,
+            Outcome.UNRESOLVED,
             f"steady ripple, but NOT resolved to tol = {tol:g}: estimated error "
             f"{estimate:.1e} with {n_modes} modes (the landing map "
             f"{'folds' if min_slope < 0 else 'is steep'}, min dT/dxi = {min_slope:.3g}); "
-            "raise --max-modes or --modes, or loosen --tol",
+            "raise `max_modes` or `n_modes`, or loosen `tol`",
             estimate,
         )
     return Verdict(
         "stop",
-        SimulationStatus.UNRESOLVED,
+        Outcome.UNRESOLVED,
         f"steady ripple, but NOT resolved to tol = {tol:g}: the time integration settles "
         f"{check.time_error:.1e} from the fixed point of its {n_modes} modes (estimated error "
-        f"{estimate:.1e}); lower --rtol or --dt-max, or loosen --tol",
+        f"{estimate:.1e}); lower `rtol` or `dt_max`, or loosen `tol`",
         estimate,
     )

@@ -13,7 +13,7 @@ from ._executors import default_workers as default_workers
 from ._executors import evaluate_point as evaluate_point
 from ._grid import PointSpec as PointSpec
 from ._grid import SweepGrid
-from ._job import GridJob, Job, JobStatus
+from ._job import GridJob, Job
 from ._job import evaluate_unit as evaluate_unit
 from ._jobstore import JobStore as JobStore
 from ._jobstore import StoredJob as StoredJob
@@ -29,7 +29,7 @@ from ._planform import planform_task as planform_task
 from ._progress import SweepCounts as SweepCounts
 from ._progress import SweepProgress as SweepProgress
 from ._progress import TaskCounts as TaskCounts
-from ._run import SweepResult, SweepStatus, run_sweep
+from ._run import SweepResult, run_sweep
 from ._schedule import run_tasks
 
 # Not public (out of __all__); still importable from here while code beside the package moves on.
@@ -44,7 +44,6 @@ __all__ = [
     "SweepGrid",
     "run_sweep",
     "SweepResult",
-    "SweepStatus",
     "SweepStore",
     "EXECUTORS",
     "make_executor",
@@ -54,7 +53,6 @@ __all__ = [
     "SCHEDULER_TIMEOUT",
     "Job",
     "GridJob",
-    "JobStatus",
     "run_tasks",
     "TASKS",
     "Task",

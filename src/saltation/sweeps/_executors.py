@@ -436,12 +436,12 @@ class DaskExecutor:
             except _NotAScheduler as exc:
                 raise ConnectionError(
                     f"{scheduler!r} answers, but not as a Dask scheduler ({exc}); give the address of a "
-                    "Dask scheduler, or leave --scheduler out to run on local worker processes"
+                    "Dask scheduler, or leave `scheduler` out to run on local worker processes"
                 ) from exc
             except OSError as exc:  # TimeoutError and refused connections
                 raise ConnectionError(
                     f"no Dask scheduler answers at {scheduler!r} within {timeout:g} s; start one there "
-                    "(dask scheduler) or leave --scheduler out to run on local worker processes"
+                    "(dask scheduler) or leave `scheduler` out to run on local worker processes"
                 ) from exc
         else:
             raise TypeError(f"scheduler must be an address string or a distributed.Client, got {scheduler!r}")

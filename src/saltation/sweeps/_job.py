@@ -22,21 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from .._status import Status
 from ._executors import ERROR_LENGTH, evaluate_point
 from ._grid import SweepGrid
 
-__all__ = ["GridJob", "Job", "JobStatus", "evaluate_unit", "plain_value"]
+__all__ = ["GridJob", "Job", "evaluate_unit", "plain_value"]
 
 #: Keys name files: letters, digits and ``._=+-`` only.
 KEY_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._=+-]{0,150}$")
-
-
-class JobStatus(Status):
-    """State of one stored job."""
-
-    DONE = 1, "computed and stored", True
-    FAILED = 2, "the task raised; its error is stored (rerun with retry_failed to compute it again)", False
 
 
 @dataclass(frozen=True)

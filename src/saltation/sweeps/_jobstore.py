@@ -25,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ._job import GridJob, Job, JobStatus, plain_value
+from .._status import Outcome
+from ._job import GridJob, Job, plain_value
 
 __all__ = ["JobStore", "StoredJob", "TaskStore", "UnsoundTaskFile", "dataset_checksum", "record_checksum"]
 
@@ -35,7 +36,7 @@ class StoredJob:
     """One job as stored: its status, error, wall time and value (a Dataset, a mapping, or None)."""
 
     key: str
-    status: JobStatus
+    status: Outcome
     error: str
     elapsed: float
     value: Any
@@ -155,8 +156,8 @@ class JobStore:
                 raise UnsoundTaskFile("carries no checksum (written by an earlier version of saltation)")
             if str(held) != dataset_checksum(value):
                 raise UnsoundTaskFile("fails its checksum (its content changed since it was written)")
-            status = JobStatus[str(attrs["task_status"]).upper()]
-            if status is JobStatus.DONE and not value.data_vars:
+            status = Outcome[str(attrs["task_status"]).upper()]
+            if status is Outcome.DONE and not value.data_vars:
                 raise UnsoundTaskFile("holds no variable of its task's result")
             return StoredJob(
                 key,
@@ -173,12 +174,12 @@ class JobStore:
             raise UnsoundTaskFile("carries no checksum (written by an earlier version of saltation)")
         if data["sha256"] != record_checksum(data):
             raise UnsoundTaskFile("fails its checksum (its content changed since it was written)")
-        status = JobStatus[str(data["status"]).upper()]
+        status = Outcome[str(data["status"]).upper()]
         held = data.get("value")
-        if status is JobStatus.DONE and not (isinstance(held, dict) and held):
+        if status is Outcome.DONE and not (isinstance(held, dict) and held):
             what = "an empty mapping" if isinstance(held, dict) else type(held).__name__
             raise UnsoundTaskFile(f"holds no value of its task's shape ({what}, not a mapping of results)")
-        if status is JobStatus.FAILED and not str(data.get("error", "")).strip():
+        if status is Outcome.FAILED and not str(data.get("error", "")).strip():
             raise UnsoundTaskFile("is marked failed but holds no error")
         return StoredJob(
             key,
@@ -194,7 +195,7 @@ class JobStore:
         from .._output import write_dataset, write_text_atomic
 
         self.path.mkdir(parents=True, exist_ok=True)
-        status = JobStatus.FAILED if error else JobStatus.DONE
+        status = Outcome.FAILED if error else Outcome.DONE
         nc, js = self._files(key)
         if not error and _is_dataset(value):
             ds = value.copy()

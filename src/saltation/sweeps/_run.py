@@ -15,20 +15,13 @@ import xarray as xr
 from .._errors import SaltationError
 from .._output import output_lock, remove_stale_temporaries, remove_stale_zarr_temporaries
 from .._results import NetCDFResult, plain, status_fields
-from .._status import Status
+from .._status import Outcome
 from ._executors import SchedulerLostError, make_executor
 from ._grid import SweepGrid
 from ._progress import SweepCounts, SweepProgress
 from ._store import FAILED, SweepStore, write_netcdf
 
 __all__ = ["SweepResult", "run_sweep"]
-
-
-class SweepStatus(Status):
-    """How a sweep run ended."""
-
-    COMPLETE = 0, "every point of the grid is computed", True
-    FAILED = 1, "some points recorded an error (see the dataset's error variable); rerun to retry", False
 
 
 @dataclass(frozen=True)
@@ -56,9 +49,9 @@ class SweepResult(NetCDFResult):
     executor: str
 
     @property
-    def status(self) -> SweepStatus:
+    def status(self) -> Outcome:
         failed = self.counts.failed or int((self.dataset.status == FAILED).sum())
-        return SweepStatus.FAILED if failed else SweepStatus.COMPLETE
+        return Outcome.PARTIAL if failed else Outcome.COMPLETE
 
     @property
     def message(self) -> str:

@@ -115,7 +115,7 @@ def run_tasks(
             kept = _stop(executor, meter, state, progress, out)
             raise SchedulerLostError(
                 f"{exc}; the store {str(directory)!r} is kept with {kept} finished tasks: re-run the same "
-                "command, on a cluster or without --scheduler, to resume"
+                "command, on a cluster or without `scheduler`, to resume"
             ) from exc
         except BaseException:
             if hasattr(executor, "abort"):

@@ -126,9 +126,10 @@ def simulate_task(point: Mapping[str, Any]) -> dict[str, float]:
 
     Option ``amplitude="theory"`` starts from the sinusoid with the weakly
     nonlinear amplitude; the other options are simulate's flat keywords
-    (:func:`saltation.simulation.simulate_arguments`).
+    (``simulate_arguments``).
     """
-    from ..simulation import simulate, simulate_arguments
+    from ..simulation import simulate
+    from ..simulation._options import simulate_arguments
 
     model = _model(point)
     options = _given(point["options"])

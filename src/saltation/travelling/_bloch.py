@@ -58,7 +58,7 @@ class _BlochOperator:
     """Precomputed pieces of B(mu) for one ripple.
 
     With :math:`\\delta T_j = a_j\\,\\delta h(\\xi_j) + b_j\\,\\delta h(T_j)`
-    (:func:`~saltation.travelling.landing_sensitivity_coefficients`) and :math:`K_n = \\kappa_n + \\mu`,
+    (``landing_sensitivity_coefficients``) and :math:`K_n = \\kappa_n + \\mu`,
     the gain part of :math:`B_{mn}` is :math:`(J/N_q)(-iK_m)` times
 
     .. math:: \\sum_j e^{-i\\kappa_m T_j}\\,a_j e^{i\\mu(\\xi_j - T_j)}\\,e^{i\\kappa_n \\xi_j}

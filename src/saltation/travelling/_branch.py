@@ -3,7 +3,7 @@
 :func:`saltation.travelling.continue_branch` returns a :class:`Branch`: the
 converged ripples in continuation order, their Floquet–Bloch stability, the
 folds and sign changes located on it (:class:`BranchEvent`), and why the
-continuation stopped (:class:`BranchStatus`).
+continuation stopped (:class:`Outcome`).
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ import numpy as np
 
 from .._results import NetCDFResult, build_dataset, default_message, law_fields, plain, status_fields
 from .._ripple import TravellingRipple
-from .._status import Status
+from .._status import Outcome
 from ..continuation import FOLD
 from ._result import FILE_KIND, BlochStability
 
-__all__ = ["Branch", "BranchEvent", "BranchStatus", "branch_to_dataset", "parameter_value", "PARAMETERS", "EVENTS"]
+__all__ = ["Branch", "BranchEvent", "Outcome", "branch_to_dataset", "parameter_value", "PARAMETERS", "EVENTS"]
 
 #: Continuation parameters of every law (a law's own parameters may be continued too).
 PARAMETERS = ("k", "J")
@@ -27,27 +27,6 @@ PARAMETERS = ("k", "J")
 #: leading Bloch growth rate (stability changes; over mu^2, BlochStability.max_scaled_growth) and of
 #: min dT/dxi (where the landing map starts to fold).
 EVENTS = (FOLD, "v", "growth", "landing_slope")
-
-
-class BranchStatus(Status):
-    """Why a continuation stopped."""
-
-    SUCCESS = 6, "produced the requested number of points (n_points)", True
-    REACHED_LIMIT = 0, "reached the end of the parameter range (--range, --k-range)", True
-    FLAT_BED = 1, "the family returned to the flat bed (the ripple vanished)", True
-    LANDING_FOLD = 2, "the landing map folds (min dT/dxi < 0): stopped before the fold, as asked", True
-    MAX_POINTS = (
-        3,
-        "stopped at the most points before the end of the family: give --n-points (n_points) to go further",
-        False,
-    )
-    STEP_TOO_SMALL = 4, "the corrector failed with the smallest arclength step: raise --modes", False
-    INTERRUPTED = 5, "interrupted (Ctrl-C): the points found so far are kept", False
-    UNRESOLVED = (
-        7,
-        "some points miss the requested accuracy at the most modes: raise --max-modes or loosen --tol",
-        False,
-    )
 
 
 @dataclass(frozen=True)
@@ -117,7 +96,7 @@ class Branch(NetCDFResult):
         The converged ripples, in continuation order; each with ``n_modes`` and ``error_estimate``.
     stability : list of BlochStability or None
         Their Floquet–Bloch stability (if computed).
-    status : BranchStatus
+    status : Outcome
     message : str
     corrector_iterations : list of int
         Residual evaluations of each point's corrector.
@@ -130,7 +109,7 @@ class Branch(NetCDFResult):
     parameter: str
     ripples: list[TravellingRipple]
     stability: list[BlochStability] | None
-    status: BranchStatus
+    status: Outcome
     message: str
     corrector_iterations: list[int] = field(default_factory=list)
     events: list[BranchEvent] = field(default_factory=list)
@@ -260,7 +239,7 @@ class Branch(NetCDFResult):
     def to_dataset(self):
         """The branch as a CF-style :class:`xarray.Dataset` (dims ``point`` and ``mode``).
 
-        See :func:`saltation.travelling.branch_to_dataset`.
+        See ``branch_to_dataset``.
         """
         return branch_to_dataset(self)
 

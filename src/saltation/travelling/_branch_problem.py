@@ -20,7 +20,6 @@ from .._ripple import (
     ComovingProblem,
     LandingState,
     NewtonOutcome,
-    NewtonStatus,
     TravellingRipple,
     pack_unknowns,
     real_rows,
@@ -28,6 +27,7 @@ from .._ripple import (
     standard_free,
     unpack_unknowns,
 )
+from .._status import Outcome
 from .._validation import check_integer
 from ..continuation import CurvePoint, EvaluationError
 from ..models import SaltationModel
@@ -204,7 +204,7 @@ class BranchResolution:
         z = np.zeros(2 * self.m + 2)
         z[standard_free(self.m)] = point.y
         z[2 * self.m + 1] = J
-        out = NewtonOutcome(z, [point.residual], NewtonStatus.CONVERGED, s, point.iterations)
+        out = NewtonOutcome(z, [point.residual], Outcome.CONVERGED, s, point.iterations)
         return out.to_ripple(problem, self.family.model_at(point.p), self.family.mean_height, NEWTON_TOL)
 
 

@@ -48,7 +48,7 @@ from ..diagnostics import DEFAULT_ACCURACY
 from ..limits import bloch_memory, check_count, check_domain, check_memory, travelling_memory
 from ..models import SaltationModel, get_model
 from ._bloch import SPECTRUM_BATCH, bloch_stability
-from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent, BranchStatus
+from ._branch import EVENTS, PARAMETERS, Branch, BranchEvent
 from ._branch_problem import BranchFamily, BranchResolution, pack_point
 from ._result import BlochStability
 from ._start import solve_without_guess
@@ -80,7 +80,7 @@ def _start_value(model, parameter, fixed, start, stop) -> tuple[float, float]:
             # A long-wave band has no neutral lower edge for the family to bifurcate from.
             raise ValueError(
                 f"at J = {fixed} the unstable band 0 < k < {band.k_high:.6g} reaches k = 0 (a long-wave onset): "
-                "there is no neutral lower edge to start the family from; give start and stop (--range A B) inside it"
+                "there is no neutral lower edge to start the family from; give `start` and `stop` inside it"
             )
         width = band.k_high - band.k_low
         p0 = band.k_low + START_OFFSET * width if start is None else check_positive("start", start)
@@ -379,7 +379,7 @@ def _stop_rule(
         if math.isfinite(a1):
             a1_max[0] = max(a1_max[0], a1)
             if a1 < FLAT_FRACTION * a1_max[0]:
-                return "FLAT_BED", f"returned to the flat bed (a1 = {a1:.3g}) at {parameter} = {pt.p:.6g}"
+                return "FLAT", f"returned to the flat bed (a1 = {a1:.3g}) at {parameter} = {pt.p:.6g}"
         slope = pt.observables.get("landing_slope", math.nan)
         if stop_at_landing_fold and slope < 0:
             return "LANDING_FOLD", (
@@ -414,7 +414,7 @@ def _branch(
     parameter = family.parameter
     points = list(curve.points)
     status, message = _status(curve, parameter, p_stop, n_points)
-    if status == BranchStatus.LANDING_FOLD:
+    if status == Outcome.LANDING_FOLD:
         points = points[:-1]  # stopped before the fold
     ripples = [_finished(family, pt, tol if adaptive else math.nan) for pt in points]
     stab: list[BlochStability] | None = None
@@ -429,11 +429,11 @@ def _branch(
     located = [_branch_event(family, e, n_bloch_modes) for e in curve.events]
     if curve.unresolved and status.success:
         worst = max(r.error_estimate for r in ripples)
-        status = BranchStatus.UNRESOLVED
+        status = Outcome.UNRESOLVED
         message += (
             f"; {len(curve.unresolved)} of {len(ripples)} points miss tol {tol:.1e} at the most modes "
             f"(worst estimated relative error {worst:.1e} with {max(r.n_modes for r in ripples)} modes): raise "
-            "--max-modes or loosen --tol"
+            "`max_modes` or loosen `tol`"
         )
     elif adaptive and ripples:
         worst = max(r.error_estimate for r in ripples)
@@ -472,19 +472,19 @@ def _finished(family: BranchFamily, pt: CurvePoint, tol: float) -> TravellingRip
     return dataclasses.replace(r, estimate=pt.error_estimate, tol=tol)
 
 
-def _status(curve, parameter: str, p_stop: float, n_points: int | None) -> tuple[BranchStatus, str]:
+def _status(curve, parameter: str, p_stop: float, n_points: int | None) -> tuple[Outcome, str]:
     message = curve.message
     if curve.status == Outcome.STOPPED:
-        return BranchStatus[curve.reason], message
+        return Outcome[curve.reason], message
     if curve.status == Outcome.MAX_POINTS:
         last = curve.points[-1].p
-        return BranchStatus.MAX_POINTS, (
+        return Outcome.MAX_POINTS, (
             f"stopped at the most points ({len(curve.points)}) at {parameter} = {last:.6g} before the end of the "
-            f"family (the range goes on to {parameter} = {p_stop:.6g}): give --n-points (n_points) to go further"
+            f"family (the range goes on to {parameter} = {p_stop:.6g}): raise `n_points` to go further"
         )
     if curve.status == Outcome.STEP_TOO_SMALL:
-        message += "; raise --modes (n_modes) or lower max_step (API)"
-    return BranchStatus[curve.status.name], message
+        message += "; raise `n_modes` or lower `max_step`"
+    return Outcome[curve.status.name], message
 
 
 #: How a branch's messages name its events.

@@ -32,7 +32,7 @@ from .. import linear as lin
 from .._errors import SaltationError
 from .._results import NetCDFResult, build_dataset, default_message, plain, scalar_dataset, status_fields
 from .._ripple import ADAPTIVE_MAX_MODES, TravellingRippleError
-from .._status import Outcome, Status
+from .._status import Outcome
 from .._validation import check_finite, check_positive
 from ..diagnostics import DEFAULT_ACCURACY
 from ..limits import check_count
@@ -41,7 +41,7 @@ from ._branch import BranchEvent
 from ._continuation import continue_branch
 from ._eckhaus import eckhaus_boundary
 
-__all__ = ["DriftPoint", "DriftResult", "DriftStatus", "drift_reversal"]
+__all__ = ["DriftPoint", "DriftResult", "Outcome", "drift_reversal"]
 
 #: Relative tolerance of the reversal located by bisection on time integrations.
 REVERSAL_XTOL = 1e-9
@@ -65,21 +65,6 @@ DRIFT_METADATA: dict[str, tuple[str, str, str | None]] = {
     "eckhaus_low": ("lower edge of the Eckhaus-stable band", "1", "1/L0"),
     "eckhaus_high": ("upper edge of the Eckhaus-stable band", "1", "1/L0"),
 }
-
-
-class DriftStatus(Status):
-    """Outcome of :func:`drift_reversal`."""
-
-    #: the phase velocity changes sign in the range
-    REVERSAL = 0, "the phase velocity changes sign in the range", True
-    #: the ripple exists through the range and keeps its direction
-    NO_REVERSAL = 1, "the ripple keeps its direction through the range (widen --range to look further)", True
-    #: the ripple ceased to exist (Newton failed) before the end of the range
-    BRANCH_ENDED = (
-        2,
-        "the ripple ceased to exist before the end of the range: narrow --range or choose another --k",
-        False,
-    )
 
 
 @dataclass(frozen=True)
@@ -130,7 +115,7 @@ class DriftResult(NetCDFResult):
     reversal_simulation: float | None
     linear_reversal: float | None
     points: tuple[DriftPoint, ...]
-    status: DriftStatus
+    status: Outcome
     message: str
     extra: dict[str, Any] = field(default_factory=dict)
     #: The law's parameters (the varied one at the start of the range).
@@ -278,7 +263,7 @@ def drift_reversal(
         # Newton fell onto the flat bed: below onset at this parameter, there is no ripple.
         raise TravellingRippleError(
             f"drift_reversal: no ripple at {vary} = {a:.6g}, J = {J:g}, k = {kk:.6g} "
-            f"(a1 = {branch.ripples[0].a1:.2g}); raise --J or choose --range where the flat bed is unstable"
+            f"(a1 = {branch.ripples[0].a1:.2g}); raise `J` or choose `value_range` where the flat bed is unstable"
         )
     points: list[DriftPoint] = []
     for ripple in branch.samples:
@@ -301,10 +286,10 @@ def drift_reversal(
     located: tuple[float, ...] = ()
     sim_modes: int | None = None
     sim_branch = math.nan
-    status = DriftStatus.NO_REVERSAL
+    status = Outcome.NO_REVERSAL
     if reversals:
         first = reversals[0]
-        status = DriftStatus.REVERSAL
+        status = Outcome.REVERSAL
         if math.isfinite(first.value):
             reversal, reversal_error = first.value, first.error_estimate
             modes, located = first.n_modes, first.values
@@ -315,14 +300,14 @@ def drift_reversal(
             reversal_sim = _bisect_simulation(at, kk, lo_v, hi_v, sim_modes)
     elif abs(float(branch.values[-1]) - b) > 1e-9 * max(1.0, abs(b)):
         # the branch ended before b: the ripple vanished, or the corrector gave up
-        status = DriftStatus.BRANCH_ENDED
+        status = Outcome.BRANCH_ENDED
     linear_reversal = None
     for p0, p1 in itertools.pairwise(points):
         v0, v1 = p0.linear_phase_velocity, p1.linear_phase_velocity
         if math.isfinite(v0) and math.isfinite(v1) and np.sign(v0) != np.sign(v1):
             linear_reversal = float(optimize.brentq(_linear_v(at), p0.value, p1.value, xtol=1e-12))
             break
-    if status == DriftStatus.REVERSAL:
+    if status == Outcome.REVERSAL:
         if reversal is None:
             message = f"the drift reverses near {vary} = {first.values[0] if first.values else math.nan:.6g}: "
             message += first.message
@@ -336,7 +321,7 @@ def drift_reversal(
                 f"; bisection on time integration at {sim_modes} modes: {reversal_sim:.10g} "
                 f"(the branch at {sim_modes} modes: {sim_branch:.10g})"
             )
-    elif status == DriftStatus.BRANCH_ENDED:
+    elif status == Outcome.BRANCH_ENDED:
         message = f"the ripple ceased to exist before {vary} = {b:g}: {branch.message}"
     else:
         direction = "downwind" if points[0].phase_velocity > 0 else "upwind"

@@ -19,14 +19,14 @@ from scipy import optimize
 from .. import linear as lin
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._ripple import TravellingRipple, TravellingRippleError
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..limits import check_count, check_domain
 from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
 from ._solve import travelling_ripple
 
-__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "EckhausStatus", "eckhaus_boundary", "eckhaus_curve"]
+__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "Outcome", "eckhaus_boundary", "eckhaus_curve"]
 
 #: Scan points across the unstable band used to bracket the edges.
 N_SCAN = 24
@@ -34,24 +34,6 @@ N_SCAN = 24
 EDGE_MARGIN = 0.01
 #: Default absolute tolerance on the edges (1/L0).
 K_XTOL = 1e-9
-
-
-class EckhausStatus(Status):
-    """Whether :func:`eckhaus_boundary` found a band of Bloch-stable ripples."""
-
-    BAND = 0, "a band of Bloch-stable ripples exists", True
-    NO_BAND = (
-        1,
-        "no Bloch-stable ripple at this J (the edges are NaN): try another --J (near onset every ripple of the "
-        "shadowing law is unstable to long-wave mean-height modulations, see eckhaus_rederived)",
-        True,
-    )
-    STOPPED = (
-        2,
-        "stopped at max_time before the edges were found (the edges are NaN): raise max_time, or lower n_scan, "
-        "n_modes or xtol",
-        False,
-    )
 
 
 class _Deadline(Exception):
@@ -68,7 +50,7 @@ class EckhausEdges(NetCDFResult):
     ----------
     k_low, k_high : float
         Edges (1/L0).
-    status : EckhausStatus
+    status : Outcome
     message : str
         Where there is no band, how unstable the least unstable ripple of the scan is.
     max_scaled_growth : float
@@ -78,7 +60,7 @@ class EckhausEdges(NetCDFResult):
 
     k_low: float
     k_high: float
-    status: EckhausStatus = EckhausStatus.BAND
+    status: Outcome = Outcome.BAND
     message: str = ""
     max_scaled_growth: float = float("nan")
 
@@ -91,7 +73,7 @@ class EckhausEdges(NetCDFResult):
 
     @property
     def stable_band(self) -> bool:
-        return self.status == EckhausStatus.BAND
+        return self.status == Outcome.BAND
 
     def to_dict(self) -> dict[str, Any]:
         return plain(
@@ -209,7 +191,7 @@ def eckhaus_boundary(
         return EckhausEdges(
             float("nan"),
             float("nan"),
-            EckhausStatus.STOPPED,
+            Outcome.TIME_LIMIT,
             f"stopped after {elapsed:.3g} s (max_time = {limit:g} s) with {solved_count[0]} ripples solved of the "
             f"{n_scan} of the scan and the edges' root finding at J = {model.J:.6g}: raise max_time, or lower "
             "n_scan, n_modes or xtol",
@@ -255,10 +237,10 @@ def _boundary(model: SaltationModel, n_modes: int, n_mu: int, n_scan: int, xtol:
         return EckhausEdges(
             float("nan"),
             float("nan"),
-            EckhausStatus.NO_BAND,
+            Outcome.NO_BAND,
             f"no ripple of the {n_scan} scanned across the band at J = {model.J:.6g} is Bloch-stable: the least "
             f"unstable, k = {solved[i].k:.6g}, grows at {worst.max_growth:.3g} at Bloch wave number "
-            f"mu = {worst.mu_max:.3g} ({EckhausStatus.NO_BAND.message})",
+            f"mu = {worst.mu_max:.3g} ({Outcome.NO_BAND.message})",
             float(f[i]),
         )
 

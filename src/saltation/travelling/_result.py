@@ -9,7 +9,7 @@ import numpy as np
 
 from .._results import NetCDFResult, build_dataset, default_message, status_fields
 from .._ripple import TravellingRipple, html_table
-from .._status import StabilityStatus
+from .._status import Outcome
 
 __all__ = ["BlochStability", "ripple_dataset"]
 
@@ -71,8 +71,8 @@ class BlochStability(NetCDFResult):
         default_message(self)
 
     @property
-    def status(self) -> StabilityStatus:
-        return StabilityStatus.STABLE if self.stable else StabilityStatus.UNSTABLE
+    def status(self) -> Outcome:
+        return Outcome.STABLE if self.stable else Outcome.UNSTABLE
 
     def to_dict(self) -> dict[str, Any]:
         """Scalars and the growth curve, as plain values."""

@@ -25,7 +25,6 @@ from .._ripple import (
     FLAT_AMPLITUDE,
     NEWTON_MAX_ITERATIONS,
     ComovingProblem,
-    NewtonStatus,
     TravellingRipple,
     TravellingRippleError,
     amplitude_free,
@@ -35,8 +34,8 @@ from .._ripple import (
     pack_unknowns,
     standard_free,
 )
+from .._status import Outcome
 from ..models import LandingPointError, SaltationModel
-from ._branch import BranchStatus
 
 __all__ = ["BranchFollower", "solve_without_guess"]
 
@@ -92,11 +91,11 @@ def _onset_guess(
     c[0] = mean_height
     c[1] = GUESS_SMALL_AMPLITUDE / 2.0
     out = solve_at(GUESS_SMALL_AMPLITUDE, pack_unknowns(c, v_n, J_n))
-    if out.status != NewtonStatus.CONVERGED:
+    if out.status != Outcome.CONVERGED:
         raise TravellingRippleError(
             f"travelling_ripple: no small-amplitude ripple at k = {problem.k:.6g} (Newton with a1 = "
             f"{GUESS_SMALL_AMPLITUDE:g} and free J stalled at residual {out.history[-1]:.3g}); "
-            "raise --modes (n_modes) or give a guess (API)."
+            "raise `n_modes` or give a `guess`."
         )
     # Secant iteration on f(a1^2) = J(a1) - J, starting from (0, J_n - J).
     pts = [(0.0, J_n - J, None), (GUESS_SMALL_AMPLITUDE**2, out.z[2 * m + 1] - J, out.z)]
@@ -112,7 +111,7 @@ def _onset_guess(
             raise TravellingRippleError(
                 f"travelling_ripple: no ripple of wave number k = {problem.k:.6g} at J = {J:.6g}: the "
                 f"small-amplitude branch from the neutral flux J_n(k) = {J_n:.6g} turns away from J "
-                "(k outside the existence band); choose --k inside the band or give a guess (API)."
+                "(k outside the existence band); choose `k` inside the band or give a `guess`."
             )
         # Limit growth of a1 per step so that Newton's start stays close.
         x2 = min(x2, 4.0 * x1)
@@ -125,7 +124,7 @@ def _onset_guess(
             start[:m] *= powers
             start[m : 2 * m] *= powers
             trial = solve_at(np.sqrt(x2), start)
-            if trial.status == NewtonStatus.CONVERGED:
+            if trial.status == Outcome.CONVERGED:
                 z2 = trial.z
                 break
             x2 = 0.5 * (x1 + x2)
@@ -135,7 +134,7 @@ def _onset_guess(
     raise TravellingRippleError(
         f"travelling_ripple: the amplitude continuation from the flat bed at k = {problem.k:.6g} did not "
         f"reach J = {J:.6g} (last J = {pts[-1][1] + J:.6g} at a1 = {np.sqrt(pts[-1][0]):.4g}); the ripple "
-        "is far from onset: raise --modes, give a guess (API: a nearby travelling_ripple), or follow the "
+        "is far from onset: raise `n_modes`, give a `guess` (a nearby travelling_ripple), or follow the "
         "branch (saltation branch)."
     )
 
@@ -162,7 +161,7 @@ def solve_without_guess(
         z0 = _onset_guess(problem, model.J, mean_height, tol=residual_tol, max_iterations=max_iterations)
         z0[2 * problem.M + 1] = model.J
         out = newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
-        if out.status == NewtonStatus.CONVERGED:
+        if out.status == Outcome.CONVERGED:
             return out.to_ripple(problem, model, mean_height, residual_tol)
         onset_error = TravellingRippleError(failure_message(model, k, n_modes, out, residual_tol))
     except TravellingRippleError as exc:
@@ -182,7 +181,7 @@ def solve_without_guess(
     if sim_guess is not None:
         z0 = guess_vector(sim_guess, n_modes, mean_height, model.J)
         out = newton(problem, z0, free, mean_height, tol=residual_tol, max_iterations=max_iterations)
-        if out.status == NewtonStatus.CONVERGED:
+        if out.status == Outcome.CONVERGED:
             ripple = out.to_ripple(problem, model, mean_height, residual_tol)
             if ripple.a1 > GUESS_SMALL_AMPLITUDE * SIMULATION_GUESS_MIN_AMPLITUDE:
                 return dataclasses.replace(ripple, message=ripple.message + " (started from a short simulation)")
@@ -225,7 +224,7 @@ def _branch_guess(
         return None
     finally:
         _IN_BRANCH_GUESS.reset(token)
-    if branch.status != BranchStatus.REACHED_LIMIT or not branch.ripples or branch.values[-1] != model.J:
+    if branch.status != Outcome.REACHED_LIMIT or not branch.ripples or branch.values[-1] != model.J:
         return None  # it folded back, returned to the flat bed, or stopped short
     end = branch.ripples[-1]
     if not end.a1 > FLAT_AMPLITUDE:
@@ -234,7 +233,7 @@ def _branch_guess(
     problem = ComovingProblem(model, k, n_modes)
     z0 = guess_vector(end, n_modes, mean_height, model.J)
     out = newton(problem, z0, standard_free(problem.M), mean_height, tol=residual_tol, max_iterations=20)
-    if out.status != NewtonStatus.CONVERGED:
+    if out.status != Outcome.CONVERGED:
         return None
     return out.to_ripple(problem, model, mean_height, residual_tol)
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_positive
 from ..diagnostics import wrap_phase
 from ..limits import EXPANSION_EPS_MAX, expansion_epsilon
@@ -211,19 +211,6 @@ def _frequency_shift_slope(model: SaltationModel, k: float, step: float = GROUP_
     return float((mu[0] - 8.0 * mu[1] + 8.0 * mu[2] - mu[3]) / (12.0 * h))
 
 
-class PredictionStatus(Status):
-    """Whether the weakly nonlinear theory gives a ripple [KBH eq. 38]."""
-
-    EXISTS = 0, "a supercritical ripple exists (sigma/lambda > 0)", True
-    NO_RIPPLE = 1, "no supercritical ripple (sigma/lambda <= 0): choose --k inside the band above onset", True
-    OUTSIDE_EXPANSION = (
-        2,
-        f"outside the range of the weakly nonlinear expansion (eps = sqrt((J - J_c)/J_c) > {EXPANSION_EPS_MAX:g}): "
-        "the leading-order values are no prediction; move --J closer to onset",
-        False,
-    )
-
-
 #: CF metadata of the prediction's scalars not in :data:`saltation._metadata.QUANTITIES`.
 PREDICTION_METADATA: dict[str, tuple[str, str]] = {
     "frequency_shift": ("nonlinear frequency shift mu of the amplitude equation (units of D/L0^2 (b/L0)^2)", "1"),
@@ -282,14 +269,14 @@ class WeaklyNonlinearPrediction(NetCDFResult):
     epsilon: float = float("nan")
 
     @property
-    def status(self) -> PredictionStatus:
+    def status(self) -> Outcome:
         if self.epsilon > EXPANSION_EPS_MAX:
-            return PredictionStatus.OUTSIDE_EXPANSION
-        return PredictionStatus.EXISTS if self.exists else PredictionStatus.NO_RIPPLE
+            return Outcome.OUTSIDE_EXPANSION
+        return Outcome.EXISTS if self.exists else Outcome.NO_RIPPLE
 
     @property
     def message(self) -> str:
-        if self.status == PredictionStatus.OUTSIDE_EXPANSION:
+        if self.status == Outcome.OUTSIDE_EXPANSION:
             return (
                 f"J = {self.J:g} is outside the range of the weakly nonlinear expansion: eps = sqrt((J - J_c)/J_c) = "
                 f"{self.epsilon:.3g} exceeds {EXPANSION_EPS_MAX:g}; the leading-order values are no prediction "

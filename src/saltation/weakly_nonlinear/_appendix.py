@@ -26,7 +26,7 @@ from scipy import optimize
 
 from .._errors import SaltationError
 from .._results import NetCDFResult, default_message, plain, scalar_dataset, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_positive
 from ..linear import critical_point
 from ..models import SaltationModel, get_model
@@ -152,18 +152,6 @@ def appendix_a13(Q: np.ndarray | float, alpha0: float, beta: float, k_c: float, 
     return 16.0 * Q / J * g / (k2 * ((beta - Q) ** 2 + 4.0 * Q) * g - 16.0 * alpha0**2 * (beta + Q) ** 2)
 
 
-class AppendixStatus(Status):
-    """Whether the printed Appendix's (A-13) gives an Eckhaus threshold for this law."""
-
-    DEFINED = 0, "(A-13) has a single positive maximum: the printed Eckhaus band", True
-    UNDEFINED = (
-        1,
-        "(A-13) changes sign or diverges: the printed analysis does not apply to this law; "
-        "use the rederived sidebands or the exact band (saltation eckhaus, eckhaus_boundary)",
-        False,
-    )
-
-
 @dataclass(frozen=True)
 class EckhausPrinted(NetCDFResult):
     """The Appendix's Eckhaus boundary, from its formulas with the program's constants.
@@ -177,7 +165,7 @@ class EckhausPrinted(NetCDFResult):
         :math:`q_E/q_0` with :math:`M^2(q_E) = ` ``a13_max`` at leading order.
     edge_amplitude_ratio : float
         :math:`M(q_E)/M(0)`.
-    status : AppendixStatus
+    status : Outcome
         DEFINED (0) if (A-13) has a single positive maximum, UNDEFINED (1) otherwise (then NaN results).
     message : str
     """
@@ -187,11 +175,11 @@ class EckhausPrinted(NetCDFResult):
     a13_argmax: float
     stable_fraction: float
     edge_amplitude_ratio: float
-    status: AppendixStatus
+    status: Outcome
     message: str
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "status", AppendixStatus(self.status))
+        object.__setattr__(self, "status", Outcome(self.status))
         default_message(self)
 
     def to_dataset(self):
@@ -274,7 +262,7 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
         probe = get_model(model, 1.0) if isinstance(model, str) else model
         label = probe.label
         raise ValueError(
-            f"eckhaus_printed evaluates the paper's Appendix, derived for its two relations (--model no or "
+            f"eckhaus_printed evaluates the paper's Appendix, derived for its two relations (no and "
             f"symmetric), not the {label} law: use eckhaus_rederived"
         )
     q_max = check_positive("q_max", q_max)
@@ -285,7 +273,7 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
     den_sign = np.sign(v)
     if not np.all(np.isfinite(v)) or np.any(den_sign != den_sign[0]) or den_sign[0] <= 0:
         return EckhausPrinted(
-            c, float("nan"), float("nan"), float("nan"), float("nan"), AppendixStatus.UNDEFINED,
+            c, float("nan"), float("nan"), float("nan"), float("nan"), Outcome.UNDEFINED,
             f"(A-13) changes sign or diverges for Q in (0, {q_max}] with alpha0 = {c.alpha0:.6g}, "
             f"beta = {c.beta:.6g}: its maximum is not defined for this model",
         )  # fmt: skip
@@ -308,6 +296,6 @@ def eckhaus_printed(model: str | type[SaltationModel] | SaltationModel, *, q_max
         a13_argmax=float(res.x),
         stable_fraction=float(np.sqrt(1.0 - ratio_sq)) if ratio_sq < 1 else 0.0,
         edge_amplitude_ratio=float(np.sqrt(ratio_sq)) if ratio_sq < 1 else float("nan"),
-        status=AppendixStatus.DEFINED,
+        status=Outcome.DEFINED,
         message="",
     )

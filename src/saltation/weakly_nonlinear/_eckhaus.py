@@ -17,7 +17,7 @@ import numpy as np
 from scipy import optimize
 
 from .._results import NetCDFResult, law_fields, plain, scalar_dataset, status_fields
-from .._status import Status
+from .._status import Outcome
 from .._validation import check_integer, check_positive
 from ..limits import check_count
 from ..models import SaltationModel, get_model
@@ -48,22 +48,6 @@ EDGE_MARGIN = 1e-9
 MEAN_MODE_FEEDBACK_RTOL = 0.05
 
 
-class SidebandStatus(Status):
-    """Outcome of :func:`eckhaus_rederived` (the integer values are those it always had)."""
-
-    BAND = 0, "a band of sideband-stable ripples near onset", True
-    UNCERTAIN = (
-        1,
-        (
-            "the mean mode enters at this order but its feedback could not be extrapolated to the tolerance: "
-            "the fraction is uncertain"
-        ),
-        True,
-    )
-    UNSTABLE_AT_ONSET = 2, "no stable ripple near onset: even the ripple at k_c is sideband-unstable", True
-    SUBCRITICAL = 3, "the bifurcation is subcritical (Re Gamma >= 0): no small-amplitude ripples", True
-
-
 @dataclass(frozen=True)
 class EckhausRederived(NetCDFResult):
     """The program's Eckhaus boundary of the derived CGLE.
@@ -77,7 +61,7 @@ class EckhausRederived(NetCDFResult):
         :math:`M(q_E)/M(0) = \\sqrt{1 - (q_E/q_0)^2}`.
     mean_mode_order : float
         Exponent p of :math:`|FB| \\propto \\kappa^p` (>= 2: mean height negligible at this order).
-    status : SidebandStatus
+    status : Outcome
         0 ok; 1 if the mean mode enters at this order but its feedback matrix could not be
         extrapolated to ``MEAN_MODE_FEEDBACK_RTOL`` (result uncertain); 2 if even q = 0 is
         unstable (Benjamin–Feir, or the mean-mode instability); 3 if the bifurcation is subcritical.
@@ -95,7 +79,7 @@ class EckhausRederived(NetCDFResult):
     stable_fraction: float
     edge_amplitude_ratio: float
     mean_mode_order: float
-    status: SidebandStatus
+    status: Outcome
     message: str
     mean_mode_feedback: MeanModeFeedback | None = None
     stable_fraction_without_mean: float = float("nan")
@@ -191,16 +175,16 @@ def eckhaus_rederived(
     p = q0 * np.geomspace(SIDEBAND_P_MIN, p_max, n_points)
     feedback = mean_mode_feedback(cp_model, gl.k_c, cubic=gl.cubic)
     order = feedback.order
-    status, message = SidebandStatus.BAND, "ok"
+    status, message = Outcome.BAND, "ok"
     if gl.cubic.real >= 0:
-        message = SidebandStatus.SUBCRITICAL.message
+        message = Outcome.SUBCRITICAL.message
         return EckhausRederived(
-            cp_model.name, gl, float("nan"), float("nan"), order, SidebandStatus.SUBCRITICAL, message, feedback,
+            cp_model.name, gl, float("nan"), float("nan"), order, Outcome.SUBCRITICAL, message, feedback,
             law_parameters=law_fields(cp_model)["law_parameters"],
         )  # fmt: skip
     if feedback.enters and feedback.error > MEAN_MODE_FEEDBACK_RTOL * float(np.abs(feedback.coupling).max()):
         status, message = (
-            SidebandStatus.UNCERTAIN,
+            Outcome.UNCERTAIN,
             f"the mean-mode feedback (|FB| ~ kappa^{order:.2f}) enters at this order, but its limit kappa -> 0 "
             f"is uncertain by {feedback.error:.2g}; the fraction is uncertain",
         )
@@ -209,7 +193,7 @@ def eckhaus_rederived(
     why = _onset_instability(gl, p, feedback, C, plain)
     if why is not None:
         return EckhausRederived(
-            cp_model.name, gl, 0.0, float("nan"), order, SidebandStatus.UNSTABLE_AT_ONSET, why, feedback, plain,
+            cp_model.name, gl, 0.0, float("nan"), order, Outcome.UNSTABLE_AT_ONSET, why, feedback, plain,
             law_parameters=law_fields(cp_model)["law_parameters"],
         )  # fmt: skip
     frac = plain if C is None else _stable_fraction(gl, p, C, xtol)

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..._sand import FIELD_SPEEDS, FINE_SAND, SandPreset
+from ..._status import Outcome
 from ...field._speeds import (
     FIELD_FLUXES,
     FLUX_REVERSAL_MODES,
@@ -36,7 +37,6 @@ from ...field._speeds import (
     SWEEP_MODES,
     WEAKLY_NONLINEAR_MAX_EPS,
     FieldComparison,
-    FieldStatus,
     LawSpeed,
     ParameterSweep,
     field_comparison,
@@ -243,7 +243,7 @@ def comparison_from_store(store: Any, quick: bool) -> tuple[FieldComparison, dic
     message = "; ".join(failures) if failures else f"{len(speeds)} speeds, {len(sweeps)} parameter sweeps"
     comparison = FieldComparison(
         sand=FINE_SAND, observations=FIELD_SPEEDS, speeds=tuple(speeds), flux_reversals=reversals,
-        sweeps=tuple(sweeps), status=FieldStatus.PARTIAL if failures else FieldStatus.COMPLETE, message=message,
+        sweeps=tuple(sweeps), status=Outcome.PARTIAL if failures else Outcome.COMPLETE, message=message,
         extra=extra,
     )  # fmt: skip
     return comparison, store.value("sand") or {}
@@ -251,7 +251,7 @@ def comparison_from_store(store: Any, quick: bool) -> tuple[FieldComparison, dic
 
 def _drift_result(sweeps: Sequence[ParameterSweep]):
     """One :class:`saltation.travelling.DriftResult` from the sweeps of one law parameter at one J (both sides)."""
-    from ...travelling import DriftResult, DriftStatus
+    from ...travelling import DriftResult
 
     s0 = sweeps[0]
     points = sorted({p.value: p for s in sweeps for p in s.points}.values(), key=lambda p: p.value)
@@ -260,7 +260,7 @@ def _drift_result(sweeps: Sequence[ParameterSweep]):
     return DriftResult(
         law=s0.law, parameter=s0.parameter, J=s0.J, k=s0.k, reversal=reversals[0] if reversals else None,
         reversal_simulation=None, linear_reversal=linear[0] if linear else None, points=tuple(points),
-        status=DriftStatus.REVERSAL if reversals else DriftStatus.NO_REVERSAL, message="",
+        status=Outcome.REVERSAL if reversals else Outcome.NO_REVERSAL, message="",
     )  # fmt: skip
 
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..._status import Outcome
 from ...report import ReportOutput, Section, fmt
 from ...sweeps import Job
 
@@ -165,13 +166,13 @@ def run_job(model: str, J: float, t_end: float, wavelengths: int, seed: int) -> 
 
 def run_from_dataset(ds: Any) -> dict[str, Any]:
     """The run of a stored :func:`run_job` dataset, as :func:`planform_run` returns it."""
-    from ...planform._result import SERIES, PlanformResult, PlanformStatus
+    from ...planform._result import SERIES, PlanformResult
 
     a = ds.attrs
     final = np.asarray(ds.final_real.values) + 1j * np.asarray(ds.final_imag.values)
     rate = a.get("coarsening_rate")
     result = PlanformResult(
-        status=PlanformStatus(int(ds.status.values)),
+        status=Outcome(int(ds.status.values)),
         message=str(a.get("run_message", "")),
         parameters=json.loads(a["run_parameters"]),
         length_x=float(a["length_x"]),
