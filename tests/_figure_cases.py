@@ -127,7 +127,9 @@ def every_figure(runs: dict[str, Any]) -> Iterator[tuple[str, Figure]]:
     yield "plot_drift", figures.plot_drift(drift_result(), velocity_unit=0.4).figure
     yield "figure6", figures.figure6(models)
     yield from figures.paper_figures(ds, series=runs["series"]).items()
-    yield "jk_diagram", figures.jk_diagram(ds)
+    from saltation.figures._paper import jk_diagram
+
+    yield "jk_diagram", jk_diagram(ds)
     yield "planform_figure", planform_figure(runs["planform"])
     yield "animate_planform", animate_planform(runs["planform"])._fig
     yield "plot_top_view", plot_top_view(runs["planform"]).figure

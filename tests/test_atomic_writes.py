@@ -41,7 +41,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 from saltation._output import write_dataset, write_text_atomic, provenance_attributes, save_animation_atomic
 from saltation.figures import save_figure
-from saltation.sweeps import write_netcdf as sweep_write
+from saltation.sweeps._store import write_netcdf as sweep_write
 
 target = sys.argv[1]
 

@@ -165,7 +165,7 @@ class LandingState:
 
     @property
     def min_landing_slope(self) -> float:
-        """Minimum of dT/dxi over the takeoff points (:func:`saltation.models.min_landing_slope`)."""
+        """Minimum of dT/dxi over the takeoff points (``min_landing_slope``)."""
         return min_landing_slope(self.xi, self.landing, 2.0 * np.pi / self.k)
 
     @property
@@ -213,7 +213,7 @@ class ComovingProblem:
     n_modes : int
         Coefficients c_0..c_{n_modes-1}.
     n_quad : int, optional
-        Quadrature points in xi (default :func:`saltation.models.quadrature_size`).
+        Quadrature points in xi (default ``quadrature_size``).
     """
 
     def __init__(self, model: SaltationModel, k: float, n_modes: int, n_quad: int | None = None) -> None:

@@ -67,7 +67,7 @@ def resolution_error(coarse: TravellingRipple, fine: TravellingRipple) -> float:
 
     ``ERROR_SAFETY * max(|da1| / a1, |dv| / max(|v|, 1))``, never below
     ``ERROR_FLOOR`` (round-off) nor the accuracy of the NUFFTs either solve used
-    (:func:`saltation.models.nufft_accuracy`). With ``fine`` at twice the modes, the error of
+    (``nufft_accuracy``). With ``fine`` at twice the modes, the error of
     ``coarse`` is ``|da1|`` to within a factor ``1 - 2^-p`` for convergence of any
     order ``p >= 1`` (spectral for smooth ripples, algebraic beyond a fold), so
     the estimate bounds it with room to spare (tests/test_adaptive.py checks it

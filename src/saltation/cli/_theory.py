@@ -8,6 +8,7 @@ from .. import weakly_nonlinear as wn
 from .._results import law_fields
 from ..linear import critical_point
 from ..models import get_model
+from ..weakly_nonlinear._amplitude import check_expansion
 from ._common import cli_text, emit_json, flux_option, json_option, model_option, wavenumber_option
 
 _PREDICTION_KEYS = ("a1", "r2", "theta2", "r3", "theta3", "phase_velocity", "group_velocity", "landau")
@@ -74,7 +75,7 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
         if J <= J_c:
             raise click.BadParameter(f"J must exceed J_c = {J_c:.6f}, got {J}", param_hint="--J")
         # Leading-order bands beyond the expansion's range are no prediction (they reach k < 0 at large J).
-        wn.check_expansion(J, J_c, label="--J")
+        check_expansion(J, J_c, label="--J")
     # The Appendix is the paper's derivation for its two relations; a general law has only the program's.
     printed = wn.eckhaus_printed(model) if wn.appendix_applies(model) else None
     rederived = wn.eckhaus_rederived(model)

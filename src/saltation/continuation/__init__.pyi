@@ -2,20 +2,7 @@
 # reads this file), and what mypy and the API docs see. Everything else is private.
 
 from ._loop import continue_curve
-from ._richardson import Extrapolation as Extrapolation
-from ._richardson import richardson as richardson
-from ._types import (
-    FOLD,
-    ContinuationProblem,
-    Curve,
-    CurveEvent,
-    CurvePoint,
-    EvaluationError,
-    Observable,
-)
-
-# Not public (out of __all__); still importable from here while code beside the package moves on.
-from ._types import Discretisation as Discretisation
+from ._types import FOLD, ContinuationProblem, Curve, CurveEvent, CurvePoint, EvaluationError, Observable
 
 __all__ = [
     "ContinuationProblem",

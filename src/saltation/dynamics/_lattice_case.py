@@ -25,7 +25,7 @@ from ._selection_run import (
 __all__ = ["LATTICE_FLUX_RATIO", "LatticeCase", "lattice_case", "lattice_selection"]
 
 #: The lattice of the selection table: flight length, height gain and creep of the lattice
-#: comparison's default (saltation.lattice.DEFAULT_COMPARISON, L0 = n + 1/2 where the split rule
+#: comparison's default (DEFAULT_COMPARISON, L0 = n + 1/2 where the split rule
 #: converges at second order) and its saltation at FLUX_RATIO times onset.
 LATTICE_L0, LATTICE_B, LATTICE_D = 10.5, 2.0, 0.8
 LATTICE_FLUX_RATIO = 1.02

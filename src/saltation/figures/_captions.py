@@ -34,7 +34,7 @@ _BAND = (
 )
 
 #: Figure file stem -> caption (the stems of :func:`~saltation.figures.paper_figures`,
-#: :func:`~saltation.figures.figure6` and :func:`~saltation.figures.jk_diagram` in the report).
+#: :func:`~saltation.figures.figure6` and ``jk_diagram`` in the report).
 FIGURE_CAPTIONS: dict[str, FigureCaption] = {
     "fig2_amplitude": FigureCaption(
         "Figure 2",

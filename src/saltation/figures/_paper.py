@@ -308,7 +308,7 @@ def plot_a11_sides(sides: Mapping[str, np.ndarray], *, title: str = "", ax: Axes
     ----------
     sides : mapping
         ``X``, ``left``, ``right`` arrays (from
-        :func:`saltation.weakly_nonlinear.appendix_a11_sides`); optional
+        ``appendix_a11_sides``); optional
         ``symmetry_axis`` (the X about which both sides are symmetric) and
         ``stability_point`` (:math:`X = -\\Sigma_-/\\alpha`) are marked.
     """

@@ -70,7 +70,7 @@ class SpectralOptions:
     nufft_eps : float, optional
         Relative accuracy to ask of the non-uniform FFTs of the landing sums, in
         (0, 1e-3]. By default each is as accurate as its size allows (about
-        ``2 M eps_mach`` for ``M`` modes, :func:`saltation.models.nufft_accuracy`:
+        ``2 M eps_mach`` for ``M`` modes, ``nufft_accuracy``:
         5e-13 at 2048 modes). A long bed integrated to a step tolerance far above
         that can ask for less: 1e-9 makes the right-hand side of a 2048-mode bed
         about 1.2x faster (benchmarks/bench_dynamics.py) and changes it by about

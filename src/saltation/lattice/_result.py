@@ -176,7 +176,7 @@ class LatticeResult(NetCDFResult):
         return plain(out)
 
     def to_dataset(self) -> xr.Dataset:
-        """The run as a CF-style :class:`xarray.Dataset` (see :func:`saltation.lattice.result_to_dataset`)."""
+        """The run as a CF-style :class:`xarray.Dataset` (see ``result_to_dataset``)."""
         from ._io import result_to_dataset
 
         return result_to_dataset(self)

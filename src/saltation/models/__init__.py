@@ -7,6 +7,7 @@ from ._law import LandingCoefficients, LawNotSupportedError, SaltationLaw
 from ._law_output import LawOutputError
 from ._nishimori_ouchi import NishimoriOuchi
 from ._parameters import LawParameter
+from ._parts import LAW_PARTS
 from ._plugins import ENTRY_POINT_GROUP, LawPluginWarning
 from ._registry import LAWS, discover_laws, register_law
 from ._symmetric import Symmetric
@@ -32,23 +33,8 @@ from ._creep import CriticalSlopeCreep, CriticalSlopeError  # noqa: E402
 
 from ._lookup import describe_laws, get_law, get_model, law_parameters, parse_law_spec  # noqa: E402
 
-# isort: off
-# Not public (out of __all__); importable from here while code beside the package moves on.
-from ._base import (  # noqa: E402, F401
-    Profile,
-    landing_density,
-    min_landing_slope,
-    nufft_accuracy,
-    quadrature_size,
-    weighted_landing_density,
-)
-from ._builtin import is_builtin_law  # noqa: E402, F401
-from ._lookup import model_at  # noqa: E402, F401
-from ._parts import LAW_PARTS  # noqa: E402, F401
-from ._registry import builtin_law_names, law_load_failure  # noqa: E402, F401
-# isort: on
-
 __all__ = [
+    "LAW_PARTS",
     "ENTRY_POINT_GROUP",
     "LAWS",
     "LawOutputError",

@@ -259,7 +259,7 @@ class SaltationModel(ABC):
     # what it implements, so that no solver has to test a model's type or name.
     #: Equation reference or source of the relation.
     equation: ClassVar[str] = ""
-    #: What the relation implements beyond the Nishimori–Ouchi defaults (see :data:`~saltation.models.LAW_PARTS`).
+    #: What the relation implements beyond the Nishimori–Ouchi defaults (see ``LAW_PARTS``).
     implements: ClassVar[frozenset[str]] = frozenset()
     #: Physical parameters by field name (a SaltationLaw's :class:`~saltation.models.LawParameter`).
     parameters: ClassVar[Mapping[str, Any]] = {}

@@ -145,7 +145,7 @@ def check_law(
     * **Declaration** (for a :class:`SaltationLaw`): every part it implements
       beyond the Nishimori–Ouchi law is declared in
       :attr:`~SaltationLaw.implements`, and every declared part is implemented
-      (:data:`~saltation.models.LAW_PARTS`). Numerically: the landing points
+      (``LAW_PARTS``). Numerically: the landing points
       with the bed's slopes changed by :data:`SLOPE_PROBE` and its heights kept
       (a landing rule that reads h' needs ``"slope_landing"``, as do slope
       terms in its landing coefficients), the takeoff rate against 1, the hop

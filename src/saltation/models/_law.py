@@ -27,7 +27,7 @@ itself,
 
 whose :math:`m = 0` entry is exactly zero (:math:`\\chi(0, L) = 1`): mass is
 conserved for every law. For a deterministic law with uniform takeoff this is
-the landing density of :func:`~saltation.models.landing_density` (NUFFT at
+the landing density of ``landing_density`` (NUFFT at
 large sizes). A hop-length distribution makes the phase non-linear in
 :math:`\\kappa`, so no NUFFT applies; the sum is then the direct
 :math:`O(N_q M)` trapezoid sum over a smooth periodic integrand, spectrally
@@ -371,7 +371,7 @@ class SaltationLaw(SaltationModel):
         """Fourier coefficients of the gain :math:`J\\,N\\,d\\xi/dx` (pushforward of the takeoff rate).
 
         A deterministic landing map pushes the takeoff grid forward by a NUFFT
-        (:func:`~saltation.models.weighted_landing_density`). A hop-length
+        (``weighted_landing_density``). A hop-length
         distribution is pushed forward in expectation, exactly in the
         distribution: :math:`\\hat g_m = (J/N_q)\\sum_j N_j e^{-i\\kappa_m\\xi_j}\\chi(\\kappa_m, L_j)`
         with the characteristic function :math:`\\chi` (no sampling of hops, no

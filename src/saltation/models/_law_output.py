@@ -10,7 +10,7 @@ point per takeoff point, coefficients and rates that broadcast over the takeoff
 points, finite symbols and characteristic functions. A law that fails is refused
 with one line naming it and its package (:class:`LawOutputError`) before a solver
 can turn its output into an index error deep inside, a NaN step-size failure, or
-a silently complex answer. saltation's own laws (:func:`~saltation.models.is_builtin_law`)
+a silently complex answer. saltation's own laws (``is_builtin_law``)
 are checked by the test suite instead and skip the probe.
 
 The probe costs a few landing-point evaluations per law instance (about 0.1 ms for an

@@ -3,8 +3,8 @@
 :func:`write_report` renders the sections (:data:`saltation.reproduce.SECTIONS`)
 in order from what their tasks stored under ``out/sweeps`` and writes
 ``report.md`` and ``report.html``; it computes nothing. Every number in the report
-is read from the stores (formatted with :data:`saltation.report.DIGITS` significant digits,
-deviations with :data:`saltation.report.DEVIATION_DIGITS`), so the report and the datasets beside
+is read from the stores (formatted with ``DIGITS`` significant digits,
+deviations with ``DEVIATION_DIGITS``), so the report and the datasets beside
 it agree. Around the sections: a summary of what each section's tasks did in
 this run, the Run table (every stage with its wall time; the total is the
 command's wall time) and the errata. The document is a

@@ -80,7 +80,7 @@ class Reproduction:
     timings : dict
         Seconds per stage of the Run table (its last entry, ``total``, the call's wall time).
     counts : dict
-        Section name -> :class:`~saltation.sweeps.TaskCounts` of this run.
+        Section name -> ``TaskCounts`` of this run.
     status : str
         ``"complete"`` or ``"failed"`` (some task recorded an error, in this run or an earlier one).
     message : str

@@ -359,7 +359,7 @@ def compare_with_continuum(
     grid : dict, optional
         Lattice options to sweep (see :func:`saltation.sweeps.lattice_sweep`);
         ``flux`` is the mapped J, :math:`q = J D_c / (b L_0)`. Default
-        :data:`saltation.lattice.DEFAULT_COMPARISON`.
+        ``DEFAULT_COMPARISON``.
     b, D, seed
         Fixed lattice parameters of every run.
     directory, workers, scheduler, progress, overwrite

@@ -129,7 +129,7 @@ def continue_branch(
     Every point carries ``n_modes`` and ``error_estimate``; the status is
     ``UNRESOLVED`` if a point missed ``tol`` at the most modes. Folds and the
     sign changes of ``events`` are located on the branch and extrapolated in
-    the modes (:func:`saltation.continuation.richardson`), each with its own
+    the modes (``richardson``), each with its own
     error estimate (:attr:`Branch.events`).
 
     Parameters

@@ -61,7 +61,7 @@ INTERACTION_QUADRATURE = 16
 class ComplexFourierProfile:
     """A batch of complex profiles :math:`h_b(x) = \\sum_j z_{bj} e^{i\\kappa n_j x}`.
 
-    Implements the :class:`saltation.models.Profile` protocol for complex
+    Implements the ``Profile`` protocol for complex
     amplitudes, so that a model's own :meth:`landing_points` can be evaluated
     off the real axis of profile space. ``x`` passed to :meth:`__call__` has the
     batch as its trailing axis.

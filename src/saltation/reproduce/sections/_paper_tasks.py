@@ -175,7 +175,7 @@ def eckhaus_theory_job(model: str, fluxes: list[float]) -> dict[str, Any]:
 
 
 def jk_job(model: str, fluxes: list[float], wavenumbers: list[list[float]]) -> dict[str, Any]:
-    """The curves of the J–k diagram of ``model`` (:func:`saltation.figures.jk_curves`)."""
+    """The curves of the J–k diagram of ``model`` (``jk_curves``)."""
     from ...figures._paper import jk_curves
 
     return jk_curves(model, fluxes, wavenumbers)

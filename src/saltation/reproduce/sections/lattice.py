@@ -3,7 +3,7 @@
 Its tasks (:func:`lattice_tasks`) are the lattice runs of
 :func:`saltation.lattice.compare_with_continuum` (a grid: every run with the
 continuum predictions beside it, in the store ``lattice_comparison.zarr``) and one
-job per flight length of :func:`saltation.lattice.travelling_convergence`.
+job per flight length of ``travelling_convergence``.
 :func:`render_lattice` writes the statement, the table, the convergence table and
 the figure into the report and the datasets beside it (``lattice_comparison.nc``,
 ``lattice_convergence.nc``), from the store; :data:`LATTICE_SECTION` is the
@@ -44,7 +44,7 @@ def lattice_report_data(*, quick: bool = False, workers: int | None = None) -> d
 
 
 def convergence_job(L0: float) -> Any:
-    """One flight length of :func:`saltation.lattice.travelling_convergence` (a dataset of dim ``L0``)."""
+    """One flight length of ``travelling_convergence`` (a dataset of dim ``L0``)."""
     from ...lattice._compare import travelling_convergence
 
     return travelling_convergence(L0=(float(L0),))
