@@ -498,6 +498,14 @@ def test_report_carries_the_printed_values_and_the_printed_eckhaus_bands(run):
     # the symmetric gives no band; the printed one is there all the same
     sym = _md_table(eckhaus, "### symmetric")
     assert all(row[5] == "—" and row[3] != "—" for row in sym[1:])
+    # the Nishimori–Ouchi does give one, re-evaluated to the printed fraction's digits
+    no = _md_table(eckhaus, "### Nishimori–Ouchi")
+    assert all(row[5] != "—" and row[6] != "—" for row in no[1:])
+    printed_no = pv.number("stable_fraction", "no")
+    found = re.search(r"Nishimori–Ouchi: stable fraction q_E/q0 — .*?\(A-13\) re-evaluated ([0-9.]+)", eckhaus)
+    assert found, "the (A-13) re-evaluation of the Nishimori–Ouchi band is missing"
+    digits = len(printed_no.printed.split(".")[1])
+    assert round(float(found.group(1)), digits) == float(printed_no.printed)
 
 
 def test_report_has_the_shipped_errata_and_printed_values(run, monkeypatch):

@@ -14,7 +14,7 @@ from .._status import Outcome
 from ..diagnostics import RippleShape, ripple_shape
 from ..models import SaltationModel
 
-__all__ = ["Outcome", "TravellingRipple", "html_table", "set_error_estimator"]
+__all__ = ["TravellingRipple", "html_table", "set_error_estimator"]
 
 #: ``saltation_file_kind`` of the file of one travelling ripple (``saltation travelling --out``).
 RIPPLE_FILE_KIND = "travelling"

@@ -6,6 +6,7 @@ import click
 
 from .. import weakly_nonlinear as wn
 from .._results import law_fields
+from .._status import Outcome
 from ..linear import critical_point
 from ..models import get_model
 from ..weakly_nonlinear._amplitude import check_expansion
@@ -114,7 +115,7 @@ def eckhaus(model: str, J: float | None, as_json: bool) -> None:
         f"{rederived.stable_fraction:.6f} q0, edge amplitude ratio {rederived.edge_amplitude_ratio:.6f}, "
         f"band coefficient {rederived.band_coefficient:.6f}; mean-mode feedback ~ kappa^{rederived.mean_mode_order:.2f}"
     )
-    if rederived.status != 0:
+    if rederived.status is not Outcome.BAND:
         click.echo(f"  {cli_text(rederived.message)}")
     if J is not None:
         for name, band in result["bands"].items():

@@ -365,7 +365,8 @@ def _sweep(
     )  # fmt: skip
     if branch.status not in (Outcome.REACHED_LIMIT, Outcome.SUCCESS):
         last = float(branch.values[-1])
-        end = f"the branch ended near {key} = {last:.6g} ({branch.status.name.lower().replace('_', ' ')})"
+        reason = "flat bed" if branch.status is Outcome.FLAT else branch.status.name.lower().replace("_", " ")
+        end = f"the branch ended near {key} = {last:.6g} ({reason})"
     samples = [r for r in branch.samples if r.a1 >= MIN_AMPLITUDE]
     points = tuple(
         DriftPoint(float(getattr(r.model, key)), float(r.a1), float(r.phase_velocity), *_linear_at(r.model))

@@ -15,7 +15,7 @@ from .._results import NetCDFResult, default_message, plain, status_fields
 from .._status import Outcome
 from ..diagnostics import ripple_shape
 
-__all__ = ["Outcome", "SimulationResult"]
+__all__ = ["SimulationResult"]
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from .._status import Outcome
 from ..continuation import FOLD
 from ._result import FILE_KIND, BlochStability
 
-__all__ = ["Branch", "BranchEvent", "Outcome", "branch_to_dataset", "parameter_value", "PARAMETERS", "EVENTS"]
+__all__ = ["Branch", "BranchEvent", "branch_to_dataset", "parameter_value", "PARAMETERS", "EVENTS"]
 
 #: Continuation parameters of every law (a law's own parameters may be continued too).
 PARAMETERS = ("k", "J")

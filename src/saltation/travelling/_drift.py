@@ -41,7 +41,7 @@ from ._branch import BranchEvent
 from ._continuation import continue_branch
 from ._eckhaus import eckhaus_boundary
 
-__all__ = ["DriftPoint", "DriftResult", "Outcome", "drift_reversal"]
+__all__ = ["DriftPoint", "DriftResult", "drift_reversal"]
 
 #: Relative tolerance of the reversal located by bisection on time integrations.
 REVERSAL_XTOL = 1e-9

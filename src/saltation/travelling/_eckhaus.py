@@ -26,7 +26,7 @@ from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
 from ._solve import travelling_ripple
 
-__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "Outcome", "eckhaus_boundary", "eckhaus_curve"]
+__all__ = ["EDGE_MARGIN", "N_SCAN", "EckhausEdges", "eckhaus_boundary", "eckhaus_curve"]
 
 #: Scan points across the unstable band used to bracket the edges.
 N_SCAN = 24

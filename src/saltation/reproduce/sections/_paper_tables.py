@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from ..._status import Outcome
 from ...models import MODELS as LAWS_BY_NAME
 from ...report import ReportDocument, ReportOutput, fmt, fmt_dev
 from ...report._document import code
@@ -245,7 +246,7 @@ def eckhaus_section(
             printed = values.number("stable_fraction", m) if m in RELATIONS else None
             where = f" ({', '.join((printed.equation, *printed.also))})" if printed is not None else ""
             no_band = "— (its formulas give no band here)"
-            a13_text = fmt(theory["a13_stable_fraction"]) if theory["a13_status"] == 0 else no_band
+            a13_text = fmt(theory["a13_stable_fraction"]) if theory["a13_status"] == Outcome.DEFINED else no_band
             doc.p(
                 f"{relation_label(m)}: stable fraction q_E/q0 — printed {printed.printed if printed else '—'}{where}, "
                 f"(A-13) re-evaluated {a13_text}, rederived {fmt(theory['rederived_stable_fraction'])}."
