@@ -120,7 +120,93 @@ def _remember_python_lookups(app, env) -> None:
     domain.find_obj = find_obj
 
 
+def _defining_comment(module: str, name: str, depth: int = 0) -> list[str] | None:
+    """The ``#:`` comment above the assignment of ``name`` in ``module``, following re-exports.
+
+    A lazily loaded package names its public data in ``__init__.pyi``; the value and its
+    comment live in a private module (sometimes re-exported once more from the core), where
+    autodoc's analyser of the package does not look.
+    """
+    import ast
+    import importlib
+
+    from sphinx.errors import PycodeError
+    from sphinx.pycode import ModuleAnalyzer
+
+    if depth > 3:
+        return None
+    try:
+        docs = ModuleAnalyzer.for_module(module).find_attr_docs()
+    except PycodeError:  # a module without source: nothing to find
+        return None
+    if ("", name) in docs:
+        return list(docs[("", name)])
+    spec = importlib.util.find_spec(module)
+    if spec is None or spec.origin is None:
+        return None
+    source = Path(spec.origin)
+    for path in (source.with_suffix(".pyi"), source):
+        if not path.is_file():
+            continue
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.ImportFrom) and any((a.asname or a.name) == name for a in node.names):
+                package = module if source.name.startswith("__init__") else module.rpartition(".")[0]
+                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+                target = f"{base}.{node.module}" if node.level else node.module
+                found = _defining_comment(target, name, depth + 1)
+                if found:
+                    return found
+    return None
+
+
+#: Public data of the lazily loaded packages: "module.name" -> its comment lines.
+_DATA_DOCS: dict[str, list[str]] = {}
+
+
+def _collect_data_docs() -> None:
+    import importlib
+    import inspect
+    import pkgutil
+
+    import saltation
+
+    for info in pkgutil.iter_modules(saltation.__path__, "saltation."):
+        if info.name.rpartition(".")[2].startswith("_"):
+            continue
+        module = importlib.import_module(info.name)
+        for name in getattr(module, "__all__", []):
+            value = getattr(module, name)
+            if inspect.isclass(value) or inspect.isroutine(value) or inspect.ismodule(value):
+                continue
+            lines = _defining_comment(info.name, name)
+            if lines:
+                _DATA_DOCS[f"{info.name}.{name}"] = lines
+
+
+def _analyser_sees_public_data() -> None:
+    """Let autodoc's analyser of a lazily loaded package see the comments of its public data.
+
+    autodoc documents a module's datum only where the module's own source comments its
+    assignment; a lazily loaded package assigns none (``__init__.pyi`` names them), so its
+    analyser is given the comments found in the defining modules (:data:`_DATA_DOCS`).
+    """
+    from sphinx.pycode import ModuleAnalyzer
+
+    analyze = ModuleAnalyzer.analyze
+
+    def analyze_with_public_data(self) -> None:
+        analyze(self)
+        for key, lines in _DATA_DOCS.items():
+            module, _, name = key.rpartition(".")
+            if module == self.modname:
+                self.attr_docs.setdefault(("", name), lines)
+
+    ModuleAnalyzer.analyze = analyze_with_public_data
+
+
 def setup(app):
+    _collect_data_docs()
+    _analyser_sees_public_data()
     app.connect("build-finished", _copy_executed_notebooks)
     app.connect("env-updated", _remember_python_lookups)
     for event in ("description", "options", "epilog"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import pkgutil
@@ -79,6 +80,19 @@ def _check_api_pages(folder: Path) -> None:
     assert not missing, f"public modules without an API page: {missing}"
     private = [m for m in modules if any(part.startswith("_") for part in m.split("."))]
     assert not private, f"private modules in the API reference: {private}"
+    # the reference shows exactly the public surface: every name of a module's __all__, nothing else
+    ids = set(re.findall(r'id="(saltation(?:\.\w+)+)"', text))
+    shown = {i.rsplit(".", 1)[1] for i in ids}
+    for name in public:
+        module = importlib.import_module(name)
+        exported = getattr(module, "__all__", [])
+        undocumented = [n for n in exported if n not in shown and n != "__version__"]
+        assert not undocumented, f"{name}: public names without an API entry: {undocumented}"
+        extra = [
+            i for i in ids if i.count(".") == name.count(".") + 1 and i.startswith(name + ".")
+            and i.rsplit(".", 1)[1] not in exported and f"module-{i}" not in text
+        ]  # fmt: skip
+        assert not extra, f"{name}: API entries of names it does not export: {extra}"
     # type hints are shown: a parameter without a type in its docstring gets its annotation
     field = (folder / "field.html").read_text(encoding="utf-8")
     signature = field[field.index('id="saltation.field.get_sand_preset"') :][:3000]

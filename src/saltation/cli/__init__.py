@@ -35,6 +35,9 @@ import click
 from .._errors import SaltationError
 from ._domains import apply_domains, option_names
 
+# The entry point; the command group itself, ``app``, is documented as the command line.
+__all__ = ["main"]
+
 #: Every command, in the order of the documentation: name -> (module, attribute, summary). The
 #: module loads when the command runs (or its help is asked for); ``saltation --help`` lists the
 #: commands with the summary, the first sentence of the command's help (tests/test_startup.py
