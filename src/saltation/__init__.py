@@ -20,9 +20,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import lazy_loader as _lazy
+import lazy_loader as _lazy_loader
 
-_lazy_getattr, _lazy_dir, _names = _lazy.attach_stub(__name__, __file__)
+_lazy_getattr, _lazy_dir, _names = _lazy_loader.attach_stub(__name__, __file__)
 
 #: The subpackages also load on first use (``saltation.simulation``), but stay out of ``__all__``:
 #: a star import binds the functions, without loading every subpackage or shadowing ``io``.

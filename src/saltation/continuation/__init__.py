@@ -11,7 +11,7 @@ travelling ripples of :mod:`saltation.travelling` are one such problem
 :func:`~saltation.travelling.drift_reversal`); this package knows nothing of them.
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)

@@ -16,7 +16,7 @@
   modulation of a long train, its early growth against Bloch and the weakly nonlinear rates.
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)

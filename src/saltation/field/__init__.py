@@ -8,7 +8,7 @@ computes the speed of every registered law and where its drift reverses (the rep
 section "Drift in physical units" of ``saltation reproduce`` shows them).
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)

@@ -4,7 +4,7 @@ Figures are built with :class:`matplotlib.figure.Figure` directly, not through
 pyplot, so no global figure registry fills up in long sweeps or tests.
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)

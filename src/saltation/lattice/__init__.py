@@ -19,7 +19,7 @@ Conventions: ``h`` is indexed ``[y, x]`` in 2D, the wind blows along +x (the
 last axis), velocities are positive downwind.
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)

@@ -8,7 +8,7 @@ Landau constant, harmonics, velocities, expansions and Eckhaus boundary without
 new algebra. No number printed in the paper is typed in; docs/errata.md compares.
 """
 
-from .._lazy import attach as _attach
+from .. import _lazy
 
 # The names load on first use (scientific-Python SPEC 1), listed in __init__.pyi.
-__getattr__, __dir__, __all__ = _attach(__name__, __file__)
+__getattr__, __dir__, __all__ = _lazy.attach(__name__, __file__)
