@@ -24,7 +24,6 @@ from ._common import axes_or_new, new_figure, save_figure
 __all__ = [
     "PAPER_FIGURES",
     "a11_sides",
-    "existence_band",
     "figure6",
     "jk_curves",
     "jk_diagram",
@@ -192,59 +191,23 @@ def _union(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.
     return curves[0][0], y
 
 
-def existence_band(series: Any, model: str, J: float) -> tuple[float, float] | None:
-    """Where the weakly nonlinear ripple of flux ``J`` exists: ``(k_low, k_high)``, or None [KBH eqs. 38, 49].
-
-    The band around k_c where the expansion's M² is positive, cut to the band of
-    growing modes of the flat bed (:func:`saltation.linear.unstable_bands`): a
-    ripple bifurcates from the flat bed only where the flat bed is unstable. The
-    expansion's M² is a polynomial in q that turns positive again far from k_c
-    (its ε q³ term), where no ripple exists; the band stops at the first root on
-    each side of k_c.
-    """
-    from scipy.optimize import brentq
-
-    from .. import linear as lin
-    from ..models import get_model
-
-    if not J > series.J_c:
-        return None
-    eps = float(np.sqrt(J - series.J_c))
-    k_c = float(series.k_c)
-
-    def m2(k: float) -> float:
-        return float(series.amplitude_squared(eps, (k - k_c) / eps))
-
-    bands = [b for b in lin.unstable_bands(get_model(model, float(J))) if b.k_low <= k_c <= b.k_high]
-    if not bands or not m2(k_c) > 0:
-        return None
-    edges = []
-    for edge in (bands[0].k_low, bands[0].k_high):
-        # Walk from k_c to the edge of growth; the band ends at the first sign change of M².
-        kk = np.linspace(k_c, edge, CURVE_POINTS)
-        values = np.array([m2(k) for k in kk])
-        off = np.flatnonzero(values <= 0)
-        if off.size == 0:
-            edges.append(float(edge))
-        else:
-            i = int(off[0])
-            edges.append(float(kk[i]) if values[i] == 0 else float(brentq(m2, kk[i - 1], kk[i], xtol=1e-12)))
-    return edges[0], edges[1]
-
-
 def _theory_curves(
     sub: xr.Dataset, model: str, series: Any, curve: Callable
 ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
-    """The weakly nonlinear curve at each J, drawn only on its existence band (:func:`existence_band`).
+    """The weakly nonlinear curve at each J, drawn only on its existence band.
+
+    The band is :func:`saltation.weakly_nonlinear._series_band.series_existence_band`'s.
 
     Every curve is sampled on the same wave numbers (the study's points plus a
     margin, with every band edge added), so that curves that agree at every J can
     be recognised and drawn once.
     """
+    from ..weakly_nonlinear._series_band import series_existence_band
+
     k_all = np.asarray(sub.wavenumber)
     k_lo, k_hi = float(np.nanmin(k_all)), float(np.nanmax(k_all))
     pad = 0.1 * (k_hi - k_lo) if k_hi > k_lo else 0.01
-    bands = {float(J): existence_band(series, model, float(J)) for J in np.asarray(sub.J)}
+    bands = {float(J): series_existence_band(series, model, float(J)) for J in np.asarray(sub.J)}
     edges = [e for band in bands.values() if band is not None for e in band if k_lo - pad <= e <= k_hi + pad]
     kk = np.unique(np.concatenate([np.linspace(k_lo - pad, k_hi + pad, CURVE_POINTS), edges]))
     out = {}

@@ -31,11 +31,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize
 
 from .._results import NetCDFResult, default_message, scalar_dataset, status_fields
 from .._status import Outcome
 from .._validation import check_integer, check_positive
+from ..continuation._band_edges import BandEdges, band_edges
 from ..models import SaltationModel, get_model
 from ..travelling import TravellingRipple, TravellingRippleError, bloch_stability, travelling_ripple
 from ..travelling._bloch import bloch_matrices
@@ -292,11 +292,14 @@ def transverse_boundary(
     n_scan: int = 16,
     n_ell: int = 8,
     xtol: float = 1e-6,
-) -> tuple[float, float]:
+) -> BandEdges:
     """Edges ``(k_low, k_high)`` of the band where ``max_scaled_transverse_growth < 0`` at flux J.
 
     A scan across the unstable band brackets the sign changes, Brent's method
-    polishes them (NaN where the scan finds no stable ripple).
+    polishes them (:func:`saltation.continuation._band_edges.band_edges`, as for the
+    Eckhaus edges). Returns a :class:`~saltation.continuation._band_edges.BandEdges`
+    that unpacks as ``(k_low, k_high)`` and carries each edge's error as a root
+    (``k_low_error``, ``k_high_error``); NaN where the scan finds no stable ripple.
     """
     from .. import linear as lin
 
@@ -335,16 +338,11 @@ def transverse_boundary(
         if i == i0 - 1:
             cache = {ks[i0]: cache[ks[i0]]}
         values[i] = f(float(ks[i]))
-    stable = np.flatnonzero(values < 0)
-    if stable.size == 0:
-        return math.nan, math.nan
-    edges = []
-    for lo, hi in ((stable[0] - 1, stable[0]), (stable[-1], stable[-1] + 1)):
-        if lo < 0 or hi >= n_scan:
-            edges.append(float(band.k_low if lo < 0 else band.k_high))
-            continue
-        edges.append(float(optimize.brentq(f, ks[lo], ks[hi], xtol=xtol)))
-    return edges[0], edges[1]
+    # scipy's default rtol (4 eps) as before; stable up to the scan's end: the existence band's edge.
+    edges = band_edges(f, ks, values, xtol=xtol, limits=(band.k_low, band.k_high))
+    if edges is None:
+        return BandEdges(math.nan, math.nan, math.nan, math.nan)
+    return edges
 
 
 def stability_region(

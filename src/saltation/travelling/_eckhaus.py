@@ -3,7 +3,9 @@
 The paper finds the band of stable ripples only to leading order near onset
 [KBH Appendix, eqs. A-12 to A-16]. Here each edge is a root in k of the scaled
 growth rate :attr:`BlochStability.max_scaled_growth` of the full model's ripple,
-bracketed by a scan across the unstable band and polished by Brent's method.
+bracketed by a scan across the unstable band and polished by Brent's method
+(:func:`saltation.continuation._band_edges.band_edges`, which every band edge of the
+program goes through), whose final bracket bounds the edge's error.
 """
 
 from __future__ import annotations
@@ -14,13 +16,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 from .. import linear as lin
 from .._results import NetCDFResult, plain, scalar_dataset, status_fields
 from .._ripple import TravellingRipple, TravellingRippleError
 from .._status import Outcome
 from .._validation import check_integer, check_positive
+from ..continuation._band_edges import band_edges
 from ..limits import check_count, check_domain
 from ..models import SaltationModel, get_model
 from ._bloch import N_MU, bloch_stability, max_scaled_growth, scaled_growth_sign
@@ -56,6 +58,11 @@ class EckhausEdges(NetCDFResult):
     max_scaled_growth : float
         Smallest, over the scan, of the ripples' :attr:`BlochStability.max_scaled_growth`
         (negative inside a band).
+    k_low_error, k_high_error : float
+        Bounds on each edge's error as a root of the scaled growth at the ripples' and
+        the Bloch operator's resolution: Brent's final bracket (``xtol`` plus a few
+        ulps), or, where the band reaches the scan's end, the distance from the last
+        scanned ripple to the existence band's edge. NaN where there is no band.
     """
 
     k_low: float
@@ -63,6 +70,8 @@ class EckhausEdges(NetCDFResult):
     status: Outcome = Outcome.BAND
     message: str = ""
     max_scaled_growth: float = float("nan")
+    k_low_error: float = float("nan")
+    k_high_error: float = float("nan")
 
     def __post_init__(self) -> None:
         if not self.message:
@@ -80,16 +89,26 @@ class EckhausEdges(NetCDFResult):
             {
                 "k_low": self.k_low,
                 "k_high": self.k_high,
+                "k_low_error": self.k_low_error,
+                "k_high_error": self.k_high_error,
                 "max_scaled_growth": self.max_scaled_growth,
                 **status_fields(self.status, self.message),
             }
         )
 
     def to_dataset(self, command: str = "eckhaus_boundary"):
-        record = {"k_low": self.k_low, "k_high": self.k_high, "max_scaled_growth": self.max_scaled_growth}
+        record = {
+            "k_low": self.k_low,
+            "k_high": self.k_high,
+            "k_low_error": self.k_low_error,
+            "k_high_error": self.k_high_error,
+            "max_scaled_growth": self.max_scaled_growth,
+        }
         metadata = {
             "k_low": ("lower edge of the Bloch-stable band", "1"),
             "k_high": ("upper edge of the Bloch-stable band", "1"),
+            "k_low_error": ("bound on the lower edge's error as a root", "1"),
+            "k_high_error": ("bound on the upper edge's error as a root", "1"),
             "max_scaled_growth": ("least scaled sideband growth over the scan, growth / mu^2", "1"),
         }
         return scalar_dataset(
@@ -250,16 +269,16 @@ def _boundary(model: SaltationModel, n_modes: int, n_mu: int, n_scan: int, xtol:
         tick()
         return value
 
-    edges = []
-    for lo_i, hi_i in ((stable[0] - 1, stable[0]), (stable[-1], stable[-1] + 1)):
-        if lo_i < 0 or hi_i >= n_scan:
-            # Stable right up to the scan's end: the edge is at the existence band.
-            edges.append(band.k_low if lo_i < 0 else band.k_high)
-            continue
-        edges.append(
-            float(optimize.brentq(f_at, ks[lo_i], ks[hi_i], xtol=xtol, rtol=4 * np.finfo(float).eps, full_output=False))
-        )
-    return EckhausEdges(edges[0], edges[1], max_scaled_growth=float(f.min()))
+    # Stable right up to the scan's end: the edge is at the existence band.
+    edges = band_edges(f_at, ks, f, xtol=xtol, limits=(band.k_low, band.k_high))
+    assert edges is not None  # the scan has a stable ripple
+    return EckhausEdges(
+        edges.k_low,
+        edges.k_high,
+        max_scaled_growth=float(f.min()),
+        k_low_error=edges.k_low_error,
+        k_high_error=edges.k_high_error,
+    )
 
 
 def eckhaus_curve(
