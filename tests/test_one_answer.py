@@ -192,7 +192,7 @@ def test_the_scan_fails_on_a_module_with_a_root_finder(tmp_path, monkeypatch):
     (package / "continuation" / "_band_edges.py").write_text("from scipy import optimize\noptimize.brentq(f, 0, 1)\n")
     (package / "travelling" / "_edge.py").write_text("from scipy.optimize import brentq\nk = brentq(f, 4.2, 4.4)\n")
     monkeypatch.setitem(globals(), "PACKAGE", package)
-    with pytest.raises(AssertionError, match="travelling/_edge.py"):
+    with pytest.raises(AssertionError, match=r"travelling/_edge\.py"):
         test_root_finders_only_in_their_owners()
     (package / "travelling" / "_edge.py").unlink()
     test_root_finders_only_in_their_owners()  # the owner's own call passes
