@@ -60,7 +60,8 @@ def test_only_the_study_and_the_command_line_use_the_sweep_engine_and_the_report
 
 def test_the_integrators_import_only_the_foundations(graph):
     allowed = ("saltation.integrate", "saltation.models", "saltation._fourier", "saltation._errors",
-               "saltation._status", "saltation._validation", "saltation.limits", "saltation._lazy")  # fmt: skip
+               "saltation._status", "saltation._validation", "saltation.limits", "saltation._lazy",
+               "saltation._threads")  # fmt: skip
     imported = {
         m for module in {"saltation.integrate", *graph.find_descendants("saltation.integrate")}
         for m in graph.find_modules_directly_imported_by(module)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .._errors import SaltationError
 from .._status import Outcome
+from .._threads import one_blas_thread
 from .._validation import check_finite
 from ..models import LandingPointError, SaltationModel
 from ._comoving import ComovingProblem, NewtonOutcome, pack_unknowns, real_rows, standard_free, unpack_unknowns
@@ -37,6 +38,7 @@ class TravellingRippleError(SaltationError):
     """Newton's method for a travelling ripple did not converge."""
 
 
+@one_blas_thread  # the Jacobians and landing sums are small dense products (saltation._threads)
 def newton(
     problem: ComovingProblem,
     z0: np.ndarray,

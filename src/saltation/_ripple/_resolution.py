@@ -16,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._status import Outcome
+from .._threads import one_blas_thread
 from .._validation import check_finite, check_integer, check_positive
 from ..diagnostics import DEFAULT_ACCURACY, relative_difference
 from ..limits import check_count, check_domain, check_memory, travelling_memory
@@ -90,6 +91,7 @@ def refine(ripple: TravellingRipple, n_modes: int | None = None) -> TravellingRi
     )
 
 
+@one_blas_thread  # the starts and the Newton solves: small dense products (saltation._threads)
 def solve_ripple(
     model: str | SaltationModel,
     k: float,

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import SaltationError
+from .._threads import one_blas_thread
 from ..models import LandingPointError
 from ._control import StepSizeError, doubling_error, step_factor
 from ._options import SpectralOptions
@@ -235,6 +236,7 @@ class ETDIntegrator:
                 bad = (den == 0.0) | ~np.isfinite(v)
         return np.where(bad, v_old, v)
 
+    @one_blas_thread  # the stages' small dense products: one BLAS thread (saltation._threads)
     def land(self, t: float) -> np.ndarray:
         """The state (lab frame) at time ``t`` inside the last accepted step, for output only.
 
@@ -322,6 +324,7 @@ class ETDIntegrator:
             return None
         return out
 
+    @one_blas_thread
     def advance(self, t_limit: float) -> float:
         """One accepted step, not beyond ``t_limit``; the step size taken (0 at ``t_limit``).
 

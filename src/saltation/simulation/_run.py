@@ -19,6 +19,7 @@ import numpy as np
 from .._errors import SaltationError
 from .._fourier import from_grid
 from .._status import Outcome
+from .._threads import one_blas_thread
 from .._validation import check_integer, check_positive
 from ..diagnostics import ripple_shape
 from ..limits import check_memory, paper_memory, spectral_memory
@@ -488,6 +489,7 @@ class _Runner:
             if not (self.adaptive and self.double_modes("the step size fell to its floor")):
                 raise
 
+    @one_blas_thread  # the samples between steps evaluate landing sums too (saltation._threads)
     def run(self, t_stop: float, parameters: dict[str, Any], *, progress: bool) -> SimulationResult:
         start = time.perf_counter()
         status, message = Outcome.NOT_STEADY, ""
