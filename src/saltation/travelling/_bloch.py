@@ -237,17 +237,28 @@ def _max_scaled(
     return mu_s, s_best, False
 
 
-def max_scaled_growth(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
+def max_scaled_growth(
+    ripple: TravellingRipple,
+    *,
+    n_mu: int = N_MU,
+    n_bloch_modes: int | None = None,
+    refine: bool = True,
+    state: LandingState | None = None,
+) -> float:
     """:attr:`BlochStability.max_scaled_growth` of :func:`bloch_stability`, without the rest.
 
     The same grid and the same refinement of growth / mu^2, so the same number; it skips
     the refinement of the largest growth rate, which an Eckhaus edge (a root of this
-    function in k) does not need: half the eigenvalue problems of a full analysis.
+    function in k) does not need: half the eigenvalue problems of a full analysis. This is
+    the stability criterion of :func:`eckhaus_boundary` and of the stability changes along
+    a branch. ``n_bloch_modes`` (default the ripple's n_modes - 1) truncates the operator,
+    ``refine=False`` keeps the grid's value, ``state`` is the ripple's landing map if known.
     """
-    op = _BlochOperator(ripple, ripple.n_modes - 1)
+    nb = ripple.n_modes - 1 if n_bloch_modes is None else min(int(n_bloch_modes), ripple.n_modes - 1)
+    op = _BlochOperator(ripple, nb, state)
     mu = mu_grid(ripple, n_mu)
     growth, _ = op.growth(mu, op.spectrum(mu))
-    return _max_scaled(op, mu, growth, ripple.k, True)[1]
+    return _max_scaled(op, mu, growth, ripple.k, refine)[1]
 
 
 #: Bloch wave numbers per eigenvalue batch of :func:`scaled_growth_sign`, from the longest waves.
