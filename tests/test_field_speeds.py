@@ -245,3 +245,35 @@ def test_cli_drift_physical_json(capsys):
         unit = UREG.Quantity(FINE_SAND.D, "cm**2/min") / UREG.Quantity(FINE_SAND.L0, "cm")
         assert q["speed"] == pytest.approx((p["phase_velocity"] * unit).to("cm/min").magnitude, rel=CONVERSION_RTOL)
         assert np.sign(q["speed"]) == np.sign(p["phase_velocity"])
+
+
+@pytest.mark.slow
+def test_field_table_reversal_is_drift_reversals_with_its_error(small_comparison, tmp_path):
+    """The field table's shadowing reversal at J = 6 is `drift_reversal`'s: within the stated error, the same
+    error (of the angle, not of v), and the report and `saltation drift` print the same digits."""
+    from saltation.report import ReportDocument, ReportOutput
+    from saltation.travelling import drift_reversal
+
+    (sweep,) = [s for s in small_comparison.sweeps if s.law == "shadowing" and s.J == 6.0]
+    assert sweep.reversal is not None and sweep.reversal_error is not None
+    # a shorter range and another table: the branch near the reversal is the same, so is its error
+    direct = drift_reversal(
+        "shadowing", "impact_angle", (90.0, 85.0), 6.0, k=sweep.k, n_points=3, max_modes=small_comparison.extra[
+            "n_modes"], eckhaus=False, simulation_check=False,
+    )  # fmt: skip
+    assert direct.reversal_error is not None and 0 < direct.reversal_error < 1e-3
+    assert abs(sweep.reversal - direct.reversal) <= direct.reversal_error
+    assert sweep.reversal_error == pytest.approx(direct.reversal_error, rel=1e-3)
+    assert sweep.reversal_text == direct.reversal_text
+    # the printed digits stop at the error's leading digit: one more would be unsupported
+    digits = direct.reversal_text.split(" ± ")[0].split(".")[1]
+    assert 10.0 ** -len(digits) <= direct.reversal_error < 10.0 ** (1 - len(digits))
+    assert direct.reversal_text in direct.message
+    doc = ReportDocument()
+    write_field_section(small_comparison, doc, ReportOutput(tmp_path, quick=True))
+    row = next(ln for ln in doc.markdown().splitlines() if ln.startswith("| `shadowing` | impact_angle | 6 |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[5] == direct.reversal_text
+    # "swept 90 → X" and "ended at X" name the same end, and the end says why (the continuation's outcome)
+    end = cells[3].split(" → ")[1]
+    assert f"= {end} " in cells[-1] and ("end of the range" in cells[-1] or "(" in cells[-1])

@@ -132,7 +132,7 @@ def test_field_section_is_the_stored_tasks(small):
             fmt(6.0),
             f"{fmt(sweep['default'])} → {fmt(sweep['points'][-1]['value'])}",
         ]
-        assert row[5] == ("—" if sweep["reversal"] is None else f"{sweep['reversal']:.8g}")
+        assert row[5] == ("—" if sweep["reversal"] is None else sweep["reversal_text"])
         assert row[-1] == sweep["end"]
     assert "continued branch, 16 modes" in md  # the tasks' own resolution
 

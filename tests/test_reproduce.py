@@ -255,7 +255,7 @@ def test_field_section_is_the_stored_tasks(run, reproduction):
     assert len(reversal_table) - 1 == len(done)
     for row, sw in zip(reversal_table[1:], done, strict=True):
         assert row[:3] == [f"`{sw['law']}`", sw["parameter"], fmt(sw["J"])]
-        assert row[5] == ("—" if sw["reversal"] is None else f"{sw['reversal']:.8g}")
+        assert row[5] == ("—" if sw["reversal"] is None else sw["reversal_text"])
     ds = check_cf_file(out / "field_speeds.nc", "field_speeds", law=False)  # one dataset of every law
     assert float(ds.v.sel(law="no", J=no_J(speeds))) == next(v["v"] for v in speeds if v["law"] == "no")
 

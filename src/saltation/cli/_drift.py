@@ -117,7 +117,7 @@ def drift(
             note(f"wrote {path}", quiet)
     click.echo(f"{result.law}, J = {result.J:g}, k = {result.k:.6g}: {cli_text(result.message)}")
     if result.linear_reversal is not None:
-        click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.10g}")
+        click.echo(f"  linear phase velocity at the fastest mode reverses at {vary} = {result.linear_reversal:.6g}")
     click.echo(f"  {vary:>12s} {'a1':>10s} {'v':>11s} {'v_linear':>11s} {'Eckhaus band':>21s}")
     for i, p in enumerate(result.points):
         band = f"[{p.eckhaus_low:.4f}, {p.eckhaus_high:.4f}]"

@@ -15,10 +15,12 @@ the law objects) and computes
   on v(J) of the fastest mode);
 * for each law parameter and each flux of :data:`SWEEP_FLUXES`: the ripple of
   the fastest mode at the default continued in the parameter towards each end
-  of its range (:func:`saltation.travelling.continue_branch`: pseudo-arclength,
-  the reversal of v located on the branch and extrapolated in the modes),
-  reported at a geometric grid of values (from 0.2 % of the range), up to where
-  the flat bed stops being linearly unstable or the branch ends.
+  of its range by :func:`saltation.travelling.drift_reversal` (the one function
+  of a drift reversal: pseudo-arclength continuation, adaptive modes, the
+  reversal of v located on the branch and extrapolated in the modes with its
+  own error estimate, the linear reversal), reported at a geometric grid of
+  values (from 0.2 % of the range), up to where the branch ends (the
+  continuation's outcome says why).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from scipy import optimize
 from .._errors import SaltationError
 from .._metadata import scaled_name
 from .._results import NetCDFResult, plain, status_fields
+from .._ripple import ADAPTIVE_START_MODES
 from .._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
 from .._status import Outcome
 from .._validation import check_integer
@@ -66,9 +69,9 @@ STEP_FRACTIONS = (0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 WEAKLY_NONLINEAR_MAX_EPS = 0.1
 #: Accuracy requested of the speed table's ripples (adaptive resolution).
 SPEED_TOL = 1e-6
-#: Modes of the swept ripples (fixed along a sweep, the reversal located at 32, 64 and 128; the
-#: error estimates are reported).
-SWEEP_MODES = 32
+#: Most modes of the swept branches (adaptive resolution from 32 modes; the reversal is located at
+#: 32, 64 and 128 modes and extrapolated, with its error estimate, as `saltation drift --max-modes 128`).
+SWEEP_MODES = 128
 #: Modes of the ripples of the root finding in J (NO at J = 6: error estimate 6e-7).
 FLUX_REVERSAL_MODES = 64
 #: A ripple below this amplitude (L0/b) is the flat bed.
@@ -122,12 +125,16 @@ class LawSpeed:
 class ParameterSweep:
     """A law parameter swept from its default towards one end of its range at flux J.
 
-    ``points`` are :class:`saltation.travelling.DriftPoint` (value, a1, v,
-    linear v of the fastest mode, its k); ``reversal`` the value where the
-    finite-amplitude v changes sign (by :func:`~saltation.travelling.drift_reversal`
-    on the bracketing step; None if it does not), ``linear_reversal`` the same
-    for the linear phase velocity; ``turns`` the direction the drift turns to
-    ("downwind", "upwind") at the reversal; ``end`` why the sweep stopped.
+    Every value is :func:`~saltation.travelling.drift_reversal`'s: ``points`` are its
+    :class:`saltation.travelling.DriftPoint` (value, a1, v, linear v of the fastest
+    mode, its k); ``reversal`` the value where the finite-amplitude v changes sign
+    (None if it does not) and ``reversal_error`` its absolute error estimate (from
+    the modes), ``reversal_text`` the two printed with the digits the estimate
+    supports; ``linear_reversal`` the same for the linear phase velocity;
+    ``turns`` the direction the drift turns to ("downwind", "upwind") at the
+    reversal; ``end_value`` the last value the branch reached and ``end`` where
+    and why it stopped (the continuation's outcome and message).
+    ``error_estimate`` is the largest estimated relative error of v on the branch.
     """
 
     law: str
@@ -142,6 +149,9 @@ class ParameterSweep:
     linear_reversal: float | None
     turns: str | None
     end: str
+    reversal_error: float | None = None
+    reversal_text: str = ""
+    end_value: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "points"}
@@ -322,21 +332,11 @@ def _grid(default: float, target: float, fractions: Sequence[float], span: float
     return [v for v in values if (v - target) * sign < 0] + [target]
 
 
-def _stability_edge(base: SaltationModel, key: str, unstable: float, stable: float, steps: int = 40) -> float:
-    """Bisection for the parameter value where the flat bed turns linearly stable (no unstable band)."""
-    for _ in range(steps):
-        mid = 0.5 * (unstable + stable)
-        if _fastest(base.with_parameter(key, mid)) is None:
-            stable = mid
-        else:
-            unstable = mid
-    return unstable
-
-
 def _sweep(
-    base: SaltationModel, key: str, target: float, fractions: Sequence[float], n_modes: int
+    base: SaltationModel, key: str, target: float, fractions: Sequence[float], max_modes: int
 ) -> ParameterSweep | None:
-    from ..travelling import DriftPoint, continue_branch
+    """``key`` continued from its default towards ``target``: one :func:`~saltation.travelling.drift_reversal`."""
+    from ..travelling import drift_reversal
 
     spec = base.parameters[key]
     default = float(getattr(base, key))
@@ -344,66 +344,34 @@ def _sweep(
     if fast is None or target == default:
         return None
     k = fast[0]
-    # Where the flat bed turns linearly stable (linear theory, cheap), the ripples end: the branch
-    # stops there, and the last grid step is filled with a few values so a short branch is not one point.
     values = _grid(default, target, fractions, spec.max - spec.min)
-    stop = float(target)
-    end = f"reached {key} = {target:g} (end of the range)"
+    # Where the flat bed turns linearly stable (linear theory, cheap) the ripples end soon after: the grid
+    # step there is filled with a few values, so that a short branch is not one point.
     previous = default
     for i, value in enumerate(values):
         if _fastest(base.with_parameter(key, value)) is None:
-            stop = _stability_edge(base, key, previous, value)
-            values = values[:i] + [previous + q * (stop - previous) for q in (0.3, 0.6, 0.85, 0.97)] + [stop]
-            end = f"the flat bed turns linearly stable at {key} = {stop:.6g}: no ripple beyond"
+            values = values[:i] + [previous + q * (value - previous) for q in (0.3, 0.6, 0.85, 0.97)] + values[i:]
             break
         previous = value
-    if stop == default:
-        return None
-    branch = continue_branch(
-        base, parameter=key, k=k, start=default, stop=stop, n_modes=n_modes, stability=False,
-        events=("v",), samples=(default, *values),
+    # Below the adaptive resolution's smallest ladder the branch runs at max_modes fixed (one resolution:
+    # the reversal then has no error estimate, and says so).
+    fixed = max_modes if max_modes < 2 * ADAPTIVE_START_MODES else None
+    result = drift_reversal(
+        base, key, (default, float(target)), float(base.J), k=k, samples=(default, *values),
+        n_modes=fixed, max_modes=max(max_modes, 2 * ADAPTIVE_START_MODES), eckhaus=False, simulation_check=False,
     )  # fmt: skip
-    if branch.status not in (Outcome.REACHED_LIMIT, Outcome.SUCCESS):
-        last = float(branch.values[-1])
-        reason = "flat bed" if branch.status is Outcome.FLAT else branch.status.name.lower().replace("_", " ")
-        end = f"the branch ended near {key} = {last:.6g} ({reason})"
-    samples = [r for r in branch.samples if r.a1 >= MIN_AMPLITUDE]
-    points = tuple(
-        DriftPoint(float(getattr(r.model, key)), float(r.a1), float(r.phase_velocity), *_linear_at(r.model))
-        for r in samples
-    )
-    if not points:
-        return None
-    errors = [float(branch.ripples[0].error_estimate), float(branch.ripples[-1].error_estimate)]
-    reversal = turns = None
-    if branch.reversals:
-        event = branch.reversals[0]
-        reversal = event.value if math.isfinite(event.value) else None
+    points = result.points
+    reversal = result.reversal
+    turns = None
+    if result.events and any(e.kind == "v" for e in result.events):
+        event = next(e for e in result.events if e.kind == "v")
         turns = "downwind" if event.direction > 0 else "upwind"
-    linear_reversal = None
-    for p0, p1 in itertools.pairwise(points):
-        if np.sign(p0.linear_phase_velocity) != np.sign(p1.linear_phase_velocity):
-
-            def v_lin(x: float) -> float:
-                f = _fastest(base.with_parameter(key, x))
-                return math.nan if f is None else f[2]
-
-            try:
-                linear_reversal = float(optimize.brentq(v_lin, p0.value, p1.value, xtol=1e-12))
-            except _FAILURES:
-                linear_reversal = None
-            break
     return ParameterSweep(
         law=base.name, parameter=key, J=float(base.J), k=k, default=default, target=float(target),
-        points=points, error_estimate=max(errors), reversal=reversal,
-        linear_reversal=linear_reversal, turns=turns, end=end,
+        points=points, error_estimate=result.error_estimate, reversal=reversal,
+        linear_reversal=result.linear_reversal, turns=turns, end=result.end_text,
+        reversal_error=result.reversal_error, reversal_text=result.reversal_text, end_value=result.end_value,
     )  # fmt: skip
-
-
-def _linear_at(model: SaltationModel) -> tuple[float, float]:
-    """(linear v, k) of the fastest mode of ``model``, NaN where the flat bed is stable."""
-    f = _fastest(model)
-    return (math.nan, math.nan) if f is None else (f[2], f[0])
 
 
 def field_comparison(
@@ -431,7 +399,8 @@ def field_comparison(
     fractions : sequence of float
         Steps from the default as fractions of each parameter's range, increasing, in (0, 1].
     n_modes : int
-        Fourier modes of the swept ripples.
+        Most Fourier modes of the swept branches (``max_modes`` of
+        :func:`~saltation.travelling.drift_reversal`; the resolution is adaptive).
     implied_flux : bool
         Add the flux the sand implies (:attr:`SandPreset.implied_J`) to the speed table.
     """

@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -129,6 +130,38 @@ class DriftResult(NetCDFResult):
     events: tuple[BranchEvent, ...] = ()
     #: The modes of the time integrations of ``reversal_simulation`` (one of ``reversal_modes``).
     simulation_modes: int | None = None
+    #: The last parameter value the branch reached (the end of the range unless it ended first).
+    end_value: float | None = None
+    #: The continuation's outcome and message: why the branch ended where it did.
+    branch_status: Outcome | None = None
+    branch_message: str = ""
+    #: The largest estimated relative error of a1 and v among the branch's ripples.
+    error_estimate: float = math.nan
+
+    @property
+    def reached_end(self) -> bool:
+        """Whether the branch reached the end of the requested range (``extra["range_end"]``)."""
+        b = self.extra.get("range_end")
+        if self.end_value is None or b is None:
+            return True
+        return abs(self.end_value - b) <= 1e-9 * max(1.0, abs(b))
+
+    @property
+    def reversal_text(self) -> str:
+        """The reversal with the digits its error estimate supports, and the estimate ("" without one)."""
+        if self.reversal is None:
+            return ""
+        return with_error(self.reversal, self.reversal_error)
+
+    @property
+    def end_text(self) -> str:
+        """Where the branch ended and why (the continuation's outcome and message)."""
+        if self.end_value is None:
+            return ""
+        if self.reached_end:
+            return f"reached {self.parameter} = {self.end_value:.6g} (end of the range)"
+        status = self.branch_status or Outcome.BRANCH_ENDED
+        return f"ended at {self.parameter} = {self.end_value:.6g} ({status.name}: {status.message})"
 
     @property
     def reversal_at_simulation_modes(self) -> float | None:
@@ -150,11 +183,16 @@ class DriftResult(NetCDFResult):
             "k": self.k,
             "reversal": self.reversal,
             "reversal_error": self.reversal_error,
+            "reversal_text": self.reversal_text,
             "reversal_modes": list(self.reversal_modes),
             "reversal_values": list(self.reversal_values),
             "reversal_simulation": self.reversal_simulation,
             "simulation_modes": self.simulation_modes,
             "linear_reversal": self.linear_reversal,
+            "error_estimate": self.error_estimate,
+            "end_value": self.end_value,
+            "branch_status": None if self.branch_status is None else self.branch_status.name,
+            "branch_message": self.branch_message,
             "folds": [e.to_dict() for e in self.events if e.kind == "fold"],
             "reversals": [e.to_dict() for e in self.events if e.kind == "v"],
             **status_fields(self.status, self.message),
@@ -195,6 +233,7 @@ def drift_reversal(
     *,
     k: float | None = None,
     n_points: int = 11,
+    samples: Sequence[float] | None = None,
     n_modes: int | None = None,
     tol: float = DEFAULT_ACCURACY,
     max_modes: int = ADAPTIVE_MAX_MODES,
@@ -218,6 +257,9 @@ def drift_reversal(
         Wave number (1/L0); default the fastest-growing mode at ``a``.
     n_points : int
         Points of the table (``points``), equispaced in [a, b], solved on the branch.
+    samples : sequence of float, optional
+        The table's parameter values instead (each in [a, b]; ``n_points`` is then unused).
+        Where the branch ends before ``b``, its last ripple closes the table.
     n_modes : int, optional
         Force the Fourier modes of the branch (default: adaptive to ``tol``); the reversal is then
         located at n_modes, 2 n_modes and 4 n_modes.
@@ -240,6 +282,12 @@ def drift_reversal(
     if a == b:
         raise ValueError(f"range must have two different ends, got {a!r} {b!r}")
     n_points = check_count("n_points", n_points)
+    if samples is None:
+        table = tuple(float(x) for x in np.linspace(a, b, n_points))
+    else:
+        table = tuple(check_finite("samples", x) for x in samples)
+        if not table or any(not min(a, b) <= x <= max(a, b) for x in table):
+            raise ValueError(f"samples must lie in the range [{min(a, b):g}, {max(a, b):g}], got {samples!r}")
 
     def at(value: float) -> SaltationModel:
         return base.with_parameter(vary, float(value))
@@ -257,7 +305,7 @@ def drift_reversal(
         kk = check_positive("k", k)
     branch = continue_branch(
         at(a), parameter=vary, J=J, k=kk, start=a, stop=b, n_modes=n_modes, tol=tol, max_modes=max_modes,
-        stability=False, events=("fold", "v"), samples=tuple(np.linspace(a, b, n_points)), progress=progress,
+        stability=False, events=("fold", "v"), samples=table, progress=progress,
     )  # fmt: skip
     if branch.ripples[0].a1 < MIN_AMPLITUDE:
         # Newton fell onto the flat bed: below onset at this parameter, there is no ripple.
@@ -265,8 +313,13 @@ def drift_reversal(
             f"drift_reversal: no ripple at {vary} = {a:.6g}, J = {J:g}, k = {kk:.6g} "
             f"(a1 = {branch.ripples[0].a1:.2g}); raise `J` or choose `value_range` where the flat bed is unstable"
         )
+    end_value = float(branch.values[-1])
+    reached = abs(end_value - b) <= 1e-9 * max(1.0, abs(b))
+    shown = list(branch.samples)
+    if not reached and (not shown or float(getattr(shown[-1].model, vary)) != end_value):
+        shown.append(branch.ripples[-1])  # where the branch ended: the table shows it
     points: list[DriftPoint] = []
-    for ripple in branch.samples:
+    for ripple in shown:
         value = float(getattr(ripple.model, vary))
         model = at(value)
         fast = lin.fastest_mode(model)
@@ -298,14 +351,17 @@ def drift_reversal(
             sim_modes, sim_branch = modes[i], located[i]
             lo_v, hi_v = _bracket(branch.values, sim_branch)
             reversal_sim = _bisect_simulation(at, kk, lo_v, hi_v, sim_modes)
-    elif abs(float(branch.values[-1]) - b) > 1e-9 * max(1.0, abs(b)):
+    elif not reached:
         # the branch ended before b: the ripple vanished, or the corrector gave up
         status = Outcome.BRANCH_ENDED
     linear_reversal = None
     for p0, p1 in itertools.pairwise(points):
         v0, v1 = p0.linear_phase_velocity, p1.linear_phase_velocity
         if math.isfinite(v0) and math.isfinite(v1) and np.sign(v0) != np.sign(v1):
-            linear_reversal = float(optimize.brentq(_linear_v(at), p0.value, p1.value, xtol=1e-12))
+            try:
+                linear_reversal = float(optimize.brentq(_linear_v(at), p0.value, p1.value, xtol=1e-12))
+            except ArithmeticError:  # the flat bed turns stable inside the bracket: no linear reversal there
+                linear_reversal = None
             break
     if status == Outcome.REVERSAL:
         if reversal is None:
@@ -313,7 +369,7 @@ def drift_reversal(
             message += first.message
         else:
             message = (
-                f"the drift reverses at {vary} = {reversal:.10g} +- {reversal_error:.1e} "
+                f"the drift reverses at {vary} = {with_error(reversal, reversal_error)} "
                 f"(branch, extrapolated in the modes from {', '.join(map(str, modes))})"
             )
         if reversal_sim is not None:
@@ -321,6 +377,8 @@ def drift_reversal(
                 f"; bisection on time integration at {sim_modes} modes: {reversal_sim:.10g} "
                 f"(the branch at {sim_modes} modes: {sim_branch:.10g})"
             )
+        if not reached:
+            message += f"; the branch ended at {vary} = {end_value:.6g} ({branch.status.name}: {branch.status.message})"
     elif status == Outcome.BRANCH_ENDED:
         message = f"the ripple ceased to exist before {vary} = {b:g}: {branch.message}"
     else:
@@ -343,7 +401,27 @@ def drift_reversal(
         reversal_values=located,
         events=tuple(branch.events),
         simulation_modes=sim_modes if reversal_sim is not None else None,
+        end_value=end_value,
+        branch_status=branch.status,
+        branch_message=branch.message,
+        error_estimate=max((float(r.error_estimate) for r in branch.ripples), default=math.nan),
+        extra={"range_end": b},
     )
+
+
+def with_error(value: float, error: float | None) -> str:
+    """``value`` with the decimals its error supports (down to the error's leading digit), then ``± error``.
+
+    Without a finite error the value is printed to 6 significant digits and says so.
+    """
+    if error is None or not math.isfinite(error):
+        return f"{value:.6g} (no error estimate)"
+    if error <= 0.0:
+        return f"{value:.15g} ± 0"
+    place = math.floor(math.log10(error))
+    if place >= 0:
+        return f"{round(value, -place):.0f} ± {error:.1g}"
+    return f"{value:.{-place}f} ± {error:.1e}"
 
 
 def _linear_v(at):

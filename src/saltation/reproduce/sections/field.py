@@ -132,7 +132,8 @@ def reversal_job(label: str, law: str, parameters: dict[str, float], speeds: lis
 
 
 def sweep_job(law: str, J: float, parameter: str, target: float, fractions: list[float], n_modes: int) -> dict:
-    """One parameter of ``law`` continued from its default towards ``target`` at flux ``J`` (a ParameterSweep)."""
+    """One parameter of ``law`` continued from its default towards ``target`` at flux ``J`` (a ParameterSweep):
+    one :func:`saltation.travelling.drift_reversal`, adaptive modes up to ``n_modes``."""
     from ...field._speeds import _FAILURES, _sweep
     from ...models import get_law
 
@@ -208,8 +209,9 @@ def _sweep_from(d: Mapping[str, Any]) -> ParameterSweep:
 
     names = {f.name for f in dataclasses.fields(DriftPoint)}
     points = tuple(DriftPoint(**{k: v for k, v in p.items() if k in names}) for p in d["points"])
+    # a sweep stored before a field was added loads with that field's default
     fields = {f.name for f in dataclasses.fields(ParameterSweep)} - {"points"}
-    return ParameterSweep(points=points, **{k: d[k] for k in fields})
+    return ParameterSweep(points=points, **{k: d[k] for k in fields if k in d})
 
 
 def comparison_from_store(store: Any, quick: bool) -> tuple[FieldComparison, dict[str, Any]]:
@@ -257,10 +259,12 @@ def _drift_result(sweeps: Sequence[ParameterSweep]):
     points = sorted({p.value: p for s in sweeps for p in s.points}.values(), key=lambda p: p.value)
     reversals = [s.reversal for s in sweeps if s.reversal is not None]
     linear = [s.linear_reversal for s in sweeps if s.linear_reversal is not None]
+    first = next((s for s in sweeps if s.reversal is not None), None)
     return DriftResult(
-        law=s0.law, parameter=s0.parameter, J=s0.J, k=s0.k, reversal=reversals[0] if reversals else None,
+        law=s0.law, parameter=s0.parameter, J=s0.J, k=s0.k, reversal=None if first is None else first.reversal,
         reversal_simulation=None, linear_reversal=linear[0] if linear else None, points=tuple(points),
         status=Outcome.REVERSAL if reversals else Outcome.NO_REVERSAL, message="",
+        reversal_error=None if first is None else first.reversal_error,
     )  # fmt: skip
 
 
@@ -365,6 +369,13 @@ def _crossing(sweep: ParameterSweep, target: float, velocity_unit: float) -> flo
         if (c0 - target) * (c1 - target) <= 0 and c0 != c1:
             return x0 + (target - c0) * (x1 - x0) / (c1 - c0)
     return None
+
+
+def _reversal_text(sweep: ParameterSweep) -> str:
+    """The sweep's reversal as `drift_reversal` prints it (digits its error supports, ± the error), or —."""
+    if sweep.reversal is None:
+        return "—"
+    return sweep.reversal_text or f"{fmt(sweep.reversal)} (no error estimate)"
 
 
 def render_field(store: Any, doc: Any, out: ReportOutput) -> dict[str, Path]:
@@ -504,26 +515,30 @@ def write_field_section(
         doc.h(3, "Where does each law turn the drift?")
         doc.p(
             "Each law parameter continued from its default towards each end of its range, at the fastest mode of "
-            "the default (k), on a geometric grid (steps from 0.2 % of the range), until the flat bed is linearly "
-            "stable or the branch ends; a sign change of v is located by `drift_reversal` (Brent's method on the "
-            f"continued branch, {comparison.extra.get('n_modes', '?')} modes; the error column is the largest "
-            "estimated relative error of v at the default, at the step past the reversal and at the last step)."
+            "the default (k), by `drift_reversal` (as `saltation drift --max-modes "
+            f"{comparison.extra.get('n_modes', '?')}`), shown on a geometric grid (steps from 0.2 % of the range) "
+            "and where the branch ended, with the continuation's outcome. A sign change of v is located on the "
+            f"continued branch, {comparison.extra.get('n_modes', '?')} modes at most (adaptive), at each "
+            "resolution, and extrapolated in the modes: the reversal is printed with the digits its own error "
+            "estimate supports, and that estimate; the last error column is the largest estimated relative error "
+            "of v on the branch."
         )
         vu = sand.velocity_unit
         rows = []
         for sw in comparison.sweeps:
             speeds = [p.phase_velocity * vu for p in sw.points]
             reach = _crossing(sw, target, vu)
+            end = sw.points[-1].value if sw.end_value is None else sw.end_value
             rows.append([
-                f"`{sw.law}`", sw.parameter, fmt(sw.J), f"{fmt(sw.default)} → {fmt(sw.points[-1].value)}", fmt(sw.k),
-                "—" if sw.reversal is None else f"{sw.reversal:.8g}", sw.turns or "no reversal",
-                "—" if sw.linear_reversal is None else f"{sw.linear_reversal:.8g}",
+                f"`{sw.law}`", sw.parameter, fmt(sw.J), f"{fmt(sw.default)} → {fmt(end)}", fmt(sw.k),
+                _reversal_text(sw), sw.turns or "no reversal",
+                "—" if sw.linear_reversal is None else fmt(sw.linear_reversal),
                 f"{min(speeds):+.3g} … {max(speeds):+.3g}",
                 "—" if reach is None else f"≈ {reach:.3g}", f"{sw.error_estimate:.1e}", sw.end,
             ])  # fmt: skip
         doc.table(
-            ["law", "parameter", "J", "swept", "k", "reversal", "turns", "linear reversal", "speed [cm/min]",
-             f"reaches +{fmt(target)} cm/min at", "error", "sweep ended"],
+            ["law", "parameter", "J", "swept", "k", "reversal ± its error", "turns", "linear reversal",
+             "speed [cm/min]", f"reaches +{fmt(target)} cm/min at", "relative error of v", "sweep ended"],
             rows,
         )  # fmt: skip
     if comparison.message and comparison.status.name != "COMPLETE":
