@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
@@ -30,7 +31,12 @@ extensions = [
 source_suffix = {".md": "myst-nb"}
 root_doc = "index"
 exclude_patterns = ["_build", "images/*.md"]
-myst_enable_extensions = ["dollarmath"]
+myst_enable_extensions = ["dollarmath", "substitution"]
+# The numbers the pages quote about results ({{ name }}), computed by docs/quoted_numbers.py; the
+# tests compute them again and fail on a stored number the program no longer gives.
+myst_substitutions = {
+    name: entry["text"] for name, entry in json.loads((HERE / "_numbers.json").read_text(encoding="utf-8")).items()
+}
 myst_heading_anchors = 3
 
 # The tutorial is executed on every build, and a cell that raises fails the build.
