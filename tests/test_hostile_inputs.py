@@ -285,9 +285,9 @@ CATALOGUE += [
     (["reproduce", "--scheduler", ""], 2, "--scheduler must be a Dask scheduler address"),
 ]
 
-# Numerical failures: one line, exit status 1.
+# Below onset: a bad physical input (exit status 2), refused before the solve.
 CATALOGUE += [
-    (["travelling", "--J", "4.0", "--k", "4.5"], 1, "numerical failure: travelling_ripple: no ripple"),
+    (["travelling", "--J", "4.0", "--k", "4.5"], 2, "--J 4 is below the onset J_c = 4.60334"),
 ]
 
 # A folder that no file can be created in, whatever its permission bits say (root, /proc); an initial
@@ -327,6 +327,16 @@ CATALOGUE += [
     (["eckhaus", "--J", "6", "--law", "slope-ejection", "--param", "alpha=4"], 2, "J_c = 0.333333 as k -> 0"),
     (["branch", "--J", "6", "--law", "slope-ejection", "--param", "alpha=2"], 2, "reaches k = 0 (a long-wave onset)"),
     (["theory", "--law", "gamma-hops", "--param", "spread=0.9"], 2, "stable at every flux J <= 10000"),
+]
+
+
+# A bad physical input (below onset, outside the band of growing modes) exits 2 naming the option,
+# its value and the bound, before the ripple's solve (test_no_ripple_is_refused_before_the_solve).
+CATALOGUE += [
+    (["travelling", "--model", "no", "--J", "4.0", "--k", "4.4"], 2, "--J 4 is below the onset J_c = 4.60334"),
+    (["stability", "--model", "symmetric", "--J", "4.5", "--k", "4.5"], 2, "--J 4.5 is below the onset J_c = 4.60334"),
+    (["travelling", "--model", "no", "--J", "4.8", "--k", "6"], 2, "--k 6 lies outside the band of growing modes"),
+    (["stability", "--model", "no", "--J", "4.8", "--k", "4.1"], 2, "(4.21238, 4.78674) at --J 4.8"),
 ]
 
 
@@ -633,3 +643,18 @@ def test_memory_estimates_bound_the_measured_peak():
     )
     estimate = spectral_memory(n, snapshots=2, companion=True)  # stopped at t_end: with its time-error companion
     assert peak <= estimate <= 4 * peak, (peak, estimate)
+
+
+# A bad physical input: the refusal comes before any solve.
+@pytest.mark.parametrize("argv", [["travelling", "--model", "no", "--J", "4.0", "--k", "4.4"],
+                                  ["stability", "--model", "no", "--J", "4.8", "--k", "6"]])  # fmt: skip
+def test_no_ripple_is_refused_before_the_solve(monkeypatch, capsys, argv):
+    import saltation.travelling as travelling
+
+    def solve(*args, **kwargs):
+        raise AssertionError("the ripple was solved for")
+
+    monkeypatch.setattr(travelling, "travelling_ripple", solve)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("J_c" in err[0] or "band of growing modes" in err[0])

@@ -378,9 +378,10 @@ def test_cli_failure_advice_names_options_that_exist(capsys):
     err = capsys.readouterr().err
     assert code in (0, 1)
     _assert_advice_exists(err)
+    # Outside the band of growing modes: a bad physical input, refused (exit 2) before the solve.
     code = main(["travelling", "--model", "no", "--J", "4.7", "--k", "3.0"])
     err = capsys.readouterr().err
-    assert code == 1 and len(err.strip().splitlines()) == 1
+    assert code == 2 and len(err.strip().splitlines()) == 1
     _assert_advice_exists(err)
 
 

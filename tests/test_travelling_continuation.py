@@ -109,8 +109,8 @@ def test_cli_stability_and_errors(capsys):
     assert main(["stability", "--model", "no", "--J", "4.8", "--k", "4.65", "--modes", "16", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["stable"] is False and d["max_growth"] > 0.1
-    assert main(["travelling", "--model", "no", "--J", "4.8", "--k", "4.1"]) == 1
-    assert "existence band" in capsys.readouterr().err
+    assert main(["travelling", "--model", "no", "--J", "4.8", "--k", "4.1"]) == 2  # refused before the solve
+    assert "band of growing modes" in capsys.readouterr().err
     assert main(["travelling", "--model", "no", "--J", "4.8", "--k", "0"]) == 2
 
 

@@ -7,6 +7,7 @@ from typing import Any
 
 import click
 
+from .._numbers import format_number
 from ..models import get_model
 from ..simulation import (
     INITS,
@@ -228,6 +229,14 @@ def simulate_command(
             f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes; "
             f"the bed is flat (no ripple, no phase velocity), mean height = {d['mean_height']:.3g}"
         )
+    elif result.stopped_early:
+        # No steady state: the answers measured from the series, with their change over its last samples.
+        s = result.settling
+        click.echo(f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes")
+        a1 = format_number(s.a1, s.a1_change if s.a1_change > 0 else None, digits=6)
+        v = format_number(s.phase_velocity, s.velocity_change if s.velocity_change > 0 else None, digits=6)
+        click.echo(f"a1 = {a1}, phase velocity = {v}, mean height = {d['mean_height']:.3g}")
+        click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
     else:
         if math.isfinite(d["error_estimate"]):
             error = f"estimated relative error {d['error_estimate']:.2g}"

@@ -62,7 +62,13 @@ def _solve(model: str, J: float, k: float, n_modes: int | None, mean_height: flo
     from ..travelling import travelling_ripple
 
     _refuse_modes_with_max_modes(n_modes, max_modes)
-    _refuse_without_onset(model)
+    if mean_height == 0.0:
+        from ._onset import refuse_without_ripple
+
+        # Below onset or outside the band of growing modes: one line (exit 2), before the solve.
+        refuse_without_ripple(get_model(model, J), k)
+    else:  # a creep flux's symbol depends on the mean height: only the law's onset is checked
+        _refuse_without_onset(model)
     if n_modes is not None:
         # The commands report the error estimate: a second solve at twice the modes.
         check_memory(travelling_memory(2 * n_modes), label="--modes", value=n_modes, what="the error estimate's solve")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -89,7 +90,7 @@ def assemble(
         )
     if notes:
         message += "; " + "; ".join(notes)
-    return SimulationResult(
+    result = SimulationResult(
         status=status,
         message=message,
         parameters=dict(parameters, n_modes_final=coefficients.size),
@@ -112,3 +113,7 @@ def assemble(
         time_error=time_error,
         fundamental=fundamental,
     )
+    if result.stopped_early:
+        # No verified steady state: say what the series measured, settled or not, with the numbers.
+        result = dataclasses.replace(result, message=f"{result.message}; {result.settling.describe()}")
+    return result

@@ -14,6 +14,7 @@ from .._fourier import to_grid
 from .._results import NetCDFResult, default_message, plain, status_fields
 from .._status import Outcome
 from ..diagnostics import ripple_shape
+from ._settling import Settling, settling
 
 __all__ = ["SimulationResult"]
 
@@ -48,7 +49,8 @@ class SimulationResult(NetCDFResult):
         Smallest ``dT/dxi`` seen (NaN if never checked); < 0 means a fold.
     error_estimate : float
         At a verified steady state: the estimated relative error of a1 and the
-        phase velocity (time and truncation error, :func:`check_steady`); else NaN.
+        phase velocity (time and truncation error, :func:`check_steady`); else NaN
+        (a run stopped before a steady state gives :attr:`settling` instead).
     time_error : float
         For a run stopped before a steady state (``T_END``, ``MAX_STEPS``,
         ``INTERRUPTED``) by the spectral scheme: the estimated time-discretisation
@@ -102,6 +104,18 @@ class SimulationResult(NetCDFResult):
         return bool(self.min_landing_slope < 0)
 
     @property
+    def stopped_early(self) -> bool:
+        """True if the run ended before a steady state (``t_end``, ``max_steps``, Ctrl-C)."""
+        return self.status in (Outcome.NOT_STEADY, Outcome.MAX_STEPS, Outcome.INTERRUPTED)
+
+    @property
+    def settling(self) -> Settling:
+        """a1 and v at the end measured from the run's own samples, with their change over the
+        last two sampling windows: the answers of a run stopped before a steady state, settled where
+        both changed by less than 1e-3 of themselves."""
+        return settling(self.times, self.a1, self.phase_velocity)
+
+    @property
     def k(self) -> float:
         return float(self.parameters["k"])
 
@@ -113,6 +127,9 @@ class SimulationResult(NetCDFResult):
         d: dict[str, Any] = {key: math.nan for key in ("r2", "theta2", "r3", "theta3")}
         d.update(shape.to_dict())
         v = self.phase_velocity[-1] if self.phase_velocity.size else math.nan
+        if self.stopped_early:
+            # The drift of the last full window: a remnant window at the end is merged into it.
+            v = self.settling.phase_velocity
         d["phase_velocity"] = float(v)
         d.update(
             t_end=float(self.t_end),
@@ -169,6 +186,14 @@ class SimulationResult(NetCDFResult):
         }
         d.update(status_fields(self.status, self.message))
         d.update(self.diagnostics)
+        if self.stopped_early:
+            # No verified steady state, so no error_estimate: the answers carry their change over the
+            # last sampling window instead (null only where the series is too short; `settling` says why).
+            s = self.settling
+            d.update(
+                a1_change=s.a1_change, phase_velocity_change=s.velocity_change, settled=s.settled,
+                settling=s.describe(),
+            )  # fmt: skip
         d.update(
             wall_time=float(self.wall_time),
             evaluations=int(self.evaluations),

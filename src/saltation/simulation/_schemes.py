@@ -53,6 +53,9 @@ __all__ = [
 #: The paper scheme unwraps the fundamental's phase every this many steps; with
 #: dt ~ dx^2 the phase moves far less than pi in between.
 PHASE_TRACK_STEPS = 16
+#: A remainder within this fraction of a step counts as a whole step of the paper scheme
+#: (the round-off of t accumulated over many steps must not leave a shortened step of ~1e-16).
+LANDING_SLACK = 1e-9
 #: Height range (in periods) beyond which the paper scheme declares a blow-up
 #: rather than search that far upwind for takeoff points.
 MAX_HEIGHT_RANGE = 4.0
@@ -394,7 +397,8 @@ class PaperFTCS(Scheme):
     def advance(self, t_limit: float, *, output_time: float = math.inf) -> None:
         t, steps, h = self._state
         dt, dx2, J = self._dt, self.dx**2, self.model.J
-        n_steps = min(self.options.batch_steps, int(np.floor((t_limit - t) / dt + 0.5)))
+        # The full steps that fit (a last shortened one lands on the limit, below): never past it.
+        n_steps = min(self.options.batch_steps, int(np.floor((t_limit - t) / dt + LANDING_SLACK)))
         taken = 0
         with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
             for _ in range(max(n_steps, 0)):
@@ -412,10 +416,17 @@ class PaperFTCS(Scheme):
                     self._track_phase(-float(np.angle(h @ self._fundamental_kernel)), 0.0)
                 if t >= output_time:
                     break  # the output lies in this step: the caller lands on it
-        self.evaluations += taken
-        if n_steps <= 0:
-            # fewer than half a step left: jump to the limit so the caller's loop ends.
+        if n_steps <= 0 and t_limit > t:
+            # Less than a step left: one shortened step (stable, dt' < dt) lands on the limit.
+            # Jumping there without one stood the state still and faked a zero drift in that window.
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+                lap = (np.roll(h, -1) - 2.0 * h + np.roll(h, 1)) / dx2
+                self._last = (t, t_limit, h)
+                h = h + (t_limit - t) * (lap + J * (self.dxi_dx(h) - 1.0))
+            steps += 1
+            taken += 1
             self._state = (t_limit, steps, h)
+        self.evaluations += taken
         if not np.all(np.isfinite(h)):
             raise _blow_up(t, "paper")
         self._track_phase(-float(np.angle(h @ self._fundamental_kernel)), 0.0)

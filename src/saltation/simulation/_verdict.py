@@ -53,6 +53,15 @@ def judge(
     min_slope: float,
 ) -> Verdict:
     """The :class:`Verdict` on ``check`` for a run at ``n_modes`` (see the module docstring)."""
+    if not spectral and not math.isfinite(check.time_error):
+        # No resolved ripple to measure against: no error to state (never a NaN in the message).
+        return Verdict(
+            "stop",
+            Outcome.UNRESOLVED,
+            f"a1 and v stationary, but the error could not be estimated: {check.reason}; "
+            "try more `n_sites` or a lower `tol`",
+            math.nan,
+        )
     if not spectral:
         # The paper's scheme: its whole error, measured against the resolved ripple.
         return Verdict(
