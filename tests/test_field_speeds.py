@@ -265,9 +265,10 @@ def test_field_table_reversal_is_drift_reversals_with_its_error(small_comparison
     assert abs(sweep.reversal - direct.reversal) <= direct.reversal_error
     assert sweep.reversal_error == pytest.approx(direct.reversal_error, rel=1e-3)
     assert sweep.reversal_text == direct.reversal_text
-    # the printed digits stop at the error's leading digit: one more would be unsupported
-    digits = direct.reversal_text.split(" ± ")[0].split(".")[1]
-    assert 10.0 ** -len(digits) <= direct.reversal_error < 10.0 ** (1 - len(digits))
+    # the printed digits stop where the error's printed digits stop (one digit, two for a leading 1)
+    value_text, error_text = direct.reversal_text.split(" ± ")
+    assert len(value_text.split(".")[1]) == len(error_text.split("e")[0].split(".")[1]) - int(error_text.split("e")[1])
+    assert float(error_text) == pytest.approx(direct.reversal_error, rel=0.1)
     assert direct.reversal_text in direct.message
     doc = ReportDocument()
     write_field_section(small_comparison, doc, ReportOutput(tmp_path, quick=True))

@@ -31,6 +31,7 @@ from scipy import optimize
 
 from .. import linear as lin
 from .._errors import SaltationError
+from .._numbers import format_number
 from .._results import NetCDFResult, build_dataset, default_message, plain, scalar_dataset, status_fields
 from .._ripple import ADAPTIVE_MAX_MODES, TravellingRippleError
 from .._status import Outcome
@@ -410,18 +411,13 @@ def drift_reversal(
 
 
 def with_error(value: float, error: float | None) -> str:
-    """``value`` with the decimals its error supports (down to the error's leading digit), then ``± error``.
+    """``value`` with the digits its error supports, then ``± error`` (:func:`saltation._numbers.format_number`).
 
     Without a finite error the value is printed to 6 significant digits and says so.
     """
     if error is None or not math.isfinite(error):
-        return f"{value:.6g} (no error estimate)"
-    if error <= 0.0:
-        return f"{value:.15g} ± 0"
-    place = math.floor(math.log10(error))
-    if place >= 0:
-        return f"{round(value, -place):.0f} ± {error:.1g}"
-    return f"{value:.{-place}f} ± {error:.1e}"
+        return f"{format_number(value, digits=6)} (no error estimate)"
+    return format_number(value, error)
 
 
 def _linear_v(at):
