@@ -137,7 +137,11 @@ class SweepStore:
             else:
                 self._heal()
                 return
-        with self._naming_failures():
+        # The creation writes a handful of metadata files one at a time: a write that fails (a full disk,
+        # a file-size limit) is then the only one in flight, and its error is the one reported (with
+        # zarr's default concurrency a second write of the same store could fail beside it, printed as
+        # an exception of a future nobody retrieved).
+        with self._naming_failures(), zarr.config.set({"async.concurrency": 1}):
             self._create()
 
     def _create(self) -> None:
