@@ -58,4 +58,16 @@ def test_every_substitution_of_the_pages_is_a_computed_number():
         used |= set(re.findall(r"\{\{\s*(\w+)\s*\}\}", page.read_text(encoding="utf-8")))
     stored = json.loads((DOCS / "_numbers.json").read_text(encoding="utf-8"))
     assert used and used <= set(stored), sorted(used - set(stored))
-    assert set(stored) <= used, f"computed but quoted nowhere: {sorted(set(stored) - used)}"
+    quoted = used | set(_generator().README_QUOTES)
+    assert set(stored) <= quoted, f"computed but quoted nowhere: {sorted(set(stored) - quoted)}"
+
+
+def test_the_readme_quotes_the_computed_numbers(numbers):
+    generator, _, computed = numbers
+    assert generator.readme_problems(computed) == [], "run: python docs/quoted_numbers.py"
+    # a README whose onset or reversal differs from the program's is caught, one problem each
+    readme = generator.README.read_text(encoding="utf-8")
+    wrong = readme.replace(f"J_c ≈ {computed['onset_J_c_no_4']['text']}", "J_c ≈ 4.604", 1)
+    wrong = wrong.replace(computed["shadowing_reversal_J6"]["text"], "89.17897 ± 1.4e-05", 1)
+    problems = generator.readme_problems(computed, wrong)
+    assert [p.split(":")[0] for p in problems] == ["onset_J_c_no_4", "shadowing_reversal_J6"]
