@@ -27,7 +27,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy import optimize
+from numpy.polynomial import chebyshev
+from scipy import linalg, optimize
 
 from .._ripple import ComovingProblem, LandingState, TravellingRipple
 from .._validation import check_integer, check_positive
@@ -49,6 +50,11 @@ MU_MIN_FACTOR = 1e-2
 GROWTH_TOL = 1e-9
 #: Relative tolerance in mu of the refinement of the most unstable mu.
 MU_XTOL = 1e-5
+#: Chebyshev nodes in mu of the Taylor coefficients of B(mu) about mu = 0 (even: no node at 0).
+N_TAYLOR = 24
+#: Their half-width, a fraction of k: B(mu) is entire in mu, and over this interval a polynomial of
+#: degree N_TAYLOR - 1 reproduces it to round-off (the error is estimated at half the width).
+TAYLOR_RADIUS = 0.1
 #: Bloch matrices built and solved at once: their memory (limits.bloch_memory) is that of
 #: a few, whatever n_mu, and a progress bar or a time limit is consulted after each batch.
 SPECTRUM_BATCH = 4
@@ -188,6 +194,53 @@ class _BlochOperator:
                 self.on_batch(lam.shape[0])
         return np.concatenate(parts) if parts else np.zeros((0, 2 * self.nb + 1), complex)
 
+    def taylor(self, radius: float, n: int = N_TAYLOR) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""Taylor coefficients :math:`A_0, A_1, A_2` of :math:`A(\mu) = D^{-1} B(\mu) D` about mu = 0.
+
+        :math:`D = \mathrm{diag}(1, .., \mu, .., 1)` scales the mean mode (n = 0): its row of B
+        carries the factor :math:`K_0 = \mu` (mass conservation) and is divided by it, its column
+        multiplied. At mu = 0, B has a Jordan block (a change of the mean height changes the
+        ripple's speed, so it feeds the translation mode); A has a semisimple double zero
+        instead, and the same eigenvalues for mu != 0. The coefficients come from the
+        Chebyshev interpolant of A on [-radius, radius] at ``n`` nodes (none at 0): B is entire
+        in mu, so the interpolant's only error is round-off, amplified by radius^-order.
+        """
+        x = np.cos(np.pi * (np.arange(n) + 0.5) / n)
+        mu = radius * x
+        a = self.matrices(mu)
+        c0 = self.nb  # the mean mode n = 0
+        a[:, c0, :] /= mu[:, None]
+        a[:, :, c0] *= mu[:, None]
+        size = a.shape[1]
+        coef = chebyshev.chebfit(x, a.reshape(n, -1), n - 1)
+        out = [chebyshev.chebval(0.0, chebyshev.chebder(coef, j) if j else coef) / radius**j for j in range(3)]
+        return out[0].reshape(size, size), out[1].reshape(size, size), 0.5 * out[2].reshape(size, size)
+
+    def long_wave(self, radius: float, n: int = N_TAYLOR) -> tuple[np.ndarray, np.ndarray, float]:
+        r"""The two neutral eigenvalues' expansion :math:`\lambda = \nu\mu + \lambda_2\mu^2 + O(\mu^3)`.
+
+        Degenerate perturbation theory of :meth:`taylor`'s A about its double zero: with R, L
+        the right and left bases of the zero eigenspace (LR = I) and S the reduced resolvent
+        of :math:`A_0` on its complement, the 2x2 effective operator is
+        :math:`\mu L A_1 R + \mu^2 (L A_2 R - L A_1 S A_1 R)`; :math:`\nu` are the
+        eigenvalues of :math:`M_1 = L A_1 R` and :math:`\lambda_2 = \ell M_2 r / \ell r`
+        with :math:`\ell, r` its left and right eigenvectors. Returns ``(nu, lambda2, defect)``,
+        ``defect`` the larger of the two zero eigenvalues' distance from 0 (the operator's
+        discretisation error).
+        """
+        a0, a1, a2 = self.taylor(radius, n)
+        w, vr = linalg.eig(a0)
+        zero = np.argsort(np.abs(w))[:2]
+        rest = np.setdiff1d(np.arange(w.size), zero)
+        vl = np.linalg.inv(vr)  # rows: the left eigenvectors, normalised against vr
+        right, left = vr[:, zero], vl[zero]
+        resolvent = vr[:, rest] @ (vl[rest] / w[rest, None])
+        m1 = left @ a1 @ right
+        m2 = left @ a2 @ right - left @ a1 @ resolvent @ a1 @ right
+        nu, ell, r = linalg.eig(m1, left=True, right=True)
+        lam2 = np.einsum("ij,ik,kj->j", ell.conj(), m2, r) / np.einsum("ij,ij->j", ell.conj(), r)
+        return nu, lam2, float(np.abs(w[zero]).max())
+
     @staticmethod
     def growth(mu: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, float]:
         """Largest Re(lambda) without the two neutral modes at mu = 0, and their defect."""
@@ -224,6 +277,10 @@ def _max_scaled(
     scaled = growth[1:] / mu[1:] ** 2
     j = int(np.argmax(scaled)) + 1
     mu_s, s_best = float(mu[j]), float(scaled[j - 1])
+    # The limit mu -> 0 exactly (the grid's smallest mu only approaches it, to O(mu^2)).
+    limit = long_wave_rate(op, k)[0]
+    if limit >= s_best:
+        return 0.0, limit, False
     if not refine:
         return mu_s, s_best, False
     res = optimize.minimize_scalar(
@@ -235,6 +292,22 @@ def _max_scaled(
     if -res.fun > s_best:
         return float(res.x), float(-res.fun), True
     return mu_s, s_best, False
+
+
+def long_wave_rate(op: _BlochOperator, k: float) -> tuple[float, float]:
+    r"""Exact :math:`\lim_{\mu\to 0} \max \mathrm{Re}\,\lambda/\mu^2` of the two neutral branches, and its error.
+
+    The larger real part of :meth:`_BlochOperator.long_wave`'s :math:`\lambda_2` (the phase
+    and mean-height modes; :math:`\nu` is imaginary, so each grows as
+    :math:`\mathrm{Re}\,\lambda_2\,\mu^2`): negative is Eckhaus stability of the long
+    waves. The error is the change when the Taylor interval is halved (round-off amplified
+    by the interpolation); the truncations of the ripple and of the operator are
+    :func:`saltation.travelling._long_wave.long_wave_growth`'s to estimate.
+    """
+    radius = TAYLOR_RADIUS * k
+    full = float(op.long_wave(radius)[1].real.max())
+    half = float(op.long_wave(0.5 * radius)[1].real.max())
+    return full, abs(full - half)
 
 
 def max_scaled_growth(
@@ -249,7 +322,9 @@ def max_scaled_growth(
 
     The same grid and the same refinement of growth / mu^2, so the same number; it skips
     the refinement of the largest growth rate, which an Eckhaus edge (a root of this
-    function in k) does not need: half the eigenvalue problems of a full analysis. This is
+    function in k) does not need. Its mu -> 0 end is exact: the largest of the grid's growth /
+    mu^2 and of the limit :func:`long_wave_rate` (mu = 0), so a ripple is stable iff the
+    long waves are (Re lambda2 < 0) and no finite mu grows: half the eigenvalue problems of a full analysis. This is
     the stability criterion of :func:`eckhaus_boundary` and of the stability changes along
     a branch. ``n_bloch_modes`` (default the ripple's n_modes - 1) truncates the operator,
     ``refine=False`` keeps the grid's value, ``state`` is the ripple's landing map if known.

@@ -2,10 +2,12 @@
 
 The paper finds the band of stable ripples only to leading order near onset
 [KBH Appendix, eqs. A-12 to A-16]. Here each edge is a root in k of the scaled
-growth rate :attr:`BlochStability.max_scaled_growth` of the full model's ripple,
+growth rate :attr:`BlochStability.max_scaled_growth` of the full model's ripple (its
+mu -> 0 end the exact long-wave coefficient Re lambda2, :mod:`._long_wave`),
 bracketed by a scan across the unstable band and polished by Brent's method
 (:func:`saltation.continuation._band_edges.band_edges`, which every band edge of the
-program goes through), whose final bracket bounds the edge's error.
+program goes through). An edge's error is Brent's final bracket plus the criterion's
+change on doubling the ripple's and the Bloch operator's modes, over its slope in k.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ N_SCAN = 24
 EDGE_MARGIN = 0.01
 #: Default absolute tolerance on the edges (1/L0).
 K_XTOL = 1e-9
+#: Step in k of the criterion's slope at an edge, which turns its truncation error into the edge's.
+TRUNCATION_STEP = 1e-5
 
 
 class _Deadline(Exception):
@@ -59,10 +63,11 @@ class EckhausEdges(NetCDFResult):
         Smallest, over the scan, of the ripples' :attr:`BlochStability.max_scaled_growth`
         (negative inside a band).
     k_low_error, k_high_error : float
-        Bounds on each edge's error as a root of the scaled growth at the ripples' and
-        the Bloch operator's resolution: Brent's final bracket (``xtol`` plus a few
-        ulps), or, where the band reaches the scan's end, the distance from the last
-        scanned ripple to the existence band's edge. NaN where there is no band.
+        Bounds on each edge's error: Brent's final bracket (``xtol`` plus a few ulps)
+        plus the root's shift when the ripple's and the Bloch operator's modes are
+        doubled (the criterion's change over its slope in k), or, where the band
+        reaches the scan's end, the distance from the last scanned ripple to the
+        existence band's edge. NaN where there is no band.
     """
 
     k_low: float
@@ -272,12 +277,24 @@ def _boundary(model: SaltationModel, n_modes: int, n_mu: int, n_scan: int, xtol:
     # Stable right up to the scan's end: the edge is at the existence band.
     edges = band_edges(f_at, ks, f, xtol=xtol, limits=(band.k_low, band.k_high))
     assert edges is not None  # the scan has a stable ripple
+
+    def truncation(k: float, bracket: float) -> float:
+        # The root moves by the criterion's change on doubling the ripple's and the Bloch modes
+        # over its slope in k; an edge at the existence band (the scan's end) keeps its bound.
+        if not (np.isfinite(k) and band.k_low < k < band.k_high) or bracket > TRUNCATION_STEP:
+            return bracket
+        ripple = travelling_ripple(model, k, n_modes=n_modes, guess=_interpolated_guess(solved, k))
+        fine = travelling_ripple(model, k, n_modes=2 * n_modes, guess=ripple)
+        slope = (f_at(k + TRUNCATION_STEP) - f_at(k - TRUNCATION_STEP)) / (2 * TRUNCATION_STEP)
+        shift = abs(max_scaled_growth(fine, n_mu=n_mu) - scaled(ripple)) / max(abs(slope), 1e-300)
+        return bracket + shift
+
     return EckhausEdges(
         edges.k_low,
         edges.k_high,
         max_scaled_growth=float(f.min()),
-        k_low_error=edges.k_low_error,
-        k_high_error=edges.k_high_error,
+        k_low_error=truncation(edges.k_low, edges.k_low_error),
+        k_high_error=truncation(edges.k_high, edges.k_high_error),
     )
 
 
