@@ -30,8 +30,6 @@ ALLOWED = {
 #: no module may be added to it.
 PENDING = {
     "field/_speeds.py": "the field table's reversal J (Brent on v) beside drift_reversal",
-    "travelling/_drift.py": "drift_reversal's linear-theory reversal and its check on time integrations (Brent on "
-    "v), not yet through saltation.continuation",
     "travelling/_start.py": "the start at small amplitude: a secant in a1^2 from the neutral flux with step halving, "
     "beside saltation.continuation",
 }

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -39,6 +42,7 @@ __all__ = [
     "linear_stability",
     "FastestMode",
     "fastest_mode",
+    "fastest_mode_reversal",
 ]
 
 #: Grid points used to scan for unstable bands before refining with root finders.
@@ -792,3 +796,63 @@ def fastest_mode(model: str | type[SaltationModel] | SaltationModel, *, J: float
     return FastestMode(
         k, float(band.sigma_max), v, Outcome.COMPUTED, f"fastest-growing mode k = {k:.10g}, linear v = {v:.6g}"
     )
+
+
+def fastest_mode_reversal(
+    family: Callable[[float], SaltationModel],
+    values: Sequence[float],
+    *,
+    velocities: Sequence[float] | None = None,
+    xtol: float = 1e-12,
+) -> tuple[float, float] | None:
+    """Where the linear phase velocity of the fastest-growing mode [KBH eq. 14] first changes sign in a parameter.
+
+    Parameters
+    ----------
+    family : callable
+        The model at a value of the parameter (a law parameter, or the flux).
+    values : sequence of float
+        A scan of the parameter, in the order to search; the reversal is located
+        between the first two consecutive values whose velocities have opposite signs.
+    velocities : sequence of float, optional
+        The fastest mode's linear phase velocity at each value, where the caller has them
+        (NaN where no mode grows).
+    xtol : float
+        Absolute tolerance of the reversal.
+
+    Returns
+    -------
+    (value, error) or None
+        The reversal and a bound on its error, or None where the velocity keeps its sign
+        on the scan, or the flat bed turns stable inside the bracket (no fastest mode there).
+    """
+    # loaded on first use, as scipy: ``import saltation`` stays quick (tests/test_startup.py)
+    from .continuation._crossing import crossing
+
+    def v(x: float) -> float:
+        fast = fastest_mode(family(x))
+        if fast.phase_velocity is None:
+            raise ArithmeticError(f"the flat bed is stable at {x:.6g}: no fastest-growing mode")
+        return fast.phase_velocity
+
+    xs = [float(x) for x in values]
+    if velocities is None:
+        velocities = [_velocity_or_nan(v, x) for x in xs]
+    vs = [float(u) for u in velocities]
+    if len(vs) != len(xs):
+        raise ValueError(f"velocities must have one value per scan value ({len(xs)}), got {len(vs)}")
+    for (x0, v0), (x1, v1) in itertools.pairwise(zip(xs, vs, strict=True)):
+        if math.isfinite(v0) and math.isfinite(v1) and np.sign(v0) != np.sign(v1):
+            try:
+                found = crossing(v, x0, x1, xtol=xtol, fa=v0, fb=v1)
+            except ArithmeticError:  # the flat bed turns stable inside the bracket: no linear reversal there
+                return None
+            return found.value, found.error
+    return None
+
+
+def _velocity_or_nan(v: Callable[[float], float], x: float) -> float:
+    try:
+        return v(x)
+    except ArithmeticError:
+        return math.nan

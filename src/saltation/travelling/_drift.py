@@ -13,8 +13,8 @@ bisection on the phase velocity of time integrations
 (:func:`saltation.simulation.simulate`) from a small sine at the first of
 those resolutions: the two methods share that resolution's truncation error,
 so their agreement checks the solvers, not the accuracy. The linear reversal
-(the phase velocity of the fastest growing mode, [KBH eq. 14]) is found by
-Brent's method on the linear symbol.
+(the phase velocity of the fastest growing mode, [KBH eq. 14]) is
+:func:`saltation.linear.fastest_mode_reversal`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 from .. import linear as lin
 from .._errors import SaltationError
@@ -36,6 +35,7 @@ from .._results import NetCDFResult, build_dataset, default_message, plain, scal
 from .._ripple import ADAPTIVE_MAX_MODES, TravellingRippleError
 from .._status import Outcome
 from .._validation import check_finite, check_positive
+from ..continuation._crossing import crossing
 from ..diagnostics import DEFAULT_ACCURACY
 from ..limits import check_count
 from ..models import SaltationModel, get_law
@@ -355,15 +355,10 @@ def drift_reversal(
     elif not reached:
         # the branch ended before b: the ripple vanished, or the corrector gave up
         status = Outcome.BRANCH_ENDED
-    linear_reversal = None
-    for p0, p1 in itertools.pairwise(points):
-        v0, v1 = p0.linear_phase_velocity, p1.linear_phase_velocity
-        if math.isfinite(v0) and math.isfinite(v1) and np.sign(v0) != np.sign(v1):
-            try:
-                linear_reversal = float(optimize.brentq(_linear_v(at), p0.value, p1.value, xtol=1e-12))
-            except ArithmeticError:  # the flat bed turns stable inside the bracket: no linear reversal there
-                linear_reversal = None
-            break
+    linear = lin.fastest_mode_reversal(
+        at, [p.value for p in points], velocities=[p.linear_phase_velocity for p in points], xtol=1e-12
+    )
+    linear_reversal = None if linear is None else linear[0]
     if status == Outcome.REVERSAL:
         if reversal is None:
             message = f"the drift reverses near {vary} = {first.values[0] if first.values else math.nan:.6g}: "
@@ -420,16 +415,6 @@ def with_error(value: float, error: float | None) -> str:
     return format_number(value, error)
 
 
-def _linear_v(at):
-    def v(x: float) -> float:
-        fast = lin.fastest_mode(at(x))
-        if fast.phase_velocity is None:
-            raise ArithmeticError(f"the flat bed is stable at {x:.6g}: no fastest-growing mode")
-        return fast.phase_velocity
-
-    return v
-
-
 def _bracket(values: np.ndarray, x: float) -> tuple[float, float]:
     """The two consecutive branch values around x."""
     for lo, hi in itertools.pairwise(values):
@@ -441,10 +426,11 @@ def _bracket(values: np.ndarray, x: float) -> tuple[float, float]:
 def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> float:
     """The reversal from the phase velocity of time integrations from a small sine.
 
-    Bracketed root finding on the simulated phase velocity: Brent's method,
-    which falls back to bisection whenever interpolation would leave the
-    bracket, so it converges like bisection at worst and in ~8 integrations
-    instead of ~30 here.
+    The sign change of the simulated phase velocity on the bracket
+    (:func:`saltation.continuation._crossing.crossing`: Brent's method, which
+    falls back to bisection whenever interpolation would leave the bracket, so
+    it converges like bisection at worst and in ~8 integrations instead of ~30
+    here).
     """
     # loaded on first use: only this second location of the reversal runs the simulator
     from ..simulation import Resolution, simulate
@@ -453,4 +439,4 @@ def _bisect_simulation(at, k: float, lo: float, hi: float, n_modes: int) -> floa
         run = simulate(at(x), k, resolution=Resolution(n_modes=n_modes))
         return float(run.diagnostics["phase_velocity"])
 
-    return float(optimize.brentq(v_sim, lo, hi, xtol=REVERSAL_XTOL * max(1.0, abs(lo))))
+    return crossing(v_sim, lo, hi, xtol=REVERSAL_XTOL * max(1.0, abs(lo))).value
