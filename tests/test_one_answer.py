@@ -29,7 +29,6 @@ ALLOWED = {
 #: only shrinks: a test below fails once an entry holds no root finder any more (drop it then), and
 #: no module may be added to it.
 PENDING = {
-    "field/_speeds.py": "the field table's reversal J (Brent on v) beside drift_reversal",
     "travelling/_start.py": "the start at small amplitude: a secant in a1^2 from the neutral flux with step halving, "
     "beside saltation.continuation",
 }

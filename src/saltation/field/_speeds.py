@@ -11,8 +11,8 @@ the law objects) and computes
   ripple's phase velocity and its error estimate, the linear phase velocity
   [KBH eq. 14], the weakly nonlinear prediction (near onset only), the growth
   time, all in physical units (:class:`~saltation.field.SandPreset`);
-* where the drift changes sign with J at those parameters (Brent's method
-  on v(J) of the fastest mode);
+* where the drift changes sign with J at those parameters (the sign change
+  of v(J) of the fastest mode's ripple, located on the bracket of two table fluxes);
 * for each law parameter and each flux of :data:`SWEEP_FLUXES`: the ripple of
   the fastest mode at the default continued in the parameter towards each end
   of its range by :func:`saltation.travelling.drift_reversal` (the one function
@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 from .._errors import SaltationError
 from .._metadata import scaled_name
@@ -43,6 +42,7 @@ from .._ripple import ADAPTIVE_START_MODES
 from .._sand import FIELD_SPEEDS, FINE_SAND, FieldObservation, SandPreset
 from .._status import Outcome
 from .._validation import check_integer
+from ..continuation._crossing import crossing
 from ..models import LAWS, SaltationModel, get_law, law_parameters
 
 __all__ = [
@@ -307,7 +307,11 @@ def _law_at(name: str, params: dict[str, float], J: float) -> SaltationModel:
 
 
 def _flux_reversal(make_model: Callable[[float], SaltationModel], rows: Sequence[LawSpeed]) -> float | None:
-    """The J where v of the fastest mode changes sign between two table fluxes (Brent), or None."""
+    """The J where v of the fastest mode's ripple changes sign between two table fluxes, or None.
+
+    The ripple is solved at :data:`FLUX_REVERSAL_MODES` modes at each J; the sign change is located by
+    :func:`saltation.continuation._crossing.crossing` (Brent's method on the bracket, to 1e-9 in J).
+    """
     pts = [(r.J, r.v) for r in rows if math.isfinite(r.v)]
     for (j0, v0), (j1, v1) in itertools.pairwise(pts):
         if np.sign(v0) != np.sign(v1):
@@ -320,7 +324,7 @@ def _flux_reversal(make_model: Callable[[float], SaltationModel], rows: Sequence
                 return _ripple_v(model, fast[0], n_modes=FLUX_REVERSAL_MODES)[0]
 
             try:
-                return float(optimize.brentq(v_of_J, j0, j1, xtol=1e-9))
+                return crossing(v_of_J, j0, j1, xtol=1e-9).value
             except _FAILURES:
                 return None
     return None
