@@ -112,3 +112,48 @@ def test_nishimori_ouchi_ripple_drifts_downwind_far_above_onset():
     run = simulate(law, k, resolution=Resolution(n_modes=64))
     assert run.diagnostics["phase_velocity"] > 0.1  # downwind, by time integration
     assert result.points[0].linear_phase_velocity < 0  # although the linear mode drifts upwind
+
+
+def test_linear_reversal_of_the_creep_bias_is_minus_the_linear_velocity():
+    """The bias shifts the linear phase velocity by itself and leaves the growth (so the fastest mode) alone:
+    the linear reversal is exactly -v_lin of the NO law's fastest mode, in either scan order."""
+    from saltation import linear as lin
+    from saltation.models import get_law
+
+    def family(x: float):
+        return get_law(CREEP, 4.8, **{CREEP_PARAM: x})
+
+    exact = -lin.fastest_mode(NishimoriOuchi(4.8)).phase_velocity
+    for scan in ([0.0, 0.5, 1.0, 1.5], [1.5, 1.0, 0.5, 0.0]):
+        found = lin.fastest_mode_reversal(family, scan)
+        assert found is not None
+        value, error = found
+        assert 0 < error <= 1e-11
+        # the velocity's slope in the bias is 1: the root's error in the bias is the error in v
+        assert abs(value - exact) <= error + 1e-12
+    # a scan that does not reach it, and one with no velocity where no mode grows
+    assert lin.fastest_mode_reversal(family, [0.0, 0.5]) is None
+    assert lin.fastest_mode_reversal(family, [0.0, 1.5], velocities=[float("nan"), 1.0]) is None
+    with pytest.raises(ValueError, match="velocities"):
+        lin.fastest_mode_reversal(family, [0.0, 1.5], velocities=[1.0])
+
+
+def test_crossing_is_the_bracketed_root_with_its_error():
+    from saltation.continuation._crossing import crossing
+
+    calls = []
+
+    def f(x: float) -> float:
+        calls.append(x)
+        return x**3 - 2.0
+
+    root = 2.0 ** (1.0 / 3.0)
+    for a, b, sign in ((0.0, 2.0, 1.0), (2.0, 0.0, 1.0), (0.0, 2.0, -1.0)):
+        found = crossing(lambda x, s=sign: s * f(x), a, b, xtol=1e-10)
+        assert abs(found.value - root) <= found.error and found.error <= 1e-10 + 1e-14
+    assert all(0.0 <= x <= 2.0 for x in calls)
+    # a zero at an end is that end, exactly
+    assert crossing(f, 0.0, 2.0, xtol=1e-10, fa=0.0).value == 0.0
+    assert crossing(f, 0.0, 2.0, xtol=1e-10, fb=0.0).value == 2.0
+    with pytest.raises(ValueError, match="no sign change"):
+        crossing(f, 2.0, 3.0, xtol=1e-10)
