@@ -265,8 +265,8 @@ CATALOGUE += [
     ([*E, "--out", "x.txt"], 2, "--out must end in one of .nc"),
     ([*E, "--plot", "x.gif"], 2, "--plot must end in one of"),
     ([*E, "--param", "alpha=1"], 2, "'alpha' is not a parameter of the 'no' law"),
-    (["eckhaus-test", "--law", "no", "--J", "4.5", "--k", "4.45"], 2, "must exceed J_c"),
-    ([*E[:5], "--k", "4.9"], 2, "k must lie in the band of growing modes"),
+    (["eckhaus-test", "--law", "no", "--J", "4.5", "--k", "4.45"], 2, "--J 4.5 is below the onset J_c = 4.60334"),
+    ([*E[:5], "--k", "4.9"], 2, "--k 4.9 lies outside the band of growing modes"),
     (["wavelength-selection", "--law", "nope"], 2, "laws must be registered law names"),
     (["wavelength-selection", "--flux-ratio", "0.5"], 2, "'--flux-ratio': 0.5 is not in the range"),
     (["wavelength-selection", "--flux-ratio", "nan"], 2, "'--flux-ratio': must be finite"),
@@ -338,6 +338,37 @@ CATALOGUE += [
     (["travelling", "--model", "no", "--J", "4.8", "--k", "6"], 2, "--k 6 lies outside the band of growing modes"),
     (["stability", "--model", "no", "--J", "4.8", "--k", "4.1"], 2, "(4.21238, 4.78674) at --J 4.8"),
 ]
+
+
+# A bad physical input of the branch commands, the Eckhaus test and the selection table: the ripple at
+# the first point of the range (below onset, outside the band of growing modes, outside the law's
+# domain) refused in one line naming the option, before any solve (test_branch_start_is_refused_before_the_solve).
+_BELOW = "is below the onset J_c = 4.60334"
+_SHADOW = ["--law", "shadowing", "--vary", "impact_angle"]
+CATALOGUE += [
+    (["branch", "--model", "no", "--J", "4.0"], 2, f"--J 4 {_BELOW} of the no law"),
+    (["branch", "--model", "no", "--J", "4.8", "--range", "4.0", "4.5"], 2,
+     "the start of --range 4 lies outside the band of growing modes (4.21238, 4.78674) at --J 4.8"),
+    (["branch", "--model", "no", "--J", "4.8", "--k-range", "4.9", "4.5"], 2,
+     "the start of --k-range 4.9 lies outside the band of growing modes (4.21238, 4.78674)"),
+    (["branch", "--model", "no", "--vary", "J", "--k", "4.5", "--range", "4.5", "5"], 2,
+     f"the start of --range 4.5 {_BELOW}"),
+    (["branch", "--model", "no", "--vary", "J", "--k", "6", "--range", "5", "30"], 2,
+     "--k 6 lies outside the band of growing modes (4.10462, 4.9063) at the start of --range 5"),
+    (["branch", *_SHADOW, "--range", "90", "60", "--J", "4"], 2, f"--J 4 {_BELOW} of the shadowing law at"),
+    (["branch", *_SHADOW, "--range", "100", "60", "--J", "6"], 2, "--range 100 60: impact_angle must lie in [5, 90]"),
+    (["branch", *_SHADOW, "--range", "90", "60", "--J", "6", "--k", "20"], 2,
+     "--k 20 lies outside the band of growing modes (3.83501, 5.22596) at --J 6"),
+    (["drift", *_SHADOW, "--range", "90", "60", "--J", "1"], 2, f"--J 1 {_BELOW} of the shadowing law at impact_angle"),
+    (["drift", *_SHADOW, "--range", "90", "60", "--J", "6", "--k", "20"], 2,
+     "--k 20 lies outside the band of growing modes (3.83501, 5.22596) at --J 6"),
+    (["drift", *_SHADOW, "--range", "90", "2", "--J", "6"], 2, "--range 90 2: impact_angle must lie in [5, 90]"),
+    (["drift", "--law", "gamma-hops", "--param", "spread=1", "--vary", "spread", "--range", "1", "0.5", "--J", "6"], 2,
+     _NO_ONSET),
+    (["eckhaus-test", "--law", "no", "--J", "4.0", "--k", "4.5"], 2, f"--J 4 {_BELOW} of the no law"),
+    (["eckhaus-test", "--law", "no", "--J", "4.8", "--k", "6"], 2, "--k 6 lies outside the band of growing modes"),
+    (["wavelength-selection", "--flux-ratio", "1"], 2, "'--flux-ratio': 1.0 is not in the range x>1.0"),
+]  # fmt: skip
 
 
 def _id(case) -> str:
@@ -658,3 +689,25 @@ def test_no_ripple_is_refused_before_the_solve(monkeypatch, capsys, argv):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and ("J_c" in err[0] or "band of growing modes" in err[0])
+
+
+# The branch commands: the refusal of a first point without a ripple comes before the continuation.
+_BRANCH_STARTS = [
+    ["drift", "--law", "shadowing", "--vary", "impact_angle", "--range", "90", "60", "--J", "6", "--k", "20"],
+    ["branch", "--model", "no", "--J", "4.8", "--range", "4.0", "4.5"],
+    ["branch", "--model", "no", "--vary", "J", "--k", "4.5", "--range", "4.5", "5"],
+]
+
+
+@pytest.mark.parametrize("argv", _BRANCH_STARTS)
+def test_branch_start_is_refused_before_the_solve(monkeypatch, capsys, argv):
+    import saltation.travelling as travelling
+
+    def solve(*args, **kwargs):
+        raise AssertionError("the branch was continued")
+
+    for name in ("continue_branch", "drift_reversal", "travelling_ripple"):
+        monkeypatch.setattr(travelling, name, solve)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("J_c" in err[0] or "band of growing modes" in err[0]), err

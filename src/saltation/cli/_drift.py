@@ -88,6 +88,13 @@ def drift(
     check_outputs(kind="drift", overwrite=overwrite, out=out, plot=plot)
     _refuse_modes_with_max_modes(n_modes, max_modes)
     base = resolve_law(law, law, params)
+    from ..models import get_law
+    from ._onset import refuse_branch_start
+
+    # No ripple at the first point (below onset, outside the band, outside the law's domain): one line
+    # (exit 2), before the branch; the range is continued from its first value. An empty range is the API's.
+    if value_range[0] != value_range[1]:
+        refuse_branch_start(get_law(base, J), vary, k, *value_range)
     result = drift_reversal(
         base, vary, value_range, J, k=k, n_points=n_points, n_modes=n_modes, tol=tol, max_modes=max_modes,
         eckhaus=not no_eckhaus, simulation_check=not no_check, progress=show_progress(quiet or as_json),

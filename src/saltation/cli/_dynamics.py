@@ -105,6 +105,10 @@ def eckhaus_test_command(
 
     check_outputs(kind="eckhaus_test", overwrite=overwrite, out=out, plot=plot)
     model = get_law(resolve_law(law, law, params), J)
+    from ._onset import refuse_without_ripple
+
+    # A train needs a ripple: below onset or outside the band of growing modes, one line (exit 2) first.
+    refuse_without_ripple(model, k)
     # Far above onset more bands grow than the bed's modes hold: one line naming the option, before any work.
     _check_resolution(model, k, modes_per_wavelength, "--modes-per-wavelength")
     result = eckhaus_test(

@@ -270,7 +270,10 @@ def branch(
     if vary not in ("k", "J") and stop is None:
         raise click.UsageError(f"--vary {vary} needs --range A B (the values of the law parameter)")
     law = get_model(model, J if J is not None else 1.0)
-    _refuse_without_onset(law)
+    from ._onset import refuse_branch_start
+
+    # No ripple at the branch's first point (below onset, outside the band): one line (exit 2), before the solve.
+    refuse_branch_start(law, vary, k, start, stop, option=option)
     b = continue_branch(
         law,
         parameter=vary,
