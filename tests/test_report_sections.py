@@ -122,7 +122,7 @@ def test_field_section_is_the_stored_tasks(small):
     store = _store(out, "field")
     for J in (4.7, 4.8, 5.0):
         v = store.value(f"speed-no-J{J:g}")
-        assert f"| `no` | {fmt(J)} | {fmt(v['v'])} |" in md
+        assert f"| `no` | {fmt(J)} | {fmt(v['v'], abs(v['v']) * v['error_estimate'])} |" in md
     rows = _table_after(md, "### Where does each law turn the drift?")[1:]
     for key, row in zip(("sweep-slope-ejection-alpha-J6-to4", "sweep-slope-ejection-alpha-J6-to-4"), rows, strict=True):
         sweep = store.value(key)["sweep"]

@@ -244,11 +244,11 @@ def test_field_section_is_the_stored_tasks(run, reproduction):
     assert len(shown) == len(rows) >= 6  # every row of the table is a stored task (twins are not repeated)
     for v in shown:
         row = rows[(f"`{v['law']}`", fmt(v["J"]))]
-        assert row[2] == fmt(v["v"]) and row[4] == fmt(v["v_linear"])
-        assert row[6] == f"{v['speed']:+.3g}" and row[8] == fmt(v["wavelength"], 3)
+        assert row[2] == fmt(v["v"], abs(v["v"]) * v["error_estimate"]) and row[4] == fmt(v["v_linear"])
+        assert row[6] == f"{v['speed']:+.3g}" and row[8] == fmt(v["wavelength"], digits=3)
     no = store.value("reversal-no")
     if no["reversal"] is not None:
-        assert "`no` at its defaults turns" in text and f"J = {no['reversal']:.8g}" in text
+        assert "`no` at its defaults turns" in text and f"J = {fmt(no['reversal'])}" in text
     sweeps = [store.value(k) for k in store.keys if k.startswith("sweep-")]
     done = [v["sweep"] for v in sweeps if v["sweep"] is not None]
     reversal_table = _table_with(text, "| law | parameter | J | swept |")

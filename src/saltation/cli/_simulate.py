@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from .._numbers import format_number
+from .._numbers import format_error, format_number
 from ..models import get_model
 from ..simulation import (
     INITS,
@@ -236,21 +236,21 @@ def simulate_command(
         a1 = format_number(s.a1, s.a1_change if s.a1_change > 0 else None, digits=6)
         v = format_number(s.phase_velocity, s.velocity_change if s.velocity_change > 0 else None, digits=6)
         click.echo(f"a1 = {a1}, phase velocity = {v}, mean height = {d['mean_height']:.3g}")
-        click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
+        click.echo(harmonics_text(d))
     else:
         if math.isfinite(d["error_estimate"]):
-            error = f"estimated relative error {d['error_estimate']:.2g}"
+            error = f"estimated relative error {format_error(d['error_estimate'])}"
         elif math.isfinite(d["time_error"]):
-            error = f"estimated time-discretisation error {d['time_error']:.2g} (relative, of the final bed)"
+            error = f"estimated time-discretisation error {format_error(d['time_error'])} (relative, of the final bed)"
         else:
             error = "no error estimate"
         click.echo(
             f"t = {d['t_end']:.6g} after {d['steps']} steps ({result.wall_time:.3g} s); {d['n_modes']} modes, {error}"
         )
-        click.echo(
-            f"a1 = {d['a1']:.10g}, phase velocity = {d['phase_velocity']:.10g}, mean height = {d['mean_height']:.3g}"
-        )
-        click.echo(f"r2 = {d['r2']:.6g}, theta2 = {d['theta2']:.6g}, r3 = {d['r3']:.6g}, theta3 = {d['theta3']:.6g}")
+        relative = d["error_estimate"] if math.isfinite(d["error_estimate"]) else d["time_error"]
+        a1, v = (format_number(d[key], abs(d[key]) * relative, digits=6) for key in ("a1", "phase_velocity"))
+        click.echo(f"a1 = {a1}, phase velocity = {v}, mean height = {format_number(d['mean_height'])}")
+        click.echo(harmonics_text(d))
     if d["folded"]:
         click.echo("the landing map folded during the run (spectral accuracy reduced)")
     for path in (out, plot, animate):
@@ -291,3 +291,8 @@ def _scheme_options(method: str, **given: Any):
 
 
 simulate_command.name = "simulate"
+
+
+def harmonics_text(d: dict[str, Any]) -> str:
+    """The second and third harmonics' amplitude ratios and phases (no error of their own: 6 digits)."""
+    return ", ".join(f"{key} = {format_number(d[key], digits=6)}" for key in ("r2", "theta2", "r3", "theta3"))

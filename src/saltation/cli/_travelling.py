@@ -6,6 +6,7 @@ from typing import Any
 
 import click
 
+from .._numbers import format_number, supported_digits
 from .._results import law_fields
 from ..models import get_model
 from ._common import (
@@ -123,10 +124,15 @@ def travelling(
         emit_json(result)
         return
     click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: {cli_text(r.message)}")
+    # a1 and v with the digits their estimated error supports; the harmonics' ratios and phases have no
+    # estimate of their own and print to 6 significant digits
     click.echo(
-        f"a1 = {r.a1:.10g}, phase velocity = {r.phase_velocity:.10g}, r2 = {result.get('r2', float('nan')):.6g}, "
-        f"theta2 = {result.get('theta2', float('nan')):.6g}, r3 = {result.get('r3', float('nan')):.6g}, "
-        f"theta3 = {result.get('theta3', float('nan')):.6g}"
+        f"a1 = {with_relative_error(r.a1, r.error_estimate)}, "
+        f"phase velocity = {with_relative_error(r.phase_velocity, r.error_estimate)}, "
+        f"r2 = {format_number(result.get('r2', float('nan')), digits=6)}, "
+        f"theta2 = {format_number(result.get('theta2', float('nan')), digits=6)}, "
+        f"r3 = {format_number(result.get('r3', float('nan')), digits=6)}, "
+        f"theta3 = {format_number(result.get('theta3', float('nan')), digits=6)}"
     )
     click.echo(f"{r.n_modes} modes, estimated relative error of a1 and v {r.error_estimate:.2g}")
     click.echo(f"Bloch: {cli_text(s.message)}")
@@ -172,7 +178,10 @@ def stability(
     if as_json:
         emit_json(result)
         return
-    click.echo(f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {r.a1:.6g}, v = {r.phase_velocity:.6g}")
+    click.echo(
+        f"{r.model.label} ripple at J = {J}, k = {k}: a1 = {rounded(r.a1, r.error_estimate)}, "
+        f"v = {rounded(r.phase_velocity, r.error_estimate)}"
+    )
     click.echo(f"Bloch: {cli_text(s.message)}")
     if transverse:
         click.echo(f"2D (mu, l): {cli_text(result['transverse']['message'])}")
@@ -310,7 +319,10 @@ def branch(
     for i, r in enumerate(b.ripples):
         flag = "" if stable is None else ("  stable" if stable[i] else "  unstable")
         click.echo(
-            f"  {vary} = {b.values[i]:.8g}  a1 = {r.a1:.6g}  v = {r.phase_velocity: .6g}  "
+            # the points' coordinates are exact (chosen by the continuation), 8 digits to tell close
+            # points near a fold apart; a1 and v at most the digits their estimated error supports
+            f"  {vary} = {b.values[i]:.8g}  a1 = {rounded(r.a1, r.error_estimate)}  "
+            f"v = {rounded(r.phase_velocity, r.error_estimate)}  "
             f"({r.n_modes} modes, error {r.error_estimate:.1e}){flag}"
         )
     for path in (out, plot):
@@ -318,3 +330,16 @@ def branch(
             note(f"wrote {path}", quiet)
     if b.status.name == "INTERRUPTED":
         raise click.exceptions.Exit(130)
+
+
+def rounded(value: float, relative_error: float, digits: int = 6) -> str:
+    """``value`` to ``digits`` significant digits, fewer where its relative error supports fewer."""
+    error = abs(value) * relative_error
+    if error > 0 and error == error:
+        digits = min(digits, supported_digits(value, error))
+    return format_number(value, digits=digits)
+
+
+def with_relative_error(value: float, relative_error: float) -> str:
+    """``value ± error`` with the digits the (relative) error supports (:func:`saltation._numbers.format_number`)."""
+    return format_number(value, abs(value) * relative_error)

@@ -361,7 +361,8 @@ def drift_reversal(
     linear_reversal = None if linear is None else linear[0]
     if status == Outcome.REVERSAL:
         if reversal is None:
-            message = f"the drift reverses near {vary} = {first.values[0] if first.values else math.nan:.6g}: "
+            near = format_number(first.values[0] if first.values else math.nan, digits=6)  # no error: 6 digits
+            message = f"the drift reverses near {vary} = {near}: "
             message += first.message
         else:
             message = (
@@ -369,9 +370,14 @@ def drift_reversal(
                 f"(branch, extrapolated in the modes from {', '.join(map(str, modes))})"
             )
         if reversal_sim is not None:
+            # both share the truncation at sim_modes: each is printed with that error (its distance from the
+            # extrapolated reversal), and their agreement, which checks the solvers, as a difference of its own
+            trunc = abs(sim_branch - reversal) if reversal is not None else math.nan
+            trunc = max(trunc, reversal_error or 0.0, REVERSAL_XTOL * max(1.0, abs(reversal_sim)))
             message += (
-                f"; bisection on time integration at {sim_modes} modes: {reversal_sim:.10g} "
-                f"(the branch at {sim_modes} modes: {sim_branch:.10g})"
+                f"; bisection on time integration at {sim_modes} modes: {format_number(reversal_sim, trunc)} "
+                f"(the truncation at {sim_modes} modes; the branch at {sim_modes} modes differs from it by "
+                f"{format_number(abs(reversal_sim - sim_branch))})"
             )
         if not reached:
             message += f"; the branch ended at {vary} = {end_value:.6g} ({branch.status.name}: {branch.status.message})"

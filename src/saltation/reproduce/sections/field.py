@@ -42,7 +42,7 @@ from ...field._speeds import (
     field_comparison,
     same_speeds,
 )
-from ...report import ReportOutput, Section, fmt
+from ...report import ReportOutput, Section, fmt, fmt_dev
 from ...sweeps import Job
 
 __all__ = [
@@ -456,10 +456,11 @@ def write_field_section(
     for law, rows_ in distinct.items():
         for r in rows_:
             table.append([
-                f"`{law}`", fmt(r.J), fmt(r.v), f"{r.error_estimate:.1e} ({r.n_modes})", fmt(r.v_linear),
+                f"`{law}`", fmt(r.J), fmt(r.v, abs(r.v) * r.error_estimate), f"{r.error_estimate:.1e} ({r.n_modes})",
+                fmt(r.v_linear),
                 fmt(r.v_weakly_nonlinear) if math.isfinite(r.v_weakly_nonlinear) else "—",
-                f"{r.speed:+.3g}", f"{r.speed_linear:+.3g}", fmt(r.wavelength, 3), fmt(r.height, 2),
-                fmt(r.growth_time, 3), r.direction,
+                f"{r.speed:+.3g}", f"{r.speed_linear:+.3g}", fmt(r.wavelength, digits=3), fmt(r.height, digits=2),
+                fmt(r.growth_time, digits=3), r.direction,
             ])  # fmt: skip
     doc.table(
         ["law", "J", "v [D/L0]", "error (modes)", "v_lin", "v_wnl", "speed [cm/min]", "linear speed [cm/min]",
@@ -480,13 +481,13 @@ def write_field_section(
                 else "its linear phase velocity changes sign too"
             )
             modes = comparison.extra.get("flux_reversal_modes", "?")
-            doc.p(f"`{law}`{where} turns {after.direction} as J rises through J = {J_rev:.8g} (Brent's method "
+            doc.p(f"`{law}`{where} turns {after.direction} as J rises through J = {fmt(J_rev)} (Brent's method "
                   f"on v(J) of the fastest mode, {modes} modes); {lin}.")  # fmt: skip
     field = obs[0]
     near = [r for r in comparison.order_of_field() if r.law in distinct]
     target = field.speed
     doc.p(
-        f"Magnitude: the 10 cm ripples' {fmt(target)} cm/min is {fmt(target / sand.velocity_unit)} D/L0. "
+        f"Magnitude: the 10 cm ripples' {fmt(target)} cm/min is {fmt_dev(target / sand.velocity_unit)} D/L0. "
         + (
             f"Within a factor {fmt(ORDER_FACTOR)} of it at default parameters: " + _near_text(near) + ". "
             if near else f"No law at its defaults comes within a factor {fmt(ORDER_FACTOR)} of it. "
@@ -506,9 +507,9 @@ def write_field_section(
         big = obs[1]
         doc.p(
             f"Size: at fixed D, b and J every speed scales as D/L0 and every length as L0, so a ripple "
-            f"{fmt(big.wavelength / field.wavelength)}× longer moves {fmt(big.wavelength / field.wavelength)}× "
-            f"slower; the field ripples are {fmt(big.wavelength / field.wavelength)}× longer and "
-            f"{fmt(field.speed / big.speed)}× slower. (The {fmt(big.wavelength)} cm ripples are granule ripples of "
+            f"{fmt_dev(big.wavelength / field.wavelength)}× longer moves {fmt_dev(big.wavelength / field.wavelength)}× "
+            f"slower; the field ripples are {fmt_dev(big.wavelength / field.wavelength)}× longer and "
+            f"{fmt_dev(field.speed / big.speed)}× slower. (The {fmt(big.wavelength)} cm ripples are granule ripples of "
             "coarser grains, outside one sand's single L0; the scaling is the model's only statement about them.)"
         )
     if comparison.sweeps:

@@ -323,10 +323,10 @@ def write_planform_section(data: dict[str, Any], doc: Any, out: ReportOutput) ->
         lo, hi = run["eckhaus"]
         rows.append(
             [
-                run["label"], fmt(run["J"]), f"{fmt(run['size'], 4)}² ({run['modes']}²)", fmt(d["wavelength"]),
-                fmt(run["k"]), fmt(d["orientation"], 3), fmt(d["phase_velocity"]),
+                run["label"], fmt(run["J"]), f"{fmt(run['size'], digits=4)}² ({run['modes']}²)", fmt(d["wavelength"]),
+                fmt(run["k"]), fmt(d["orientation"], digits=3), fmt(d["phase_velocity"]),
                 fmt(run.get("v_1d_same_resolution", math.nan)), fmt(run["v_1d"]),
-                str(d["defects"]), fmt(d["straightness"], 4), "yes" if d["coarsening"] else "no",
+                str(d["defects"]), fmt(d["straightness"], digits=4), "yes" if d["coarsening"] else "no",
                 f"[{fmt(lo)}, {fmt(hi)}]", "yes" if run["inside"] else "no",
             ]
         )  # fmt: skip
@@ -379,7 +379,7 @@ def write_planform_section(data: dict[str, Any], doc: Any, out: ReportOutput) ->
             f"D⊥ = {_span(d_perp)} (finite difference in ℓ), "
             "so straight ripples are never zigzag-unstable in this model; the transverse boundary (sign of the "
             "largest growth/(μ²+ℓ²) over ℓ > 0) coincides with the Eckhaus boundary to "
-            f"{', '.join(fmt(x, 2) for x in dev)} in k (the ℓ grid's resolution)."
+            f"{', '.join(fmt(x, digits=2) for x in dev)} in k (the ℓ grid's resolution)."
         )
         doc.image("Stability region of straight ripples", path, out.relative(path),
                   "Grey: ripples exist (σ > 0); blue: Eckhaus-stable (exact Bloch); red: the transverse "
