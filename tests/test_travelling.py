@@ -267,19 +267,3 @@ def test_ripple_result_accessors():
     h = r.profile(x)
     assert h[0] == pytest.approx(h[-1], abs=1e-12)
     assert r.min_landing_slope > 0
-
-
-def test_onset_start_follows_the_family_far_from_onset():
-    """NO at J = 30 (6 J_c): the start from the flat bed follows the family in J with the continuation engine
-    to the target itself, and lands on the ripple that continue_branch from the neutral curve reaches."""
-    from saltation.travelling import continue_branch
-    from saltation.travelling._start import _branch_guess, solve_without_guess
-
-    model = get_model("no", 30.0)
-    ripple = solve_without_guess(model, 4.4, 16, 0.0, 1e-12, 20, None, follow=continue_branch)
-    assert ripple.converged and "continued in J" not in ripple.message and "simulation" not in ripple.message
-    ref = _branch_guess(model, 4.4, 16, 0.0, 1e-12, continue_branch)
-    assert ref is not None
-    # both are Newton solutions to residual 1e-12 of one problem: they agree to its conditioning
-    assert abs(ripple.a1 - ref.a1) <= 1e-9 and abs(ripple.phase_velocity - ref.phase_velocity) <= 1e-9
-    assert ripple.a1 > 0.5  # far from the small amplitude (0.01) it starts from

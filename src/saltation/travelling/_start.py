@@ -3,8 +3,7 @@
 The comoving problem and Newton from a given start are in :mod:`saltation._ripple`,
 below the simulator (whose steady check solves from the simulated state). Without
 a guess, :func:`solve_without_guess` starts from a short continuation in amplitude
-from the flat bed's linear mode (the continuation engine in J from a small ripple),
-else from the family in J followed from the
+from the flat bed's linear mode, else from the family in J followed from the
 neutral curve, else from a short simulation of the full model;
 :func:`saltation.travelling.travelling_ripple` and the first point of
 :func:`saltation.travelling.continue_branch` hand it to the lower solver, which
@@ -16,7 +15,6 @@ from __future__ import annotations
 
 import contextvars
 import dataclasses
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -35,12 +33,9 @@ from .._ripple import (
     newton,
     pack_unknowns,
     standard_free,
-    unpack_unknowns,
 )
 from .._status import Outcome
-from ..continuation import CurvePoint, continue_curve
 from ..models import LandingPointError, SaltationModel
-from ._branch_problem import BranchFamily, pack_point, unpack_point
 
 __all__ = ["BranchFollower", "solve_without_guess"]
 
@@ -56,24 +51,21 @@ SIMULATION_GUESS_T_END = 200.0
 SIMULATION_GUESS_MIN_AMPLITUDE = 1e-3
 #: Fundamental amplitude of the first solve of the amplitude continuation (units of L0/b).
 GUESS_SMALL_AMPLITUDE = 1e-2
-#: Most points of the onset continuation in J from the small ripple towards the target flux.
-GUESS_MAX_POINTS = 60
-#: The small ripple itself is the start when |J(a1) - J| is below this times |J - J_n|.
+#: Secant steps in a1^2 of the amplitude continuation towards the target flux.
+GUESS_MAX_STEPS = 30
+#: The amplitude continuation stops when |J(a1) - J| is below this times |J - J_n|.
 GUESS_FLUX_RTOL = 1e-3
-#: The onset continuation has returned to the flat bed below this fraction of the small ripple's a1.
-GUESS_FLAT_FRACTION = 0.1
 
 
 def _onset_guess(
     problem: ComovingProblem, J: float, mean_height: float, *, tol: float, max_iterations: int
 ) -> np.ndarray:
-    """A start for Newton at flux ``J`` by a short continuation from the flat bed.
+    """A start for Newton at flux ``J`` by a short continuation in amplitude.
 
     The flat bed's exact linear symbol gives the neutral flux :math:`J_n(k)` and
     phase velocity; a solve at a small prescribed amplitude with J free gives the
-    ripple of the family nearest the flat bed [KBH eqs. 36, 38], and the
-    continuation engine (:func:`saltation.continuation.continue_curve`, at this
-    resolution) follows the family in J from there to the target J.
+    Landau-type coefficient :math:`b = (J(a_1) - J_n)/a_1^2`; secant steps in
+    :math:`a_1^2` then reach the target J [KBH eqs. 36, 38].
     """
     m = problem.M
     lin = problem.linear_symbol(mean_height, 1.0)
@@ -105,64 +97,46 @@ def _onset_guess(
             f"{GUESS_SMALL_AMPLITUDE:g} and free J stalled at residual {out.history[-1]:.3g}); "
             "raise `n_modes` or give a `guess`."
         )
-    z1 = out.z
-    J1 = float(z1[2 * m + 1])
-    if abs(J1 - J) <= GUESS_FLUX_RTOL * abs(J - J_n):
-        return z1
-    if (J - J_n) * (J1 - J_n) < 0:
-        raise _turns_away(problem.k, J, J_n)
-    # The family in J from this small ripple to J, by the continuation engine at this resolution
-    # (pseudo-arclength: it passes a fold, and says where the family turns away from J).
-    c1, v1, _ = unpack_unknowns(z1, mean_height)
-    family = BranchFamily(problem.model, "J", problem.k, J1, mean_height)
-    first = CurvePoint(pack_point(c1, v1), J1, m + 1)
-    curve = continue_curve(
-        family, first, J, tol=None, estimate_points=False, adaptive=False, max_points=GUESS_MAX_POINTS,
-        residual_tol=tol, observables={"a1": _a1}, locate=(), stop_rule=_flat_bed(GUESS_SMALL_AMPLITUDE),
-        admissible=_no_jump_to_flat_bed, parameter_name="J",
-    )  # fmt: skip
-    last = curve.points[-1]
-    if curve.status == Outcome.REACHED_LIMIT and last.p == J:
-        c, v = unpack_point(last.y, m + 1, mean_height)
-        return pack_unknowns(c, v, J)
-    if curve.reason == "FLAT" or (J - J1) * (last.p - J1) <= 0:
-        raise _turns_away(problem.k, J, J_n)
+    # Secant iteration on f(a1^2) = J(a1) - J, starting from (0, J_n - J).
+    pts = [(0.0, J_n - J, None), (GUESS_SMALL_AMPLITUDE**2, out.z[2 * m + 1] - J, out.z)]
+    for _ in range(GUESS_MAX_STEPS):
+        (x0, f0, _), (x1, f1, z1) = pts[-2], pts[-1]
+        assert z1 is not None  # every point after the first holds its Newton solution
+        if abs(f1) <= GUESS_FLUX_RTOL * abs(J - J_n) or f1 == 0.0:
+            return z1
+        if f1 == f0:
+            break
+        x2 = x1 - f1 * (x1 - x0) / (f1 - f0)
+        if x2 <= 0:
+            raise TravellingRippleError(
+                f"travelling_ripple: no ripple of wave number k = {problem.k:.6g} at J = {J:.6g}: the "
+                f"small-amplitude branch from the neutral flux J_n(k) = {J_n:.6g} turns away from J "
+                "(k outside the existence band); choose `k` inside the band or give a `guess`."
+            )
+        # Limit growth of a1 per step so that Newton's start stays close.
+        x2 = min(x2, 4.0 * x1)
+        z2 = None
+        for _halving in range(8):
+            ratio = np.sqrt(x2 / x1)
+            start = z1.copy()
+            # Harmonic n scales as a1^n near onset [KBH eq. 31].
+            powers = ratio ** np.arange(1, m + 1)
+            start[:m] *= powers
+            start[m : 2 * m] *= powers
+            trial = solve_at(np.sqrt(x2), start)
+            if trial.status == Outcome.CONVERGED:
+                z2 = trial.z
+                break
+            x2 = 0.5 * (x1 + x2)
+        if z2 is None:
+            break
+        pts.append((x2, z2[2 * m + 1] - J, z2))
     raise TravellingRippleError(
         f"travelling_ripple: the amplitude continuation from the flat bed at k = {problem.k:.6g} did not "
-        f"reach J = {J:.6g} (last J = {last.p:.6g} at a1 = {_a1(None, last):.4g}: {curve.message}); the ripple "
+        f"reach J = {J:.6g} (last J = {pts[-1][1] + J:.6g} at a1 = {np.sqrt(pts[-1][0]):.4g}); the ripple "
         "is far from onset: raise `n_modes`, give a `guess` (a nearby travelling_ripple), or follow the "
         "branch (saltation branch)."
     )
-
-
-def _turns_away(k: float, J: float, J_n: float) -> TravellingRippleError:
-    return TravellingRippleError(
-        f"travelling_ripple: no ripple of wave number k = {k:.6g} at J = {J:.6g}: the "
-        f"small-amplitude branch from the neutral flux J_n(k) = {J_n:.6g} turns away from J "
-        "(k outside the existence band); choose `k` inside the band or give a `guess`."
-    )
-
-
-def _a1(_problem: object, point: CurvePoint) -> float:
-    """The fundamental amplitude of a point of the family (its phase makes C_1 real)."""
-    return 2.0 * abs(float(point.y[0]))
-
-
-def _flat_bed(a1_first: float) -> Callable[[CurvePoint, list[CurvePoint]], tuple[str, str] | None]:
-    """The stop rule of the onset continuation: the family returned to the flat bed, away from J."""
-
-    def stop_rule(point: CurvePoint, _points: list[CurvePoint]) -> tuple[str, str] | None:
-        a1 = point.observables.get("a1", math.nan)
-        if a1 < GUESS_FLAT_FRACTION * a1_first:
-            return "FLAT", f"returned to the flat bed (a1 = {a1:.3g}) at J = {point.p:.6g}"
-        return None
-
-    return stop_rule
-
-
-def _no_jump_to_flat_bed(last: CurvePoint, new: CurvePoint) -> bool:
-    # c = 0 solves the problem at every J: a step that more than halves a1 is shortened instead
-    return not new.observables.get("a1", math.nan) < 0.5 * last.observables.get("a1", math.nan)
 
 
 def solve_without_guess(
@@ -192,9 +166,9 @@ def solve_without_guess(
         onset_error = TravellingRippleError(failure_message(model, k, n_modes, out, residual_tol))
     except TravellingRippleError as exc:
         onset_error = exc
-    # Where the small ripple's family does not reach J (its corrector fails far from onset): the
-    # family in J at this k, followed from the neutral curve by continue_branch (adaptive, through
-    # folds), reaches it as `saltation branch` does (J = 30: 0.06 s at 16 modes, a simulation 5 s).
+    # Far above onset the amplitude continuation's secant in a1^2 misses J: the family in J at
+    # this k, followed from the neutral curve by pseudo-arclength continuation (through folds),
+    # reaches it as `saltation branch` does (J = 30: 0.06 s at 16 modes, a simulation 5 s).
     from_branch = _branch_guess(model, k, n_modes, mean_height, residual_tol, follow)
     if from_branch is not None:
         return dataclasses.replace(
