@@ -50,7 +50,8 @@ def test_examples_read_as_a_referee_expects(value, error, printed):
 def test_without_an_error_a_stated_precision():
     assert format_number(9.333333) == "9.33" and format_number(3.60186, digits=4) == "3.602"
     assert format_number(float("nan"), 1e-3) == "—" and format_number(float("inf")) == "—"
-    assert format_number(2.5, float("nan")) == "2.50"  # an error that is not a number says nothing
+    assert format_number(2.5, float("nan")) == "2.5"  # an error that is not a number says nothing
+    assert format_number(6.0, digits=6) == "6" and format_number(1.5e-7, digits=6) == "1.5e-07"
     assert format_number(0.1 + 0.2, 0.0) == format_number(0.1 + 0.2)  # nor does a zero error
 
 

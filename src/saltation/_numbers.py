@@ -6,8 +6,9 @@
   printed with more digits than its error supports, nor with more than
   :data:`MAX_DIGITS` significant digits (a double holds about 16; the last ones are
   round-off).
-* without an error: ``digits`` significant digits (:data:`RATIO_DIGITS` for ratios,
-  timings and other numbers whose own error is not computed).
+* without an error: at most ``digits`` significant digits (:data:`RATIO_DIGITS` for
+  ratios, timings and other numbers whose own error is not computed), trailing zeros
+  dropped as ``%g`` drops them.
 * :func:`supported_digits`: how many significant digits of ``value`` an ``error``
   supports (what the tests of printed output check against).
 
@@ -97,6 +98,13 @@ def _to_place(value: float, place: int) -> str:
     return f"{rounded:.{max(0, shown - place)}e}"
 
 
+def _strip_zeros(text: str) -> str:
+    mantissa, e, exponent = text.partition("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return mantissa + e + exponent
+
+
 def format_number(
     value: float, error: float | None = None, *, digits: int = RATIO_DIGITS, show_error: bool = True
 ) -> str:
@@ -123,6 +131,8 @@ def format_number(
         return MISSING
     e = None if error is None else abs(float(error))
     if e is None or not math.isfinite(e) or e <= 0.0:
-        return MISSING if v != v else (_plain(v, max(1, min(digits, MAX_DIGITS))) if v != 0.0 else "0")
+        # At most ``digits``: without an error, trailing zeros would claim digits nobody computed
+        # (a flux given as 6 prints as 6, not 6.00000).
+        return "0" if v == 0.0 else _strip_zeros(_plain(v, max(1, min(digits, MAX_DIGITS))))
     text = _to_place(v, _last_place(e))
     return f"{text} ± {format_error(e)}" if show_error else text

@@ -319,6 +319,10 @@ SCAN_BYTES_PER_POINT = 200.0
 #: built from and LAPACK's copy; measured 51-53 B (63 modes per sign), 93 B at 31 (the fixed
 #: parts weigh more there), so the fixed part is counted apart (travelling_memory).
 BLOCH_BYTES_PER_ELEMENT = 80.0
+#: Bytes per element of the long-wave limit's fit (its 24 Bloch matrices about mu = 0, the
+#: Chebyshev fit's Vandermonde solve over all their elements and its copies): measured 1720 B at
+#: 47^2 elements (24 modes), counted as 2400 B.
+LONG_WAVE_BYTES_PER_ELEMENT = 2400.0
 
 
 def scan_memory(points: int) -> float:
@@ -327,9 +331,11 @@ def scan_memory(points: int) -> float:
 
 
 def bloch_memory(n_mu: int, n_bloch_modes: int, n_modes: int) -> float:
-    """Peak bytes of ``n_mu`` Bloch matrices of ``2 n_bloch_modes + 1`` modes at once, and the landing map."""
+    """Peak bytes of ``n_mu`` Bloch matrices of ``2 n_bloch_modes + 1`` modes at once (or of the
+    long-wave limit's fit, whichever is more), and the landing map."""
     size = 2.0 * float(n_bloch_modes) + 1.0
-    return BLOCH_BYTES_PER_ELEMENT * float(n_mu) * size * size + travelling_memory(n_modes) / 4.0
+    per_element = max(BLOCH_BYTES_PER_ELEMENT * float(n_mu), LONG_WAVE_BYTES_PER_ELEMENT)
+    return per_element * size * size + travelling_memory(n_modes) / 4.0
 
 
 #: Bytes per (quadrature point x Cauchy phase point) of an interaction coefficient: the
