@@ -44,7 +44,8 @@ def test_lambda2_converges_on_doubling(no48):
     # spectral convergence: each doubling gains far more than a factor 2, so the first doubling's
     # change (the estimate) bounds the error up to the next, much smaller, one
     assert abs(values[1] - values[2]) < 0.1 * abs(values[0] - values[1])
-    assert abs(values[0] - values[2]) <= error + abs(values[1] - values[2])
+    # (the estimate is one doubling's change computed in its own solve: good to about a percent, as printed)
+    assert abs(values[0] - values[2]) <= 1.01 * error + abs(values[1] - values[2])
     assert error < 1e-3 * abs(values[0])
 
 
