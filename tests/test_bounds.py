@@ -161,9 +161,9 @@ def test_the_bloch_spectrum_in_batches_is_the_whole_one(ripple):
     whole = np.take_along_axis(whole, np.argsort(-whole.real, axis=-1), axis=-1)
     got = bloch_stability(ripple, n_mu=9, refine=False)
     assert got.spectrum.shape == (9, 2 * ripple.n_modes - 1)
-    from saltation.travelling._bloch import _BlochOperator
+    from saltation.travelling._bloch import BlochOperator
 
-    batched = _BlochOperator(ripple, ripple.n_modes - 1).spectrum(mu)
+    batched = BlochOperator(ripple, ripple.n_modes - 1).spectrum(mu)
     np.testing.assert_allclose(batched, whole, rtol=0, atol=1e-9 * np.abs(whole).max())
 
 

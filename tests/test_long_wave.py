@@ -5,7 +5,7 @@ import pytest
 
 from saltation.models import get_model
 from saltation.travelling import eckhaus_boundary, travelling_ripple
-from saltation.travelling._bloch import _BlochOperator
+from saltation.travelling._bloch import BlochOperator
 from saltation.travelling._long_wave import long_wave_growth
 
 MODES = 16
@@ -20,7 +20,7 @@ def no48():
 def test_lambda2_is_the_limit_of_the_small_mu_growth(no48, k):
     ripple = travelling_ripple(no48, k, n_modes=MODES)
     lw = long_wave_growth(ripple, double=False)
-    op = _BlochOperator(ripple, MODES - 1)
+    op = BlochOperator(ripple, MODES - 1)
     mu = np.array([1e-3, 1.5e-3, 2e-3, 3e-3])
     lam = op.spectrum(mu)
     # Re lambda(mu)/mu^2 = Re lambda2 + O(mu^2) (Re lambda is even in mu): fit the two terms per branch.

@@ -60,7 +60,7 @@ TAYLOR_RADIUS = 0.1
 SPECTRUM_BATCH = 4
 
 
-class _BlochOperator:
+class BlochOperator:
     """Precomputed pieces of B(mu) for one ripple.
 
     With :math:`\\delta T_j = a_j\\,\\delta h(\\xi_j) + b_j\\,\\delta h(T_j)`
@@ -261,13 +261,13 @@ def mu_grid(ripple: TravellingRipple, n_mu: int = N_MU) -> np.ndarray:
     return np.concatenate([[0.0], np.geomspace(low, top, n_mu - 1)])
 
 
-def _top(op: _BlochOperator, mu: float) -> float:
+def _top(op: BlochOperator, mu: float) -> float:
     """Largest Re(lambda) at one mu > 0."""
     return float(op.spectrum(np.array([mu]))[0, 0].real)
 
 
 def _max_scaled(
-    op: _BlochOperator, mu: np.ndarray, growth: np.ndarray, k: float, refine: bool
+    op: BlochOperator, mu: np.ndarray, growth: np.ndarray, k: float, refine: bool
 ) -> tuple[float, float, bool]:
     """Largest growth / mu^2 over the grid, refined between its neighbours: ``(mu, value, refined)``.
 
@@ -294,10 +294,10 @@ def _max_scaled(
     return mu_s, s_best, False
 
 
-def long_wave_rate(op: _BlochOperator, k: float) -> tuple[float, float]:
+def long_wave_rate(op: BlochOperator, k: float) -> tuple[float, float]:
     r"""Exact :math:`\lim_{\mu\to 0} \max \mathrm{Re}\,\lambda/\mu^2` of the two neutral branches, and its error.
 
-    The larger real part of :meth:`_BlochOperator.long_wave`'s :math:`\lambda_2` (the phase
+    The larger real part of :meth:`BlochOperator.long_wave`'s :math:`\lambda_2` (the phase
     and mean-height modes; :math:`\nu` is imaginary, so each grows as
     :math:`\mathrm{Re}\,\lambda_2\,\mu^2`): negative is Eckhaus stability of the long
     waves. The error is the change when the Taylor interval is halved (round-off amplified
@@ -330,7 +330,7 @@ def max_scaled_growth(
     ``refine=False`` keeps the grid's value, ``state`` is the ripple's landing map if known.
     """
     nb = ripple.n_modes - 1 if n_bloch_modes is None else min(int(n_bloch_modes), ripple.n_modes - 1)
-    op = _BlochOperator(ripple, nb, state)
+    op = BlochOperator(ripple, nb, state)
     mu = mu_grid(ripple, n_mu)
     growth, _ = op.growth(mu, op.spectrum(mu))
     return _max_scaled(op, mu, growth, ripple.k, refine)[1]
@@ -348,7 +348,7 @@ def scaled_growth_sign(ripple: TravellingRipple, *, n_mu: int = N_MU) -> float:
     (the refined maximum of growth / mu^2 only exceeds the grid's) and its growth / mu^2 is
     returned. A ripple stable on the whole grid gets the full :func:`max_scaled_growth`.
     """
-    op = _BlochOperator(ripple, ripple.n_modes - 1)
+    op = BlochOperator(ripple, ripple.n_modes - 1)
     mu = mu_grid(ripple, n_mu)[1:]
     for start in range(0, mu.size, SIGN_CHUNK):
         part = mu[start : start + SIGN_CHUNK]
@@ -377,7 +377,7 @@ def bloch_matrices(ripple: TravellingRipple, mu: np.ndarray, *, n_bloch_modes: i
     if not np.all(np.isfinite(mu)):
         raise ValueError("mu must be finite everywhere")
     nb = _checked_sizes(ripple, int(mu.size), n_bloch_modes, mu_label="mu")
-    return _BlochOperator(ripple, nb).matrices(mu)
+    return BlochOperator(ripple, nb).matrices(mu)
 
 
 def bloch_stability(
@@ -427,7 +427,7 @@ def bloch_stability(
     n_mu = check_count("n_mu", n_mu)
     n_bloch_modes = _checked_sizes(ripple, n_mu, n_bloch_modes)  # before any matrix is built
     growth_tol = check_positive("growth_tol", growth_tol)
-    op = _BlochOperator(ripple, n_bloch_modes, state)
+    op = BlochOperator(ripple, n_bloch_modes, state)
     mu = mu_grid(ripple, n_mu)
     bar = None
     if progress:
@@ -444,7 +444,7 @@ def bloch_stability(
 
 
 def _stability(
-    ripple: TravellingRipple, op: _BlochOperator, mu: np.ndarray, refine: bool, growth_tol: float
+    ripple: TravellingRipple, op: BlochOperator, mu: np.ndarray, refine: bool, growth_tol: float
 ) -> BlochStability:
     lam = op.spectrum(mu)
     growth, defect = op.growth(mu, lam)

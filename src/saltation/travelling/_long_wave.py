@@ -8,7 +8,7 @@ the exact limit of the scaled growth rate :math:`\mathrm{Re}\,\lambda/\mu^2`, wh
 numerical evaluation at small mu loses its digits to round-off (they fall as
 :math:`\epsilon/\mu^2`) before its :math:`O(\mu^2)` correction is small. Perturbation
 theory of the Taylor coefficients of :math:`B(\mu)` gives it directly
-(:meth:`_BlochOperator.long_wave`).
+(:meth:`BlochOperator.long_wave`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._ripple import TravellingRipple
-from ._bloch import TAYLOR_RADIUS, _BlochOperator, long_wave_rate
+from ._bloch import TAYLOR_RADIUS, BlochOperator, long_wave_rate
 from ._solve import travelling_ripple
 
 __all__ = ["LongWave", "long_wave_growth"]
@@ -68,11 +68,11 @@ def long_wave_growth(ripple: TravellingRipple, *, double: bool = True) -> LongWa
     """
     if not isinstance(ripple, TravellingRipple):
         raise TypeError(f"ripple must be a TravellingRipple, got {type(ripple).__name__}")
-    op = _BlochOperator(ripple, ripple.n_modes - 1)
+    op = BlochOperator(ripple, ripple.n_modes - 1)
     nu, lam2, _ = op.long_wave(TAYLOR_RADIUS * ripple.k)
     growth, error = long_wave_rate(op, ripple.k)
     if double:
         fine = travelling_ripple(ripple.model, ripple.k, n_modes=2 * ripple.n_modes, guess=ripple)
-        fine_growth, fine_error = long_wave_rate(_BlochOperator(fine, fine.n_modes - 1), fine.k)
+        fine_growth, fine_error = long_wave_rate(BlochOperator(fine, fine.n_modes - 1), fine.k)
         error += abs(fine_growth - growth) + fine_error
     return LongWave(nu=nu, lambda2=lam2, growth=growth, error=error, n_modes=ripple.n_modes)
